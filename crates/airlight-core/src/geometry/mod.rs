@@ -1,0 +1,13 @@
+//! Geometry: boxes, the surface primitives the scene is made of, ray casting through a BVH,
+//! mesh loading, and the exact shadow volumes the reference uses to find where a view ray is
+//! lit.
+
+mod aabb;
+mod accel;
+pub mod mesh;
+mod primitive;
+pub mod shadow;
+
+pub use aabb::Aabb;
+pub use accel::{Geometry, Hit};
+pub use primitive::{Primitive, Shape};

@@ -1,0 +1,79 @@
+//! Error metrics between an image and a reference, over the pixels that matter.
+//!
+//! Per pixel the relative error is `max_c |x_c - r_c| / max_c r_c` (the worst channel against
+//! the pixel's brightest reference channel). Pixels whose reference is negligible, below
+//! `1e-3` of the reference's 99th-percentile brightness, are left out: their relative error
+//! says nothing a viewer could see.
+
+use crate::image::HdrImage;
+
+/// Summary of the per-pixel relative errors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ErrorStats {
+    /// sqrt(mean(e²)) over the counted pixels.
+    pub relative_rmse: f64,
+    /// 99th percentile of e.
+    pub p99: f64,
+    /// Largest e.
+    pub max: f64,
+    /// Pixels counted (reference not negligible).
+    pub pixels: usize,
+}
+
+/// Fraction of the reference's 99th-percentile brightness below which a pixel is negligible.
+pub const NEGLIGIBLE: f64 = 1e-3;
+
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let i = ((sorted.len() - 1) as f64 * q).round() as usize;
+    sorted[i]
+}
+
+/// Per-pixel relative errors of `test` against `reference` (None where negligible).
+pub fn relative_errors(test: &HdrImage, reference: &HdrImage) -> Vec<Option<f64>> {
+    assert_eq!((test.width, test.height), (reference.width, reference.height), "images differ in size");
+    let mut bright: Vec<f64> = reference.pixels.iter().map(|p| p.max_element()).collect();
+    bright.sort_by(f64::total_cmp);
+    let floor = NEGLIGIBLE * percentile(&bright, 0.99);
+    test.pixels
+        .iter()
+        .zip(&reference.pixels)
+        .map(|(t, r)| {
+            let b = r.max_element();
+            (b > floor && b > 0.0).then(|| (*t - *r).abs().max_element() / b)
+        })
+        .collect()
+}
+
+/// Relative RMSE, 99th percentile and maximum of the per-pixel relative errors.
+pub fn compare(test: &HdrImage, reference: &HdrImage) -> ErrorStats {
+    let mut e: Vec<f64> = relative_errors(test, reference).into_iter().flatten().collect();
+    e.sort_by(f64::total_cmp);
+    let n = e.len();
+    let rmse = if n == 0 { 0.0 } else { (e.iter().map(|x| x * x).sum::<f64>() / n as f64).sqrt() };
+    ErrorStats { relative_rmse: rmse, p99: percentile(&e, 0.99), max: e.last().copied().unwrap_or(0.0), pixels: n }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Rgb;
+
+    #[test]
+    fn known_errors() {
+        let mut r = HdrImage::new(4, 1);
+        for i in 0..4 {
+            r.set(i, 0, Rgb::splat(1.0));
+        }
+        r.set(3, 0, Rgb::ZERO); // negligible: left out
+        let mut t = r.clone();
+        t.set(0, 0, Rgb::new(1.1, 1.0, 1.0));
+        t.set(3, 0, Rgb::splat(5.0));
+        let s = compare(&t, &r);
+        assert_eq!(s.pixels, 3);
+        assert!((s.max - 0.1).abs() < 1e-12);
+        assert!((s.relative_rmse - (0.01f64 / 3.0).sqrt()).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,146 @@
+//! The scene: what every renderer reads. Parsed from TOML (`docs/scene-format.md` documents
+//! every field with its unit), validated, with asset files loaded.
+//!
+//! Loading never half-succeeds: [`load`] returns a complete, checked [`Scene`] or one
+//! [`InputError`] that names the file, the field and the line.
+
+mod locate;
+mod raw;
+mod validate;
+
+use crate::camera::Camera;
+use crate::error::InputError;
+use crate::geometry::{Geometry, Primitive, Shape};
+use crate::light::Light;
+use crate::medium::Medium;
+use crate::Rgb;
+use glam::DVec3;
+use std::path::{Path, PathBuf};
+
+pub use validate::{parse, unknown_method, METHODS, TONEMAPS};
+
+/// The shape of a scene object, in world space.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ObjectShape {
+    Sphere { center: DVec3, radius: f64 },
+    /// Axis-aligned box.
+    Box { min: DVec3, max: DVec3 },
+    /// Parallelogram `corner + a edge_u + b edge_v`, a, b in [0, 1]; lit on the side of
+    /// `edge_u x edge_v` only, occluding from both sides.
+    Quad { corner: DVec3, edge_u: DVec3, edge_v: DVec3 },
+    /// Triangles already placed in the world, from `file`.
+    Mesh { file: PathBuf, triangles: Vec<[DVec3; 3]> },
+}
+
+/// A Lambertian object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Object {
+    pub shape: ObjectShape,
+    /// Diffuse reflectance per channel, in [0, 1].
+    pub albedo: Rgb,
+    /// Emitted radiance (W/(m^2 sr)), >= 0; default 0.
+    pub emission: Rgb,
+}
+
+/// Defaults for rendering; command-line flags override them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderSettings {
+    /// Method name, one of [`METHODS`]; default `reference`.
+    pub method: String,
+    /// Relative tolerance of the reference's quadrature per pixel; default 1e-4.
+    pub tolerance: f64,
+    /// Exposure of the PNG display copy, in stops (EV); default 0.
+    pub exposure: f64,
+    /// Tone map of the PNG display copy, one of [`TONEMAPS`]; default `aces`.
+    pub tonemap: String,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        RenderSettings { method: "reference".into(), tolerance: 1e-4, exposure: 0.0, tonemap: "aces".into() }
+    }
+}
+
+/// A validated scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// The file it was read from.
+    pub path: PathBuf,
+    pub camera: Camera,
+    pub medium: Medium,
+    /// Radiance (W/(m^2 sr)) seen by rays that hit nothing, before attenuation.
+    pub background: Rgb,
+    pub lights: Vec<Light>,
+    pub objects: Vec<Object>,
+    pub render: RenderSettings,
+    /// Valid but suspicious things (no lights, camera inside an object), one line each.
+    pub warnings: Vec<String>,
+}
+
+/// Reads and validates a scene file; asset paths are relative to the scene file's folder.
+pub fn load(path: &Path) -> Result<Scene, InputError> {
+    let text = std::fs::read_to_string(path).map_err(|e| InputError::new(path, "", format!("cannot read scene file: {e}")))?;
+    parse(path, &text)
+}
+
+impl Scene {
+    /// The surface primitives of all objects, each tagged with its object index.
+    pub fn primitives(&self) -> Vec<Primitive> {
+        let mut out = Vec::new();
+        for (object, o) in self.objects.iter().enumerate() {
+            let mut push = |shape, one_sided| out.push(Primitive { shape, object, one_sided });
+            match &o.shape {
+                ObjectShape::Sphere { center, radius } => push(Shape::Sphere { center: *center, radius: *radius }, false),
+                ObjectShape::Box { min, max } => {
+                    for (corner, edge_u, edge_v) in box_faces(*min, *max) {
+                        push(Shape::Parallelogram { corner, edge_u, edge_v }, false);
+                    }
+                }
+                ObjectShape::Quad { corner, edge_u, edge_v } => {
+                    push(Shape::Parallelogram { corner: *corner, edge_u: *edge_u, edge_v: *edge_v }, true)
+                }
+                ObjectShape::Mesh { triangles, .. } => {
+                    for t in triangles {
+                        push(Shape::Triangle { p0: t[0], p1: t[1], p2: t[2] }, false);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The primitives with a BVH over them.
+    pub fn geometry(&self) -> Geometry {
+        Geometry::new(self.primitives())
+    }
+}
+
+/// The six faces of a box as parallelograms `(corner, edge_u, edge_v)` with `edge_u x edge_v`
+/// pointing outwards.
+pub fn box_faces(min: DVec3, max: DVec3) -> [(DVec3, DVec3, DVec3); 6] {
+    let d = max - min;
+    let (dx, dy, dz) = (DVec3::X * d.x, DVec3::Y * d.y, DVec3::Z * d.z);
+    [
+        (min, dz, dy),
+        (DVec3::new(max.x, min.y, min.z), dy, dz),
+        (min, dx, dz),
+        (DVec3::new(min.x, max.y, min.z), dz, dx),
+        (min, dy, dx),
+        (DVec3::new(min.x, min.y, max.z), dx, dy),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn box_faces_point_outwards() {
+        let (min, max) = (DVec3::new(-1.0, 0.0, 2.0), DVec3::new(1.0, 3.0, 5.0));
+        let c = 0.5 * (min + max);
+        for (corner, u, v) in box_faces(min, max) {
+            let face_centre = corner + 0.5 * (u + v);
+            assert!(u.cross(v).dot(face_centre - c) > 0.0);
+        }
+    }
+}

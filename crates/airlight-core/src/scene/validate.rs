@@ -1,0 +1,522 @@
+//! From the raw TOML structures to a checked [`Scene`]: every number finite, every coefficient
+//! in range, every vector usable, every asset loaded. The first problem found is returned as an
+//! [`InputError`] naming the file, the field and its line.
+
+use super::locate::{line_of, line_of_path, path_at};
+use super::raw::*;
+use super::{Object, ObjectShape, RenderSettings, Scene};
+use crate::camera::Camera;
+use crate::error::InputError;
+use crate::geometry::mesh::{load_triangles, placement};
+use crate::geometry::Aabb;
+use crate::light::{default_up, Light, LightFrame, OrthoMap};
+use crate::medium::Medium;
+use crate::phase::Phase;
+use crate::texture::Texture;
+use crate::Rgb;
+use glam::DVec3;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Render methods a scene may name. `reference` is the CPU renderer; the GPU methods arrive
+/// with the GPU crate.
+pub const METHODS: &[&str] = &["reference"];
+/// Tone maps for the PNG display copy.
+pub const TONEMAPS: &[&str] = &["aces", "reinhard", "clamp"];
+/// Largest image side, in pixels.
+pub const MAX_SIZE: i64 = 16384;
+
+/// Parses and validates scene text read from `path` (used for messages and to resolve assets).
+pub fn parse(path: &Path, text: &str) -> Result<Scene, InputError> {
+    let raw: RawScene = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
+    let mut v = Validator { path, text, warnings: Vec::new() };
+    v.scene(raw)
+}
+
+/// Turns a TOML or serde error into one line with the field path, the line and, for unknown
+/// keys, the nearest known key.
+fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> InputError {
+    let (line, field) = match e.span() {
+        Some(span) => (Some(line_of(text, span.start)), path_at(text, span.start)),
+        None => (None, String::new()),
+    };
+    let mut message = e.message().trim().to_string();
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        if let Some((name, expected)) = rest.split_once('`') {
+            let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+            let best = candidates
+                .iter()
+                .map(|c| (strsim::jaro_winkler(name, c), *c))
+                .max_by(|a, b| a.0.total_cmp(&b.0));
+            message = match best {
+                Some((score, c)) if score > 0.7 => format!("unknown field `{name}`; did you mean `{c}`?"),
+                _ => format!("unknown field `{name}`; expected one of {}", candidates.join(", ")),
+            };
+        }
+    }
+    InputError { file: path.to_path_buf(), line, field, message }
+}
+
+struct Validator<'a> {
+    path: &'a Path,
+    text: &'a str,
+    warnings: Vec<String>,
+}
+
+type R<T> = Result<T, InputError>;
+
+impl Validator<'_> {
+    fn err(&self, field: &str, message: impl Into<String>) -> InputError {
+        InputError::new(self.path, field, message).at_line(line_of_path(self.text, field))
+    }
+
+    fn warn(&mut self, field: &str, message: &str) {
+        let line = line_of_path(self.text, field).map(|l| format!(":{l}")).unwrap_or_default();
+        let field = if field.is_empty() { String::new() } else { format!(" {field}:") };
+        self.warnings.push(format!("{}{line}:{field} {message}", self.path.display()));
+    }
+
+    fn finite(&self, field: &str, x: f64) -> R<f64> {
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(self.err(field, format!("must be a finite number, got {x}")))
+        }
+    }
+
+    fn vec3(&self, field: &str, v: V3) -> R<DVec3> {
+        for (i, x) in v.iter().enumerate() {
+            if !x.is_finite() {
+                return Err(self.err(field, format!("component {i} must be a finite number, got {x}")));
+            }
+        }
+        Ok(DVec3::from_array(v))
+    }
+
+    fn non_negative(&self, field: &str, v: V3) -> R<Rgb> {
+        let c = self.vec3(field, v)?;
+        if c.min_element() < 0.0 {
+            return Err(self.err(field, format!("must not be negative, got {v:?}")));
+        }
+        Ok(c)
+    }
+
+    fn unit_interval(&self, field: &str, v: V3) -> R<Rgb> {
+        let c = self.non_negative(field, v)?;
+        if c.max_element() > 1.0 {
+            return Err(self.err(field, format!("must be in [0, 1] (an albedo above 1 creates energy), got {v:?}")));
+        }
+        Ok(c)
+    }
+
+    fn direction(&self, field: &str, v: V3) -> R<DVec3> {
+        let d = self.vec3(field, v)?;
+        if d.length() < 1e-12 {
+            return Err(self.err(field, "must not be a zero-length vector"));
+        }
+        Ok(d.normalize())
+    }
+
+    fn required<T>(&self, field: &str, v: Option<T>, what: &str) -> R<T> {
+        v.ok_or_else(|| self.err(field, format!("missing field, required for {what}")))
+    }
+
+    fn unused<T>(&self, field: &str, v: &Option<T>, what: &str) -> R<()> {
+        match v {
+            Some(_) => Err(self.err(field, format!("does not apply to {what}"))),
+            None => Ok(()),
+        }
+    }
+
+    fn asset(&self, name: &str) -> PathBuf {
+        let base = self.path.parent().unwrap_or(Path::new("."));
+        base.join(name)
+    }
+
+    fn scene(&mut self, raw: RawScene) -> R<Scene> {
+        let camera = self.camera(&raw.camera)?;
+        let medium = match &raw.medium {
+            Some(m) => self.medium(m)?,
+            None => Medium { sigma_t: Rgb::ZERO, albedo: Rgb::ZERO, phase: Phase::Isotropic, bounds: None },
+        };
+        let background = match &raw.background {
+            Some(b) => self.non_negative("background.radiance", b.radiance)?,
+            None => Rgb::ZERO,
+        };
+        let mut lights = Vec::new();
+        for (i, l) in raw.lights.iter().enumerate() {
+            lights.push(self.light(i, l)?);
+        }
+        let mut objects = Vec::new();
+        for (i, o) in raw.objects.iter().enumerate() {
+            objects.push(self.object(i, o)?);
+        }
+        let render = self.render(raw.render.as_ref())?;
+
+        // An unbounded, non-extinguishing medium lit by a directional light scatters an infinite
+        // amount of light into every ray that runs to infinity.
+        let scatters = medium.sigma_s().max_element() > 0.0;
+        if medium.bounds.is_none() && scatters && medium.sigma_t.min_element() == 0.0 {
+            if let Some(i) = lights.iter().position(|l| matches!(l, Light::Directional { .. })) {
+                return Err(self.err(
+                    "medium.sigma_t",
+                    format!("must be > 0 in every channel of an unbounded medium lit by a directional light (lights[{i}]): the scattered radiance would be infinite; give the medium bounds"),
+                ));
+            }
+        }
+
+        if lights.is_empty() {
+            self.warn("", "the scene has no lights; only emission and the background will show");
+        }
+        for (i, o) in objects.iter().enumerate() {
+            if inside(&o.shape, camera.position) {
+                self.warn(&format!("objects[{i}]"), "the camera is inside this object");
+            }
+            for (k, l) in lights.iter().enumerate() {
+                if let Light::Point { position, .. } | Light::Spot { position, .. } = l {
+                    if inside(&o.shape, *position) {
+                        self.warn(&format!("lights[{k}].position"), &format!("the light is inside objects[{i}] and lights nothing"));
+                    }
+                }
+            }
+        }
+        Ok(Scene {
+            path: self.path.to_path_buf(),
+            camera,
+            medium,
+            background,
+            lights,
+            objects,
+            render,
+            warnings: std::mem::take(&mut self.warnings),
+        })
+    }
+
+    fn camera(&self, c: &RawCamera) -> R<Camera> {
+        let position = self.vec3("camera.position", c.position)?;
+        let look_at = self.vec3("camera.look_at", c.look_at)?;
+        let up = self.vec3("camera.up", c.up.unwrap_or([0.0, 1.0, 0.0]))?;
+        let fov = self.finite("camera.fov_y_deg", c.fov_y_deg)?;
+        if !(fov > 0.0 && fov < 180.0) {
+            return Err(self.err("camera.fov_y_deg", format!("must be in (0, 180) degrees, got {fov}")));
+        }
+        for (name, v) in [("camera.width", c.width), ("camera.height", c.height)] {
+            if !(1..=MAX_SIZE).contains(&v) {
+                return Err(self.err(name, format!("must be in 1..={MAX_SIZE} pixels, got {v}")));
+            }
+        }
+        let view = look_at - position;
+        if view.length() < 1e-9 {
+            return Err(self.err("camera.look_at", "must differ from camera.position"));
+        }
+        if up.length() < 1e-12 {
+            return Err(self.err("camera.up", "must not be a zero-length vector"));
+        }
+        if view.normalize().cross(up.normalize()).length() < 1e-6 {
+            return Err(self.err("camera.up", "must not be parallel to the view direction (look_at - position)"));
+        }
+        Ok(Camera { position, look_at, up, fov_y_deg: fov, width: c.width as u32, height: c.height as u32 })
+    }
+
+    fn medium(&self, m: &RawMedium) -> R<Medium> {
+        let sigma_t = self.non_negative("medium.sigma_t", m.sigma_t)?;
+        let albedo = self.unit_interval("medium.albedo", m.albedo.unwrap_or([1.0, 1.0, 1.0]))?;
+        let phase = match &m.phase {
+            None => Phase::Isotropic,
+            Some(p) => self.phase(p)?,
+        };
+        let bounds = match &m.bounds {
+            None => None,
+            Some(b) => {
+                let min = self.vec3("medium.bounds.min", b.min)?;
+                let max = self.vec3("medium.bounds.max", b.max)?;
+                if !min.cmplt(max).all() {
+                    return Err(self.err("medium.bounds.max", format!("must be greater than medium.bounds.min on every axis, got min {:?} max {:?}", b.min, b.max)));
+                }
+                Some(Aabb::new(min, max))
+            }
+        };
+        Ok(Medium { sigma_t, albedo, phase, bounds })
+    }
+
+    fn phase(&self, p: &RawPhase) -> R<Phase> {
+        let g = |this: &Self| -> R<f64> {
+            let g = this.finite("medium.phase.g", this.required("medium.phase.g", p.g, &format!("the {} phase function", p.model))?)?;
+            if !(g > -1.0 && g < 1.0) {
+                return Err(this.err("medium.phase.g", format!("must be in (-1, 1), got {g}")));
+            }
+            Ok(g)
+        };
+        Ok(match p.model.as_str() {
+            "isotropic" | "rayleigh" => {
+                self.unused("medium.phase.g", &p.g, &format!("the {} phase function", p.model))?;
+                if p.model == "isotropic" {
+                    Phase::Isotropic
+                } else {
+                    Phase::Rayleigh
+                }
+            }
+            "henyey-greenstein" => Phase::HenyeyGreenstein { g: g(self)? },
+            "schlick" => Phase::Schlick { g: g(self)? },
+            "cornette-shanks" => Phase::CornetteShanks { g: g(self)? },
+            other => {
+                return Err(self.err("medium.phase.model", unknown_name(other, &["isotropic", "rayleigh", "henyey-greenstein", "schlick", "cornette-shanks"])))
+            }
+        })
+    }
+
+    fn light(&self, i: usize, l: &RawLight) -> R<Light> {
+        let f = |name: &str| format!("lights[{i}].{name}");
+        let what = format!("a {} light", l.kind);
+        match l.kind.as_str() {
+            "point" => {
+                for (name, present) in [
+                    ("direction", l.direction.is_some()),
+                    ("up", l.up.is_some()),
+                    ("irradiance", l.irradiance.is_some()),
+                    ("cone_deg", l.cone_deg.is_some()),
+                    ("edge_deg", l.edge_deg.is_some()),
+                    ("light_map", l.light_map.is_some()),
+                    ("light_map_size", l.light_map_size.is_some()),
+                    ("light_map_center", l.light_map_center.is_some()),
+                ] {
+                    if present {
+                        return Err(self.err(&f(name), format!("does not apply to {what}")));
+                    }
+                }
+                let position = self.vec3(&f("position"), self.required(&f("position"), l.position, &what)?)?;
+                let intensity = self.non_negative(&f("intensity"), self.required(&f("intensity"), l.intensity, &what)?)?;
+                Ok(Light::Point { position, intensity })
+            }
+            "spot" => {
+                self.unused(&f("irradiance"), &l.irradiance, &what)?;
+                self.unused(&f("light_map_size"), &l.light_map_size, &what)?;
+                self.unused(&f("light_map_center"), &l.light_map_center, &what)?;
+                let position = self.vec3(&f("position"), self.required(&f("position"), l.position, &what)?)?;
+                let direction = self.direction(&f("direction"), self.required(&f("direction"), l.direction, &what)?)?;
+                let frame = self.light_frame(i, direction, l.up)?;
+                let intensity = self.non_negative(&f("intensity"), self.required(&f("intensity"), l.intensity, &what)?)?;
+                let cone = self.finite(&f("cone_deg"), self.required(&f("cone_deg"), l.cone_deg, &what)?)?;
+                if !(cone > 0.0 && cone <= 90.0) {
+                    return Err(self.err(&f("cone_deg"), format!("must be in (0, 90] degrees, got {cone}")));
+                }
+                let edge = self.finite(&f("edge_deg"), l.edge_deg.unwrap_or(0.0))?;
+                if !(0.0..=cone).contains(&edge) {
+                    return Err(self.err(&f("edge_deg"), format!("must be in [0, cone_deg = {cone}] degrees, got {edge}")));
+                }
+                if cone == 90.0 && l.light_map.is_some() {
+                    return Err(self.err(&f("light_map"), "a light map needs cone_deg below 90 (it is projected onto a plane)"));
+                }
+                let light_map = match &l.light_map {
+                    None => None,
+                    Some(name) => Some(Arc::new(self.texture(&f("light_map"), name)?)),
+                };
+                Ok(Light::Spot { position, frame, intensity, cone: cone.to_radians(), edge: edge.to_radians(), light_map })
+            }
+            "directional" => {
+                for (name, present) in [
+                    ("position", l.position.is_some()),
+                    ("intensity", l.intensity.is_some()),
+                    ("cone_deg", l.cone_deg.is_some()),
+                    ("edge_deg", l.edge_deg.is_some()),
+                ] {
+                    if present {
+                        return Err(self.err(&f(name), format!("does not apply to {what}")));
+                    }
+                }
+                let direction = self.direction(&f("direction"), self.required(&f("direction"), l.direction, &what)?)?;
+                let frame = self.light_frame(i, direction, l.up)?;
+                let irradiance = self.non_negative(&f("irradiance"), self.required(&f("irradiance"), l.irradiance, &what)?)?;
+                let light_map = match &l.light_map {
+                    None => {
+                        self.unused(&f("light_map_size"), &l.light_map_size, "a directional light without a light_map")?;
+                        self.unused(&f("light_map_center"), &l.light_map_center, "a directional light without a light_map")?;
+                        None
+                    }
+                    Some(name) => {
+                        let size = self.required(&f("light_map_size"), l.light_map_size, "a directional light with a light_map")?;
+                        for s in size {
+                            if !(s.is_finite() && s > 0.0) {
+                                return Err(self.err(&f("light_map_size"), format!("must be two positive lengths in metres, got {size:?}")));
+                            }
+                        }
+                        let center = self.vec3(&f("light_map_center"), l.light_map_center.unwrap_or([0.0; 3]))?;
+                        Some(OrthoMap { texture: Arc::new(self.texture(&f("light_map"), name)?), center, size })
+                    }
+                };
+                Ok(Light::Directional { frame, irradiance, light_map })
+            }
+            other => Err(self.err(&f("type"), unknown_name(other, &["point", "spot", "directional"]))),
+        }
+    }
+
+    fn light_frame(&self, i: usize, direction: DVec3, up: Option<V3>) -> R<LightFrame> {
+        let field = format!("lights[{i}].up");
+        let up = match up {
+            Some(u) => self.direction(&field, u)?,
+            None => default_up(direction),
+        };
+        if direction.cross(up).length() < 1e-6 {
+            return Err(self.err(&field, "must not be parallel to the light's direction"));
+        }
+        Ok(LightFrame::new(direction, up))
+    }
+
+    fn texture(&self, field: &str, name: &str) -> R<Texture> {
+        let path = self.asset(name);
+        Texture::load_png(&path, field).map_err(|mut e| {
+            // Name the scene's field and line, and the asset file in the message.
+            e.message = format!("{}: {}", path.display(), e.message);
+            e.file = self.path.to_path_buf();
+            e.at_line(line_of_path(self.text, field))
+        })
+    }
+
+    fn object(&self, i: usize, o: &RawObject) -> R<Object> {
+        let f = |name: &str| format!("objects[{i}].{name}");
+        let what = format!("a {}", o.shape);
+        let albedo = self.unit_interval(&f("albedo"), o.albedo.unwrap_or([0.5, 0.5, 0.5]))?;
+        let emission = self.non_negative(&f("emission"), o.emission.unwrap_or([0.0; 3]))?;
+        let all: [(&str, bool); 10] = [
+            ("center", o.center.is_some()),
+            ("radius", o.radius.is_some()),
+            ("min", o.min.is_some()),
+            ("max", o.max.is_some()),
+            ("corner", o.corner.is_some()),
+            ("edge_u", o.edge_u.is_some()),
+            ("edge_v", o.edge_v.is_some()),
+            ("file", o.file.is_some()),
+            ("translate", o.translate.is_some() || o.rotate_deg.is_some()),
+            ("scale", o.scale.is_some()),
+        ];
+        let allowed: &[&str] = match o.shape.as_str() {
+            "sphere" => &["center", "radius"],
+            "box" => &["min", "max"],
+            "quad" => &["corner", "edge_u", "edge_v"],
+            "mesh" => &["file", "translate", "scale"],
+            other => return Err(self.err(&f("shape"), unknown_name(other, &["sphere", "box", "quad", "mesh"]))),
+        };
+        for (name, present) in all {
+            if present && !allowed.contains(&name) {
+                let name = if name == "translate" && o.translate.is_none() { "rotate_deg" } else { name };
+                return Err(self.err(&f(name), format!("does not apply to {what}")));
+            }
+        }
+        let shape = match o.shape.as_str() {
+            "sphere" => {
+                let center = self.vec3(&f("center"), self.required(&f("center"), o.center, &what)?)?;
+                let radius = self.finite(&f("radius"), self.required(&f("radius"), o.radius, &what)?)?;
+                if radius <= 0.0 {
+                    return Err(self.err(&f("radius"), format!("must be positive, got {radius}")));
+                }
+                ObjectShape::Sphere { center, radius }
+            }
+            "box" => {
+                let min = self.vec3(&f("min"), self.required(&f("min"), o.min, &what)?)?;
+                let max = self.vec3(&f("max"), self.required(&f("max"), o.max, &what)?)?;
+                if !min.cmplt(max).all() {
+                    return Err(self.err(&f("max"), format!("must be greater than min on every axis, got min {min:?} max {max:?}")));
+                }
+                ObjectShape::Box { min, max }
+            }
+            "quad" => {
+                let corner = self.vec3(&f("corner"), self.required(&f("corner"), o.corner, &what)?)?;
+                let edge_u = self.vec3(&f("edge_u"), self.required(&f("edge_u"), o.edge_u, &what)?)?;
+                let edge_v = self.vec3(&f("edge_v"), self.required(&f("edge_v"), o.edge_v, &what)?)?;
+                for (name, e) in [("edge_u", edge_u), ("edge_v", edge_v)] {
+                    if e.length() < 1e-12 {
+                        return Err(self.err(&f(name), "must not be a zero-length vector"));
+                    }
+                }
+                if edge_u.normalize().cross(edge_v.normalize()).length() < 1e-6 {
+                    return Err(self.err(&f("edge_v"), "must not be parallel to edge_u"));
+                }
+                ObjectShape::Quad { corner, edge_u, edge_v }
+            }
+            _ => {
+                let name = self.required(&f("file"), o.file.as_ref(), &what)?;
+                let translate = self.vec3(&f("translate"), o.translate.unwrap_or([0.0; 3]))?;
+                let rotate = self.vec3(&f("rotate_deg"), o.rotate_deg.unwrap_or([0.0; 3]))?;
+                let scale = self.scale(&f("scale"), o.scale.as_ref())?;
+                let path = self.asset(name);
+                let triangles = load_triangles(&path, &f("file")).map_err(|mut e| {
+                    e.message = format!("{}: {}", path.display(), e.message);
+                    e.file = self.path.to_path_buf();
+                    e.at_line(line_of_path(self.text, &f("file")))
+                })?;
+                let m = placement(translate, rotate, scale);
+                let triangles = triangles.into_iter().map(|t| t.map(|p| m.transform_point3(p))).collect();
+                ObjectShape::Mesh { file: path, triangles }
+            }
+        };
+        Ok(Object { shape, albedo, emission })
+    }
+
+    fn scale(&self, field: &str, v: Option<&toml::Value>) -> R<DVec3> {
+        let num = |x: &toml::Value| x.as_float().or_else(|| x.as_integer().map(|i| i as f64));
+        let s = match v {
+            None => DVec3::ONE,
+            Some(x) if num(x).is_some() => DVec3::splat(num(x).unwrap()),
+            Some(toml::Value::Array(a)) if a.len() == 3 && a.iter().all(|x| num(x).is_some()) => {
+                DVec3::new(num(&a[0]).unwrap(), num(&a[1]).unwrap(), num(&a[2]).unwrap())
+            }
+            Some(_) => return Err(self.err(field, "must be a number or an array of three numbers")),
+        };
+        if !(s.is_finite() && s.min_element() > 0.0) {
+            return Err(self.err(field, format!("must be positive and finite, got {s:?}")));
+        }
+        Ok(s)
+    }
+
+    fn render(&self, r: Option<&RawRender>) -> R<RenderSettings> {
+        let mut s = RenderSettings::default();
+        let Some(r) = r else { return Ok(s) };
+        if let Some(m) = &r.method {
+            if !METHODS.contains(&m.as_str()) {
+                return Err(self.err("render.method", unknown_name(m, METHODS)));
+            }
+            s.method = m.clone();
+        }
+        if let Some(t) = r.tolerance {
+            let t = self.finite("render.tolerance", t)?;
+            if !(t > 0.0 && t <= 0.1) {
+                return Err(self.err("render.tolerance", format!("must be in (0, 0.1], got {t}")));
+            }
+            s.tolerance = t;
+        }
+        if let Some(e) = r.exposure {
+            s.exposure = self.finite("render.exposure", e)?;
+        }
+        if let Some(t) = &r.tonemap {
+            if !TONEMAPS.contains(&t.as_str()) {
+                return Err(self.err("render.tonemap", unknown_name(t, TONEMAPS)));
+            }
+            s.tonemap = t.clone();
+        }
+        Ok(s)
+    }
+}
+
+/// The message for a method name that is not known.
+pub fn unknown_method(name: &str) -> String {
+    unknown_name(name, METHODS)
+}
+
+/// "unknown X; did you mean Y?" or the list of known names.
+pub fn unknown_name(name: &str, known: &[&str]) -> String {
+    let best = known.iter().map(|k| (strsim::jaro_winkler(name, k), *k)).max_by(|a, b| a.0.total_cmp(&b.0));
+    match best {
+        Some((score, k)) if score > 0.7 => format!("unknown value \"{name}\"; did you mean \"{k}\"?"),
+        _ => format!("unknown value \"{name}\"; expected one of {}", known.join(", ")),
+    }
+}
+
+/// Whether `p` is strictly inside a closed object (spheres and boxes; quads and meshes have no
+/// inside that is cheap to know).
+fn inside(shape: &ObjectShape, p: DVec3) -> bool {
+    match shape {
+        ObjectShape::Sphere { center, radius } => (p - *center).length() < *radius,
+        ObjectShape::Box { min, max } => p.cmpgt(*min).all() && p.cmplt(*max).all(),
+        _ => false,
+    }
+}

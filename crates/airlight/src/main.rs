@@ -1,0 +1,106 @@
+//! `airlight`: render scenes, and measure the reference.
+//!
+//! Exit status: 0 on success, 2 for bad input (the scene or an asset; the message names the
+//! file, the field and the line), 1 for other failures (e.g. an output file that cannot be
+//! written), 130 when stopped with Ctrl-C (no output file is written).
+
+mod bench;
+mod output;
+mod render;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set by Ctrl-C; long work polls it and stops without writing anything.
+pub static CANCEL: AtomicBool = AtomicBool::new(false);
+
+#[derive(Parser)]
+#[command(name = "airlight", version, about = "Atmospheric scattering: light beams with volumetric shadows, rendered and measured")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene to an OpenEXR image (linear radiance) and a PNG display copy.
+    Render(render::RenderArgs),
+    /// Check a scene file and print what it holds (exit status 2 if it is invalid).
+    Check {
+        /// Scene file (TOML).
+        scene: std::path::PathBuf,
+    },
+    /// Benchmarks (not tests): the reference's time and convergence.
+    Bench(bench::BenchArgs),
+}
+
+/// A failure and the exit status it maps to.
+pub enum Failure {
+    Input(airlight_core::error::InputError),
+    Other(String),
+    Cancelled,
+}
+
+impl From<airlight_core::error::InputError> for Failure {
+    fn from(e: airlight_core::error::InputError) -> Self {
+        Failure::Input(e)
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let _ = ctrlc::set_handler(|| {
+        if CANCEL.swap(true, Ordering::SeqCst) {
+            // A second Ctrl-C: stop now (outputs are written atomically, so none is half-written).
+            std::process::exit(130);
+        }
+        eprintln!("\nstopping (Ctrl-C again to quit at once)...");
+    });
+    let result = match cli.command {
+        Command::Render(args) => render::run(args),
+        Command::Check { scene } => check(&scene),
+        Command::Bench(args) => bench::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(e)) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Other(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(1)
+        }
+        Err(Failure::Cancelled) => {
+            eprintln!("stopped: nothing was written");
+            ExitCode::from(130)
+        }
+    }
+}
+
+/// Loads a scene and prints its warnings.
+pub fn load_scene(path: &std::path::Path) -> Result<airlight_core::scene::Scene, Failure> {
+    let scene = airlight_core::scene::load(path)?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(scene)
+}
+
+fn check(path: &std::path::Path) -> Result<(), Failure> {
+    let s = load_scene(path)?;
+    let triangles: usize = s.primitives().len();
+    println!(
+        "{}: {}x{} pixels, {} light(s), {} object(s) ({} primitives), medium sigma_t {:?} per m{}",
+        path.display(),
+        s.camera.width,
+        s.camera.height,
+        s.lights.len(),
+        s.objects.len(),
+        triangles,
+        s.medium.sigma_t.to_array(),
+        if s.medium.bounds.is_some() { " (bounded)" } else { " (unbounded)" }
+    );
+    Ok(())
+}

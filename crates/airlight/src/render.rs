@@ -1,0 +1,131 @@
+//! `airlight render`.
+
+use crate::{load_scene, output, Failure, CANCEL};
+use airlight_core::image::ToneMap;
+use airlight_core::reference::{Reference, RenderOutput};
+use airlight_core::scene::{Scene, METHODS, TONEMAPS};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+#[derive(Args)]
+pub struct RenderArgs {
+    /// Scene file (TOML).
+    pub scene: PathBuf,
+    /// Output image: `.exr` or `.png`; both are written (`x.exr` and `x.png`).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Method (default: the scene's `render.method`, else `reference`).
+    #[arg(long)]
+    pub method: Option<String>,
+    /// Override the image width (pixels).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Override the image height (pixels).
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Relative tolerance per pixel of the reference's quadrature (default: the scene's, 1e-4).
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// Exposure of the PNG, in stops.
+    #[arg(long)]
+    pub exposure: Option<f64>,
+    /// Tone map of the PNG: aces, reinhard or clamp.
+    #[arg(long)]
+    pub tonemap: Option<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// Applies the command-line overrides to a loaded scene.
+pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<(), Failure> {
+    if let Some(m) = &a.method {
+        if !METHODS.contains(&m.as_str()) {
+            return Err(Failure::Other(format!("--method: {}", airlight_core::scene::unknown_method(m))));
+        }
+        scene.render.method = m.clone();
+    }
+    for (name, v) in [("--width", a.width), ("--height", a.height)] {
+        if let Some(v) = v {
+            if !(1..=16384).contains(&v) {
+                return Err(Failure::Other(format!("{name} must be in 1..=16384, got {v}")));
+            }
+        }
+    }
+    if let Some(w) = a.width {
+        scene.camera.width = w;
+    }
+    if let Some(h) = a.height {
+        scene.camera.height = h;
+    }
+    if let Some(t) = a.tolerance {
+        if !(t > 0.0 && t <= 0.1) {
+            return Err(Failure::Other(format!("--tolerance must be in (0, 0.1], got {t}")));
+        }
+        scene.render.tolerance = t;
+    }
+    if let Some(e) = a.exposure {
+        scene.render.exposure = e;
+    }
+    if let Some(t) = &a.tonemap {
+        if !TONEMAPS.contains(&t.as_str()) {
+            return Err(Failure::Other(format!("--tonemap must be one of {}, got {t}", TONEMAPS.join(", "))));
+        }
+        scene.render.tonemap = t.clone();
+    }
+    Ok(())
+}
+
+/// Renders with the reference, with a progress bar (shown once the render has taken a second).
+pub fn render_reference(scene: &Scene, tolerance: f64, label: &str) -> Result<RenderOutput, Failure> {
+    let reference = Reference::new(scene, tolerance);
+    let rows = scene.camera.height as u64;
+    let bar = ProgressBar::with_draw_target(Some(rows), ProgressDrawTarget::hidden());
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows, {elapsed} elapsed, ETA {eta}")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(label.to_string());
+    let start = Instant::now();
+    let shown = std::sync::atomic::AtomicBool::new(false);
+    let progress = |done: usize| {
+        if !shown.load(std::sync::atomic::Ordering::Relaxed) && start.elapsed() > Duration::from_secs(1) {
+            shown.store(true, std::sync::atomic::Ordering::Relaxed);
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+        bar.set_position(done as u64);
+    };
+    let result = reference.render(&CANCEL, &progress);
+    bar.finish_and_clear();
+    result.map_err(|_| Failure::Cancelled)
+}
+
+pub fn run(a: RenderArgs) -> Result<(), Failure> {
+    if let Some(n) = a.threads {
+        let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
+    }
+    output::output_paths(&a.output)?;
+    let mut scene = load_scene(&a.scene)?;
+    apply_overrides(&mut scene, &a)?;
+    let out = match scene.render.method.as_str() {
+        "reference" => render_reference(&scene, scene.render.tolerance, "reference")?,
+        other => return Err(Failure::Other(format!("method {other} is not available in this build"))),
+    };
+    let tonemap = ToneMap::from_name(&scene.render.tonemap).expect("validated tone map");
+    let (exr, png) = output::write_both(&out.image, &a.output, scene.render.exposure, tonemap)?;
+    eprintln!(
+        "{}x{} {} in {:.2} s ({} GK intervals{}); wrote {} and {}",
+        scene.camera.width,
+        scene.camera.height,
+        scene.render.method,
+        out.seconds,
+        out.intervals,
+        if out.unconverged_pixels > 0 { format!(", {} pixels short of the tolerance", out.unconverged_pixels) } else { String::new() },
+        exr.display(),
+        png.display()
+    );
+    Ok(())
+}
