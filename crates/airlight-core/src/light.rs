@@ -201,12 +201,14 @@ mod tests {
             edge: 0.0,
             light_map: Some(Arc::new(tex)),
         };
+        // Directions through the texel centres: x / tan(cone) = ±1/2.
+        let h = 0.5 * 40f64.to_radians().tan();
         let dir = |x: f64, y: f64| DVec3::new(x, y, -1.0).normalize();
         let at = |x, y| light.emitted(dir(x, y), DVec3::ZERO);
-        assert!((at(0.3, 0.3) - Rgb::Y).length() < 1e-9, "up-right {:?}", at(0.3, 0.3));
-        assert!((at(-0.3, 0.3) - Rgb::X).length() < 1e-9);
-        assert!((at(-0.3, -0.3) - Rgb::Z).length() < 1e-9);
-        assert!((at(0.3, -0.3) - Rgb::ONE).length() < 1e-9);
+        assert!((at(h, h) - Rgb::Y).length() < 1e-9, "up-right {:?}", at(h, h));
+        assert!((at(-h, h) - Rgb::X).length() < 1e-9);
+        assert!((at(-h, -h) - Rgb::Z).length() < 1e-9);
+        assert!((at(h, -h) - Rgb::ONE).length() < 1e-9);
         // Outside the cone, nothing.
         assert_eq!(at(2.0, 0.0), Rgb::ZERO);
     }

@@ -17,7 +17,7 @@ pub enum Phase {
     /// Henyey and Greenstein (1941).
     HenyeyGreenstein { g: f64 },
     /// Schlick's rational approximation of Henyey-Greenstein (Blasi, Le Saëc and Schlick 1993),
-    /// with `k = 1.55 g - 0.55 g³`.
+    /// with `k = 1.55 g - 0.55 g³` (clamped to |k| <= 0.999).
     Schlick { g: f64 },
     /// Cornette and Shanks (1992): a Henyey-Greenstein lobe with a Rayleigh-like factor.
     CornetteShanks { g: f64 },
@@ -92,9 +92,11 @@ pub fn henyey_greenstein(g: f64, cos: f64) -> f64 {
     (1.0 - g * g) / (4.0 * PI * denom * denom.sqrt())
 }
 
-/// Schlick's `k` from the Henyey-Greenstein `g`: `k = 1.55 g - 0.55 g³`.
+/// Schlick's `k` from the Henyey-Greenstein `g`: `k = 1.55 g - 0.55 g³`. The fit passes
+/// |k| = 1 near |g| = 0.94, where the function stops being a density, so `k` is clamped to
+/// [-0.999, 0.999].
 pub fn schlick_k(g: f64) -> f64 {
-    1.55 * g - 0.55 * g * g * g
+    (1.55 * g - 0.55 * g * g * g).clamp(-0.999, 0.999)
 }
 
 /// Schlick: `p(cos) = (1 - k²) / (4π (1 - k cos)²)`. With `w = 1 - k c`,

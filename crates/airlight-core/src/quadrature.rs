@@ -217,8 +217,8 @@ mod tests {
     #[test]
     fn adaptive_resolves_a_sharp_peak() {
         // ∫_{-10}^{10} 1/(x² + w²) dx = (2/w) atan(10/w): a Lorentzian like the 1/s² peak.
-        let w = 1e-3;
-        let exact = 2.0 / w * (10.0 / w).atan();
+        let w: f64 = 1e-3;
+        let exact = 2.0 / w * (10.0f64 / w).atan();
         let tol = Tolerance { relative: 1e-8, absolute: 0.0, max_intervals: 100_000 };
         let r = integrate_sum(&mut |_, x| Rgb::splat(1.0 / (x * x + w * w)), &[(0, -10.0, 10.0)], &tol, Rgb::ZERO);
         assert!(r.converged);

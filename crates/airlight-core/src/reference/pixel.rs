@@ -165,11 +165,13 @@ impl Reference<'_> {
         for light in &self.scene.lights {
             match light {
                 Light::Point { position, .. } | Light::Spot { position, .. } => {
-                    let to_light = *position - origin;
+                    // Distances from the surface point itself; only the shadow ray starts
+                    // off the surface.
+                    let to_light = *position - x;
                     let dist = to_light.length();
                     let l = to_light / dist;
                     let cos = n.dot(l);
-                    if cos <= 0.0 || self.geometry.occluded(origin, l, 0.0, dist) {
+                    if cos <= 0.0 || self.geometry.occluded(origin, l, 0.0, dist - eps) {
                         continue;
                     }
                     let e = light.emitted(-l, x) * medium.transmittance(medium.length_inside(*position, x)) / (dist * dist);
