@@ -29,11 +29,14 @@ impl HdrImage {
     /// Writes float32 RGB OpenEXR, atomically.
     pub fn write_exr(&self, path: &Path) -> std::io::Result<()> {
         atomic_write(path, |tmp| {
-            exr::prelude::write_rgb_file(tmp, self.width, self.height, |x, y| {
-                let p = self.get(x, y);
+            use exr::prelude::*;
+            // Lossless ZIP compression of float32 RGB: exact values, about half the size.
+            let channels = SpecificChannels::rgb(|pos: Vec2<usize>| {
+                let p = self.get(pos.x(), pos.y());
                 (p.x as f32, p.y as f32, p.z as f32)
-            })
-            .map_err(std::io::Error::other)
+            });
+            let layer = Layer::new((self.width, self.height), LayerAttributes::named("radiance"), Encoding::SMALL_LOSSLESS, channels);
+            Image::from_layer(layer).write().to_file(tmp).map_err(std::io::Error::other)
         })
     }
 

@@ -156,14 +156,33 @@ impl Light {
             },
         }
     }
+}
 
-    /// Number of texels of the light map across its width (0 without a map): the reference cuts
-    /// each lit interval so that every piece spans only a few texels.
-    pub fn map_resolution(&self) -> usize {
+impl Light {
+    /// Whether the light's emission is zero on the whole piece of ray around `x`, where the
+    /// piece lies between two kinks of [`Light::emitted`] (so it is entirely inside or outside
+    /// the cone, the map rectangle and one bilinear cell of the map): outside a spot's cone, or on
+    /// a map cell whose four texels are black.
+    pub fn dark_between_kinks(&self, x: DVec3) -> bool {
         match self {
-            Light::Spot { light_map: Some(t), .. } => t.resolution(),
-            Light::Directional { light_map: Some(m), .. } => m.texture.resolution(),
-            _ => 0,
+            Light::Point { .. } => false,
+            Light::Spot { position, frame, cone, light_map, .. } => {
+                let w = (x - *position).normalize();
+                if w.dot(frame.forward) <= cone.cos() {
+                    return true;
+                }
+                match (light_map, spot_map_coords(frame, *cone, w)) {
+                    (Some(t), Some((s, tt))) => t.cell_is_zero(s, tt),
+                    _ => false,
+                }
+            }
+            Light::Directional { frame, light_map, .. } => match light_map {
+                None => false,
+                Some(m) => {
+                    let (s, t) = ortho_map_coords(frame, m, x);
+                    !((0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&t)) || m.texture.cell_is_zero(s, t)
+                }
+            },
         }
     }
 }

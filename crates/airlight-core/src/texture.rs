@@ -60,6 +60,14 @@ impl Texture {
         self.texels[y * self.width + x]
     }
 
+    /// Whether the four texels that `sample(s, t)` blends are all zero: then the map is zero on
+    /// the whole cell between those texel centres.
+    pub fn cell_is_zero(&self, s: f64, t: f64) -> bool {
+        let x0 = (s * self.width as f64 - 0.5).floor() as isize;
+        let y0 = (t * self.height as f64 - 0.5).floor() as isize;
+        [(0, 0), (1, 0), (0, 1), (1, 1)].iter().all(|&(dx, dy)| self.texel(x0 + dx, y0 + dy) == Rgb::ZERO)
+    }
+
     /// Bilinear sample at texture coordinates `(s, t)`, `s` from 0 (left edge) to 1 (right
     /// edge) and `t` from 0 (top edge) to 1 (bottom edge); texel centres sit at
     /// `((x + 0.5)/W, (y + 0.5)/H)` and the edge texels extend to the border.
@@ -72,12 +80,6 @@ impl Texture {
         let top = self.texel(x0, y0) * (1.0 - fx) + self.texel(x0 + 1, y0) * fx;
         let bottom = self.texel(x0, y0 + 1) * (1.0 - fx) + self.texel(x0 + 1, y0 + 1) * fx;
         top * (1.0 - fy) + bottom * fy
-    }
-
-    /// The larger of width and height, in texels: how finely a ray must be cut to see every
-    /// texel of the map.
-    pub fn resolution(&self) -> usize {
-        self.width.max(self.height)
     }
 }
 
@@ -99,6 +101,9 @@ mod tests {
         assert_eq!(t.sample(0.25, 0.5).x, 0.0);
         assert_eq!(t.sample(0.75, 0.5).x, 1.0);
         assert!((t.sample(0.5, 0.5).x - 0.5).abs() < 1e-12);
+        assert!(!t.cell_is_zero(0.5, 0.5));
+        let z = Texture::from_texels(3, 1, vec![Rgb::splat(0.0), Rgb::splat(0.0), Rgb::splat(1.0)]);
+        assert!(z.cell_is_zero(0.4, 0.5) && !z.cell_is_zero(0.6, 0.5));
         assert_eq!(t.sample(0.0, 0.5).x, 0.0);
         assert_eq!(t.sample(1.0, 0.5).x, 1.0);
     }

@@ -1,8 +1,10 @@
 //! `airlight bench reference`: how fast the CPU reference converges.
 //!
-//! Renders the scene once at a tight tolerance (the "truth"), then at each requested
-//! tolerance, and reports for each the wall time and the per-pixel relative error against the
-//! truth (maximum, 99th percentile, RMSE). This is a benchmark, never a test: times depend on
+//! Renders the scene once as the "truth": at a tight tolerance and with every smooth piece cut
+//! into `--truth-refine` parts before the adaptive quadrature starts, a differently discretised
+//! answer to the same integral. Then renders at each requested tolerance and reports for each
+//! the wall time and the per-pixel relative error against the truth (maximum, 99th percentile,
+//! RMSE). This is a benchmark, never a test: times depend on
 //! the machine.
 
 use crate::render::render_reference;
@@ -27,8 +29,11 @@ pub enum BenchWhat {
         #[arg(long, value_delimiter = ',', default_values_t = vec![1e-2, 1e-3, 1e-4])]
         tolerances: Vec<f64>,
         /// Tolerance of the render taken as the truth.
-        #[arg(long, default_value_t = 1e-6)]
+        #[arg(long, default_value_t = 1e-8)]
         truth: f64,
+        /// Parts each smooth piece of the truth is cut into before adapting.
+        #[arg(long, default_value_t = 4)]
+        truth_refine: usize,
         /// Write the table as JSON too.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -36,18 +41,18 @@ pub enum BenchWhat {
 }
 
 pub fn run(a: BenchArgs) -> Result<(), Failure> {
-    let BenchWhat::Reference { scene, tolerances, truth, json } = a.what;
+    let BenchWhat::Reference { scene, tolerances, truth, truth_refine, json } = a.what;
     let s = load_scene(&scene)?;
     let threads = rayon::current_num_threads();
-    eprintln!("rendering the truth at tolerance {truth:e}...");
-    let t = render_reference(&s, truth, "truth")?;
+    eprintln!("rendering the truth at tolerance {truth:e}, pieces cut in {truth_refine}...");
+    let t = render_reference(&s, truth, truth_refine, "truth")?;
     let mut rows = vec![(truth, t.seconds, None, t.unconverged_pixels, t.intervals)];
     for &tol in &tolerances {
-        let out = render_reference(&s, tol, &format!("tolerance {tol:e}"))?;
+        let out = render_reference(&s, tol, 1, &format!("tolerance {tol:e}"))?;
         rows.push((tol, out.seconds, Some(compare(&out.image, &t.image)), out.unconverged_pixels, out.intervals));
     }
     println!(
-        "reference on {} ({}x{}), {threads} thread(s); errors per pixel against the render at tolerance {truth:e}\n",
+        "reference on {} ({}x{}), {threads} thread(s); errors per pixel against the render at tolerance {truth:e} with pieces cut in {truth_refine}\n",
         scene.display(),
         s.camera.width,
         s.camera.height
@@ -69,7 +74,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
     }
     if let Some(path) = json {
         let text = format!(
-            "{{\"scene\": {:?}, \"width\": {}, \"height\": {}, \"threads\": {threads}, \"truth_tolerance\": {truth:e}, \"runs\": [\n  {}\n]}}\n",
+            "{{\"scene\": {:?}, \"width\": {}, \"height\": {}, \"threads\": {threads}, \"truth_tolerance\": {truth:e}, \"truth_refine\": {truth_refine}, \"runs\": [\n  {}\n]}}\n",
             scene.display().to_string(),
             s.camera.width,
             s.camera.height,

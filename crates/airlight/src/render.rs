@@ -79,8 +79,9 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<(), Failure>
 }
 
 /// Renders with the reference, with a progress bar (shown once the render has taken a second).
-pub fn render_reference(scene: &Scene, tolerance: f64, label: &str) -> Result<RenderOutput, Failure> {
-    let reference = Reference::new(scene, tolerance);
+pub fn render_reference(scene: &Scene, tolerance: f64, refine: usize, label: &str) -> Result<RenderOutput, Failure> {
+    let mut reference = Reference::new(scene, tolerance);
+    reference.refine = refine;
     let rows = scene.camera.height as u64;
     let bar = ProgressBar::with_draw_target(Some(rows), ProgressDrawTarget::hidden());
     bar.set_style(
@@ -111,7 +112,7 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
     let mut scene = load_scene(&a.scene)?;
     apply_overrides(&mut scene, &a)?;
     let out = match scene.render.method.as_str() {
-        "reference" => render_reference(&scene, scene.render.tolerance, "reference")?,
+        "reference" => render_reference(&scene, scene.render.tolerance, 1, "reference")?,
         other => return Err(Failure::Other(format!("method {other} is not available in this build"))),
     };
     let tonemap = ToneMap::from_name(&scene.render.tonemap).expect("validated tone map");

@@ -6,9 +6,10 @@
 //! shadow volumes ([`crate::geometry::shadow`]); the in-scattered radiance is then the sum over
 //! lights of integrals over those intervals, which a globally adaptive Gauss-Kronrod (7, 15)
 //! rule evaluates until its error estimate is below `tolerance * |pixel radiance|` in every
-//! channel ([`crate::quadrature::integrate_sum`]). The pieces are cut where the integrand has
-//! kinks (spot-cone edges, light-map borders) and, with a light map, so that no piece spans
-//! more than a couple of texels.
+//! channel ([`crate::quadrature::integrate_sum`]). The pieces are cut wherever the integrand
+//! has a kink: at the spot cone and its soft edge, at a map's border, and on every line of
+//! texel centres of a light map (bilinear interpolation kinks there), so each piece is smooth
+//! and the Gauss-Kronrod error estimate can be trusted.
 //!
 //! The `1/s²` peak of a point or spot light at the ray's closest approach is removed by a
 //! change of variables (the one behind Sun et al. 2005's closed form): with the foot of the
@@ -41,6 +42,10 @@ pub struct Reference<'a> {
     /// Shadow volumes of every primitive, per light (same order as `scene.lights`).
     pub volumes: Vec<ShadowVolumes>,
     pub tolerance: Tolerance,
+    /// Equal parts each smooth piece is cut into before the adaptive quadrature starts
+    /// (default 1). A render with `refine > 1` is a differently discretised answer of the same
+    /// integral: the benchmark uses it as the truth to measure convergence against.
+    pub refine: usize,
 }
 
 /// What a render produced.
@@ -66,7 +71,7 @@ impl<'a> Reference<'a> {
         let geometry = scene.geometry();
         let volumes = scene.lights.iter().map(|l| ShadowVolumes::new(l.origin(), &geometry.primitives)).collect();
         let tolerance = Tolerance { relative: relative_tolerance, absolute: 1e-12, max_intervals: 20_000 };
-        Reference { scene, geometry, volumes, tolerance }
+        Reference { scene, geometry, volumes, tolerance, refine: 1 }
     }
 
     /// Renders every pixel in parallel. `progress` is called with the number of rows done;

@@ -2,7 +2,7 @@
 //! integrals of every light.
 
 use super::Reference;
-use crate::light::{ortho_map_coords, spot_map_coords, Light};
+use crate::light::{ortho_map_coords, Light};
 use crate::quadrature::integrate_sum;
 use crate::Rgb;
 use glam::DVec3;
@@ -18,8 +18,10 @@ const SURFACE_EPSILON: f64 = 1e-7;
 /// Radiance along one ray and how its quadrature went.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PixelRadiance {
-    /// W/(m^2 sr), per channel.
+    /// W/(m^2 sr), per channel: `scattered` plus the attenuated surface or background.
     pub radiance: Rgb,
+    /// The in-scattered part alone (W/(m^2 sr)).
+    pub scattered: Rgb,
     pub converged: bool,
     pub intervals: usize,
 }
@@ -58,11 +60,11 @@ impl Reference<'_> {
 
         let sigma_s = medium.sigma_s();
         let Some((t0, t1)) = medium.ray_interval(o, d) else {
-            return PixelRadiance { radiance: known, converged: true, intervals: 0 };
+            return PixelRadiance { radiance: known, scattered: Rgb::ZERO, converged: true, intervals: 0 };
         };
         let t1 = t1.min(t_end);
         if sigma_s.max_element() == 0.0 || t1 <= t0 {
-            return PixelRadiance { radiance: known, converged: true, intervals: 0 };
+            return PixelRadiance { radiance: known, scattered: Rgb::ZERO, converged: true, intervals: 0 };
         }
 
         // The pieces of every light, and how each light is parametrised.
@@ -92,18 +94,22 @@ impl Reference<'_> {
                 knots.extend(cuts.iter().copied().filter(|&c| c > a && c < b));
                 knots.push(b);
                 for w in knots.windows(2) {
+                    // Any point inside the piece tells whether the light is dark on all of it.
+                    let inner = if w[1].is_finite() { 0.5 * (w[0] + w[1]) } else { w[0] + 1.0 + w[0].abs() };
+                    if light.dark_between_kinks(o + inner * d) {
+                        continue;
+                    }
                     let (ua, ub) = match param {
                         Param::Angle { t_f, v } => (angle(w[0], t_f, v), angle(w[1], t_f, v)),
                         Param::Distance => (w[0], w[1]),
                     };
-                    if ub <= ua {
-                        continue;
-                    }
-                    let n = self.map_pieces(light, param, o, d, ua, ub);
-                    for i in 0..n {
-                        let lo = ua + (ub - ua) * i as f64 / n as f64;
-                        let hi = ua + (ub - ua) * (i + 1) as f64 / n as f64;
-                        pieces.push((k, lo, hi));
+                    if ub > ua {
+                        let n = self.refine.max(1);
+                        for i in 0..n {
+                            let lo = ua + (ub - ua) * i as f64 / n as f64;
+                            let hi = if i + 1 == n { ub } else { ua + (ub - ua) * (i + 1) as f64 / n as f64 };
+                            pieces.push((k, lo, hi));
+                        }
                     }
                 }
             }
@@ -144,7 +150,7 @@ impl Reference<'_> {
             }
         };
         let r = integrate_sum(&mut integrand, &pieces, &self.tolerance, known);
-        PixelRadiance { radiance: known + r.value, converged: r.converged, intervals: r.intervals }
+        PixelRadiance { radiance: known + r.value, scattered: r.value, converged: r.converged, intervals: r.intervals }
     }
 
     /// Lambertian radiance leaving the surface point `x` towards `-d`:
@@ -189,40 +195,6 @@ impl Reference<'_> {
         }
         object.albedo * FRAC_1_PI * irradiance + object.emission
     }
-
-    /// How many equal pieces a piece `[ua, ub]` needs so that each spans at most about two
-    /// texels of the light's map (1 without a map), judged from 17 points along it.
-    fn map_pieces(&self, light: &Light, param: Param, o: DVec3, d: DVec3, ua: f64, ub: f64) -> usize {
-        let res = light.map_resolution();
-        if res == 0 {
-            return 1;
-        }
-        let coords = |u: f64| -> Option<(f64, f64)> {
-            match (light, param) {
-                (Light::Spot { position, frame, cone, .. }, Param::Angle { t_f, v }) => {
-                    let x = o + (t_f + v * u.tan()) * d;
-                    spot_map_coords(frame, *cone, (x - *position).normalize())
-                }
-                (Light::Directional { frame, light_map: Some(m), .. }, _) => Some(ortho_map_coords(frame, m, o + u * d)),
-                _ => None,
-            }
-        };
-        let samples = 16;
-        let mut texels = 0.0;
-        let mut prev = coords(ua);
-        for i in 1..=samples {
-            let cur = coords(ua + (ub - ua) * i as f64 / samples as f64);
-            if let (Some(p), Some(c)) = (prev, cur) {
-                // Only the part inside the map matters.
-                let inside = |q: (f64, f64)| (-0.1..=1.1).contains(&q.0) && (-0.1..=1.1).contains(&q.1);
-                if inside(p) || inside(c) {
-                    texels += ((c.0 - p.0).abs() + (c.1 - p.1).abs()) * res as f64;
-                }
-            }
-            prev = cur;
-        }
-        ((texels / 2.0).ceil() as usize).clamp(1, 512)
-    }
 }
 
 /// `θ = atan((t - t_f) / v)`, with `t = ∞` at π/2.
@@ -235,7 +207,9 @@ fn angle(t: f64, t_f: f64, v: f64) -> f64 {
 }
 
 /// Ray parameters where a light's emission has a kink or a jump: the spot's outer cone and
-/// the start of its edge (ray-cone intersections), and the border of a directional light's map.
+/// the start of its edge (ray-cone intersections), the border of a directional light's map, and
+/// the lines of texel centres of either light's map (where bilinear interpolation kinks), so
+/// that every piece the quadrature sees is smooth.
 fn kinks(light: &Light, o: DVec3, d: DVec3) -> Vec<f64> {
     let mut out = Vec::new();
     match light {
@@ -265,14 +239,44 @@ fn kinks(light: &Light, o: DVec3, d: DVec3) -> Vec<f64> {
                     out.push(-qc / qb);
                 }
             }
+            // A bilinear light map has kinks on the lines through texel centres. Projected from
+            // the light they are planes through it: column i, at x/tan(cone) = 2 s_i - 1, is
+            // (x - L)·(right - (2 s_i - 1) tan(cone) forward) = 0; row j likewise with up and
+            // 1 - 2 t_j. Cut where the ray crosses them inside the cone.
+            if let Light::Spot { light_map: Some(map), .. } = light {
+                let tc = cone.tan();
+                let (tw, th) = (map.width, map.height);
+                let cos_cone = cone.cos();
+                let columns = (0..tw).map(|i| frame.right - (2.0 * (i as f64 + 0.5) / tw as f64 - 1.0) * tc * frame.forward);
+                let rows = (0..th).map(|j| frame.up - (1.0 - 2.0 * (j as f64 + 0.5) / th as f64) * tc * frame.forward);
+                for n in columns.chain(rows) {
+                    let b = d.dot(n);
+                    if b != 0.0 {
+                        let t = -w.dot(n) / b;
+                        let x = w + t * d;
+                        if x.dot(a) >= cos_cone * x.length() * (1.0 - 1e-12) {
+                            out.push(t);
+                        }
+                    }
+                }
+            }
         }
         Light::Directional { frame, light_map: Some(m), .. } => {
-            // (x - c)·right = ±w/2 and (x - c)·up = ±h/2.
-            for (axis, half) in [(frame.right, 0.5 * m.size[0]), (frame.up, 0.5 * m.size[1])] {
+            // The border, (x - c)·right = ±w/2 and (x - c)·up = ±h/2, and every line of texel
+            // centres, (x - c)·right = (s_i - 1/2) w and (x - c)·up = (1/2 - t_j) h.
+            let (tw, th) = (m.texture.width, m.texture.height);
+            let columns = (0..tw).map(|i| ((i as f64 + 0.5) / tw as f64 - 0.5) * m.size[0]);
+            let rows = (0..th).map(|j| (0.5 - (j as f64 + 0.5) / th as f64) * m.size[1]);
+            let border = [(frame.right, 0.5 * m.size[0]), (frame.right, -0.5 * m.size[0]), (frame.up, 0.5 * m.size[1]), (frame.up, -0.5 * m.size[1])];
+            let planes = border.into_iter().chain(columns.map(|c| (frame.right, c))).chain(rows.map(|r| (frame.up, r)));
+            for (axis, offset) in planes {
                 let (a, b) = ((o - m.center).dot(axis), d.dot(axis));
                 if b != 0.0 {
-                    out.push((half - a) / b);
-                    out.push((-half - a) / b);
+                    let t = (offset - a) / b;
+                    let (s, tt) = ortho_map_coords(frame, m, o + t * d);
+                    if (-1e-9..=1.0 + 1e-9).contains(&s) && (-1e-9..=1.0 + 1e-9).contains(&tt) {
+                        out.push(t);
+                    }
                 }
             }
         }

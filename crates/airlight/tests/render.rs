@@ -1,0 +1,63 @@
+//! `airlight render` end to end: both files, the EXR holding the reference's radiance, and a
+//! clean stop on Ctrl-C.
+
+use airlight_core::image::HdrImage;
+use airlight_core::reference::Reference;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Duration;
+
+fn scenes() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes")
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("airlight-render-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn renders_exr_and_png_holding_the_reference_radiance() {
+    let dir = temp("small");
+    let out = dir.join("lamp.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_airlight"))
+        .args(["render", scenes().join("lamp.toml").to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "40", "--height", "30"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let png = image::open(&out).unwrap().to_rgb8();
+    assert_eq!(png.dimensions(), (40, 30));
+    let exr = HdrImage::read_exr(&dir.join("lamp.exr")).unwrap();
+    assert_eq!((exr.width, exr.height), (40, 30));
+    // The EXR holds the radiance of the ray through each pixel centre, as float32.
+    let mut scene = airlight_core::scene::load(&scenes().join("lamp.toml")).unwrap();
+    scene.camera.width = 40;
+    scene.camera.height = 30;
+    let r = Reference::new(&scene, 1e-4);
+    let f = scene.camera.frame();
+    for (i, j) in [(20, 12), (5, 25), (33, 4)] {
+        let want = r.radiance(scene.camera.position, scene.camera.pixel_direction(&f, i, j)).radiance;
+        let got = exr.get(i as usize, j as usize);
+        assert!((got - want).abs().max_element() <= 1e-6 * want.max_element().max(1e-3), "({i}, {j}): {got:?} vs {want:?}");
+    }
+    assert!(exr.pixels.iter().any(|p| p.max_element() > 0.01), "the lamp lights the image");
+}
+
+#[test]
+fn ctrl_c_stops_cleanly_and_writes_nothing() {
+    let dir = temp("cancel");
+    let out = dir.join("stage.png");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_airlight"))
+        .args(["render", scenes().join("stage.toml").to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "600", "--height", "900"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "exit status after Ctrl-C");
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.is_empty(), "nothing may be written: {left:?}");
+}
