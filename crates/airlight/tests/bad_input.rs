@@ -160,6 +160,32 @@ fn zero_length_and_parallel_vectors() {
 }
 
 #[test]
+fn quad_edges_and_box_extents() {
+    let text = base();
+    let quad = text.replace(
+        "shape = \"sphere\"\ncenter = [0.0, 2.0, 0.0]\nradius = 0.4",
+        "shape = \"quad\"\ncorner = [0.0, 2.0, 0.0]\nedge_u = [1.0, 0.0, 0.0]\nedge_v = [-2.0, 0.0, 0.0]",
+    );
+    let r = run("quad-parallel", &quad);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("objects[0].edge_v") && r.stderr.contains("parallel to edge_u"), "{}", r.stderr);
+    assert!(r.stderr.contains(":32: "), "the line of edge_v: {}", r.stderr);
+    let boxed = text.replace(
+        "shape = \"sphere\"\ncenter = [0.0, 2.0, 0.0]\nradius = 0.4",
+        "shape = \"box\"\nmin = [0.0, 0.0, 0.0]\nmax = [1.0, 0.0, 1.0]",
+    );
+    let r = run("box-flat", &boxed);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("objects[0].max") && r.stderr.contains("greater than min"), "{}", r.stderr);
+}
+
+#[test]
+fn integers_are_accepted_where_numbers_are_expected() {
+    let r = run("integers", &base().replace("fov_y_deg = 45.0", "fov_y_deg = 45").replace("cone_deg = 25.0", "cone_deg = 25"));
+    assert_eq!(r.code, 0, "{}", r.stderr);
+}
+
+#[test]
 fn cone_and_edge() {
     bad("cone95", "cone_deg = 25.0", "cone_deg = 95.0", "lights[0].cone_deg", Some(19), "(0, 90]");
     bad("cone0", "cone_deg = 25.0", "cone_deg = 0.0", "lights[0].cone_deg", Some(19), "(0, 90]");
