@@ -128,6 +128,14 @@ impl Validator<'_> {
         }
     }
 
+    /// Refuses the first present field of `fields` (name, present) as not applying to `what`.
+    fn none_of(&self, f: &dyn Fn(&str) -> String, fields: &[(&str, bool)], what: &str) -> R<()> {
+        match fields.iter().find(|(_, present)| *present) {
+            Some((name, _)) => Err(self.err(&f(name), format!("does not apply to {what}"))),
+            None => Ok(()),
+        }
+    }
+
     fn asset(&self, name: &str) -> PathBuf {
         let base = self.path.parent().unwrap_or(Path::new("."));
         base.join(name)
@@ -270,20 +278,20 @@ impl Validator<'_> {
         let what = format!("a {} light", l.kind);
         match l.kind.as_str() {
             "point" => {
-                for (name, present) in [
-                    ("direction", l.direction.is_some()),
-                    ("up", l.up.is_some()),
-                    ("irradiance", l.irradiance.is_some()),
-                    ("cone_deg", l.cone_deg.is_some()),
-                    ("edge_deg", l.edge_deg.is_some()),
-                    ("light_map", l.light_map.is_some()),
-                    ("light_map_size", l.light_map_size.is_some()),
-                    ("light_map_center", l.light_map_center.is_some()),
-                ] {
-                    if present {
-                        return Err(self.err(&f(name), format!("does not apply to {what}")));
-                    }
-                }
+                self.none_of(
+                    &f,
+                    &[
+                        ("direction", l.direction.is_some()),
+                        ("up", l.up.is_some()),
+                        ("irradiance", l.irradiance.is_some()),
+                        ("cone_deg", l.cone_deg.is_some()),
+                        ("edge_deg", l.edge_deg.is_some()),
+                        ("light_map", l.light_map.is_some()),
+                        ("light_map_size", l.light_map_size.is_some()),
+                        ("light_map_center", l.light_map_center.is_some()),
+                    ],
+                    &what,
+                )?;
                 let position = self.vec3(&f("position"), self.required(&f("position"), l.position, &what)?)?;
                 let intensity = self.non_negative(&f("intensity"), self.required(&f("intensity"), l.intensity, &what)?)?;
                 Ok(Light::Point { position, intensity })
@@ -314,16 +322,16 @@ impl Validator<'_> {
                 Ok(Light::Spot { position, frame, intensity, cone: cone.to_radians(), edge: edge.to_radians(), light_map })
             }
             "directional" => {
-                for (name, present) in [
-                    ("position", l.position.is_some()),
-                    ("intensity", l.intensity.is_some()),
-                    ("cone_deg", l.cone_deg.is_some()),
-                    ("edge_deg", l.edge_deg.is_some()),
-                ] {
-                    if present {
-                        return Err(self.err(&f(name), format!("does not apply to {what}")));
-                    }
-                }
+                self.none_of(
+                    &f,
+                    &[
+                        ("position", l.position.is_some()),
+                        ("intensity", l.intensity.is_some()),
+                        ("cone_deg", l.cone_deg.is_some()),
+                        ("edge_deg", l.edge_deg.is_some()),
+                    ],
+                    &what,
+                )?;
                 let direction = self.direction(&f("direction"), self.required(&f("direction"), l.direction, &what)?)?;
                 let frame = self.light_frame(i, direction, l.up)?;
                 let irradiance = self.non_negative(&f("irradiance"), self.required(&f("irradiance"), l.irradiance, &what)?)?;
