@@ -24,6 +24,7 @@ pub mod phase;
 pub mod quadrature;
 pub mod reference;
 pub mod scene;
+pub mod tables;
 pub mod texture;
 
 /// Linear RGB triple; each channel is one wavelength. Units depend on use (radiance, albedo...).

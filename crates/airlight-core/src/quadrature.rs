@@ -197,10 +197,13 @@ pub fn integrate_sum(
 }
 
 /// Sun, Ramamoorthi, Narasimhan and Nayar (2005)'s dimensionless function
-/// `F(a, b) = ∫_0^b exp(-a tan ξ) dξ`, for `a >= 0` and `0 <= b <= π/2`, by Gauss-Legendre on
-/// 256 panels (the integrand is smooth on the closed interval and falls to 0 at π/2 for a > 0).
+/// `F(a, b) = ∫_0^b exp(-a tan ξ) dξ`, for `a >= 0` and `0 <= b <= π/2`, by adaptive
+/// Gauss-Kronrod to 1e-14 relative. The integrand is smooth but, for small `a`, falls from 1 to
+/// 0 in a layer of width ~`a` below π/2, which a fixed rule would miss.
 pub fn sun_f(a: f64, b: f64) -> f64 {
-    gauss_legendre(|x| (-a * x.tan()).exp(), 0.0, b, 256)
+    let tol = Tolerance { relative: 1e-14, absolute: 1e-300, max_intervals: 100_000 };
+    let r = integrate_sum(&mut |_, x: f64| Rgb::splat((-a * x.tan()).exp()), &[(0, 0.0, b)], &tol, Rgb::ZERO);
+    r.value.x
 }
 
 #[cfg(test)]
