@@ -98,8 +98,12 @@ impl QDomain {
 }
 
 /// `v ∫_{u_a}^{u_b} σ_s p exp(-σ_t (s + u' - u_ref)) / s² du'`, by Gauss-Legendre in θ on
-/// `panels` panels (units 1/(m sr)).
+/// `panels` panels (units 1/(m sr)); a segment across the foot of the perpendicular (`u' = 0`,
+/// where the integrand in θ has its widest flank) is split there, as the GPU build does.
 pub fn h_segment(m: &QMedium, v: f64, u_a: f64, u_b: f64, u_ref: f64, panels: usize) -> Rgb {
+    if u_a < 0.0 && u_b > 0.0 {
+        return h_segment(m, v, u_a, 0.0, u_ref, panels) + h_segment(m, v, 0.0, u_b, u_ref, panels);
+    }
     let (ta, tb) = ((u_a / v).atan(), (u_b / v).atan());
     let mut out = Rgb::ZERO;
     for c in 0..3 {

@@ -1,0 +1,81 @@
+//! The GPU device: which adapter, which features.
+
+use std::fmt;
+
+/// Why no GPU could be used.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GpuError(pub String);
+
+impl fmt::Display for GpuError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} (use `--backend cpu` for the CPU reference)", self.0)
+    }
+}
+
+impl std::error::Error for GpuError {}
+
+/// A device and its queue, with what the adapter is.
+pub struct Gpu {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    /// Optional features this device was given (timestamp queries where offered).
+    pub features: wgpu::Features,
+}
+
+impl Gpu {
+    /// Takes the first adapter wgpu offers (high performance preferred; the backends can be
+    /// narrowed with the `WGPU_BACKEND` environment variable, e.g. `vulkan` or `gl`), asking
+    /// for timestamp queries where the adapter has them.
+    pub fn new() -> Result<Gpu, GpuError> {
+        pollster::block_on(Self::new_async())
+    }
+
+    async fn new_async() -> Result<Gpu, GpuError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: None,
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError(format!("no GPU adapter found: {e}")))?;
+        let info = adapter.get_info();
+        let features = adapter.features() & (wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES);
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("airlight device"),
+                required_features: features,
+                required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError(format!("the adapter {} refused a device: {e}", info.name)))?;
+        Ok(Gpu { device, queue, info, features })
+    }
+
+    /// "NAME (BACKEND)", for reports.
+    pub fn adapter_name(&self) -> String {
+        format!("{} ({:?})", self.info.name, self.info.backend)
+    }
+
+    /// For tests: the GPU, or None with a printed reason; a missing GPU is a failure instead when
+    /// `AIRLIGHT_REQUIRE_GPU=1` (as CI sets it).
+    pub fn for_tests() -> Option<Gpu> {
+        match Gpu::new() {
+            Ok(g) => {
+                eprintln!("GPU test on {}", g.adapter_name());
+                Some(g)
+            }
+            Err(e) if std::env::var("AIRLIGHT_REQUIRE_GPU").as_deref() == Ok("1") => {
+                panic!("AIRLIGHT_REQUIRE_GPU=1 but {e}")
+            }
+            Err(e) => {
+                eprintln!("skipping GPU test: {e}");
+                None
+            }
+        }
+    }
+}

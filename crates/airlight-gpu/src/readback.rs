@@ -1,0 +1,27 @@
+//! Reading a buffer back to the CPU.
+
+use crate::Gpu;
+
+/// Copies `source` (which must have `COPY_SRC` usage) into a mappable buffer and returns its
+/// bytes.
+pub fn read_buffer(gpu: &Gpu, source: &wgpu::Buffer) -> Vec<u8> {
+    let size = source.size();
+    let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback staging"),
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+    enc.copy_buffer_to_buffer(source, 0, &staging, 0, size);
+    gpu.queue.submit([enc.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    staging.map_async(wgpu::MapMode::Read, .., move |r| {
+        let _ = tx.send(r);
+    });
+    gpu.device.poll(wgpu::PollType::wait_indefinitely()).expect("the device answers");
+    rx.recv().expect("the map callback runs").expect("the buffer maps");
+    let bytes = staging.get_mapped_range(..).expect("mapped").to_vec();
+    staging.unmap();
+    bytes
+}
