@@ -72,6 +72,13 @@ pub struct QTable {
 }
 
 impl QDomain {
+    /// The default shape: 2048 x 128 texels (as many as 512 x 512, 4 MiB as RGBA32F). The
+    /// accuracy of slabs is set by the `u` resolution; 128 rows of the quadratic `v` axis are
+    /// plenty (measured in the tests: 2048 x 128 is 5 to 50 times more accurate than 256 x 256).
+    pub fn recommended(u_max: f64, v_max: f64) -> QDomain {
+        QDomain { u_max, v_max, nu: 2048, nv: 128 }
+    }
+
     /// `A` of `u = A sinh(B y)`, so that `y = 1` is `u_max`.
     pub fn u_scale(&self) -> f64 {
         self.u_max / U_STRETCH.sinh()
@@ -199,11 +206,9 @@ mod tests {
     }
 
     /// Between texels the table is interpolated. The worst relative error of `q` over slabs of
-    /// `dt` in `[dt_min, dt_max]` (m) for rays passing at least `v_min` from the light, at
-    /// 256 x 256 over u in [-20, 20] m and v in [0, 10] m.
-    fn worst_slab_error(v_min: f64, dt_min: f64, dt_max: f64) -> f64 {
-        let domain = QDomain { u_max: 20.0, v_max: 10.0, nu: 256, nv: 256 };
-        let t = QTable::build(domain, iso());
+    /// `dt` in `[dt_min, dt_max]` (m) for rays passing at least `v_min` from the light, for a
+    /// table over u in [-20, 20] m and v in [0, 10] m.
+    fn worst_slab_error(t: &QTable, v_min: f64, dt_min: f64, dt_max: f64) -> f64 {
         let m = iso();
         let mut worst: f64 = 0.0;
         for k in 0..400 {
@@ -222,32 +227,34 @@ mod tests {
         worst
     }
 
-    /// The interpolated cumulative table `H` against the closed form, at 256 x 256 over
-    /// u in [-20, 20] m and v in [0, 10] m, for rays passing at least 0.5 m from the light.
-    /// The slab errors it implies are printed, not asserted: they are what the GPU method must
-    /// improve on (see docs/method.md), and an unshadowed ray's slabs telescope to two lookups
-    /// of `H`, `(H(u_0) - e^{-σ T} H(u_n)) / v`.
+    /// Slabs from the interpolated table against the closed form. A thin slab reads the slope
+    /// of the interpolated cumulative table, so slabs are less accurate than whole rays (whose
+    /// slabs telescope to two lookups, `(H(u_0) - e^{-σ T} H(u_n)) / v`); the `u` resolution is
+    /// what sets both. Measured (and asserted with a margin) for the recommended 2048 x 128,
+    /// with 256 x 256 printed beside it for comparison.
     #[test]
-    fn interpolated_table_against_the_closed_form() {
-        let domain = QDomain { u_max: 20.0, v_max: 10.0, nu: 256, nv: 256 };
-        let t = QTable::build(domain, iso());
-        let m = iso();
-        let mut worst: f64 = 0.0;
-        for k in 0..2000 {
-            let a = (k as f64 * 0.618_033_988_75).fract();
-            let b = (k as f64 * 0.414_213_562_37).fract();
-            let (u, v) = (-19.0 + 38.0 * a, 0.5 + 9.5 * b * b);
-            let want = v * closed_q(m.sigma_t.y, m.sigma_s.y, u, v, 20.0 - u);
-            worst = worst.max(((t.h(u, v).y - want) / want).abs());
+    fn interpolated_slabs_against_the_closed_form() {
+        let mut rows = Vec::new();
+        for (nu, nv) in [(2048, 128), (256, 256)] {
+            let t = QTable::build(QDomain { u_max: 20.0, v_max: 10.0, nu, nv }, iso());
+            let e = [
+                worst_slab_error(&t, 0.5, 10.0, 30.0),
+                worst_slab_error(&t, 0.05, 10.0, 30.0),
+                worst_slab_error(&t, 0.5, 1.0, 2.0),
+                worst_slab_error(&t, 0.5, 0.05, 0.2),
+            ];
+            eprintln!(
+                "{nu} x {nv} q table, worst relative error: 10-30 m rays {:.1e} (v >= 0.5 m), {:.1e} (v >= 5 cm); 1-2 m slabs {:.1e}; 5-20 cm slabs {:.1e}",
+                e[0], e[1], e[2], e[3]
+            );
+            rows.push(e);
         }
-        eprintln!(
-            "256 x 256 q table: H within {worst:.1e}; q of 10-30 m rays within {:.1e} (v >= 0.5 m) and {:.1e} (v >= 5 cm), 1-2 m slabs {:.1e}, 5-20 cm slabs {:.1e}",
-            worst_slab_error(0.5, 10.0, 30.0),
-            worst_slab_error(0.05, 10.0, 30.0),
-            worst_slab_error(0.5, 1.0, 2.0),
-            worst_slab_error(0.5, 0.05, 0.2)
-        );
-        assert!(worst < 5e-3, "H interpolated within {worst}");
+        let e = rows[0];
+        assert!(e[0] < 1e-3 && e[1] < 5e-3, "whole rays: {e:?}");
+        assert!(e[2] < 5e-3, "1-2 m slabs: {e:?}");
+        assert!(e[3] < 1.5e-2, "5-20 cm slabs: {e:?}");
+        // The finer u axis is what buys the accuracy.
+        assert!(rows[1][2] > 10.0 * e[2]);
     }
 
     #[test]
