@@ -8,7 +8,7 @@ pub struct GpuError(pub String);
 
 impl fmt::Display for GpuError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} (use `--backend cpu` for the CPU reference)", self.0)
+        write!(f, "{} (use `--method reference` for the CPU reference)", self.0)
     }
 }
 
@@ -48,7 +48,7 @@ impl Gpu {
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("airlight device"),
                 required_features: features,
-                required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+                required_limits: adapter.limits(),
                 ..Default::default()
             })
             .await

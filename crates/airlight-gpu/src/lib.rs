@@ -7,12 +7,18 @@
 //!   there is none (the CPU reference is the way out).
 //! - [`q_table`]: the pre-integrated scattering table of Dobashi et al. (2002), built on the GPU
 //!   by the same cumulative rule as `airlight_core::tables::q_table` and tested against it.
+//! - [`gpu_scene`], [`shadow_maps`]: the scene as triangles and light records; distance-map
+//!   shadows (cube faces for point and spot lights, an orthographic face for directional ones).
+//! - [`dobashi2002`]: the paper's light-beam method (the `fused` pipeline).
 //!
-//! The sampling-plane renderers (`dobashi2002`, `dobashi2000`, `interleaved`, `raymarch`) build
-//! on these.
+//! Shaders: `physics.wgsl` (records and pure functions, twins of airlight-core's),
+//! `lookups.wgsl` (light maps, emission, shadows), then each pass's own file.
 
 pub mod device;
+pub mod dobashi2002;
+pub mod gpu_scene;
 pub mod q_table;
 mod readback;
+pub mod shadow_maps;
 
 pub use device::{Gpu, GpuError};

@@ -37,6 +37,16 @@ pub struct RenderArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// dobashi2002: sampling planes.
+    #[arg(long, default_value_t = airlight_gpu::dobashi2002::Settings::default().planes)]
+    pub planes: u32,
+    /// dobashi2002: sub-plane threshold, the most a sub-plane may carry as a fraction of the
+    /// pixel's unshadowed in-scattering.
+    #[arg(long, default_value_t = airlight_gpu::dobashi2002::Settings::default().epsilon)]
+    pub epsilon: f32,
+    /// dobashi2002: texels along a side of each shadow face.
+    #[arg(long, default_value_t = airlight_gpu::dobashi2002::Settings::default().shadow_resolution)]
+    pub shadow_resolution: u32,
 }
 
 /// Applies the command-line overrides to a loaded scene.
@@ -113,6 +123,19 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
     apply_overrides(&mut scene, &a)?;
     let out = match scene.render.method.as_str() {
         "reference" => render_reference(&scene, scene.render.tolerance, 1, "reference")?,
+        "dobashi2002" => {
+            let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
+            let settings = airlight_gpu::dobashi2002::Settings {
+                planes: a.planes,
+                epsilon: a.epsilon,
+                shadow_resolution: a.shadow_resolution,
+                ..Default::default()
+            };
+            let start = std::time::Instant::now();
+            let o = airlight_gpu::dobashi2002::render(&gpu, &scene, &settings);
+            eprintln!("dobashi2002 on {}", gpu.adapter_name());
+            RenderOutput { image: o.image, unconverged_pixels: 0, intervals: 0, seconds: start.elapsed().as_secs_f64() }
+        }
         other => return Err(Failure::Other(format!("method {other} is not available in this build"))),
     };
     let tonemap = ToneMap::from_name(&scene.render.tonemap).expect("validated tone map");

@@ -18,9 +18,9 @@ use glam::DVec3;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Render methods a scene may name. `reference` is the CPU renderer; the GPU methods arrive
-/// with the GPU crate.
-pub const METHODS: &[&str] = &["reference"];
+/// Render methods a scene may name: `reference` is the CPU reference, `dobashi2002` the
+/// paper's sampling-plane method on the GPU.
+pub const METHODS: &[&str] = &["reference", "dobashi2002"];
 /// Tone maps for the PNG display copy.
 pub const TONEMAPS: &[&str] = &["aces", "reinhard", "clamp"];
 /// Largest image side, in pixels.

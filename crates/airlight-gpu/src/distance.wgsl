@@ -1,0 +1,47 @@
+// A shadow face: the scene's triangles rasterised from a light into a distance map (R32Float):
+// |x - L| for point and spot lights, the distance along the light from the face's plane for a
+// directional light. Concatenated after physics.wgsl.
+
+@group(0) @binding(0) var<uniform> face: Face;
+
+struct VOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) @interpolate(flat) sphere: vec4<f32>,
+}
+
+@vertex
+fn vs(@location(0) position: vec3<f32>, @location(5) sphere: vec4<f32>) -> VOut {
+    var o: VOut;
+    o.clip = face.view_proj * vec4<f32>(position, 1.0);
+    o.world = position;
+    o.sphere = sphere;
+    return o;
+}
+
+@fragment
+fn fs(v: VOut) -> @location(0) vec4<f32> {
+    var x = v.world;
+    if v.sphere.w > 0.0 {
+        // The ray from the light (or along it) through this fragment, against the true sphere.
+        var o: vec3<f32>;
+        var dir: vec3<f32>;
+        if face.kind == 0u {
+            o = face.origin.xyz;
+            dir = normalize(v.world - o);
+        } else {
+            dir = face.forward.xyz;
+            o = v.world - dir * dot(v.world - face.origin.xyz, dir);
+        }
+        let t = sphere_hit(o, dir, v.sphere);
+        if t < 0.0 { discard; }
+        x = o + t * dir;
+    }
+    var d: f32;
+    if face.kind == 0u {
+        d = length(x - face.origin.xyz);
+    } else {
+        d = dot(x - face.origin.xyz, face.forward.xyz);
+    }
+    return vec4<f32>(d, 0.0, 0.0, 0.0);
+}

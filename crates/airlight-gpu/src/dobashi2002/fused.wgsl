@@ -1,0 +1,280 @@
+// dobashi2002, fused pipeline: one compute pass that, per pixel, walks the view-aligned
+// sampling planes back to front... in closed form: the slabs are independent (blending is
+// additive, the attenuation to the eye is inside c_k), so it sums them in any order.
+//
+// Per slab k (between the planes at view depths z_k, z_{k+1}, clipped to the medium and the
+// scene's depth) and per light:
+//   scattering   f_l = c_k q(u, v, Δt)               point and spot: the cumulative q table
+//                f_l = σ_s p E-slab closed form       directional (airlight_core::tables::directional)
+//   illumination f_h = 1/m_k Σ_j I_l(r_j) H(r_j)      m_k sub-planes: light map, cone, shadow map
+//                (ours: each sub-plane weighted by its own sub-slab's f_l from the same table)
+//   m_k = clamp(ceil(I_k / (ε I_pixel)), 1, cap)      the paper's rule, with ε relative to the
+//                                                     pixel's unshadowed estimate (ours)
+// Concatenated after physics.wgsl and lookups.wgsl.
+
+struct Params {
+    cam_position: vec4<f32>,
+    cam_forward: vec4<f32>,
+    cam_right: vec4<f32>,     // right * tan(fov/2) * W/H
+    cam_up: vec4<f32>,        // up * tan(fov/2)
+    background: vec4<f32>,
+    width: u32,
+    height: u32,
+    n_planes: u32,
+    cap: u32,                 // most sub-planes per slab
+    z_near: f32,
+    z_far: f32,
+    epsilon: f32,
+    n_lights: u32,
+    // q table: u in [-u_max, u_max] as u = A sinh(B y), v in [0, v_max] as v = v_max x^2.
+    u_max: f32,
+    v_max: f32,
+    nu: u32,
+    nv: u32,
+    stretch: f32,
+    v_floor: f32,
+    t_far: f32,               // end of unbounded rays that hit nothing (m)
+    _pad: f32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<uniform> medium: MediumParams;
+@group(0) @binding(2) var<storage, read> lights: array<Light>;
+@group(0) @binding(3) var<storage, read> faces: array<Face>;
+@group(0) @binding(4) var<storage, read> map_texels: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read> q_table: array<vec4<f32>>;
+@group(0) @binding(6) var distance_maps: texture_2d_array<f32>;
+@group(0) @binding(7) var surface: texture_2d<f32>;
+@group(0) @binding(8) var hit_t: texture_2d<f32>;
+@group(0) @binding(9) var<storage, read_write> out_image: array<vec4<f32>>;
+
+// airlight_core::tables::q_table::QTable::h: bilinear in the texel coordinates.
+fn q_h(u: f32, v: f32) -> vec3<f32> {
+    if u >= params.u_max { return vec3<f32>(0.0); }
+    let a = params.u_max / sinh(params.stretch);
+    let fx = clamp((asinh(u / a) / params.stretch + 1.0) * 0.5 * f32(params.nu - 1u), 0.0, f32(params.nu - 1u));
+    let fy = clamp(sqrt(max(v / params.v_max, 0.0)) * f32(params.nv - 1u), 0.0, f32(params.nv - 1u));
+    let i0 = min(u32(fx), params.nu - 2u);
+    let j0 = min(u32(fy), params.nv - 2u);
+    let tx = fx - f32(i0);
+    let ty = fy - f32(j0);
+    let r0 = j0 * params.nu;
+    let r1 = r0 + params.nu;
+    let top = mix(q_table[r0 + i0].xyz, q_table[r0 + i0 + 1u].xyz, tx);
+    let bottom = mix(q_table[r1 + i0].xyz, q_table[r1 + i0 + 1u].xyz, tx);
+    return mix(top, bottom, ty);
+}
+
+// airlight_core::tables::q_table::QTable::q: the slab [u, u + dt], per unit intensity.
+fn q_slab(u: f32, v: f32, dt: f32) -> vec3<f32> {
+    let vv = max(v, params.v_floor * params.v_max);
+    return (q_h(u, vv) - exp(-medium.sigma_t.xyz * dt) * q_h(u + dt, vv)) / vv;
+}
+
+// airlight_core::tables::directional::slab, per channel, times e^{-σ (t_a - t0)}:
+// ∫_{t_a}^{t_b} e^{-σ (t - t0)} e^{-σ (s_a + k (t - t_a))} dt.
+fn directional_slab(t0: f32, ta: f32, dt: f32, s_a: f32, k: f32) -> vec3<f32> {
+    let st = medium.sigma_t.xyz;
+    let front = exp(-st * ((ta - t0) + s_a));
+    let a = st * (1.0 + k);
+    var out: vec3<f32>;
+    for (var c = 0; c < 3; c++) {
+        let ad = a[c] * dt;
+        if abs(ad) < 1e-4 {
+            out[c] = front[c] * dt * (1.0 - 0.5 * ad);
+        } else {
+            out[c] = front[c] * (1.0 - exp(-ad)) / a[c];
+        }
+    }
+    return out;
+}
+
+// The part of the ray inside a spot light's outer cone (ours: the cone is the sharpest feature
+// of I_l, so slabs are clipped to it exactly rather than left to the sub-planes). A line meets a
+// single-nappe cone of half angle below 90° in one interval; its ends are among the roots of
+// ((w + t d)·a)² = cos²(cone) |w + t d|², w = o - L, and each piece between them is classified
+// at its middle. Returns (1, 0) when the ray misses the cone.
+fn inside_cone(l: Light, x: vec3<f32>, angle: f32) -> bool {
+    let w = x - l.position.xyz;
+    return dot(w, l.forward.xyz) >= cos(angle) * length(w);
+}
+
+fn cone_interval(l: Light, o: vec3<f32>, d: vec3<f32>, t0: f32, t1: f32, angle: f32) -> vec2<f32> {
+    if l.kind != 1u || angle >= 1.5707 {
+        return vec2<f32>(t0, t1);
+    }
+    let a = l.forward.xyz;
+    let w = o - l.position.xyz;
+    let c2 = cos(angle) * cos(angle);
+    let da = dot(d, a);
+    let wa = dot(w, a);
+    let qa = da * da - c2;
+    let qb = 2.0 * (da * wa - c2 * dot(d, w));
+    let qc = wa * wa - c2 * dot(w, w);
+    var knots = array<f32, 4>(t0, t0, t1, t1);
+    let disc = qb * qb - 4.0 * qa * qc;
+    if abs(qa) > 1e-12 && disc >= 0.0 {
+        let q = -0.5 * (qb + select(-1.0, 1.0, qb >= 0.0) * sqrt(disc));
+        let r1 = q / qa;
+        var r2 = r1;
+        if q != 0.0 { r2 = qc / q; }
+        knots[1] = clamp(min(r1, r2), t0, t1);
+        knots[2] = clamp(max(r1, r2), t0, t1);
+    } else if abs(qa) <= 1e-12 && qb != 0.0 {
+        let r = clamp(-qc / qb, t0, t1);
+        knots[1] = r;
+        knots[2] = r;
+    }
+    var lo = 1.0;
+    var hi = 0.0;
+    for (var i = 0; i < 3; i++) {
+        let a0 = knots[i];
+        let b0 = knots[i + 1];
+        if b0 <= a0 { continue; }
+        if inside_cone(l, o + 0.5 * (a0 + b0) * d, angle) {
+            if lo > hi { lo = a0; }
+            hi = b0;
+        }
+    }
+    return vec2<f32>(lo, hi);
+}
+
+// The scattering component of slab [ta, tb] for light l (per unit light power).
+fn scattering(l: Light, o: vec3<f32>, d: vec3<f32>, t0: f32, ta: f32, tb: f32) -> vec3<f32> {
+    let dt = tb - ta;
+    if l.kind == 2u {
+        let s_a = directional_inside(medium, o + ta * d, l.forward.xyz);
+        let s_b = directional_inside(medium, o + tb * d, l.forward.xyz);
+        let p = phase_eval(medium.model, medium.g, dot(l.forward.xyz, -d));
+        return medium.sigma_s.xyz * p * directional_slab(t0, ta, dt, s_a, (s_b - s_a) / dt);
+    }
+    let lp = l.position.xyz;
+    let t_f = dot(lp - o, d);
+    let v = length(lp - o - t_f * d);
+    let c_k = exp(-medium.sigma_t.xyz * (ta - t0));
+    var f = c_k * q_slab(ta - t_f, v, dt);
+    if medium.bounds_min.w != 0.0 {
+        // The table assumes the light's whole path lies in the medium; correct at the slab's
+        // middle for the part outside.
+        let x = o + 0.5 * (ta + tb) * d;
+        f *= exp(medium.sigma_t.xyz * (length(x - lp) - length_inside(medium, lp, x)));
+    }
+    return f;
+}
+
+// I_l H at a point of the ray: the light's emission towards x (with cone and light map) and
+// its visibility.
+fn illumination(l: Light, x: vec3<f32>) -> vec3<f32> {
+    let vis = visible(l, x, 1.5);
+    if vis == 0.0 { return vec3<f32>(0.0); }
+    if l.kind == 2u {
+        return emitted(l, l.forward.xyz, x);
+    }
+    return emitted(l, normalize(x - l.position.xyz), x);
+}
+
+fn max3(v: vec3<f32>) -> f32 {
+    return max(v.x, max(v.y, v.z));
+}
+
+@compute @workgroup_size(8, 8)
+fn render(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= params.width || id.y >= params.height { return; }
+    let ndc = vec2<f32>((f32(id.x) + 0.5) / f32(params.width) * 2.0 - 1.0, 1.0 - (f32(id.y) + 0.5) / f32(params.height) * 2.0);
+    let o = params.cam_position.xyz;
+    let d = normalize(params.cam_forward.xyz + ndc.x * params.cam_right.xyz + ndc.y * params.cam_up.xyz);
+    let texel = vec2<i32>(i32(id.x), i32(id.y));
+    let t_hit_raw = textureLoad(hit_t, texel, 0).x;
+    let hit = t_hit_raw > 0.0;
+    var t_hit = params.t_far;
+    if hit { t_hit = t_hit_raw; }
+
+    // The ray's extent in the medium.
+    var iv = vec2<f32>(0.0, params.t_far);
+    if medium.bounds_min.w != 0.0 {
+        iv = box_interval(o, d, medium.bounds_min.xyz, medium.bounds_max.xyz);
+    }
+    let t0 = iv.x;
+    let t1 = min(iv.y, t_hit);
+
+    // Surface or background, attenuated to the eye.
+    var radiance: vec3<f32>;
+    if hit {
+        radiance = textureLoad(surface, texel, 0).xyz * exp(-medium.sigma_t.xyz * length_inside(medium, o, o + t_hit * d));
+    } else {
+        var inside = max(iv.y - iv.x, 0.0);
+        if medium.bounds_min.w == 0.0 { inside = 1e30; }
+        radiance = params.background.xyz * select(exp(-medium.sigma_t.xyz * inside), vec3<f32>(1.0), medium.sigma_t.xyz == vec3<f32>(0.0));
+    }
+
+    if t1 > t0 && max3(medium.sigma_s.xyz) > 0.0 {
+        let cos_f = dot(d, params.cam_forward.xyz);
+        // First pass: the pixel's unshadowed estimate, for the sub-plane rule.
+        var estimate = 0.0;
+        for (var k = 0u; k < params.n_planes; k++) {
+            let za = params.z_near + (params.z_far - params.z_near) * f32(k) / f32(params.n_planes);
+            let zb = params.z_near + (params.z_far - params.z_near) * f32(k + 1u) / f32(params.n_planes);
+            let ta = max(za / cos_f, t0);
+            let tb = min(zb / cos_f, t1);
+            if tb <= ta { continue; }
+            for (var i = 0u; i < params.n_lights; i++) {
+                let cone = cone_interval(lights[i], o, d, t0, t1, lights[i].cone);
+                let ca = max(ta, cone.x);
+                let cb = min(tb, cone.y);
+                if cb <= ca { continue; }
+                estimate += max3(scattering(lights[i], o, d, t0, ca, cb) * lights[i].power.xyz);
+            }
+        }
+        let budget = max(params.epsilon * estimate, 1e-30);
+        // Second pass: each slab's illumination on its sub-planes.
+        var scattered = vec3<f32>(0.0);
+        for (var k = 0u; k < params.n_planes; k++) {
+            let za = params.z_near + (params.z_far - params.z_near) * f32(k) / f32(params.n_planes);
+            let zb = params.z_near + (params.z_far - params.z_near) * f32(k + 1u) / f32(params.n_planes);
+            let ta = max(za / cos_f, t0);
+            let tb = min(zb / cos_f, t1);
+            if tb <= ta { continue; }
+            for (var i = 0u; i < params.n_lights; i++) {
+                let l = lights[i];
+                let cone = cone_interval(l, o, d, t0, t1, l.cone);
+                let ca = max(ta, cone.x);
+                let cb = min(tb, cone.y);
+                if cb <= ca { continue; }
+                // Inside the inner cone (cone - edge) the profile is 1: split the slab there so the
+                // sub-planes only have the soft edge, the light map and the shadows to resolve.
+                var cuts = array<f32, 4>(ca, ca, cb, cb);
+                if l.kind == 1u && l.edge > 0.0 && l.edge < l.cone {
+                    let inner = cone_interval(l, o, d, ca, cb, l.cone - l.edge);
+                    if inner.y > inner.x {
+                        cuts[1] = inner.x;
+                        cuts[2] = inner.y;
+                    }
+                }
+                for (var p = 0; p < 3; p++) {
+                    let pa = cuts[p];
+                    let pb = cuts[p + 1];
+                    if pb <= pa { continue; }
+                    let f_l = scattering(l, o, d, t0, pa, pb);
+                    let intensity = max3(f_l * l.power.xyz);
+                    if intensity <= 0.0 { continue; }
+                    let m = u32(clamp(ceil(intensity / budget), 1.0, f32(params.cap)));
+                    if m == 1u {
+                        scattered += f_l * illumination(l, o + 0.5 * (pa + pb) * d);
+                        continue;
+                    }
+                    // Each sub-plane j stands for the sub-slab around it, whose scattering the
+                    // cumulative table gives as well (ours: a weighted rather than a plain mean
+                    // of I_l H, exact as m grows even where g varies across the slab).
+                    let h = (pb - pa) / f32(m);
+                    for (var j = 0u; j < m; j++) {
+                        let sa = pa + f32(j) * h;
+                        let r = sa + 0.5 * h;
+                        scattered += scattering(l, o, d, t0, sa, sa + h) * illumination(l, o + r * d);
+                    }
+                }
+            }
+        }
+        radiance += scattered;
+    }
+    out_image[id.y * params.width + id.x] = vec4<f32>(radiance, 1.0);
+}

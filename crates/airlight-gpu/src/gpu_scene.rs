@@ -1,0 +1,251 @@
+//! The scene as the GPU reads it: a triangle list with per-vertex shading data, the lights as
+//! records, the light maps as one texel buffer, and the extent that sizes tables and shadow maps.
+
+use airlight_core::geometry::Shape;
+use airlight_core::light::Light;
+use airlight_core::scene::Scene;
+use glam::{DVec3, Vec3};
+
+/// One vertex of the triangle list (every triangle has its own three vertices): position (m),
+/// the triangle's geometric normal, the object's albedo and emission, whether it is one-sided
+/// (quads), and for spheres the true sphere (centre, radius; radius 0 otherwise): spheres are
+/// drawn as a circumscribing polyhedron whose fragments intersect the true sphere exactly, so
+/// silhouettes, normals and shadows are the sphere's, not the facets'.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Vertex {
+    pub position: [f32; 3],
+    pub one_sided: f32,
+    pub normal: [f32; 3],
+    pub _pad0: f32,
+    pub albedo: [f32; 3],
+    pub _pad1: f32,
+    pub emission: [f32; 3],
+    pub _pad2: f32,
+    pub sphere: [f32; 4],
+}
+
+/// A light as the shaders read it (see `common.wgsl`'s `Light`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuLight {
+    /// 0 point, 1 spot, 2 directional.
+    pub kind: u32,
+    /// First layer of its shadow faces (6 for point and spot, 1 for directional).
+    pub first_face: u32,
+    /// Light map: first texel in the texel buffer, or -1 for none.
+    pub map_offset: i32,
+    pub _pad0: u32,
+    pub map_size: [u32; 2],
+    /// Spot: cone and edge half angles (rad).
+    pub cone: f32,
+    pub edge: f32,
+    pub position: [f32; 4],
+    /// Spot axis, or the directional light's direction of travel.
+    pub forward: [f32; 4],
+    pub right: [f32; 4],
+    pub up: [f32; 4],
+    /// Intensity (W/sr) or irradiance (W/m²).
+    pub power: [f32; 4],
+    /// Directional light map: centre (m) and, in w, unused.
+    pub map_center: [f32; 4],
+    /// Directional light map: width and height (m).
+    pub map_extent: [f32; 4],
+}
+
+/// Triangles of a UV sphere of `rings` x `2 rings` quads whose vertices lie on the sphere of
+/// `radius` (pass a radius enlarged by [`circumscribe`] to enclose the true sphere).
+fn sphere_triangles(center: DVec3, radius: f64, rings: usize) -> Vec<[DVec3; 3]> {
+    let segs = 2 * rings;
+    let p = |i: usize, j: usize| {
+        let th = std::f64::consts::PI * i as f64 / rings as f64;
+        let ph = 2.0 * std::f64::consts::PI * j as f64 / segs as f64;
+        center + radius * DVec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin())
+    };
+    let mut out = Vec::new();
+    for i in 0..rings {
+        for j in 0..segs {
+            let (a, b, c, d) = (p(i, j), p(i + 1, j), p(i + 1, j + 1), p(i, j + 1));
+            if i > 0 {
+                out.push([a, c, b]);
+            }
+            if i + 1 < rings {
+                out.push([a, d, c]);
+            }
+        }
+    }
+    out
+}
+
+/// The radius whose `rings`-ring UV sphere encloses the sphere of radius `r`: every facet of a
+/// UV sphere lies within `cos(π / rings)^2` of its vertex radius (the angular half-extent of a
+/// facet is at most π/rings along each of two axes).
+fn circumscribe(r: f64, rings: usize) -> f64 {
+    r / (std::f64::consts::PI / rings as f64).cos().powi(2)
+}
+
+/// The GPU form of a scene.
+pub struct GpuScene {
+    pub vertices: Vec<Vertex>,
+    pub lights: Vec<GpuLight>,
+    /// Linear RGB texels of every light map, each map row-major from the top.
+    pub map_texels: Vec<[f32; 4]>,
+    /// A box (m) holding the camera, the lights, the objects and the medium's bounds.
+    pub extent_min: DVec3,
+    pub extent_max: DVec3,
+}
+
+impl GpuScene {
+    pub fn new(scene: &Scene) -> GpuScene {
+        let mut vertices = Vec::new();
+        let mut lo = scene.camera.position;
+        let mut hi = scene.camera.position;
+        for prim in scene.primitives() {
+            let o = &scene.objects[prim.object];
+            let mut sphere = [0.0f32; 4];
+            let tris: Vec<[DVec3; 3]> = match prim.shape {
+                Shape::Sphere { center, radius } => {
+                    sphere = [center.x as f32, center.y as f32, center.z as f32, radius as f32];
+                    sphere_triangles(center, circumscribe(radius, 24), 24)
+                }
+                Shape::Parallelogram { corner, edge_u, edge_v } => {
+                    vec![[corner, corner + edge_u, corner + edge_u + edge_v], [corner, corner + edge_u + edge_v, corner + edge_v]]
+                }
+                Shape::Triangle { p0, p1, p2 } => vec![[p0, p1, p2]],
+            };
+            for t in tris {
+                let n = (t[1] - t[0]).cross(t[2] - t[0]);
+                if n.length_squared() == 0.0 {
+                    continue;
+                }
+                let n = n.normalize().as_vec3();
+                for p in t {
+                    lo = lo.min(p);
+                    hi = hi.max(p);
+                    vertices.push(Vertex {
+                        position: p.as_vec3().to_array(),
+                        one_sided: if prim.one_sided { 1.0 } else { 0.0 },
+                        normal: n.to_array(),
+                        _pad0: 0.0,
+                        albedo: o.albedo.as_vec3().to_array(),
+                        _pad1: 0.0,
+                        emission: o.emission.as_vec3().to_array(),
+                        _pad2: 0.0,
+                        sphere,
+                    });
+                }
+            }
+        }
+        if let Some(b) = &scene.medium.bounds {
+            lo = lo.min(b.min);
+            hi = hi.max(b.max);
+        }
+        let mut lights = Vec::new();
+        let mut map_texels: Vec<[f32; 4]> = Vec::new();
+        let mut face = 0u32;
+        let v4 = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
+        for l in &scene.lights {
+            let mut g = GpuLight {
+                kind: 0,
+                first_face: face,
+                map_offset: -1,
+                _pad0: 0,
+                map_size: [0, 0],
+                cone: 0.0,
+                edge: 0.0,
+                position: [0.0; 4],
+                forward: [0.0; 4],
+                right: [0.0; 4],
+                up: [0.0; 4],
+                power: [0.0; 4],
+                map_center: [0.0; 4],
+                map_extent: [0.0; 4],
+            };
+            let mut add_map = |g: &mut GpuLight, t: &airlight_core::texture::Texture| {
+                g.map_offset = map_texels.len() as i32;
+                g.map_size = [t.width as u32, t.height as u32];
+                map_texels.extend(t.texels.iter().map(|c| [c.x as f32, c.y as f32, c.z as f32, 0.0]));
+            };
+            match l {
+                Light::Point { position, intensity } => {
+                    g.kind = 0;
+                    g.position = v4(*position);
+                    g.power = v4(*intensity);
+                    face += 6;
+                    lo = lo.min(*position);
+                    hi = hi.max(*position);
+                }
+                Light::Spot { position, frame, intensity, cone, edge, light_map } => {
+                    g.kind = 1;
+                    g.position = v4(*position);
+                    g.forward = v4(frame.forward);
+                    g.right = v4(frame.right);
+                    g.up = v4(frame.up);
+                    g.power = v4(*intensity);
+                    g.cone = *cone as f32;
+                    g.edge = *edge as f32;
+                    if let Some(t) = light_map {
+                        add_map(&mut g, t);
+                    }
+                    face += 6;
+                    lo = lo.min(*position);
+                    hi = hi.max(*position);
+                }
+                Light::Directional { frame, irradiance, light_map } => {
+                    g.kind = 2;
+                    g.forward = v4(frame.forward);
+                    g.right = v4(frame.right);
+                    g.up = v4(frame.up);
+                    g.power = v4(*irradiance);
+                    if let Some(m) = light_map {
+                        add_map(&mut g, &m.texture);
+                        g.map_center = v4(m.center);
+                        g.map_extent = [m.size[0] as f32, m.size[1] as f32, 0.0, 0.0];
+                    }
+                    face += 1;
+                }
+            }
+            lights.push(g);
+        }
+        if map_texels.is_empty() {
+            map_texels.push([0.0; 4]);
+        }
+        let _ = Vec3::ZERO;
+        GpuScene { vertices, lights, map_texels, extent_min: lo, extent_max: hi }
+    }
+
+    /// Number of shadow faces (layers) all lights need.
+    pub fn face_count(&self) -> u32 {
+        self.lights.iter().map(|l| if l.kind == 2 { 1 } else { 6 }).sum()
+    }
+
+    /// Diagonal (m) of the extent.
+    pub fn diagonal(&self) -> f64 {
+        (self.extent_max - self.extent_min).length()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn circumscribed_tessellation_encloses_the_sphere() {
+        // Every facet's closest point to the centre lies at or outside the true radius.
+        let tris = sphere_triangles(DVec3::ZERO, circumscribe(1.0, 24), 24);
+        for t in &tris {
+            let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize();
+            assert!(n.dot(t[0]).abs() >= 1.0 - 1e-12, "a facet cuts into the sphere: {}", n.dot(t[0]));
+        }
+    }
+
+    #[test]
+    fn sphere_tessellation_is_closed_and_outward() {
+        let tris = sphere_triangles(DVec3::new(1.0, 2.0, 3.0), 0.5, 12);
+        let c = DVec3::new(1.0, 2.0, 3.0);
+        // Signed volume (divergence theorem) close to the sphere's, so the winding is outward.
+        let vol: f64 = tris.iter().map(|t| (t[0] - c).dot((t[1] - c).cross(t[2] - c)) / 6.0).sum();
+        let exact = 4.0 / 3.0 * std::f64::consts::PI * 0.125;
+        assert!(vol > 0.95 * exact && vol < exact, "volume {vol} vs {exact}");
+    }
+}

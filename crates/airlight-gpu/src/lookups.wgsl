@@ -1,0 +1,90 @@
+// Lookups shared by the shaders that bind `map_texels`, `faces` and `distance_maps`: light
+// maps, emission and shadows. Concatenated after physics.wgsl.
+
+// airlight_core::texture::Texture::sample: bilinear between texel centres, clamp to edge.
+fn map_sample(l: Light, s: f32, t: f32) -> vec3<f32> {
+    let w = i32(l.map_size.x);
+    let h = i32(l.map_size.y);
+    let x = s * f32(w) - 0.5;
+    let y = t * f32(h) - 0.5;
+    let x0 = floor(x);
+    let y0 = floor(y);
+    let fx = x - x0;
+    let fy = y - y0;
+    let ix = i32(x0);
+    let iy = i32(y0);
+    let a = map_texel(l, clamp(ix, 0, w - 1), clamp(iy, 0, h - 1), w);
+    let b = map_texel(l, clamp(ix + 1, 0, w - 1), clamp(iy, 0, h - 1), w);
+    let c = map_texel(l, clamp(ix, 0, w - 1), clamp(iy + 1, 0, h - 1), w);
+    let d = map_texel(l, clamp(ix + 1, 0, w - 1), clamp(iy + 1, 0, h - 1), w);
+    return mix(mix(a, b, fx), mix(c, d, fx), fy);
+}
+
+fn map_texel(l: Light, x: i32, y: i32, w: i32) -> vec3<f32> {
+    return map_texels[u32(l.map_offset + y * w + x)].xyz;
+}
+
+// airlight_core::light::Light::emitted: intensity along the unit direction w from a point or
+// spot light, or the irradiance a directional light brings to x, before attenuation and shadows.
+fn emitted(l: Light, w: vec3<f32>, x: vec3<f32>) -> vec3<f32> {
+    if l.kind == 0u {
+        return l.power.xyz;
+    }
+    if l.kind == 1u {
+        let c = clamp(dot(w, l.forward.xyz), -1.0, 1.0);
+        let profile = spot_profile(acos(c), l.cone, l.edge);
+        if profile == 0.0 { return vec3<f32>(0.0); }
+        var m = vec3<f32>(1.0);
+        if l.map_offset >= 0 {
+            let k = 1.0 / (c * tan(l.cone));
+            m = map_sample(l, 0.5 * (1.0 + dot(w, l.right.xyz) * k), 0.5 * (1.0 - dot(w, l.up.xyz) * k));
+        }
+        return l.power.xyz * profile * m;
+    }
+    if l.map_offset < 0 {
+        return l.power.xyz;
+    }
+    let r = x - l.map_center.xyz;
+    let s = 0.5 + dot(r, l.right.xyz) / l.map_extent.x;
+    let t = 0.5 - dot(r, l.up.xyz) / l.map_extent.y;
+    if s < 0.0 || s > 1.0 || t < 0.0 || t > 1.0 { return vec3<f32>(0.0); }
+    return l.power.xyz * map_sample(l, s, t);
+}
+
+// Whether x sees the light, from its distance maps; `bias_texels` widens the depth test by that
+// many texel footprints (surfaces need more than points in the medium).
+fn visible(l: Light, x: vec3<f32>, bias_texels: f32) -> f32 {
+    var face_index = l.first_face;
+    if l.kind != 2u {
+        let w = x - l.position.xyz;
+        let a = abs(w);
+        if a.x >= a.y && a.x >= a.z {
+            face_index += select(1u, 0u, w.x > 0.0);
+        } else if a.y >= a.z {
+            face_index += select(3u, 2u, w.y > 0.0);
+        } else {
+            face_index += select(5u, 4u, w.z > 0.0);
+        }
+    }
+    let f = faces[face_index];
+    let clip = f.view_proj * vec4<f32>(x, 1.0);
+    let ndc = clip.xyz / clip.w;
+    if ndc.x < -1.0 || ndc.x > 1.0 || ndc.y < -1.0 || ndc.y > 1.0 {
+        return 1.0;
+    }
+    let res = i32(f.resolution);
+    let px = clamp(i32((ndc.x * 0.5 + 0.5) * f32(res)), 0, res - 1);
+    let py = clamp(i32((0.5 - ndc.y * 0.5) * f32(res)), 0, res - 1);
+    let stored = textureLoad(distance_maps, vec2<i32>(px, py), i32(face_index), 0).x;
+    var dist: f32;
+    var footprint: f32;
+    if f.kind == 0u {
+        dist = length(x - f.origin.xyz);
+        footprint = dist * f.texel_angle;
+    } else {
+        dist = dot(x - f.origin.xyz, f.forward.xyz);
+        footprint = f.texel_angle;
+    }
+    return select(0.0, 1.0, stored >= dist - bias_texels * footprint);
+}
+

@@ -1,0 +1,112 @@
+// Shared by the GPU shaders: the records they read and the small pure functions of the
+// physics, each the WGSL twin of a function in airlight-core (named beside it).
+
+const PI: f32 = 3.14159265358979;
+
+struct Light {
+    kind: u32,            // 0 point, 1 spot, 2 directional
+    first_face: u32,      // first shadow face (6 for point and spot, 1 for directional)
+    map_offset: i32,      // first texel of its light map in `map_texels`, -1 for none
+    _pad0: u32,
+    map_size: vec2<u32>,
+    cone: f32,            // spot half angle (rad)
+    edge: f32,            // spot soft edge (rad)
+    position: vec4<f32>,
+    forward: vec4<f32>,   // spot axis / directional direction of travel
+    right: vec4<f32>,
+    up: vec4<f32>,
+    power: vec4<f32>,     // intensity W/sr, or irradiance W/m^2
+    map_center: vec4<f32>,
+    map_extent: vec4<f32>,
+}
+
+// One shadow face: a distance map rendered from the light. `kind` 0: the map holds the
+// distance |x - L|; 1: the distance along `forward` from the plane through `origin`.
+struct Face {
+    view_proj: mat4x4<f32>,
+    origin: vec4<f32>,
+    forward: vec4<f32>,
+    kind: u32,
+    resolution: u32,
+    texel_angle: f32,     // angular (kind 0) or linear (kind 1) size of a texel
+    _pad: f32,
+}
+
+struct MediumParams {
+    sigma_t: vec4<f32>,
+    sigma_s: vec4<f32>,
+    bounds_min: vec4<f32>,  // w = 1 when the medium is bounded
+    bounds_max: vec4<f32>,
+    model: u32,
+    g: f32,
+    _pad: vec2<f32>,
+}
+
+// airlight_core::phase::Phase::eval
+fn phase_eval(model: u32, g: f32, c: f32) -> f32 {
+    switch model {
+        case 0u: { return 1.0 / (4.0 * PI); }
+        case 1u: { return 3.0 / (16.0 * PI) * (1.0 + c * c); }
+        case 2u: {
+            let d = 1.0 + g * g - 2.0 * g * c;
+            return (1.0 - g * g) / (4.0 * PI * d * sqrt(d));
+        }
+        case 3u: {
+            let k = clamp(1.55 * g - 0.55 * g * g * g, -0.999, 0.999);
+            let d = 1.0 - k * c;
+            return (1.0 - k * k) / (4.0 * PI * d * d);
+        }
+        default: {
+            let d = 1.0 + g * g - 2.0 * g * c;
+            return 3.0 / (8.0 * PI) * (1.0 - g * g) * (1.0 + c * c) / ((2.0 + g * g) * d * sqrt(d));
+        }
+    }
+}
+
+// airlight_core::light::spot_profile
+fn spot_profile(theta: f32, cone: f32, edge: f32) -> f32 {
+    if theta >= cone { return 0.0; }
+    if theta <= cone - edge { return 1.0; }
+    return (cone - theta) / edge;
+}
+
+// airlight_core::geometry::Shape::intersect for a sphere (centre, radius): the nearest t >= 0,
+// or -1 when the ray misses.
+fn sphere_hit(o: vec3<f32>, d: vec3<f32>, sphere: vec4<f32>) -> f32 {
+    let p = o - sphere.xyz;
+    let hb = dot(d, p);
+    let c = dot(p, p) - sphere.w * sphere.w;
+    let disc = hb * hb - c;
+    if disc < 0.0 { return -1.0; }
+    let sq = sqrt(disc);
+    let t0 = -hb - sq;
+    if t0 >= 0.0 { return t0; }
+    let t1 = -hb + sq;
+    if t1 >= 0.0 { return t1; }
+    return -1.0;
+}
+
+// airlight_core::medium::Medium::ray_interval for a box: the slab test.
+fn box_interval(o: vec3<f32>, d: vec3<f32>, lo: vec3<f32>, hi: vec3<f32>) -> vec2<f32> {
+    let inv = 1.0 / d;
+    let t0 = (lo - o) * inv;
+    let t1 = (hi - o) * inv;
+    let tn = min(t0, t1);
+    let tf = max(t0, t1);
+    return vec2<f32>(max(max(max(tn.x, tn.y), tn.z), 0.0), min(min(tf.x, tf.y), tf.z));
+}
+
+// Length of the segment a -> b inside the medium (airlight_core::medium::Medium::length_inside).
+fn length_inside(m: MediumParams, a: vec3<f32>, b: vec3<f32>) -> f32 {
+    let len = length(b - a);
+    if m.bounds_min.w == 0.0 || len == 0.0 { return len; }
+    let iv = box_interval(a, (b - a) / len, m.bounds_min.xyz, m.bounds_max.xyz);
+    return max(min(iv.y, len) - iv.x, 0.0);
+}
+
+// The path of a directional light inside the medium before x (0 unbounded).
+fn directional_inside(m: MediumParams, x: vec3<f32>, w: vec3<f32>) -> f32 {
+    if m.bounds_min.w == 0.0 { return 0.0; }
+    let iv = box_interval(x, -w, m.bounds_min.xyz, m.bounds_max.xyz);
+    return max(iv.y - iv.x, 0.0);
+}

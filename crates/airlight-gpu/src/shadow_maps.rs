@@ -1,0 +1,200 @@
+//! Shadow maps as distance maps: for every point and spot light six cube faces, for every
+//! directional light one orthographic face fitted to the scene's extent, all layers of one
+//! R32Float texture array. A texel holds the distance from the light (or, for a directional
+//! light, from the face's plane along the light) to the nearest surface, so a point is lit when
+//! its own distance is not beyond the stored one.
+
+use crate::gpu_scene::{GpuScene, Vertex};
+use crate::Gpu;
+use glam::{Mat4, Vec3};
+use wgpu::util::DeviceExt;
+
+/// One face as the shaders read it (`physics.wgsl`'s `Face`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuFace {
+    pub view_proj: [[f32; 4]; 4],
+    pub origin: [f32; 4],
+    pub forward: [f32; 4],
+    pub kind: u32,
+    pub resolution: u32,
+    pub texel_angle: f32,
+    pub _pad: f32,
+}
+
+/// The faces of a scene's lights and the texture holding them.
+pub struct ShadowMaps {
+    pub faces: Vec<GpuFace>,
+    pub texture: wgpu::Texture,
+    pub view: wgpu::TextureView,
+}
+
+/// Cube-face directions and up vectors, in the order +x, -x, +y, -y, +z, -z (the order the
+/// shaders pick faces in).
+const CUBE: [(Vec3, Vec3); 6] = [
+    (Vec3::X, Vec3::Y),
+    (Vec3::NEG_X, Vec3::Y),
+    (Vec3::Y, Vec3::Z),
+    (Vec3::NEG_Y, Vec3::Z),
+    (Vec3::Z, Vec3::Y),
+    (Vec3::NEG_Z, Vec3::Y),
+];
+
+/// The faces of every light of `scene`, each `resolution` texels square.
+pub fn faces(scene: &GpuScene, resolution: u32) -> Vec<GpuFace> {
+    let diag = scene.diagonal().max(1e-3) as f32;
+    let centre = (0.5 * (scene.extent_min + scene.extent_max)).as_vec3();
+    let mut out = Vec::new();
+    for l in &scene.lights {
+        if l.kind == 2 {
+            let fwd = Vec3::from_slice(&l.forward[..3]);
+            let up = Vec3::from_slice(&l.up[..3]);
+            let r = 0.5 * diag * 1.01;
+            let origin = centre - fwd * r;
+            let view = Mat4::look_at_rh(origin, origin + fwd, up);
+            let proj = Mat4::orthographic_rh(-r, r, -r, r, 0.0, 2.0 * r);
+            out.push(GpuFace {
+                view_proj: (proj * view).to_cols_array_2d(),
+                origin: origin.extend(0.0).to_array(),
+                forward: fwd.extend(0.0).to_array(),
+                kind: 1,
+                resolution,
+                texel_angle: 2.0 * r / resolution as f32,
+                _pad: 0.0,
+            });
+        } else {
+            let p = Vec3::from_slice(&l.position[..3]);
+            let proj = Mat4::perspective_rh(std::f32::consts::FRAC_PI_2, 1.0, 1e-4 * diag, 4.0 * diag);
+            for (dir, up) in CUBE {
+                let view = Mat4::look_at_rh(p, p + dir, up);
+                out.push(GpuFace {
+                    view_proj: (proj * view).to_cols_array_2d(),
+                    origin: p.extend(0.0).to_array(),
+                    forward: dir.extend(0.0).to_array(),
+                    kind: 0,
+                    resolution,
+                    texel_angle: 2.0 / resolution as f32,
+                    _pad: 0.0,
+                });
+            }
+        }
+    }
+    out
+}
+
+impl ShadowMaps {
+    /// Renders every face of the scene's lights.
+    pub fn render(gpu: &Gpu, scene: &GpuScene, vertices: &wgpu::Buffer, resolution: u32) -> ShadowMaps {
+        let d = &gpu.device;
+        let faces = faces(scene, resolution);
+        let layers = (faces.len() as u32).max(1);
+        let texture = d.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shadow distance maps"),
+            size: wgpu::Extent3d { width: resolution, height: resolution, depth_or_array_layers: layers },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::R32Float,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let depth = d.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shadow depth scratch"),
+            size: wgpu::Extent3d { width: resolution, height: resolution, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Depth32Float,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        let depth_view = depth.create_view(&Default::default());
+        let source = format!("{}\n{}", include_str!("physics.wgsl"), include_str!("distance.wgsl"));
+        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("distance.wgsl"), source: wgpu::ShaderSource::Wgsl(source.into()) });
+        let pipeline = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow distance map"),
+            layout: None,
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<Vertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &[
+                        wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x3, offset: 0, shader_location: 0 },
+                        wgpu::VertexAttribute { format: wgpu::VertexFormat::Float32x4, offset: 64, shader_location: 5 },
+                    ],
+                })],
+            },
+            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: wgpu::TextureFormat::Depth32Float,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState { format: wgpu::TextureFormat::R32Float, blend: None, write_mask: wgpu::ColorWrites::ALL })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let n_vertices = scene.vertices.len() as u32;
+        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("shadow maps") });
+        for (i, f) in faces.iter().enumerate() {
+            let uniform = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("shadow face"),
+                contents: bytemuck::bytes_of(f),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("shadow face"),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }],
+            });
+            let layer = texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("shadow face layer"),
+                dimension: Some(wgpu::TextureViewDimension::D2),
+                base_array_layer: i as u32,
+                array_layer_count: Some(1),
+                ..Default::default()
+            });
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("shadow face"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &layer,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color { r: 1e30, g: 0.0, b: 0.0, a: 0.0 }), store: wgpu::StoreOp::Store },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if n_vertices > 0 {
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bind, &[]);
+                pass.set_vertex_buffer(0, vertices.slice(..));
+                pass.draw(0..n_vertices, 0..1);
+            }
+        }
+        gpu.queue.submit([enc.finish()]);
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("shadow distance maps"),
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        ShadowMaps { faces, texture, view }
+    }
+}

@@ -1,0 +1,118 @@
+// The camera pass: the scene's triangles from the camera, shaded as the reference shades them
+// (Lambertian, every light, shadows from the distance maps, attenuation on the light's leg),
+// with the hit distance beside. Concatenated after physics.wgsl and lookups.wgsl.
+
+struct CameraUniform {
+    view_proj: mat4x4<f32>,
+    position: vec4<f32>,
+    n_lights: u32,
+    surface_bias: f32,    // depth-test widening in texel footprints
+    _pad: vec2<f32>,
+}
+
+@group(0) @binding(0) var<uniform> cam: CameraUniform;
+@group(0) @binding(1) var<storage, read> lights: array<Light>;
+@group(0) @binding(2) var<storage, read> faces: array<Face>;
+@group(0) @binding(3) var<storage, read> map_texels: array<vec4<f32>>;
+@group(0) @binding(4) var distance_maps: texture_2d_array<f32>;
+@group(0) @binding(5) var<uniform> medium: MediumParams;
+
+struct VIn {
+    @location(0) position: vec3<f32>,
+    @location(1) one_sided: f32,
+    @location(2) normal: vec3<f32>,
+    @location(3) albedo: vec3<f32>,
+    @location(4) emission: vec3<f32>,
+    @location(5) sphere: vec4<f32>,
+}
+
+struct VOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) @interpolate(flat) normal: vec3<f32>,
+    @location(2) @interpolate(flat) albedo: vec3<f32>,
+    @location(3) @interpolate(flat) emission: vec3<f32>,
+    @location(4) @interpolate(flat) one_sided: f32,
+    @location(5) @interpolate(flat) sphere: vec4<f32>,
+}
+
+struct FragIn {
+    @builtin(position) frag: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) @interpolate(flat) normal: vec3<f32>,
+    @location(2) @interpolate(flat) albedo: vec3<f32>,
+    @location(3) @interpolate(flat) emission: vec3<f32>,
+    @location(4) @interpolate(flat) one_sided: f32,
+    @location(5) @interpolate(flat) sphere: vec4<f32>,
+}
+
+@vertex
+fn vs(v: VIn) -> VOut {
+    var o: VOut;
+    o.clip = cam.view_proj * vec4<f32>(v.position, 1.0);
+    o.world = v.position;
+    o.normal = v.normal;
+    o.albedo = v.albedo;
+    o.emission = v.emission;
+    o.one_sided = v.one_sided;
+    o.sphere = v.sphere;
+    return o;
+}
+
+struct FOut {
+    @location(0) radiance: vec4<f32>,
+    @location(1) hit: vec4<f32>,
+    @builtin(frag_depth) depth: f32,
+}
+
+@fragment
+fn fs(v: FragIn) -> FOut {
+    var o: FOut;
+    var x = v.world;
+    var normal = v.normal;
+    o.depth = v.frag.z;
+    if v.sphere.w > 0.0 {
+        // The camera ray through this fragment against the true sphere.
+        let dir = normalize(v.world - cam.position.xyz);
+        let t = sphere_hit(cam.position.xyz, dir, v.sphere);
+        if t < 0.0 { discard; }
+        x = cam.position.xyz + t * dir;
+        normal = (x - v.sphere.xyz) / v.sphere.w;
+        let clip = cam.view_proj * vec4<f32>(x, 1.0);
+        o.depth = clip.z / clip.w;
+    }
+    let to_eye = cam.position.xyz - x;
+    let t = length(to_eye);
+    o.hit = vec4<f32>(t, 0.0, 0.0, 0.0);
+    let facing = dot(normal, to_eye) >= 0.0;
+    if v.one_sided > 0.5 && !facing {
+        o.radiance = vec4<f32>(0.0, 0.0, 0.0, 1.0);
+        return o;
+    }
+    let n = select(-normal, normal, facing);
+    var irradiance = vec3<f32>(0.0);
+    for (var i = 0u; i < cam.n_lights; i++) {
+        let l = lights[i];
+        if l.kind == 2u {
+            let dir = -l.forward.xyz;
+            let c = dot(n, dir);
+            if c <= 0.0 { continue; }
+            let offset = faces[l.first_face].texel_angle * 2.0;
+            let vis = visible(l, x + n * offset, cam.surface_bias);
+            let e = emitted(l, l.forward.xyz, x) * exp(-medium.sigma_t.xyz * directional_inside(medium, x, l.forward.xyz));
+            irradiance += e * c * vis;
+        } else {
+            let to_light = l.position.xyz - x;
+            let dist = length(to_light);
+            let dir = to_light / dist;
+            let c = dot(n, dir);
+            if c <= 0.0 { continue; }
+            let offset = dist * faces[l.first_face].texel_angle * 2.0;
+            let vis = visible(l, x + n * offset, cam.surface_bias);
+            let e = emitted(l, -dir, x) * exp(-medium.sigma_t.xyz * length_inside(medium, l.position.xyz, x)) / (dist * dist);
+            irradiance += e * c * vis;
+        }
+    }
+    o.radiance = vec4<f32>(v.albedo / PI * irradiance + v.emission, 1.0);
+    return o;
+}

@@ -1,0 +1,96 @@
+//! dobashi2002 (fused) against the CPU reference on small scenes of each light type, on
+//! whatever GPU is present (lavapipe in CI). Thresholds are the measured errors with a margin
+//! (docs/results.md has the numbers); shadow-map edges are what keeps shadowed scenes from the
+//! 1 % RMSE target, so those assert the 99th percentile and report the RMSE.
+
+use airlight_core::metrics::{compare, ErrorStats};
+use airlight_core::reference::Reference;
+use airlight_core::scene::parse;
+use airlight_gpu::dobashi2002::{render, Settings};
+use airlight_gpu::Gpu;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+const CAMERA: &str = r#"
+[camera]
+position = [0.0, 1.0, 6.0]
+look_at = [0.0, 1.0, 0.0]
+fov_y_deg = 50.0
+width = 64
+height = 48
+"#;
+
+const MEDIUM: &str = r#"
+[medium]
+sigma_t = [0.1, 0.15, 0.2]
+albedo = [0.9, 0.9, 0.9]
+phase = { model = "henyey-greenstein", g = 0.3 }
+"#;
+
+fn errors(gpu: &Gpu, name: &str, text: &str) -> ErrorStats {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
+    let scene = parse(&path, text).unwrap_or_else(|e| panic!("{e}"));
+    let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
+    let image = render(gpu, &scene, &Settings::default()).image;
+    let e = compare(&image, &reference);
+    eprintln!(
+        "{name}: relative RMSE {:.2e}, p99 {:.2e}, max {:.2e} over {} pixels on {}",
+        e.relative_rmse,
+        e.p99,
+        e.max,
+        e.pixels,
+        gpu.adapter_name()
+    );
+    assert!(e.pixels > 100, "{name}: the scene must light the image");
+    e
+}
+
+#[test]
+fn point_light_unshadowed() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let text = format!("{CAMERA}{MEDIUM}[[lights]]\ntype = \"point\"\nposition = [0.3, 1.5, 0.0]\nintensity = [20.0, 20.0, 20.0]\n");
+    let e = errors(&gpu, "point", &text);
+    assert!(e.relative_rmse < 1e-3, "{e:?}");
+}
+
+#[test]
+fn spot_light_with_soft_edge() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let text = format!(
+        "{CAMERA}{MEDIUM}[[lights]]\ntype = \"spot\"\nposition = [0.3, 1.5, 0.0]\ndirection = [0.1, -1.0, 0.0]\nintensity = [20.0, 20.0, 20.0]\ncone_deg = 30.0\nedge_deg = 6.0\n"
+    );
+    let e = errors(&gpu, "spot", &text);
+    assert!(e.relative_rmse < 5e-3, "{e:?}");
+}
+
+#[test]
+fn directional_light_in_a_bounded_medium() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let text = format!(
+        "{CAMERA}{MEDIUM}bounds = {{ min = [-3.0, 0.0, -3.0], max = [3.0, 3.0, 3.0] }}\n[[lights]]\ntype = \"directional\"\ndirection = [0.3, -1.0, 0.2]\nirradiance = [3.0, 3.0, 3.0]\n"
+    );
+    let e = errors(&gpu, "directional", &text);
+    assert!(e.relative_rmse < 1e-3, "{e:?}");
+}
+
+#[test]
+fn light_map_projected_onto_a_wall_through_haze() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let text = format!(
+        "{CAMERA}{MEDIUM}[[lights]]\ntype = \"spot\"\nposition = [0.0, 1.0, 5.0]\ndirection = [0.0, 0.0, -1.0]\nintensity = [40.0, 40.0, 40.0]\ncone_deg = 20.0\nlight_map = \"textures/orientation.png\"\n\
+         [[objects]]\nshape = \"quad\"\ncorner = [-4.0, -2.0, -1.0]\nedge_u = [8.0, 0.0, 0.0]\nedge_v = [0.0, 6.0, 0.0]\nalbedo = [0.8, 0.8, 0.8]\n"
+    );
+    let e = errors(&gpu, "light map", &text);
+    assert!(e.relative_rmse < 1e-2 && e.p99 < 3e-2, "{e:?}");
+}
+
+#[test]
+fn shadows_of_a_sphere_and_a_floor() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let text = format!(
+        "{CAMERA}{MEDIUM}[[lights]]\ntype = \"point\"\nposition = [0.3, 1.5, 0.0]\nintensity = [20.0, 20.0, 20.0]\n\
+         [[objects]]\nshape = \"box\"\nmin = [-5.0, -0.1, -5.0]\nmax = [5.0, 0.0, 5.0]\n[[objects]]\nshape = \"sphere\"\ncenter = [0.3, 0.9, 0.0]\nradius = 0.3\n"
+    );
+    let e = errors(&gpu, "shadowed", &text);
+    assert!(e.p99 < 1e-2, "{e:?}");
+}
