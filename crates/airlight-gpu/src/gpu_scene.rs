@@ -66,10 +66,12 @@ fn sphere_triangles(center: DVec3, radius: f64, rings: usize) -> Vec<[DVec3; 3]>
     for i in 0..rings {
         for j in 0..segs {
             let (a, b, c, d) = (p(i, j), p(i + 1, j), p(i + 1, j + 1), p(i, j + 1));
-            if i > 0 {
+            // At the poles one of the two triangles of a quad collapses (a = d at the top,
+            // b = c at the bottom).
+            if i + 1 < rings {
                 out.push([a, c, b]);
             }
-            if i + 1 < rings {
+            if i > 0 {
                 out.push([a, d, c]);
             }
         }
@@ -241,11 +243,12 @@ mod tests {
 
     #[test]
     fn sphere_tessellation_is_closed_and_outward() {
-        let tris = sphere_triangles(DVec3::new(1.0, 2.0, 3.0), 0.5, 12);
+        let tris = sphere_triangles(DVec3::new(1.0, 2.0, 3.0), 0.5, 24);
         let c = DVec3::new(1.0, 2.0, 3.0);
-        // Signed volume (divergence theorem) close to the sphere's, so the winding is outward.
+        // Signed volume (divergence theorem) just below the sphere's, so the polyhedron is
+        // closed, inscribed and wound outwards.
         let vol: f64 = tris.iter().map(|t| (t[0] - c).dot((t[1] - c).cross(t[2] - c)) / 6.0).sum();
         let exact = 4.0 / 3.0 * std::f64::consts::PI * 0.125;
-        assert!(vol > 0.95 * exact && vol < exact, "volume {vol} vs {exact}");
+        assert!(vol > 0.98 * exact && vol < exact, "volume {vol} vs {exact}");
     }
 }
