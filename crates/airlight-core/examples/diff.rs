@@ -13,6 +13,13 @@ fn main() {
         let (t, r) = (x.get(i, j), y.get(i, j));
         println!("  pixel ({i}, {j}): test {:?} ref {:?} ratio {:.4}", t.to_array(), r.to_array(), t.x / r.x);
     }
+    if let Ok(row) = std::env::var("ROW") {
+        let j: usize = row.parse().unwrap();
+        for i in (0..x.width).step_by(8) {
+            let (t, r) = (x.get(i, j), y.get(i, j));
+            println!("  row {j} col {i}: test {:.4e} ref {:.4e} ratio {:.4}", t.x, r.x, t.x / r.x);
+        }
+    }
     if let Some(out) = a.get(3) {
         let mut heat = HdrImage::new(x.width, x.height);
         for (i, e) in e.iter().enumerate() {

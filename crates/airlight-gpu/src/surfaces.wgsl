@@ -6,8 +6,9 @@ struct CameraUniform {
     view_proj: mat4x4<f32>,
     position: vec4<f32>,
     n_lights: u32,
-    surface_bias: f32,    // depth-test widening in texel footprints
-    _pad: vec2<f32>,
+    surface_bias: f32,    // depth-test widening, in texel footprints
+    normal_offset: f32,   // shadow lookups start this many texel footprints off the surface
+    _pad: f32,
 }
 
 @group(0) @binding(0) var<uniform> cam: CameraUniform;
@@ -97,7 +98,7 @@ fn fs(v: FragIn) -> FOut {
             let dir = -l.forward.xyz;
             let c = dot(n, dir);
             if c <= 0.0 { continue; }
-            let offset = faces[l.first_face].texel_angle * 2.0;
+            let offset = faces[l.first_face].texel_angle * cam.normal_offset;
             let vis = visible(l, x + n * offset, cam.surface_bias);
             let e = emitted(l, l.forward.xyz, x) * exp(-medium.sigma_t.xyz * directional_inside(medium, x, l.forward.xyz));
             irradiance += e * c * vis;
@@ -107,7 +108,7 @@ fn fs(v: FragIn) -> FOut {
             let dir = to_light / dist;
             let c = dot(n, dir);
             if c <= 0.0 { continue; }
-            let offset = dist * faces[l.first_face].texel_angle * 2.0;
+            let offset = dist * faces[l.first_face].texel_angle * cam.normal_offset;
             let vis = visible(l, x + n * offset, cam.surface_bias);
             let e = emitted(l, -dir, x) * exp(-medium.sigma_t.xyz * length_inside(medium, l.position.xyz, x)) / (dist * dist);
             irradiance += e * c * vis;

@@ -92,5 +92,5 @@ fn shadows_of_a_sphere_and_a_floor() {
          [[objects]]\nshape = \"box\"\nmin = [-5.0, -0.1, -5.0]\nmax = [5.0, 0.0, 5.0]\n[[objects]]\nshape = \"sphere\"\ncenter = [0.3, 0.9, 0.0]\nradius = 0.3\n"
     );
     let e = errors(&gpu, "shadowed", &text);
-    assert!(e.p99 < 1e-2, "{e:?}");
+    assert!(e.relative_rmse < 2e-2 && e.p99 < 1e-2, "{e:?}");
 }

@@ -38,11 +38,18 @@ pub struct Settings {
     pub cap: u32,
     /// Texels along a side of each shadow face.
     pub shadow_resolution: u32,
+    /// Surfaces: the shadow test accepts a stored distance this many texel footprints short of
+    /// the point's own (against self-shadowing).
+    pub surface_bias: f32,
+    /// Surfaces: shadow lookups start this many texel footprints off the surface along its
+    /// normal. Larger values leak light past shadow edges at grazing light; the default was
+    /// chosen on the bundled scenes (docs/results.md).
+    pub normal_offset: f32,
 }
 
 impl Default for Settings {
     fn default() -> Self {
-        Settings { planes: 32, epsilon: 0.002, cap: 64, shadow_resolution: 1024 }
+        Settings { planes: 32, epsilon: 0.002, cap: 64, shadow_resolution: 1024, surface_bias: 1.0, normal_offset: 0.25 }
     }
 }
 
@@ -65,7 +72,8 @@ struct CameraUniform {
     position: [f32; 4],
     n_lights: u32,
     surface_bias: f32,
-    _pad: [f32; 2],
+    normal_offset: f32,
+    _pad: f32,
 }
 
 #[repr(C)]
@@ -177,8 +185,9 @@ pub fn render(gpu: &Gpu, scene: &Scene, s: &Settings) -> Output {
         view_proj: (proj * view).to_cols_array_2d(),
         position: v4(cam.position),
         n_lights: gs.lights.len() as u32,
-        surface_bias: 2.0,
-        _pad: [0.0; 2],
+        surface_bias: s.surface_bias,
+        normal_offset: s.normal_offset,
+        _pad: 0.0,
     };
     let cam_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("camera"), contents: bytemuck::bytes_of(&cam_uniform), usage: wgpu::BufferUsages::UNIFORM });
     let target = |label, format| {
