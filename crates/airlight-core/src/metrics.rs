@@ -56,6 +56,18 @@ pub fn compare(test: &HdrImage, reference: &HdrImage) -> ErrorStats {
     ErrorStats { relative_rmse: rmse, p99: percentile(&e, 0.99), max: e.last().copied().unwrap_or(0.0), pixels: n }
 }
 
+/// A heat map of the per-pixel relative error, for display (write it with the `clamp` tone map):
+/// black below 1e-4 (and where the reference is negligible), through red at 1e-2, to yellow at
+/// 1 and above, on a log scale.
+pub fn heat_map(test: &HdrImage, reference: &HdrImage) -> HdrImage {
+    let mut heat = HdrImage::new(reference.width, reference.height);
+    for (p, e) in heat.pixels.iter_mut().zip(relative_errors(test, reference)) {
+        let l = ((e.unwrap_or(0.0).max(1e-4)).log10() + 4.0) / 4.0;
+        *p = crate::Rgb::new((2.0 * l).clamp(0.0, 1.0), (2.0 * l - 1.0).clamp(0.0, 1.0), 0.0);
+    }
+    heat
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

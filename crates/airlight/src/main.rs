@@ -1,10 +1,11 @@
-//! `airlight`: render scenes, and measure the reference.
+//! `airlight`: render scenes, compare methods, and measure them.
 //!
 //! Exit status: 0 on success, 2 for bad input (the scene or an asset; the message names the
 //! file, the field and the line), 1 for other failures (e.g. an output file that cannot be
 //! written), 130 when stopped with Ctrl-C (no output file is written).
 
 mod bench;
+mod compare;
 mod output;
 mod render;
 
@@ -31,6 +32,8 @@ enum Command {
         /// Scene file (TOML).
         scene: std::path::PathBuf,
     },
+    /// Compare methods with the reference: GPU time, relative RMSE, 99th percentile, heat maps.
+    Compare(compare::CompareArgs),
     /// Benchmarks (not tests): the reference's time and convergence.
     Bench(bench::BenchArgs),
 }
@@ -60,6 +63,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => render::run(args),
         Command::Check { scene } => check(&scene),
+        Command::Compare(args) => compare::run(args),
         Command::Bench(args) => bench::run(args),
     };
     match result {

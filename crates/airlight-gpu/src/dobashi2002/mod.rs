@@ -113,6 +113,31 @@ pub struct Output {
     pub z_range: (f64, f64),
 }
 
+/// A prepared render: tables, shadow maps, pipelines and targets for one scene and settings;
+/// [`Renderer::frame`] draws a frame (the camera pass and the scattering pass) and can be
+/// called again to time it.
+pub struct Renderer<'g> {
+    gpu: &'g Gpu,
+    width: u32,
+    height: u32,
+    z_range: (f64, f64),
+    vertices: wgpu::Buffer,
+    n_vertices: u32,
+    surf_pipeline: wgpu::RenderPipeline,
+    surf_bind: wgpu::BindGroup,
+    surface_view: wgpu::TextureView,
+    hit_view: wgpu::TextureView,
+    depth_view: wgpu::TextureView,
+    pipeline: wgpu::ComputePipeline,
+    bind: wgpu::BindGroup,
+    out: wgpu::Buffer,
+    timing: Option<(wgpu::QuerySet, wgpu::Buffer)>,
+    // Kept alive for the bind groups.
+    _keep: Vec<wgpu::Buffer>,
+    _shadows: ShadowMaps,
+    _table: GpuQTable,
+}
+
 /// The depth range (m, along the camera's forward axis) the planes must cover, and the end of
 /// unbounded rays.
 fn depth_range(scene: &Scene, gs: &GpuScene) -> (f64, f64, f64) {
@@ -138,8 +163,16 @@ fn depth_range(scene: &Scene, gs: &GpuScene) -> (f64, f64, f64) {
     }
 }
 
-/// Renders `scene` with the method.
+/// Renders `scene` with the method: prepares it and draws one frame.
 pub fn render(gpu: &Gpu, scene: &Scene, s: &Settings) -> Output {
+    let r = Renderer::new(gpu, scene, s);
+    r.frame();
+    Output { image: r.image(), z_range: r.z_range }
+}
+
+impl<'g> Renderer<'g> {
+    /// Builds the q table and the shadow maps, and prepares the passes.
+    pub fn new(gpu: &'g Gpu, scene: &Scene, s: &Settings) -> Renderer<'g> {
     let d = &gpu.device;
     let cam = &scene.camera;
     let (w, h) = (cam.width, cam.height);
@@ -262,33 +295,6 @@ pub fn render(gpu: &Gpu, scene: &Scene, s: &Settings) -> Output {
             wgpu::BindGroupEntry { binding: 5, resource: medium.as_entire_binding() },
         ],
     });
-    let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dobashi2002") });
-    {
-        let clear = |c: f64| wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color { r: c, g: 0.0, b: 0.0, a: 0.0 }), store: wgpu::StoreOp::Store };
-        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("camera pass"),
-            color_attachments: &[
-                Some(wgpu::RenderPassColorAttachment { view: &surface_view, depth_slice: None, resolve_target: None, ops: clear(0.0) }),
-                Some(wgpu::RenderPassColorAttachment { view: &hit_view, depth_slice: None, resolve_target: None, ops: clear(-1.0) }),
-            ],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth_view,
-                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        if !gs.vertices.is_empty() {
-            pass.set_pipeline(&surf_pipeline);
-            pass.set_bind_group(0, &surf_bind, &[]);
-            pass.set_vertex_buffer(0, vertices.slice(..));
-            pass.draw(0..gs.vertices.len() as u32, 0..1);
-        }
-    }
-    gpu.queue.submit([enc.finish()]);
-
     // The scattering table.
     let u_max = 1.5 * (t_far.max(z_far) + gs.diagonal());
     let domain = QDomain::recommended(u_max, gs.diagonal().max(1e-3));
@@ -354,19 +360,103 @@ pub fn render(gpu: &Gpu, scene: &Scene, s: &Settings) -> Output {
             wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() },
         ],
     });
-    let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dobashi2002 fused") });
-    {
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("dobashi2002 fused"), timestamp_writes: None });
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
+    let timing = gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY).then(|| {
+        let set = d.create_query_set(&wgpu::QuerySetDescriptor { label: Some("dobashi2002 timestamps"), ty: wgpu::QueryType::Timestamp, count: 2 });
+        let resolve = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("dobashi2002 timestamps"),
+            size: 16,
+            usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        (set, resolve)
+    });
+    Renderer {
+        gpu,
+        width: w,
+        height: h,
+        z_range: (z_near, z_far),
+        vertices,
+        n_vertices: gs.vertices.len() as u32,
+        surf_pipeline,
+        surf_bind,
+        surface_view,
+        hit_view,
+        depth_view,
+        pipeline,
+        bind,
+        out,
+        timing,
+        _keep: vec![lights, maps, faces, medium, cam_buffer, params_buffer],
+        _shadows: shadows,
+        _table: table,
     }
-    gpu.queue.submit([enc.finish()]);
-    let bytes = read_buffer(gpu, &out);
-    let px: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
-    let mut image = HdrImage::new(w as usize, h as usize);
-    for (i, p) in px.iter().enumerate() {
-        image.pixels[i] = Rgb::new(p[0] as f64, p[1] as f64, p[2] as f64);
     }
-    Output { image, z_range: (z_near, z_far) }
+
+    /// Draws a frame: the camera pass, then the fused scattering pass. Returns the GPU time of
+    /// both (ms, from timestamp queries) where the adapter has them.
+    pub fn frame(&self) -> Option<f64> {
+        let d = &self.gpu.device;
+        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dobashi2002 frame") });
+        {
+            let clear = |c: f64| wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color { r: c, g: 0.0, b: 0.0, a: 0.0 }), store: wgpu::StoreOp::Store };
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("camera pass"),
+                color_attachments: &[
+                    Some(wgpu::RenderPassColorAttachment { view: &self.surface_view, depth_slice: None, resolve_target: None, ops: clear(0.0) }),
+                    Some(wgpu::RenderPassColorAttachment { view: &self.hit_view, depth_slice: None, resolve_target: None, ops: clear(-1.0) }),
+                ],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.depth_view,
+                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: self.timing.as_ref().map(|(set, _)| wgpu::RenderPassTimestampWrites {
+                    query_set: set,
+                    beginning_of_pass_write_index: Some(0),
+                    end_of_pass_write_index: None,
+                }),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if self.n_vertices > 0 {
+                pass.set_pipeline(&self.surf_pipeline);
+                pass.set_bind_group(0, &self.surf_bind, &[]);
+                pass.set_vertex_buffer(0, self.vertices.slice(..));
+                pass.draw(0..self.n_vertices, 0..1);
+            }
+        }
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("dobashi2002 fused"),
+                timestamp_writes: self.timing.as_ref().map(|(set, _)| wgpu::ComputePassTimestampWrites {
+                    query_set: set,
+                    beginning_of_pass_write_index: None,
+                    end_of_pass_write_index: Some(1),
+                }),
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.bind, &[]);
+            pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+        }
+        if let Some((set, resolve)) = &self.timing {
+            enc.resolve_query_set(set, 0..2, resolve, 0);
+        }
+        self.gpu.queue.submit([enc.finish()]);
+        let (_, resolve) = self.timing.as_ref()?;
+        let bytes = read_buffer(self.gpu, resolve);
+        let t: &[u64] = bytemuck::cast_slice(&bytes);
+        let period = self.gpu.queue.get_timestamp_period() as f64;
+        Some(t[1].saturating_sub(t[0]) as f64 * period * 1e-6)
+    }
+
+    /// The last frame's image, read back.
+    pub fn image(&self) -> HdrImage {
+        let bytes = read_buffer(self.gpu, &self.out);
+        let px: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+        let mut image = HdrImage::new(self.width as usize, self.height as usize);
+        for (i, p) in px.iter().enumerate() {
+            image.pixels[i] = Rgb::new(p[0] as f64, p[1] as f64, p[2] as f64);
+        }
+        image
+    }
 }
