@@ -9,13 +9,15 @@
 //!   by the same cumulative rule as `airlight_core::tables::q_table` and tested against it.
 //! - [`gpu_scene`], [`shadow_maps`]: the scene as triangles and light records; distance-map
 //!   shadows (cube faces for point and spot lights, an orthographic face for directional ones).
-//! - [`dobashi2002`]: the paper's light-beam method (the `fused` pipeline).
+//! - [`beams`]: light beams: the shared frame (shadow maps, the camera pass, the table) and the
+//!   per-pixel scattering kernels of `dobashi2002` (the paper's method, `fused` pipeline) and
+//!   `raymarch` (the modern peer).
 //!
 //! Shaders: `physics.wgsl` (records and pure functions, twins of airlight-core's),
 //! `lookups.wgsl` (light maps, emission, shadows), then each pass's own file.
 
+pub mod beams;
 pub mod device;
-pub mod dobashi2002;
 pub mod gpu_scene;
 pub mod q_table;
 mod readback;

@@ -34,6 +34,9 @@ pub struct CompareArgs {
     /// Timed frames per GPU method (after two warm-up frames).
     #[arg(long, default_value_t = 10)]
     pub frames: usize,
+    /// raymarch: steps per ray.
+    #[arg(long, default_value_t = 64)]
+    pub steps: u32,
 }
 
 struct Row {
@@ -102,9 +105,13 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
                 let out = render_reference(&scene, scene.render.tolerance, 1, "reference")?;
                 (out.image, start.elapsed().as_secs_f64() * 1e3, "CPU wall")
             }
-            "dobashi2002" => {
+            "dobashi2002" | "raymarch" => {
                 let gpu = gpu.as_ref().expect("a GPU for GPU methods");
-                let r = airlight_gpu::dobashi2002::Renderer::new(gpu, &scene, &Default::default());
+                let kernel = match m.as_str() {
+                    "raymarch" => airlight_gpu::beams::Kernel::Raymarch { steps: a.steps, jitter: false },
+                    _ => airlight_gpu::beams::Kernel::Dobashi2002,
+                };
+                let r = airlight_gpu::beams::Renderer::new(gpu, &scene, &Default::default(), kernel);
                 r.frame();
                 r.frame();
                 let mut gpu_ms = Vec::new();

@@ -38,14 +38,20 @@ pub struct RenderArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// dobashi2002: sampling planes.
-    #[arg(long, default_value_t = airlight_gpu::dobashi2002::Settings::default().planes)]
+    #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().planes)]
     pub planes: u32,
     /// dobashi2002: sub-plane threshold, the most a sub-plane may carry as a fraction of the
     /// pixel's unshadowed in-scattering.
-    #[arg(long, default_value_t = airlight_gpu::dobashi2002::Settings::default().epsilon)]
+    #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().epsilon)]
     pub epsilon: f32,
-    /// dobashi2002: texels along a side of each shadow face.
-    #[arg(long, default_value_t = airlight_gpu::dobashi2002::Settings::default().shadow_resolution)]
+    /// raymarch: steps per ray.
+    #[arg(long, default_value_t = 64)]
+    pub steps: u32,
+    /// raymarch: jitter the steps per pixel.
+    #[arg(long)]
+    pub jitter: bool,
+    /// GPU methods: texels along a side of each shadow face.
+    #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().shadow_resolution)]
     pub shadow_resolution: u32,
 }
 
@@ -114,6 +120,16 @@ pub fn render_reference(scene: &Scene, tolerance: f64, refine: usize, label: &st
     result.map_err(|_| Failure::Cancelled)
 }
 
+/// The settings and kernel of a GPU method from the command line.
+pub fn gpu_method(method: &str, a: &RenderArgs) -> (airlight_gpu::beams::Settings, airlight_gpu::beams::Kernel) {
+    let settings = airlight_gpu::beams::Settings { planes: a.planes, epsilon: a.epsilon, shadow_resolution: a.shadow_resolution, ..Default::default() };
+    let kernel = match method {
+        "raymarch" => airlight_gpu::beams::Kernel::Raymarch { steps: a.steps, jitter: a.jitter },
+        _ => airlight_gpu::beams::Kernel::Dobashi2002,
+    };
+    (settings, kernel)
+}
+
 pub fn run(a: RenderArgs) -> Result<(), Failure> {
     if let Some(n) = a.threads {
         let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
@@ -123,17 +139,12 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
     apply_overrides(&mut scene, &a)?;
     let out = match scene.render.method.as_str() {
         "reference" => render_reference(&scene, scene.render.tolerance, 1, "reference")?,
-        "dobashi2002" => {
+        "dobashi2002" | "raymarch" => {
             let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
-            let settings = airlight_gpu::dobashi2002::Settings {
-                planes: a.planes,
-                epsilon: a.epsilon,
-                shadow_resolution: a.shadow_resolution,
-                ..Default::default()
-            };
+            let (settings, kernel) = gpu_method(&scene.render.method, &a);
             let start = std::time::Instant::now();
-            let o = airlight_gpu::dobashi2002::render(&gpu, &scene, &settings);
-            eprintln!("dobashi2002 on {}", gpu.adapter_name());
+            let o = airlight_gpu::beams::render(&gpu, &scene, &settings, kernel);
+            eprintln!("{} on {}", kernel.name(), gpu.adapter_name());
             RenderOutput { image: o.image, unconverged_pixels: 0, intervals: 0, seconds: start.elapsed().as_secs_f64() }
         }
         other => return Err(Failure::Other(format!("method {other} is not available in this build"))),

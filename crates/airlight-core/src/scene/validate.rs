@@ -19,8 +19,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// Render methods a scene may name: `reference` is the CPU reference, `dobashi2002` the
-/// paper's sampling-plane method on the GPU.
-pub const METHODS: &[&str] = &["reference", "dobashi2002"];
+/// paper's sampling-plane method on the GPU, `raymarch` per-pixel ray marching on the GPU.
+pub const METHODS: &[&str] = &["reference", "dobashi2002", "raymarch"];
 /// Tone maps for the PNG display copy.
 pub const TONEMAPS: &[&str] = &["aces", "reinhard", "clamp"];
 /// Largest image side, in pixels.

@@ -10,43 +10,7 @@
 //                (ours: each sub-plane weighted by its own sub-slab's f_l from the same table)
 //   m_k = clamp(ceil(I_k / (ε I_pixel)), 1, cap)      the paper's rule, with ε relative to the
 //                                                     pixel's unshadowed estimate (ours)
-// Concatenated after physics.wgsl and lookups.wgsl.
-
-struct Params {
-    cam_position: vec4<f32>,
-    cam_forward: vec4<f32>,
-    cam_right: vec4<f32>,     // right * tan(fov/2) * W/H
-    cam_up: vec4<f32>,        // up * tan(fov/2)
-    background: vec4<f32>,
-    width: u32,
-    height: u32,
-    n_planes: u32,
-    cap: u32,                 // most sub-planes per slab
-    z_near: f32,
-    z_far: f32,
-    epsilon: f32,
-    n_lights: u32,
-    // q table: u in [-u_max, u_max] as u = A sinh(B y), v in [0, v_max] as v = v_max x^2.
-    u_max: f32,
-    v_max: f32,
-    nu: u32,
-    nv: u32,
-    stretch: f32,
-    v_floor: f32,
-    t_far: f32,               // end of unbounded rays that hit nothing (m)
-    _pad: f32,
-}
-
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<uniform> medium: MediumParams;
-@group(0) @binding(2) var<storage, read> lights: array<Light>;
-@group(0) @binding(3) var<storage, read> faces: array<Face>;
-@group(0) @binding(4) var<storage, read> map_texels: array<vec4<f32>>;
-@group(0) @binding(5) var<storage, read> q_table: array<vec4<f32>>;
-@group(0) @binding(6) var distance_maps: texture_2d_array<f32>;
-@group(0) @binding(7) var surface: texture_2d<f32>;
-@group(0) @binding(8) var hit_t: texture_2d<f32>;
-@group(0) @binding(9) var<storage, read_write> out_image: array<vec4<f32>>;
+// Concatenated after physics.wgsl, lookups.wgsl and beams.wgsl.
 
 // airlight_core::tables::q_table::QTable::h: bilinear in the texel coordinates.
 fn q_h(u: f32, v: f32) -> vec3<f32> {
@@ -173,39 +137,16 @@ fn illumination(l: Light, x: vec3<f32>) -> vec3<f32> {
     return emitted(l, normalize(x - l.position.xyz), x);
 }
 
-fn max3(v: vec3<f32>) -> f32 {
-    return max(v.x, max(v.y, v.z));
-}
 
 @compute @workgroup_size(8, 8)
 fn render(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.width || id.y >= params.height { return; }
-    let ndc = vec2<f32>((f32(id.x) + 0.5) / f32(params.width) * 2.0 - 1.0, 1.0 - (f32(id.y) + 0.5) / f32(params.height) * 2.0);
-    let o = params.cam_position.xyz;
-    let d = normalize(params.cam_forward.xyz + ndc.x * params.cam_right.xyz + ndc.y * params.cam_up.xyz);
-    let texel = vec2<i32>(i32(id.x), i32(id.y));
-    let t_hit_raw = textureLoad(hit_t, texel, 0).x;
-    let hit = t_hit_raw > 0.0;
-    var t_hit = params.t_far;
-    if hit { t_hit = t_hit_raw; }
-
-    // The ray's extent in the medium.
-    var iv = vec2<f32>(0.0, params.t_far);
-    if medium.bounds_min.w != 0.0 {
-        iv = box_interval(o, d, medium.bounds_min.xyz, medium.bounds_max.xyz);
-    }
-    let t0 = iv.x;
-    let t1 = min(iv.y, t_hit);
-
-    // Surface or background, attenuated to the eye.
-    var radiance: vec3<f32>;
-    if hit {
-        radiance = textureLoad(surface, texel, 0).xyz * exp(-medium.sigma_t.xyz * length_inside(medium, o, o + t_hit * d));
-    } else {
-        var inside = max(iv.y - iv.x, 0.0);
-        if medium.bounds_min.w == 0.0 { inside = 1e30; }
-        radiance = params.background.xyz * select(exp(-medium.sigma_t.xyz * inside), vec3<f32>(1.0), medium.sigma_t.xyz == vec3<f32>(0.0));
-    }
+    let ray = pixel_ray(id.xy);
+    let o = ray.o;
+    let d = ray.d;
+    let t0 = ray.t0;
+    let t1 = ray.t1;
+    var radiance = ray.radiance;
 
     if t1 > t0 && max3(medium.sigma_s.xyz) > 0.0 {
         let cos_f = dot(d, params.cam_forward.xyz);

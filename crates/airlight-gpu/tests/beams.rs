@@ -6,7 +6,7 @@
 use airlight_core::metrics::{compare, ErrorStats};
 use airlight_core::reference::Reference;
 use airlight_core::scene::parse;
-use airlight_gpu::dobashi2002::{render, Settings};
+use airlight_gpu::beams::{render, Kernel, Settings};
 use airlight_gpu::Gpu;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -28,13 +28,18 @@ phase = { model = "henyey-greenstein", g = 0.3 }
 "#;
 
 fn errors(gpu: &Gpu, name: &str, text: &str) -> ErrorStats {
+    errors_with(gpu, name, text, Kernel::Dobashi2002)
+}
+
+fn errors_with(gpu: &Gpu, name: &str, text: &str, kernel: Kernel) -> ErrorStats {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
     let scene = parse(&path, text).unwrap_or_else(|e| panic!("{e}"));
     let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
-    let image = render(gpu, &scene, &Settings::default()).image;
+    let image = render(gpu, &scene, &Settings::default(), kernel).image;
     let e = compare(&image, &reference);
     eprintln!(
-        "{name}: relative RMSE {:.2e}, p99 {:.2e}, max {:.2e} over {} pixels on {}",
+        "{name} ({}): relative RMSE {:.2e}, p99 {:.2e}, max {:.2e} over {} pixels on {}",
+        kernel.name(),
         e.relative_rmse,
         e.p99,
         e.max,
@@ -93,4 +98,22 @@ fn shadows_of_a_sphere_and_a_floor() {
     );
     let e = errors(&gpu, "shadowed", &text);
     assert!(e.relative_rmse < 2e-2 && e.p99 < 1e-2, "{e:?}");
+}
+
+/// raymarch converges to the reference as its steps grow (the midpoint rule on each ray), and
+/// on the same scene dobashi2002 at its defaults is closer than raymarch at 64 steps.
+#[test]
+fn raymarch_converges_and_dobashi2002_beats_it_at_64_steps() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let text = format!("{CAMERA}{MEDIUM}[[lights]]\ntype = \"point\"\nposition = [0.3, 1.5, 0.0]\nintensity = [20.0, 20.0, 20.0]\n");
+    let coarse = errors_with(&gpu, "point", &text, Kernel::Raymarch { steps: 64, jitter: false });
+    let fine = errors_with(&gpu, "point", &text, Kernel::Raymarch { steps: 1024, jitter: false });
+    let planes = errors(&gpu, "point", &text);
+    assert!(fine.relative_rmse < coarse.relative_rmse / 4.0, "64 steps {coarse:?}, 1024 steps {fine:?}");
+    assert!(planes.relative_rmse < coarse.relative_rmse / 10.0, "dobashi2002 {planes:?}, raymarch 64 {coarse:?}");
+    let dir = format!(
+        "{CAMERA}{MEDIUM}bounds = {{ min = [-3.0, 0.0, -3.0], max = [3.0, 3.0, 3.0] }}\n[[lights]]\ntype = \"directional\"\ndirection = [0.3, -1.0, 0.2]\nirradiance = [3.0, 3.0, 3.0]\n"
+    );
+    let e = errors_with(&gpu, "directional", &dir, Kernel::Raymarch { steps: 512, jitter: true });
+    assert!(e.relative_rmse < 1e-3, "{e:?}");
 }

@@ -1,6 +1,14 @@
-//! `dobashi2002`: the light-beam method of Dobashi, Yamamoto and Nishita (2002), the `fused`
-//! pipeline (one compute pass over the sampling planes of each pixel).
+//! Light beams on the GPU: the frame shared by the per-pixel methods (shadow maps, the camera
+//! pass that shades surfaces like the reference, the scattering table), and the scattering pass
+//! each method brings as a compute kernel:
 //!
+//! - [`Kernel::Dobashi2002`] (`dobashi2002/fused.wgsl`): the light-beam method of Dobashi,
+//!   Yamamoto and Nishita (2002), the `fused` pipeline (one compute pass over the sampling planes
+//!   of each pixel);
+//! - [`Kernel::Raymarch`] (`raymarch/raymarch.wgsl`): the modern peer, per-pixel ray marching
+//!   with N steps through the shadow maps, optionally jittered per pixel.
+//!
+//! dobashi2002:
 //! Algorithm (method.md §2): view-aligned sampling planes at depths `z_k` cut each view ray,
 //! clipped to the medium and to the scene's depth (from the camera pass), into slabs. Each slab's
 //! integral is split into the smooth *scattering* part `f_l`, read from the cumulative q table
@@ -26,7 +34,26 @@ use airlight_core::Rgb;
 use glam::{DVec3, Mat4};
 use wgpu::util::DeviceExt;
 
-/// The knobs of the method.
+/// The scattering pass of a method.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kernel {
+    /// Sampling planes, the q table and adaptive sub-planes (uses `planes`, `epsilon`, `cap`).
+    Dobashi2002,
+    /// Ray marching with `steps` equal steps over each ray's extent in the medium, sampled at
+    /// the steps' middles or, with `jitter`, at a per-pixel offset.
+    Raymarch { steps: u32, jitter: bool },
+}
+
+impl Kernel {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Kernel::Dobashi2002 => "dobashi2002",
+            Kernel::Raymarch { .. } => "raymarch",
+        }
+    }
+}
+
+/// The knobs of the methods.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
     /// Sampling planes across the medium's depth range.
@@ -163,16 +190,16 @@ fn depth_range(scene: &Scene, gs: &GpuScene) -> (f64, f64, f64) {
     }
 }
 
-/// Renders `scene` with the method: prepares it and draws one frame.
-pub fn render(gpu: &Gpu, scene: &Scene, s: &Settings) -> Output {
-    let r = Renderer::new(gpu, scene, s);
+/// Renders `scene` with a method: prepares it and draws one frame.
+pub fn render(gpu: &Gpu, scene: &Scene, s: &Settings, kernel: Kernel) -> Output {
+    let r = Renderer::new(gpu, scene, s, kernel);
     r.frame();
     Output { image: r.image(), z_range: r.z_range }
 }
 
 impl<'g> Renderer<'g> {
     /// Builds the q table and the shadow maps, and prepares the passes.
-    pub fn new(gpu: &'g Gpu, scene: &Scene, s: &Settings) -> Renderer<'g> {
+    pub fn new(gpu: &'g Gpu, scene: &Scene, s: &Settings, kernel: Kernel) -> Renderer<'g> {
     let d = &gpu.device;
     let cam = &scene.camera;
     let (w, h) = (cam.width, cam.height);
@@ -239,10 +266,10 @@ impl<'g> Renderer<'g> {
     let hit = target("hit distance", wgpu::TextureFormat::R32Float);
     let depth = target("camera depth", wgpu::TextureFormat::Depth32Float);
     let (surface_view, hit_view, depth_view) = (surface.create_view(&Default::default()), hit.create_view(&Default::default()), depth.create_view(&Default::default()));
-    let lib = format!("{}\n{}", include_str!("../physics.wgsl"), include_str!("../lookups.wgsl"));
+    let lib = format!("{}\n{}", include_str!("physics.wgsl"), include_str!("lookups.wgsl"));
     let surf_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("surfaces.wgsl"),
-        source: wgpu::ShaderSource::Wgsl(format!("{lib}\n{}", include_str!("../surfaces.wgsl")).into()),
+        source: wgpu::ShaderSource::Wgsl(format!("{lib}\n{}", include_str!("surfaces.wgsl")).into()),
     });
     let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x3, 3 => Float32x3, 4 => Float32x3, 5 => Float32x4];
     let attributes = [
@@ -310,8 +337,14 @@ impl<'g> Renderer<'g> {
         background: v4(scene.background),
         width: w,
         height: h,
-        n_planes: s.planes.max(1),
-        cap: s.cap.max(1),
+        n_planes: match kernel {
+            Kernel::Dobashi2002 => s.planes.max(1),
+            Kernel::Raymarch { steps, .. } => steps.max(1),
+        },
+        cap: match kernel {
+            Kernel::Dobashi2002 => s.cap.max(1),
+            Kernel::Raymarch { jitter, .. } => u32::from(jitter),
+        },
         z_near: z_near as f32,
         z_far: z_far as f32,
         epsilon: s.epsilon,
@@ -332,12 +365,16 @@ impl<'g> Renderer<'g> {
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
         mapped_at_creation: false,
     });
+    let (kernel_label, kernel_source) = match kernel {
+        Kernel::Dobashi2002 => ("dobashi2002/fused.wgsl", include_str!("dobashi2002/fused.wgsl")),
+        Kernel::Raymarch { .. } => ("raymarch/raymarch.wgsl", include_str!("raymarch/raymarch.wgsl")),
+    };
     let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("dobashi2002/fused.wgsl"),
-        source: wgpu::ShaderSource::Wgsl(format!("{lib}\n{}", include_str!("fused.wgsl")).into()),
+        label: Some(kernel_label),
+        source: wgpu::ShaderSource::Wgsl(format!("{lib}\n{}\n{kernel_source}", include_str!("beams.wgsl")).into()),
     });
     let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("dobashi2002 fused"),
+        label: Some(kernel.name()),
         layout: None,
         module: &module,
         entry_point: Some("render"),

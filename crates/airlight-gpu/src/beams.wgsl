@@ -1,0 +1,85 @@
+// The frame shared by the per-pixel light-beam kernels (dobashi2002/fused.wgsl,
+// raymarch/raymarch.wgsl): their parameters, their bindings, and each pixel's ray with the
+// surface (or background) it ends on, attenuated to the eye. Concatenated after physics.wgsl and
+// lookups.wgsl, before the kernel.
+
+struct Params {
+    cam_position: vec4<f32>,
+    cam_forward: vec4<f32>,
+    cam_right: vec4<f32>,     // right * tan(fov/2) * W/H
+    cam_up: vec4<f32>,        // up * tan(fov/2)
+    background: vec4<f32>,
+    width: u32,
+    height: u32,
+    n_planes: u32,
+    cap: u32,                 // most sub-planes per slab
+    z_near: f32,
+    z_far: f32,
+    epsilon: f32,
+    n_lights: u32,
+    // q table: u in [-u_max, u_max] as u = A sinh(B y), v in [0, v_max] as v = v_max x^2.
+    u_max: f32,
+    v_max: f32,
+    nu: u32,
+    nv: u32,
+    stretch: f32,
+    v_floor: f32,
+    t_far: f32,               // end of unbounded rays that hit nothing (m)
+    _pad: f32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<uniform> medium: MediumParams;
+@group(0) @binding(2) var<storage, read> lights: array<Light>;
+@group(0) @binding(3) var<storage, read> faces: array<Face>;
+@group(0) @binding(4) var<storage, read> map_texels: array<vec4<f32>>;
+@group(0) @binding(5) var<storage, read> q_table: array<vec4<f32>>;
+@group(0) @binding(6) var distance_maps: texture_2d_array<f32>;
+@group(0) @binding(7) var surface: texture_2d<f32>;
+@group(0) @binding(8) var hit_t: texture_2d<f32>;
+@group(0) @binding(9) var<storage, read_write> out_image: array<vec4<f32>>;
+
+fn max3(v: vec3<f32>) -> f32 {
+    return max(v.x, max(v.y, v.z));
+}
+
+// A pixel's view ray: origin, direction, its extent [t0, t1] in the medium up to the surface,
+// and the surface's radiance (or the background's) attenuated along it.
+struct PixelRay {
+    o: vec3<f32>,
+    d: vec3<f32>,
+    t0: f32,
+    t1: f32,
+    radiance: vec3<f32>,
+}
+
+fn pixel_ray(pixel: vec2<u32>) -> PixelRay {
+    let ndc = vec2<f32>((f32(pixel.x) + 0.5) / f32(params.width) * 2.0 - 1.0, 1.0 - (f32(pixel.y) + 0.5) / f32(params.height) * 2.0);
+    let o = params.cam_position.xyz;
+    let d = normalize(params.cam_forward.xyz + ndc.x * params.cam_right.xyz + ndc.y * params.cam_up.xyz);
+    let texel = vec2<i32>(i32(pixel.x), i32(pixel.y));
+    let t_hit_raw = textureLoad(hit_t, texel, 0).x;
+    let hit = t_hit_raw > 0.0;
+    var t_hit = params.t_far;
+    if hit { t_hit = t_hit_raw; }
+
+    // The ray's extent in the medium.
+    var iv = vec2<f32>(0.0, params.t_far);
+    if medium.bounds_min.w != 0.0 {
+        iv = box_interval(o, d, medium.bounds_min.xyz, medium.bounds_max.xyz);
+    }
+    let t0 = iv.x;
+    let t1 = min(iv.y, t_hit);
+
+    // Surface or background, attenuated to the eye.
+    var radiance: vec3<f32>;
+    if hit {
+        radiance = textureLoad(surface, texel, 0).xyz * exp(-medium.sigma_t.xyz * length_inside(medium, o, o + t_hit * d));
+    } else {
+        var inside = max(iv.y - iv.x, 0.0);
+        if medium.bounds_min.w == 0.0 { inside = 1e30; }
+        radiance = params.background.xyz * select(exp(-medium.sigma_t.xyz * inside), vec3<f32>(1.0), medium.sigma_t.xyz == vec3<f32>(0.0));
+    }
+
+    return PixelRay(o, d, t0, t1, radiance);
+}
