@@ -35,7 +35,12 @@ impl HdrImage {
                 let p = self.get(pos.x(), pos.y());
                 (p.x as f32, p.y as f32, p.z as f32)
             });
-            let layer = Layer::new((self.width, self.height), LayerAttributes::named("radiance"), Encoding::SMALL_LOSSLESS, channels);
+            let layer = Layer::new(
+                (self.width, self.height),
+                LayerAttributes::named("radiance"),
+                Encoding::SMALL_LOSSLESS,
+                channels,
+            );
             Image::from_layer(layer).write().to_file(tmp).map_err(std::io::Error::other)
         })
     }
@@ -46,7 +51,9 @@ impl HdrImage {
         let image = read_first_rgba_layer_from_file(
             path,
             |res, _| HdrImage::new(res.width(), res.height()),
-            |img: &mut HdrImage, pos, (r, g, b, _a): (f32, f32, f32, f32)| img.set(pos.x(), pos.y(), Rgb::new(r as f64, g as f64, b as f64)),
+            |img: &mut HdrImage, pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+                img.set(pos.x(), pos.y(), Rgb::new(r as f64, g as f64, b as f64))
+            },
         )
         .map_err(std::io::Error::other)?;
         Ok(image.layer_data.channel_data.pixels)

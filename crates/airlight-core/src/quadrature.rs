@@ -6,18 +6,10 @@ use crate::Rgb;
 use std::collections::BinaryHeap;
 
 /// Nodes and weights of 8-point Gauss-Legendre on [-1, 1] (positive half; symmetric).
-const GL8_X: [f64; 4] = [
-    0.183_434_642_495_649_8,
-    0.525_532_409_916_329_0,
-    0.796_666_477_413_626_7,
-    0.960_289_856_497_536_3,
-];
-const GL8_W: [f64; 4] = [
-    0.362_683_783_378_362_0,
-    0.313_706_645_877_887_3,
-    0.222_381_034_453_374_5,
-    0.101_228_536_290_376_3,
-];
+const GL8_X: [f64; 4] =
+    [0.183_434_642_495_649_8, 0.525_532_409_916_329_0, 0.796_666_477_413_626_7, 0.960_289_856_497_536_3];
+const GL8_W: [f64; 4] =
+    [0.362_683_783_378_362_0, 0.313_706_645_877_887_3, 0.222_381_034_453_374_5, 0.101_228_536_290_376_3];
 
 /// `∫_a^b f(x) dx` by 8-point Gauss-Legendre on `panels` equal panels (exact for polynomials
 /// of degree 15 on each panel). Used where an independent, fixed rule is wanted.
@@ -57,12 +49,8 @@ const WGK: [f64; 8] = [
     0.209_482_141_084_727_8,
 ];
 /// Gauss 7-point weights for the nodes XGK[1], XGK[3], XGK[5], XGK[7].
-const WG: [f64; 4] = [
-    0.129_484_966_168_869_7,
-    0.279_705_391_489_276_7,
-    0.381_830_050_505_118_9,
-    0.417_959_183_673_469_4,
-];
+const WG: [f64; 4] =
+    [0.129_484_966_168_869_7, 0.279_705_391_489_276_7, 0.381_830_050_505_118_9, 0.417_959_183_673_469_4];
 
 /// One Gauss-Kronrod (7, 15) estimate on [a, b]: the Kronrod value and, per channel, the
 /// difference from the Gauss value (a conservative error estimate for smooth integrands).
@@ -190,8 +178,22 @@ pub fn integrate_sum(
         // Weight each channel's error by its share of that channel's budget, so that a dim
         // channel is not starved by a bright one.
         let budget = ((value + known).abs() * tol.relative + Rgb::splat(tol.absolute)).max(Rgb::splat(1e-300));
-        heap.push(Piece { priority: (e1 / budget).max_element(), a: piece.a, b: m, value: v1, error: e1, which: piece.which });
-        heap.push(Piece { priority: (e2 / budget).max_element(), a: m, b: piece.b, value: v2, error: e2, which: piece.which });
+        heap.push(Piece {
+            priority: (e1 / budget).max_element(),
+            a: piece.a,
+            b: m,
+            value: v1,
+            error: e1,
+            which: piece.which,
+        });
+        heap.push(Piece {
+            priority: (e2 / budget).max_element(),
+            a: m,
+            b: piece.b,
+            value: v2,
+            error: e2,
+            which: piece.which,
+        });
     }
     Integral { value, error, converged: meets(value, error), intervals: evaluations }
 }

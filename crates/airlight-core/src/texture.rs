@@ -32,8 +32,8 @@ impl Texture {
     /// Reads a PNG (any bit depth or colour type the `image` crate reads) as linear RGB.
     /// `field` names the scene field that refers to it, for the error message.
     pub fn load_png(path: &Path, field: &str) -> Result<Texture, InputError> {
-        let bytes = std::fs::read(path)
-            .map_err(|e| InputError::new(path, field, format!("cannot read light map: {e}")))?;
+        let bytes =
+            std::fs::read(path).map_err(|e| InputError::new(path, field, format!("cannot read light map: {e}")))?;
         let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
             .map_err(|e| InputError::new(path, field, format!("not a readable PNG: {e}")))?;
         let rgb = img.to_rgb32f();

@@ -71,7 +71,11 @@ fn brute_force(r: &Reference, o: DVec3, d: DVec3, panels: usize) -> Rgb {
                             if r.geometry.occluded(x, -frame.forward, 1e-9, f64::INFINITY) {
                                 continue;
                             }
-                            (light.emitted(frame.forward, x)[c], frame.forward, m.directional_path_inside(x, frame.forward))
+                            (
+                                light.emitted(frame.forward, x)[c],
+                                frame.forward,
+                                m.directional_path_inside(x, frame.forward),
+                            )
                         }
                     };
                     sum += m.sigma_s()[c] * m.phase.eval(-w.dot(d)) * e * (-m.sigma_t[c] * ((t - t0) + s_med)).exp();

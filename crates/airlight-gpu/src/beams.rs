@@ -76,7 +76,14 @@ pub struct Settings {
 
 impl Default for Settings {
     fn default() -> Self {
-        Settings { planes: 32, epsilon: 0.002, cap: 64, shadow_resolution: 1024, surface_bias: 1.0, normal_offset: 0.25 }
+        Settings {
+            planes: 32,
+            epsilon: 0.002,
+            cap: 64,
+            shadow_resolution: 1024,
+            surface_bias: 1.0,
+            normal_offset: 0.25,
+        }
     }
 }
 
@@ -171,7 +178,13 @@ fn depth_range(scene: &Scene, gs: &GpuScene) -> (f64, f64, f64) {
     let cam = &scene.camera;
     let fwd = cam.frame().forward;
     let corners = |lo: DVec3, hi: DVec3| {
-        (0..8).map(move |i| DVec3::new(if i & 1 == 0 { lo.x } else { hi.x }, if i & 2 == 0 { lo.y } else { hi.y }, if i & 4 == 0 { lo.z } else { hi.z }))
+        (0..8).map(move |i| {
+            DVec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            )
+        })
     };
     let sigma_min = scene.medium.sigma_t.min_element().max(1e-6);
     match &scene.medium.bounds {
@@ -182,7 +195,8 @@ fn depth_range(scene: &Scene, gs: &GpuScene) -> (f64, f64, f64) {
             (near, far, far * 4.0)
         }
         None => {
-            let far_scene = corners(gs.extent_min, gs.extent_max).map(|c| (c - cam.position).dot(fwd)).fold(0.0, f64::max);
+            let far_scene =
+                corners(gs.extent_min, gs.extent_max).map(|c| (c - cam.position).dot(fwd)).fold(0.0, f64::max);
             // Past the scene, in-scattering falls as 1/s² and e^{-σ t}: 4 attenuation lengths more.
             let far = far_scene + 4.0 / sigma_min;
             (0.0, far, far * 2.0)
@@ -200,233 +214,288 @@ pub fn render(gpu: &Gpu, scene: &Scene, s: &Settings, kernel: Kernel) -> Output 
 impl<'g> Renderer<'g> {
     /// Builds the q table and the shadow maps, and prepares the passes.
     pub fn new(gpu: &'g Gpu, scene: &Scene, s: &Settings, kernel: Kernel) -> Renderer<'g> {
-    let d = &gpu.device;
-    let cam = &scene.camera;
-    let (w, h) = (cam.width, cam.height);
-    let gs = GpuScene::new(scene);
-    let (z_near, z_far, t_far) = depth_range(scene, &gs);
+        let d = &gpu.device;
+        let cam = &scene.camera;
+        let (w, h) = (cam.width, cam.height);
+        let gs = GpuScene::new(scene);
+        let (z_near, z_far, t_far) = depth_range(scene, &gs);
 
-    // Buffers shared by the passes.
-    let vertex_bytes: &[u8] = if gs.vertices.is_empty() { &[0u8; 80] } else { bytemuck::cast_slice(&gs.vertices) };
-    let vertices = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("scene vertices"), contents: vertex_bytes, usage: wgpu::BufferUsages::VERTEX });
-    let dummy_light = [0u8; 144];
-    let light_bytes: &[u8] = if gs.lights.is_empty() { &dummy_light } else { bytemuck::cast_slice(&gs.lights) };
-    let lights = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("lights"), contents: light_bytes, usage: wgpu::BufferUsages::STORAGE });
-    let maps = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("light map texels"), contents: bytemuck::cast_slice(&gs.map_texels), usage: wgpu::BufferUsages::STORAGE });
-    let shadows = ShadowMaps::render(gpu, &gs, &vertices, s.shadow_resolution);
-    let dummy_face = [0u8; 112];
-    let face_bytes: &[u8] = if shadows.faces.is_empty() { &dummy_face } else { bytemuck::cast_slice(&shadows.faces) };
-    let faces = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("shadow faces"), contents: face_bytes, usage: wgpu::BufferUsages::STORAGE });
-    let m = &scene.medium;
-    let (bmin, bmax, bounded) = match &m.bounds {
-        Some(b) => (b.min, b.max, 1.0),
-        None => (DVec3::ZERO, DVec3::ZERO, 0.0),
-    };
-    let mut bounds_min = v4(bmin);
-    bounds_min[3] = bounded;
-    let medium_params = MediumParams {
-        sigma_t: v4(m.sigma_t),
-        sigma_s: v4(m.sigma_s()),
-        bounds_min,
-        bounds_max: v4(bmax),
-        model: phase_model(&m.phase),
-        g: m.phase.g() as f32,
-        _pad: [0.0; 2],
-    };
-    let medium = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("medium"), contents: bytemuck::bytes_of(&medium_params), usage: wgpu::BufferUsages::UNIFORM });
+        // Buffers shared by the passes.
+        let vertex_bytes: &[u8] = if gs.vertices.is_empty() { &[0u8; 80] } else { bytemuck::cast_slice(&gs.vertices) };
+        let vertices = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("scene vertices"),
+            contents: vertex_bytes,
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let dummy_light = [0u8; 144];
+        let light_bytes: &[u8] = if gs.lights.is_empty() { &dummy_light } else { bytemuck::cast_slice(&gs.lights) };
+        let lights = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("lights"),
+            contents: light_bytes,
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let maps = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("light map texels"),
+            contents: bytemuck::cast_slice(&gs.map_texels),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let shadows = ShadowMaps::render(gpu, &gs, &vertices, s.shadow_resolution);
+        let dummy_face = [0u8; 112];
+        let face_bytes: &[u8] =
+            if shadows.faces.is_empty() { &dummy_face } else { bytemuck::cast_slice(&shadows.faces) };
+        let faces = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("shadow faces"),
+            contents: face_bytes,
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let m = &scene.medium;
+        let (bmin, bmax, bounded) = match &m.bounds {
+            Some(b) => (b.min, b.max, 1.0),
+            None => (DVec3::ZERO, DVec3::ZERO, 0.0),
+        };
+        let mut bounds_min = v4(bmin);
+        bounds_min[3] = bounded;
+        let medium_params = MediumParams {
+            sigma_t: v4(m.sigma_t),
+            sigma_s: v4(m.sigma_s()),
+            bounds_min,
+            bounds_max: v4(bmax),
+            model: phase_model(&m.phase),
+            g: m.phase.g() as f32,
+            _pad: [0.0; 2],
+        };
+        let medium = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("medium"),
+            contents: bytemuck::bytes_of(&medium_params),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
 
-    // The camera pass: surface radiance and hit distance.
-    let frame = cam.frame();
-    let aspect = w as f64 / h as f64;
-    let near = 1e-4 * gs.diagonal().max(1e-3);
-    let proj = Mat4::perspective_rh(cam.fov_y_deg.to_radians() as f32, aspect as f32, near as f32, (t_far * 2.0 + gs.diagonal()) as f32);
-    let view = Mat4::look_at_rh(cam.position.as_vec3(), cam.look_at.as_vec3(), cam.up.as_vec3());
-    let cam_uniform = CameraUniform {
-        view_proj: (proj * view).to_cols_array_2d(),
-        position: v4(cam.position),
-        n_lights: gs.lights.len() as u32,
-        surface_bias: s.surface_bias,
-        normal_offset: s.normal_offset,
-        _pad: 0.0,
-    };
-    let cam_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("camera"), contents: bytemuck::bytes_of(&cam_uniform), usage: wgpu::BufferUsages::UNIFORM });
-    let target = |label, format| {
-        d.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        })
-    };
-    let surface = target("surface radiance", wgpu::TextureFormat::Rgba32Float);
-    let hit = target("hit distance", wgpu::TextureFormat::R32Float);
-    let depth = target("camera depth", wgpu::TextureFormat::Depth32Float);
-    let (surface_view, hit_view, depth_view) = (surface.create_view(&Default::default()), hit.create_view(&Default::default()), depth.create_view(&Default::default()));
-    let lib = format!("{}\n{}", include_str!("physics.wgsl"), include_str!("lookups.wgsl"));
-    let surf_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("surfaces.wgsl"),
-        source: wgpu::ShaderSource::Wgsl(format!("{lib}\n{}", include_str!("surfaces.wgsl")).into()),
-    });
-    let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x3, 3 => Float32x3, 4 => Float32x3, 5 => Float32x4];
-    let attributes = [
-        wgpu::VertexAttribute { offset: 0, ..attrs[0] },
-        wgpu::VertexAttribute { offset: 12, ..attrs[1] },
-        wgpu::VertexAttribute { offset: 16, ..attrs[2] },
-        wgpu::VertexAttribute { offset: 32, ..attrs[3] },
-        wgpu::VertexAttribute { offset: 48, ..attrs[4] },
-        wgpu::VertexAttribute { offset: 64, ..attrs[5] },
-    ];
-    let surf_pipeline = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("camera pass"),
-        layout: None,
-        vertex: wgpu::VertexState {
-            module: &surf_module,
-            entry_point: Some("vs"),
-            compilation_options: Default::default(),
-            buffers: &[Some(wgpu::VertexBufferLayout { array_stride: std::mem::size_of::<crate::gpu_scene::Vertex>() as u64, step_mode: wgpu::VertexStepMode::Vertex, attributes: &attributes })],
-        },
-        primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: wgpu::TextureFormat::Depth32Float,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Less),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &surf_module,
-            entry_point: Some("fs"),
-            compilation_options: Default::default(),
-            targets: &[
-                Some(wgpu::ColorTargetState { format: wgpu::TextureFormat::Rgba32Float, blend: None, write_mask: wgpu::ColorWrites::ALL }),
-                Some(wgpu::ColorTargetState { format: wgpu::TextureFormat::R32Float, blend: None, write_mask: wgpu::ColorWrites::ALL }),
+        // The camera pass: surface radiance and hit distance.
+        let frame = cam.frame();
+        let aspect = w as f64 / h as f64;
+        let near = 1e-4 * gs.diagonal().max(1e-3);
+        let proj = Mat4::perspective_rh(
+            cam.fov_y_deg.to_radians() as f32,
+            aspect as f32,
+            near as f32,
+            (t_far * 2.0 + gs.diagonal()) as f32,
+        );
+        let view = Mat4::look_at_rh(cam.position.as_vec3(), cam.look_at.as_vec3(), cam.up.as_vec3());
+        let cam_uniform = CameraUniform {
+            view_proj: (proj * view).to_cols_array_2d(),
+            position: v4(cam.position),
+            n_lights: gs.lights.len() as u32,
+            surface_bias: s.surface_bias,
+            normal_offset: s.normal_offset,
+            _pad: 0.0,
+        };
+        let cam_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("camera"),
+            contents: bytemuck::bytes_of(&cam_uniform),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let target = |label, format| {
+            d.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            })
+        };
+        let surface = target("surface radiance", wgpu::TextureFormat::Rgba32Float);
+        let hit = target("hit distance", wgpu::TextureFormat::R32Float);
+        let depth = target("camera depth", wgpu::TextureFormat::Depth32Float);
+        let (surface_view, hit_view, depth_view) = (
+            surface.create_view(&Default::default()),
+            hit.create_view(&Default::default()),
+            depth.create_view(&Default::default()),
+        );
+        let lib = format!("{}\n{}", include_str!("physics.wgsl"), include_str!("lookups.wgsl"));
+        let surf_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("surfaces.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(format!("{lib}\n{}", include_str!("surfaces.wgsl")).into()),
+        });
+        let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x3, 3 => Float32x3, 4 => Float32x3, 5 => Float32x4];
+        let attributes = [
+            wgpu::VertexAttribute { offset: 0, ..attrs[0] },
+            wgpu::VertexAttribute { offset: 12, ..attrs[1] },
+            wgpu::VertexAttribute { offset: 16, ..attrs[2] },
+            wgpu::VertexAttribute { offset: 32, ..attrs[3] },
+            wgpu::VertexAttribute { offset: 48, ..attrs[4] },
+            wgpu::VertexAttribute { offset: 64, ..attrs[5] },
+        ];
+        let surf_pipeline = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("camera pass"),
+            layout: None,
+            vertex: wgpu::VertexState {
+                module: &surf_module,
+                entry_point: Some("vs"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<crate::gpu_scene::Vertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &attributes,
+                })],
+            },
+            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: wgpu::TextureFormat::Depth32Float,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &surf_module,
+                entry_point: Some("fs"),
+                compilation_options: Default::default(),
+                targets: &[
+                    Some(wgpu::ColorTargetState {
+                        format: wgpu::TextureFormat::Rgba32Float,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    }),
+                    Some(wgpu::ColorTargetState {
+                        format: wgpu::TextureFormat::R32Float,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    }),
+                ],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let surf_bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("camera pass"),
+            layout: &surf_pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: cam_buffer.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: lights.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: faces.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: maps.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&shadows.view) },
+                wgpu::BindGroupEntry { binding: 5, resource: medium.as_entire_binding() },
             ],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
-    let surf_bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("camera pass"),
-        layout: &surf_pipeline.get_bind_group_layout(0),
-        entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: cam_buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 1, resource: lights.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 2, resource: faces.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 3, resource: maps.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&shadows.view) },
-            wgpu::BindGroupEntry { binding: 5, resource: medium.as_entire_binding() },
-        ],
-    });
-    // The scattering table.
-    let u_max = 1.5 * (t_far.max(z_far) + gs.diagonal());
-    let domain = QDomain::recommended(u_max, gs.diagonal().max(1e-3));
-    let table = GpuQTable::build(gpu, domain, &QMedium { sigma_t: m.sigma_t, sigma_s: m.sigma_s(), phase: m.phase });
+        });
+        // The scattering table.
+        let u_max = 1.5 * (t_far.max(z_far) + gs.diagonal());
+        let domain = QDomain::recommended(u_max, gs.diagonal().max(1e-3));
+        let table =
+            GpuQTable::build(gpu, domain, &QMedium { sigma_t: m.sigma_t, sigma_s: m.sigma_s(), phase: m.phase });
 
-    // The fused scattering pass.
-    let tan = cam.tan_half_fov();
-    let params = Params {
-        cam_position: v4(cam.position),
-        cam_forward: v4(frame.forward),
-        cam_right: v4(frame.right * (tan * aspect)),
-        cam_up: v4(frame.up * tan),
-        background: v4(scene.background),
-        width: w,
-        height: h,
-        n_planes: match kernel {
-            Kernel::Dobashi2002 => s.planes.max(1),
-            Kernel::Raymarch { steps, .. } => steps.max(1),
-        },
-        cap: match kernel {
-            Kernel::Dobashi2002 => s.cap.max(1),
-            Kernel::Raymarch { jitter, .. } => u32::from(jitter),
-        },
-        z_near: z_near as f32,
-        z_far: z_far as f32,
-        epsilon: s.epsilon,
-        n_lights: gs.lights.len() as u32,
-        u_max: domain.u_max as f32,
-        v_max: domain.v_max as f32,
-        nu: domain.nu as u32,
-        nv: domain.nv as u32,
-        stretch: U_STRETCH as f32,
-        v_floor: V_FLOOR as f32,
-        t_far: t_far as f32,
-        _pad: 0.0,
-    };
-    let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("fused params"), contents: bytemuck::bytes_of(&params), usage: wgpu::BufferUsages::UNIFORM });
-    let out = d.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("fused output"),
-        size: (w as u64) * (h as u64) * 16,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        mapped_at_creation: false,
-    });
-    let (kernel_label, kernel_source) = match kernel {
-        Kernel::Dobashi2002 => ("dobashi2002/fused.wgsl", include_str!("dobashi2002/fused.wgsl")),
-        Kernel::Raymarch { .. } => ("raymarch/raymarch.wgsl", include_str!("raymarch/raymarch.wgsl")),
-    };
-    let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(kernel_label),
-        source: wgpu::ShaderSource::Wgsl(format!("{lib}\n{}\n{kernel_source}", include_str!("beams.wgsl")).into()),
-    });
-    let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(kernel.name()),
-        layout: None,
-        module: &module,
-        entry_point: Some("render"),
-        compilation_options: Default::default(),
-        cache: None,
-    });
-    let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("dobashi2002 fused"),
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 1, resource: medium.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 2, resource: lights.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 3, resource: faces.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 4, resource: maps.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 5, resource: table.buffer.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&shadows.view) },
-            wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&surface_view) },
-            wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::TextureView(&hit_view) },
-            wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() },
-        ],
-    });
-    let timing = gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY).then(|| {
-        let set = d.create_query_set(&wgpu::QuerySetDescriptor { label: Some("dobashi2002 timestamps"), ty: wgpu::QueryType::Timestamp, count: 2 });
-        let resolve = d.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("dobashi2002 timestamps"),
-            size: 16,
-            usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+        // The fused scattering pass.
+        let tan = cam.tan_half_fov();
+        let params = Params {
+            cam_position: v4(cam.position),
+            cam_forward: v4(frame.forward),
+            cam_right: v4(frame.right * (tan * aspect)),
+            cam_up: v4(frame.up * tan),
+            background: v4(scene.background),
+            width: w,
+            height: h,
+            n_planes: match kernel {
+                Kernel::Dobashi2002 => s.planes.max(1),
+                Kernel::Raymarch { steps, .. } => steps.max(1),
+            },
+            cap: match kernel {
+                Kernel::Dobashi2002 => s.cap.max(1),
+                Kernel::Raymarch { jitter, .. } => u32::from(jitter),
+            },
+            z_near: z_near as f32,
+            z_far: z_far as f32,
+            epsilon: s.epsilon,
+            n_lights: gs.lights.len() as u32,
+            u_max: domain.u_max as f32,
+            v_max: domain.v_max as f32,
+            nu: domain.nu as u32,
+            nv: domain.nv as u32,
+            stretch: U_STRETCH as f32,
+            v_floor: V_FLOOR as f32,
+            t_far: t_far as f32,
+            _pad: 0.0,
+        };
+        let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("fused params"),
+            contents: bytemuck::bytes_of(&params),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let out = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("fused output"),
+            size: (w as u64) * (h as u64) * 16,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        (set, resolve)
-    });
-    Renderer {
-        gpu,
-        width: w,
-        height: h,
-        z_range: (z_near, z_far),
-        vertices,
-        n_vertices: gs.vertices.len() as u32,
-        surf_pipeline,
-        surf_bind,
-        surface_view,
-        hit_view,
-        depth_view,
-        pipeline,
-        bind,
-        out,
-        timing,
-        _keep: vec![lights, maps, faces, medium, cam_buffer, params_buffer],
-        _shadows: shadows,
-        _table: table,
-    }
+        let (kernel_label, kernel_source) = match kernel {
+            Kernel::Dobashi2002 => ("dobashi2002/fused.wgsl", include_str!("dobashi2002/fused.wgsl")),
+            Kernel::Raymarch { .. } => ("raymarch/raymarch.wgsl", include_str!("raymarch/raymarch.wgsl")),
+        };
+        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(kernel_label),
+            source: wgpu::ShaderSource::Wgsl(format!("{lib}\n{}\n{kernel_source}", include_str!("beams.wgsl")).into()),
+        });
+        let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(kernel.name()),
+            layout: None,
+            module: &module,
+            entry_point: Some("render"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("dobashi2002 fused"),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: medium.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: lights.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: faces.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 4, resource: maps.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 5, resource: table.buffer.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&shadows.view) },
+                wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&surface_view) },
+                wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::TextureView(&hit_view) },
+                wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() },
+            ],
+        });
+        let timing = gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY).then(|| {
+            let set = d.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("dobashi2002 timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2,
+            });
+            let resolve = d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("dobashi2002 timestamps"),
+                size: 16,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            (set, resolve)
+        });
+        Renderer {
+            gpu,
+            width: w,
+            height: h,
+            z_range: (z_near, z_far),
+            vertices,
+            n_vertices: gs.vertices.len() as u32,
+            surf_pipeline,
+            surf_bind,
+            surface_view,
+            hit_view,
+            depth_view,
+            pipeline,
+            bind,
+            out,
+            timing,
+            _keep: vec![lights, maps, faces, medium, cam_buffer, params_buffer],
+            _shadows: shadows,
+            _table: table,
+        }
     }
 
     /// Draws a frame: the camera pass, then the fused scattering pass. Returns the GPU time of
@@ -435,12 +504,25 @@ impl<'g> Renderer<'g> {
         let d = &self.gpu.device;
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dobashi2002 frame") });
         {
-            let clear = |c: f64| wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color { r: c, g: 0.0, b: 0.0, a: 0.0 }), store: wgpu::StoreOp::Store };
+            let clear = |c: f64| wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color { r: c, g: 0.0, b: 0.0, a: 0.0 }),
+                store: wgpu::StoreOp::Store,
+            };
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("camera pass"),
                 color_attachments: &[
-                    Some(wgpu::RenderPassColorAttachment { view: &self.surface_view, depth_slice: None, resolve_target: None, ops: clear(0.0) }),
-                    Some(wgpu::RenderPassColorAttachment { view: &self.hit_view, depth_slice: None, resolve_target: None, ops: clear(-1.0) }),
+                    Some(wgpu::RenderPassColorAttachment {
+                        view: &self.surface_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: clear(0.0),
+                    }),
+                    Some(wgpu::RenderPassColorAttachment {
+                        view: &self.hit_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: clear(-1.0),
+                    }),
                 ],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.depth_view,

@@ -4,7 +4,7 @@
 use airlight_core::geometry::Shape;
 use airlight_core::light::Light;
 use airlight_core::scene::Scene;
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 
 /// One vertex of the triangle list (every triangle has its own three vertices): position (m),
 /// the triangle's geometric normal, the object's albedo and emission, whether it is one-sided
@@ -111,7 +111,10 @@ impl GpuScene {
                     sphere_triangles(center, circumscribe(radius, 24), 24)
                 }
                 Shape::Parallelogram { corner, edge_u, edge_v } => {
-                    vec![[corner, corner + edge_u, corner + edge_u + edge_v], [corner, corner + edge_u + edge_v, corner + edge_v]]
+                    vec![
+                        [corner, corner + edge_u, corner + edge_u + edge_v],
+                        [corner, corner + edge_u + edge_v, corner + edge_v],
+                    ]
                 }
                 Shape::Triangle { p0, p1, p2 } => vec![[p0, p1, p2]],
             };
@@ -212,7 +215,6 @@ impl GpuScene {
         if map_texels.is_empty() {
             map_texels.push([0.0; 4]);
         }
-        let _ = Vec3::ZERO;
         GpuScene { vertices, lights, map_texels, extent_min: lo, extent_max: hi }
     }
 

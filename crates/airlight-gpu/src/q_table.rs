@@ -87,7 +87,10 @@ impl GpuQTable {
         });
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("q table build") });
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("q table build"), timestamp_writes: None });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("q table build"),
+                timestamp_writes: None,
+            });
             pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &bind, &[]);
             pass.dispatch_workgroups((domain.nv as u32).div_ceil(64), 1, 1);
@@ -115,7 +118,13 @@ mod tests {
     fn gpu_table_equals_cpu_table() {
         let Some(gpu) = Gpu::for_tests() else { return };
         let domain = QDomain { u_max: 20.0, v_max: 10.0, nu: 96, nv: 48 };
-        for phase in [Phase::Isotropic, Phase::HenyeyGreenstein { g: 0.6 }, Phase::CornetteShanks { g: 0.8 }, Phase::Rayleigh, Phase::Schlick { g: -0.3 }] {
+        for phase in [
+            Phase::Isotropic,
+            Phase::HenyeyGreenstein { g: 0.6 },
+            Phase::CornetteShanks { g: 0.8 },
+            Phase::Rayleigh,
+            Phase::Schlick { g: -0.3 },
+        ] {
             let medium = QMedium { sigma_t: Rgb::new(0.05, 0.1, 0.3), sigma_s: Rgb::new(0.04, 0.09, 0.2), phase };
             let cpu = QTable::build(domain, medium);
             let gpu_texels = GpuQTable::build(&gpu, domain, &medium).read(&gpu);
@@ -132,7 +141,13 @@ mod tests {
                     }
                 }
             }
-            eprintln!("worst at texel ({}, {}): {:?} vs {:?}", at % domain.nu, at / domain.nu, gpu_texels[at], cpu.data[at]);
+            eprintln!(
+                "worst at texel ({}, {}): {:?} vs {:?}",
+                at % domain.nu,
+                at / domain.nu,
+                gpu_texels[at],
+                cpu.data[at]
+            );
             eprintln!("{phase:?}: GPU vs CPU table, worst relative difference {worst:.2e} on {}", gpu.adapter_name());
             assert!(worst < 2e-5, "{phase:?}: worst {worst}");
         }

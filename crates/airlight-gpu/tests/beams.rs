@@ -53,7 +53,9 @@ fn errors_with(gpu: &Gpu, name: &str, text: &str, kernel: Kernel) -> ErrorStats 
 #[test]
 fn point_light_unshadowed() {
     let Some(gpu) = Gpu::for_tests() else { return };
-    let text = format!("{CAMERA}{MEDIUM}[[lights]]\ntype = \"point\"\nposition = [0.3, 1.5, 0.0]\nintensity = [20.0, 20.0, 20.0]\n");
+    let text = format!(
+        "{CAMERA}{MEDIUM}[[lights]]\ntype = \"point\"\nposition = [0.3, 1.5, 0.0]\nintensity = [20.0, 20.0, 20.0]\n"
+    );
     let e = errors(&gpu, "point", &text);
     assert!(e.relative_rmse < 1e-3, "{e:?}");
 }
@@ -105,7 +107,9 @@ fn shadows_of_a_sphere_and_a_floor() {
 #[test]
 fn raymarch_converges_and_dobashi2002_beats_it_at_64_steps() {
     let Some(gpu) = Gpu::for_tests() else { return };
-    let text = format!("{CAMERA}{MEDIUM}[[lights]]\ntype = \"point\"\nposition = [0.3, 1.5, 0.0]\nintensity = [20.0, 20.0, 20.0]\n");
+    let text = format!(
+        "{CAMERA}{MEDIUM}[[lights]]\ntype = \"point\"\nposition = [0.3, 1.5, 0.0]\nintensity = [20.0, 20.0, 20.0]\n"
+    );
     let coarse = errors_with(&gpu, "point", &text, Kernel::Raymarch { steps: 64, jitter: false });
     let fine = errors_with(&gpu, "point", &text, Kernel::Raymarch { steps: 1024, jitter: false });
     let planes = errors(&gpu, "point", &text);

@@ -67,8 +67,12 @@ pub enum BenchWhat {
 
 pub fn run(a: BenchArgs) -> Result<(), Failure> {
     match a.what {
-        BenchWhat::Reference { scene, tolerances, truth, truth_refine, json } => reference(scene, tolerances, truth, truth_refine, json),
-        BenchWhat::Beams { scene, reference, planes, steps, frames, json } => beams(scene, reference, planes, steps, frames, json),
+        BenchWhat::Reference { scene, tolerances, truth, truth_refine, json } => {
+            reference(scene, tolerances, truth, truth_refine, json)
+        }
+        BenchWhat::Beams { scene, reference, planes, steps, frames, json } => {
+            beams(scene, reference, planes, steps, frames, json)
+        }
     }
 }
 
@@ -86,11 +90,20 @@ struct Point {
     p99: f64,
 }
 
-fn beams(scene: PathBuf, reference: Option<PathBuf>, planes: Vec<u32>, steps: Vec<u32>, frames: usize, json: Option<PathBuf>) -> Result<(), Failure> {
+fn beams(
+    scene: PathBuf,
+    reference: Option<PathBuf>,
+    planes: Vec<u32>,
+    steps: Vec<u32>,
+    frames: usize,
+    json: Option<PathBuf>,
+) -> Result<(), Failure> {
     use airlight_gpu::beams::{Kernel, Renderer, Settings};
     let s = load_scene(&scene)?;
     let reference = match reference {
-        Some(p) => airlight_core::image::HdrImage::read_exr(&p).map_err(|e| Failure::Other(format!("{}: {e}", p.display())))?,
+        Some(p) => {
+            airlight_core::image::HdrImage::read_exr(&p).map_err(|e| Failure::Other(format!("{}: {e}", p.display())))?
+        }
         None => render_reference(&s, s.render.tolerance, 1, "reference")?.image,
     };
     let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
@@ -104,7 +117,10 @@ fn beams(scene: PathBuf, reference: Option<PathBuf>, planes: Vec<u32>, steps: Ve
         if crate::CANCEL.load(std::sync::atomic::Ordering::Relaxed) {
             return Err(Failure::Cancelled);
         }
-        let settings = Settings { planes: if method == "dobashi2002" { knob } else { Settings::default().planes }, ..Default::default() };
+        let settings = Settings {
+            planes: if method == "dobashi2002" { knob } else { Settings::default().planes },
+            ..Default::default()
+        };
         let r = Renderer::new(&gpu, &s, &settings, kernel);
         r.frame();
         let mut ms = Vec::new();
@@ -130,24 +146,49 @@ fn beams(scene: PathBuf, reference: Option<PathBuf>, planes: Vec<u32>, steps: Ve
     // Equal error: for each dobashi2002 point, the cheapest raymarch point at least as good (p99).
     println!("\n| dobashi2002 planes | its p99 | cheapest raymarch reaching it | speed-up of dobashi2002 |\n|---|---|---|---|");
     for d in points.iter().filter(|p| p.method == "dobashi2002") {
-        let best = points.iter().filter(|p| p.method == "raymarch" && p.p99 <= d.p99).min_by(|a, b| a.ms.total_cmp(&b.ms));
+        let best =
+            points.iter().filter(|p| p.method == "raymarch" && p.p99 <= d.p99).min_by(|a, b| a.ms.total_cmp(&b.ms));
         match best {
-            Some(r) => println!("| {} | {:.2e} | {} steps, {:.1} ms | {:.2}x |", d.knob, d.p99, r.knob, r.ms, r.ms / d.ms),
-            None => println!("| {} | {:.2e} | not reached by the sweep | > {:.2}x |", d.knob, d.p99, points.iter().filter(|p| p.method == "raymarch").map(|p| p.ms).fold(0.0, f64::max) / d.ms),
+            Some(r) => {
+                println!("| {} | {:.2e} | {} steps, {:.1} ms | {:.2}x |", d.knob, d.p99, r.knob, r.ms, r.ms / d.ms)
+            }
+            None => println!(
+                "| {} | {:.2e} | not reached by the sweep | > {:.2}x |",
+                d.knob,
+                d.p99,
+                points.iter().filter(|p| p.method == "raymarch").map(|p| p.ms).fold(0.0, f64::max) / d.ms
+            ),
         }
     }
     if let Some(path) = json {
         let body: Vec<String> = points
             .iter()
-            .map(|p| format!("{{\"method\": {:?}, \"knob\": {}, \"ms\": {:.4}, \"rmse\": {:e}, \"p99\": {:e}}}", p.method, p.knob, p.ms, p.rmse, p.p99))
+            .map(|p| {
+                format!(
+                    "{{\"method\": {:?}, \"knob\": {}, \"ms\": {:.4}, \"rmse\": {:e}, \"p99\": {:e}}}",
+                    p.method, p.knob, p.ms, p.rmse, p.p99
+                )
+            })
             .collect();
-        let text = format!("{{\"scene\": {:?}, \"adapter\": {:?}, \"frames\": {frames}, \"points\": [\n  {}\n]}}\n", scene.display().to_string(), gpu.adapter_name(), body.join(",\n  "));
-        airlight_core::image::atomic_write(&path, |tmp| std::fs::write(tmp, &text)).map_err(|e| Failure::Other(format!("{}: cannot write: {e}", path.display())))?;
+        let text = format!(
+            "{{\"scene\": {:?}, \"adapter\": {:?}, \"frames\": {frames}, \"points\": [\n  {}\n]}}\n",
+            scene.display().to_string(),
+            gpu.adapter_name(),
+            body.join(",\n  ")
+        );
+        airlight_core::image::atomic_write(&path, |tmp| std::fs::write(tmp, &text))
+            .map_err(|e| Failure::Other(format!("{}: cannot write: {e}", path.display())))?;
     }
     Ok(())
 }
 
-fn reference(scene: PathBuf, tolerances: Vec<f64>, truth: f64, truth_refine: usize, json: Option<PathBuf>) -> Result<(), Failure> {
+fn reference(
+    scene: PathBuf,
+    tolerances: Vec<f64>,
+    truth: f64,
+    truth_refine: usize,
+    json: Option<PathBuf>,
+) -> Result<(), Failure> {
     let s = load_scene(&scene)?;
     let threads = rayon::current_num_threads();
     eprintln!("rendering the truth at tolerance {truth:e}, pieces cut in {truth_refine}...");
@@ -168,7 +209,10 @@ fn reference(scene: PathBuf, tolerances: Vec<f64>, truth: f64, truth_refine: usi
     let mut entries = Vec::new();
     for (tol, secs, stats, short, intervals) in &rows {
         match stats {
-            Some(e) => println!("| {tol:e} | {secs:.2} | {:.2e} | {:.2e} | {:.2e} | {intervals} | {short} |", e.max, e.p99, e.relative_rmse),
+            Some(e) => println!(
+                "| {tol:e} | {secs:.2} | {:.2e} | {:.2e} | {:.2e} | {intervals} | {short} |",
+                e.max, e.p99, e.relative_rmse
+            ),
             None => println!("| {tol:e} (truth) | {secs:.2} | - | - | - | {intervals} | {short} |"),
         }
         entries.push(format!(

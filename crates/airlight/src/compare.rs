@@ -60,7 +60,8 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
     let scene = load_scene(&a.scene)?;
     let stem = a.scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into());
     let dir = a.out.join(&stem);
-    std::fs::create_dir_all(&dir).map_err(|e| Failure::Other(format!("{}: cannot create folder: {e}", dir.display())))?;
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| Failure::Other(format!("{}: cannot create folder: {e}", dir.display())))?;
     let io = |p: &std::path::Path, e: std::io::Error| Failure::Other(format!("{}: {e}", p.display()));
 
     // The reference: given, cached (newer than the scene file), or rendered now.
@@ -86,7 +87,10 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
         }
     };
     if (reference.width, reference.height) != (scene.camera.width as usize, scene.camera.height as usize) {
-        return Err(Failure::Other(format!("the reference is {}x{}, the scene {}x{}", reference.width, reference.height, scene.camera.width, scene.camera.height)));
+        return Err(Failure::Other(format!(
+            "the reference is {}x{}, the scene {}x{}",
+            reference.width, reference.height, scene.camera.width, scene.camera.height
+        )));
     }
 
     let mut rows = Vec::new();
@@ -135,7 +139,13 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
         let stats = compare(&image, &reference);
         let base = dir.join(m);
         image.write_exr(&base.with_extension("exr")).map_err(|e| io(&base, e))?;
-        image.write_png(&base.with_extension("png"), scene.render.exposure, ToneMap::from_name(&scene.render.tonemap).unwrap_or(ToneMap::Aces)).map_err(|e| io(&base, e))?;
+        image
+            .write_png(
+                &base.with_extension("png"),
+                scene.render.exposure,
+                ToneMap::from_name(&scene.render.tonemap).unwrap_or(ToneMap::Aces),
+            )
+            .map_err(|e| io(&base, e))?;
         let heat = dir.join(format!("{m}-error.png"));
         heat_map(&image, &reference).write_png(&heat, 0.0, ToneMap::Clamp).map_err(|e| io(&heat, e))?;
         rows.push(Row { method: m.clone(), ms, timer, stats });
@@ -148,7 +158,10 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
         scene.camera.height
     );
     for r in &rows {
-        table += &format!("| {} | {:.2} | {} | {:.2e} | {:.2e} | {:.2e} |\n", r.method, r.ms, r.timer, r.stats.relative_rmse, r.stats.p99, r.stats.max);
+        table += &format!(
+            "| {} | {:.2} | {} | {:.2e} | {:.2e} | {:.2e} |\n",
+            r.method, r.ms, r.timer, r.stats.relative_rmse, r.stats.p99, r.stats.max
+        );
     }
     print!("{table}");
     let json = format!(
@@ -166,7 +179,9 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
             .collect::<Vec<_>>()
             .join(",\n  ")
     );
-    let write = |p: &std::path::Path, text: &str| airlight_core::image::atomic_write(p, |tmp| std::fs::write(tmp, text)).map_err(|e| io(p, e));
+    let write = |p: &std::path::Path, text: &str| {
+        airlight_core::image::atomic_write(p, |tmp| std::fs::write(tmp, text)).map_err(|e| io(p, e))
+    };
     write(&dir.join("table.md"), &table)?;
     write(&dir.join("results.json"), &json)?;
     if let Some(p) = &a.json {

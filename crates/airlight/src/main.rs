@@ -17,7 +17,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 pub static CANCEL: AtomicBool = AtomicBool::new(false);
 
 #[derive(Parser)]
-#[command(name = "airlight", version, about = "Atmospheric scattering: light beams with volumetric shadows, rendered and measured")]
+#[command(
+    name = "airlight",
+    version,
+    about = "Atmospheric scattering: light beams with volumetric shadows, rendered and measured"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -17,9 +17,11 @@ pub fn output_paths(out: &Path) -> Result<(PathBuf, PathBuf), Failure> {
 pub fn write_both(img: &HdrImage, out: &Path, exposure: f64, tonemap: ToneMap) -> Result<(PathBuf, PathBuf), Failure> {
     let (exr, png) = output_paths(out)?;
     if let Some(dir) = exr.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| Failure::Other(format!("{}: cannot create folder: {e}", dir.display())))?;
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Failure::Other(format!("{}: cannot create folder: {e}", dir.display())))?;
     }
     img.write_exr(&exr).map_err(|e| Failure::Other(format!("{}: cannot write: {e}", exr.display())))?;
-    img.write_png(&png, exposure, tonemap).map_err(|e| Failure::Other(format!("{}: cannot write: {e}", png.display())))?;
+    img.write_png(&png, exposure, tonemap)
+        .map_err(|e| Failure::Other(format!("{}: cannot write: {e}", png.display())))?;
     Ok((exr, png))
 }

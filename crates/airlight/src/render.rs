@@ -122,7 +122,12 @@ pub fn render_reference(scene: &Scene, tolerance: f64, refine: usize, label: &st
 
 /// The settings and kernel of a GPU method from the command line.
 pub fn gpu_method(method: &str, a: &RenderArgs) -> (airlight_gpu::beams::Settings, airlight_gpu::beams::Kernel) {
-    let settings = airlight_gpu::beams::Settings { planes: a.planes, epsilon: a.epsilon, shadow_resolution: a.shadow_resolution, ..Default::default() };
+    let settings = airlight_gpu::beams::Settings {
+        planes: a.planes,
+        epsilon: a.epsilon,
+        shadow_resolution: a.shadow_resolution,
+        ..Default::default()
+    };
     let kernel = match method {
         "raymarch" => airlight_gpu::beams::Kernel::Raymarch { steps: a.steps, jitter: a.jitter },
         _ => airlight_gpu::beams::Kernel::Dobashi2002,
@@ -158,7 +163,11 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
         scene.render.method,
         out.seconds,
         out.intervals,
-        if out.unconverged_pixels > 0 { format!(", {} pixels short of the tolerance", out.unconverged_pixels) } else { String::new() },
+        if out.unconverged_pixels > 0 {
+            format!(", {} pixels short of the tolerance", out.unconverged_pixels)
+        } else {
+            String::new()
+        },
         exr.display(),
         png.display()
     );

@@ -72,9 +72,17 @@ fn run(name: &str, text: &str) -> Run {
         .output()
         .unwrap();
     let out_exists = out.exists() || dir.join("out.exr").exists();
-    let stray = std::fs::read_dir(&dir).unwrap().filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".tmp")).count();
+    let stray = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".tmp"))
+        .count();
     assert_eq!(stray, 0, "{name}: temporary files left behind");
-    Run { code: o.status.code().unwrap_or(-1), stderr: String::from_utf8_lossy(&o.stderr).into_owned(), scene, out_exists }
+    Run {
+        code: o.status.code().unwrap_or(-1),
+        stderr: String::from_utf8_lossy(&o.stderr).into_owned(),
+        scene,
+        out_exists,
+    }
 }
 
 /// Replaces `from` (which must occur) with `to` in the base scene, runs it, and checks the
@@ -118,7 +126,14 @@ fn unknown_key_suggests_the_near_miss() {
 #[test]
 fn wrong_types() {
     bad("type-fov", "fov_y_deg = 45.0", "fov_y_deg = \"wide\"", "camera.fov_y_deg", Some(5), "invalid type");
-    bad("type-vec", "position = [0.0, 1.6, 8.0]", "position = [0.0, 1.6]", "camera.position", Some(2), "invalid length");
+    bad(
+        "type-vec",
+        "position = [0.0, 1.6, 8.0]",
+        "position = [0.0, 1.6]",
+        "camera.position",
+        Some(2),
+        "invalid length",
+    );
 }
 
 #[test]
@@ -130,17 +145,45 @@ fn nan_and_infinite_numbers() {
 
 #[test]
 fn negative_coefficients_and_albedo_above_one() {
-    bad("negative", "sigma_t = [0.08, 0.08, 0.08]", "sigma_t = [0.08, -0.08, 0.08]", "medium.sigma_t", Some(10), "negative");
+    bad(
+        "negative",
+        "sigma_t = [0.08, 0.08, 0.08]",
+        "sigma_t = [0.08, -0.08, 0.08]",
+        "medium.sigma_t",
+        Some(10),
+        "negative",
+    );
     bad("albedo", "albedo = [0.9, 0.9, 0.9]", "albedo = [0.9, 1.2, 0.9]", "medium.albedo", Some(11), "[0, 1]");
-    bad("object-albedo", "albedo = [0.6, 0.6, 0.6]", "albedo = [0.6, 0.6, 1.01]", "objects[1].albedo", Some(36), "[0, 1]");
-    bad("negative-intensity", "intensity = [10.0, 8.0, 6.0]", "intensity = [10.0, -8.0, 6.0]", "lights[1].intensity", Some(26), "negative");
+    bad(
+        "object-albedo",
+        "albedo = [0.6, 0.6, 0.6]",
+        "albedo = [0.6, 0.6, 1.01]",
+        "objects[1].albedo",
+        Some(36),
+        "[0, 1]",
+    );
+    bad(
+        "negative-intensity",
+        "intensity = [10.0, 8.0, 6.0]",
+        "intensity = [10.0, -8.0, 6.0]",
+        "lights[1].intensity",
+        Some(26),
+        "negative",
+    );
 }
 
 #[test]
 fn phase_g_outside_the_open_interval() {
     bad("g1", "g = 0.4", "g = 1.0", "medium.phase.g", Some(12), "(-1, 1)");
     bad("g-1", "g = 0.4", "g = -1.5", "medium.phase.g", Some(12), "(-1, 1)");
-    bad("model", "henyey-greenstein", "henyey-greenstien", "medium.phase.model", Some(12), "did you mean \"henyey-greenstein\"?");
+    bad(
+        "model",
+        "henyey-greenstein",
+        "henyey-greenstien",
+        "medium.phase.model",
+        Some(12),
+        "did you mean \"henyey-greenstein\"?",
+    );
 }
 
 #[test]
@@ -156,7 +199,14 @@ fn zero_length_and_parallel_vectors() {
     bad("look-at", "look_at = [0.0, 1.2, 0.0]", "look_at = [0.0, 1.6, 8.0]", "camera.look_at", Some(3), "must differ");
     bad("up-parallel", "up = [0.0, 1.0, 0.0]", "up = [0.0, -0.4, -8.0]", "camera.up", Some(4), "parallel");
     bad("up-zero", "up = [0.0, 1.0, 0.0]", "up = [0.0, 0.0, 0.0]", "camera.up", Some(4), "zero-length");
-    bad("direction-zero", "direction = [0.0, -1.0, 0.0]", "direction = [0.0, 0.0, 0.0]", "lights[0].direction", Some(17), "zero-length");
+    bad(
+        "direction-zero",
+        "direction = [0.0, -1.0, 0.0]",
+        "direction = [0.0, 0.0, 0.0]",
+        "lights[0].direction",
+        Some(17),
+        "zero-length",
+    );
 }
 
 #[test]
@@ -181,7 +231,10 @@ fn quad_edges_and_box_extents() {
 
 #[test]
 fn integers_are_accepted_where_numbers_are_expected() {
-    let r = run("integers", &base().replace("fov_y_deg = 45.0", "fov_y_deg = 45").replace("cone_deg = 25.0", "cone_deg = 25"));
+    let r = run(
+        "integers",
+        &base().replace("fov_y_deg = 45.0", "fov_y_deg = 45").replace("cone_deg = 25.0", "cone_deg = 25"),
+    );
     assert_eq!(r.code, 0, "{}", r.stderr);
 }
 
@@ -190,7 +243,14 @@ fn cone_and_edge() {
     bad("cone95", "cone_deg = 25.0", "cone_deg = 95.0", "lights[0].cone_deg", Some(19), "(0, 90]");
     bad("cone0", "cone_deg = 25.0", "cone_deg = 0.0", "lights[0].cone_deg", Some(19), "(0, 90]");
     bad("edge", "edge_deg = 5.0", "edge_deg = 30.0", "lights[0].edge_deg", Some(20), "[0, cone_deg");
-    bad("point-cone", "intensity = [10.0, 8.0, 6.0]", "intensity = [10.0, 8.0, 6.0]\ncone_deg = 3.0", "lights[1].cone_deg", Some(27), "does not apply to a point light");
+    bad(
+        "point-cone",
+        "intensity = [10.0, 8.0, 6.0]",
+        "intensity = [10.0, 8.0, 6.0]\ncone_deg = 3.0",
+        "lights[1].cone_deg",
+        Some(27),
+        "does not apply to a point light",
+    );
     bad("light-type", "type = \"point\"", "type = \"pointy\"", "lights[1].type", Some(24), "did you mean \"point\"?");
 }
 
@@ -230,7 +290,11 @@ fn suspicious_scenes_warn_but_render() {
     let inside = text.replace("center = [0.0, 2.0, 0.0]\nradius = 0.4", "center = [0.0, 1.6, 8.0]\nradius = 0.4");
     let r = run("inside", &inside);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    assert!(r.stderr.contains("warning") && r.stderr.contains("camera is inside") && r.stderr.contains("objects[0]"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("warning") && r.stderr.contains("camera is inside") && r.stderr.contains("objects[0]"),
+        "{}",
+        r.stderr
+    );
 }
 
 #[test]

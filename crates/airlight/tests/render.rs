@@ -22,7 +22,16 @@ fn renders_exr_and_png_holding_the_reference_radiance() {
     let dir = temp("small");
     let out = dir.join("lamp.png");
     let o = Command::new(env!("CARGO_BIN_EXE_airlight"))
-        .args(["render", scenes().join("lamp.toml").to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "40", "--height", "30"])
+        .args([
+            "render",
+            scenes().join("lamp.toml").to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "40",
+            "--height",
+            "30",
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -39,7 +48,10 @@ fn renders_exr_and_png_holding_the_reference_radiance() {
     for (i, j) in [(20, 12), (5, 25), (33, 4)] {
         let want = r.radiance(scene.camera.position, scene.camera.pixel_direction(&f, i, j)).radiance;
         let got = exr.get(i as usize, j as usize);
-        assert!((got - want).abs().max_element() <= 1e-6 * want.max_element().max(1e-3), "({i}, {j}): {got:?} vs {want:?}");
+        assert!(
+            (got - want).abs().max_element() <= 1e-6 * want.max_element().max(1e-3),
+            "({i}, {j}): {got:?} vs {want:?}"
+        );
     }
     assert!(exr.pixels.iter().any(|p| p.max_element() > 0.01), "the lamp lights the image");
 }
@@ -49,7 +61,16 @@ fn ctrl_c_stops_cleanly_and_writes_nothing() {
     let dir = temp("cancel");
     let out = dir.join("stage.png");
     let mut child = Command::new(env!("CARGO_BIN_EXE_airlight"))
-        .args(["render", scenes().join("stage.toml").to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "600", "--height", "900"])
+        .args([
+            "render",
+            scenes().join("stage.toml").to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--width",
+            "600",
+            "--height",
+            "900",
+        ])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();

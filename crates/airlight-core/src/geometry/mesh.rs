@@ -62,7 +62,9 @@ fn load_gltf(path: &Path, field: &str) -> Result<Vec<Triangle>, InputError> {
                     let get = |i: u32| pos.get(i as usize).copied();
                     match (get(t[0]), get(t[1]), get(t[2])) {
                         (Some(a), Some(b), Some(c)) => out.push([a, b, c]),
-                        _ => return Err(InputError::new(path, field, "an index refers to a vertex that does not exist")),
+                        _ => {
+                            return Err(InputError::new(path, field, "an index refers to a vertex that does not exist"))
+                        }
                     }
                 }
             }

@@ -80,7 +80,9 @@ impl Shape {
                 None
             }
             Shape::Parallelogram { corner, edge_u, edge_v } => {
-                plane_hit(o, d, corner, edge_u, edge_v, t_min, t_max, |a, b| (0.0..=1.0).contains(&a) && (0.0..=1.0).contains(&b))
+                plane_hit(o, d, corner, edge_u, edge_v, t_min, t_max, |a, b| {
+                    (0.0..=1.0).contains(&a) && (0.0..=1.0).contains(&b)
+                })
             }
             Shape::Triangle { p0, p1, p2 } => {
                 plane_hit(o, d, p0, p1 - p0, p2 - p0, t_min, t_max, |a, b| a >= 0.0 && b >= 0.0 && a + b <= 1.0)
@@ -132,11 +134,19 @@ mod tests {
         let s = Shape::Sphere { center: DVec3::new(0.0, 0.0, -5.0), radius: 1.0 };
         let (t, n) = s.intersect(DVec3::ZERO, DVec3::new(0.0, 0.0, -1.0), 0.0, f64::INFINITY).unwrap();
         assert!((t - 4.0).abs() < 1e-12 && (n - DVec3::Z).length() < 1e-12);
-        let q = Shape::Parallelogram { corner: DVec3::new(-1.0, -1.0, -2.0), edge_u: DVec3::X * 2.0, edge_v: DVec3::Y * 2.0 };
+        let q = Shape::Parallelogram {
+            corner: DVec3::new(-1.0, -1.0, -2.0),
+            edge_u: DVec3::X * 2.0,
+            edge_v: DVec3::Y * 2.0,
+        };
         let (t, n) = q.intersect(DVec3::ZERO, DVec3::new(0.0, 0.0, -1.0), 0.0, f64::INFINITY).unwrap();
         assert!((t - 2.0).abs() < 1e-12 && (n - DVec3::Z).length() < 1e-12);
         assert!(q.intersect(DVec3::new(1.5, 0.0, 0.0), DVec3::new(0.0, 0.0, -1.0), 0.0, f64::INFINITY).is_none());
-        let tri = Shape::Triangle { p0: DVec3::new(0.0, 0.0, -1.0), p1: DVec3::new(1.0, 0.0, -1.0), p2: DVec3::new(0.0, 1.0, -1.0) };
+        let tri = Shape::Triangle {
+            p0: DVec3::new(0.0, 0.0, -1.0),
+            p1: DVec3::new(1.0, 0.0, -1.0),
+            p2: DVec3::new(0.0, 1.0, -1.0),
+        };
         assert!(tri.intersect(DVec3::new(0.2, 0.2, 0.0), DVec3::new(0.0, 0.0, -1.0), 0.0, 10.0).is_some());
         assert!(tri.intersect(DVec3::new(0.6, 0.6, 0.0), DVec3::new(0.0, 0.0, -1.0), 0.0, 10.0).is_none());
     }

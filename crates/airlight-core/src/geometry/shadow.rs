@@ -40,8 +40,14 @@ struct HalfSpace {
 #[derive(Debug, Clone, PartialEq)]
 enum Volume {
     /// Intersection of half-spaces (at most 5: a quad's four edges and its plane).
-    Convex { planes: [HalfSpace; 5], count: usize },
-    Sphere { center: DVec3, radius: f64 },
+    Convex {
+        planes: [HalfSpace; 5],
+        count: usize,
+    },
+    Sphere {
+        center: DVec3,
+        radius: f64,
+    },
 }
 
 /// A bounding sphere of a group, for culling.
@@ -132,7 +138,9 @@ impl ShadowVolumes {
                             shadow.push(iv);
                         }
                     }
-                    Volume::Sphere { center, radius } => self.sphere_shadow(*center, *radius, o, d, t0, t1, &mut shadow),
+                    Volume::Sphere { center, radius } => {
+                        self.sphere_shadow(*center, *radius, o, d, t0, t1, &mut shadow)
+                    }
                 }
             }
         }
@@ -222,7 +230,16 @@ impl ShadowVolumes {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn sphere_shadow(&self, center: DVec3, radius: f64, o: DVec3, d: DVec3, t0: f64, t1: f64, out: &mut Vec<(f64, f64)>) {
+    fn sphere_shadow(
+        &self,
+        center: DVec3,
+        radius: f64,
+        o: DVec3,
+        d: DVec3,
+        t0: f64,
+        t1: f64,
+        out: &mut Vec<(f64, f64)>,
+    ) {
         let p = o - center;
         let mut cuts = quadratic_roots(d.dot(d), 2.0 * d.dot(p), p.dot(p) - radius * radius);
         match self.origin {
@@ -234,7 +251,11 @@ impl ShadowVolumes {
                     let cos2 = 1.0 - radius * radius / dist2;
                     let w = o - l;
                     let (da, wa) = (d.dot(axis), w.dot(axis));
-                    cuts.extend(quadratic_roots(da * da - cos2, 2.0 * (da * wa - cos2 * d.dot(w)), wa * wa - cos2 * w.dot(w)));
+                    cuts.extend(quadratic_roots(
+                        da * da - cos2,
+                        2.0 * (da * wa - cos2 * d.dot(w)),
+                        wa * wa - cos2 * w.dot(w),
+                    ));
                 }
             }
             LightOrigin::Directional(w) => {
@@ -377,10 +398,21 @@ mod tests {
     fn polygon_and_sphere_shadows_match_brute_force() {
         let shapes = [
             Shape::Sphere { center: DVec3::new(0.3, 1.0, 0.1), radius: 0.4 },
-            Shape::Parallelogram { corner: DVec3::new(-0.5, 1.0, -0.5), edge_u: DVec3::new(1.0, 0.1, 0.0), edge_v: DVec3::new(0.0, 0.0, 0.7) },
-            Shape::Triangle { p0: DVec3::new(-0.5, 1.2, -0.5), p1: DVec3::new(0.6, 0.9, -0.3), p2: DVec3::new(0.0, 1.1, 0.8) },
+            Shape::Parallelogram {
+                corner: DVec3::new(-0.5, 1.0, -0.5),
+                edge_u: DVec3::new(1.0, 0.1, 0.0),
+                edge_v: DVec3::new(0.0, 0.0, 0.7),
+            },
+            Shape::Triangle {
+                p0: DVec3::new(-0.5, 1.2, -0.5),
+                p1: DVec3::new(0.6, 0.9, -0.3),
+                p2: DVec3::new(0.0, 1.1, 0.8),
+            },
         ];
-        let origins = [LightOrigin::Point(DVec3::new(0.1, 3.0, 0.2)), LightOrigin::Directional(DVec3::new(0.2, -1.0, 0.1).normalize())];
+        let origins = [
+            LightOrigin::Point(DVec3::new(0.1, 3.0, 0.2)),
+            LightOrigin::Directional(DVec3::new(0.2, -1.0, 0.1).normalize()),
+        ];
         let rays = [
             (DVec3::new(-4.0, 0.0, 0.3), DVec3::new(1.0, 0.05, 0.0).normalize()),
             (DVec3::new(0.2, -1.0, -4.0), DVec3::new(0.0, 0.3, 1.0).normalize()),

@@ -180,7 +180,8 @@ impl Reference<'_> {
                     if cos <= 0.0 || self.geometry.occluded(origin, l, 0.0, dist - eps) {
                         continue;
                     }
-                    let e = light.emitted(-l, x) * medium.transmittance(medium.length_inside(*position, x)) / (dist * dist);
+                    let e =
+                        light.emitted(-l, x) * medium.transmittance(medium.length_inside(*position, x)) / (dist * dist);
                     irradiance += e * cos;
                 }
                 Light::Directional { frame, .. } => {
@@ -189,7 +190,9 @@ impl Reference<'_> {
                     if cos <= 0.0 || self.geometry.occluded(origin, l, 0.0, f64::INFINITY) {
                         continue;
                     }
-                    irradiance += light.emitted(frame.forward, x) * medium.transmittance(medium.directional_path_inside(x, frame.forward)) * cos;
+                    irradiance += light.emitted(frame.forward, x)
+                        * medium.transmittance(medium.directional_path_inside(x, frame.forward))
+                        * cos;
                 }
             }
         }
@@ -247,7 +250,8 @@ fn kinks(light: &Light, o: DVec3, d: DVec3) -> Vec<f64> {
                 let tc = cone.tan();
                 let (tw, th) = (map.width, map.height);
                 let cos_cone = cone.cos();
-                let columns = (0..tw).map(|i| frame.right - (2.0 * (i as f64 + 0.5) / tw as f64 - 1.0) * tc * frame.forward);
+                let columns =
+                    (0..tw).map(|i| frame.right - (2.0 * (i as f64 + 0.5) / tw as f64 - 1.0) * tc * frame.forward);
                 let rows = (0..th).map(|j| frame.up - (1.0 - 2.0 * (j as f64 + 0.5) / th as f64) * tc * frame.forward);
                 for n in columns.chain(rows) {
                     let b = d.dot(n);
@@ -267,7 +271,12 @@ fn kinks(light: &Light, o: DVec3, d: DVec3) -> Vec<f64> {
             let (tw, th) = (m.texture.width, m.texture.height);
             let columns = (0..tw).map(|i| ((i as f64 + 0.5) / tw as f64 - 0.5) * m.size[0]);
             let rows = (0..th).map(|j| (0.5 - (j as f64 + 0.5) / th as f64) * m.size[1]);
-            let border = [(frame.right, 0.5 * m.size[0]), (frame.right, -0.5 * m.size[0]), (frame.up, 0.5 * m.size[1]), (frame.up, -0.5 * m.size[1])];
+            let border = [
+                (frame.right, 0.5 * m.size[0]),
+                (frame.right, -0.5 * m.size[0]),
+                (frame.up, 0.5 * m.size[1]),
+                (frame.up, -0.5 * m.size[1]),
+            ];
             let planes = border.into_iter().chain(columns.map(|c| (frame.right, c))).chain(rows.map(|r| (frame.up, r)));
             for (axis, offset) in planes {
                 let (a, b) = ((o - m.center).dot(axis), d.dot(axis));

@@ -72,15 +72,15 @@ pub fn path_at(text: &str, pos: usize) -> String {
     let mut array: Option<&toml::de::DeArray> = None;
     loop {
         let next: Option<&Spanned<DeValue>> = if let Some(t) = table.take() {
-            t.iter()
-                .find(|(k, v)| k.span().contains(&pos) || v.span().contains(&pos) || table_contains(v, pos))
-                .map(|(k, v)| {
+            t.iter().find(|(k, v)| k.span().contains(&pos) || v.span().contains(&pos) || table_contains(v, pos)).map(
+                |(k, v)| {
                     if !path.is_empty() {
                         path.push('.');
                     }
                     path.push_str(k.get_ref());
                     v
-                })
+                },
+            )
         } else if let Some(a) = array.take() {
             a.iter().enumerate().find(|(_, v)| v.span().contains(&pos) || table_contains(v, pos)).map(|(i, v)| {
                 path.push_str(&format!("[{i}]"));
@@ -101,7 +101,9 @@ pub fn path_at(text: &str, pos: usize) -> String {
 /// its entries.
 fn table_contains(v: &Spanned<DeValue>, pos: usize) -> bool {
     match v.get_ref() {
-        DeValue::Table(t) => t.iter().any(|(k, v)| k.span().contains(&pos) || v.span().contains(&pos) || table_contains(v, pos)),
+        DeValue::Table(t) => {
+            t.iter().any(|(k, v)| k.span().contains(&pos) || v.span().contains(&pos) || table_contains(v, pos))
+        }
         DeValue::Array(a) => a.iter().any(|v| v.span().contains(&pos) || table_contains(v, pos)),
         _ => false,
     }
@@ -111,7 +113,8 @@ fn table_contains(v: &Spanned<DeValue>, pos: usize) -> bool {
 mod tests {
     use super::*;
 
-    const TEXT: &str = "[camera]\nfov_y_deg = 45.0\n\n[[lights]]\ntype = \"point\"\n\n[[lights]]\ntype = \"spot\"\ncone_deg = 95.0\n";
+    const TEXT: &str =
+        "[camera]\nfov_y_deg = 45.0\n\n[[lights]]\ntype = \"point\"\n\n[[lights]]\ntype = \"spot\"\ncone_deg = 95.0\n";
 
     #[test]
     fn finds_lines_of_paths() {

@@ -22,14 +22,27 @@ pub use validate::{parse, unknown_method, METHODS, TONEMAPS};
 /// The shape of a scene object, in world space.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ObjectShape {
-    Sphere { center: DVec3, radius: f64 },
+    Sphere {
+        center: DVec3,
+        radius: f64,
+    },
     /// Axis-aligned box.
-    Box { min: DVec3, max: DVec3 },
+    Box {
+        min: DVec3,
+        max: DVec3,
+    },
     /// Parallelogram `corner + a edge_u + b edge_v`, a, b in [0, 1]; lit on the side of
     /// `edge_u x edge_v` only, occluding from both sides.
-    Quad { corner: DVec3, edge_u: DVec3, edge_v: DVec3 },
+    Quad {
+        corner: DVec3,
+        edge_u: DVec3,
+        edge_v: DVec3,
+    },
     /// Triangles already placed in the world, from `file`.
-    Mesh { file: PathBuf, triangles: Vec<[DVec3; 3]> },
+    Mesh {
+        file: PathBuf,
+        triangles: Vec<[DVec3; 3]>,
+    },
 }
 
 /// A Lambertian object.
@@ -79,7 +92,8 @@ pub struct Scene {
 
 /// Reads and validates a scene file; asset paths are relative to the scene file's folder.
 pub fn load(path: &Path) -> Result<Scene, InputError> {
-    let text = std::fs::read_to_string(path).map_err(|e| InputError::new(path, "", format!("cannot read scene file: {e}")))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| InputError::new(path, "", format!("cannot read scene file: {e}")))?;
     parse(path, &text)
 }
 
@@ -90,7 +104,9 @@ impl Scene {
         for (object, o) in self.objects.iter().enumerate() {
             let mut push = |shape, one_sided| out.push(Primitive { shape, object, one_sided });
             match &o.shape {
-                ObjectShape::Sphere { center, radius } => push(Shape::Sphere { center: *center, radius: *radius }, false),
+                ObjectShape::Sphere { center, radius } => {
+                    push(Shape::Sphere { center: *center, radius: *radius }, false)
+                }
                 ObjectShape::Box { min, max } => {
                     for (corner, edge_u, edge_v) in box_faces(*min, *max) {
                         push(Shape::Parallelogram { corner, edge_u, edge_v }, false);

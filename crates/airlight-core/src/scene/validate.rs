@@ -44,10 +44,8 @@ fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> InputError {
     if let Some(rest) = message.strip_prefix("unknown field `") {
         if let Some((name, expected)) = rest.split_once('`') {
             let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
-            let best = candidates
-                .iter()
-                .map(|c| (strsim::jaro_winkler(name, c), *c))
-                .max_by(|a, b| a.0.total_cmp(&b.0));
+            let best =
+                candidates.iter().map(|c| (strsim::jaro_winkler(name, c), *c)).max_by(|a, b| a.0.total_cmp(&b.0));
             message = match best {
                 Some((score, c)) if score > 0.7 => format!("unknown field `{name}`; did you mean `{c}`?"),
                 _ => format!("unknown field `{name}`; expected one of {}", candidates.join(", ")),
@@ -183,7 +181,10 @@ impl Validator<'_> {
             for (k, l) in lights.iter().enumerate() {
                 if let Light::Point { position, .. } | Light::Spot { position, .. } = l {
                     if inside(&o.shape, *position) {
-                        self.warn(&format!("lights[{k}].position"), &format!("the light is inside objects[{i}] and lights nothing"));
+                        self.warn(
+                            &format!("lights[{k}].position"),
+                            &format!("the light is inside objects[{i}] and lights nothing"),
+                        );
                     }
                 }
             }
@@ -239,7 +240,13 @@ impl Validator<'_> {
                 let min = self.vec3("medium.bounds.min", b.min)?;
                 let max = self.vec3("medium.bounds.max", b.max)?;
                 if !min.cmplt(max).all() {
-                    return Err(self.err("medium.bounds.max", format!("must be greater than medium.bounds.min on every axis, got min {:?} max {:?}", b.min, b.max)));
+                    return Err(self.err(
+                        "medium.bounds.max",
+                        format!(
+                            "must be greater than medium.bounds.min on every axis, got min {:?} max {:?}",
+                            b.min, b.max
+                        ),
+                    ));
                 }
                 Some(Aabb::new(min, max))
             }
@@ -249,7 +256,10 @@ impl Validator<'_> {
 
     fn phase(&self, p: &RawPhase) -> R<Phase> {
         let g = |this: &Self| -> R<f64> {
-            let g = this.finite("medium.phase.g", this.required("medium.phase.g", p.g, &format!("the {} phase function", p.model))?)?;
+            let g = this.finite(
+                "medium.phase.g",
+                this.required("medium.phase.g", p.g, &format!("the {} phase function", p.model))?,
+            )?;
             if !(g > -1.0 && g < 1.0) {
                 return Err(this.err("medium.phase.g", format!("must be in (-1, 1), got {g}")));
             }
@@ -268,7 +278,10 @@ impl Validator<'_> {
             "schlick" => Phase::Schlick { g: g(self)? },
             "cornette-shanks" => Phase::CornetteShanks { g: g(self)? },
             other => {
-                return Err(self.err("medium.phase.model", unknown_name(other, &["isotropic", "rayleigh", "henyey-greenstein", "schlick", "cornette-shanks"])))
+                return Err(self.err(
+                    "medium.phase.model",
+                    unknown_name(other, &["isotropic", "rayleigh", "henyey-greenstein", "schlick", "cornette-shanks"]),
+                ))
             }
         })
     }
@@ -293,7 +306,8 @@ impl Validator<'_> {
                     &what,
                 )?;
                 let position = self.vec3(&f("position"), self.required(&f("position"), l.position, &what)?)?;
-                let intensity = self.non_negative(&f("intensity"), self.required(&f("intensity"), l.intensity, &what)?)?;
+                let intensity =
+                    self.non_negative(&f("intensity"), self.required(&f("intensity"), l.intensity, &what)?)?;
                 Ok(Light::Point { position, intensity })
             }
             "spot" => {
@@ -303,23 +317,35 @@ impl Validator<'_> {
                 let position = self.vec3(&f("position"), self.required(&f("position"), l.position, &what)?)?;
                 let direction = self.direction(&f("direction"), self.required(&f("direction"), l.direction, &what)?)?;
                 let frame = self.light_frame(i, direction, l.up)?;
-                let intensity = self.non_negative(&f("intensity"), self.required(&f("intensity"), l.intensity, &what)?)?;
+                let intensity =
+                    self.non_negative(&f("intensity"), self.required(&f("intensity"), l.intensity, &what)?)?;
                 let cone = self.finite(&f("cone_deg"), self.required(&f("cone_deg"), l.cone_deg, &what)?)?;
                 if !(cone > 0.0 && cone <= 90.0) {
                     return Err(self.err(&f("cone_deg"), format!("must be in (0, 90] degrees, got {cone}")));
                 }
                 let edge = self.finite(&f("edge_deg"), l.edge_deg.unwrap_or(0.0))?;
                 if !(0.0..=cone).contains(&edge) {
-                    return Err(self.err(&f("edge_deg"), format!("must be in [0, cone_deg = {cone}] degrees, got {edge}")));
+                    return Err(
+                        self.err(&f("edge_deg"), format!("must be in [0, cone_deg = {cone}] degrees, got {edge}"))
+                    );
                 }
                 if cone == 90.0 && l.light_map.is_some() {
-                    return Err(self.err(&f("light_map"), "a light map needs cone_deg below 90 (it is projected onto a plane)"));
+                    return Err(
+                        self.err(&f("light_map"), "a light map needs cone_deg below 90 (it is projected onto a plane)")
+                    );
                 }
                 let light_map = match &l.light_map {
                     None => None,
                     Some(name) => Some(Arc::new(self.texture(&f("light_map"), name)?)),
                 };
-                Ok(Light::Spot { position, frame, intensity, cone: cone.to_radians(), edge: edge.to_radians(), light_map })
+                Ok(Light::Spot {
+                    position,
+                    frame,
+                    intensity,
+                    cone: cone.to_radians(),
+                    edge: edge.to_radians(),
+                    light_map,
+                })
             }
             "directional" => {
                 self.none_of(
@@ -334,18 +360,34 @@ impl Validator<'_> {
                 )?;
                 let direction = self.direction(&f("direction"), self.required(&f("direction"), l.direction, &what)?)?;
                 let frame = self.light_frame(i, direction, l.up)?;
-                let irradiance = self.non_negative(&f("irradiance"), self.required(&f("irradiance"), l.irradiance, &what)?)?;
+                let irradiance =
+                    self.non_negative(&f("irradiance"), self.required(&f("irradiance"), l.irradiance, &what)?)?;
                 let light_map = match &l.light_map {
                     None => {
-                        self.unused(&f("light_map_size"), &l.light_map_size, "a directional light without a light_map")?;
-                        self.unused(&f("light_map_center"), &l.light_map_center, "a directional light without a light_map")?;
+                        self.unused(
+                            &f("light_map_size"),
+                            &l.light_map_size,
+                            "a directional light without a light_map",
+                        )?;
+                        self.unused(
+                            &f("light_map_center"),
+                            &l.light_map_center,
+                            "a directional light without a light_map",
+                        )?;
                         None
                     }
                     Some(name) => {
-                        let size = self.required(&f("light_map_size"), l.light_map_size, "a directional light with a light_map")?;
+                        let size = self.required(
+                            &f("light_map_size"),
+                            l.light_map_size,
+                            "a directional light with a light_map",
+                        )?;
                         for s in size {
                             if !(s.is_finite() && s > 0.0) {
-                                return Err(self.err(&f("light_map_size"), format!("must be two positive lengths in metres, got {size:?}")));
+                                return Err(self.err(
+                                    &f("light_map_size"),
+                                    format!("must be two positive lengths in metres, got {size:?}"),
+                                ));
                             }
                         }
                         let center = self.vec3(&f("light_map_center"), l.light_map_center.unwrap_or([0.0; 3]))?;
@@ -423,7 +465,10 @@ impl Validator<'_> {
                 let min = self.vec3(&f("min"), self.required(&f("min"), o.min, &what)?)?;
                 let max = self.vec3(&f("max"), self.required(&f("max"), o.max, &what)?)?;
                 if !min.cmplt(max).all() {
-                    return Err(self.err(&f("max"), format!("must be greater than min on every axis, got min {min:?} max {max:?}")));
+                    return Err(self.err(
+                        &f("max"),
+                        format!("must be greater than min on every axis, got min {min:?} max {max:?}"),
+                    ));
                 }
                 ObjectShape::Box { min, max }
             }

@@ -26,7 +26,12 @@ mod tests {
 
     #[test]
     fn slab_against_quadrature() {
-        for &(st, s0, k, ta, tb) in &[(0.1, 2.0, 0.3, 1.0, 4.0), (0.5, 0.0, -0.5, 0.0, 10.0), (0.2, 1.0, -1.0, 2.0, 3.0), (0.0, 0.0, 0.0, 0.0, 2.0)] {
+        for &(st, s0, k, ta, tb) in &[
+            (0.1, 2.0, 0.3, 1.0, 4.0),
+            (0.5, 0.0, -0.5, 0.0, 10.0),
+            (0.2, 1.0, -1.0, 2.0, 3.0),
+            (0.0, 0.0, 0.0, 0.0, 2.0),
+        ] {
             let want = gauss_legendre(|t| (-st * (t + s0 + k * t)).exp(), ta, tb, 100);
             let got = slab(st, s0, k, ta, tb);
             assert!((got - want).abs() < 1e-12 * want.max(1.0), "{st} {s0} {k}: {got} vs {want}");

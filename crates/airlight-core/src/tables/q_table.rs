@@ -259,7 +259,8 @@ mod tests {
 
     #[test]
     fn henyey_greenstein_table_against_direct_quadrature() {
-        let m = QMedium { sigma_t: Rgb::splat(0.1), sigma_s: Rgb::splat(0.08), phase: Phase::HenyeyGreenstein { g: 0.6 } };
+        let m =
+            QMedium { sigma_t: Rgb::splat(0.1), sigma_s: Rgb::splat(0.08), phase: Phase::HenyeyGreenstein { g: 0.6 } };
         let domain = QDomain { u_max: 15.0, v_max: 8.0, nu: 129, nv: 129 };
         let t = QTable::build(domain, m);
         // Over one texel step of a row, q equals a direct quadrature in u'.
