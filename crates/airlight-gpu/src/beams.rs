@@ -37,8 +37,12 @@ use wgpu::util::DeviceExt;
 /// The scattering pass of a method.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Kernel {
-    /// Sampling planes, the q table and adaptive sub-planes (uses `planes`, `epsilon`, `cap`).
+    /// Sampling planes, the q table and adaptive sub-planes (uses `planes`, `epsilon`, `cap`):
+    /// the `fused` pipeline, one compute pass.
     Dobashi2002,
+    /// The same mathematics as the paper's hardware pipeline, `planes`: one additively blended
+    /// full-screen draw per plane and sub-plane (needs float32 blending).
+    Dobashi2002Planes,
     /// Ray marching with `steps` equal steps over each ray's extent in the medium, sampled at
     /// the steps' middles or, with `jitter`, at a per-pixel offset.
     Raymarch { steps: u32, jitter: bool },
@@ -48,6 +52,7 @@ impl Kernel {
     pub fn name(&self) -> &'static str {
         match self {
             Kernel::Dobashi2002 => "dobashi2002",
+            Kernel::Dobashi2002Planes => "dobashi2002-planes",
             Kernel::Raymarch { .. } => "raymarch",
         }
     }
@@ -147,6 +152,14 @@ pub struct Output {
     pub z_range: (f64, f64),
 }
 
+/// The scattering pass of a frame.
+enum Scatter {
+    /// A compute kernel writing the image buffer.
+    Compute { pipeline: wgpu::ComputePipeline, bind: wgpu::BindGroup },
+    /// Blended full-screen draws into a float target, copied to the image buffer.
+    Planes { pipeline: wgpu::RenderPipeline, bind: wgpu::BindGroup, target: wgpu::Texture, draws: u32 },
+}
+
 /// A prepared render: tables, shadow maps, pipelines and targets for one scene and settings;
 /// [`Renderer::frame`] draws a frame (the camera pass and the scattering pass) and can be
 /// called again to time it.
@@ -162,9 +175,10 @@ pub struct Renderer<'g> {
     surface_view: wgpu::TextureView,
     hit_view: wgpu::TextureView,
     depth_view: wgpu::TextureView,
-    pipeline: wgpu::ComputePipeline,
-    bind: wgpu::BindGroup,
+    scatter: Scatter,
+    /// The image, as the last frame left it (rows padded to `padded_row` bytes).
     out: wgpu::Buffer,
+    padded_row: u64,
     timing: Option<(wgpu::QuerySet, wgpu::Buffer)>,
     // Kept alive for the bind groups.
     _keep: Vec<wgpu::Buffer>,
@@ -399,11 +413,11 @@ impl<'g> Renderer<'g> {
             width: w,
             height: h,
             n_planes: match kernel {
-                Kernel::Dobashi2002 => s.planes.max(1),
+                Kernel::Dobashi2002 | Kernel::Dobashi2002Planes => s.planes.max(1),
                 Kernel::Raymarch { steps, .. } => steps.max(1),
             },
             cap: match kernel {
-                Kernel::Dobashi2002 => s.cap.max(1),
+                Kernel::Dobashi2002 | Kernel::Dobashi2002Planes => s.cap.max(1),
                 Kernel::Raymarch { jitter, .. } => u32::from(jitter),
             },
             z_near: z_near as f32,
@@ -424,44 +438,103 @@ impl<'g> Renderer<'g> {
             contents: bytemuck::bytes_of(&params),
             usage: wgpu::BufferUsages::UNIFORM,
         });
+        let planes = matches!(kernel, Kernel::Dobashi2002Planes);
+        // Rows of a texture copy must be multiples of 256 bytes.
+        let padded_row = if planes { (w as u64 * 16).div_ceil(256) * 256 } else { w as u64 * 16 };
         let out = d.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("fused output"),
-            size: (w as u64) * (h as u64) * 16,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            label: Some("image"),
+            size: padded_row * h as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let (kernel_label, kernel_source) = match kernel {
-            Kernel::Dobashi2002 => ("dobashi2002/fused.wgsl", include_str!("dobashi2002/fused.wgsl")),
-            Kernel::Raymarch { .. } => ("raymarch/raymarch.wgsl", include_str!("raymarch/raymarch.wgsl")),
+            Kernel::Dobashi2002 => ("dobashi2002/fused.wgsl", include_str!("dobashi2002/fused.wgsl").to_string()),
+            Kernel::Dobashi2002Planes => (
+                "dobashi2002/planes.wgsl",
+                format!("{}\n{}", include_str!("dobashi2002/fused.wgsl"), include_str!("dobashi2002/planes.wgsl")),
+            ),
+            Kernel::Raymarch { .. } => ("raymarch/raymarch.wgsl", include_str!("raymarch/raymarch.wgsl").to_string()),
         };
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(kernel_label),
             source: wgpu::ShaderSource::Wgsl(format!("{lib}\n{}\n{kernel_source}", include_str!("beams.wgsl")).into()),
         });
-        let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(kernel.name()),
-            layout: None,
-            module: &module,
-            entry_point: Some("render"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("dobashi2002 fused"),
-            layout: &pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: medium.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: lights.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: faces.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 4, resource: maps.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 5, resource: table.buffer.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&shadows.view) },
-                wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&surface_view) },
-                wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::TextureView(&hit_view) },
-                wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() },
-            ],
-        });
+        let shared = [
+            wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: medium.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 2, resource: lights.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 3, resource: faces.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 4, resource: maps.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 5, resource: table.buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&shadows.view) },
+            wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&surface_view) },
+            wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::TextureView(&hit_view) },
+        ];
+        let scatter = if planes {
+            let target = d.create_texture(&wgpu::TextureDescriptor {
+                label: Some("planes accumulation"),
+                size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba32Float,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            let add = wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::One,
+                operation: wgpu::BlendOperation::Add,
+            };
+            let pipeline = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("dobashi2002 planes"),
+                layout: None,
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("plane_vs"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: Default::default(),
+                depth_stencil: None,
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("plane_fs"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: wgpu::TextureFormat::Rgba32Float,
+                        blend: Some(wgpu::BlendState { color: add, alpha: add }),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+            let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("dobashi2002 planes"),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &shared,
+            });
+            Scatter::Planes { pipeline, bind, target, draws: params.n_planes * params.cap }
+        } else {
+            let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(kernel.name()),
+                layout: None,
+                module: &module,
+                entry_point: Some("render"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            let mut entries = shared.to_vec();
+            entries.push(wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() });
+            let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(kernel.name()),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &entries,
+            });
+            Scatter::Compute { pipeline, bind }
+        };
         let timing = gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY).then(|| {
             let set = d.create_query_set(&wgpu::QuerySetDescriptor {
                 label: Some("dobashi2002 timestamps"),
@@ -488,9 +561,9 @@ impl<'g> Renderer<'g> {
             surface_view,
             hit_view,
             depth_view,
-            pipeline,
-            bind,
+            scatter,
             out,
+            padded_row,
             timing,
             _keep: vec![lights, maps, faces, medium, cam_buffer, params_buffer],
             _shadows: shadows,
@@ -544,18 +617,64 @@ impl<'g> Renderer<'g> {
                 pass.draw(0..self.n_vertices, 0..1);
             }
         }
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("dobashi2002 fused"),
-                timestamp_writes: self.timing.as_ref().map(|(set, _)| wgpu::ComputePassTimestampWrites {
-                    query_set: set,
-                    beginning_of_pass_write_index: None,
-                    end_of_pass_write_index: Some(1),
-                }),
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &self.bind, &[]);
-            pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+        match &self.scatter {
+            Scatter::Compute { pipeline, bind } => {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("scattering"),
+                    timestamp_writes: self.timing.as_ref().map(|(set, _)| wgpu::ComputePassTimestampWrites {
+                        query_set: set,
+                        beginning_of_pass_write_index: None,
+                        end_of_pass_write_index: Some(1),
+                    }),
+                });
+                pass.set_pipeline(pipeline);
+                pass.set_bind_group(0, bind, &[]);
+                pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+            }
+            Scatter::Planes { pipeline, bind, target, draws } => {
+                let view = target.create_view(&Default::default());
+                {
+                    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                        label: Some("sampling planes"),
+                        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                            view: &view,
+                            depth_slice: None,
+                            resolve_target: None,
+                            ops: wgpu::Operations {
+                                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                                store: wgpu::StoreOp::Store,
+                            },
+                        })],
+                        depth_stencil_attachment: None,
+                        timestamp_writes: self.timing.as_ref().map(|(set, _)| wgpu::RenderPassTimestampWrites {
+                            query_set: set,
+                            beginning_of_pass_write_index: None,
+                            end_of_pass_write_index: Some(1),
+                        }),
+                        occlusion_query_set: None,
+                        multiview_mask: None,
+                    });
+                    pass.set_pipeline(pipeline);
+                    pass.set_bind_group(0, bind, &[]);
+                    // The surface first, then the planes back to front, each sub-plane a draw.
+                    pass.draw(0..3, *draws..*draws + 1);
+                    for i in (0..*draws).rev() {
+                        pass.draw(0..3, i..i + 1);
+                    }
+                }
+                enc.copy_texture_to_buffer(
+                    target.as_image_copy(),
+                    wgpu::TexelCopyBufferInfo {
+                        buffer: &self.out,
+                        layout: wgpu::TexelCopyBufferLayout {
+                            offset: 0,
+                            bytes_per_row: Some(self.padded_row as u32),
+                            rows_per_image: None,
+                        },
+                    },
+                    wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
+                );
+            }
         }
         if let Some((set, resolve)) = &self.timing {
             enc.resolve_query_set(set, 0..2, resolve, 0);
@@ -571,10 +690,14 @@ impl<'g> Renderer<'g> {
     /// The last frame's image, read back.
     pub fn image(&self) -> HdrImage {
         let bytes = read_buffer(self.gpu, &self.out);
-        let px: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
-        let mut image = HdrImage::new(self.width as usize, self.height as usize);
-        for (i, p) in px.iter().enumerate() {
-            image.pixels[i] = Rgb::new(p[0] as f64, p[1] as f64, p[2] as f64);
+        let (w, h) = (self.width as usize, self.height as usize);
+        let mut image = HdrImage::new(w, h);
+        for y in 0..h {
+            let row = &bytes[y * self.padded_row as usize..][..w * 16];
+            let px: &[[f32; 4]] = bytemuck::cast_slice(row);
+            for (x, p) in px.iter().enumerate() {
+                image.set(x, y, Rgb::new(p[0] as f64, p[1] as f64, p[2] as f64));
+            }
         }
         image
     }

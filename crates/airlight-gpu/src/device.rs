@@ -19,7 +19,8 @@ pub struct Gpu {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     pub info: wgpu::AdapterInfo,
-    /// Optional features this device was given (timestamp queries where offered).
+    /// Optional features this device was given where offered: timestamp queries, float32
+    /// blending (the `planes` pipeline).
     pub features: wgpu::Features,
 }
 
@@ -43,8 +44,10 @@ impl Gpu {
             .await
             .map_err(|e| GpuError(format!("no GPU adapter found: {e}")))?;
         let info = adapter.get_info();
-        let features =
-            adapter.features() & (wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES);
+        let features = adapter.features()
+            & (wgpu::Features::TIMESTAMP_QUERY
+                | wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES
+                | wgpu::Features::FLOAT32_BLENDABLE);
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("airlight device"),

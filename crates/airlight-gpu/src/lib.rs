@@ -24,3 +24,5 @@ mod readback;
 pub mod shadow_maps;
 
 pub use device::{Gpu, GpuError};
+/// The wgpu this crate is built on, for callers that check features.
+pub use wgpu;

@@ -121,3 +121,28 @@ fn raymarch_converges_and_dobashi2002_beats_it_at_64_steps() {
     let e = errors_with(&gpu, "directional", &dir, Kernel::Raymarch { steps: 512, jitter: true });
     assert!(e.relative_rmse < 1e-3, "{e:?}");
 }
+
+/// The planes pipeline (one blended draw per plane and sub-plane, the paper's hardware
+/// pipeline) and the fused one compute the same mathematics: they agree to 1e-3 relative.
+#[test]
+fn planes_and_fused_pipelines_agree() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    if !gpu.features.contains(wgpu::Features::FLOAT32_BLENDABLE) {
+        eprintln!("skipping: {} has no float32 blending for the planes pipeline", gpu.adapter_name());
+        return;
+    }
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
+    let text = format!(
+        "{CAMERA}{MEDIUM}[[lights]]\ntype = \"spot\"\nposition = [0.3, 2.0, 0.5]\ndirection = [0.0, -1.0, -0.2]\nintensity = [30.0, 30.0, 30.0]\ncone_deg = 35.0\nedge_deg = 5.0\nlight_map = \"textures/gobo.png\"\n\
+         [[lights]]\ntype = \"point\"\nposition = [-1.0, 1.5, 0.0]\nintensity = [5.0, 5.0, 5.0]\n\
+         [[objects]]\nshape = \"box\"\nmin = [-5.0, -0.1, -5.0]\nmax = [5.0, 0.0, 5.0]\n[[objects]]\nshape = \"sphere\"\ncenter = [0.3, 1.0, 0.3]\nradius = 0.3\n"
+    );
+    let scene = parse(&path, &text).unwrap_or_else(|e| panic!("{e}"));
+    let settings = Settings { planes: 12, cap: 8, ..Default::default() };
+    let fused = render(&gpu, &scene, &settings, Kernel::Dobashi2002).image;
+    let planes = render(&gpu, &scene, &settings, Kernel::Dobashi2002Planes).image;
+    let e = compare(&planes, &fused);
+    eprintln!("planes vs fused: max relative difference {:.2e} over {} pixels", e.max, e.pixels);
+    assert!(e.pixels > 1000);
+    assert!(e.max < 1e-3, "{e:?}");
+}

@@ -109,12 +109,20 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
                 let out = render_reference(&scene, scene.render.tolerance, 1, "reference")?;
                 (out.image, start.elapsed().as_secs_f64() * 1e3, "CPU wall")
             }
-            "dobashi2002" | "raymarch" => {
+            "dobashi2002" | "dobashi2002-planes" | "raymarch" => {
                 let gpu = gpu.as_ref().expect("a GPU for GPU methods");
                 let kernel = match m.as_str() {
                     "raymarch" => airlight_gpu::beams::Kernel::Raymarch { steps: a.steps, jitter: false },
+                    "dobashi2002-planes" => airlight_gpu::beams::Kernel::Dobashi2002Planes,
                     _ => airlight_gpu::beams::Kernel::Dobashi2002,
                 };
+                if kernel == airlight_gpu::beams::Kernel::Dobashi2002Planes
+                    && !gpu.features.contains(airlight_gpu::wgpu::Features::FLOAT32_BLENDABLE)
+                {
+                    return Err(Failure::Other(format!(
+                        "{adapter} cannot blend float32 targets (the planes pipeline)"
+                    )));
+                }
                 let r = airlight_gpu::beams::Renderer::new(gpu, &scene, &Default::default(), kernel);
                 r.frame();
                 r.frame();

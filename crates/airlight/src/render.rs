@@ -130,6 +130,7 @@ pub fn gpu_method(method: &str, a: &RenderArgs) -> (airlight_gpu::beams::Setting
     };
     let kernel = match method {
         "raymarch" => airlight_gpu::beams::Kernel::Raymarch { steps: a.steps, jitter: a.jitter },
+        "dobashi2002-planes" => airlight_gpu::beams::Kernel::Dobashi2002Planes,
         _ => airlight_gpu::beams::Kernel::Dobashi2002,
     };
     (settings, kernel)
@@ -144,9 +145,17 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
     apply_overrides(&mut scene, &a)?;
     let out = match scene.render.method.as_str() {
         "reference" => render_reference(&scene, scene.render.tolerance, 1, "reference")?,
-        "dobashi2002" | "raymarch" => {
+        "dobashi2002" | "dobashi2002-planes" | "raymarch" => {
             let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
             let (settings, kernel) = gpu_method(&scene.render.method, &a);
+            if kernel == airlight_gpu::beams::Kernel::Dobashi2002Planes
+                && !gpu.features.contains(airlight_gpu::wgpu::Features::FLOAT32_BLENDABLE)
+            {
+                return Err(Failure::Other(format!(
+                    "{} cannot blend float32 targets, which the planes pipeline needs; use --method dobashi2002 (fused)",
+                    gpu.adapter_name()
+                )));
+            }
             let start = std::time::Instant::now();
             let o = airlight_gpu::beams::render(&gpu, &scene, &settings, kernel);
             eprintln!("{} on {}", kernel.name(), gpu.adapter_name());

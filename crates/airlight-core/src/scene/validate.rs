@@ -19,8 +19,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// Render methods a scene may name: `reference` is the CPU reference, `dobashi2002` the
-/// paper's sampling-plane method on the GPU, `raymarch` per-pixel ray marching on the GPU.
-pub const METHODS: &[&str] = &["reference", "dobashi2002", "raymarch"];
+/// paper's sampling-plane method on the GPU (`fused` pipeline; `dobashi2002-planes` is the same
+/// mathematics as one blended draw per plane and sub-plane), `raymarch` per-pixel ray marching.
+pub const METHODS: &[&str] = &["reference", "dobashi2002", "dobashi2002-planes", "raymarch"];
 /// Tone maps for the PNG display copy.
 pub const TONEMAPS: &[&str] = &["aces", "reinhard", "clamp"];
 /// Largest image side, in pixels.

@@ -138,84 +138,101 @@ fn illumination(l: Light, x: vec3<f32>) -> vec3<f32> {
 }
 
 
+// The slab of sampling plane k on the ray (between the planes at view depths z_k, z_{k+1},
+// clipped to the ray's extent in the medium); empty when y <= x.
+fn plane_slab(ray: PixelRay, k: u32) -> vec2<f32> {
+    let cos_f = dot(ray.d, params.cam_forward.xyz);
+    let za = params.z_near + (params.z_far - params.z_near) * f32(k) / f32(params.n_planes);
+    let zb = params.z_near + (params.z_far - params.z_near) * f32(k + 1u) / f32(params.n_planes);
+    return vec2<f32>(max(za / cos_f, ray.t0), min(zb / cos_f, ray.t1));
+}
+
+// The pixel's unshadowed in-scattering estimate over all slabs and lights, shot through the
+// scattering table: the reference the sub-plane rule's ε is relative to.
+fn pixel_estimate(ray: PixelRay) -> f32 {
+    var estimate = 0.0;
+    for (var k = 0u; k < params.n_planes; k++) {
+        let s = plane_slab(ray, k);
+        if s.y <= s.x { continue; }
+        for (var i = 0u; i < params.n_lights; i++) {
+            let cone = cone_interval(lights[i], ray.o, ray.d, ray.t0, ray.t1, lights[i].cone);
+            let ca = max(s.x, cone.x);
+            let cb = min(s.y, cone.y);
+            if cb <= ca { continue; }
+            estimate += max3(scattering(lights[i], ray.o, ray.d, ray.t0, ca, cb) * lights[i].power.xyz);
+        }
+    }
+    return estimate;
+}
+
+// The in-scattering of slab k: for each light, the slab (clipped to a spot's cone and split at
+// its inner cone) gets m sub-planes by the rule intensity / m <= budget, and sub-plane j adds its
+// sub-slab's f_l (from the same cumulative table: ours, a weighted rather than a plain mean of
+// I_l H) times I_l H at its middle. With `only_j` >= 0 only sub-plane only_j is added (the planes
+// pipeline draws them one by one); with -1 all are.
+fn slab_contribution(ray: PixelRay, k: u32, budget: f32, only_j: i32) -> vec3<f32> {
+    let s = plane_slab(ray, k);
+    var sum = vec3<f32>(0.0);
+    if s.y <= s.x { return sum; }
+    let o = ray.o;
+    let d = ray.d;
+    for (var i = 0u; i < params.n_lights; i++) {
+        let l = lights[i];
+        let cone = cone_interval(l, o, d, ray.t0, ray.t1, l.cone);
+        let ca = max(s.x, cone.x);
+        let cb = min(s.y, cone.y);
+        if cb <= ca { continue; }
+        // Inside the inner cone (cone - edge) the profile is 1: split the slab there so the
+        // sub-planes only have the soft edge, the light map and the shadows to resolve.
+        var cuts = array<f32, 4>(ca, ca, cb, cb);
+        if l.kind == 1u && l.edge > 0.0 && l.edge < l.cone {
+            let inner = cone_interval(l, o, d, ca, cb, l.cone - l.edge);
+            if inner.y > inner.x {
+                cuts[1] = inner.x;
+                cuts[2] = inner.y;
+            }
+        }
+        for (var p = 0; p < 3; p++) {
+            let pa = cuts[p];
+            let pb = cuts[p + 1];
+            if pb <= pa { continue; }
+            let intensity = max3(scattering(l, o, d, ray.t0, pa, pb) * l.power.xyz);
+            if intensity <= 0.0 { continue; }
+            let m = u32(clamp(ceil(intensity / budget), 1.0, f32(params.cap)));
+            let h = (pb - pa) / f32(m);
+            var j0 = 0u;
+            var j1 = m;
+            if only_j >= 0 {
+                j0 = u32(only_j);
+                j1 = min(j0 + 1u, m);
+            }
+            for (var j = j0; j < j1; j++) {
+                let sa = pa + f32(j) * h;
+                sum += scattering(l, o, d, ray.t0, sa, sa + h) * illumination(l, o + (sa + 0.5 * h) * d);
+            }
+        }
+    }
+    return sum;
+}
+
+fn pixel_budget(ray: PixelRay) -> f32 {
+    return max(params.epsilon * pixel_estimate(ray), 1e-30);
+}
+
+fn has_medium(ray: PixelRay) -> bool {
+    return ray.t1 > ray.t0 && max3(medium.sigma_s.xyz) > 0.0;
+}
+
 @compute @workgroup_size(8, 8)
 fn render(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.width || id.y >= params.height { return; }
     let ray = pixel_ray(id.xy);
-    let o = ray.o;
-    let d = ray.d;
-    let t0 = ray.t0;
-    let t1 = ray.t1;
     var radiance = ray.radiance;
-
-    if t1 > t0 && max3(medium.sigma_s.xyz) > 0.0 {
-        let cos_f = dot(d, params.cam_forward.xyz);
-        // First pass: the pixel's unshadowed estimate, for the sub-plane rule.
-        var estimate = 0.0;
+    if has_medium(ray) {
+        let budget = pixel_budget(ray);
         for (var k = 0u; k < params.n_planes; k++) {
-            let za = params.z_near + (params.z_far - params.z_near) * f32(k) / f32(params.n_planes);
-            let zb = params.z_near + (params.z_far - params.z_near) * f32(k + 1u) / f32(params.n_planes);
-            let ta = max(za / cos_f, t0);
-            let tb = min(zb / cos_f, t1);
-            if tb <= ta { continue; }
-            for (var i = 0u; i < params.n_lights; i++) {
-                let cone = cone_interval(lights[i], o, d, t0, t1, lights[i].cone);
-                let ca = max(ta, cone.x);
-                let cb = min(tb, cone.y);
-                if cb <= ca { continue; }
-                estimate += max3(scattering(lights[i], o, d, t0, ca, cb) * lights[i].power.xyz);
-            }
+            radiance += slab_contribution(ray, k, budget, -1);
         }
-        let budget = max(params.epsilon * estimate, 1e-30);
-        // Second pass: each slab's illumination on its sub-planes.
-        var scattered = vec3<f32>(0.0);
-        for (var k = 0u; k < params.n_planes; k++) {
-            let za = params.z_near + (params.z_far - params.z_near) * f32(k) / f32(params.n_planes);
-            let zb = params.z_near + (params.z_far - params.z_near) * f32(k + 1u) / f32(params.n_planes);
-            let ta = max(za / cos_f, t0);
-            let tb = min(zb / cos_f, t1);
-            if tb <= ta { continue; }
-            for (var i = 0u; i < params.n_lights; i++) {
-                let l = lights[i];
-                let cone = cone_interval(l, o, d, t0, t1, l.cone);
-                let ca = max(ta, cone.x);
-                let cb = min(tb, cone.y);
-                if cb <= ca { continue; }
-                // Inside the inner cone (cone - edge) the profile is 1: split the slab there so the
-                // sub-planes only have the soft edge, the light map and the shadows to resolve.
-                var cuts = array<f32, 4>(ca, ca, cb, cb);
-                if l.kind == 1u && l.edge > 0.0 && l.edge < l.cone {
-                    let inner = cone_interval(l, o, d, ca, cb, l.cone - l.edge);
-                    if inner.y > inner.x {
-                        cuts[1] = inner.x;
-                        cuts[2] = inner.y;
-                    }
-                }
-                for (var p = 0; p < 3; p++) {
-                    let pa = cuts[p];
-                    let pb = cuts[p + 1];
-                    if pb <= pa { continue; }
-                    let f_l = scattering(l, o, d, t0, pa, pb);
-                    let intensity = max3(f_l * l.power.xyz);
-                    if intensity <= 0.0 { continue; }
-                    let m = u32(clamp(ceil(intensity / budget), 1.0, f32(params.cap)));
-                    if m == 1u {
-                        scattered += f_l * illumination(l, o + 0.5 * (pa + pb) * d);
-                        continue;
-                    }
-                    // Each sub-plane j stands for the sub-slab around it, whose scattering the
-                    // cumulative table gives as well (ours: a weighted rather than a plain mean
-                    // of I_l H, exact as m grows even where g varies across the slab).
-                    let h = (pb - pa) / f32(m);
-                    for (var j = 0u; j < m; j++) {
-                        let sa = pa + f32(j) * h;
-                        let r = sa + 0.5 * h;
-                        scattered += scattering(l, o, d, t0, sa, sa + h) * illumination(l, o + r * d);
-                    }
-                }
-            }
-        }
-        radiance += scattered;
     }
     out_image[id.y * params.width + id.x] = vec4<f32>(radiance, 1.0);
 }
