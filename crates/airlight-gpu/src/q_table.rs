@@ -68,7 +68,11 @@ impl GpuQTable {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        let module = d.create_shader_module(wgpu::include_wgsl!("q_table.wgsl"));
+        let source = format!("{}\n{}", include_str!("physics.wgsl"), include_str!("q_table.wgsl"));
+        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("q_table.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
         let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("q table build"),
             layout: None,

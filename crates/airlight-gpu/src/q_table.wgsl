@@ -2,7 +2,8 @@
 // built on the GPU by the rule of airlight_core::tables::q_table (see its module doc):
 //   H(u_i) = exp(-sigma_t (u_{i+1} - u_i)) H(u_{i+1}) + v ∫_{u_i}^{u_{i+1}} sigma_s p exp(-sigma_t (s + u' - u_i)) / s² du',
 // each step integrated in angle (v du'/s² = dθ) by 8-point Gauss-Legendre on 4 panels.
-// One invocation per row (one v); rows run from u = u_max (H = 0) down.
+// One invocation per row (one v); rows run from u = u_max (H = 0) down. Concatenated after
+// physics.wgsl (phase_eval).
 
 struct Params {
     sigma_t: vec4<f32>,   // extinction, 1/m (rgb)
@@ -20,31 +21,8 @@ struct Params {
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read_write> table: array<vec4<f32>>;
 
-const PI: f32 = 3.14159265358979;
 const GL_X = array<f32, 4>(0.18343464249564981, 0.52553240991632899, 0.79666647741362674, 0.96028985649753623);
 const GL_W = array<f32, 4>(0.36268378337836198, 0.31370664587788727, 0.22238103445337448, 0.10122853629037626);
-
-// Phase functions normalised over the sphere (1/sr); c = cos between travel and towards the viewer.
-fn phase(c: f32) -> f32 {
-    let g = params.g;
-    switch params.model {
-        case 0u: { return 1.0 / (4.0 * PI); }
-        case 1u: { return 3.0 / (16.0 * PI) * (1.0 + c * c); }
-        case 2u: {
-            let d = 1.0 + g * g - 2.0 * g * c;
-            return (1.0 - g * g) / (4.0 * PI * d * sqrt(d));
-        }
-        case 3u: {
-            let k = clamp(1.55 * g - 0.55 * g * g * g, -0.999, 0.999);
-            let d = 1.0 - k * c;
-            return (1.0 - k * k) / (4.0 * PI * d * d);
-        }
-        default: {
-            let d = 1.0 + g * g - 2.0 * g * c;
-            return 3.0 / (8.0 * PI) * (1.0 - g * g) * (1.0 + c * c) / ((2.0 + g * g) * d * sqrt(d));
-        }
-    }
-}
 
 fn u_at(i: u32) -> f32 {
     let y = -1.0 + 2.0 * f32(i) / f32(params.nu - 1u);
@@ -97,7 +75,7 @@ fn half_segment(v: f32, ua: f32, ub: f32, u_ref: f32, ahead: bool) -> vec3<f32> 
                 }
                 let w = 1.0 + tau * tau;
                 let c = -2.0 * tau / w;
-                let f = params.sigma_s.xyz * phase(c) * exp(-params.sigma_t.xyz * (path - u_ref)) * (2.0 / w);
+                let f = params.sigma_s.xyz * phase_eval(params.model, params.g, c) * exp(-params.sigma_t.xyz * (path - u_ref)) * (2.0 / w);
                 sum += GL_W[k] * 0.5 * h * f;
             }
         }

@@ -37,15 +37,6 @@ struct VOut {
     @location(5) @interpolate(flat) sphere: vec4<f32>,
 }
 
-struct FragIn {
-    @builtin(position) frag: vec4<f32>,
-    @location(0) world: vec3<f32>,
-    @location(1) @interpolate(flat) normal: vec3<f32>,
-    @location(2) @interpolate(flat) albedo: vec3<f32>,
-    @location(3) @interpolate(flat) emission: vec3<f32>,
-    @location(4) @interpolate(flat) one_sided: f32,
-    @location(5) @interpolate(flat) sphere: vec4<f32>,
-}
 
 @vertex
 fn vs(v: VIn) -> VOut {
@@ -67,11 +58,11 @@ struct FOut {
 }
 
 @fragment
-fn fs(v: FragIn) -> FOut {
+fn fs(v: VOut) -> FOut {
     var o: FOut;
     var x = v.world;
     var normal = v.normal;
-    o.depth = v.frag.z;
+    o.depth = v.clip.z;
     if v.sphere.w > 0.0 {
         // The camera ray through this fragment against the true sphere.
         let dir = normalize(v.world - cam.position.xyz);
