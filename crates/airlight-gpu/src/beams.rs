@@ -46,6 +46,12 @@ pub enum Kernel {
     /// Ray marching with `steps` equal steps over each ray's extent in the medium, sampled at
     /// the steps' middles or, with `jitter`, at a per-pixel offset.
     Raymarch { steps: u32, jitter: bool },
+    /// The previous method (Dobashi et al. 2000): `planes` uniform planes, the smooth part on an
+    /// M x N `lattice` (`[0, 0]`: per fragment), optionally accumulated in 8 bits.
+    Dobashi2000 { planes: u32, lattice: [u32; 2], eight_bit: bool },
+    /// Interleaved sampling (Keller and Heidrich 2001): the same planes with offsets interleaved
+    /// over a `k` x `k` pixel pattern, removed by a `k` x `k` filter.
+    Interleaved { planes: u32, k: u32, lattice: [u32; 2] },
 }
 
 impl Kernel {
@@ -54,6 +60,8 @@ impl Kernel {
             Kernel::Dobashi2002 => "dobashi2002",
             Kernel::Dobashi2002Planes => "dobashi2002-planes",
             Kernel::Raymarch { .. } => "raymarch",
+            Kernel::Dobashi2000 { .. } => "dobashi2000",
+            Kernel::Interleaved { .. } => "interleaved",
         }
     }
 }
@@ -154,8 +162,13 @@ pub struct Output {
 
 /// The scattering pass of a frame.
 enum Scatter {
-    /// A compute kernel writing the image buffer.
-    Compute { pipeline: wgpu::ComputePipeline, bind: wgpu::BindGroup },
+    /// A compute kernel writing the image buffer, and for the 2000-style baselines a second
+    /// one (the interleaving filter) that adds their in-scattered light from a side buffer.
+    Compute {
+        pipeline: wgpu::ComputePipeline,
+        bind: wgpu::BindGroup,
+        resolve: Option<(wgpu::ComputePipeline, wgpu::BindGroup, wgpu::Buffer)>,
+    },
     /// Blended full-screen draws into a float target, copied to the image buffer.
     Planes { pipeline: wgpu::RenderPipeline, bind: wgpu::BindGroup, target: wgpu::Texture, draws: u32 },
 }
@@ -415,14 +428,25 @@ impl<'g> Renderer<'g> {
             n_planes: match kernel {
                 Kernel::Dobashi2002 | Kernel::Dobashi2002Planes => s.planes.max(1),
                 Kernel::Raymarch { steps, .. } => steps.max(1),
+                Kernel::Dobashi2000 { planes, .. } | Kernel::Interleaved { planes, .. } => planes.max(1),
             },
             cap: match kernel {
                 Kernel::Dobashi2002 | Kernel::Dobashi2002Planes => s.cap.max(1),
                 Kernel::Raymarch { jitter, .. } => u32::from(jitter),
+                Kernel::Dobashi2000 { lattice, eight_bit, .. } => {
+                    lattice[0].min(255) | (lattice[1].min(255) << 8) | (1 << 16) | (u32::from(eight_bit) << 20)
+                }
+                Kernel::Interleaved { k, lattice, .. } => {
+                    lattice[0].min(255) | (lattice[1].min(255) << 8) | (k.clamp(1, 15) << 16)
+                }
             },
             z_near: z_near as f32,
             z_far: z_far as f32,
-            epsilon: s.epsilon,
+            // dobashi2000's 8-bit frame buffer maps this radiance to 255 (the display white).
+            epsilon: match kernel {
+                Kernel::Dobashi2000 { .. } => 2f32.powf(-scene.render.exposure as f32),
+                _ => s.epsilon,
+            },
             n_lights: gs.lights.len() as u32,
             u_max: domain.u_max as f32,
             v_max: domain.v_max as f32,
@@ -454,6 +478,9 @@ impl<'g> Renderer<'g> {
                 format!("{}\n{}", include_str!("dobashi2002/fused.wgsl"), include_str!("dobashi2002/planes.wgsl")),
             ),
             Kernel::Raymarch { .. } => ("raymarch/raymarch.wgsl", include_str!("raymarch/raymarch.wgsl").to_string()),
+            Kernel::Dobashi2000 { .. } | Kernel::Interleaved { .. } => {
+                ("planes2000/planes2000.wgsl", include_str!("planes2000/planes2000.wgsl").to_string())
+            }
         };
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(kernel_label),
@@ -526,14 +553,45 @@ impl<'g> Renderer<'g> {
                 compilation_options: Default::default(),
                 cache: None,
             });
+            let side = matches!(kernel, Kernel::Dobashi2000 { .. } | Kernel::Interleaved { .. }).then(|| {
+                d.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("in-scattered light"),
+                    size: (w as u64) * (h as u64) * 16,
+                    usage: wgpu::BufferUsages::STORAGE,
+                    mapped_at_creation: false,
+                })
+            });
             let mut entries = shared.to_vec();
             entries.push(wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() });
+            if let Some(b) = &side {
+                entries.push(wgpu::BindGroupEntry { binding: 10, resource: b.as_entire_binding() });
+            }
             let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some(kernel.name()),
                 layout: &pipeline.get_bind_group_layout(0),
                 entries: &entries,
             });
-            Scatter::Compute { pipeline, bind }
+            let resolve = side.map(|b| {
+                let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("interleaving filter"),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("resolve"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
+                let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("interleaving filter"),
+                    layout: &p.get_bind_group_layout(0),
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 10, resource: b.as_entire_binding() },
+                    ],
+                });
+                (p, bg, b)
+            });
+            Scatter::Compute { pipeline, bind, resolve }
         };
         let timing = gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY).then(|| {
             let set = d.create_query_set(&wgpu::QuerySetDescriptor {
@@ -618,7 +676,7 @@ impl<'g> Renderer<'g> {
             }
         }
         match &self.scatter {
-            Scatter::Compute { pipeline, bind } => {
+            Scatter::Compute { pipeline, bind, resolve } => {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("scattering"),
                     timestamp_writes: self.timing.as_ref().map(|(set, _)| wgpu::ComputePassTimestampWrites {
@@ -630,6 +688,11 @@ impl<'g> Renderer<'g> {
                 pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, bind, &[]);
                 pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+                if let Some((p, bg, _)) = resolve {
+                    pass.set_pipeline(p);
+                    pass.set_bind_group(0, bg, &[]);
+                    pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+                }
             }
             Scatter::Planes { pipeline, bind, target, draws } => {
                 let view = target.create_view(&Default::default());

@@ -146,3 +146,37 @@ fn planes_and_fused_pipelines_agree() {
     assert!(e.pixels > 1000);
     assert!(e.max < 1e-3, "{e:?}");
 }
+
+/// The baselines of the paper's comparison: the previous method converges as planes are added
+/// (per fragment), its 8-bit accumulation is visibly worse than float accumulation, and
+/// interleaved sampling with a 1 x 1 pattern is the previous method itself.
+#[test]
+fn dobashi2000_and_interleaved_baselines() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let text = format!(
+        "{CAMERA}{MEDIUM}[[lights]]\ntype = \"point\"\nposition = [0.3, 1.5, 0.0]\nintensity = [20.0, 20.0, 20.0]\n\
+         [[objects]]\nshape = \"box\"\nmin = [-5.0, -0.1, -5.0]\nmax = [5.0, 0.0, 5.0]\n"
+    );
+    let few = errors_with(&gpu, "floor", &text, Kernel::Dobashi2000 { planes: 16, lattice: [0, 0], eight_bit: false });
+    let many =
+        errors_with(&gpu, "floor", &text, Kernel::Dobashi2000 { planes: 256, lattice: [0, 0], eight_bit: false });
+    let eight =
+        errors_with(&gpu, "floor", &text, Kernel::Dobashi2000 { planes: 256, lattice: [0, 0], eight_bit: true });
+    let lattice =
+        errors_with(&gpu, "floor", &text, Kernel::Dobashi2000 { planes: 256, lattice: [8, 6], eight_bit: false });
+    assert!(many.relative_rmse < few.relative_rmse / 2.0, "16 planes {few:?}, 256 planes {many:?}");
+    assert!(eight.relative_rmse > 2.0 * many.relative_rmse, "8-bit {eight:?}, float {many:?}");
+    assert!(lattice.relative_rmse > many.relative_rmse, "an 8 x 6 lattice {lattice:?}, per fragment {many:?}");
+
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
+    let scene = parse(&path, &text).unwrap();
+    let s = Settings::default();
+    let previous =
+        render(&gpu, &scene, &s, Kernel::Dobashi2000 { planes: 40, lattice: [0, 0], eight_bit: false }).image;
+    let one = render(&gpu, &scene, &s, Kernel::Interleaved { planes: 40, k: 1, lattice: [0, 0] }).image;
+    assert_eq!(previous.pixels, one.pixels, "a 1 x 1 interleaving pattern changes nothing");
+    let inter = errors_with(&gpu, "floor", &text, Kernel::Interleaved { planes: 40, k: 4, lattice: [0, 0] });
+    let plain =
+        errors_with(&gpu, "floor", &text, Kernel::Dobashi2000 { planes: 40, lattice: [0, 0], eight_bit: false });
+    eprintln!("40 planes: interleaved 4x4 RMSE {:.2e}, plain {:.2e}", inter.relative_rmse, plain.relative_rmse);
+}

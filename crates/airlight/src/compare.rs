@@ -109,11 +109,16 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
                 let out = render_reference(&scene, scene.render.tolerance, 1, "reference")?;
                 (out.image, start.elapsed().as_secs_f64() * 1e3, "CPU wall")
             }
-            "dobashi2002" | "dobashi2002-planes" | "raymarch" => {
+            "dobashi2002" | "dobashi2002-planes" | "dobashi2000" | "interleaved" | "raymarch" => {
                 let gpu = gpu.as_ref().expect("a GPU for GPU methods");
                 let kernel = match m.as_str() {
                     "raymarch" => airlight_gpu::beams::Kernel::Raymarch { steps: a.steps, jitter: false },
                     "dobashi2002-planes" => airlight_gpu::beams::Kernel::Dobashi2002Planes,
+                    // The paper's comparison settings.
+                    "dobashi2000" => {
+                        airlight_gpu::beams::Kernel::Dobashi2000 { planes: 40, lattice: [60, 90], eight_bit: false }
+                    }
+                    "interleaved" => airlight_gpu::beams::Kernel::Interleaved { planes: 160, k: 4, lattice: [10, 15] },
                     _ => airlight_gpu::beams::Kernel::Dobashi2002,
                 };
                 if kernel == airlight_gpu::beams::Kernel::Dobashi2002Planes

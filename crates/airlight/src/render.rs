@@ -37,9 +37,20 @@ pub struct RenderArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// dobashi2002: sampling planes.
-    #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().planes)]
-    pub planes: u32,
+    /// Sampling planes (default: dobashi2002 32, dobashi2000 40, interleaved 160, as in the
+    /// paper's comparison).
+    #[arg(long)]
+    pub planes: Option<u32>,
+    /// dobashi2000 and interleaved: the M x N screen lattice of the smooth part, `MxN`
+    /// (`0x0`: per fragment; default: dobashi2000 60x90, interleaved 10x15).
+    #[arg(long)]
+    pub lattice: Option<String>,
+    /// dobashi2000: accumulate the planes in an 8-bit frame buffer.
+    #[arg(long)]
+    pub eight_bit: bool,
+    /// interleaved: the k x k interleaving pattern.
+    #[arg(long, default_value_t = 4)]
+    pub interleave: u32,
     /// dobashi2002: sub-plane threshold, the most a sub-plane may carry as a fraction of the
     /// pixel's unshadowed in-scattering.
     #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().epsilon)]
@@ -121,19 +132,43 @@ pub fn render_reference(scene: &Scene, tolerance: f64, refine: usize, label: &st
 }
 
 /// The settings and kernel of a GPU method from the command line.
-pub fn gpu_method(method: &str, a: &RenderArgs) -> (airlight_gpu::beams::Settings, airlight_gpu::beams::Kernel) {
-    let settings = airlight_gpu::beams::Settings {
-        planes: a.planes,
+pub fn gpu_method(
+    method: &str,
+    a: &RenderArgs,
+) -> Result<(airlight_gpu::beams::Settings, airlight_gpu::beams::Kernel), Failure> {
+    use airlight_gpu::beams::{Kernel, Settings};
+    let lattice = |default: [u32; 2]| -> Result<[u32; 2], Failure> {
+        match &a.lattice {
+            None => Ok(default),
+            Some(t) => {
+                let bad = || Failure::Other(format!("--lattice must be MxN with M, N in 0..=255, got {t}"));
+                let (m, n) = t.split_once('x').ok_or_else(bad)?;
+                let (m, n): (u32, u32) = (m.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
+                if m > 255 || n > 255 || (m == 0) != (n == 0) {
+                    return Err(bad());
+                }
+                Ok([m, n])
+            }
+        }
+    };
+    let settings = Settings {
+        planes: a.planes.unwrap_or(Settings::default().planes),
         epsilon: a.epsilon,
         shadow_resolution: a.shadow_resolution,
         ..Default::default()
     };
     let kernel = match method {
-        "raymarch" => airlight_gpu::beams::Kernel::Raymarch { steps: a.steps, jitter: a.jitter },
-        "dobashi2002-planes" => airlight_gpu::beams::Kernel::Dobashi2002Planes,
-        _ => airlight_gpu::beams::Kernel::Dobashi2002,
+        "raymarch" => Kernel::Raymarch { steps: a.steps, jitter: a.jitter },
+        "dobashi2002-planes" => Kernel::Dobashi2002Planes,
+        "dobashi2000" => {
+            Kernel::Dobashi2000 { planes: a.planes.unwrap_or(40), lattice: lattice([60, 90])?, eight_bit: a.eight_bit }
+        }
+        "interleaved" => {
+            Kernel::Interleaved { planes: a.planes.unwrap_or(160), k: a.interleave, lattice: lattice([10, 15])? }
+        }
+        _ => Kernel::Dobashi2002,
     };
-    (settings, kernel)
+    Ok((settings, kernel))
 }
 
 pub fn run(a: RenderArgs) -> Result<(), Failure> {
@@ -145,9 +180,9 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
     apply_overrides(&mut scene, &a)?;
     let out = match scene.render.method.as_str() {
         "reference" => render_reference(&scene, scene.render.tolerance, 1, "reference")?,
-        "dobashi2002" | "dobashi2002-planes" | "raymarch" => {
+        "dobashi2002" | "dobashi2002-planes" | "dobashi2000" | "interleaved" | "raymarch" => {
             let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
-            let (settings, kernel) = gpu_method(&scene.render.method, &a);
+            let (settings, kernel) = gpu_method(&scene.render.method, &a)?;
             if kernel == airlight_gpu::beams::Kernel::Dobashi2002Planes
                 && !gpu.features.contains(airlight_gpu::wgpu::Features::FLOAT32_BLENDABLE)
             {

@@ -20,8 +20,10 @@ use std::sync::Arc;
 
 /// Render methods a scene may name: `reference` is the CPU reference, `dobashi2002` the
 /// paper's sampling-plane method on the GPU (`fused` pipeline; `dobashi2002-planes` is the same
-/// mathematics as one blended draw per plane and sub-plane), `raymarch` per-pixel ray marching.
-pub const METHODS: &[&str] = &["reference", "dobashi2002", "dobashi2002-planes", "raymarch"];
+/// mathematics as one blended draw per plane and sub-plane), the baselines `dobashi2000` and
+/// `interleaved`, and `raymarch`, per-pixel ray marching.
+pub const METHODS: &[&str] =
+    &["reference", "dobashi2002", "dobashi2002-planes", "dobashi2000", "interleaved", "raymarch"];
 /// Tone maps for the PNG display copy.
 pub const TONEMAPS: &[&str] = &["aces", "reinhard", "clamp"];
 /// Largest image side, in pixels.
