@@ -369,13 +369,7 @@ impl<'g> Renderer<'g> {
                 })],
             },
             primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: wgpu::TextureFormat::Depth32Float,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
+            depth_stencil: Some(crate::shadow_maps::nearest_first()),
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &surf_module,

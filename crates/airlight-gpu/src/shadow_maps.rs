@@ -29,6 +29,17 @@ pub struct ShadowMaps {
     pub view: wgpu::TextureView,
 }
 
+/// The depth test both scene passes (shadow faces, camera) use: Depth32Float, nearest first.
+pub(crate) fn nearest_first() -> wgpu::DepthStencilState {
+    wgpu::DepthStencilState {
+        format: wgpu::TextureFormat::Depth32Float,
+        depth_write_enabled: Some(true),
+        depth_compare: Some(wgpu::CompareFunction::Less),
+        stencil: Default::default(),
+        bias: Default::default(),
+    }
+}
+
 /// Cube-face directions and up vectors, in the order +x, -x, +y, -y, +z, -z (the order the
 /// shaders pick faces in).
 const CUBE: [(Vec3, Vec3); 6] = [
@@ -131,13 +142,7 @@ impl ShadowMaps {
                 })],
             },
             primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: wgpu::TextureFormat::Depth32Float,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
+            depth_stencil: Some(crate::shadow_maps::nearest_first()),
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &module,
