@@ -76,6 +76,10 @@ pub struct Settings {
     pub epsilon: f32,
     /// Most sub-planes in one slab.
     pub cap: u32,
+    /// The paper's form of the sub-plane rule: one `m_k` per slab for the whole image, from
+    /// rays shot on a 16 x 16 grid through the table (`ε` relative to the brightest grid ray).
+    /// Off: ours, `m_k` per pixel (`ε` relative to the pixel).
+    pub per_slab: bool,
     /// Texels along a side of each shadow face.
     pub shadow_resolution: u32,
     /// Surfaces: the shadow test accepts a stored distance this many texel footprints short of
@@ -93,6 +97,7 @@ impl Default for Settings {
             planes: 32,
             epsilon: 0.002,
             cap: 64,
+            per_slab: false,
             shadow_resolution: 1024,
             surface_bias: 1.0,
             normal_offset: 0.25,
@@ -146,7 +151,7 @@ struct Params {
     stretch: f32,
     v_floor: f32,
     t_far: f32,
-    _pad: f32,
+    per_slab: u32,
 }
 
 fn v4(v: DVec3) -> [f32; 4] {
@@ -180,6 +185,7 @@ pub struct Renderer<'g> {
     gpu: &'g Gpu,
     width: u32,
     height: u32,
+    n_planes: u32,
     z_range: (f64, f64),
     vertices: wgpu::Buffer,
     n_vertices: u32,
@@ -193,6 +199,8 @@ pub struct Renderer<'g> {
     out: wgpu::Buffer,
     padded_row: u64,
     timing: Option<(wgpu::QuerySet, wgpu::Buffer)>,
+    /// dobashi2002's per-slab rule, run before the scattering pass.
+    slab_rule: Option<(wgpu::ComputePipeline, wgpu::BindGroup)>,
     // Kept alive for the bind groups.
     _keep: Vec<wgpu::Buffer>,
     _shadows: ShadowMaps,
@@ -449,7 +457,7 @@ impl<'g> Renderer<'g> {
             stretch: U_STRETCH as f32,
             v_floor: V_FLOOR as f32,
             t_far: t_far as f32,
-            _pad: 0.0,
+            per_slab: u32::from(s.per_slab),
         };
         let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("fused params"),
@@ -491,6 +499,36 @@ impl<'g> Renderer<'g> {
             wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&surface_view) },
             wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::TextureView(&hit_view) },
         ];
+        // dobashi2002's kernels also bind the per-slab m_k (written by `slab_rule`).
+        let is_2002 = matches!(kernel, Kernel::Dobashi2002 | Kernel::Dobashi2002Planes);
+        let slab_m = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("m_k per slab"),
+            size: 4 * params.n_planes.max(1) as u64,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let mut shared = shared.to_vec();
+        if is_2002 {
+            shared.push(wgpu::BindGroupEntry { binding: 11, resource: slab_m.as_entire_binding() });
+        }
+        let slab_rule = (is_2002 && s.per_slab).then(|| {
+            let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("per-slab sub-plane rule"),
+                layout: None,
+                module: &module,
+                entry_point: Some("slab_rule"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            let entries: Vec<wgpu::BindGroupEntry> =
+                shared.iter().filter(|e| [0, 1, 2, 5, 7, 8, 11].contains(&e.binding)).cloned().collect();
+            let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("per-slab sub-plane rule"),
+                layout: &p.get_bind_group_layout(0),
+                entries: &entries,
+            });
+            (p, bg)
+        });
         let scatter = if planes {
             let target = d.create_texture(&wgpu::TextureDescriptor {
                 label: Some("planes accumulation"),
@@ -555,7 +593,7 @@ impl<'g> Renderer<'g> {
                     mapped_at_creation: false,
                 })
             });
-            let mut entries = shared.to_vec();
+            let mut entries = shared.clone();
             entries.push(wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() });
             if let Some(b) = &side {
                 entries.push(wgpu::BindGroupEntry { binding: 10, resource: b.as_entire_binding() });
@@ -605,6 +643,7 @@ impl<'g> Renderer<'g> {
             gpu,
             width: w,
             height: h,
+            n_planes: params.n_planes,
             z_range: (z_near, z_far),
             vertices,
             n_vertices: gs.vertices.len() as u32,
@@ -617,7 +656,8 @@ impl<'g> Renderer<'g> {
             out,
             padded_row,
             timing,
-            _keep: vec![lights, maps, faces, medium, cam_buffer, params_buffer],
+            slab_rule,
+            _keep: vec![lights, maps, faces, medium, cam_buffer, params_buffer, slab_m],
             _shadows: shadows,
             _table: table,
         }
@@ -668,6 +708,15 @@ impl<'g> Renderer<'g> {
                 pass.set_vertex_buffer(0, self.vertices.slice(..));
                 pass.draw(0..self.n_vertices, 0..1);
             }
+        }
+        if let Some((p, bg)) = &self.slab_rule {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("per-slab rule"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(p);
+            pass.set_bind_group(0, bg, &[]);
+            pass.dispatch_workgroups(self.n_planes.div_ceil(64), 1, 1);
         }
         match &self.scatter {
             Scatter::Compute { pipeline, bind, resolve } => {

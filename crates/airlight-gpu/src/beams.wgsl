@@ -25,7 +25,7 @@ struct Params {
     stretch: f32,
     v_floor: f32,
     t_far: f32,               // end of unbounded rays that hit nothing (m)
-    _pad: f32,
+    per_slab: u32,            // dobashi2002: 1 for the paper's per-slab sub-plane rule
 }
 
 @group(0) @binding(0) var<uniform> params: Params;

@@ -180,3 +180,26 @@ fn dobashi2000_and_interleaved_baselines() {
         errors_with(&gpu, "floor", &text, Kernel::Dobashi2000 { planes: 40, lattice: [0, 0], eight_bit: false });
     eprintln!("40 planes: interleaved 4x4 RMSE {:.2e}, plain {:.2e}", inter.relative_rmse, plain.relative_rmse);
 }
+
+/// The paper's per-slab sub-plane rule (one m_k per slab for the whole image) against ours, per
+/// pixel, on a spot light with a 256² gobo (the hardest case for sub-planes): per pixel puts the
+/// sub-planes where each pixel's light is and is the more accurate (measured on lavapipe: RMSE
+/// 4.4e-2 per pixel, 1.45e-1 per slab).
+#[test]
+fn per_slab_and_per_pixel_sub_plane_rules() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
+    let text = format!(
+        "{CAMERA}{MEDIUM}[[lights]]\ntype = \"spot\"\nposition = [0.3, 2.0, 0.5]\ndirection = [0.0, -1.0, -0.2]\nintensity = [30.0, 30.0, 30.0]\ncone_deg = 35.0\nedge_deg = 5.0\nlight_map = \"textures/gobo.png\"\n"
+    );
+    let scene = parse(&path, &text).unwrap_or_else(|e| panic!("{e}"));
+    let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
+    let mut worst = Vec::new();
+    for per_slab in [false, true] {
+        let s = Settings { per_slab, ..Default::default() };
+        let e = compare(&render(&gpu, &scene, &s, Kernel::Dobashi2002).image, &reference);
+        eprintln!("gobo spot, per_slab {per_slab}: relative RMSE {:.2e}, p99 {:.2e}", e.relative_rmse, e.p99);
+        worst.push(e.relative_rmse);
+    }
+    assert!(worst[0] < worst[1], "per pixel {}, per slab {}", worst[0], worst[1]);
+}

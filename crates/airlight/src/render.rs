@@ -45,6 +45,9 @@ pub struct RenderArgs {
     /// (`0x0`: per fragment; default: dobashi2000 60x90, interleaved 10x15).
     #[arg(long)]
     pub lattice: Option<String>,
+    /// dobashi2002: the paper's per-slab sub-plane rule instead of ours, per pixel.
+    #[arg(long)]
+    pub per_slab: bool,
     /// dobashi2000: accumulate the planes in an 8-bit frame buffer.
     #[arg(long)]
     pub eight_bit: bool,
@@ -154,6 +157,7 @@ pub fn gpu_method(
     let settings = Settings {
         planes: a.planes.unwrap_or(Settings::default().planes),
         epsilon: a.epsilon,
+        per_slab: a.per_slab,
         shadow_resolution: a.shadow_resolution,
         ..Default::default()
     };

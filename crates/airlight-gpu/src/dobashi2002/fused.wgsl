@@ -138,6 +138,9 @@ fn illumination(l: Light, x: vec3<f32>) -> vec3<f32> {
 }
 
 
+// m_k per slab for the per-slab rule (written by `slab_rule`).
+@group(0) @binding(11) var<storage, read_write> slab_m: array<u32>;
+
 // The slab of sampling plane k on the ray (between the planes at view depths z_k, z_{k+1},
 // clipped to the ray's extent in the medium); empty when y <= x.
 fn plane_slab(ray: PixelRay, k: u32) -> vec2<f32> {
@@ -198,7 +201,10 @@ fn slab_contribution(ray: PixelRay, k: u32, budget: f32, only_j: i32) -> vec3<f3
             if pb <= pa { continue; }
             let intensity = max3(scattering(l, o, d, ray.t0, pa, pb) * l.power.xyz);
             if intensity <= 0.0 { continue; }
-            let m = u32(clamp(ceil(intensity / budget), 1.0, f32(params.cap)));
+            var m = u32(clamp(ceil(intensity / budget), 1.0, f32(params.cap)));
+            if params.per_slab != 0u {
+                m = slab_m[k];
+            }
             let h = (pb - pa) / f32(m);
             var j0 = 0u;
             var j1 = m;
@@ -221,6 +227,39 @@ fn pixel_budget(ray: PixelRay) -> f32 {
 
 fn has_medium(ray: PixelRay) -> bool {
     return ray.t1 > ray.t0 && max3(medium.sigma_s.xyz) > 0.0;
+}
+
+// The paper's per-slab rule: shoot rays on a 16 x 16 grid over the image through the table,
+// take each slab's largest unshadowed intensity I_k over the rays and lights, and give the slab
+// m_k = clamp(ceil(I_k / (ε I_max)), 1, cap) sub-planes for the whole image, I_max the
+// brightest grid ray's estimate (airlight_core::tables::sub_planes::sub_plane_count).
+@compute @workgroup_size(64)
+fn slab_rule(@builtin(global_invocation_id) id: vec3<u32>) {
+    let k = id.x;
+    if k >= params.n_planes { return; }
+    var slab_max = 0.0;
+    var ray_max = 0.0;
+    for (var gy = 0u; gy < 16u; gy++) {
+        for (var gx = 0u; gx < 16u; gx++) {
+            let px = min((2u * gx + 1u) * params.width / 32u, params.width - 1u);
+            let py = min((2u * gy + 1u) * params.height / 32u, params.height - 1u);
+            let ray = pixel_ray(vec2<u32>(px, py));
+            if !has_medium(ray) { continue; }
+            ray_max = max(ray_max, pixel_estimate(ray));
+            let s = plane_slab(ray, k);
+            if s.y <= s.x { continue; }
+            for (var i = 0u; i < params.n_lights; i++) {
+                let l = lights[i];
+                let cone = cone_interval(l, ray.o, ray.d, ray.t0, ray.t1, l.cone);
+                let ca = max(s.x, cone.x);
+                let cb = min(s.y, cone.y);
+                if cb <= ca { continue; }
+                slab_max = max(slab_max, max3(scattering(l, ray.o, ray.d, ray.t0, ca, cb) * l.power.xyz));
+            }
+        }
+    }
+    let budget = max(params.epsilon * ray_max, 1e-30);
+    slab_m[k] = u32(clamp(ceil(slab_max / budget), 1.0, f32(params.cap)));
 }
 
 @compute @workgroup_size(8, 8)
