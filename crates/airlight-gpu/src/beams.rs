@@ -64,6 +64,31 @@ impl Kernel {
             Kernel::Interleaved { .. } => "interleaved",
         }
     }
+
+    /// The kernel of a method name, at the settings of the paper's comparison (dobashi2000: 40
+    /// planes, 60 x 90 lattice; interleaved: 160 planes, 10 x 15 lattice, 4 x 4 pattern), raymarch
+    /// with `steps` unjittered steps. None for a name that is not a GPU method.
+    pub fn from_name(name: &str, steps: u32) -> Option<Kernel> {
+        Some(match name {
+            "dobashi2002" => Kernel::Dobashi2002,
+            "dobashi2002-planes" => Kernel::Dobashi2002Planes,
+            "dobashi2000" => Kernel::Dobashi2000 { planes: 40, lattice: [60, 90], eight_bit: false },
+            "interleaved" => Kernel::Interleaved { planes: 160, k: 4, lattice: [10, 15] },
+            "raymarch" => Kernel::Raymarch { steps, jitter: false },
+            _ => return None,
+        })
+    }
+
+    /// Whether `gpu` can run the kernel (the planes pipeline blends float32 targets).
+    pub fn check(&self, gpu: &Gpu) -> Result<(), String> {
+        if *self == Kernel::Dobashi2002Planes && !gpu.features.contains(wgpu::Features::FLOAT32_BLENDABLE) {
+            return Err(format!(
+                "{} cannot blend float32 targets, which the planes pipeline needs; use dobashi2002 (fused)",
+                gpu.adapter_name()
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// The knobs of the methods.

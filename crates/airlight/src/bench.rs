@@ -12,7 +12,7 @@
 //! the machine.
 
 use crate::render::render_reference;
-use crate::{load_scene, Failure};
+use crate::{load_scene, median, Failure};
 use airlight_core::metrics::compare;
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
@@ -74,11 +74,6 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
             beams(scene, reference, planes, steps, frames, json)
         }
     }
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 /// One configuration of the sweep.

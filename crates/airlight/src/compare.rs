@@ -7,7 +7,7 @@
 //! heat maps. The reference is rendered and cached beside the outputs when not given.
 
 use crate::render::render_reference;
-use crate::{load_scene, Failure};
+use crate::{load_scene, median, Failure};
 use airlight_core::image::{HdrImage, ToneMap};
 use airlight_core::metrics::{compare, heat_map, ErrorStats};
 use airlight_core::scene::METHODS;
@@ -44,11 +44,6 @@ struct Row {
     ms: f64,
     timer: &'static str,
     stats: ErrorStats,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 pub fn run(a: CompareArgs) -> Result<(), Failure> {
@@ -111,23 +106,8 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
             }
             "dobashi2002" | "dobashi2002-planes" | "dobashi2000" | "interleaved" | "raymarch" => {
                 let gpu = gpu.as_ref().expect("a GPU for GPU methods");
-                let kernel = match m.as_str() {
-                    "raymarch" => airlight_gpu::beams::Kernel::Raymarch { steps: a.steps, jitter: false },
-                    "dobashi2002-planes" => airlight_gpu::beams::Kernel::Dobashi2002Planes,
-                    // The paper's comparison settings.
-                    "dobashi2000" => {
-                        airlight_gpu::beams::Kernel::Dobashi2000 { planes: 40, lattice: [60, 90], eight_bit: false }
-                    }
-                    "interleaved" => airlight_gpu::beams::Kernel::Interleaved { planes: 160, k: 4, lattice: [10, 15] },
-                    _ => airlight_gpu::beams::Kernel::Dobashi2002,
-                };
-                if kernel == airlight_gpu::beams::Kernel::Dobashi2002Planes
-                    && !gpu.features.contains(airlight_gpu::wgpu::Features::FLOAT32_BLENDABLE)
-                {
-                    return Err(Failure::Other(format!(
-                        "{adapter} cannot blend float32 targets (the planes pipeline)"
-                    )));
-                }
+                let kernel = airlight_gpu::beams::Kernel::from_name(m, a.steps).expect("a GPU method");
+                kernel.check(gpu).map_err(Failure::Other)?;
                 let r = airlight_gpu::beams::Renderer::new(gpu, &scene, &Default::default(), kernel);
                 r.frame();
                 r.frame();

@@ -87,6 +87,12 @@ fn main() -> ExitCode {
     }
 }
 
+/// The median of timings (the upper one of an even count).
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
 /// Loads a scene and prints its warnings.
 pub fn load_scene(path: &std::path::Path) -> Result<airlight_core::scene::Scene, Failure> {
     let scene = airlight_core::scene::load(path)?;

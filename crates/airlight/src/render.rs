@@ -3,7 +3,7 @@
 use crate::{load_scene, output, Failure, CANCEL};
 use airlight_core::image::ToneMap;
 use airlight_core::reference::{Reference, RenderOutput};
-use airlight_core::scene::{Scene, METHODS, TONEMAPS};
+use airlight_core::scene::{Scene, MAX_SIZE, METHODS, TONEMAPS};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
@@ -79,8 +79,8 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<(), Failure>
     }
     for (name, v) in [("--width", a.width), ("--height", a.height)] {
         if let Some(v) = v {
-            if !(1..=16384).contains(&v) {
-                return Err(Failure::Other(format!("{name} must be in 1..=16384, got {v}")));
+            if !(1..=MAX_SIZE).contains(&(v as i64)) {
+                return Err(Failure::Other(format!("{name} must be in 1..={MAX_SIZE}, got {v}")));
             }
         }
     }
@@ -161,16 +161,16 @@ pub fn gpu_method(
         shadow_resolution: a.shadow_resolution,
         ..Default::default()
     };
-    let kernel = match method {
-        "raymarch" => Kernel::Raymarch { steps: a.steps, jitter: a.jitter },
-        "dobashi2002-planes" => Kernel::Dobashi2002Planes,
-        "dobashi2000" => {
-            Kernel::Dobashi2000 { planes: a.planes.unwrap_or(40), lattice: lattice([60, 90])?, eight_bit: a.eight_bit }
+    // The paper's settings, with what the command line overrides.
+    let kernel = match Kernel::from_name(method, a.steps).unwrap_or(Kernel::Dobashi2002) {
+        Kernel::Raymarch { steps, .. } => Kernel::Raymarch { steps, jitter: a.jitter },
+        Kernel::Dobashi2000 { planes, lattice: l, .. } => {
+            Kernel::Dobashi2000 { planes: a.planes.unwrap_or(planes), lattice: lattice(l)?, eight_bit: a.eight_bit }
         }
-        "interleaved" => {
-            Kernel::Interleaved { planes: a.planes.unwrap_or(160), k: a.interleave, lattice: lattice([10, 15])? }
+        Kernel::Interleaved { planes, lattice: l, .. } => {
+            Kernel::Interleaved { planes: a.planes.unwrap_or(planes), k: a.interleave, lattice: lattice(l)? }
         }
-        _ => Kernel::Dobashi2002,
+        k => k,
     };
     Ok((settings, kernel))
 }
@@ -187,14 +187,7 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
         "dobashi2002" | "dobashi2002-planes" | "dobashi2000" | "interleaved" | "raymarch" => {
             let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
             let (settings, kernel) = gpu_method(&scene.render.method, &a)?;
-            if kernel == airlight_gpu::beams::Kernel::Dobashi2002Planes
-                && !gpu.features.contains(airlight_gpu::wgpu::Features::FLOAT32_BLENDABLE)
-            {
-                return Err(Failure::Other(format!(
-                    "{} cannot blend float32 targets, which the planes pipeline needs; use --method dobashi2002 (fused)",
-                    gpu.adapter_name()
-                )));
-            }
+            kernel.check(&gpu).map_err(Failure::Other)?;
             let start = std::time::Instant::now();
             let o = airlight_gpu::beams::render(&gpu, &scene, &settings, kernel);
             eprintln!("{} on {}", kernel.name(), gpu.adapter_name());

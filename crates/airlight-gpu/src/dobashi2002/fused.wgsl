@@ -150,6 +150,16 @@ fn plane_slab(ray: PixelRay, k: u32) -> vec2<f32> {
     return vec2<f32>(max(za / cos_f, ray.t0), min(zb / cos_f, ray.t1));
 }
 
+// The unshadowed intensity light l scatters into the slab s of the ray (clipped to a spot's
+// cone), shot through the scattering table: what the sub-plane rule divides by ε.
+fn unshadowed_intensity(ray: PixelRay, l: Light, s: vec2<f32>) -> f32 {
+    let cone = cone_interval(l, ray.o, ray.d, ray.t0, ray.t1, l.cone);
+    let ca = max(s.x, cone.x);
+    let cb = min(s.y, cone.y);
+    if cb <= ca { return 0.0; }
+    return max3(scattering(l, ray.o, ray.d, ray.t0, ca, cb) * l.power.xyz);
+}
+
 // The pixel's unshadowed in-scattering estimate over all slabs and lights, shot through the
 // scattering table: the reference the sub-plane rule's ε is relative to.
 fn pixel_estimate(ray: PixelRay) -> f32 {
@@ -158,11 +168,7 @@ fn pixel_estimate(ray: PixelRay) -> f32 {
         let s = plane_slab(ray, k);
         if s.y <= s.x { continue; }
         for (var i = 0u; i < params.n_lights; i++) {
-            let cone = cone_interval(lights[i], ray.o, ray.d, ray.t0, ray.t1, lights[i].cone);
-            let ca = max(s.x, cone.x);
-            let cb = min(s.y, cone.y);
-            if cb <= ca { continue; }
-            estimate += max3(scattering(lights[i], ray.o, ray.d, ray.t0, ca, cb) * lights[i].power.xyz);
+            estimate += unshadowed_intensity(ray, lights[i], s);
         }
     }
     return estimate;
@@ -249,12 +255,7 @@ fn slab_rule(@builtin(global_invocation_id) id: vec3<u32>) {
             let s = plane_slab(ray, k);
             if s.y <= s.x { continue; }
             for (var i = 0u; i < params.n_lights; i++) {
-                let l = lights[i];
-                let cone = cone_interval(l, ray.o, ray.d, ray.t0, ray.t1, l.cone);
-                let ca = max(s.x, cone.x);
-                let cb = min(s.y, cone.y);
-                if cb <= ca { continue; }
-                slab_max = max(slab_max, max3(scattering(l, ray.o, ray.d, ray.t0, ca, cb) * l.power.xyz));
+                slab_max = max(slab_max, unshadowed_intensity(ray, lights[i], s));
             }
         }
     }
