@@ -23,6 +23,7 @@
 //! (48 rings); shadows are nearest-texel distance maps with a bias of 1.5 texels.
 
 use crate::gpu_scene::GpuScene;
+use crate::occluders::Occluders;
 use crate::q_table::{phase_model, GpuQTable};
 use crate::readback::read_buffer;
 use crate::shadow_maps::ShadowMaps;
@@ -105,12 +106,19 @@ pub struct Settings {
     /// rays shot on a 16 x 16 grid through the table (`ε` relative to the brightest grid ray).
     /// Off: ours, `m_k` per pixel (`ε` relative to the pixel).
     pub per_slab: bool,
+    /// dobashi2002: the M x N lattice (the paper's mesh: columns, rows) on which the smooth
+    /// terms f_l of every plane are evaluated once per frame and interpolated; `[0, 0]`
+    /// (default): every fragment evaluates its own.
+    pub lattice: [u32; 2],
     /// Texels along a side of each shadow face.
     pub shadow_resolution: u32,
-    /// Surfaces: the shadow test accepts a stored distance this many texel footprints short of
+    /// Surfaces: exact shadow rays through a BVH, as the CPU reference (default), or the
+    /// shadow maps the medium uses (`surface_bias`, `normal_offset`).
+    pub traced_surface_shadows: bool,
+    /// Surfaces (shadow maps): the shadow test accepts a stored distance this many texel footprints short of
     /// the point's own (against self-shadowing).
     pub surface_bias: f32,
-    /// Surfaces: shadow lookups start this many texel footprints off the surface along its
+    /// Surfaces (shadow maps): shadow lookups start this many texel footprints off the surface along its
     /// normal. Larger values leak light past shadow edges at grazing light; the default was
     /// chosen on the bundled scenes (docs/results.md).
     pub normal_offset: f32,
@@ -123,7 +131,9 @@ impl Default for Settings {
             epsilon: 0.002,
             cap: 64,
             per_slab: false,
+            lattice: [0, 0],
             shadow_resolution: 1024,
+            traced_surface_shadows: true,
             surface_bias: 1.0,
             normal_offset: 0.25,
         }
@@ -150,7 +160,7 @@ struct CameraUniform {
     n_lights: u32,
     surface_bias: f32,
     normal_offset: f32,
-    _pad: f32,
+    ray_offset: f32,
 }
 
 #[repr(C)]
@@ -177,6 +187,9 @@ struct Params {
     v_floor: f32,
     t_far: f32,
     per_slab: u32,
+    lattice_m: u32,
+    lattice_n: u32,
+    _pad: [u32; 2],
 }
 
 fn v4(v: DVec3) -> [f32; 4] {
@@ -224,6 +237,8 @@ pub struct Renderer<'g> {
     out: wgpu::Buffer,
     padded_row: u64,
     timing: Option<(wgpu::QuerySet, wgpu::Buffer)>,
+    /// dobashi2002's lattice pass (pipeline, bindings, workgroups per plane), run first.
+    lattice_pass: Option<(wgpu::ComputePipeline, wgpu::BindGroup, u32)>,
     /// dobashi2002's per-slab rule, run before the scattering pass.
     slab_rule: Option<(wgpu::ComputePipeline, wgpu::BindGroup)>,
     // Kept alive for the bind groups.
@@ -331,6 +346,7 @@ impl<'g> Renderer<'g> {
         });
 
         // The camera pass: surface radiance and hit distance.
+        let occluders = Occluders::new(d, scene, gs.diagonal());
         let frame = cam.frame();
         let aspect = w as f64 / h as f64;
         let near = 1e-4 * gs.diagonal().max(1e-3);
@@ -347,7 +363,7 @@ impl<'g> Renderer<'g> {
             n_lights: gs.lights.len() as u32,
             surface_bias: s.surface_bias,
             normal_offset: s.normal_offset,
-            _pad: 0.0,
+            ray_offset: if s.traced_surface_shadows { occluders.ray_offset } else { 0.0 },
         };
         let cam_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("camera"),
@@ -377,9 +393,11 @@ impl<'g> Renderer<'g> {
         let lib = format!("{}\n{}", include_str!("physics.wgsl"), include_str!("lookups.wgsl"));
         let surf_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("surfaces.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(format!("{lib}\n{}", include_str!("surfaces.wgsl")).into()),
+            source: wgpu::ShaderSource::Wgsl(
+                format!("{lib}\n{}\n{}", include_str!("occluders.wgsl"), include_str!("surfaces.wgsl")).into(),
+            ),
         });
-        let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x3, 3 => Float32x3, 4 => Float32x3, 5 => Float32x4];
+        let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x3, 3 => Float32x3, 4 => Float32x3, 5 => Float32x4, 6 => Uint32];
         let attributes = [
             wgpu::VertexAttribute { offset: 0, ..attrs[0] },
             wgpu::VertexAttribute { offset: 12, ..attrs[1] },
@@ -387,6 +405,7 @@ impl<'g> Renderer<'g> {
             wgpu::VertexAttribute { offset: 32, ..attrs[3] },
             wgpu::VertexAttribute { offset: 48, ..attrs[4] },
             wgpu::VertexAttribute { offset: 64, ..attrs[5] },
+            wgpu::VertexAttribute { offset: 28, ..attrs[6] },
         ];
         let surf_pipeline = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("camera pass"),
@@ -434,6 +453,8 @@ impl<'g> Renderer<'g> {
                 wgpu::BindGroupEntry { binding: 3, resource: maps.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&shadows.view) },
                 wgpu::BindGroupEntry { binding: 5, resource: medium.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 6, resource: occluders.nodes.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 7, resource: occluders.primitives.as_entire_binding() },
             ],
         });
         // The scattering table.
@@ -483,6 +504,9 @@ impl<'g> Renderer<'g> {
             v_floor: V_FLOOR as f32,
             t_far: t_far as f32,
             per_slab: u32::from(s.per_slab),
+            lattice_m: if s.lattice.contains(&0) { 0 } else { s.lattice[0] },
+            lattice_n: if s.lattice.contains(&0) { 0 } else { s.lattice[1] },
+            _pad: [0; 2],
         };
         let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("fused params"),
@@ -532,10 +556,41 @@ impl<'g> Renderer<'g> {
             usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
+        let lattice_on = is_2002 && params.lattice_m > 0;
+        let lattice_vertices = (params.lattice_m as u64 + 1) * (params.lattice_n as u64 + 1);
+        let lattice_fl = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("f_l at the lattice vertices"),
+            size: if lattice_on {
+                16 * lattice_vertices * params.n_planes as u64 * params.n_lights.max(1) as u64
+            } else {
+                16
+            },
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
         let mut shared = shared.to_vec();
         if is_2002 {
             shared.push(wgpu::BindGroupEntry { binding: 11, resource: slab_m.as_entire_binding() });
+            shared.push(wgpu::BindGroupEntry { binding: 12, resource: lattice_fl.as_entire_binding() });
         }
+        let lattice_pass = lattice_on.then(|| {
+            let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("dobashi2002 lattice"),
+                layout: None,
+                module: &module,
+                entry_point: Some("lattice_pass"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            let entries: Vec<wgpu::BindGroupEntry> =
+                shared.iter().filter(|e| [0, 1, 2, 5, 12].contains(&e.binding)).cloned().collect();
+            let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("dobashi2002 lattice"),
+                layout: &p.get_bind_group_layout(0),
+                entries: &entries,
+            });
+            (p, bg, (lattice_vertices as u32).div_ceil(64))
+        });
         let slab_rule = (is_2002 && s.per_slab).then(|| {
             let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some("per-slab sub-plane rule"),
@@ -682,7 +737,19 @@ impl<'g> Renderer<'g> {
             padded_row,
             timing,
             slab_rule,
-            _keep: vec![lights, maps, faces, medium, cam_buffer, params_buffer, slab_m],
+            lattice_pass,
+            _keep: vec![
+                lights,
+                maps,
+                faces,
+                medium,
+                cam_buffer,
+                params_buffer,
+                slab_m,
+                lattice_fl,
+                occluders.nodes,
+                occluders.primitives,
+            ],
             _shadows: shadows,
             _table: table,
         }
@@ -733,6 +800,13 @@ impl<'g> Renderer<'g> {
                 pass.set_vertex_buffer(0, self.vertices.slice(..));
                 pass.draw(0..self.n_vertices, 0..1);
             }
+        }
+        if let Some((p, bg, groups)) = &self.lattice_pass {
+            let mut pass =
+                enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("lattice"), timestamp_writes: None });
+            pass.set_pipeline(p);
+            pass.set_bind_group(0, bg, &[]);
+            pass.dispatch_workgroups(*groups, self.n_planes, 1);
         }
         if let Some((p, bg)) = &self.slab_rule {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {

@@ -26,6 +26,10 @@ struct Params {
     v_floor: f32,
     t_far: f32,               // end of unbounded rays that hit nothing (m)
     per_slab: u32,            // dobashi2002: 1 for the paper's per-slab sub-plane rule
+    lattice_m: u32,           // dobashi2002: M x N lattice of the smooth terms (0: per fragment)
+    lattice_n: u32,
+    _pad0: u32,
+    _pad1: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;

@@ -8,7 +8,7 @@ pub struct GpuError(pub String);
 
 impl fmt::Display for GpuError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} (use `--method reference` for the CPU reference)", self.0)
+        write!(f, "{} (use `--backend cpu`, the CPU reference, instead)", self.0)
     }
 }
 

@@ -17,7 +17,8 @@ pub struct Vertex {
     pub position: [f32; 3],
     pub one_sided: f32,
     pub normal: [f32; 3],
-    pub _pad0: f32,
+    /// Index of the primitive in `Scene::primitives` (shadow rays skip their own).
+    pub primitive: u32,
     pub albedo: [f32; 3],
     pub _pad1: f32,
     pub emission: [f32; 3],
@@ -102,7 +103,7 @@ impl GpuScene {
         let mut vertices = Vec::new();
         let mut lo = scene.camera.position;
         let mut hi = scene.camera.position;
-        for prim in scene.primitives() {
+        for (index, prim) in scene.primitives().into_iter().enumerate() {
             let o = &scene.objects[prim.object];
             let mut sphere = [0.0f32; 4];
             let tris: Vec<[DVec3; 3]> = match prim.shape {
@@ -131,7 +132,7 @@ impl GpuScene {
                         position: p.as_vec3().to_array(),
                         one_sided: if prim.one_sided { 1.0 } else { 0.0 },
                         normal: n.to_array(),
-                        _pad0: 0.0,
+                        primitive: index as u32,
                         albedo: o.albedo.as_vec3().to_array(),
                         _pad1: 0.0,
                         emission: o.emission.as_vec3().to_array(),

@@ -9,6 +9,7 @@
 //!   by the same cumulative rule as `airlight_core::tables::q_table` and tested against it.
 //! - [`gpu_scene`], [`shadow_maps`]: the scene as triangles and light records; distance-map
 //!   shadows (cube faces for point and spot lights, an orthographic face for directional ones).
+//! - [`occluders`]: the primitives and a flat BVH for exact shadow rays from surfaces.
 //! - [`beams`]: light beams: the shared frame (shadow maps, the camera pass, the table) and the
 //!   per-pixel scattering kernels of `dobashi2002` (the paper's method, `fused` pipeline) and
 //!   `raymarch` (the modern peer).
@@ -19,6 +20,7 @@
 pub mod beams;
 pub mod device;
 pub mod gpu_scene;
+pub mod occluders;
 pub mod q_table;
 mod readback;
 pub mod shadow_maps;

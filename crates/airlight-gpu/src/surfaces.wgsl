@@ -1,6 +1,8 @@
 // The camera pass: the scene's triangles from the camera, shaded as the reference shades them
 // (Lambertian, every light, shadows from the distance maps, attenuation on the light's leg),
-// with the hit distance beside. Concatenated after physics.wgsl and lookups.wgsl.
+// with the hit distance beside. Shadows are exact shadow rays (occluders.wgsl) or, with
+// ray_offset = 0, the distance maps. Concatenated after physics.wgsl, lookups.wgsl and
+// occluders.wgsl.
 
 struct CameraUniform {
     view_proj: mat4x4<f32>,
@@ -8,7 +10,7 @@ struct CameraUniform {
     n_lights: u32,
     surface_bias: f32,    // depth-test widening, in texel footprints
     normal_offset: f32,   // shadow lookups start this many texel footprints off the surface
-    _pad: f32,
+    ray_offset: f32,      // > 0: exact shadow rays start this far (m) off the surface; 0: maps
 }
 
 @group(0) @binding(0) var<uniform> cam: CameraUniform;
@@ -17,6 +19,20 @@ struct CameraUniform {
 @group(0) @binding(3) var<storage, read> map_texels: array<vec4<f32>>;
 @group(0) @binding(4) var distance_maps: texture_2d_array<f32>;
 @group(0) @binding(5) var<uniform> medium: MediumParams;
+@group(0) @binding(6) var<storage, read> bvh_nodes: array<BvhNode>;
+@group(0) @binding(7) var<storage, read> occluders: array<Occluder>;
+
+// Whether the surface point x (normal n, facing the light) sees light l, which lies along the
+// unit direction `dir` at distance `dist` (infinite for directional lights).
+// Shadow rays skip the surface's own primitive, so they need only a small offset against
+// its neighbours (box edges, mesh triangles).
+fn surface_visible(l: Light, x: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, dist: f32, offset: f32, own: u32) -> f32 {
+    if cam.ray_offset > 0.0 {
+        let o = x + n * cam.ray_offset;
+        return select(1.0, 0.0, occluded(o, dir, dist - cam.ray_offset, own));
+    }
+    return visible(l, x + n * offset, cam.surface_bias);
+}
 
 struct VIn {
     @location(0) position: vec3<f32>,
@@ -25,6 +41,7 @@ struct VIn {
     @location(3) albedo: vec3<f32>,
     @location(4) emission: vec3<f32>,
     @location(5) sphere: vec4<f32>,
+    @location(6) primitive: u32,
 }
 
 struct VOut {
@@ -35,6 +52,7 @@ struct VOut {
     @location(3) @interpolate(flat) emission: vec3<f32>,
     @location(4) @interpolate(flat) one_sided: f32,
     @location(5) @interpolate(flat) sphere: vec4<f32>,
+    @location(6) @interpolate(flat) primitive: u32,
 }
 
 
@@ -48,6 +66,7 @@ fn vs(v: VIn) -> VOut {
     o.emission = v.emission;
     o.one_sided = v.one_sided;
     o.sphere = v.sphere;
+    o.primitive = v.primitive;
     return o;
 }
 
@@ -90,7 +109,7 @@ fn fs(v: VOut) -> FOut {
             let c = dot(n, dir);
             if c <= 0.0 { continue; }
             let offset = faces[l.first_face].texel_angle * cam.normal_offset;
-            let vis = visible(l, x + n * offset, cam.surface_bias);
+            let vis = surface_visible(l, x, n, dir, 3.0e38, offset, v.primitive);
             let e = emitted(l, l.forward.xyz, x) * exp(-medium.sigma_t.xyz * directional_inside(medium, x, l.forward.xyz));
             irradiance += e * c * vis;
         } else {
@@ -100,7 +119,7 @@ fn fs(v: VOut) -> FOut {
             let c = dot(n, dir);
             if c <= 0.0 { continue; }
             let offset = dist * faces[l.first_face].texel_angle * cam.normal_offset;
-            let vis = visible(l, x + n * offset, cam.surface_bias);
+            let vis = surface_visible(l, x, n, dir, dist, offset, v.primitive);
             let e = emitted(l, -dir, x) * exp(-medium.sigma_t.xyz * length_inside(medium, l.position.xyz, x)) / (dist * dist);
             irradiance += e * c * vis;
         }

@@ -32,10 +32,14 @@ fn errors(gpu: &Gpu, name: &str, text: &str) -> ErrorStats {
 }
 
 fn errors_with(gpu: &Gpu, name: &str, text: &str, kernel: Kernel) -> ErrorStats {
+    errors_set(gpu, name, text, kernel, &Settings::default())
+}
+
+fn errors_set(gpu: &Gpu, name: &str, text: &str, kernel: Kernel, settings: &Settings) -> ErrorStats {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
     let scene = parse(&path, text).unwrap_or_else(|e| panic!("{e}"));
     let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
-    let image = render(gpu, &scene, &Settings::default(), kernel).image;
+    let image = render(gpu, &scene, settings, kernel).image;
     let e = compare(&image, &reference);
     eprintln!(
         "{name} ({}): relative RMSE {:.2e}, p99 {:.2e}, max {:.2e} over {} pixels on {}",
@@ -99,7 +103,45 @@ fn shadows_of_a_sphere_and_a_floor() {
          [[objects]]\nshape = \"box\"\nmin = [-5.0, -0.1, -5.0]\nmax = [5.0, 0.0, 5.0]\n[[objects]]\nshape = \"sphere\"\ncenter = [0.3, 0.9, 0.0]\nradius = 0.3\n"
     );
     let e = errors(&gpu, "shadowed", &text);
-    assert!(e.relative_rmse < 2e-2 && e.p99 < 1e-2, "{e:?}");
+    assert!(e.relative_rmse < 1e-2 && e.p99 < 1e-2, "{e:?}");
+    // The shadow maps on the surfaces instead of exact shadow rays: shadow-edge pixels go wrong.
+    let maps = Settings { traced_surface_shadows: false, ..Default::default() };
+    let m = errors_set(&gpu, "shadowed, surface shadow maps", &text, Kernel::Dobashi2002, &maps);
+    assert!(m.max > e.max, "maps {m:?}, traced {e:?}");
+}
+
+/// Shadow rays through the flat BVH against a mesh: the lamp-like case of a light inside a
+/// perforated shade, where every hole's edge is a shadow edge on the floor. Asserted against
+/// the reference; the maps alternative is reported.
+#[test]
+fn traced_surface_shadows_of_a_perforated_mesh() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let text = format!(
+        "{CAMERA}{MEDIUM}[[lights]]\ntype = \"point\"\nposition = [0.0, 1.6, 0.0]\nintensity = [20.0, 20.0, 20.0]\n\
+         [[objects]]\nshape = \"box\"\nmin = [-5.0, -0.1, -5.0]\nmax = [5.0, 0.0, 5.0]\n\
+         [[objects]]\nshape = \"mesh\"\nfile = \"models/shade.obj\"\ntranslate = [0.0, 1.6, 0.0]\nscale = 0.5\n"
+    );
+    let e = errors(&gpu, "perforated shade", &text);
+    let maps = Settings { traced_surface_shadows: false, ..Default::default() };
+    let m = errors_set(&gpu, "perforated shade, surface shadow maps", &text, Kernel::Dobashi2002, &maps);
+    assert!(e.p99 < m.p99 && e.relative_rmse < m.relative_rmse, "traced {e:?}, maps {m:?}");
+}
+
+/// The paper's M x N lattice: the smooth terms of every plane at the lattice vertices,
+/// interpolated. Finer lattices converge to the per-fragment evaluation.
+#[test]
+fn lattice_converges_to_per_fragment() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let text = format!(
+        "{CAMERA}{MEDIUM}[[lights]]\ntype = \"spot\"\nposition = [0.3, 2.0, 0.5]\ndirection = [0.0, -1.0, -0.2]\nintensity = [30.0, 30.0, 30.0]\ncone_deg = 35.0\nedge_deg = 5.0\n\
+         [[objects]]\nshape = \"box\"\nmin = [-5.0, -0.1, -5.0]\nmax = [5.0, 0.0, 5.0]\n"
+    );
+    let mut rmse = Vec::new();
+    for lattice in [[4, 3], [16, 12], [0, 0]] {
+        let s = Settings { lattice, ..Default::default() };
+        rmse.push(errors_set(&gpu, &format!("lattice {lattice:?}"), &text, Kernel::Dobashi2002, &s).relative_rmse);
+    }
+    assert!(rmse[0] > rmse[1] && rmse[1] > rmse[2], "4x3, 16x12, per fragment: {rmse:?}");
 }
 
 /// raymarch converges to the reference as its steps grow (the midpoint rule on each ray), and
@@ -138,13 +180,18 @@ fn planes_and_fused_pipelines_agree() {
          [[objects]]\nshape = \"box\"\nmin = [-5.0, -0.1, -5.0]\nmax = [5.0, 0.0, 5.0]\n[[objects]]\nshape = \"sphere\"\ncenter = [0.3, 1.0, 0.3]\nradius = 0.3\n"
     );
     let scene = parse(&path, &text).unwrap_or_else(|e| panic!("{e}"));
-    let settings = Settings { planes: 12, cap: 8, ..Default::default() };
-    let fused = render(&gpu, &scene, &settings, Kernel::Dobashi2002).image;
-    let planes = render(&gpu, &scene, &settings, Kernel::Dobashi2002Planes).image;
-    let e = compare(&planes, &fused);
-    eprintln!("planes vs fused: max relative difference {:.2e} over {} pixels", e.max, e.pixels);
-    assert!(e.pixels > 1000);
-    assert!(e.max < 1e-3, "{e:?}");
+    for lattice in [[0, 0], [8, 6]] {
+        let settings = Settings { planes: 12, cap: 8, lattice, ..Default::default() };
+        let fused = render(&gpu, &scene, &settings, Kernel::Dobashi2002).image;
+        let planes = render(&gpu, &scene, &settings, Kernel::Dobashi2002Planes).image;
+        let e = compare(&planes, &fused);
+        eprintln!(
+            "planes vs fused, lattice {lattice:?}: max relative difference {:.2e} over {} pixels",
+            e.max, e.pixels
+        );
+        assert!(e.pixels > 1000);
+        assert!(e.max < 1e-3, "{e:?}");
+    }
 }
 
 /// The baselines of the paper's comparison: the previous method converges as planes are added

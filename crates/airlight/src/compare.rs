@@ -6,6 +6,7 @@
 //! see `airlight_core::metrics`), and writes a markdown table, a JSON file, the images and error
 //! heat maps. The reference is rendered and cached beside the outputs when not given.
 
+use crate::gpu_args::{gpu_method, GpuArgs};
 use crate::render::render_reference;
 use crate::{load_scene, median, Failure};
 use airlight_core::image::{HdrImage, ToneMap};
@@ -34,9 +35,8 @@ pub struct CompareArgs {
     /// Timed frames per GPU method (after two warm-up frames).
     #[arg(long, default_value_t = 10)]
     pub frames: usize,
-    /// raymarch: steps per ray.
-    #[arg(long, default_value_t = 64)]
-    pub steps: u32,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
 }
 
 struct Row {
@@ -106,9 +106,9 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
             }
             "dobashi2002" | "dobashi2002-planes" | "dobashi2000" | "interleaved" | "raymarch" => {
                 let gpu = gpu.as_ref().expect("a GPU for GPU methods");
-                let kernel = airlight_gpu::beams::Kernel::from_name(m, a.steps).expect("a GPU method");
+                let (settings, kernel) = gpu_method(m, &a.gpu)?;
                 kernel.check(gpu).map_err(Failure::Other)?;
-                let r = airlight_gpu::beams::Renderer::new(gpu, &scene, &Default::default(), kernel);
+                let r = airlight_gpu::beams::Renderer::new(gpu, &scene, &settings, kernel);
                 r.frame();
                 r.frame();
                 let mut gpu_ms = Vec::new();

@@ -6,6 +6,7 @@
 
 mod bench;
 mod compare;
+mod gpu_args;
 mod output;
 mod render;
 

@@ -1,5 +1,6 @@
 //! `airlight render`.
 
+use crate::gpu_args::{gpu_method, GpuArgs};
 use crate::{load_scene, output, Failure, CANCEL};
 use airlight_core::image::ToneMap;
 use airlight_core::reference::{Reference, RenderOutput};
@@ -37,36 +38,12 @@ pub struct RenderArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Sampling planes (default: dobashi2002 32, dobashi2000 40, interleaved 160, as in the
-    /// paper's comparison).
-    #[arg(long)]
-    pub planes: Option<u32>,
-    /// dobashi2000 and interleaved: the M x N screen lattice of the smooth part, `MxN`
-    /// (`0x0`: per fragment; default: dobashi2000 60x90, interleaved 10x15).
-    #[arg(long)]
-    pub lattice: Option<String>,
-    /// dobashi2002: the paper's per-slab sub-plane rule instead of ours, per pixel.
-    #[arg(long)]
-    pub per_slab: bool,
-    /// dobashi2000: accumulate the planes in an 8-bit frame buffer.
-    #[arg(long)]
-    pub eight_bit: bool,
-    /// interleaved: the k x k interleaving pattern.
-    #[arg(long, default_value_t = 4)]
-    pub interleave: u32,
-    /// dobashi2002: sub-plane threshold, the most a sub-plane may carry as a fraction of the
-    /// pixel's unshadowed in-scattering.
-    #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().epsilon)]
-    pub epsilon: f32,
-    /// raymarch: steps per ray.
-    #[arg(long, default_value_t = 64)]
-    pub steps: u32,
-    /// raymarch: jitter the steps per pixel.
-    #[arg(long)]
-    pub jitter: bool,
-    /// GPU methods: texels along a side of each shadow face.
-    #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().shadow_resolution)]
-    pub shadow_resolution: u32,
+    /// `cpu` renders with the CPU reference whatever the method (the way out where there is
+    /// no GPU); `gpu` (default) uses the method's backend.
+    #[arg(long, default_value = "gpu", value_parser = ["gpu", "cpu"])]
+    pub backend: String,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
 }
 
 /// Applies the command-line overrides to a loaded scene.
@@ -76,6 +53,9 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<(), Failure>
             return Err(Failure::Other(format!("--method: {}", airlight_core::scene::unknown_method(m))));
         }
         scene.render.method = m.clone();
+    }
+    if a.backend == "cpu" {
+        scene.render.method = "reference".into();
     }
     for (name, v) in [("--width", a.width), ("--height", a.height)] {
         if let Some(v) = v {
@@ -134,47 +114,6 @@ pub fn render_reference(scene: &Scene, tolerance: f64, refine: usize, label: &st
     result.map_err(|_| Failure::Cancelled)
 }
 
-/// The settings and kernel of a GPU method from the command line.
-pub fn gpu_method(
-    method: &str,
-    a: &RenderArgs,
-) -> Result<(airlight_gpu::beams::Settings, airlight_gpu::beams::Kernel), Failure> {
-    use airlight_gpu::beams::{Kernel, Settings};
-    let lattice = |default: [u32; 2]| -> Result<[u32; 2], Failure> {
-        match &a.lattice {
-            None => Ok(default),
-            Some(t) => {
-                let bad = || Failure::Other(format!("--lattice must be MxN with M, N in 0..=255, got {t}"));
-                let (m, n) = t.split_once('x').ok_or_else(bad)?;
-                let (m, n): (u32, u32) = (m.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
-                if m > 255 || n > 255 || (m == 0) != (n == 0) {
-                    return Err(bad());
-                }
-                Ok([m, n])
-            }
-        }
-    };
-    let settings = Settings {
-        planes: a.planes.unwrap_or(Settings::default().planes),
-        epsilon: a.epsilon,
-        per_slab: a.per_slab,
-        shadow_resolution: a.shadow_resolution,
-        ..Default::default()
-    };
-    // The paper's settings, with what the command line overrides.
-    let kernel = match Kernel::from_name(method, a.steps).unwrap_or(Kernel::Dobashi2002) {
-        Kernel::Raymarch { steps, .. } => Kernel::Raymarch { steps, jitter: a.jitter },
-        Kernel::Dobashi2000 { planes, lattice: l, .. } => {
-            Kernel::Dobashi2000 { planes: a.planes.unwrap_or(planes), lattice: lattice(l)?, eight_bit: a.eight_bit }
-        }
-        Kernel::Interleaved { planes, lattice: l, .. } => {
-            Kernel::Interleaved { planes: a.planes.unwrap_or(planes), k: a.interleave, lattice: lattice(l)? }
-        }
-        k => k,
-    };
-    Ok((settings, kernel))
-}
-
 pub fn run(a: RenderArgs) -> Result<(), Failure> {
     if let Some(n) = a.threads {
         let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
@@ -186,7 +125,7 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
         "reference" => render_reference(&scene, scene.render.tolerance, 1, "reference")?,
         "dobashi2002" | "dobashi2002-planes" | "dobashi2000" | "interleaved" | "raymarch" => {
             let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
-            let (settings, kernel) = gpu_method(&scene.render.method, &a)?;
+            let (settings, kernel) = gpu_method(&scene.render.method, &a.gpu)?;
             kernel.check(&gpu).map_err(Failure::Other)?;
             let start = std::time::Instant::now();
             let o = airlight_gpu::beams::render(&gpu, &scene, &settings, kernel);

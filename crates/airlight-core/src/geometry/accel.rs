@@ -41,6 +41,19 @@ pub struct Hit {
     pub primitive: usize,
 }
 
+/// A node of the hierarchy flattened for traversal without a stack (the GPU's shadow rays):
+/// visit nodes in order from 0; at an inner node go to `entry` when the ray meets `bounds`,
+/// else to `exit`; at a leaf (`entry == u32::MAX`, `bounds` unused) test `primitive` and go to
+/// `exit`. The walk ends at an index past the last node.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlatNode {
+    pub bounds: Aabb,
+    pub entry: u32,
+    pub exit: u32,
+    /// Index into [`Geometry::primitives`] (leaves only).
+    pub primitive: u32,
+}
+
 /// All primitives of a scene with a BVH over them.
 pub struct Geometry {
     pub primitives: Vec<Primitive>,
@@ -86,11 +99,82 @@ impl Geometry {
         best
     }
 
+    /// The hierarchy as [`FlatNode`]s (empty without primitives).
+    pub fn flatten(&self) -> Vec<FlatNode> {
+        let Some(bvh) = self.bvh.as_ref() else { return Vec::new() };
+        bvh.flatten_custom(&|b: &BAabb<f64, 3>, entry, exit, shape| FlatNode {
+            bounds: Aabb::new(DVec3::new(b.min.x, b.min.y, b.min.z), DVec3::new(b.max.x, b.max.y, b.max.z)),
+            entry,
+            exit,
+            primitive: if entry == u32::MAX { self.leaves[shape as usize].index as u32 } else { u32::MAX },
+        })
+    }
+
     /// Whether anything blocks `o + t d` for `t` in `(t_min, t_max)`.
     pub fn occluded(&self, o: DVec3, d: DVec3, t_min: f64, t_max: f64) -> bool {
         let Some(bvh) = self.bvh.as_ref() else { return false };
         let ray = Ray::new(point(o), Vector3::new(d.x, d.y, d.z));
         bvh.traverse_iterator(&ray, &self.leaves)
             .any(|leaf| self.primitives[leaf.index].shape.intersect(o, d, t_min, t_max).is_some())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Shape;
+
+    /// The stackless walk of `flatten`'s nodes, as the GPU's shadow rays do it.
+    fn flat_occluded(g: &Geometry, nodes: &[FlatNode], o: DVec3, d: DVec3, t_max: f64) -> bool {
+        let mut i = 0usize;
+        while i < nodes.len() {
+            let n = &nodes[i];
+            if n.entry == u32::MAX {
+                if g.primitives[n.primitive as usize].shape.intersect(o, d, 0.0, t_max).is_some() {
+                    return true;
+                }
+                i = n.exit as usize;
+            } else if n.bounds.ray_interval(o, d, 0.0, t_max).is_some() {
+                i = n.entry as usize;
+            } else {
+                i = n.exit as usize;
+            }
+        }
+        false
+    }
+
+    #[test]
+    fn flattened_walk_agrees_with_the_hierarchy() {
+        // A cloud of small triangles and spheres; shadow rays between random points.
+        let mut seed = 12345u64;
+        let mut rnd = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut prims = Vec::new();
+        for i in 0..200 {
+            let c = DVec3::new(rnd(), rnd(), rnd()) * 10.0;
+            let shape = if i % 5 == 0 {
+                Shape::Sphere { center: c, radius: 0.3 }
+            } else {
+                let e = |r: &mut dyn FnMut() -> f64| DVec3::new(r() - 0.5, r() - 0.5, r() - 0.5);
+                Shape::Triangle { p0: c, p1: c + e(&mut rnd), p2: c + e(&mut rnd) }
+            };
+            prims.push(Primitive { shape, object: 0, one_sided: false });
+        }
+        let g = Geometry::new(prims);
+        let nodes = g.flatten();
+        assert!(nodes.iter().filter(|n| n.entry == u32::MAX).count() == 200, "every primitive is a leaf");
+        let mut blocked = 0;
+        for _ in 0..2000 {
+            let a = DVec3::new(rnd(), rnd(), rnd()) * 10.0;
+            let b = DVec3::new(rnd(), rnd(), rnd()) * 10.0;
+            let d = (b - a).normalize();
+            let t = (b - a).length();
+            let want = g.occluded(a, d, 0.0, t);
+            assert_eq!(flat_occluded(&g, &nodes, a, d, t), want);
+            blocked += usize::from(want);
+        }
+        assert!(blocked > 100 && blocked < 1900, "the test rays must be mixed: {blocked} blocked");
     }
 }

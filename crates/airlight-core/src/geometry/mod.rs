@@ -9,5 +9,5 @@ mod primitive;
 pub mod shadow;
 
 pub use aabb::Aabb;
-pub use accel::{Geometry, Hit};
+pub use accel::{FlatNode, Geometry, Hit};
 pub use primitive::{Primitive, Shape};

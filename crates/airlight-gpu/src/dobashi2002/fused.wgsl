@@ -10,6 +10,10 @@
 //                (ours: each sub-plane weighted by its own sub-slab's f_l from the same table)
 //   m_k = clamp(ceil(I_k / (ε I_pixel)), 1, cap)      the paper's rule, with ε relative to the
 //                                                     pixel's unshadowed estimate (ours)
+// With an M x N lattice (the paper's mesh, 10 x 15 in its table), `lattice_pass` evaluates f_l of
+// every plane and light at the lattice vertices once per frame; the fragments of full slabs
+// interpolate it bilinearly and average I_l H over their m_k sub-planes (the paper's plain
+// mean); slabs cut by the medium's bounds or the surface stay per fragment.
 // Concatenated after physics.wgsl, lookups.wgsl and beams.wgsl.
 
 // airlight_core::tables::q_table::QTable::h: bilinear in the texel coordinates.
@@ -140,6 +144,106 @@ fn illumination(l: Light, x: vec3<f32>) -> vec3<f32> {
 
 // m_k per slab for the per-slab rule (written by `slab_rule`).
 @group(0) @binding(11) var<storage, read_write> slab_m: array<u32>;
+// f_l per lattice vertex, plane and light (written by `lattice_pass`), per unit light power.
+@group(0) @binding(12) var<storage, read_write> lattice_fl: array<vec4<f32>>;
+
+fn lattice_on() -> bool {
+    return params.lattice_m > 0u && params.lattice_n > 0u;
+}
+
+fn lattice_index(vx: u32, vy: u32, k: u32, i: u32) -> u32 {
+    return ((k * params.n_lights + i) * (params.lattice_n + 1u) + vy) * (params.lattice_m + 1u) + vx;
+}
+
+// The ray through the image point (x, y) in pixels, with its extent in the medium (no surface).
+fn screen_ray(x: f32, y: f32) -> PixelRay {
+    let ndc = vec2<f32>(x / f32(params.width) * 2.0 - 1.0, 1.0 - y / f32(params.height) * 2.0);
+    let o = params.cam_position.xyz;
+    let d = normalize(params.cam_forward.xyz + ndc.x * params.cam_right.xyz + ndc.y * params.cam_up.xyz);
+    var iv = vec2<f32>(0.0, params.t_far);
+    if medium.bounds_min.w != 0.0 {
+        iv = box_interval(o, d, medium.bounds_min.xyz, medium.bounds_max.xyz);
+    }
+    return PixelRay(o, d, iv.x, iv.y, vec3<f32>(0.0));
+}
+
+// The smooth terms at lattice vertex id.x (row-major over (M + 1) x (N + 1), at the image's
+// corners and the M x N cells between) for plane id.y, every light.
+@compute @workgroup_size(64)
+fn lattice_pass(@builtin(global_invocation_id) id: vec3<u32>) {
+    let cols = params.lattice_m + 1u;
+    let k = id.y;
+    if id.x >= cols * (params.lattice_n + 1u) || k >= params.n_planes { return; }
+    let vx = id.x % cols;
+    let vy = id.x / cols;
+    let ray = screen_ray(f32(vx) * f32(params.width) / f32(params.lattice_m), f32(vy) * f32(params.height) / f32(params.lattice_n));
+    let s = plane_slab(ray, k);
+    for (var i = 0u; i < params.n_lights; i++) {
+        var f = vec3<f32>(0.0);
+        if s.y > s.x { f = scattering(lights[i], ray.o, ray.d, ray.t0, s.x, s.y); }
+        lattice_fl[lattice_index(vx, vy, k, i)] = vec4<f32>(f, 0.0);
+    }
+}
+
+// f_l of slab k and light i at the pixel's ray, bilinear between the lattice vertices.
+fn lattice_at(pixel: vec2<u32>, k: u32, i: u32) -> vec3<f32> {
+    let gx = (f32(pixel.x) + 0.5) / f32(params.width) * f32(params.lattice_m);
+    let gy = (f32(pixel.y) + 0.5) / f32(params.height) * f32(params.lattice_n);
+    let i0 = min(u32(gx), params.lattice_m - 1u);
+    let j0 = min(u32(gy), params.lattice_n - 1u);
+    let fx = gx - f32(i0);
+    let fy = gy - f32(j0);
+    let a = lattice_fl[lattice_index(i0, j0, k, i)].xyz;
+    let b = lattice_fl[lattice_index(i0 + 1u, j0, k, i)].xyz;
+    let c = lattice_fl[lattice_index(i0, j0 + 1u, k, i)].xyz;
+    let e = lattice_fl[lattice_index(i0 + 1u, j0 + 1u, k, i)].xyz;
+    return mix(mix(a, b, fx), mix(c, e, fx), fy);
+}
+
+// Whether slab k of the ray is whole (not cut by the medium's bounds or the surface).
+fn slab_is_whole(ray: PixelRay, k: u32) -> bool {
+    let cos_f = dot(ray.d, params.cam_forward.xyz);
+    let za = params.z_near + (params.z_far - params.z_near) * f32(k) / f32(params.n_planes);
+    let zb = params.z_near + (params.z_far - params.z_near) * f32(k + 1u) / f32(params.n_planes);
+    return za / cos_f >= ray.t0 && zb / cos_f <= ray.t1;
+}
+
+// Slab k from the lattice: f_l interpolated, times the plain mean of I_l H over m_k sub-planes
+// (only sub-plane only_j when only_j >= 0).
+fn lattice_slab(ray: PixelRay, pixel: vec2<u32>, k: u32, budget: f32, only_j: i32) -> vec3<f32> {
+    let s = plane_slab(ray, k);
+    var sum = vec3<f32>(0.0);
+    for (var i = 0u; i < params.n_lights; i++) {
+        let l = lights[i];
+        let f = lattice_at(pixel, k, i);
+        let intensity = max3(f * l.power.xyz);
+        if intensity <= 0.0 { continue; }
+        var m = u32(clamp(ceil(intensity / budget), 1.0, f32(params.cap)));
+        if params.per_slab != 0u { m = slab_m[k]; }
+        let h = (s.y - s.x) / f32(m);
+        var j0 = 0u;
+        var j1 = m;
+        if only_j >= 0 {
+            j0 = u32(only_j);
+            j1 = min(j0 + 1u, m);
+        }
+        for (var j = j0; j < j1; j++) {
+            sum += f * illumination(l, ray.o + (s.x + (f32(j) + 0.5) * h) * ray.d) / f32(m);
+        }
+    }
+    return sum;
+}
+
+// The pixel's unshadowed estimate from the lattice (every slab, every light).
+fn lattice_estimate(pixel: vec2<u32>) -> f32 {
+    var estimate = 0.0;
+    for (var k = 0u; k < params.n_planes; k++) {
+        for (var i = 0u; i < params.n_lights; i++) {
+            estimate += max3(lattice_at(pixel, k, i) * lights[i].power.xyz);
+        }
+    }
+    return estimate;
+}
 
 // The slab of sampling plane k on the ray (between the planes at view depths z_k, z_{k+1},
 // clipped to the ray's extent in the medium); empty when y <= x.
@@ -227,8 +331,19 @@ fn slab_contribution(ray: PixelRay, k: u32, budget: f32, only_j: i32) -> vec3<f3
     return sum;
 }
 
-fn pixel_budget(ray: PixelRay) -> f32 {
+fn pixel_budget(ray: PixelRay, pixel: vec2<u32>) -> f32 {
+    if lattice_on() {
+        return max(params.epsilon * lattice_estimate(pixel), 1e-30);
+    }
     return max(params.epsilon * pixel_estimate(ray), 1e-30);
+}
+
+// Slab k of the pixel: from the lattice where it is on and the slab is whole, else per fragment.
+fn slab_at(ray: PixelRay, pixel: vec2<u32>, k: u32, budget: f32, only_j: i32) -> vec3<f32> {
+    if lattice_on() && slab_is_whole(ray, k) {
+        return lattice_slab(ray, pixel, k, budget, only_j);
+    }
+    return slab_contribution(ray, k, budget, only_j);
 }
 
 fn has_medium(ray: PixelRay) -> bool {
@@ -269,9 +384,9 @@ fn render(@builtin(global_invocation_id) id: vec3<u32>) {
     let ray = pixel_ray(id.xy);
     var radiance = ray.radiance;
     if has_medium(ray) {
-        let budget = pixel_budget(ray);
+        let budget = pixel_budget(ray, id.xy);
         for (var k = 0u; k < params.n_planes; k++) {
-            radiance += slab_contribution(ray, k, budget, -1);
+            radiance += slab_at(ray, id.xy, k, budget, -1);
         }
     }
     out_image[id.y * params.width + id.x] = vec4<f32>(radiance, 1.0);

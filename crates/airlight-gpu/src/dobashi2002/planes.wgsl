@@ -35,6 +35,7 @@ fn plane_fs(v: PlaneOut) -> @location(0) vec4<f32> {
     }
     let k = v.draw / cap;
     let j = v.draw % cap;
-    // Each fragment recomputes its pixel's estimate (a pre-pass would save this work).
-    return vec4<f32>(slab_contribution(ray, k, pixel_budget(ray), i32(j)), 0.0);
+    // Each fragment recomputes its pixel's estimate (cheap with a lattice; a pre-pass would save
+    // the work per fragment).
+    return vec4<f32>(slab_at(ray, pixel, k, pixel_budget(ray, pixel), i32(j)), 0.0);
 }

@@ -1,0 +1,104 @@
+//! Shadow rays on the GPU: the scene's primitives and the `bvh` crate's hierarchy over them,
+//! flattened for a walk without a stack (`airlight_core::geometry::FlatNode`), as two storage
+//! buffers that `occluders.wgsl` reads.
+//!
+//! Surfaces use them for exact shadows, as the CPU reference does: a shadow map decides a
+//! surface point's visibility to within a texel, and a pixel that a texel's error puts on the
+//! wrong side of a shadow edge is wrong by the whole light (relative error of order 1 or more),
+//! which a relative RMSE cannot forgive. The medium keeps the paper's shadow maps: there the
+//! error is averaged along the ray.
+
+use airlight_core::geometry::Shape;
+use airlight_core::scene::Scene;
+use wgpu::util::DeviceExt;
+
+/// A node of the flat hierarchy (see `occluders.wgsl`'s `BvhNode`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuNode {
+    pub lo: [f32; 3],
+    /// Next node when the ray meets the box; `u32::MAX` at a leaf.
+    pub entry: u32,
+    pub hi: [f32; 3],
+    /// Next node otherwise (and after a leaf).
+    pub exit: u32,
+    /// The leaf's primitive.
+    pub primitive: u32,
+    pub _pad: [u32; 3],
+}
+
+/// A primitive (see `occluders.wgsl`'s `Occluder`): kind 0 sphere (`a` = centre and radius),
+/// 1 parallelogram, 2 triangle (`a` = corner, `e1`, `e2` = edges).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuOccluder {
+    pub kind: u32,
+    pub _pad: [u32; 3],
+    pub a: [f32; 4],
+    pub e1: [f32; 4],
+    pub e2: [f32; 4],
+}
+
+/// The two buffers, and the offset (m) shadow rays start off a surface (1e-6 of the scene's
+/// size: a few times the f32 rounding of the hit point; the ray skips its own primitive).
+pub struct Occluders {
+    pub nodes: wgpu::Buffer,
+    pub primitives: wgpu::Buffer,
+    pub ray_offset: f32,
+}
+
+/// The records of a scene's primitives and their flat hierarchy.
+pub fn records(scene: &Scene) -> (Vec<GpuNode>, Vec<GpuOccluder>) {
+    let geometry = scene.geometry();
+    let f = |v: glam::DVec3, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
+    let prims = geometry
+        .primitives
+        .iter()
+        .map(|p| match p.shape {
+            Shape::Sphere { center, radius } => {
+                GpuOccluder { kind: 0, _pad: [0; 3], a: f(center, radius), e1: [0.0; 4], e2: [0.0; 4] }
+            }
+            Shape::Parallelogram { corner, edge_u, edge_v } => {
+                GpuOccluder { kind: 1, _pad: [0; 3], a: f(corner, 0.0), e1: f(edge_u, 0.0), e2: f(edge_v, 0.0) }
+            }
+            Shape::Triangle { p0, p1, p2 } => {
+                GpuOccluder { kind: 2, _pad: [0; 3], a: f(p0, 0.0), e1: f(p1 - p0, 0.0), e2: f(p2 - p0, 0.0) }
+            }
+        })
+        .collect();
+    let nodes = geometry
+        .flatten()
+        .iter()
+        .map(|n| {
+            // Widen the boxes by f32 rounding so a box test never misses what the exact one meets.
+            let pad = 1e-5 * (1.0 + n.bounds.diagonal().min(1e12));
+            let lo = (n.bounds.min - glam::DVec3::splat(pad)).as_vec3().to_array();
+            let hi = (n.bounds.max + glam::DVec3::splat(pad)).as_vec3().to_array();
+            GpuNode { lo, entry: n.entry, hi, exit: n.exit, primitive: n.primitive, _pad: [0; 3] }
+        })
+        .collect();
+    (nodes, prims)
+}
+
+impl Occluders {
+    pub fn new(device: &wgpu::Device, scene: &Scene, scene_size: f64) -> Occluders {
+        let (nodes, prims) = records(scene);
+        let storage = |label, bytes: &[u8]| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytes,
+                usage: wgpu::BufferUsages::STORAGE,
+            })
+        };
+        // Empty scenes still bind one (unvisited) record of each.
+        let empty = GpuNode { lo: [0.0; 3], entry: u32::MAX, hi: [0.0; 3], exit: 1, primitive: u32::MAX, _pad: [0; 3] };
+        let node_bytes: Vec<u8> =
+            bytemuck::cast_slice(if nodes.is_empty() { std::slice::from_ref(&empty) } else { &nodes }).to_vec();
+        let prim_bytes: Vec<u8> = if prims.is_empty() { vec![0; 64] } else { bytemuck::cast_slice(&prims).to_vec() };
+        Occluders {
+            nodes: storage("shadow-ray hierarchy", &node_bytes),
+            primitives: storage("shadow-ray primitives", &prim_bytes),
+            ray_offset: (1e-6 * (1.0 + scene_size)) as f32,
+        }
+    }
+}

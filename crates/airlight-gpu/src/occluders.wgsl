@@ -1,0 +1,96 @@
+// Shadow rays against the scene's primitives through the flat hierarchy of occluders.rs: the
+// WGSL twin of airlight_core::geometry::Geometry::occluded (and of the stackless walk its tests
+// check against it). Needs `bvh_nodes` and `occluders` bound by the including pass.
+
+struct BvhNode {
+    lo: vec3<f32>,
+    entry: u32,          // next node when the ray meets the box; 0xffffffff at a leaf
+    hi: vec3<f32>,
+    exit: u32,           // next node otherwise, and after a leaf
+    primitive: u32,
+    _p0: u32,
+    _p1: u32,
+    _p2: u32,
+}
+
+struct Occluder {
+    kind: u32,           // 0 sphere (a = centre, radius), 1 parallelogram, 2 triangle
+    _p0: u32,
+    _p1: u32,
+    _p2: u32,
+    a: vec4<f32>,
+    e1: vec4<f32>,
+    e2: vec4<f32>,
+}
+
+// Slab test of the segment (0, t_max) against a box, with the direction's reciprocal.
+fn segment_meets_box(o: vec3<f32>, inv_d: vec3<f32>, lo: vec3<f32>, hi: vec3<f32>, t_max: f32) -> bool {
+    let a = (lo - o) * inv_d;
+    let b = (hi - o) * inv_d;
+    let near = min(a, b);
+    let far = max(a, b);
+    let t0 = max(max(near.x, near.y), max(near.z, 0.0));
+    let t1 = min(min(far.x, far.y), min(far.z, t_max));
+    return t0 <= t1;
+}
+
+// airlight_core::geometry::Shape::intersect, as a yes/no for t in (0, t_max).
+fn occluder_hit(p: Occluder, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
+    if p.kind == 0u {
+        let q = o - p.a.xyz;
+        let hb = dot(d, q);
+        let c = dot(q, q) - p.a.w * p.a.w;
+        let disc = hb * hb - c;
+        if disc < 0.0 { return false; }
+        let sq = sqrt(disc);
+        let t0 = -hb - sq;
+        let t1 = -hb + sq;
+        return (t0 > 0.0 && t0 < t_max) || (t1 > 0.0 && t1 < t_max);
+    }
+    // Möller and Trumbore (1997), as plane_hit.
+    let e1 = p.e1.xyz;
+    let e2 = p.e2.xyz;
+    let pvec = cross(d, e2);
+    let det = dot(e1, pvec);
+    if abs(det) < 1e-30 { return false; }
+    let inv = 1.0 / det;
+    let tvec = o - p.a.xyz;
+    let a = dot(tvec, pvec) * inv;
+    let qvec = cross(tvec, e1);
+    let b = dot(d, qvec) * inv;
+    // A slack of 1e-5 of the edges closes the f32 cracks between neighbours sharing an edge
+    // (a shadow ray through a mesh edge must not slip through).
+    let e = 1e-5;
+    var inside: bool;
+    if p.kind == 1u {
+        inside = a >= -e && a <= 1.0 + e && b >= -e && b <= 1.0 + e;
+    } else {
+        inside = a >= -e && b >= -e && a + b <= 1.0 + e;
+    }
+    if !inside { return false; }
+    let t = dot(e2, qvec) * inv;
+    return t > 0.0 && t < t_max;
+}
+
+// Whether anything but primitive `skip` blocks o + t d, t in (0, t_max), d a unit vector.
+fn occluded(o: vec3<f32>, d: vec3<f32>, t_max: f32, skip: u32) -> bool {
+    let safe = select(d, vec3<f32>(1e-30), d == vec3<f32>(0.0));
+    let inv_d = 1.0 / safe;
+    let n = arrayLength(&bvh_nodes);
+    var i = 0u;
+    // Each node is visited at most once; the bound guards against a malformed hierarchy.
+    for (var steps = 0u; steps < 2u * n + 2u && i < n; steps++) {
+        let node = bvh_nodes[i];
+        if node.entry == 0xffffffffu {
+            if node.primitive != skip && node.primitive < arrayLength(&occluders) && occluder_hit(occluders[node.primitive], o, d, t_max) {
+                return true;
+            }
+            i = node.exit;
+        } else if segment_meets_box(o, inv_d, node.lo, node.hi, t_max) {
+            i = node.entry;
+        } else {
+            i = node.exit;
+        }
+    }
+    return false;
+}

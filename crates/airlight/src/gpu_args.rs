@@ -1,0 +1,89 @@
+//! The knobs of the GPU methods on the command line, shared by `render` and `compare`.
+
+use crate::Failure;
+use clap::Args;
+
+#[derive(Args, Clone)]
+pub struct GpuArgs {
+    /// Sampling planes (default: dobashi2002 32, dobashi2000 40, interleaved 160, as in the
+    /// paper's comparison).
+    #[arg(long)]
+    pub planes: Option<u32>,
+    /// The M x N screen lattice of the smooth part, `MxN` (`0x0`: per fragment; default:
+    /// dobashi2002 per fragment, dobashi2000 60x90, interleaved 10x15).
+    #[arg(long)]
+    pub lattice: Option<String>,
+    /// dobashi2002: the paper's per-slab sub-plane rule instead of ours, per pixel.
+    #[arg(long)]
+    pub per_slab: bool,
+    /// dobashi2000: accumulate the planes in an 8-bit frame buffer.
+    #[arg(long)]
+    pub eight_bit: bool,
+    /// interleaved: the k x k interleaving pattern.
+    #[arg(long, default_value_t = 4)]
+    pub interleave: u32,
+    /// dobashi2002: sub-plane threshold, the most a sub-plane may carry as a fraction of the
+    /// pixel's unshadowed in-scattering.
+    #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().epsilon)]
+    pub epsilon: f32,
+    /// dobashi2002: the most sub-planes in one slab.
+    #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().cap)]
+    pub cap: u32,
+    /// raymarch: steps per ray.
+    #[arg(long, default_value_t = 64)]
+    pub steps: u32,
+    /// raymarch: jitter the steps per pixel.
+    #[arg(long)]
+    pub jitter: bool,
+    /// GPU methods: surface shadows from exact shadow rays (`traced`, as the reference) or from
+    /// the shadow maps the medium uses (`maps`).
+    #[arg(long, default_value = "traced", value_parser = ["traced", "maps"])]
+    pub surface_shadows: String,
+    /// GPU methods: texels along a side of each shadow face.
+    #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().shadow_resolution)]
+    pub shadow_resolution: u32,
+}
+
+/// The settings and kernel of a GPU method from the command line.
+pub fn gpu_method(
+    method: &str,
+    a: &GpuArgs,
+) -> Result<(airlight_gpu::beams::Settings, airlight_gpu::beams::Kernel), Failure> {
+    use airlight_gpu::beams::{Kernel, Settings};
+    let lattice = |default: [u32; 2]| -> Result<[u32; 2], Failure> {
+        match &a.lattice {
+            None => Ok(default),
+            Some(t) => {
+                let bad = || Failure::Other(format!("--lattice must be MxN with M, N in 0..=255, got {t}"));
+                let (m, n) = t.split_once('x').ok_or_else(bad)?;
+                let (m, n): (u32, u32) = (m.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
+                if m > 255 || n > 255 || (m == 0) != (n == 0) {
+                    return Err(bad());
+                }
+                Ok([m, n])
+            }
+        }
+    };
+    let settings = Settings {
+        planes: a.planes.unwrap_or(Settings::default().planes),
+        epsilon: a.epsilon,
+        cap: a.cap,
+        per_slab: a.per_slab,
+        shadow_resolution: a.shadow_resolution,
+        traced_surface_shadows: a.surface_shadows == "traced",
+        lattice: lattice(Settings::default().lattice)?,
+        ..Default::default()
+    };
+    // The paper's settings, with what the command line overrides.
+    let kernel = match Kernel::from_name(method, a.steps).unwrap_or(Kernel::Dobashi2002) {
+        Kernel::Raymarch { steps, .. } => Kernel::Raymarch { steps, jitter: a.jitter },
+        Kernel::Dobashi2000 { planes, lattice: l, .. } => {
+            Kernel::Dobashi2000 { planes: a.planes.unwrap_or(planes), lattice: lattice(l)?, eight_bit: a.eight_bit }
+        }
+        Kernel::Interleaved { planes, lattice: l, .. } => {
+            Kernel::Interleaved { planes: a.planes.unwrap_or(planes), k: a.interleave, lattice: lattice(l)? }
+        }
+        k => k,
+    };
+    Ok((settings, kernel))
+}
