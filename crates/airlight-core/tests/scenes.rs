@@ -117,3 +117,35 @@ fn lamp_beams_through_the_shade_match_brute_force() {
 fn window_beam_through_bars_and_coloured_panes_matches_brute_force() {
     check_pixels("window", &[(190, 180), (220, 200), (250, 230), (170, 150)]);
 }
+
+/// The atmosphere scenes: the example loads verbatim and equals the Earth preset; the
+/// bundled skies load; bad atmosphere fields are named.
+#[test]
+fn atmosphere_scenes_load_and_bad_fields_are_named() {
+    use airlight_core::atmosphere::{Atmosphere, Sun};
+    use airlight_core::scene::parse;
+    let s = load(&scenes().join("sky-example.toml")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.atmosphere, Some(Atmosphere::earth()));
+    let sun = s.sun.unwrap();
+    assert!((sun.direction - Sun::direction_from(20.0, 0.0)).length() < 1e-15);
+    assert_eq!(sun, Atmosphere::earth_sun(sun.direction));
+    for name in ["sky-noon", "sunset", "twilight", "earth-from-space"] {
+        let s = load(&scenes().join(format!("{name}.toml"))).unwrap_or_else(|e| panic!("{e}"));
+        assert!(s.warnings.is_empty() && s.atmosphere.is_some(), "{name}: {:?}", s.warnings);
+    }
+    let camera =
+        "[camera]\nposition = [0.0, 2.0, 0.0]\nlook_at = [0.0, 2.0, -1.0]\nfov_y_deg = 60.0\nwidth = 8\nheight = 8\n";
+    let path = scenes().join("bad.toml");
+    for (body, field, says) in [
+        ("[atmosphere]\npreset = \"earth\"\nmie = { scattering = [5e-6, 5e-6, 5e-6] }\n[sun]\nelevation_deg = 10.0\n", "atmosphere.mie.extinction", ">="),
+        ("[atmosphere]\npreset = \"earth\"\ntop_radius = 6000000.0\n[sun]\nelevation_deg = 10.0\n", "atmosphere.top_radius", "greater"),
+        ("[atmosphere]\npreset = \"mars\"\n[sun]\nelevation_deg = 10.0\n", "atmosphere.preset", "earth"),
+        ("[atmosphere]\nbottom_radius = 6360000.0\n[sun]\nelevation_deg = 10.0\n", "atmosphere.top_radius", "without a preset"),
+        ("[atmosphere]\npreset = \"earth\"\n", "sun", "required"),
+        ("[atmosphere]\npreset = \"earth\"\n[sun]\nelevation_deg = 95.0\n", "sun.elevation_deg", "[-90, 90]"),
+        ("[atmosphere]\npreset = \"earth\"\nmie = { phase = { model = \"henyey-greenstein\" } }\n[sun]\nelevation_deg = 10.0\n", "atmosphere.mie.phase.g", "required"),
+    ] {
+        let e = parse(&path, &format!("{camera}{body}")).expect_err(body).to_string();
+        assert!(e.contains(field) && e.contains(says), "{body}: {e}");
+    }
+}

@@ -42,9 +42,15 @@ pub enum BenchWhat {
         /// Timed frames per configuration (after one warm-up frame).
         #[arg(long, default_value_t = 3)]
         frames: usize,
+        /// dobashi2002 sub-plane thresholds to sweep (at 32 planes).
+        #[arg(long, value_delimiter = ',', default_values_t = vec![0.008, 0.002, 0.0005])]
+        epsilons: Vec<f32>,
         /// Write the sweep as JSON too.
         #[arg(long)]
         json: Option<PathBuf>,
+        /// Plot the 99th-percentile error against GPU time into this PNG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
     },
     /// Time and convergence of the CPU reference renderer.
     Reference {
@@ -70,16 +76,24 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
         BenchWhat::Reference { scene, tolerances, truth, truth_refine, json } => {
             reference(scene, tolerances, truth, truth_refine, json)
         }
-        BenchWhat::Beams { scene, reference, planes, steps, frames, json } => {
-            beams(scene, reference, planes, steps, frames, json)
+        BenchWhat::Beams { scene, reference, planes, steps, epsilons, frames, json, plot } => {
+            beams(scene, reference, Sweep { planes, steps, epsilons }, frames, json, plot)
         }
     }
 }
 
+/// The knobs swept.
+struct Sweep {
+    planes: Vec<u32>,
+    steps: Vec<u32>,
+    epsilons: Vec<f32>,
+}
+
 /// One configuration of the sweep.
 struct Point {
+    /// The series: "dobashi2002" (planes), "dobashi2002 ε" (epsilon at 32 planes), "raymarch".
     method: &'static str,
-    knob: u32,
+    knob: String,
     ms: f64,
     rmse: f64,
     p99: f64,
@@ -88,10 +102,10 @@ struct Point {
 fn beams(
     scene: PathBuf,
     reference: Option<PathBuf>,
-    planes: Vec<u32>,
-    steps: Vec<u32>,
+    sweep: Sweep,
     frames: usize,
     json: Option<PathBuf>,
+    plot: Option<PathBuf>,
 ) -> Result<(), Failure> {
     use airlight_gpu::beams::{Kernel, Renderer, Settings};
     let s = load_scene(&scene)?;
@@ -102,20 +116,29 @@ fn beams(
         None => render_reference(&s, s.render.tolerance, 1, "reference")?.image,
     };
     let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
-    let configs: Vec<(&'static str, u32, Kernel)> = planes
+    let base = Settings::default();
+    let configs: Vec<(&'static str, String, Settings, Kernel)> = sweep
+        .planes
         .iter()
-        .map(|&p| ("dobashi2002", p, Kernel::Dobashi2002))
-        .chain(steps.iter().map(|&n| ("raymarch", n, Kernel::Raymarch { steps: n, jitter: false })))
+        .map(|&p| ("dobashi2002", p.to_string(), Settings { planes: p, ..base }, Kernel::Dobashi2002))
+        .chain(
+            sweep
+                .epsilons
+                .iter()
+                .map(|&e| ("dobashi2002 ε", format!("{e}"), Settings { epsilon: e, ..base }, Kernel::Dobashi2002)),
+        )
+        .chain(
+            sweep
+                .steps
+                .iter()
+                .map(|&n| ("raymarch", n.to_string(), base, Kernel::Raymarch { steps: n, jitter: false })),
+        )
         .collect();
     let mut points = Vec::new();
-    for (method, knob, kernel) in configs {
+    for (method, knob, settings, kernel) in configs {
         if crate::CANCEL.load(std::sync::atomic::Ordering::Relaxed) {
             return Err(Failure::Cancelled);
         }
-        let settings = Settings {
-            planes: if method == "dobashi2002" { knob } else { Settings::default().planes },
-            ..Default::default()
-        };
         let r = Renderer::new(&gpu, &s, &settings, kernel);
         r.frame();
         let mut ms = Vec::new();
@@ -139,8 +162,8 @@ fn beams(
         println!("| {} | {} | {:.1} | {:.2e} | {:.2e} |", p.method, p.knob, p.ms, p.rmse, p.p99);
     }
     // Equal error: for each dobashi2002 point, the cheapest raymarch point at least as good (p99).
-    println!("\n| dobashi2002 planes | its p99 | cheapest raymarch reaching it | speed-up of dobashi2002 |\n|---|---|---|---|");
-    for d in points.iter().filter(|p| p.method == "dobashi2002") {
+    println!("\n| dobashi2002 (planes or ε) | its p99 | cheapest raymarch reaching it | speed-up of dobashi2002 |\n|---|---|---|---|");
+    for d in points.iter().filter(|p| p.method != "raymarch") {
         let best =
             points.iter().filter(|p| p.method == "raymarch" && p.p99 <= d.p99).min_by(|a, b| a.ms.total_cmp(&b.ms));
         match best {
@@ -160,7 +183,7 @@ fn beams(
             .iter()
             .map(|p| {
                 format!(
-                    "{{\"method\": {:?}, \"knob\": {}, \"ms\": {:.4}, \"rmse\": {:e}, \"p99\": {:e}}}",
+                    "{{\"method\": {:?}, \"knob\": {:?}, \"ms\": {:.4}, \"rmse\": {:e}, \"p99\": {:e}}}",
                     p.method, p.knob, p.ms, p.rmse, p.p99
                 )
             })
@@ -173,6 +196,28 @@ fn beams(
         );
         airlight_core::image::atomic_write(&path, |tmp| std::fs::write(tmp, &text))
             .map_err(|e| Failure::Other(format!("{}: cannot write: {e}", path.display())))?;
+    }
+    if let Some(path) = plot {
+        let series: Vec<crate::plot::Series> = ["dobashi2002", "dobashi2002 ε", "raymarch"]
+            .iter()
+            .map(|m| crate::plot::Series {
+                name: match *m {
+                    "dobashi2002" => "dobashi2002, planes".into(),
+                    "dobashi2002 ε" => "dobashi2002, ε (32 planes)".into(),
+                    _ => "raymarch, steps".into(),
+                },
+                points: points.iter().filter(|p| p.method == *m).map(|p| (p.ms, p.p99, p.knob.clone())).collect(),
+            })
+            .filter(|s| !s.points.is_empty())
+            .collect();
+        let title = format!(
+            "{} {}x{} on {}",
+            scene.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+            s.camera.width,
+            s.camera.height,
+            gpu.adapter_name()
+        );
+        crate::plot::error_vs_time(&path, &title, "99th-percentile relative error", &series).map_err(Failure::Other)?;
     }
     Ok(())
 }

@@ -8,6 +8,7 @@ mod bench;
 mod compare;
 mod gpu_args;
 mod output;
+mod plot;
 mod render;
 
 use clap::{Parser, Subcommand};

@@ -121,6 +121,13 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
     output::output_paths(&a.output)?;
     let mut scene = load_scene(&a.scene)?;
     apply_overrides(&mut scene, &a)?;
+    if scene.atmosphere.is_some() && scene.render.method != "reference" {
+        return Err(Failure::Other(format!(
+            "{}: method {} does not render atmospheres yet (the GPU sky is not built); use --method reference",
+            a.scene.display(),
+            scene.render.method
+        )));
+    }
     let out = match scene.render.method.as_str() {
         "reference" => render_reference(&scene, scene.render.tolerance, 1, "reference")?,
         "dobashi2002" | "dobashi2002-planes" | "dobashi2000" | "interleaved" | "raymarch" => {

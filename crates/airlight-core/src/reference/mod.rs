@@ -76,6 +76,18 @@ impl<'a> Reference<'a> {
 
     /// Renders every pixel in parallel. `progress` is called with the number of rows done;
     /// `cancel` stops the render (returns [`Cancelled`]) when set.
+    /// One pixel's ray: the atmosphere's single scattering when the scene has one, else the
+    /// medium, lights and surfaces.
+    fn pixel(&self, o: glam::DVec3, d: glam::DVec3) -> PixelRadiance {
+        match (&self.scene.atmosphere, &self.scene.sun) {
+            (Some(atm), Some(sun)) => {
+                let (radiance, converged) = crate::atmosphere::sky::radiance(atm, sun, o, d, self.tolerance.relative);
+                PixelRadiance { radiance, scattered: radiance, converged, intervals: 0 }
+            }
+            _ => self.radiance(o, d),
+        }
+    }
+
     pub fn render(&self, cancel: &AtomicBool, progress: &(dyn Fn(usize) + Sync)) -> Result<RenderOutput, Cancelled> {
         let start = Instant::now();
         let cam = &self.scene.camera;
@@ -88,9 +100,8 @@ impl<'a> Reference<'a> {
                 if cancel.load(Ordering::Relaxed) {
                     return None;
                 }
-                let row = (0..w)
-                    .map(|i| self.radiance(cam.position, cam.pixel_direction(&frame, i as u32, j as u32)))
-                    .collect();
+                let row =
+                    (0..w).map(|i| self.pixel(cam.position, cam.pixel_direction(&frame, i as u32, j as u32))).collect();
                 progress(rows_done.fetch_add(1, Ordering::Relaxed) + 1);
                 Some(row)
             })

@@ -86,6 +86,10 @@ pub struct Scene {
     pub lights: Vec<Light>,
     pub objects: Vec<Object>,
     pub render: RenderSettings,
+    /// The planet's atmosphere (`[atmosphere]`), rendered with `sun` instead of the medium,
+    /// lights and objects.
+    pub atmosphere: Option<crate::atmosphere::Atmosphere>,
+    pub sun: Option<crate::atmosphere::Sun>,
     /// Valid but suspicious things (no lights, camera inside an object), one line each.
     pub warnings: Vec<String>,
 }

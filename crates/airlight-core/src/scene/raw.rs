@@ -16,6 +16,8 @@ pub struct RawScene {
     #[serde(default)]
     pub objects: Vec<RawObject>,
     pub render: Option<RawRender>,
+    pub atmosphere: Option<RawAtmosphere>,
+    pub sun: Option<RawSun>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -104,4 +106,49 @@ pub struct RawRender {
     pub tolerance: Option<f64>,
     pub exposure: Option<f64>,
     pub tonemap: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAtmosphere {
+    pub preset: Option<String>,
+    pub bottom_radius: Option<f64>,
+    pub top_radius: Option<f64>,
+    pub rayleigh: Option<RawRayleigh>,
+    pub mie: Option<RawMie>,
+    pub ozone: Option<RawOzone>,
+    pub ground_albedo: Option<V3>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRayleigh {
+    pub scattering: Option<V3>,
+    pub scale_height: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMie {
+    pub scattering: Option<V3>,
+    pub extinction: Option<V3>,
+    pub scale_height: Option<f64>,
+    pub phase: Option<RawPhase>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOzone {
+    pub absorption: Option<V3>,
+    pub peak_altitude: Option<f64>,
+    pub half_width: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSun {
+    pub elevation_deg: f64,
+    pub azimuth_deg: Option<f64>,
+    pub irradiance: Option<V3>,
+    pub angular_radius: Option<f64>,
 }

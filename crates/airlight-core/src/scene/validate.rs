@@ -5,6 +5,7 @@
 use super::locate::{line_of, line_of_path, path_at};
 use super::raw::*;
 use super::{Object, ObjectShape, RenderSettings, Scene};
+use crate::atmosphere::{Atmosphere, Mie, Ozone, Rayleigh, Sun};
 use crate::camera::Camera;
 use crate::error::InputError;
 use crate::geometry::mesh::{load_triangles, placement};
@@ -161,6 +162,31 @@ impl Validator<'_> {
             objects.push(self.object(i, o)?);
         }
         let render = self.render(raw.render.as_ref())?;
+        let atmosphere = match &raw.atmosphere {
+            Some(a) => Some(self.atmosphere(a)?),
+            None => None,
+        };
+        let sun = match &raw.sun {
+            Some(s) => Some(self.sun(s)?),
+            None => None,
+        };
+        if atmosphere.is_some() {
+            if sun.is_none() {
+                return Err(self.err("sun", "is required with [atmosphere]"));
+            }
+            for (field, present) in
+                [("medium", raw.medium.is_some()), ("lights", !lights.is_empty()), ("objects", !objects.is_empty())]
+            {
+                if present {
+                    return Err(self.err(
+                        field,
+                        "cannot be combined with [atmosphere] yet (sun shafts under the sky are not built); render the atmosphere alone",
+                    ));
+                }
+            }
+        } else if sun.is_some() {
+            return Err(self.err("sun", "needs an [atmosphere] to shine through"));
+        }
 
         // An unbounded, non-extinguishing medium lit by a directional light scatters an infinite
         // amount of light into every ray that runs to infinity.
@@ -174,7 +200,7 @@ impl Validator<'_> {
             }
         }
 
-        if lights.is_empty() {
+        if lights.is_empty() && atmosphere.is_none() {
             self.warn("", "the scene has no lights; only emission and the background will show");
         }
         for (i, o) in objects.iter().enumerate() {
@@ -200,6 +226,8 @@ impl Validator<'_> {
             lights,
             objects,
             render,
+            atmosphere,
+            sun,
             warnings: std::mem::take(&mut self.warnings),
         })
     }
@@ -235,7 +263,7 @@ impl Validator<'_> {
         let albedo = self.unit_interval("medium.albedo", m.albedo.unwrap_or([1.0, 1.0, 1.0]))?;
         let phase = match &m.phase {
             None => Phase::Isotropic,
-            Some(p) => self.phase(p)?,
+            Some(p) => self.phase("medium.phase", p)?,
         };
         let bounds = match &m.bounds {
             None => None,
@@ -257,20 +285,19 @@ impl Validator<'_> {
         Ok(Medium { sigma_t, albedo, phase, bounds })
     }
 
-    fn phase(&self, p: &RawPhase) -> R<Phase> {
+    fn phase(&self, field: &str, p: &RawPhase) -> R<Phase> {
+        let g_field = format!("{field}.g");
+        let model_field = format!("{field}.model");
         let g = |this: &Self| -> R<f64> {
-            let g = this.finite(
-                "medium.phase.g",
-                this.required("medium.phase.g", p.g, &format!("the {} phase function", p.model))?,
-            )?;
+            let g = this.finite(&g_field, this.required(&g_field, p.g, &format!("the {} phase function", p.model))?)?;
             if !(g > -1.0 && g < 1.0) {
-                return Err(this.err("medium.phase.g", format!("must be in (-1, 1), got {g}")));
+                return Err(this.err(&g_field, format!("must be in (-1, 1), got {g}")));
             }
             Ok(g)
         };
         Ok(match p.model.as_str() {
             "isotropic" | "rayleigh" => {
-                self.unused("medium.phase.g", &p.g, &format!("the {} phase function", p.model))?;
+                self.unused(&g_field, &p.g, &format!("the {} phase function", p.model))?;
                 if p.model == "isotropic" {
                     Phase::Isotropic
                 } else {
@@ -282,11 +309,135 @@ impl Validator<'_> {
             "cornette-shanks" => Phase::CornetteShanks { g: g(self)? },
             other => {
                 return Err(self.err(
-                    "medium.phase.model",
+                    &model_field,
                     unknown_name(other, &["isotropic", "rayleigh", "henyey-greenstein", "schlick", "cornette-shanks"]),
                 ))
             }
         })
+    }
+
+    /// `[atmosphere]`: the preset's values (the Earth's) where given, every field overriding it.
+    fn atmosphere(&self, a: &RawAtmosphere) -> R<Atmosphere> {
+        let base = match a.preset.as_deref() {
+            Some("earth") => Some(Atmosphere::earth()),
+            Some(other) => return Err(self.err("atmosphere.preset", unknown_name(other, &["earth"]))),
+            None => None,
+        };
+        let what = "an atmosphere without a preset";
+        let pick = |field: &str, v: Option<f64>, d: Option<f64>| -> R<f64> {
+            let x = self.required(field, v.or(d), what)?;
+            let x = self.finite(field, x)?;
+            if !(x > 0.0) {
+                return Err(self.err(field, format!("must be > 0, got {x}")));
+            }
+            Ok(x)
+        };
+        let pick3 = |field: &str, v: Option<V3>, d: Option<Rgb>| -> R<Rgb> {
+            match v {
+                Some(v) => self.non_negative(field, v),
+                None => self.required(field, d, what),
+            }
+        };
+        let bottom_radius = pick("atmosphere.bottom_radius", a.bottom_radius, base.map(|b| b.bottom_radius))?;
+        let top_radius = pick("atmosphere.top_radius", a.top_radius, base.map(|b| b.top_radius))?;
+        if top_radius <= bottom_radius {
+            return Err(self.err(
+                "atmosphere.top_radius",
+                format!("must be greater than atmosphere.bottom_radius ({bottom_radius}), got {top_radius}"),
+            ));
+        }
+        let r = a.rayleigh.as_ref();
+        let rayleigh = Rayleigh {
+            scattering: pick3(
+                "atmosphere.rayleigh.scattering",
+                r.and_then(|r| r.scattering),
+                base.map(|b| b.rayleigh.scattering),
+            )?,
+            scale_height: pick(
+                "atmosphere.rayleigh.scale_height",
+                r.and_then(|r| r.scale_height),
+                base.map(|b| b.rayleigh.scale_height),
+            )?,
+        };
+        let m = a.mie.as_ref();
+        let mie = Mie {
+            scattering: pick3(
+                "atmosphere.mie.scattering",
+                m.and_then(|m| m.scattering),
+                base.map(|b| b.mie.scattering),
+            )?,
+            extinction: pick3(
+                "atmosphere.mie.extinction",
+                m.and_then(|m| m.extinction),
+                base.map(|b| b.mie.extinction),
+            )?,
+            scale_height: pick(
+                "atmosphere.mie.scale_height",
+                m.and_then(|m| m.scale_height),
+                base.map(|b| b.mie.scale_height),
+            )?,
+            phase: match m.and_then(|m| m.phase.as_ref()) {
+                Some(p) => self.phase("atmosphere.mie.phase", p)?,
+                None => self.required("atmosphere.mie.phase", base.map(|b| b.mie.phase), what)?,
+            },
+        };
+        if mie.extinction.cmplt(mie.scattering).any() {
+            return Err(self.err(
+                "atmosphere.mie.extinction",
+                format!(
+                    "must be >= atmosphere.mie.scattering in every channel (extinction = scattering + absorption), got extinction {:?} and scattering {:?}",
+                    mie.extinction.to_array(),
+                    mie.scattering.to_array()
+                ),
+            ));
+        }
+        let o = a.ozone.as_ref();
+        let ozone = Ozone {
+            absorption: pick3(
+                "atmosphere.ozone.absorption",
+                o.and_then(|o| o.absorption),
+                base.map(|b| b.ozone.absorption),
+            )?,
+            peak_altitude: {
+                let field = "atmosphere.ozone.peak_altitude";
+                let x = self.required(
+                    field,
+                    o.and_then(|o| o.peak_altitude).or(base.map(|b| b.ozone.peak_altitude)),
+                    what,
+                )?;
+                self.finite(field, x)?
+            },
+            half_width: pick(
+                "atmosphere.ozone.half_width",
+                o.and_then(|o| o.half_width),
+                base.map(|b| b.ozone.half_width),
+            )?,
+        };
+        let ground_albedo = match a.ground_albedo {
+            Some(v) => self.unit_interval("atmosphere.ground_albedo", v)?,
+            None => self.required("atmosphere.ground_albedo", base.map(|b| b.ground_albedo), what)?,
+        };
+        Ok(Atmosphere { bottom_radius, top_radius, rayleigh, mie, ozone, ground_albedo })
+    }
+
+    /// `[sun]`: position in the sky of the origin, and the Earth's irradiance and size unless
+    /// given.
+    fn sun(&self, s: &RawSun) -> R<Sun> {
+        let e = self.finite("sun.elevation_deg", s.elevation_deg)?;
+        if !(-90.0..=90.0).contains(&e) {
+            return Err(self.err("sun.elevation_deg", format!("must be in [-90, 90], got {e}")));
+        }
+        let az = self.finite("sun.azimuth_deg", s.azimuth_deg.unwrap_or(0.0))?;
+        let earth = Atmosphere::earth_sun(Sun::direction_from(e, az));
+        let irradiance = match s.irradiance {
+            Some(v) => self.non_negative("sun.irradiance", v)?,
+            None => earth.irradiance,
+        };
+        let angular_radius = self.finite("sun.angular_radius", s.angular_radius.unwrap_or(earth.angular_radius))?;
+        if !(angular_radius > 0.0 && angular_radius < 0.2) {
+            return Err(self.err("sun.angular_radius", format!("must be in (0, 0.2) radians, got {angular_radius}")));
+        }
+        Ok(Sun { direction: earth.direction, irradiance, angular_radius })
     }
 
     fn light(&self, i: usize, l: &RawLight) -> R<Light> {
