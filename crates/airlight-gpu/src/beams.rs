@@ -110,6 +110,10 @@ pub struct Settings {
     /// terms f_l of every plane are evaluated once per frame and interpolated; `[0, 0]`
     /// (default): every fragment evaluates its own.
     pub lattice: [u32; 2],
+    /// dobashi2002, a diagnostic: each pixel holds, instead of radiance, the sub-planes it
+    /// used (R: Σ m_k over slabs, lights and pieces; G: the number of those terms; B: how many
+    /// hit the cap).
+    pub show_sub_planes: bool,
     /// Texels along a side of each shadow face.
     pub shadow_resolution: u32,
     /// Surfaces: exact shadow rays through a BVH, as the CPU reference (default), or the
@@ -132,6 +136,7 @@ impl Default for Settings {
             cap: 64,
             per_slab: false,
             lattice: [0, 0],
+            show_sub_planes: false,
             shadow_resolution: 1024,
             traced_surface_shadows: true,
             surface_bias: 1.0,
@@ -189,7 +194,8 @@ struct Params {
     per_slab: u32,
     lattice_m: u32,
     lattice_n: u32,
-    _pad: [u32; 2],
+    show_sub_planes: u32,
+    _pad: u32,
 }
 
 fn v4(v: DVec3) -> [f32; 4] {
@@ -506,7 +512,8 @@ impl<'g> Renderer<'g> {
             per_slab: u32::from(s.per_slab),
             lattice_m: if s.lattice.contains(&0) { 0 } else { s.lattice[0] },
             lattice_n: if s.lattice.contains(&0) { 0 } else { s.lattice[1] },
-            _pad: [0; 2],
+            show_sub_planes: u32::from(s.show_sub_planes),
+            _pad: 0,
         };
         let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("fused params"),

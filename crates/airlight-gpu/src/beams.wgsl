@@ -28,7 +28,7 @@ struct Params {
     per_slab: u32,            // dobashi2002: 1 for the paper's per-slab sub-plane rule
     lattice_m: u32,           // dobashi2002: M x N lattice of the smooth terms (0: per fragment)
     lattice_n: u32,
-    _pad0: u32,
+    show_sub_planes: u32,     // dobashi2002: 1 writes (Σ m_k, terms, capped terms) instead of radiance
     _pad1: u32,
 }
 

@@ -250,3 +250,39 @@ fn per_slab_and_per_pixel_sub_plane_rules() {
     }
     assert!(worst[0] < worst[1], "per pixel {}, per slab {}", worst[0], worst[1]);
 }
+
+/// The paper's sub-plane rule as the GPU runs it: m_k = clamp(ceil(I_k / (ε I_pixel)), 1, cap).
+/// Halving ε doubles every slab's estimated intensity against its budget, so m_k doubles: per
+/// pixel, the new Σ m lies in [2 Σ m - n, 2 Σ m] over its n terms (slab pieces and lights)
+/// when none is capped; and no term ever exceeds the cap.
+#[test]
+fn sub_plane_rule_doubles_with_the_intensity() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
+    let text = format!(
+        "{CAMERA}{MEDIUM}[[lights]]\ntype = \"spot\"\nposition = [0.3, 2.0, 0.5]\ndirection = [0.0, -1.0, -0.2]\nintensity = [30.0, 30.0, 30.0]\ncone_deg = 35.0\nedge_deg = 5.0\n\
+         [[lights]]\ntype = \"point\"\nposition = [-1.0, 1.5, 0.0]\nintensity = [5.0, 5.0, 5.0]\n"
+    );
+    let scene = parse(&path, &text).unwrap_or_else(|e| panic!("{e}"));
+    let counts = |epsilon: f32, cap: u32| {
+        let s = Settings { show_sub_planes: true, epsilon, cap, ..Default::default() };
+        render(&gpu, &scene, &s, Kernel::Dobashi2002).image
+    };
+    // A cap high enough that it does not bind here (the slabs next to the point light want a
+    // few hundred sub-planes at these thresholds).
+    let (a, b) = (counts(0.004, 2048), counts(0.002, 2048));
+    let (mut tested, mut grew) = (0, 0);
+    for (p, q) in a.pixels.iter().zip(&b.pixels) {
+        assert_eq!(p.y, q.y, "the same slabs and lights are counted");
+        if p.z == 0.0 && q.z == 0.0 && p.y > 0.0 {
+            assert!(q.x >= 2.0 * p.x - p.y && q.x <= 2.0 * p.x, "ε 0.004: {p}, ε 0.002: {q}");
+            tested += 1;
+            grew += usize::from(q.x > p.x);
+        }
+    }
+    eprintln!("sub-plane rule: {tested} pixels checked, {grew} grew");
+    assert!(tested > 1000 && grew > 1000, "{tested} {grew}");
+    let capped = counts(0.0005, 4);
+    assert!(capped.pixels.iter().all(|p| p.x <= 4.0 * p.y), "a term exceeds the cap of 4");
+    assert!(capped.pixels.iter().any(|p| p.z > 0.0), "the cap must bind somewhere at ε = 5e-4");
+}

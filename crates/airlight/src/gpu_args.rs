@@ -26,6 +26,10 @@ pub struct GpuArgs {
     /// pixel's unshadowed in-scattering.
     #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().epsilon)]
     pub epsilon: f32,
+    /// dobashi2002, a diagnostic: write the sub-plane counts (R: Σ m_k, G: terms, B: capped
+    /// terms) instead of radiance.
+    #[arg(long)]
+    pub show_sub_planes: bool,
     /// dobashi2002: the most sub-planes in one slab.
     #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().cap)]
     pub cap: u32,
@@ -68,6 +72,7 @@ pub fn gpu_method(
         planes: a.planes.unwrap_or(Settings::default().planes),
         epsilon: a.epsilon,
         cap: a.cap,
+        show_sub_planes: a.show_sub_planes,
         per_slab: a.per_slab,
         shadow_resolution: a.shadow_resolution,
         traced_surface_shadows: a.surface_shadows == "traced",

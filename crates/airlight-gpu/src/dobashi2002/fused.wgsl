@@ -218,8 +218,11 @@ fn lattice_slab(ray: PixelRay, pixel: vec2<u32>, k: u32, budget: f32, only_j: i3
         let f = lattice_at(pixel, k, i);
         let intensity = max3(f * l.power.xyz);
         if intensity <= 0.0 { continue; }
-        var m = u32(clamp(ceil(intensity / budget), 1.0, f32(params.cap)));
-        if params.per_slab != 0u { m = slab_m[k]; }
+        let m = sub_plane_count(intensity, budget, k);
+        if params.show_sub_planes != 0u {
+            sum += vec3<f32>(f32(m), 1.0, select(0.0, 1.0, m == params.cap));
+            continue;
+        }
         let h = (s.y - s.x) / f32(m);
         var j0 = 0u;
         var j1 = m;
@@ -311,9 +314,10 @@ fn slab_contribution(ray: PixelRay, k: u32, budget: f32, only_j: i32) -> vec3<f3
             if pb <= pa { continue; }
             let intensity = max3(scattering(l, o, d, ray.t0, pa, pb) * l.power.xyz);
             if intensity <= 0.0 { continue; }
-            var m = u32(clamp(ceil(intensity / budget), 1.0, f32(params.cap)));
-            if params.per_slab != 0u {
-                m = slab_m[k];
+            let m = sub_plane_count(intensity, budget, k);
+            if params.show_sub_planes != 0u {
+                sum += vec3<f32>(f32(m), 1.0, select(0.0, 1.0, m == params.cap));
+                continue;
             }
             let h = (pb - pa) / f32(m);
             var j0 = 0u;
@@ -329,6 +333,16 @@ fn slab_contribution(ray: PixelRay, k: u32, budget: f32, only_j: i32) -> vec3<f3
         }
     }
     return sum;
+}
+
+// The paper's rule: m_k = clamp(ceil(I_k / budget), 1, cap) sub-planes for a slab (piece) of
+// estimated intensity I_k (airlight_core::tables::sub_planes::sub_plane_count), or the per-slab
+// rule's m_k.
+fn sub_plane_count(intensity: f32, budget: f32, k: u32) -> u32 {
+    if params.per_slab != 0u {
+        return slab_m[k];
+    }
+    return u32(clamp(ceil(intensity / budget), 1.0, f32(params.cap)));
 }
 
 fn pixel_budget(ray: PixelRay, pixel: vec2<u32>) -> f32 {
@@ -383,6 +397,7 @@ fn render(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.width || id.y >= params.height { return; }
     let ray = pixel_ray(id.xy);
     var radiance = ray.radiance;
+    if params.show_sub_planes != 0u { radiance = vec3<f32>(0.0); }
     if has_medium(ray) {
         let budget = pixel_budget(ray, id.xy);
         for (var k = 0u; k < params.n_planes; k++) {
