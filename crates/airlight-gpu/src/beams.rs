@@ -218,8 +218,18 @@ enum Scatter {
         bind: wgpu::BindGroup,
         resolve: Option<(wgpu::ComputePipeline, wgpu::BindGroup, wgpu::Buffer)>,
     },
-    /// Blended full-screen draws into a float target, copied to the image buffer.
-    Planes { pipeline: wgpu::RenderPipeline, bind: wgpu::BindGroup, target: wgpu::Texture, draws: u32 },
+    /// Blended full-screen draws into a float target, copied to the image buffer, after a
+    /// pre-pass whose per-slab draw counts are read back to issue only the draws needed.
+    Planes {
+        pipeline: wgpu::RenderPipeline,
+        bind: wgpu::BindGroup,
+        target: wgpu::Texture,
+        prepass: wgpu::ComputePipeline,
+        prepass_bind: wgpu::BindGroup,
+        /// Largest m_k per slab (atomic, cleared each frame; read back).
+        slab_draws: wgpu::Buffer,
+        _budgets: wgpu::Buffer,
+    },
 }
 
 /// A prepared render: tables, shadow maps, pipelines and targets for one scene and settings;
@@ -230,6 +240,8 @@ pub struct Renderer<'g> {
     width: u32,
     height: u32,
     n_planes: u32,
+    /// Most sub-planes per slab (the planes pipeline's draw index stride).
+    cap: u32,
     z_range: (f64, f64),
     vertices: wgpu::Buffer,
     n_vertices: u32,
@@ -657,12 +669,42 @@ impl<'g> Renderer<'g> {
                 multiview_mask: None,
                 cache: None,
             });
+            let budgets = d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("sub-plane budget per pixel"),
+                size: 4 * w as u64 * h as u64,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            });
+            let slab_draws = d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("largest m_k per slab"),
+                size: 4 * params.n_planes as u64,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let mut entries = shared.clone();
+            entries.push(wgpu::BindGroupEntry { binding: 13, resource: budgets.as_entire_binding() });
+            entries.push(wgpu::BindGroupEntry { binding: 14, resource: slab_draws.as_entire_binding() });
+            let layout = pipeline.get_bind_group_layout(0);
+            // The draws do not touch slab_draws: bind the entries their layout has.
             let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("dobashi2002 planes"),
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &shared,
+                layout: &layout,
+                entries: &entries.iter().filter(|e| e.binding != 14).cloned().collect::<Vec<_>>(),
             });
-            Scatter::Planes { pipeline, bind, target, draws: params.n_planes * params.cap }
+            let prepass = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("dobashi2002 planes pre-pass"),
+                layout: None,
+                module: &module,
+                entry_point: Some("plane_prepass"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            let prepass_bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("dobashi2002 planes pre-pass"),
+                layout: &prepass.get_bind_group_layout(0),
+                entries: &entries,
+            });
+            Scatter::Planes { pipeline, bind, target, prepass, prepass_bind, slab_draws, _budgets: budgets }
         } else {
             let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(kernel.name()),
@@ -731,6 +773,7 @@ impl<'g> Renderer<'g> {
             width: w,
             height: h,
             n_planes: params.n_planes,
+            cap: params.cap,
             z_range: (z_near, z_far),
             vertices,
             n_vertices: gs.vertices.len() as u32,
@@ -766,6 +809,7 @@ impl<'g> Renderer<'g> {
     /// both (ms, from timestamp queries) where the adapter has them.
     pub fn frame(&self) -> Option<f64> {
         let d = &self.gpu.device;
+        #[allow(unused_mut)]
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dobashi2002 frame") });
         {
             let clear = |c: f64| wgpu::Operations {
@@ -843,7 +887,23 @@ impl<'g> Renderer<'g> {
                     pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
                 }
             }
-            Scatter::Planes { pipeline, bind, target, draws } => {
+            Scatter::Planes { pipeline, bind, target, prepass, prepass_bind, slab_draws, .. } => {
+                // The pre-pass, then read back how many sub-planes each slab needs.
+                enc.clear_buffer(slab_draws, 0, None);
+                {
+                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some("planes pre-pass"),
+                        timestamp_writes: None,
+                    });
+                    pass.set_pipeline(prepass);
+                    pass.set_bind_group(0, prepass_bind, &[]);
+                    pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+                }
+                self.gpu.queue.submit([enc.finish()]);
+                let bytes = read_buffer(self.gpu, slab_draws);
+                let m_k: Vec<u32> = bytemuck::cast_slice::<u8, u32>(&bytes).to_vec();
+                enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dobashi2002 planes") });
+                let cap = self.cap;
                 let view = target.create_view(&Default::default());
                 {
                     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -868,10 +928,14 @@ impl<'g> Renderer<'g> {
                     });
                     pass.set_pipeline(pipeline);
                     pass.set_bind_group(0, bind, &[]);
-                    // The surface first, then the planes back to front, each sub-plane a draw.
-                    pass.draw(0..3, *draws..*draws + 1);
-                    for i in (0..*draws).rev() {
-                        pass.draw(0..3, i..i + 1);
+                    // The surface first, then the planes back to front, each sub-plane a draw;
+                    // only the sub-planes some pixel of the slab uses.
+                    let surface = self.n_planes * cap;
+                    pass.draw(0..3, surface..surface + 1);
+                    for k in (0..self.n_planes).rev() {
+                        for j in (0..m_k[k as usize].min(cap)).rev() {
+                            pass.draw(0..3, k * cap + j..k * cap + j + 1);
+                        }
                     }
                 }
                 enc.copy_texture_to_buffer(

@@ -219,8 +219,8 @@ fn lattice_slab(ray: PixelRay, pixel: vec2<u32>, k: u32, budget: f32, only_j: i3
         let intensity = max3(f * l.power.xyz);
         if intensity <= 0.0 { continue; }
         let m = sub_plane_count(intensity, budget, k);
-        if params.show_sub_planes != 0u {
-            sum += vec3<f32>(f32(m), 1.0, select(0.0, 1.0, m == params.cap));
+        if counting != 0u {
+            sum = count_term(sum, m);
             continue;
         }
         let h = (s.y - s.x) / f32(m);
@@ -315,8 +315,8 @@ fn slab_contribution(ray: PixelRay, k: u32, budget: f32, only_j: i32) -> vec3<f3
             let intensity = max3(scattering(l, o, d, ray.t0, pa, pb) * l.power.xyz);
             if intensity <= 0.0 { continue; }
             let m = sub_plane_count(intensity, budget, k);
-            if params.show_sub_planes != 0u {
-                sum += vec3<f32>(f32(m), 1.0, select(0.0, 1.0, m == params.cap));
+            if counting != 0u {
+                sum = count_term(sum, m);
                 continue;
             }
             let h = (pb - pa) / f32(m);
@@ -333,6 +333,18 @@ fn slab_contribution(ray: PixelRay, k: u32, budget: f32, only_j: i32) -> vec3<f3
         }
     }
     return sum;
+}
+
+// What slab_contribution and lattice_slab return: 0 radiance; 1 the sub-plane counts
+// (Σ m, terms, capped terms: the --show-sub-planes diagnostic); 2 the largest m in x (the
+// planes pipeline's draw count per slab).
+var<private> counting: u32 = 0u;
+
+fn count_term(acc: vec3<f32>, m: u32) -> vec3<f32> {
+    if counting == 2u {
+        return vec3<f32>(max(acc.x, f32(m)), 0.0, 0.0);
+    }
+    return acc + vec3<f32>(f32(m), 1.0, select(0.0, 1.0, m == params.cap));
 }
 
 // The paper's rule: m_k = clamp(ceil(I_k / budget), 1, cap) sub-planes for a slab (piece) of
@@ -397,7 +409,10 @@ fn render(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.width || id.y >= params.height { return; }
     let ray = pixel_ray(id.xy);
     var radiance = ray.radiance;
-    if params.show_sub_planes != 0u { radiance = vec3<f32>(0.0); }
+    if params.show_sub_planes != 0u {
+        counting = 1u;
+        radiance = vec3<f32>(0.0);
+    }
     if has_medium(ray) {
         let budget = pixel_budget(ray, id.xy);
         for (var k = 0u; k < params.n_planes; k++) {
