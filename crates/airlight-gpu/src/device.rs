@@ -27,7 +27,7 @@ pub struct Gpu {
 impl Gpu {
     /// Takes the first adapter wgpu offers (high performance preferred; the backends can be
     /// narrowed with the `WGPU_BACKEND` environment variable, e.g. `vulkan` or `gl`), asking
-    /// for timestamp queries where the adapter has them.
+    /// for timestamp queries, float32 blending and dual-source blending where the adapter has them.
     pub fn new() -> Result<Gpu, GpuError> {
         pollster::block_on(Self::new_async())
     }
@@ -47,7 +47,8 @@ impl Gpu {
         let features = adapter.features()
             & (wgpu::Features::TIMESTAMP_QUERY
                 | wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES
-                | wgpu::Features::FLOAT32_BLENDABLE);
+                | wgpu::Features::FLOAT32_BLENDABLE
+                | wgpu::Features::DUAL_SOURCE_BLENDING);
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("airlight device"),

@@ -24,6 +24,7 @@ pub mod occluders;
 pub mod q_table;
 mod readback;
 pub mod shadow_maps;
+pub mod sky;
 
 pub use device::{Gpu, GpuError};
 /// The wgpu this crate is built on, for callers that check features.

@@ -6,7 +6,7 @@
 //! see `airlight_core::metrics`), and writes a markdown table, a JSON file, the images and error
 //! heat maps. The reference is rendered and cached beside the outputs when not given.
 
-use crate::gpu_args::{gpu_method, GpuArgs};
+use crate::gpu_args::{GpuArgs, GpuRenderer};
 use crate::render::render_reference;
 use crate::{load_scene, median, Failure};
 use airlight_core::image::{HdrImage, ToneMap};
@@ -106,9 +106,7 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
             }
             "dobashi2002" | "dobashi2002-planes" | "dobashi2000" | "interleaved" | "raymarch" => {
                 let gpu = gpu.as_ref().expect("a GPU for GPU methods");
-                let (settings, kernel) = gpu_method(m, &a.gpu)?;
-                kernel.check(gpu).map_err(Failure::Other)?;
-                let r = airlight_gpu::beams::Renderer::new(gpu, &scene, &settings, kernel);
+                let r = GpuRenderer::new(gpu, &scene, m, &a.gpu)?;
                 r.frame();
                 r.frame();
                 let mut gpu_ms = Vec::new();

@@ -92,3 +92,55 @@ pub fn gpu_method(
     };
     Ok((settings, kernel))
 }
+
+/// A prepared GPU render of either kind of scene: light beams, or the sky of an atmosphere
+/// (`dobashi2002` is the fused sky, `dobashi2002-planes` the blended planes).
+pub enum GpuRenderer<'g> {
+    Beams(airlight_gpu::beams::Renderer<'g>),
+    Sky(airlight_gpu::sky::SkyRenderer<'g>),
+}
+
+impl<'g> GpuRenderer<'g> {
+    /// Prepares `method` for `scene` with the command line's knobs.
+    pub fn new(
+        gpu: &'g airlight_gpu::Gpu,
+        scene: &airlight_core::scene::Scene,
+        method: &str,
+        a: &GpuArgs,
+    ) -> Result<Self, Failure> {
+        use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings};
+        if scene.atmosphere.is_some() {
+            let pipeline = match method {
+                "dobashi2002" => SkyPipeline::Fused,
+                "dobashi2002-planes" => SkyPipeline::Planes,
+                other => {
+                    return Err(Failure::Other(format!(
+                        "method {other} does not render atmospheres; dobashi2002 (fused), dobashi2002-planes and reference do"
+                    )))
+                }
+            };
+            // --planes sets the planes, or the sampling spheres of a camera above the atmosphere.
+            let d = SkySettings::default();
+            let s = SkySettings { planes: a.planes.unwrap_or(d.planes), spheres: a.planes.unwrap_or(d.spheres), ..d };
+            return SkyRenderer::new(gpu, scene, &s, pipeline).map(GpuRenderer::Sky).map_err(Failure::Other);
+        }
+        let (settings, kernel) = gpu_method(method, a)?;
+        kernel.check(gpu).map_err(Failure::Other)?;
+        Ok(GpuRenderer::Beams(airlight_gpu::beams::Renderer::new(gpu, scene, &settings, kernel)))
+    }
+
+    /// Draws a frame; its GPU time (ms) where the adapter has timestamps.
+    pub fn frame(&self) -> Option<f64> {
+        match self {
+            GpuRenderer::Beams(r) => r.frame(),
+            GpuRenderer::Sky(r) => r.frame(),
+        }
+    }
+
+    pub fn image(&self) -> airlight_core::image::HdrImage {
+        match self {
+            GpuRenderer::Beams(r) => r.image(),
+            GpuRenderer::Sky(r) => r.image(),
+        }
+    }
+}

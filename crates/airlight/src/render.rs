@@ -1,6 +1,6 @@
 //! `airlight render`.
 
-use crate::gpu_args::{gpu_method, GpuArgs};
+use crate::gpu_args::{GpuArgs, GpuRenderer};
 use crate::{load_scene, output, Failure, CANCEL};
 use airlight_core::image::ToneMap;
 use airlight_core::reference::{Reference, RenderOutput};
@@ -121,23 +121,20 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
     output::output_paths(&a.output)?;
     let mut scene = load_scene(&a.scene)?;
     apply_overrides(&mut scene, &a)?;
-    if scene.atmosphere.is_some() && scene.render.method != "reference" {
-        return Err(Failure::Other(format!(
-            "{}: method {} does not render atmospheres yet (the GPU sky is not built); use --method reference",
-            a.scene.display(),
-            scene.render.method
-        )));
-    }
     let out = match scene.render.method.as_str() {
         "reference" => render_reference(&scene, scene.render.tolerance, 1, "reference")?,
         "dobashi2002" | "dobashi2002-planes" | "dobashi2000" | "interleaved" | "raymarch" => {
             let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
-            let (settings, kernel) = gpu_method(&scene.render.method, &a.gpu)?;
-            kernel.check(&gpu).map_err(Failure::Other)?;
             let start = std::time::Instant::now();
-            let o = airlight_gpu::beams::render(&gpu, &scene, &settings, kernel);
-            eprintln!("{} on {}", kernel.name(), gpu.adapter_name());
-            RenderOutput { image: o.image, unconverged_pixels: 0, intervals: 0, seconds: start.elapsed().as_secs_f64() }
+            let r = GpuRenderer::new(&gpu, &scene, &scene.render.method, &a.gpu)?;
+            r.frame();
+            eprintln!("{} on {}", scene.render.method, gpu.adapter_name());
+            RenderOutput {
+                image: r.image(),
+                unconverged_pixels: 0,
+                intervals: 0,
+                seconds: start.elapsed().as_secs_f64(),
+            }
         }
         other => return Err(Failure::Other(format!("method {other} is not available in this build"))),
     };

@@ -10,6 +10,7 @@
 //! - [`sky`]: the CPU reference: single-scattered radiance along a view ray, the lit ground
 //!   seen through the air, and the sun's disc.
 
+pub mod column_table;
 pub mod optics;
 pub mod profile;
 pub mod sky;

@@ -1,0 +1,460 @@
+//! The sky on the GPU: the Earth's atmosphere seen from inside it with view-aligned sampling
+//! planes (Dobashi et al. 2002, method.md §3).
+//!
+//! Algorithm (`sky/sky.wgsl`): the cumulative column-density table of
+//! `airlight_core::atmosphere::column_table` is built on the GPU (the same quadrature; tested
+//! against the CPU build); each view ray is cut by `planes` view-aligned planes, exponentially
+//! spaced in depth (`z_k = z_max (e^{c k/n} - 1) / (e^c - 1)`: metres apart near the camera where
+//! the air is dense, kilometres at the far end); slab k scatters `S_k = E Σ_i β_i p_i R_i g_l (1 -
+//! dg_v) / Δτ` and passes `dg_v` of what lies behind. Two pipelines of the same mathematics:
+//! [`SkyPipeline::Planes`], one draw per plane composited with dual-source blending
+//! `FB = S + dg_v · FB` (the paper's hardware form; needs `DUAL_SOURCE_BLENDING`), and
+//! [`SkyPipeline::Fused`], one compute pass summing the slabs front to back (the fallback where
+//! dual-source blending is missing, as in browsers). By default each slab's densities come
+//! from a 3-point rule on the slab and the table serves g_l; `table_slabs` takes R and dg_v
+//! from the table too, as the paper does (measured against each other in docs/results.md).
+//!
+//! From above the atmosphere the layers are those between `spheres` concentric *sampling
+//! spheres* (the paper's view of the Earth from space), spaced by altitude, dense near the
+//! ground; the same slab and the same compositing serve both.
+//!
+//! Limits: single scattering; the switch from planes to spheres happens at the top of the
+//! atmosphere (both are within 1 % of the reference there, so a rising camera sees at most that
+//! step); no objects or sun shafts.
+
+use crate::readback::read_buffer;
+use crate::Gpu;
+use airlight_core::atmosphere::{Atmosphere, Sun};
+use airlight_core::image::HdrImage;
+use airlight_core::scene::Scene;
+use airlight_core::Rgb;
+use glam::DVec3;
+use wgpu::util::DeviceExt;
+
+/// The knobs of the sky.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SkySettings {
+    /// Sampling planes (the paper's sky used 100).
+    pub planes: u32,
+    /// Texels of the column-density table, (x_μ, x_r).
+    pub table: [u32; 2],
+    /// Growth `c` of the planes' exponential spacing.
+    pub spacing: f32,
+    /// The paper's form: each slab's density R and attenuation dg_v from the table (here as
+    /// differences of the cumulative columns). Off (default, ours): R from a 3-point
+    /// Gauss-Legendre rule on the slab, the table serving g_l; differences of long columns
+    /// lose their precision on short slabs (rays grazing the ground).
+    pub table_slabs: bool,
+    /// Sampling spheres, used when the camera is above the atmosphere.
+    pub spheres: u32,
+    /// Growth `c` of the spheres' altitudes, `h_k = (top - bottom) (e^{c k/n} - 1) / (e^c - 1)`.
+    pub sphere_spacing: f32,
+}
+
+impl Default for SkySettings {
+    fn default() -> Self {
+        SkySettings {
+            planes: 100,
+            table: [256, 64],
+            spacing: 10.0,
+            table_slabs: false,
+            spheres: 64,
+            sphere_spacing: 6.0,
+        }
+    }
+}
+
+/// Which pipeline draws the planes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SkyPipeline {
+    Fused,
+    Planes,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct SkyParams {
+    cam_forward: [f32; 4],
+    cam_right: [f32; 4],
+    cam_up: [f32; 4],
+    cam_p: [f32; 4],
+    sun: [f32; 4],
+    sun_irradiance: [f32; 4],
+    rayleigh: [f32; 4],
+    mie_s: [f32; 4],
+    mie_t: [f32; 4],
+    ozone: [f32; 4],
+    albedo: [f32; 4],
+    bottom: f32,
+    top: f32,
+    width: u32,
+    height: u32,
+    n_planes: u32,
+    nx_mu: u32,
+    nx_r: u32,
+    mie_model: u32,
+    z_max: f32,
+    spacing: f32,
+    z_min: f32,
+    table_slabs: u32,
+    spheres: u32,
+    _pad: [u32; 3],
+}
+
+fn v4(v: DVec3, w: f64) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, w as f32]
+}
+
+fn c4(v: Rgb, w: f64) -> [f32; 4] {
+    v4(v, w)
+}
+
+enum Pass {
+    Fused { pipeline: wgpu::ComputePipeline, bind: wgpu::BindGroup },
+    Planes { pipeline: wgpu::RenderPipeline, bind: wgpu::BindGroup, target: wgpu::Texture },
+}
+
+/// A prepared sky: the table, the pipeline and the image; [`SkyRenderer::frame`] draws a frame.
+pub struct SkyRenderer<'g> {
+    gpu: &'g Gpu,
+    width: u32,
+    height: u32,
+    /// Layers drawn: planes, or twice the spheres.
+    layers: u32,
+    pass: Pass,
+    columns: wgpu::Buffer,
+    out: wgpu::Buffer,
+    padded_row: u64,
+    timing: Option<(wgpu::QuerySet, wgpu::Buffer)>,
+    _params: wgpu::Buffer,
+}
+
+impl<'g> SkyRenderer<'g> {
+    /// Builds the table and prepares the pipeline; an error for a scene without an atmosphere,
+    /// or the planes pipeline on an adapter without dual-source blending.
+    pub fn new(gpu: &'g Gpu, scene: &Scene, s: &SkySettings, pipeline: SkyPipeline) -> Result<SkyRenderer<'g>, String> {
+        let (Some(atm), Some(sun)) = (&scene.atmosphere, &scene.sun) else {
+            return Err("the scene has no [atmosphere] and [sun]".into());
+        };
+        if pipeline == SkyPipeline::Planes && !gpu.features.contains(wgpu::Features::DUAL_SOURCE_BLENDING) {
+            return Err(format!(
+                "{} has no dual-source blending, which the sky's planes pipeline needs; use the fused pipeline",
+                gpu.adapter_name()
+            ));
+        }
+        let d = &gpu.device;
+        let cam = &scene.camera;
+        let (w, h) = (cam.width, cam.height);
+        let params = sky_params(scene, atm, sun, s);
+        let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("sky params"),
+            contents: bytemuck::bytes_of(&params),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let texels = (s.table[0].max(2) * s.table[1].max(2)) as u64;
+        let columns = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("column densities"),
+            size: 16 * texels,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let source = format!("{}\n{}", include_str!("physics.wgsl"), include_str!("sky/sky.wgsl"));
+        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("sky/sky.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(source.clone().into()),
+        });
+        let padded_row =
+            if pipeline == SkyPipeline::Planes { (w as u64 * 16).div_ceil(256) * 256 } else { w as u64 * 16 };
+        let out = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sky image"),
+            size: padded_row * h as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        // The table, once.
+        {
+            let build = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("column table"),
+                layout: None,
+                module: &module,
+                entry_point: Some("build_columns"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("column table"),
+                layout: &build.get_bind_group_layout(0),
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: columns.as_entire_binding() },
+                ],
+            });
+            let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("column table") });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("column table"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&build);
+                pass.set_bind_group(0, &bg, &[]);
+                pass.dispatch_workgroups((texels as u32).div_ceil(64), 1, 1);
+            }
+            gpu.queue.submit([enc.finish()]);
+        }
+        let pass = match pipeline {
+            SkyPipeline::Fused => {
+                let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("sky fused"),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("sky_fused"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
+                let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("sky fused"),
+                    layout: &p.get_bind_group_layout(0),
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 1, resource: columns.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 2, resource: out.as_entire_binding() },
+                    ],
+                });
+                Pass::Fused { pipeline: p, bind }
+            }
+            SkyPipeline::Planes => {
+                let planes_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("sky/planes.wgsl"),
+                    source: wgpu::ShaderSource::Wgsl(
+                        format!("enable dual_source_blending;\n{source}\n{}", include_str!("sky/planes.wgsl")).into(),
+                    ),
+                });
+                let target = d.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("sky planes"),
+                    size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba32Float,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                    view_formats: &[],
+                });
+                // FB = 1 · S + dg_v · FB, per channel.
+                let blend = wgpu::BlendComponent {
+                    src_factor: wgpu::BlendFactor::One,
+                    dst_factor: wgpu::BlendFactor::Src1,
+                    operation: wgpu::BlendOperation::Add,
+                };
+                let p = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("sky planes"),
+                    layout: None,
+                    vertex: wgpu::VertexState {
+                        module: &planes_module,
+                        entry_point: Some("sky_plane_vs"),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    primitive: Default::default(),
+                    depth_stencil: None,
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &planes_module,
+                        entry_point: Some("sky_plane_fs"),
+                        compilation_options: Default::default(),
+                        targets: &[Some(wgpu::ColorTargetState {
+                            format: wgpu::TextureFormat::Rgba32Float,
+                            blend: Some(wgpu::BlendState { color: blend, alpha: blend }),
+                            write_mask: wgpu::ColorWrites::ALL,
+                        })],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                });
+                let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("sky planes"),
+                    layout: &p.get_bind_group_layout(0),
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 1, resource: columns.as_entire_binding() },
+                    ],
+                });
+                Pass::Planes { pipeline: p, bind, target }
+            }
+        };
+        let timing = gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY).then(|| {
+            let set = d.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("sky timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2,
+            });
+            let resolve = d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("sky timestamps"),
+                size: 16,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            (set, resolve)
+        });
+        Ok(SkyRenderer {
+            gpu,
+            width: w,
+            height: h,
+            layers: if params.spheres != 0 { 2 * params.n_planes } else { params.n_planes },
+            pass,
+            columns,
+            out,
+            padded_row,
+            timing,
+            _params: params_buffer,
+        })
+    }
+
+    /// Draws a frame; the GPU time (ms) where the adapter has timestamps.
+    pub fn frame(&self) -> Option<f64> {
+        let d = &self.gpu.device;
+        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sky frame") });
+        match &self.pass {
+            Pass::Fused { pipeline, bind } => {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("sky fused"),
+                    timestamp_writes: self.timing.as_ref().map(|(set, _)| wgpu::ComputePassTimestampWrites {
+                        query_set: set,
+                        beginning_of_pass_write_index: Some(0),
+                        end_of_pass_write_index: Some(1),
+                    }),
+                });
+                pass.set_pipeline(pipeline);
+                pass.set_bind_group(0, bind, &[]);
+                pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+            }
+            Pass::Planes { pipeline, bind, target } => {
+                let view = target.create_view(&Default::default());
+                {
+                    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                        label: Some("sky planes"),
+                        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                            view: &view,
+                            depth_slice: None,
+                            resolve_target: None,
+                            ops: wgpu::Operations {
+                                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                                store: wgpu::StoreOp::Store,
+                            },
+                        })],
+                        depth_stencil_attachment: None,
+                        timestamp_writes: self.timing.as_ref().map(|(set, _)| wgpu::RenderPassTimestampWrites {
+                            query_set: set,
+                            beginning_of_pass_write_index: Some(0),
+                            end_of_pass_write_index: Some(1),
+                        }),
+                        occlusion_query_set: None,
+                        multiview_mask: None,
+                    });
+                    pass.set_pipeline(pipeline);
+                    pass.set_bind_group(0, bind, &[]);
+                    // The background, then the planes back to front.
+                    pass.draw(0..3, self.layers..self.layers + 1);
+                    for k in (0..self.layers).rev() {
+                        pass.draw(0..3, k..k + 1);
+                    }
+                }
+                enc.copy_texture_to_buffer(
+                    target.as_image_copy(),
+                    wgpu::TexelCopyBufferInfo {
+                        buffer: &self.out,
+                        layout: wgpu::TexelCopyBufferLayout {
+                            offset: 0,
+                            bytes_per_row: Some(self.padded_row as u32),
+                            rows_per_image: None,
+                        },
+                    },
+                    wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
+                );
+            }
+        }
+        if let Some((set, resolve)) = &self.timing {
+            enc.resolve_query_set(set, 0..2, resolve, 0);
+        }
+        self.gpu.queue.submit([enc.finish()]);
+        let (_, resolve) = self.timing.as_ref()?;
+        let bytes = read_buffer(self.gpu, resolve);
+        let t: &[u64] = bytemuck::cast_slice(&bytes);
+        Some(t[1].saturating_sub(t[0]) as f64 * self.gpu.queue.get_timestamp_period() as f64 * 1e-6)
+    }
+
+    /// The last frame's image.
+    pub fn image(&self) -> HdrImage {
+        let bytes = read_buffer(self.gpu, &self.out);
+        let (w, h) = (self.width as usize, self.height as usize);
+        let mut image = HdrImage::new(w, h);
+        for y in 0..h {
+            let px: &[[f32; 4]] = bytemuck::cast_slice(&bytes[y * self.padded_row as usize..][..w * 16]);
+            for (x, p) in px.iter().enumerate() {
+                image.set(x, y, Rgb::new(p[0] as f64, p[1] as f64, p[2] as f64));
+            }
+        }
+        image
+    }
+
+    /// The column-density table as built on the GPU (row-major in x_r; xyz = N_R, N_M, N_O).
+    pub fn columns(&self) -> Vec<[f32; 4]> {
+        bytemuck::cast_slice(&read_buffer(self.gpu, &self.columns)).to_vec()
+    }
+}
+
+/// Renders the sky of `scene` once.
+pub fn render(gpu: &Gpu, scene: &Scene, s: &SkySettings, pipeline: SkyPipeline) -> Result<HdrImage, String> {
+    let r = SkyRenderer::new(gpu, scene, s, pipeline)?;
+    r.frame();
+    Ok(r.image())
+}
+
+fn sky_params(scene: &Scene, atm: &Atmosphere, sun: &Sun, s: &SkySettings) -> SkyParams {
+    let cam = &scene.camera;
+    let frame = cam.frame();
+    let aspect = cam.width as f64 / cam.height as f64;
+    let tan = cam.tan_half_fov();
+    let p = cam.position - atm.center();
+    // ρ² = r² - R² = (r - R)(r + R), exact from the altitude.
+    let alt = p.length() - atm.bottom_radius;
+    let rho2 = alt * (p.length() + atm.bottom_radius);
+    let h_span = (atm.top_radius * atm.top_radius - atm.bottom_radius * atm.bottom_radius).sqrt();
+    // The planes reach the farthest point of the atmosphere a ray from the camera can see.
+    let z_max = (rho2.max(0.0).sqrt() + h_span).max(1.0);
+    // From above the atmosphere the planes start at the shell's nearest possible depth (its
+    // distance times the cosine of the half diagonal of the view), and are spaced nearly
+    // uniformly: the dense air lies at the far side of the shell, not next to the camera.
+    let outside = p.length() > atm.top_radius;
+    let half_diagonal = (tan * (1.0 + aspect * aspect).sqrt()).atan();
+    let z_min = if outside { (p.length() - atm.top_radius) * half_diagonal.cos() } else { 0.0 };
+    // Above the atmosphere: sampling spheres, spaced by altitude with growth `sphere_spacing`.
+    let spacing = if outside { s.sphere_spacing } else { s.spacing };
+    let omega = 2.0 * std::f64::consts::PI * (1.0 - sun.angular_radius.cos());
+    SkyParams {
+        cam_forward: v4(frame.forward, 0.0),
+        cam_right: v4(frame.right * (tan * aspect), 0.0),
+        cam_up: v4(frame.up * tan, 0.0),
+        cam_p: v4(p, rho2),
+        sun: v4(sun.direction, sun.angular_radius.sin().powi(2)),
+        sun_irradiance: c4(sun.irradiance, omega),
+        rayleigh: c4(atm.rayleigh.scattering, atm.rayleigh.scale_height),
+        mie_s: c4(atm.mie.scattering, atm.mie.scale_height),
+        mie_t: c4(atm.mie.extinction, atm.mie.phase.g()),
+        ozone: c4(atm.ozone.absorption, atm.ozone.peak_altitude),
+        albedo: c4(atm.ground_albedo, atm.ozone.half_width),
+        bottom: atm.bottom_radius as f32,
+        top: atm.top_radius as f32,
+        width: cam.width,
+        height: cam.height,
+        n_planes: if outside { s.spheres.max(1) } else { s.planes.max(1) },
+        nx_mu: s.table[0].max(2),
+        nx_r: s.table[1].max(2),
+        mie_model: crate::q_table::phase_model(&atm.mie.phase),
+        z_max: z_max as f32,
+        spacing,
+        z_min: z_min as f32,
+        table_slabs: u32::from(s.table_slabs),
+        spheres: u32::from(outside),
+        _pad: [0; 3],
+    }
+}

@@ -1,0 +1,348 @@
+// The sky with sampling planes (Dobashi et al. 2002, method.md §3): view-aligned planes cut
+// each view ray into slabs; slab k contributes F(α) R_k g_l(P_k) and attenuates what lies behind
+// it by dg_v, composited back to front as FB = FB * dg_v + F R g_l. All three factors come from
+// one cumulative table of column densities N_i(r, μ) (airlight_core::atmosphere::column_table):
+//   R_i  = N_i(P, ω) - N_i(Q, ω)   (read backwards, N_i(Q, -ω) - N_i(P, -ω), on rays that
+//                                   meet the ground)
+//   dg_v = exp(-Σ β_i R_i),  g_l = exp(-Σ β_i N_i(P_mid, sun)) (0 below P's horizon)
+// and (ours) the slab's own attenuation (1 - dg_v) / Δτ, exact for a uniform slab.
+// Geometry is written in ρ² = r² - r_bottom² (the camera's is given exactly from the CPU), so
+// that altitudes near the ground keep their precision in f32.
+// Concatenated after physics.wgsl.
+
+struct SkyParams {
+    cam_forward: vec4<f32>,
+    cam_right: vec4<f32>,      // right * tan(fov/2) * W/H
+    cam_up: vec4<f32>,         // up * tan(fov/2)
+    cam_p: vec4<f32>,          // camera - planet centre (m); w = ρ² of the camera (m²)
+    sun: vec4<f32>,            // unit vector to the sun; w = sin² of its angular radius
+    sun_irradiance: vec4<f32>, // w = the disc's solid angle (sr)
+    rayleigh: vec4<f32>,       // scattering (1/m); w = scale height (m)
+    mie_s: vec4<f32>,          // scattering; w = scale height
+    mie_t: vec4<f32>,          // extinction; w = phase g
+    ozone: vec4<f32>,          // absorption; w = peak altitude
+    albedo: vec4<f32>,         // ground albedo; w = ozone half width
+    bottom: f32,               // radii (m)
+    top: f32,
+    width: u32,
+    height: u32,
+    n_planes: u32,
+    nx_mu: u32,
+    nx_r: u32,
+    mie_model: u32,
+    z_max: f32,                // planes span view depths [z_min, z_max] (m)
+    spacing: f32,              // z_k = z_min + (z_max - z_min) (e^{c k/n} - 1) / (e^c - 1), c = spacing
+    z_min: f32,
+    table_slabs: u32,
+    spheres: u32,              // 1: sampling spheres (n_planes of them) instead of planes
+    _p0: u32,
+    _p1: u32,
+    _p2: u32,          // 1: R and dg_v from table differences (the paper's textures);
+                               // 0: R by 3-point Gauss-Legendre of the densities (ours)
+}
+
+@group(0) @binding(0) var<uniform> sky: SkyParams;
+@group(0) @binding(1) var<storage, read_write> columns: array<vec4<f32>>;
+
+fn h_span() -> f32 {
+    return sqrt((sky.top - sky.bottom) * (sky.top + sky.bottom));
+}
+
+// Densities at altitude h (airlight_core::atmosphere::Atmosphere::*_density).
+fn densities(h: f32) -> vec3<f32> {
+    if h > sky.top - sky.bottom { return vec3<f32>(0.0); }
+    let o = max(1.0 - abs(h - sky.ozone.w) / sky.albedo.w, 0.0);
+    return vec3<f32>(exp(-h / sky.rayleigh.w), exp(-h / sky.mie_s.w), o);
+}
+
+// Altitude from ρ² = r² - r_bottom².
+fn altitude(rho2: f32) -> f32 {
+    return rho2 / (sqrt(rho2 + sky.bottom * sky.bottom) + sky.bottom);
+}
+
+// column_table::column_densities: from the point with ρ², r μ = rmu along a direction to the top.
+fn column(rho2: f32, rmu: f32) -> vec3<f32> {
+    let hh = h_span();
+    let rest = hh * hh - rho2;                       // top² - r²
+    let disc = max(rmu * rmu + rest, 0.0);
+    var d: f32;
+    if rmu > 0.0 { d = max(rest, 0.0) / (rmu + sqrt(disc)); } else { d = -rmu + sqrt(disc); }
+    let s_p = clamp(-rmu, 0.0, d);
+    var out = vec3<f32>(0.0);
+    let x = array<f32, 4>(-0.8611363, -0.3399810, 0.3399810, 0.8611363);
+    let w = array<f32, 4>(0.3478548, 0.6521452, 0.6521452, 0.3478548);
+    for (var piece = 0; piece < 2; piece++) {
+        var len = s_p;
+        var sign = -1.0;
+        if piece == 1 { len = d - s_p; sign = 1.0; }
+        if len <= 0.0 { continue; }
+        for (var p = 0u; p < 48u; p++) {
+            let a = f32(p) / 48.0;
+            let b = f32(p + 1u) / 48.0;
+            for (var k = 0; k < 4; k++) {
+                let u = 0.5 * (a + b) + 0.5 * (b - a) * x[k];
+                let s = s_p + sign * len * u * u;
+                // ρ² along the ray: ρ² + 2 r μ s + s².
+                out += 0.5 * (b - a) * w[k] * 2.0 * len * u * densities(altitude(rho2 + 2.0 * rmu * s + s * s));
+            }
+        }
+    }
+    return out;
+}
+
+// column_table::r_mu_of, in ρ and r μ.
+@compute @workgroup_size(64)
+fn build_columns(@builtin(global_invocation_id) id: vec3<u32>) {
+    let n = sky.nx_mu * sky.nx_r;
+    if id.x >= n { return; }
+    let i = id.x % sky.nx_mu;
+    let j = id.x / sky.nx_mu;
+    let hh = h_span();
+    let rho = hh * f32(j) / f32(sky.nx_r - 1u);
+    let r = sqrt(rho * rho + sky.bottom * sky.bottom);
+    let d_min = (hh * hh - rho * rho) / (sky.top + r);
+    let d_max = rho + hh;
+    let d = d_min + f32(i) / f32(sky.nx_mu - 1u) * (d_max - d_min);
+    var rmu = 0.0;
+    if d > 0.0 { rmu = (hh * hh - rho * rho - d * d) / (2.0 * d); }
+    columns[id.x] = vec4<f32>(column(rho * rho, rmu), 0.0);
+}
+
+// ColumnTable::lookup at (ρ², r μ).
+fn lookup(rho2: f32, rmu: f32) -> vec3<f32> {
+    let hh = h_span();
+    let rho = sqrt(max(rho2, 0.0));
+    let r = sqrt(rho2 + sky.bottom * sky.bottom);
+    let rest = hh * hh - rho2;
+    let disc = max(rmu * rmu + rest, 0.0);
+    var d: f32;
+    if rmu > 0.0 { d = max(rest, 0.0) / (rmu + sqrt(disc)); } else { d = -rmu + sqrt(disc); }
+    let d_min = max(rest, 0.0) / (sky.top + r);
+    let d_max = rho + hh;
+    let x_mu = clamp((d - d_min) / max(d_max - d_min, 1e-6), 0.0, 1.0);
+    let x_r = clamp(rho / hh, 0.0, 1.0);
+    let fx = x_mu * f32(sky.nx_mu - 1u);
+    let fy = x_r * f32(sky.nx_r - 1u);
+    let i0 = min(u32(fx), sky.nx_mu - 2u);
+    let j0 = min(u32(fy), sky.nx_r - 2u);
+    let tx = fx - f32(i0);
+    let ty = fy - f32(j0);
+    let r0 = j0 * sky.nx_mu;
+    let r1 = r0 + sky.nx_mu;
+    let a = mix(columns[r0 + i0].xyz, columns[r0 + i0 + 1u].xyz, tx);
+    let b = mix(columns[r1 + i0].xyz, columns[r1 + i0 + 1u].xyz, tx);
+    return mix(a, b, ty);
+}
+
+fn optical(n: vec3<f32>) -> vec3<f32> {
+    return sky.rayleigh.xyz * n.x + sky.mie_t.xyz * n.y + sky.ozone.xyz * n.z;
+}
+
+// The view ray of a pixel in the planet's frame.
+struct SkyRay {
+    d: vec3<f32>,
+    rmu: f32,          // r μ at the camera: (camera - centre) · d
+    t0: f32,           // extent in the atmosphere
+    t1: f32,
+    ground: bool,      // whether it ends on the ground
+}
+
+// ρ² at distance t along the ray.
+fn rho2_at(ray: SkyRay, t: f32) -> f32 {
+    return sky.cam_p.w + 2.0 * ray.rmu * t + t * t;
+}
+
+fn sky_ray(pixel: vec2<u32>) -> SkyRay {
+    let ndc = vec2<f32>((f32(pixel.x) + 0.5) / f32(sky.width) * 2.0 - 1.0, 1.0 - (f32(pixel.y) + 0.5) / f32(sky.height) * 2.0);
+    let d = normalize(sky.cam_forward.xyz + ndc.x * sky.cam_right.xyz + ndc.y * sky.cam_up.xyz);
+    var ray: SkyRay;
+    ray.d = d;
+    ray.rmu = dot(sky.cam_p.xyz, d);
+    ray.ground = false;
+    let hh = h_span();
+    // Top: t² + 2 rμ t + (ρ_c² - H²) = 0.
+    let c_top = sky.cam_p.w - hh * hh;
+    let disc_top = ray.rmu * ray.rmu - c_top;
+    if disc_top < 0.0 {
+        ray.t0 = 0.0;
+        ray.t1 = 0.0;
+        return ray;
+    }
+    // The stable pair of roots, q and c / q.
+    let q = -ray.rmu - select(-1.0, 1.0, ray.rmu >= 0.0) * sqrt(disc_top);
+    var near = q;
+    var far = q;
+    if q != 0.0 {
+        near = min(q, c_top / q);
+        far = max(q, c_top / q);
+    }
+    ray.t0 = max(near, 0.0);
+    ray.t1 = max(far, 0.0);
+    // Ground: t² + 2 rμ t + ρ_c² = 0, the first root when the ray descends.
+    let disc_g = ray.rmu * ray.rmu - sky.cam_p.w;
+    if ray.rmu < 0.0 && disc_g >= 0.0 {
+        let tg = sky.cam_p.w / (-ray.rmu + sqrt(disc_g));
+        if tg < ray.t1 {
+            ray.t1 = tg;
+            ray.ground = true;
+        }
+    }
+    return ray;
+}
+
+// The sun's transmittance g_l at distance t along the ray (0 below that point's horizon).
+fn sun_transmittance(ray: SkyRay, t: f32) -> vec3<f32> {
+    let rho2 = rho2_at(ray, t);
+    let rmu_s = dot(sky.cam_p.xyz + t * ray.d, sky.sun.xyz);
+    // Below the horizon: the sun ray meets the ground (r μ_s < 0 and r² μ_s² >= r² - R² = ρ²).
+    if rmu_s < 0.0 && rmu_s * rmu_s >= rho2 { return vec3<f32>(0.0); }
+    return exp(-optical(lookup(rho2, rmu_s)));
+}
+
+// Column densities from distance t along the ray to the top, forwards (or, on rays that meet
+// the ground, from the top backwards to t).
+fn along(ray: SkyRay, t: f32) -> vec3<f32> {
+    let rmu = ray.rmu + t;
+    if ray.ground {
+        return lookup(rho2_at(ray, t), -rmu);
+    }
+    return lookup(rho2_at(ray, t), rmu);
+}
+
+// The depth of plane k.
+fn plane_depth(k: u32) -> f32 {
+    let c = sky.spacing;
+    return sky.z_min + (sky.z_max - sky.z_min) * (exp(c * f32(k) / f32(sky.n_planes)) - 1.0) / (exp(c) - 1.0);
+}
+
+// Slab k of the ray: (scattered radiance S, attenuation dg_v).
+struct Slab {
+    s: vec3<f32>,
+    dg: vec3<f32>,
+}
+
+// The densities integrated over [ta, tb] by 3-point Gauss-Legendre (the slab is short against
+// the scale heights; the table's differences lose precision on short slabs of long columns,
+// such as rays that graze the ground).
+fn slab_density(ray: SkyRay, ta: f32, tb: f32) -> vec3<f32> {
+    let m = 0.5 * (ta + tb);
+    let h = 0.5 * (tb - ta);
+    let x = 0.7745967 * h;
+    return h * (0.5555556 * densities(altitude(rho2_at(ray, m - x))) + 0.8888889 * densities(altitude(rho2_at(ray, m)))
+        + 0.5555556 * densities(altitude(rho2_at(ray, m + x))));
+}
+
+// Sampling spheres (the paper's view from space): n concentric spheres at altitudes
+// h_k = (top - bottom) (e^{c k/n} - 1) / (e^c - 1), dense near the ground where the air is. A
+// ray meets them in layers: layers 0..n-1 going down (from the top sphere inwards, the one
+// where the ray turns holding the whole dip), layers n..2n-1 going up again.
+fn sphere_rho2(k: u32) -> f32 {
+    let c = sky.spacing;
+    let h = (sky.top - sky.bottom) * (exp(c * f32(k) / f32(sky.n_planes)) - 1.0) / (exp(c) - 1.0);
+    return h * (2.0 * sky.bottom + h);
+}
+
+// The entry and exit of the ray through sphere k (x > y when it misses).
+fn sphere_roots(ray: SkyRay, k: u32) -> vec2<f32> {
+    let c = sky.cam_p.w - sphere_rho2(k);
+    let disc = ray.rmu * ray.rmu - c;
+    if disc < 0.0 { return vec2<f32>(1.0, -1.0); }
+    let q = -ray.rmu - select(-1.0, 1.0, ray.rmu >= 0.0) * sqrt(disc);
+    if q == 0.0 { return vec2<f32>(0.0, 0.0); }
+    return vec2<f32>(min(q, c / q), max(q, c / q));
+}
+
+fn layer_count() -> u32 {
+    if sky.spheres != 0u { return 2u * sky.n_planes; }
+    return sky.n_planes;
+}
+
+// Layer i of the ray, front to back: [ta, tb] before clipping to the ray's extent.
+fn layer(ray: SkyRay, i: u32) -> vec2<f32> {
+    if sky.spheres == 0u {
+        let cos_f = dot(ray.d, sky.cam_forward.xyz);
+        return vec2<f32>(plane_depth(i) / cos_f, plane_depth(i + 1u) / cos_f);
+    }
+    let n = sky.n_planes;
+    if i < n {
+        // Down from sphere n - i to sphere n - i - 1, or through the dip.
+        let outer = sphere_roots(ray, n - i);
+        if outer.x > outer.y { return vec2<f32>(1.0, 0.0); }
+        let inner = sphere_roots(ray, n - i - 1u);
+        if inner.x > inner.y { return outer; }
+        return vec2<f32>(outer.x, inner.x);
+    }
+    let j = i - n;
+    let inner = sphere_roots(ray, j);
+    if inner.x > inner.y { return vec2<f32>(1.0, 0.0); }
+    let outer = sphere_roots(ray, j + 1u);
+    return vec2<f32>(inner.y, outer.y);
+}
+
+fn slab(ray: SkyRay, k: u32) -> Slab {
+    var out = Slab(vec3<f32>(0.0), vec3<f32>(1.0));
+    let span = layer(ray, k);
+    let ta = max(span.x, ray.t0);
+    let tb = min(span.y, ray.t1);
+    if tb <= ta { return out; }
+    var r: vec3<f32>;
+    if sky.table_slabs != 0u {
+        r = along(ray, ta) - along(ray, tb);
+        if ray.ground { r = -r; }
+        r = max(r, vec3<f32>(0.0));
+    } else {
+        r = slab_density(ray, ta, tb);
+    }
+    let tau = optical(r);
+    out.dg = exp(-tau);
+    // The slab's own attenuation, (1 - e^{-τ}) / τ per channel.
+    var own: vec3<f32>;
+    for (var c = 0; c < 3; c++) {
+        if tau[c] < 1e-4 { own[c] = 1.0 - 0.5 * tau[c]; } else { own[c] = (1.0 - out.dg[c]) / tau[c]; }
+    }
+    let cos = dot(sky.sun.xyz, ray.d);
+    let phase = sky.rayleigh.xyz * (r.x * 3.0 / (16.0 * PI) * (1.0 + cos * cos))
+        + sky.mie_s.xyz * (r.y * phase_eval(sky.mie_model, sky.mie_t.w, cos));
+    out.s = sky.sun_irradiance.xyz * phase * own * sun_transmittance(ray, 0.5 * (ta + tb));
+    return out;
+}
+
+// What the ray ends on, before the air's attenuation: the lit ground, the sun's disc, or
+// black space.
+fn background(ray: SkyRay) -> vec3<f32> {
+    let s = sky.sun.xyz;
+    if ray.ground {
+        let p = sky.cam_p.xyz + ray.t1 * ray.d;
+        let n = normalize(p);
+        let cos = dot(n, s);
+        if cos <= 0.0 { return vec3<f32>(0.0); }
+        // The sun's transmittance from the ground point (ρ² = 0 there).
+        let g = exp(-optical(lookup(0.0, sky.bottom * cos)));
+        return sky.albedo.xyz / PI * sky.sun_irradiance.xyz * g * cos;
+    }
+    let dc = cross(ray.d, s);
+    if dot(ray.d, s) > 0.0 && dot(dc, dc) <= sky.sun.w {
+        return sky.sun_irradiance.xyz / sky.sun_irradiance.w;
+    }
+    return vec3<f32>(0.0);
+}
+
+// The fused pipeline: one full-screen pass over the planes of each pixel, front to back
+// (the same sum as the blended planes, FB = FB * dg_v + S from the back).
+@group(0) @binding(2) var<storage, read_write> sky_image: array<vec4<f32>>;
+
+@compute @workgroup_size(8, 8)
+fn sky_fused(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= sky.width || id.y >= sky.height { return; }
+    let ray = sky_ray(id.xy);
+    var sum = vec3<f32>(0.0);
+    var t = vec3<f32>(1.0);
+    if ray.t1 > ray.t0 {
+        for (var k = 0u; k < layer_count(); k++) {
+            let sl = slab(ray, k);
+            sum += t * sl.s;
+            t *= sl.dg;
+        }
+    }
+    sky_image[id.y * sky.width + id.x] = vec4<f32>(sum + t * background(ray), 1.0);
+}

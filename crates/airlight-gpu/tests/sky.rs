@@ -1,0 +1,126 @@
+//! The GPU sky against the CPU: the column table built on the GPU against the CPU build, the
+//! fused sky against the CPU reference for sun elevations 90, 30, 5 and -2 degrees (the
+//! horizon band reported on its own), and the planes pipeline against the fused one.
+
+use airlight_core::atmosphere::column_table::ColumnTable;
+use airlight_core::image::HdrImage;
+use airlight_core::metrics::{compare, ErrorStats};
+use airlight_core::reference::Reference;
+use airlight_core::scene::{parse, Scene};
+use airlight_gpu::sky::{render, SkyPipeline, SkyRenderer, SkySettings};
+use airlight_gpu::Gpu;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+fn sky_scene(elevation: f64, width: u32, height: u32) -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
+    let text = format!(
+        "[camera]\nposition = [0.0, 2.0, 0.0]\nlook_at = [0.0, 30.0, -100.0]\nfov_y_deg = 80.0\nwidth = {width}\nheight = {height}\n\
+         [atmosphere]\npreset = \"earth\"\n[sun]\nelevation_deg = {elevation}\nazimuth_deg = 20.0\n"
+    );
+    parse(&path, &text).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Pixels whose view direction lies within 2° of the horizon, and the rest.
+fn split_horizon(scene: &Scene, img: &HdrImage) -> (HdrImage, HdrImage) {
+    let cam = &scene.camera;
+    let frame = cam.frame();
+    let (mut band, mut rest) = (img.clone(), img.clone());
+    for j in 0..cam.height {
+        for i in 0..cam.width {
+            let d = cam.pixel_direction(&frame, i, j);
+            let near = d.y.abs().asin().to_degrees() < 2.0;
+            let target = if near { &mut rest } else { &mut band };
+            target.set(i as usize, j as usize, airlight_core::Rgb::ZERO);
+        }
+    }
+    (band, rest)
+}
+
+fn stats(name: &str, gpu: &HdrImage, reference: &HdrImage) -> ErrorStats {
+    let e = compare(gpu, reference);
+    eprintln!(
+        "{name}: relative RMSE {:.2e}, p99 {:.2e}, max {:.2e} over {} pixels",
+        e.relative_rmse, e.p99, e.max, e.pixels
+    );
+    e
+}
+
+#[test]
+fn column_table_gpu_equals_cpu() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let scene = sky_scene(30.0, 8, 8);
+    let s = SkySettings { table: [64, 16], ..Default::default() };
+    let r = SkyRenderer::new(&gpu, &scene, &s, SkyPipeline::Fused).unwrap();
+    let gpu_table = r.columns();
+    let cpu = ColumnTable::build(scene.atmosphere.as_ref().unwrap(), 64, 16);
+    let mut worst: f64 = 0.0;
+    for (g, c) in gpu_table.iter().zip(&cpu.texels) {
+        for k in 0..3 {
+            // Relative to the texel's Rayleigh column (the ozone and Mie columns of texels
+            // high up are tiny).
+            worst = worst.max((g[k] as f64 - c[k]).abs() / c[0].max(1.0));
+        }
+    }
+    eprintln!("column table: GPU against CPU, worst difference {worst:.2e} of the Rayleigh column");
+    assert!(worst < 1e-4, "{worst}");
+}
+
+#[test]
+fn fused_sky_against_the_reference() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    for elevation in [90.0, 30.0, 5.0, -2.0] {
+        let scene = sky_scene(elevation, 48, 32);
+        let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
+        let image = render(&gpu, &scene, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+        let all = stats(&format!("sun {elevation}°, all pixels"), &image, &reference);
+        let (g_band, g_rest) = split_horizon(&scene, &image);
+        let (r_band, r_rest) = split_horizon(&scene, &reference);
+        let band = stats(&format!("sun {elevation}°, within 2° of the horizon"), &g_band, &r_band);
+        let rest = stats(&format!("sun {elevation}°, away from the horizon"), &g_rest, &r_rest);
+        assert!(all.pixels > 500 && band.pixels > 10, "{all:?} {band:?}");
+        assert!(rest.relative_rmse < 1e-2, "sun {elevation}°: {rest:?}");
+        assert!(all.relative_rmse < 1e-2, "sun {elevation}°: {all:?}");
+        if elevation == 5.0 {
+            // The paper's form, R and dg_v from the table: differences of long columns lose
+            // their precision on the short slabs of rays that graze the ground.
+            let s = SkySettings { table_slabs: true, ..Default::default() };
+            let paper = render(&gpu, &scene, &s, SkyPipeline::Fused).unwrap();
+            let p = stats("sun 5°, R and dg_v from the table", &paper, &reference);
+            assert!(p.relative_rmse > all.relative_rmse, "table {p:?}, quadrature {all:?}");
+        }
+    }
+}
+
+const SPACE: &str = "[camera]\nposition = [0.0, 12000000.0, 0.0]\nlook_at = [0.0, -6360000.0, 0.0]\nup = [0.0, 0.0, -1.0]\nfov_y_deg = 50.0\nwidth = 40\nheight = 40\n\
+    [atmosphere]\npreset = \"earth\"\n[sun]\nelevation_deg = 20.0\nazimuth_deg = 90.0\n";
+
+/// The Earth from 12 000 km with sampling spheres: within 2 % of the reference.
+#[test]
+fn earth_from_space_against_the_reference() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
+    let scene = parse(&path, SPACE).unwrap_or_else(|e| panic!("{e}"));
+    let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
+    let image = render(&gpu, &scene, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+    let e = stats("earth from 12 000 km", &image, &reference);
+    assert!(e.pixels > 300 && e.relative_rmse < 2e-2, "{e:?}");
+}
+
+#[test]
+fn planes_and_fused_skies_agree() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    if !gpu.features.contains(wgpu::Features::DUAL_SOURCE_BLENDING) {
+        eprintln!("skipping: {} has no dual-source blending", gpu.adapter_name());
+        return;
+    }
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
+    let space = parse(&path, SPACE).unwrap();
+    for (name, scene) in [("from the ground", sky_scene(5.0, 48, 32)), ("from space", space)] {
+        let s = SkySettings::default();
+        let fused = render(&gpu, &scene, &s, SkyPipeline::Fused).unwrap();
+        let planes = render(&gpu, &scene, &s, SkyPipeline::Planes).unwrap();
+        let e = stats(&format!("sky {name}: blended layers vs fused"), &planes, &fused);
+        assert!(e.pixels > 300 && e.max < 1e-3, "{e:?}");
+    }
+}
