@@ -142,6 +142,7 @@ fn atmosphere_scenes_load_and_bad_fields_are_named() {
         ("[atmosphere]\npreset = \"mars\"\n[sun]\nelevation_deg = 10.0\n", "atmosphere.preset", "earth"),
         ("[atmosphere]\nbottom_radius = 6360000.0\n[sun]\nelevation_deg = 10.0\n", "atmosphere.top_radius", "without a preset"),
         ("[atmosphere]\npreset = \"earth\"\n", "sun", "required"),
+        ("[atmosphere]\npreset = \"earth\"\n[sun]\nelevation_deg = 10.0\n[[lights]]\ntype = \"point\"\nposition = [0.0, 1.0, 0.0]\nintensity = [1.0, 1.0, 1.0]\n", "lights", "the sun is its light"),
         ("[atmosphere]\npreset = \"earth\"\n[sun]\nelevation_deg = 95.0\n", "sun.elevation_deg", "[-90, 90]"),
         ("[atmosphere]\npreset = \"earth\"\nmie = { phase = { model = \"henyey-greenstein\" } }\n[sun]\nelevation_deg = 10.0\n", "atmosphere.mie.phase.g", "required"),
     ] {

@@ -195,7 +195,7 @@ struct Params {
     lattice_m: u32,
     lattice_n: u32,
     show_sub_planes: u32,
-    _pad: u32,
+    sky_background: u32,
 }
 
 fn v4(v: DVec3) -> [f32; 4] {
@@ -297,9 +297,16 @@ fn depth_range(scene: &Scene, gs: &GpuScene) -> (f64, f64, f64) {
     }
 }
 
-/// Renders `scene` with a method: prepares it and draws one frame.
+/// Renders `scene` with a method: prepares it and draws one frame (under the sky, first
+/// drawn by the fused sky, when the scene has an atmosphere).
 pub fn render(gpu: &Gpu, scene: &Scene, s: &Settings, kernel: Kernel) -> Output {
-    let r = Renderer::new(gpu, scene, s, kernel);
+    let sky = scene.atmosphere.is_some().then(|| {
+        let sky = crate::sky::SkyRenderer::new(gpu, scene, &Default::default(), crate::sky::SkyPipeline::Fused)
+            .expect("a scene with an atmosphere has a sun");
+        sky.frame();
+        sky
+    });
+    let r = Renderer::with_sky(gpu, scene, s, kernel, sky.as_ref().map(|k| k.image_buffer()));
     r.frame();
     Output { image: r.image(), z_range: r.z_range }
 }
@@ -307,6 +314,18 @@ pub fn render(gpu: &Gpu, scene: &Scene, s: &Settings, kernel: Kernel) -> Output 
 impl<'g> Renderer<'g> {
     /// Builds the q table and the shadow maps, and prepares the passes.
     pub fn new(gpu: &'g Gpu, scene: &Scene, s: &Settings, kernel: Kernel) -> Renderer<'g> {
+        Self::with_sky(gpu, scene, s, kernel, None)
+    }
+
+    /// As [`Renderer::new`], with what rays that leave the scene see given per pixel (a sky
+    /// image of the same size, `vec4<f32>` per pixel, row-major) instead of the background.
+    pub fn with_sky(
+        gpu: &'g Gpu,
+        scene: &Scene,
+        s: &Settings,
+        kernel: Kernel,
+        sky: Option<&wgpu::Buffer>,
+    ) -> Renderer<'g> {
         let d = &gpu.device;
         let cam = &scene.camera;
         let (w, h) = (cam.width, cam.height);
@@ -525,8 +544,14 @@ impl<'g> Renderer<'g> {
             lattice_m: if s.lattice.contains(&0) { 0 } else { s.lattice[0] },
             lattice_n: if s.lattice.contains(&0) { 0 } else { s.lattice[1] },
             show_sub_planes: u32::from(s.show_sub_planes),
-            _pad: 0,
+            sky_background: u32::from(sky.is_some()),
         };
+        let no_sky = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("no sky"),
+            size: 16,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
         let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("fused params"),
             contents: bytemuck::bytes_of(&params),
@@ -566,6 +591,7 @@ impl<'g> Renderer<'g> {
             wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::TextureView(&shadows.view) },
             wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&surface_view) },
             wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::TextureView(&hit_view) },
+            wgpu::BindGroupEntry { binding: 15, resource: sky.unwrap_or(&no_sky).as_entire_binding() },
         ];
         // dobashi2002's kernels also bind the per-slab m_k (written by `slab_rule`).
         let is_2002 = matches!(kernel, Kernel::Dobashi2002 | Kernel::Dobashi2002Planes);
@@ -620,7 +646,7 @@ impl<'g> Renderer<'g> {
                 cache: None,
             });
             let entries: Vec<wgpu::BindGroupEntry> =
-                shared.iter().filter(|e| [0, 1, 2, 5, 7, 8, 11].contains(&e.binding)).cloned().collect();
+                shared.iter().filter(|e| [0, 1, 2, 5, 7, 8, 11, 15].contains(&e.binding)).cloned().collect();
             let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("per-slab sub-plane rule"),
                 layout: &p.get_bind_group_layout(0),
@@ -797,6 +823,7 @@ impl<'g> Renderer<'g> {
                 params_buffer,
                 slab_m,
                 lattice_fl,
+                no_sky,
                 occluders.nodes,
                 occluders.primitives,
             ],

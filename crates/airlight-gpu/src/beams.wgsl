@@ -29,7 +29,7 @@ struct Params {
     lattice_m: u32,           // dobashi2002: M x N lattice of the smooth terms (0: per fragment)
     lattice_n: u32,
     show_sub_planes: u32,     // dobashi2002: 1 writes (Σ m_k, terms, capped terms) instead of radiance
-    _pad1: u32,
+    sky_background: u32,      // 1: rays that leave the scene see `background_image` (the sky)
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -42,6 +42,8 @@ struct Params {
 @group(0) @binding(7) var surface: texture_2d<f32>;
 @group(0) @binding(8) var hit_t: texture_2d<f32>;
 @group(0) @binding(9) var<storage, read_write> out_image: array<vec4<f32>>;
+// The sky behind the scene, per pixel (airlight_gpu::sky), where `sky_background` is set.
+@group(0) @binding(15) var<storage, read> background_image: array<vec4<f32>>;
 
 fn max3(v: vec3<f32>) -> f32 {
     return max(v.x, max(v.y, v.z));
@@ -82,7 +84,9 @@ fn pixel_ray(pixel: vec2<u32>) -> PixelRay {
     } else {
         var inside = max(iv.y - iv.x, 0.0);
         if medium.bounds_min.w == 0.0 { inside = 1e30; }
-        radiance = params.background.xyz * select(exp(-medium.sigma_t.xyz * inside), vec3<f32>(1.0), medium.sigma_t.xyz == vec3<f32>(0.0));
+        var behind = params.background.xyz;
+        if params.sky_background != 0u { behind = background_image[pixel.y * params.width + pixel.x].xyz; }
+        radiance = behind * select(exp(-medium.sigma_t.xyz * inside), vec3<f32>(1.0), medium.sigma_t.xyz == vec3<f32>(0.0));
     }
 
     return PixelRay(o, d, t0, t1, radiance);

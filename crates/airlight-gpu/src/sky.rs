@@ -47,6 +47,8 @@ pub struct SkySettings {
     pub table_slabs: bool,
     /// Sampling spheres, used when the camera is above the atmosphere.
     pub spheres: u32,
+    /// Planes or spheres; `Auto` (default): planes inside the atmosphere, spheres above it.
+    pub layers: Layers,
     /// Growth `c` of the spheres' altitudes, `h_k = (top - bottom) (e^{c k/n} - 1) / (e^c - 1)`.
     pub sphere_spacing: f32,
 }
@@ -60,8 +62,17 @@ impl Default for SkySettings {
             table_slabs: false,
             spheres: 64,
             sphere_spacing: 6.0,
+            layers: Layers::Auto,
         }
     }
+}
+
+/// What cuts the view rays into slabs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layers {
+    Auto,
+    Planes,
+    Spheres,
 }
 
 /// Which pipeline draws the planes.
@@ -396,6 +407,12 @@ impl<'g> SkyRenderer<'g> {
         image
     }
 
+    /// The image buffer (`vec4<f32>` per pixel, row-major, rows padded to 256 bytes for the
+    /// planes pipeline), e.g. as the background of the light beams under this sky.
+    pub fn image_buffer(&self) -> &wgpu::Buffer {
+        &self.out
+    }
+
     /// The column-density table as built on the GPU (row-major in x_r; xyz = N_R, N_M, N_O).
     pub fn columns(&self) -> Vec<[f32; 4]> {
         bytemuck::cast_slice(&read_buffer(self.gpu, &self.columns)).to_vec()
@@ -425,10 +442,15 @@ fn sky_params(scene: &Scene, atm: &Atmosphere, sun: &Sun, s: &SkySettings) -> Sk
     // distance times the cosine of the half diagonal of the view), and are spaced nearly
     // uniformly: the dense air lies at the far side of the shell, not next to the camera.
     let outside = p.length() > atm.top_radius;
+    let spheres = match s.layers {
+        Layers::Auto => outside,
+        Layers::Planes => false,
+        Layers::Spheres => true,
+    };
     let half_diagonal = (tan * (1.0 + aspect * aspect).sqrt()).atan();
     let z_min = if outside { (p.length() - atm.top_radius) * half_diagonal.cos() } else { 0.0 };
     // Above the atmosphere: sampling spheres, spaced by altitude with growth `sphere_spacing`.
-    let spacing = if outside { s.sphere_spacing } else { s.spacing };
+    let spacing = if spheres { s.sphere_spacing } else { s.spacing };
     let omega = 2.0 * std::f64::consts::PI * (1.0 - sun.angular_radius.cos());
     SkyParams {
         cam_forward: v4(frame.forward, 0.0),
@@ -446,7 +468,7 @@ fn sky_params(scene: &Scene, atm: &Atmosphere, sun: &Sun, s: &SkySettings) -> Sk
         top: atm.top_radius as f32,
         width: cam.width,
         height: cam.height,
-        n_planes: if outside { s.spheres.max(1) } else { s.planes.max(1) },
+        n_planes: if spheres { s.spheres.max(1) } else { s.planes.max(1) },
         nx_mu: s.table[0].max(2),
         nx_r: s.table[1].max(2),
         mie_model: crate::q_table::phase_model(&atm.mie.phase),
@@ -454,7 +476,7 @@ fn sky_params(scene: &Scene, atm: &Atmosphere, sun: &Sun, s: &SkySettings) -> Sk
         spacing,
         z_min: z_min as f32,
         table_slabs: u32::from(s.table_slabs),
-        spheres: u32::from(outside),
+        spheres: u32::from(spheres),
         _pad: [0; 3],
     }
 }

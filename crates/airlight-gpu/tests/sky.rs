@@ -7,7 +7,7 @@ use airlight_core::image::HdrImage;
 use airlight_core::metrics::{compare, ErrorStats};
 use airlight_core::reference::Reference;
 use airlight_core::scene::{parse, Scene};
-use airlight_gpu::sky::{render, SkyPipeline, SkyRenderer, SkySettings};
+use airlight_gpu::sky::{render, Layers, SkyPipeline, SkyRenderer, SkySettings};
 use airlight_gpu::Gpu;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -123,4 +123,62 @@ fn planes_and_fused_skies_agree() {
         let e = stats(&format!("sky {name}: blended layers vs fused"), &planes, &fused);
         assert!(e.pixels > 300 && e.max < 1e-3, "{e:?}");
     }
+}
+
+/// A camera rising from the ground to 40 000 km, looking at the horizon: every frame within
+/// 1 % (inside the air) or 2 % (above it) of the reference, none black, and planes and spheres
+/// agree where the renderer switches from one to the other (the top of the atmosphere), so the
+/// switch cannot pop by more than that.
+#[test]
+fn rising_camera_has_no_black_frames_or_pops() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
+    let scene_at = |altitude: f64| {
+        // Look at the horizon point of the altitude, from above the origin.
+        let r = 6_360_000.0 + altitude;
+        let dip = (6_360_000.0 / r).acos();
+        let look = [0.0, altitude - 1000.0 * dip.sin(), -1000.0 * dip.cos()];
+        let text = format!(
+            "[camera]\nposition = [0.0, {altitude}, 0.0]\nlook_at = [{}, {}, {}]\nfov_y_deg = 60.0\nwidth = 36\nheight = 24\n\
+             [atmosphere]\npreset = \"earth\"\n[sun]\nelevation_deg = 25.0\nazimuth_deg = 30.0\n",
+            look[0], look[1], look[2]
+        );
+        parse(&path, &text).unwrap_or_else(|e| panic!("{e}"))
+    };
+    for altitude in [2.0, 1_000.0, 30_000.0, 59_000.0, 61_000.0, 400_000.0, 12_000_000.0, 40_000_000.0] {
+        let scene = scene_at(altitude);
+        let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
+        let image = render(&gpu, &scene, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+        let e = stats(&format!("rising camera at {altitude} m"), &image, &reference);
+        assert!(image.pixels.iter().any(|p| p.max_element() > 0.0), "a black frame at {altitude} m");
+        let limit = if altitude < 60_000.0 { 1e-2 } else { 2e-2 };
+        assert!(e.relative_rmse < limit, "{altitude} m: {e:?}");
+    }
+    // Just below the top: planes (what the renderer uses) against spheres.
+    let scene = scene_at(59_000.0);
+    let planes =
+        render(&gpu, &scene, &SkySettings { layers: Layers::Planes, ..Default::default() }, SkyPipeline::Fused)
+            .unwrap();
+    let spheres =
+        render(&gpu, &scene, &SkySettings { layers: Layers::Spheres, ..Default::default() }, SkyPipeline::Fused)
+            .unwrap();
+    let e = stats("at 59 km: spheres against planes", &spheres, &planes);
+    assert!(e.relative_rmse < 1e-2, "{e:?}");
+}
+
+/// Sun shafts under the sky (the bundled `sky-shafts`, at 60 x 40): the light beams of the sun,
+/// attenuated by the air above, in a ground haze with buildings, in front of the GPU sky.
+#[test]
+fn sun_shafts_under_the_sky_against_the_reference() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/sky-shafts.toml");
+    let mut scene = airlight_core::scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scene.lights.len(), 1, "the sun is the scene's one light");
+    scene.camera.width = 60;
+    scene.camera.height = 40;
+    let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
+    let image =
+        airlight_gpu::beams::render(&gpu, &scene, &Default::default(), airlight_gpu::beams::Kernel::Dobashi2002).image;
+    let e = stats("sun shafts under the sky, 60 x 40", &image, &reference);
+    assert!(e.pixels > 1500 && e.relative_rmse < 3e-2, "{e:?}");
 }

@@ -52,6 +52,27 @@ pub enum BenchWhat {
         #[arg(long)]
         plot: Option<PathBuf>,
     },
+    /// The sky: GPU time and error against the number of planes (or sampling spheres, for a
+    /// camera above the atmosphere), for the fused and the blended-layers pipelines.
+    Sky {
+        /// Scene file with an [atmosphere] (TOML).
+        scene: PathBuf,
+        /// The reference image (EXR); rendered when absent.
+        #[arg(long)]
+        reference: Option<PathBuf>,
+        /// Plane (or sphere) counts to sweep.
+        #[arg(long, value_delimiter = ',', default_values_t = vec![10, 30, 100, 300])]
+        planes: Vec<u32>,
+        /// Timed frames per configuration (after one warm-up frame).
+        #[arg(long, default_value_t = 5)]
+        frames: usize,
+        /// Write the sweep as JSON too.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Plot the relative RMSE against GPU time into this PNG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// Time and convergence of the CPU reference renderer.
     Reference {
         /// Scene file (TOML).
@@ -75,6 +96,9 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
     match a.what {
         BenchWhat::Reference { scene, tolerances, truth, truth_refine, json } => {
             reference(scene, tolerances, truth, truth_refine, json)
+        }
+        BenchWhat::Sky { scene, reference, planes, frames, json, plot } => {
+            sky(scene, reference, planes, frames, json, plot)
         }
         BenchWhat::Beams { scene, reference, planes, steps, epsilons, frames, json, plot } => {
             beams(scene, reference, Sweep { planes, steps, epsilons }, frames, json, plot)
@@ -218,6 +242,105 @@ fn beams(
             gpu.adapter_name()
         );
         crate::plot::error_vs_time(&path, &title, "99th-percentile relative error", &series).map_err(Failure::Other)?;
+    }
+    Ok(())
+}
+
+fn sky(
+    scene: PathBuf,
+    reference: Option<PathBuf>,
+    planes: Vec<u32>,
+    frames: usize,
+    json: Option<PathBuf>,
+    plot: Option<PathBuf>,
+) -> Result<(), Failure> {
+    use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings};
+    let s = load_scene(&scene)?;
+    if s.atmosphere.is_none() {
+        return Err(Failure::Other(format!("{}: the scene has no [atmosphere]", scene.display())));
+    }
+    let reference = match reference {
+        Some(p) => {
+            airlight_core::image::HdrImage::read_exr(&p).map_err(|e| Failure::Other(format!("{}: {e}", p.display())))?
+        }
+        None => render_reference(&s, s.render.tolerance, 1, "reference")?.image,
+    };
+    let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
+    let mut pipelines = vec![("fused", SkyPipeline::Fused)];
+    if gpu.features.contains(airlight_gpu::wgpu::Features::DUAL_SOURCE_BLENDING) {
+        pipelines.push(("planes (dual-source blending)", SkyPipeline::Planes));
+    }
+    let mut points: Vec<(&str, u32, f64, airlight_core::metrics::ErrorStats)> = Vec::new();
+    for &(name, pipeline) in &pipelines {
+        for &n in &planes {
+            if crate::CANCEL.load(std::sync::atomic::Ordering::Relaxed) {
+                return Err(Failure::Cancelled);
+            }
+            let settings = SkySettings { planes: n, spheres: n, ..Default::default() };
+            let r = SkyRenderer::new(&gpu, &s, &settings, pipeline).map_err(Failure::Other)?;
+            r.frame();
+            let mut ms = Vec::new();
+            for _ in 0..frames.max(1) {
+                let start = std::time::Instant::now();
+                ms.push(r.frame().unwrap_or_else(|| start.elapsed().as_secs_f64() * 1e3));
+            }
+            let e = compare(&r.image(), &reference);
+            eprintln!("{name} {n}: {:.2} ms, RMSE {:.2e}", median(ms.clone()), e.relative_rmse);
+            points.push((name, n, median(ms), e));
+        }
+    }
+    let outside = s.camera.position.distance(s.atmosphere.unwrap().center()) > s.atmosphere.unwrap().top_radius;
+    let layer = if outside { "spheres" } else { "planes" };
+    println!(
+        "sky on {} ({}x{}) on {}; median GPU time of {frames} frames; layers: {layer}\n",
+        scene.display(),
+        s.camera.width,
+        s.camera.height,
+        gpu.adapter_name()
+    );
+    println!("| pipeline | {layer} | GPU time (ms) | rel. RMSE | p99 rel. error | max |\n|---|---|---|---|---|---|");
+    for (name, n, ms, e) in &points {
+        println!("| {name} | {n} | {ms:.2} | {:.2e} | {:.2e} | {:.2e} |", e.relative_rmse, e.p99, e.max);
+    }
+    if let Some(path) = json {
+        let body: Vec<String> = points
+            .iter()
+            .map(|(name, n, ms, e)| {
+                format!(
+                    "{{\"pipeline\": {name:?}, \"{layer}\": {n}, \"ms\": {ms:.4}, \"rmse\": {:e}, \"p99\": {:e}, \"max\": {:e}}}",
+                    e.relative_rmse, e.p99, e.max
+                )
+            })
+            .collect();
+        let text = format!(
+            "{{\"scene\": {:?}, \"adapter\": {:?}, \"frames\": {frames}, \"points\": [\n  {}\n]}}\n",
+            scene.display().to_string(),
+            gpu.adapter_name(),
+            body.join(",\n  ")
+        );
+        airlight_core::image::atomic_write(&path, |tmp| std::fs::write(tmp, &text))
+            .map_err(|e| Failure::Other(format!("{}: cannot write: {e}", path.display())))?;
+    }
+    if let Some(path) = plot {
+        let series: Vec<crate::plot::Series> = pipelines
+            .iter()
+            .map(|(name, _)| crate::plot::Series {
+                name: format!("{name}, {layer}"),
+                points: points
+                    .iter()
+                    .filter(|p| p.0 == *name)
+                    .map(|p| (p.2, p.3.relative_rmse, p.1.to_string()))
+                    .collect(),
+            })
+            .collect();
+        let title = format!(
+            "{} {}x{} on {}",
+            scene.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+            s.camera.width,
+            s.camera.height,
+            gpu.adapter_name()
+        );
+        crate::plot::error_vs_time(&path, &title, "relative RMSE", &series).map_err(Failure::Other)?;
     }
     Ok(())
 }

@@ -93,11 +93,13 @@ pub fn gpu_method(
     Ok((settings, kernel))
 }
 
-/// A prepared GPU render of either kind of scene: light beams, or the sky of an atmosphere
-/// (`dobashi2002` is the fused sky, `dobashi2002-planes` the blended planes).
+/// A prepared GPU render of any kind of scene: light beams; the sky of an atmosphere
+/// (`dobashi2002` is the fused sky, `dobashi2002-planes` the blended layers); or sun shafts,
+/// the beams of the sun under the fused sky.
 pub enum GpuRenderer<'g> {
     Beams(airlight_gpu::beams::Renderer<'g>),
     Sky(airlight_gpu::sky::SkyRenderer<'g>),
+    Shafts(airlight_gpu::sky::SkyRenderer<'g>, airlight_gpu::beams::Renderer<'g>),
 }
 
 impl<'g> GpuRenderer<'g> {
@@ -109,7 +111,8 @@ impl<'g> GpuRenderer<'g> {
         a: &GpuArgs,
     ) -> Result<Self, Failure> {
         use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings};
-        if scene.atmosphere.is_some() {
+        let sky_only = scene.atmosphere.is_some() && scene.lights.is_empty();
+        if sky_only {
             let pipeline = match method {
                 "dobashi2002" => SkyPipeline::Fused,
                 "dobashi2002-planes" => SkyPipeline::Planes,
@@ -126,6 +129,13 @@ impl<'g> GpuRenderer<'g> {
         }
         let (settings, kernel) = gpu_method(method, a)?;
         kernel.check(gpu).map_err(Failure::Other)?;
+        if scene.atmosphere.is_some() {
+            let sky =
+                SkyRenderer::new(gpu, scene, &SkySettings::default(), SkyPipeline::Fused).map_err(Failure::Other)?;
+            let beams =
+                airlight_gpu::beams::Renderer::with_sky(gpu, scene, &settings, kernel, Some(sky.image_buffer()));
+            return Ok(GpuRenderer::Shafts(sky, beams));
+        }
         Ok(GpuRenderer::Beams(airlight_gpu::beams::Renderer::new(gpu, scene, &settings, kernel)))
     }
 
@@ -134,12 +144,13 @@ impl<'g> GpuRenderer<'g> {
         match self {
             GpuRenderer::Beams(r) => r.frame(),
             GpuRenderer::Sky(r) => r.frame(),
+            GpuRenderer::Shafts(sky, beams) => Some(sky.frame()? + beams.frame()?),
         }
     }
 
     pub fn image(&self) -> airlight_core::image::HdrImage {
         match self {
-            GpuRenderer::Beams(r) => r.image(),
+            GpuRenderer::Beams(r) | GpuRenderer::Shafts(_, r) => r.image(),
             GpuRenderer::Sky(r) => r.image(),
         }
     }

@@ -41,6 +41,8 @@ pub fn error_vs_time(path: &Path, title: &str, y_label: &str, series: &[Series])
             .map_err(|e| err(&e))?;
         chart
             .configure_mesh()
+            .x_labels(6)
+            .x_label_formatter(&|x| format!("{x:.3}").trim_end_matches('0').trim_end_matches('.').to_string())
             .x_desc("GPU time per frame (ms)")
             .y_desc(y_label)
             .label_style(("sans-serif", 14))
@@ -63,6 +65,7 @@ pub fn error_vs_time(path: &Path, title: &str, y_label: &str, series: &[Series])
         }
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
             .border_style(BLACK)
             .background_style(WHITE.mix(0.8))
             .label_font(("sans-serif", 14))

@@ -1,13 +1,14 @@
 //! The CPU reference for the atmosphere: single scattering along a view ray.
 //!
 //! For a view ray `x(t) = o + t d` through the shell (`[t0, t1]`, ending on the ground or at
-//! the top), with `s` towards the sun and `μ = -s·(-d) = s·d`... the phase angle's cosine taken
-//! between the sun's direction of travel `-s` and the direction towards the viewer `-d`, i.e.
-//! `cos = s·d`:
+//! the top), `s` towards the sun, and the phase angle's cosine taken between the sun's
+//! direction of travel `-s` and the direction towards the viewer `-d`, i.e. `cos = s·d`:
 //!
-//!     L = ∫_{t0}^{t1} T(o, x) Σ_i β_i(h) p_i(cos) T_sun(x) E dt
-//!         + T(o, x_g) (albedo/π) E T_sun(x_g) max(0, n·s)        when the ray ends on the ground
-//!         + T(o, ∞) L_disc                                       when it sees the sun's disc
+//! ```text
+//! L = ∫_{t0}^{t1} T(o, x) Σ_i β_i(h) p_i(cos) T_sun(x) E dt
+//!     + T(o, x_g) (albedo/π) E T_sun(x_g) max(0, n·s)        when the ray ends on the ground
+//!     + T(o, ∞) L_disc                                       when it sees the sun's disc
+//! ```
 //!
 //! `T(o, x) = exp(-∫ σ_t)` along the view ray, `T_sun(x)` the transmittance from x to the sun (0
 //! in the planet's shadow), `E` the sun's irradiance at the top. The outer integral is globally

@@ -76,11 +76,13 @@ impl<'a> Reference<'a> {
 
     /// Renders every pixel in parallel. `progress` is called with the number of rows done;
     /// `cancel` stops the render (returns [`Cancelled`]) when set.
-    /// One pixel's ray: the atmosphere's single scattering when the scene has one, else the
-    /// medium, lights and surfaces.
+    /// One pixel's ray: the atmosphere's single scattering when the scene is a sky alone, else
+    /// the medium, lights and surfaces (before the sky, if any).
     fn pixel(&self, o: glam::DVec3, d: glam::DVec3) -> PixelRadiance {
         match (&self.scene.atmosphere, &self.scene.sun) {
-            (Some(atm), Some(sun)) => {
+            // The sky alone; with a medium or objects under it (sun shafts), the beams with the
+            // sky as their background.
+            (Some(atm), Some(sun)) if self.scene.lights.is_empty() => {
                 let (radiance, converged) = crate::atmosphere::sky::radiance(atm, sun, o, d, self.tolerance.relative);
                 PixelRadiance { radiance, scattered: radiance, converged, intervals: 0 }
             }

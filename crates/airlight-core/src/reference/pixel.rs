@@ -54,7 +54,7 @@ impl Reference<'_> {
                 // exp(-σ ∞) is 0 for σ > 0 and 1 for σ = 0, channel by channel.
                 let tr = |sigma: f64| if sigma == 0.0 { 1.0 } else { (-sigma * inside).exp() };
                 let s = medium.sigma_t;
-                scene.background * Rgb::new(tr(s.x), tr(s.y), tr(s.z))
+                self.background(o, d) * Rgb::new(tr(s.x), tr(s.y), tr(s.z))
             }
         };
 
@@ -151,6 +151,15 @@ impl Reference<'_> {
         };
         let r = integrate_sum(&mut integrand, &pieces, &self.tolerance, known);
         PixelRadiance { radiance: known + r.value, scattered: r.value, converged: r.converged, intervals: r.intervals }
+    }
+
+    /// What a ray that leaves the scene sees: the sky of the scene's atmosphere (its single
+    /// scattering, the planet's ground and the sun's disc), or the uniform background.
+    pub fn background(&self, o: DVec3, d: DVec3) -> Rgb {
+        match (&self.scene.atmosphere, &self.scene.sun) {
+            (Some(atm), Some(sun)) => crate::atmosphere::sky::radiance(atm, sun, o, d, self.tolerance.relative).0,
+            _ => self.scene.background,
+        }
     }
 
     /// Lambertian radiance leaving the surface point `x` towards `-d`:

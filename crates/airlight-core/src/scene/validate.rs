@@ -170,19 +170,24 @@ impl Validator<'_> {
             Some(s) => Some(self.sun(s)?),
             None => None,
         };
-        if atmosphere.is_some() {
-            if sun.is_none() {
+        if let Some(atm) = &atmosphere {
+            let Some(sun) = &sun else {
                 return Err(self.err("sun", "is required with [atmosphere]"));
+            };
+            if !lights.is_empty() {
+                return Err(self.err("lights", "cannot be combined with [atmosphere]: the sun is its light"));
             }
-            for (field, present) in
-                [("medium", raw.medium.is_some()), ("lights", !lights.is_empty()), ("objects", !objects.is_empty())]
-            {
-                if present {
-                    return Err(self.err(
-                        field,
-                        "cannot be combined with [atmosphere] yet (sun shafts under the sky are not built); render the atmosphere alone",
-                    ));
-                }
+            // Sun shafts: with a medium (haze) or objects under the sky, the sun shines on them
+            // as a directional light, attenuated by the air between the top of the atmosphere
+            // and the scene (g_l at the medium's centre, or the camera).
+            if raw.medium.is_some() || !objects.is_empty() {
+                let at = medium.bounds.map_or(camera.position, |b| b.center());
+                let towards = -sun.direction;
+                lights.push(Light::Directional {
+                    frame: LightFrame::new(towards, default_up(towards)),
+                    irradiance: sun.irradiance * atm.transmittance_to_sun(at, sun.direction),
+                    light_map: None,
+                });
             }
         } else if sun.is_some() {
             return Err(self.err("sun", "needs an [atmosphere] to shine through"));
