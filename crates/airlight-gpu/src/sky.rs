@@ -18,7 +18,10 @@
 //! spheres* (the paper's view of the Earth from space), spaced by altitude, dense near the
 //! ground; the same slab and the same compositing serve both.
 //!
-//! Limits: single scattering; the switch from planes to spheres happens at the top of the
+//! Multiple scattering (beyond the paper, off unless the scene's `multiple_scattering` is set)
+//! adds `σ_s Ψ_ms` per slab from Hillaire (2020)'s table, the same one the CPU reference uses.
+//!
+//! Limits: the switch from planes to spheres happens at the top of the
 //! atmosphere (both are within 1 % of the reference there, so a rising camera sees at most that
 //! step); no objects or sun shafts.
 
@@ -109,7 +112,8 @@ struct SkyParams {
     z_min: f32,
     table_slabs: u32,
     spheres: u32,
-    _pad: [u32; 3],
+    multiple: u32,
+    _pad: [u32; 2],
 }
 
 fn v4(v: DVec3, w: f64) -> [f32; 4] {
@@ -138,6 +142,7 @@ pub struct SkyRenderer<'g> {
     padded_row: u64,
     timing: Option<(wgpu::QuerySet, wgpu::Buffer)>,
     _params: wgpu::Buffer,
+    _ms: wgpu::Buffer,
 }
 
 impl<'g> SkyRenderer<'g> {
@@ -168,6 +173,21 @@ impl<'g> SkyRenderer<'g> {
             size: 16 * texels,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
+        });
+        // Multiple scattering's table (built on the CPU; one zero texel when off).
+        let ms: Vec<[f32; 4]> = if atm.multiple_scattering {
+            airlight_core::atmosphere::multiple::MultipleScattering::build(atm)
+                .psi
+                .iter()
+                .map(|p| [p.x as f32, p.y as f32, p.z as f32, 0.0])
+                .collect()
+        } else {
+            vec![[0.0; 4]]
+        };
+        let ms_table = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("multiple scattering"),
+            contents: bytemuck::cast_slice(&ms),
+            usage: wgpu::BufferUsages::STORAGE,
         });
         let source = format!("{}\n{}", include_str!("physics.wgsl"), include_str!("sky/sky.wgsl"));
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -229,6 +249,7 @@ impl<'g> SkyRenderer<'g> {
                         wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 1, resource: columns.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 2, resource: out.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 3, resource: ms_table.as_entire_binding() },
                     ],
                 });
                 Pass::Fused { pipeline: p, bind }
@@ -287,6 +308,7 @@ impl<'g> SkyRenderer<'g> {
                     entries: &[
                         wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
                         wgpu::BindGroupEntry { binding: 1, resource: columns.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 3, resource: ms_table.as_entire_binding() },
                     ],
                 });
                 Pass::Planes { pipeline: p, bind, target }
@@ -317,6 +339,7 @@ impl<'g> SkyRenderer<'g> {
             padded_row,
             timing,
             _params: params_buffer,
+            _ms: ms_table,
         })
     }
 
@@ -477,6 +500,7 @@ fn sky_params(scene: &Scene, atm: &Atmosphere, sun: &Sun, s: &SkySettings) -> Sk
         z_min: z_min as f32,
         table_slabs: u32::from(s.table_slabs),
         spheres: u32::from(spheres),
-        _pad: [0; 3],
+        multiple: u32::from(atm.multiple_scattering),
+        _pad: [0; 2],
     }
 }

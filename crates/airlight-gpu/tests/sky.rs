@@ -182,3 +182,28 @@ fn sun_shafts_under_the_sky_against_the_reference() {
     let e = stats("sun shafts under the sky, 60 x 40", &image, &reference);
     assert!(e.pixels > 1500 && e.relative_rmse < 3e-2, "{e:?}");
 }
+
+/// Multiple scattering (off by default): the GPU sky with Hillaire's table against the CPU
+/// reference with the same table, at sunset and in twilight, where it matters most; and it
+/// only ever adds light.
+#[test]
+fn multiple_scattering_against_the_reference() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    for elevation in [5.0, -2.0] {
+        let single = sky_scene(elevation, 48, 32);
+        let mut scene = single.clone();
+        scene.atmosphere.as_mut().unwrap().multiple_scattering = true;
+        let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
+        let image = render(&gpu, &scene, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+        let e = stats(&format!("multiple scattering, sun {elevation}°"), &image, &reference);
+        assert!(e.relative_rmse < 1e-2, "{e:?}");
+        let plain = render(&gpu, &single, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+        let gain: Vec<f64> = image.pixels.iter().zip(&plain.pixels).map(|(m, p)| (*m - *p).min_element()).collect();
+        assert!(gain.iter().all(|g| *g >= -1e-9), "multiple scattering took light away");
+        let mean = |img: &HdrImage| img.pixels.iter().map(|p| p.y).sum::<f64>() / img.pixels.len() as f64;
+        eprintln!(
+            "sun {elevation}°: multiple scattering adds {:.1} % to the mean green radiance",
+            100.0 * (mean(&image) / mean(&plain) - 1.0)
+        );
+    }
+}

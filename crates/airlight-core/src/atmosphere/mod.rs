@@ -7,10 +7,12 @@
 //!   (the standard values of Bruneton 2017 and Hillaire 2020, method.md §3's table).
 //! - [`optics`]: ray geometry in the shell and optical depths (adaptive Gauss-Kronrod), tested
 //!   against the closed form of the exponential profile.
+//! - [`multiple`]: multiple scattering (off by default), Hillaire (2020)'s small table.
 //! - [`sky`]: the CPU reference: single-scattered radiance along a view ray, the lit ground
 //!   seen through the air, and the sun's disc.
 
 pub mod column_table;
+pub mod multiple;
 pub mod optics;
 pub mod profile;
 pub mod sky;

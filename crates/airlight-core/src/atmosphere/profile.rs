@@ -49,6 +49,9 @@ pub struct Atmosphere {
     pub ozone: Ozone,
     /// Lambertian reflectance of the ground.
     pub ground_albedo: Rgb,
+    /// Beyond the paper: add multiple scattering (`multiple::MultipleScattering`); default
+    /// off, since it changes the single-scattering answer.
+    pub multiple_scattering: bool,
 }
 
 /// The sun: a distant disc of uniform radiance.
@@ -100,6 +103,7 @@ impl Atmosphere {
                 half_width: 15_000.0,
             },
             ground_albedo: Rgb::splat(0.1),
+            multiple_scattering: false,
         }
     }
 

@@ -16,6 +16,7 @@
 //! the ozone tent's corners and the planet's shadow boundary; the inner optical depths are
 //! adaptive too (1e-7). Single scattering only: no light scattered more than once.
 
+use super::multiple::MultipleScattering;
 use super::{Atmosphere, Sun};
 use crate::quadrature::{integrate_sum, Tolerance};
 use crate::Rgb;
@@ -24,7 +25,17 @@ use std::f64::consts::FRAC_1_PI;
 
 /// The radiance reaching `o` along the unit direction `d`, and whether the quadrature met
 /// `tolerance` (relative).
-pub fn radiance(atm: &Atmosphere, sun: &Sun, o: DVec3, d: DVec3, tolerance: f64) -> (Rgb, bool) {
+///
+/// With `ms` (the scene's `multiple_scattering`), the view ray also gains
+/// `∫ T(o, x) σ_s(x) Ψ_ms(h, μ_s) E dt` from the table of `multiple`.
+pub fn radiance(
+    atm: &Atmosphere,
+    sun: &Sun,
+    ms: Option<&MultipleScattering>,
+    o: DVec3,
+    d: DVec3,
+    tolerance: f64,
+) -> (Rgb, bool) {
     let s = sun.direction;
     let Some((t0, t1)) = atm.shell_interval(o, d) else {
         // Outside the air, looking past it: only the sun's disc (space is black).
@@ -63,11 +74,16 @@ pub fn radiance(atm: &Atmosphere, sun: &Sun, o: DVec3, d: DVec3, tolerance: f64)
         let x = o + t * d;
         let h = atm.altitude(x);
         let sun_t = atm.transmittance_to_sun(x, s);
-        if sun_t == Rgb::ZERO {
+        let multiple = ms.map(|m| {
+            let mu_s = (x - atm.center()).normalize().dot(s);
+            (atm.rayleigh.scattering * atm.rayleigh_density(h) + atm.mie.scattering * atm.mie_density(h))
+                * m.psi(h, mu_s)
+        });
+        if sun_t == Rgb::ZERO && multiple.is_none() {
             return Rgb::ZERO;
         }
         let view_t = (-atm.optical_depth(o, d, t0, t)).exp();
-        view_t * atm.scattering_phase(h, cos) * sun_t * sun.irradiance
+        view_t * (atm.scattering_phase(h, cos) * sun_t + multiple.unwrap_or(Rgb::ZERO)) * sun.irradiance
     };
     let tol = Tolerance { relative: tolerance, absolute: 1e-12, max_intervals: 4000 };
     let r = integrate_sum(&mut f, &pieces, &tol, known);
@@ -88,7 +104,7 @@ mod tests {
         let sun = Atmosphere::earth_sun(Sun::direction_from(30.0, 0.0));
         let o = DVec3::new(0.0, 1.0, 0.0);
         let d = DVec3::Y;
-        let (l, ok) = radiance(&atm, &sun, o, d, 1e-6);
+        let (l, ok) = radiance(&atm, &sun, None, o, d, 1e-6);
         assert!(ok);
         let (t0, t1) = atm.shell_interval(o, d).unwrap();
         let cos = sun.direction.dot(d);
@@ -126,10 +142,10 @@ mod tests {
         let sun = Atmosphere::earth_sun(Sun::direction_from(20.0, 0.0));
         let o = DVec3::new(0.0, 2.0, 0.0);
         // Looking at the sun: the attenuated disc dominates.
-        let (disc, _) = radiance(&atm, &sun, o, sun.direction, 1e-4);
+        let (disc, _) = radiance(&atm, &sun, None, o, sun.direction, 1e-4);
         assert!(disc.min_element() > 1e3, "{disc}");
         // Looking down: the lit ground, albedo/π E T cos θ, attenuated, plus a little air.
-        let (ground, _) = radiance(&atm, &sun, o, DVec3::NEG_Y, 1e-4);
+        let (ground, _) = radiance(&atm, &sun, None, o, DVec3::NEG_Y, 1e-4);
         let bare = atm.ground_albedo
             * FRAC_1_PI
             * sun.irradiance
@@ -138,12 +154,12 @@ mod tests {
         assert!(((ground - bare) / bare).abs().max_element() < 1e-3, "{ground} vs {bare}");
         // From deep space, looking away from the planet and the sun: black.
         let far = DVec3::new(0.0, 12_000_000.0, 0.0);
-        let (space, _) = radiance(&atm, &sun, far, DVec3::Y, 1e-4);
+        let (space, _) = radiance(&atm, &sun, None, far, DVec3::Y, 1e-4);
         assert_eq!(space, Rgb::ZERO);
         // From deep space, looking at the lit limb: the air glows.
         let limb_point = atm.center() + DVec3::new(0.0, 0.0, -(atm.bottom_radius + 20_000.0));
         let limb_dir = (limb_point - far).normalize();
-        let (limb, ok) = radiance(&atm, &sun, far, limb_dir, 1e-4);
+        let (limb, ok) = radiance(&atm, &sun, None, far, limb_dir, 1e-4);
         assert!(ok && limb.max_element() > 0.0);
     }
 }

@@ -46,6 +46,8 @@ pub struct Reference<'a> {
     /// (default 1). A render with `refine > 1` is a differently discretised answer of the same
     /// integral: the benchmark uses it as the truth to measure convergence against.
     pub refine: usize,
+    /// The multiple-scattering table of the scene's atmosphere, when it asks for one.
+    pub multiple: Option<crate::atmosphere::multiple::MultipleScattering>,
 }
 
 /// What a render produced.
@@ -71,7 +73,11 @@ impl<'a> Reference<'a> {
         let geometry = scene.geometry();
         let volumes = scene.lights.iter().map(|l| ShadowVolumes::new(l.origin(), &geometry.primitives)).collect();
         let tolerance = Tolerance { relative: relative_tolerance, absolute: 1e-12, max_intervals: 20_000 };
-        Reference { scene, geometry, volumes, tolerance, refine: 1 }
+        let multiple = scene
+            .atmosphere
+            .filter(|a| a.multiple_scattering)
+            .map(|a| crate::atmosphere::multiple::MultipleScattering::build(&a));
+        Reference { scene, geometry, volumes, tolerance, refine: 1, multiple }
     }
 
     /// Renders every pixel in parallel. `progress` is called with the number of rows done;
@@ -83,7 +89,8 @@ impl<'a> Reference<'a> {
             // The sky alone; with a medium or objects under it (sun shafts), the beams with the
             // sky as their background.
             (Some(atm), Some(sun)) if self.scene.lights.is_empty() => {
-                let (radiance, converged) = crate::atmosphere::sky::radiance(atm, sun, o, d, self.tolerance.relative);
+                let (radiance, converged) =
+                    crate::atmosphere::sky::radiance(atm, sun, self.multiple.as_ref(), o, d, self.tolerance.relative);
                 PixelRadiance { radiance, scattered: radiance, converged, intervals: 0 }
             }
             _ => self.radiance(o, d),

@@ -157,7 +157,9 @@ impl Reference<'_> {
     /// scattering, the planet's ground and the sun's disc), or the uniform background.
     pub fn background(&self, o: DVec3, d: DVec3) -> Rgb {
         match (&self.scene.atmosphere, &self.scene.sun) {
-            (Some(atm), Some(sun)) => crate::atmosphere::sky::radiance(atm, sun, o, d, self.tolerance.relative).0,
+            (Some(atm), Some(sun)) => {
+                crate::atmosphere::sky::radiance(atm, sun, self.multiple.as_ref(), o, d, self.tolerance.relative).0
+            }
             _ => self.scene.background,
         }
     }

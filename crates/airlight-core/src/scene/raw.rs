@@ -118,6 +118,7 @@ pub struct RawAtmosphere {
     pub mie: Option<RawMie>,
     pub ozone: Option<RawOzone>,
     pub ground_albedo: Option<V3>,
+    pub multiple_scattering: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]

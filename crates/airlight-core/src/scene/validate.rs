@@ -422,7 +422,15 @@ impl Validator<'_> {
             Some(v) => self.unit_interval("atmosphere.ground_albedo", v)?,
             None => self.required("atmosphere.ground_albedo", base.map(|b| b.ground_albedo), what)?,
         };
-        Ok(Atmosphere { bottom_radius, top_radius, rayleigh, mie, ozone, ground_albedo })
+        Ok(Atmosphere {
+            bottom_radius,
+            top_radius,
+            rayleigh,
+            mie,
+            ozone,
+            ground_albedo,
+            multiple_scattering: a.multiple_scattering.unwrap_or(false),
+        })
     }
 
     /// `[sun]`: position in the sky of the origin, and the Earth's irradiance and size unless

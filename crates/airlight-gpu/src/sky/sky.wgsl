@@ -35,7 +35,7 @@ struct SkyParams {
     z_min: f32,
     table_slabs: u32,
     spheres: u32,              // 1: sampling spheres (n_planes of them) instead of planes
-    _p0: u32,
+    multiple: u32,             // 1: add multiple scattering from `ms_table` (Hillaire 2020)
     _p1: u32,
     _p2: u32,          // 1: R and dg_v from table differences (the paper's textures);
                                // 0: R by 3-point Gauss-Legendre of the densities (ours)
@@ -43,6 +43,22 @@ struct SkyParams {
 
 @group(0) @binding(0) var<uniform> sky: SkyParams;
 @group(0) @binding(1) var<storage, read_write> columns: array<vec4<f32>>;
+// Ψ_ms per unit irradiance, 32 x 32, row-major in h (airlight_core::atmosphere::multiple).
+@group(0) @binding(3) var<storage, read> ms_table: array<vec4<f32>>;
+
+// MultipleScattering::psi: bilinear, linear in μ_s over [-1, 1] and in h.
+fn ms_psi(h: f32, mu_s: f32) -> vec3<f32> {
+    let n = 32u;
+    let fx = clamp((mu_s + 1.0) * 0.5, 0.0, 1.0) * f32(n - 1u);
+    let fy = clamp(h / (sky.top - sky.bottom) * f32(n) - 0.01, 0.0, f32(n - 1u));
+    let i0 = min(u32(fx), n - 2u);
+    let j0 = min(u32(fy), n - 2u);
+    let tx = fx - f32(i0);
+    let ty = fy - f32(j0);
+    let a = mix(ms_table[j0 * n + i0].xyz, ms_table[j0 * n + i0 + 1u].xyz, tx);
+    let b = mix(ms_table[(j0 + 1u) * n + i0].xyz, ms_table[(j0 + 1u) * n + i0 + 1u].xyz, tx);
+    return mix(a, b, ty);
+}
 
 fn h_span() -> f32 {
     return sqrt((sky.top - sky.bottom) * (sky.top + sky.bottom));
@@ -303,7 +319,14 @@ fn slab(ray: SkyRay, k: u32) -> Slab {
     let cos = dot(sky.sun.xyz, ray.d);
     let phase = sky.rayleigh.xyz * (r.x * 3.0 / (16.0 * PI) * (1.0 + cos * cos))
         + sky.mie_s.xyz * (r.y * phase_eval(sky.mie_model, sky.mie_t.w, cos));
-    out.s = sky.sun_irradiance.xyz * phase * own * sun_transmittance(ray, 0.5 * (ta + tb));
+    let mid = 0.5 * (ta + tb);
+    var light = phase * sun_transmittance(ray, mid);
+    if sky.multiple != 0u {
+        let rho2 = rho2_at(ray, mid);
+        let mu_s = dot(sky.cam_p.xyz + mid * ray.d, sky.sun.xyz) / sqrt(rho2 + sky.bottom * sky.bottom);
+        light += (sky.rayleigh.xyz * r.x + sky.mie_s.xyz * r.y) * ms_psi(altitude(rho2), mu_s);
+    }
+    out.s = sky.sun_irradiance.xyz * light * own;
     return out;
 }
 
