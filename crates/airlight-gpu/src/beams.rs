@@ -157,6 +157,53 @@ struct MediumParams {
     _pad: [f32; 2],
 }
 
+/// The air for aerial perspective (see `beams.wgsl`'s `Air`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct AirParams {
+    sigma_t: [f32; 4],
+    rayleigh: [f32; 4],
+    mie: [f32; 4],
+    sun_dir: [f32; 4],
+    sun_e: [f32; 4],
+    ms: [f32; 4],
+}
+
+/// The air at the camera of an atmosphere scene with `aerial_perspective`, else all zero (off).
+fn air_params(scene: &Scene) -> AirParams {
+    let zero = AirParams {
+        sigma_t: [0.0; 4],
+        rayleigh: [0.0; 4],
+        mie: [0.0; 4],
+        sun_dir: [0.0; 4],
+        sun_e: [0.0; 4],
+        ms: [0.0; 4],
+    };
+    let (Some(atm), Some(sun)) = (&scene.atmosphere, &scene.sun) else { return zero };
+    if !atm.aerial_perspective {
+        return zero;
+    }
+    let x = scene.camera.position;
+    let h = atm.altitude(x);
+    let rayleigh = atm.rayleigh.scattering * atm.rayleigh_density(h);
+    let mie = atm.mie.scattering * atm.mie_density(h);
+    let ms = if atm.multiple_scattering {
+        let table = airlight_core::atmosphere::multiple::MultipleScattering::build(atm);
+        (rayleigh + mie) * table.psi(h, (x - atm.center()).normalize().dot(sun.direction)) * sun.irradiance
+    } else {
+        Rgb::ZERO
+    };
+    let c = |v: Rgb, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
+    AirParams {
+        sigma_t: c(atm.extinction(h), 1.0),
+        rayleigh: c(rayleigh, atm.mie.phase.g()),
+        mie: c(mie, phase_model(&atm.mie.phase) as f64),
+        sun_dir: c(sun.direction, 0.0),
+        sun_e: c(sun.irradiance * atm.transmittance_to_sun(x, sun.direction), 0.0),
+        ms: c(ms, 0.0),
+    }
+}
+
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct CameraUniform {
@@ -546,6 +593,11 @@ impl<'g> Renderer<'g> {
             show_sub_planes: u32::from(s.show_sub_planes),
             sky_background: u32::from(sky.is_some()),
         };
+        let air = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("air"),
+            contents: bytemuck::bytes_of(&air_params(scene)),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
         let no_sky = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("no sky"),
             size: 16,
@@ -592,6 +644,7 @@ impl<'g> Renderer<'g> {
             wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&surface_view) },
             wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::TextureView(&hit_view) },
             wgpu::BindGroupEntry { binding: 15, resource: sky.unwrap_or(&no_sky).as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 16, resource: air.as_entire_binding() },
         ];
         // dobashi2002's kernels also bind the per-slab m_k (written by `slab_rule`).
         let is_2002 = matches!(kernel, Kernel::Dobashi2002 | Kernel::Dobashi2002Planes);
@@ -646,7 +699,7 @@ impl<'g> Renderer<'g> {
                 cache: None,
             });
             let entries: Vec<wgpu::BindGroupEntry> =
-                shared.iter().filter(|e| [0, 1, 2, 5, 7, 8, 11, 15].contains(&e.binding)).cloned().collect();
+                shared.iter().filter(|e| [0, 1, 2, 5, 7, 8, 11, 15, 16].contains(&e.binding)).cloned().collect();
             let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("per-slab sub-plane rule"),
                 layout: &p.get_bind_group_layout(0),
@@ -824,6 +877,7 @@ impl<'g> Renderer<'g> {
                 slab_m,
                 lattice_fl,
                 no_sky,
+                air,
                 occluders.nodes,
                 occluders.primitives,
             ],

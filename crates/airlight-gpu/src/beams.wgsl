@@ -45,6 +45,18 @@ struct Params {
 // The sky behind the scene, per pixel (airlight_gpu::sky), where `sky_background` is set.
 @group(0) @binding(15) var<storage, read> background_image: array<vec4<f32>>;
 
+// Aerial perspective (an option of atmosphere scenes): the air at the camera's altitude,
+// uniform over the scene (its height is small against the scale heights), in closed form.
+struct Air {
+    sigma_t: vec4<f32>,    // extinction (1/m); w = 1 when on
+    rayleigh: vec4<f32>,   // Rayleigh scattering here (1/m); w = Mie g
+    mie: vec4<f32>,        // Mie scattering here; w = Mie phase model
+    sun_dir: vec4<f32>,    // unit vector to the sun
+    sun_e: vec4<f32>,      // the sun's irradiance here, E T_sun
+    ms: vec4<f32>,         // multiple scattering here, σ_s Ψ_ms E (0 when off)
+}
+@group(0) @binding(16) var<uniform> air: Air;
+
 fn max3(v: vec3<f32>) -> f32 {
     return max(v.x, max(v.y, v.z));
 }
@@ -81,6 +93,18 @@ fn pixel_ray(pixel: vec2<u32>) -> PixelRay {
     var radiance: vec3<f32>;
     if hit {
         radiance = textureLoad(surface, texel, 0).xyz * exp(-medium.sigma_t.xyz * length_inside(medium, o, o + t_hit * d));
+        if air.sigma_t.w != 0.0 {
+            // L = L_surface e^{-σ t} + S (1 - e^{-σ t}) / σ for a uniform slab of air.
+            let c = dot(air.sun_dir.xyz, d);
+            let s = air.sun_e.xyz * (air.rayleigh.xyz * (3.0 / (16.0 * PI)) * (1.0 + c * c)
+                + air.mie.xyz * phase_eval(u32(air.mie.w), air.rayleigh.w, c)) + air.ms.xyz;
+            let tr = exp(-air.sigma_t.xyz * t_hit);
+            var own = vec3<f32>(t_hit);
+            for (var k = 0; k < 3; k++) {
+                if air.sigma_t[k] * t_hit > 1e-5 { own[k] = (1.0 - tr[k]) / air.sigma_t[k]; }
+            }
+            radiance = radiance * tr + s * own;
+        }
     } else {
         var inside = max(iv.y - iv.x, 0.0);
         if medium.bounds_min.w == 0.0 { inside = 1e30; }

@@ -176,11 +176,23 @@ fn sun_shafts_under_the_sky_against_the_reference() {
     assert_eq!(scene.lights.len(), 1, "the sun is the scene's one light");
     scene.camera.width = 60;
     scene.camera.height = 40;
-    let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
-    let image =
-        airlight_gpu::beams::render(&gpu, &scene, &Default::default(), airlight_gpu::beams::Kernel::Dobashi2002).image;
-    let e = stats("sun shafts under the sky, 60 x 40", &image, &reference);
-    assert!(e.pixels > 1500 && e.relative_rmse < 3e-2, "{e:?}");
+    let mut images = Vec::new();
+    for aerial in [false, true] {
+        scene.atmosphere.as_mut().unwrap().aerial_perspective = aerial;
+        let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
+        let kernel = airlight_gpu::beams::Kernel::Dobashi2002;
+        let image = airlight_gpu::beams::render(&gpu, &scene, &Default::default(), kernel).image;
+        let e = stats(&format!("sun shafts under the sky, 60 x 40, aerial perspective {aerial}"), &image, &reference);
+        assert!(e.pixels > 1500 && e.relative_rmse < 3e-2, "{e:?}");
+        images.push((image, reference));
+    }
+    // Aerial perspective changes the surfaces, on the GPU as in the reference, alike.
+    let (gpu_change, ref_change) = (compare(&images[1].0, &images[0].0), compare(&images[1].1, &images[0].1));
+    eprintln!(
+        "aerial perspective changes pixels by up to {:.2e} (GPU), {:.2e} (reference)",
+        gpu_change.max, ref_change.max
+    );
+    assert!(ref_change.max > 1e-3 && gpu_change.max > 0.5 * ref_change.max && gpu_change.max < 2.0 * ref_change.max);
 }
 
 /// Multiple scattering (off by default): the GPU sky with Hillaire's table against the CPU

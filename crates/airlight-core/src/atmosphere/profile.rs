@@ -52,6 +52,9 @@ pub struct Atmosphere {
     /// Beyond the paper: add multiple scattering (`multiple::MultipleScattering`); default
     /// off, since it changes the single-scattering answer.
     pub multiple_scattering: bool,
+    /// Beyond the paper: the air between the camera and a scene's surfaces scatters and
+    /// attenuates (sun-shaft scenes); default off.
+    pub aerial_perspective: bool,
 }
 
 /// The sun: a distant disc of uniform radiance.
@@ -104,6 +107,7 @@ impl Atmosphere {
             },
             ground_albedo: Rgb::splat(0.1),
             multiple_scattering: false,
+            aerial_perspective: false,
         }
     }
 

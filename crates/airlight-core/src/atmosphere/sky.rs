@@ -63,7 +63,24 @@ pub fn radiance(
         None => Rgb::ZERO,
     };
 
-    // In-scattering, with T(o, x) from the entry of the air.
+    let (value, converged) = in_scattering(atm, sun, ms, o, d, (t0, t1), known, tolerance);
+    (known + value, converged)
+}
+
+/// The air's in-scattered radiance over `[t0, t1]` of the ray, with `T(o, x)` from `t0` (the
+/// entry of the air), to `tolerance` relative to `known` + itself.
+#[allow(clippy::too_many_arguments)]
+fn in_scattering(
+    atm: &Atmosphere,
+    sun: &Sun,
+    ms: Option<&MultipleScattering>,
+    o: DVec3,
+    d: DVec3,
+    (t0, t1): (f64, f64),
+    known: Rgb,
+    tolerance: f64,
+) -> (Rgb, bool) {
+    let s = sun.direction;
     let mut cuts = atm.cuts(o, d, t0, t1);
     cuts.extend(atm.shadow_crossings(o, d, s).into_iter().filter(|t| *t > t0 && *t < t1));
     cuts.sort_by(f64::total_cmp);
@@ -87,7 +104,30 @@ pub fn radiance(
     };
     let tol = Tolerance { relative: tolerance, absolute: 1e-12, max_intervals: 4000 };
     let r = integrate_sum(&mut f, &pieces, &tol, known);
-    (known + r.value, r.converged)
+    (r.value, r.converged)
+}
+
+/// Aerial perspective: the air between `o` and the point `o + t_end d` of a scene's surface,
+/// as (its in-scattered radiance, its transmittance); `surface` is what the point sends back,
+/// for the tolerance.
+pub fn segment(
+    atm: &Atmosphere,
+    sun: &Sun,
+    ms: Option<&MultipleScattering>,
+    o: DVec3,
+    d: DVec3,
+    t_end: f64,
+    surface: Rgb,
+    tolerance: f64,
+) -> (Rgb, Rgb) {
+    let Some((t0, t1)) = atm.shell_interval(o, d) else { return (Rgb::ZERO, Rgb::ONE) };
+    let t1 = t1.min(t_end);
+    if t1 <= t0 {
+        return (Rgb::ZERO, Rgb::ONE);
+    }
+    let tr = (-atm.optical_depth(o, d, t0, t1)).exp();
+    let (value, _) = in_scattering(atm, sun, ms, o, d, (t0, t1), surface * tr, tolerance);
+    (value, tr)
 }
 
 #[cfg(test)]

@@ -47,7 +47,26 @@ impl Reference<'_> {
         let known = match hit {
             Some(h) => {
                 let x = o + h.t * d;
-                self.surface_radiance(x, d, h.normal, h.primitive) * medium.transmittance(medium.length_inside(o, x))
+                let surface = self.surface_radiance(x, d, h.normal, h.primitive);
+                let mut l = surface * medium.transmittance(medium.length_inside(o, x));
+                // Aerial perspective (an option of atmosphere scenes): the air before the
+                // surface scatters the sun into the ray and dims what lies behind.
+                if let (Some(atm), Some(sun)) = (&scene.atmosphere, &scene.sun) {
+                    if atm.aerial_perspective {
+                        let (air, tr) = crate::atmosphere::sky::segment(
+                            atm,
+                            sun,
+                            self.multiple.as_ref(),
+                            o,
+                            d,
+                            h.t,
+                            l,
+                            self.tolerance.relative,
+                        );
+                        l = l * tr + air;
+                    }
+                }
+                l
             }
             None => {
                 let inside = medium.ray_interval(o, d).map_or(0.0, |(a, b)| b - a);

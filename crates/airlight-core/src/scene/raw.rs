@@ -119,6 +119,7 @@ pub struct RawAtmosphere {
     pub ozone: Option<RawOzone>,
     pub ground_albedo: Option<V3>,
     pub multiple_scattering: Option<bool>,
+    pub aerial_perspective: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -430,6 +430,7 @@ impl Validator<'_> {
             ozone,
             ground_albedo,
             multiple_scattering: a.multiple_scattering.unwrap_or(false),
+            aerial_perspective: a.aerial_perspective.unwrap_or(false),
         })
     }
 
