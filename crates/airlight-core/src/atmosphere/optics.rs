@@ -149,6 +149,33 @@ mod tests {
         }
     }
 
+    /// g_l at the horizon: the sun exactly on the horizon of a point 10 m up (its rays graze
+    /// the ground's tangent plane), against brute-force Gauss-Legendre on 40 000 panels; and
+    /// the column table's lookup there.
+    #[test]
+    fn sun_transmittance_at_the_horizon_brute_force() {
+        let a = Atmosphere::earth();
+        let x = DVec3::new(0.0, 10.0, 0.0);
+        let s = DVec3::X;
+        let t = a.transmittance_to_sun(x, s);
+        let (_, t1) = a.shell_interval(x, s).unwrap();
+        let table = crate::atmosphere::column_table::ColumnTable::build(&a, 256, 64);
+        let (r, mu) = crate::atmosphere::column_table::r_mu(a.center(), x, s);
+        let n = table.lookup(r, mu);
+        let looked_up = (-(a.rayleigh.scattering * n[0] + a.mie.extinction * n[1] + a.ozone.absorption * n[2])).exp();
+        for c in 0..3 {
+            let brute = (-gauss_legendre(|u| a.extinction(a.altitude(x + u * s))[c], 0.0, t1, 40_000)).exp();
+            assert!((t[c] - brute).abs() < 1e-9 + 1e-7 * brute, "channel {c}: {} vs {brute}", t[c]);
+            assert!(
+                (looked_up[c] - brute).abs() < 2e-3 * brute.max(1e-3),
+                "table, channel {c}: {} vs {brute}",
+                looked_up[c]
+            );
+        }
+        // Red light survives a grazing path; blue mostly does not.
+        assert!(t.x > 10.0 * t.z, "{t}");
+    }
+
     #[test]
     fn ground_and_shadow_geometry() {
         let a = Atmosphere::earth();
