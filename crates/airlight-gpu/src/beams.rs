@@ -1044,6 +1044,17 @@ impl<'g> Renderer<'g> {
         Some(t[1].saturating_sub(t[0]) as f64 * period * 1e-6)
     }
 
+    /// The image buffer on the GPU (`vec4<f32>` per pixel, rows [`Renderer::row_stride`] pixels
+    /// apart), e.g. to display it without reading it back.
+    pub fn image_buffer(&self) -> &wgpu::Buffer {
+        &self.out
+    }
+
+    /// Pixels from one row of [`Renderer::image_buffer`] to the next.
+    pub fn row_stride(&self) -> u32 {
+        (self.padded_row / 16) as u32
+    }
+
     /// The last frame's image, read back.
     pub fn image(&self) -> HdrImage {
         let bytes = read_buffer(self.gpu, &self.out);

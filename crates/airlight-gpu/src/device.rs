@@ -19,6 +19,8 @@ pub struct Gpu {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     pub info: wgpu::AdapterInfo,
+    /// The adapter (for a window's surface capabilities).
+    pub adapter: wgpu::Adapter,
     /// Optional features this device was given where offered: timestamp queries, float32
     /// blending (the `planes` pipeline).
     pub features: wgpu::Features,
@@ -43,6 +45,10 @@ impl Gpu {
             })
             .await
             .map_err(|e| GpuError(format!("no GPU adapter found: {e}")))?;
+        Self::from_adapter(adapter).await
+    }
+
+    async fn from_adapter(adapter: wgpu::Adapter) -> Result<Gpu, GpuError> {
         let info = adapter.get_info();
         let features = adapter.features()
             & (wgpu::Features::TIMESTAMP_QUERY
@@ -58,7 +64,29 @@ impl Gpu {
             })
             .await
             .map_err(|e| GpuError(format!("the adapter {} refused a device: {e}", info.name)))?;
-        Ok(Gpu { device, queue, info, features })
+        Ok(Gpu { device, queue, info, adapter, features })
+    }
+
+    /// A GPU that can draw into `window`, and the window's surface (for the viewer).
+    pub fn with_surface(
+        window: std::sync::Arc<impl wgpu::DisplayAndWindowHandle + 'static>,
+    ) -> Result<(Gpu, wgpu::Surface<'static>), GpuError> {
+        pollster::block_on(async {
+            let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+            let surface =
+                instance.create_surface(window).map_err(|e| GpuError(format!("cannot draw into the window: {e}")))?;
+            let adapter = instance
+                .request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::HighPerformance,
+                    force_fallback_adapter: false,
+                    compatible_surface: Some(&surface),
+                    ..Default::default()
+                })
+                .await
+                .map_err(|e| GpuError(format!("no GPU adapter can draw into the window: {e}")))?;
+            let gpu = Self::from_adapter(adapter).await?;
+            Ok((gpu, surface))
+        })
     }
 
     /// "NAME (BACKEND)", for reports.

@@ -436,6 +436,11 @@ impl<'g> SkyRenderer<'g> {
         &self.out
     }
 
+    /// Pixels from one row of [`SkyRenderer::image_buffer`] to the next.
+    pub fn row_stride(&self) -> u32 {
+        (self.padded_row / 16) as u32
+    }
+
     /// The column-density table as built on the GPU (row-major in x_r; xyz = N_R, N_M, N_O).
     pub fn columns(&self) -> Vec<[f32; 4]> {
         bytemuck::cast_slice(&read_buffer(self.gpu, &self.columns)).to_vec()

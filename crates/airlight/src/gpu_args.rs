@@ -148,6 +148,14 @@ impl<'g> GpuRenderer<'g> {
         }
     }
 
+    /// The image on the GPU and its row stride (pixels), for display.
+    pub fn image_buffer(&self) -> (&airlight_gpu::wgpu::Buffer, u32) {
+        match self {
+            GpuRenderer::Beams(r) | GpuRenderer::Shafts(_, r) => (r.image_buffer(), r.row_stride()),
+            GpuRenderer::Sky(r) => (r.image_buffer(), r.row_stride()),
+        }
+    }
+
     pub fn image(&self) -> airlight_core::image::HdrImage {
         match self {
             GpuRenderer::Beams(r) | GpuRenderer::Shafts(_, r) => r.image(),

@@ -10,6 +10,7 @@ mod gpu_args;
 mod output;
 mod plot;
 mod render;
+mod view;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -40,8 +41,10 @@ enum Command {
     },
     /// Compare methods with the reference: GPU time, relative RMSE, 99th percentile, heat maps.
     Compare(compare::CompareArgs),
-    /// Benchmarks (not tests): the reference's time and convergence.
+    /// Benchmarks (not tests): the reference's time and convergence, the beams and the sky.
     Bench(bench::BenchArgs),
+    /// An interactive window: move the camera, the lights and the sun, change the method.
+    View(view::ViewArgs),
 }
 
 /// A failure and the exit status it maps to.
@@ -71,6 +74,7 @@ fn main() -> ExitCode {
         Command::Check { scene } => check(&scene),
         Command::Compare(args) => compare::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::View(args) => view::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

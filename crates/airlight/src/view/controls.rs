@@ -1,0 +1,213 @@
+//! What the viewer's panel and mouse change: the camera, the method and its knobs, the medium,
+//! the lights and the sun, as edits of the scene file's TOML. Every change is applied to the
+//! text and the scene is validated again (so a derived value, such as the sun's light in a
+//! sun-shaft scene, follows), and "save" writes exactly that text.
+
+use crate::gpu_args::GpuArgs;
+use glam::DVec3;
+use std::path::Path;
+use toml::{Table, Value};
+
+/// The editable state.
+#[derive(Clone, PartialEq)]
+pub struct Controls {
+    pub method: String,
+    pub planes: u32,
+    pub epsilon: f32,
+    pub steps: u32,
+    pub per_slab: bool,
+    pub exposure: f64,
+    /// Multiplies the medium's extinction.
+    pub sigma_scale: f64,
+    /// Scattering albedo (grey), when the scene has a medium.
+    pub albedo: Option<f64>,
+    /// Phase asymmetry, when the medium's phase function has one.
+    pub g: Option<f64>,
+    /// Multiplies every light's intensity or irradiance.
+    pub light_scale: f64,
+    /// The first spot light's cone and edge (degrees).
+    pub cone: Option<(f64, f64)>,
+    /// The sun's elevation and azimuth (degrees), with an atmosphere.
+    pub sun: Option<(f64, f64)>,
+    /// The camera: position, yaw and pitch of its forward axis (rad), distance to the point
+    /// it orbits.
+    pub position: DVec3,
+    pub yaw: f64,
+    pub pitch: f64,
+    pub distance: f64,
+    /// Render resolution as a fraction of the scene's.
+    pub scale: f64,
+}
+
+fn num(v: Option<&Value>) -> Option<f64> {
+    match v? {
+        Value::Float(f) => Some(*f),
+        Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+fn vec3(v: Option<&Value>) -> Option<DVec3> {
+    let a = v?.as_array()?;
+    Some(DVec3::new(num(a.first())?, num(a.get(1))?, num(a.get(2))?))
+}
+
+fn arr(v: DVec3) -> Value {
+    Value::Array(vec![Value::Float(v.x), Value::Float(v.y), Value::Float(v.z)])
+}
+
+impl Controls {
+    /// The controls of a scene file's table, with the command line's knobs.
+    pub fn new(table: &Table, method: &str, gpu: &GpuArgs, scale: f64) -> Controls {
+        let cam = table.get("camera").and_then(Value::as_table);
+        let position = cam.and_then(|c| vec3(c.get("position"))).unwrap_or(DVec3::ZERO);
+        let look_at = cam.and_then(|c| vec3(c.get("look_at"))).unwrap_or(DVec3::NEG_Z);
+        let forward = (look_at - position).normalize_or(DVec3::NEG_Z);
+        let medium = table.get("medium").and_then(Value::as_table);
+        let phase = medium.and_then(|m| m.get("phase")).and_then(Value::as_table);
+        let first_spot = table
+            .get("lights")
+            .and_then(Value::as_array)
+            .and_then(|l| l.iter().find(|l| l.get("type").and_then(Value::as_str) == Some("spot")));
+        let sun = table.get("sun").and_then(Value::as_table);
+        Controls {
+            method: method.to_string(),
+            planes: gpu.planes.unwrap_or(airlight_gpu::beams::Settings::default().planes),
+            epsilon: gpu.epsilon,
+            steps: gpu.steps,
+            per_slab: gpu.per_slab,
+            exposure: table.get("render").and_then(|r| num(r.get("exposure"))).unwrap_or(0.0),
+            sigma_scale: 1.0,
+            albedo: medium.map(|m| vec3(m.get("albedo")).map_or(1.0, |a| a.x)),
+            g: phase.and_then(|p| num(p.get("g"))),
+            light_scale: 1.0,
+            cone: first_spot.map(|s| (num(s.get("cone_deg")).unwrap_or(30.0), num(s.get("edge_deg")).unwrap_or(0.0))),
+            sun: sun.map(|s| (num(s.get("elevation_deg")).unwrap_or(0.0), num(s.get("azimuth_deg")).unwrap_or(0.0))),
+            position,
+            yaw: forward.x.atan2(-forward.z),
+            pitch: forward.y.clamp(-1.0, 1.0).asin(),
+            distance: (look_at - position).length().max(1e-3),
+            scale,
+        }
+    }
+
+    pub fn forward(&self) -> DVec3 {
+        DVec3::new(self.yaw.sin() * self.pitch.cos(), self.pitch.sin(), -self.yaw.cos() * self.pitch.cos())
+    }
+
+    /// The scene file with the controls applied; asset paths made absolute (from `dir`) so that
+    /// the text can be saved anywhere.
+    pub fn apply(&self, base: &Table, dir: &Path, size: (u32, u32)) -> Table {
+        let mut t = base.clone();
+        let w = ((size.0 as f64 * self.scale).round() as i64).max(8);
+        let h = ((size.1 as f64 * self.scale).round() as i64).max(8);
+        if let Some(cam) = t.get_mut("camera").and_then(Value::as_table_mut) {
+            cam.insert("position".into(), arr(self.position));
+            cam.insert("look_at".into(), arr(self.position + self.forward() * self.distance));
+            cam.insert("width".into(), Value::Integer(w));
+            cam.insert("height".into(), Value::Integer(h));
+        }
+        let render = t.entry("render").or_insert(Value::Table(Table::new()));
+        if let Some(r) = render.as_table_mut() {
+            r.insert("exposure".into(), Value::Float(self.exposure));
+            r.insert("method".into(), Value::String(self.method.clone()));
+        }
+        if let Some(m) = t.get_mut("medium").and_then(Value::as_table_mut) {
+            if let Some(s) = vec3(m.get("sigma_t")) {
+                m.insert("sigma_t".into(), arr(s * self.sigma_scale));
+            }
+            if let Some(a) = self.albedo {
+                m.insert("albedo".into(), arr(DVec3::splat(a)));
+            }
+            if let (Some(g), Some(p)) = (self.g, m.get_mut("phase").and_then(Value::as_table_mut)) {
+                p.insert("g".into(), Value::Float(g));
+            }
+        }
+        let mut spot_done = false;
+        if let Some(lights) = t.get_mut("lights").and_then(Value::as_array_mut) {
+            for l in lights.iter_mut().filter_map(Value::as_table_mut) {
+                for key in ["intensity", "irradiance"] {
+                    if let Some(v) = vec3(l.get(key)) {
+                        l.insert(key.into(), arr(v * self.light_scale));
+                    }
+                }
+                if let (false, Some((cone, edge)), Some("spot")) =
+                    (spot_done, self.cone, l.get("type").and_then(Value::as_str))
+                {
+                    l.insert("cone_deg".into(), Value::Float(cone));
+                    l.insert("edge_deg".into(), Value::Float(edge.min(cone)));
+                    spot_done = true;
+                }
+                if let Some(Value::String(p)) = l.get("light_map") {
+                    let abs = dir.join(p).to_string_lossy().into_owned();
+                    l.insert("light_map".into(), Value::String(abs));
+                }
+            }
+        }
+        if let Some(objects) = t.get_mut("objects").and_then(Value::as_array_mut) {
+            for o in objects.iter_mut().filter_map(Value::as_table_mut) {
+                if let Some(Value::String(p)) = o.get("file") {
+                    let abs = dir.join(p).to_string_lossy().into_owned();
+                    o.insert("file".into(), Value::String(abs));
+                }
+            }
+        }
+        if let (Some((e, a)), Some(s)) = (self.sun, t.get_mut("sun").and_then(Value::as_table_mut)) {
+            s.insert("elevation_deg".into(), Value::Float(e));
+            s.insert("azimuth_deg".into(), Value::Float(a));
+        }
+        t
+    }
+
+    /// The GPU knobs as the command line gives them.
+    pub fn gpu_args(&self, base: &GpuArgs) -> GpuArgs {
+        GpuArgs {
+            planes: Some(self.planes),
+            epsilon: self.epsilon,
+            steps: self.steps,
+            per_slab: self.per_slab,
+            ..base.clone()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edits_round_trip_through_the_scene_file() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+        let text = std::fs::read_to_string(dir.join("stage.toml")).unwrap();
+        let table: Table = toml::from_str(&text).unwrap();
+        use clap::Parser;
+        #[derive(clap::Parser)]
+        struct A {
+            #[command(flatten)]
+            gpu: GpuArgs,
+        }
+        let gpu = A::parse_from(["x"]).gpu;
+        let mut c = Controls::new(&table, "dobashi2002", &gpu, 0.5);
+        // The camera as read gives back the same look-at point.
+        let scene = airlight_core::scene::load(&dir.join("stage.toml")).unwrap();
+        let look = c.position + c.forward() * c.distance;
+        assert!((look - scene.camera.look_at).length() < 1e-9 && (c.position - scene.camera.position).length() < 1e-12);
+        c.light_scale = 2.0;
+        c.position += DVec3::X;
+        let edited = c.apply(&table, &dir, (scene.camera.width, scene.camera.height));
+        let text = toml::to_string(&edited).unwrap();
+        // The edited text is a valid scene from anywhere (asset paths made absolute).
+        let s = airlight_core::scene::parse(&std::env::temp_dir().join("saved.toml"), &text)
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((s.camera.width, s.camera.height), (150, 225));
+        assert!((s.camera.position - scene.camera.position - DVec3::X).length() < 1e-12);
+        assert_eq!(s.render.method, "dobashi2002");
+        match (&s.lights[0], &scene.lights[0]) {
+            (
+                airlight_core::light::Light::Spot { intensity: a, .. },
+                airlight_core::light::Light::Spot { intensity: b, .. },
+            ) => assert!((*a - *b * 2.0).length() < 1e-12),
+            _ => panic!("stage's first light is a spot"),
+        }
+    }
+}

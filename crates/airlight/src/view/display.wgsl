@@ -1,0 +1,68 @@
+// The viewer's display pass: the renderer's HDR image (a storage buffer of vec4 per pixel) on
+// the window, exposed, tone mapped like the PNG copies (Narkowicz's ACES fit) and encoded as
+// sRGB; with the A/B split, the CPU reference's image on the right of `split`.
+
+struct Display {
+    size: vec2<u32>,        // image size (pixels)
+    stride: u32,            // pixels from one row to the next
+    srgb_target: u32,       // 1: the target encodes sRGB itself
+    view: vec4<f32>,        // the image's place in the window: x0, y0, width, height (pixels)
+    exposure: f32,          // 2^stops
+    split: f32,             // A/B: window x (pixels) right of which the reference shows; < 0 off
+    has_reference: u32,
+    difference: u32,        // 1: show |A - B| / B as a heat map instead
+}
+
+@group(0) @binding(0) var<uniform> display: Display;
+@group(0) @binding(1) var<storage, read> image: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> reference: array<vec4<f32>>;
+
+struct V {
+    @builtin(position) clip: vec4<f32>,
+}
+
+@vertex
+fn vs(@builtin(vertex_index) vi: u32) -> V {
+    let xy = vec2<f32>(f32((vi << 1u) & 2u), f32(vi & 2u)) * 2.0 - 1.0;
+    return V(vec4<f32>(xy, 0.0, 1.0));
+}
+
+fn aces(x: vec3<f32>) -> vec3<f32> {
+    let v = max(x, vec3<f32>(0.0));
+    return clamp(v * (2.51 * v + 0.03) / (v * (2.43 * v + 0.59) + 0.14), vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+fn srgb(c: vec3<f32>) -> vec3<f32> {
+    return select(1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055, 12.92 * c, c <= vec3<f32>(0.0031308));
+}
+
+@fragment
+fn fs(v: V) -> @location(0) vec4<f32> {
+    let p = (v.clip.xy - display.view.xy) / display.view.zw;
+    if p.x < 0.0 || p.y < 0.0 || p.x >= 1.0 || p.y >= 1.0 {
+        return vec4<f32>(0.05, 0.05, 0.06, 1.0);
+    }
+    let px = min(u32(p.x * f32(display.size.x)), display.size.x - 1u);
+    let py = min(u32(p.y * f32(display.size.y)), display.size.y - 1u);
+    let a = image[py * display.stride + px].xyz;
+    var c = a;
+    if display.has_reference != 0u {
+        let b = reference[py * display.size.x + px].xyz;
+        if display.difference != 0u {
+            // The compare command's heat map: black below 1e-4, red at 1e-2, yellow at 1.
+            let e = max(max(abs(a.x - b.x), abs(a.y - b.y)), abs(a.z - b.z)) / max(max(b.x, max(b.y, b.z)), 1e-30);
+            let l = (log(max(e, 1e-4)) / log(10.0) + 4.0) / 4.0;
+            let heat = vec3<f32>(clamp(2.0 * l, 0.0, 1.0), clamp(2.0 * l - 1.0, 0.0, 1.0), 0.0);
+            return vec4<f32>(select(srgb(heat), heat, display.srgb_target != 0u), 1.0);
+        }
+        if display.split >= 0.0 && v.clip.x >= display.split {
+            c = b;
+        }
+    }
+    var out = aces(c * display.exposure);
+    if display.split >= 0.0 && display.has_reference != 0u && abs(v.clip.x - display.split) < 1.0 {
+        out = vec3<f32>(1.0);
+    }
+    if display.srgb_target == 0u { out = srgb(out); }
+    return vec4<f32>(out, 1.0);
+}

@@ -1,0 +1,720 @@
+//! `airlight view SCENE`: an interactive window (winit + wgpu) with an egui panel.
+//!
+//! The scene is rendered by the GPU method chosen (the beams, the sky, or sun shafts, as
+//! `airlight render` does) into an HDR buffer that the display pass tone maps into the window;
+//! the panel changes the method and its knobs, the medium, the lights, the sun and the
+//! exposure; the mouse orbits (left drag) and looks around (right drag), the wheel dollies,
+//! WASD/QE fly. Every change re-renders once; when nothing changes the viewer sleeps (it only
+//! wakes twice a second to see whether the scene file changed, and reloads it when it has).
+//! "Save view" writes the image (EXR and PNG) and the scene file that renders it again;
+//! "CPU reference" renders the current view with the reference in the background (with a
+//! progress bar) and shows it beside the GPU image (A/B split) or as an error heat map.
+//!
+//! Text is drawn with DejaVu Sans, shipped in `assets/fonts` (egui's own fonts are not used).
+//! Limits: every camera move rebuilds the renderer (tables and shadow maps included); on a
+//! software rasteriser a frame takes seconds, so the render resolution defaults to half the
+//! scene's.
+
+mod controls;
+mod display;
+
+use crate::gpu_args::{GpuArgs, GpuRenderer};
+use crate::Failure;
+use airlight_core::image::{HdrImage, ToneMap};
+use airlight_gpu::wgpu;
+use clap::Args;
+use controls::Controls;
+use display::{DisplayPass, DisplayUniform};
+use glam::DVec3;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant, SystemTime};
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{KeyCode, PhysicalKey};
+use winit::window::{Window, WindowId};
+
+#[derive(Args)]
+pub struct ViewArgs {
+    /// Scene file (TOML).
+    pub scene: PathBuf,
+    /// GPU method (default: the scene's, else dobashi2002).
+    #[arg(long)]
+    pub method: Option<String>,
+    /// Render resolution as a fraction of the scene's camera size.
+    #[arg(long, default_value_t = 0.5)]
+    pub scale: f64,
+    /// Hide the panel.
+    #[arg(long)]
+    pub no_panel: bool,
+    /// Save what the window shows (PNG) after `--frames` frames and exit (for tests and
+    /// documentation).
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Frames drawn before the screenshot.
+    #[arg(long, default_value_t = 2)]
+    pub frames: u32,
+    /// Folder for saved views.
+    #[arg(long, default_value = "out/views")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
+}
+
+/// Width of the panel (logical pixels).
+const PANEL: f32 = 320.0;
+const METHODS: [&str; 5] = ["dobashi2002", "dobashi2002-planes", "dobashi2000", "interleaved", "raymarch"];
+
+static FONT: &[u8] = include_bytes!("../../../../assets/fonts/DejaVuSans.ttf");
+
+/// A reference render of the current view, running in the background.
+struct ReferenceJob {
+    rows: Arc<AtomicUsize>,
+    total: usize,
+    cancel: Arc<AtomicBool>,
+    result: std::sync::mpsc::Receiver<Option<HdrImage>>,
+}
+
+struct Gfx {
+    window: Arc<Window>,
+    gpu: &'static airlight_gpu::Gpu,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    egui_ctx: egui::Context,
+    egui_state: egui_winit::State,
+    egui_renderer: egui_wgpu::Renderer,
+    display: DisplayPass,
+}
+
+struct App {
+    args: ViewArgs,
+    base: toml::Table,
+    dir: PathBuf,
+    scene_size: (u32, u32),
+    mtime: Option<SystemTime>,
+    controls: Controls,
+    rendered: Option<Controls>,
+    renderer: Option<GpuRenderer<'static>>,
+    image_size: (u32, u32),
+    gpu_ms: Option<f64>,
+    frame_times: Vec<Instant>,
+    status: String,
+    reference: Option<wgpu::Buffer>,
+    job: Option<ReferenceJob>,
+    split: f32,
+    difference: bool,
+    drag: Option<(MouseButton, (f64, f64))>,
+    cursor: (f64, f64),
+    frames: u32,
+    saved: u32,
+    gfx: Option<Gfx>,
+    adapter: String,
+    error: Option<Failure>,
+}
+
+fn read_table(path: &std::path::Path) -> Result<toml::Table, Failure> {
+    // Validate first, so that a bad file gives the usual FILE:LINE: FIELD: message.
+    crate::load_scene(path)?;
+    let text = std::fs::read_to_string(path).map_err(|e| Failure::Other(format!("{}: {e}", path.display())))?;
+    toml::from_str(&text).map_err(|e| Failure::Other(format!("{}: {e}", path.display())))
+}
+
+pub fn run(args: ViewArgs) -> Result<(), Failure> {
+    let scene = crate::load_scene(&args.scene)?;
+    let base = read_table(&args.scene)?;
+    let method = args.method.clone().unwrap_or_else(|| {
+        if scene.render.method == "reference" {
+            "dobashi2002".into()
+        } else {
+            scene.render.method.clone()
+        }
+    });
+    if !METHODS.contains(&method.as_str()) {
+        return Err(Failure::Other(format!("--method: {method} is not a GPU method ({})", METHODS.join(", "))));
+    }
+    let dir = args.scene.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+    let dir = std::fs::canonicalize(&dir).unwrap_or(dir);
+    let controls = Controls::new(&base, &method, &args.gpu, args.scale.clamp(0.05, 4.0));
+    let mut app = App {
+        mtime: std::fs::metadata(&args.scene).and_then(|m| m.modified()).ok(),
+        args,
+        base,
+        dir,
+        scene_size: (scene.camera.width, scene.camera.height),
+        controls,
+        rendered: None,
+        renderer: None,
+        image_size: (1, 1),
+        gpu_ms: None,
+        frame_times: Vec::new(),
+        status: String::new(),
+        reference: None,
+        job: None,
+        split: -1.0,
+        difference: false,
+        drag: None,
+        cursor: (0.0, 0.0),
+        frames: 0,
+        saved: 0,
+        gfx: None,
+        adapter: String::new(),
+        error: None,
+    };
+    let event_loop = EventLoop::new().map_err(|e| Failure::Other(format!("cannot open a window: {e}")))?;
+    event_loop.set_control_flow(ControlFlow::Wait);
+    event_loop.run_app(&mut app).map_err(|e| Failure::Other(format!("the window failed: {e}")))?;
+    match app.error.take() {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+impl App {
+    fn panel_width(&self) -> f32 {
+        if self.args.no_panel {
+            0.0
+        } else {
+            PANEL
+        }
+    }
+
+    /// The scene of the current controls.
+    fn current_scene(&self) -> Result<(airlight_core::scene::Scene, String), Failure> {
+        let table = self.controls.apply(&self.base, &self.dir, self.scene_size);
+        let text = toml::to_string(&table).map_err(|e| Failure::Other(e.to_string()))?;
+        let scene = airlight_core::scene::parse(&self.args.scene, &text)?;
+        Ok((scene, text))
+    }
+
+    /// Re-renders when the controls changed since the last render.
+    fn render_if_needed(&mut self) {
+        if self.rendered.as_ref() == Some(&self.controls) {
+            return;
+        }
+        let Some(gfx) = &self.gfx else { return };
+        self.renderer = None;
+        match self.current_scene().and_then(|(scene, _)| {
+            let args = self.controls.gpu_args(&self.args.gpu);
+            let r = GpuRenderer::new(gfx.gpu, &scene, &self.controls.method, &args)?;
+            Ok((r, (scene.camera.width, scene.camera.height)))
+        }) {
+            Ok((r, size)) => {
+                self.gpu_ms = r.frame();
+                self.frame_times.push(Instant::now());
+                self.image_size = size;
+                self.renderer = Some(r);
+                self.status.clear();
+            }
+            Err(Failure::Input(e)) => self.status = e.to_string(),
+            Err(Failure::Other(e)) => self.status = e,
+            Err(Failure::Cancelled) => {}
+        }
+        // A reference of another view is stale.
+        if let Some(job) = self.job.take() {
+            job.cancel.store(true, Ordering::Relaxed);
+        }
+        self.reference = None;
+        self.rendered = Some(self.controls.clone());
+    }
+
+    fn start_reference(&mut self) {
+        let Ok((scene, _)) = self.current_scene() else { return };
+        let rows = Arc::new(AtomicUsize::new(0));
+        let cancel = Arc::new(AtomicBool::new(false));
+        let (tx, rx) = std::sync::mpsc::channel();
+        let (r2, c2) = (rows.clone(), cancel.clone());
+        let total = scene.camera.height as usize;
+        std::thread::spawn(move || {
+            let reference = airlight_core::reference::Reference::new(&scene, scene.render.tolerance);
+            let out = reference.render(&c2, &|done| r2.store(done, Ordering::Relaxed)).ok().map(|o| o.image);
+            let _ = tx.send(out);
+        });
+        self.job = Some(ReferenceJob { rows, total, cancel, result: rx });
+    }
+
+    fn save_view(&mut self) {
+        let (Some(r), Ok((_, text))) = (&self.renderer, self.current_scene()) else { return };
+        self.saved += 1;
+        let stem = self.args.scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let base = self.args.out.join(format!("{stem}-view-{}", self.saved));
+        let image = r.image();
+        let result =
+            crate::output::write_both(&image, &base.with_extension("png"), self.controls.exposure, ToneMap::Aces)
+                .and_then(|_| {
+                    let toml_path = base.with_extension("toml");
+                    airlight_core::image::atomic_write(&toml_path, |tmp| std::fs::write(tmp, &text))
+                        .map_err(|e| Failure::Other(format!("{}: {e}", toml_path.display())))
+                });
+        self.status = match result {
+            Ok(()) => format!("saved {}.exr, .png and .toml", base.display()),
+            Err(Failure::Other(e)) => e,
+            Err(_) => "could not save".into(),
+        };
+    }
+
+    /// The panel.
+    fn panel(&mut self, root: &mut egui::Ui) {
+        if self.args.no_panel {
+            return;
+        }
+        let adapter = self.adapter.clone();
+        let mut save = false;
+        let mut reference = false;
+        egui::Panel::left("controls").exact_size(PANEL - 12.0).resizable(false).show(root, |ui| {
+            ui.heading("airlight");
+            ui.label(adapter);
+            let fps = {
+                let now = Instant::now();
+                let recent =
+                    self.frame_times.iter().filter(|t| now.duration_since(**t) < Duration::from_secs(5)).count();
+                recent as f64 / 5.0
+            };
+            ui.label(match self.gpu_ms {
+                Some(ms) => format!("GPU {ms:.1} ms per frame; {fps:.1} frames/s"),
+                None => format!("{fps:.1} frames/s (no GPU timestamps)"),
+            });
+            ui.separator();
+            let c = &mut self.controls;
+            egui::ComboBox::from_label("method").selected_text(c.method.clone()).show_ui(ui, |ui| {
+                for m in METHODS {
+                    ui.selectable_value(&mut c.method, m.to_string(), m);
+                }
+            });
+            ui.add(egui::Slider::new(&mut c.planes, 1..=256).text("planes"));
+            ui.add(egui::Slider::new(&mut c.epsilon, 0.0001..=0.05).logarithmic(true).text("ε"));
+            ui.checkbox(&mut c.per_slab, "per-slab sub-plane rule");
+            ui.add(egui::Slider::new(&mut c.steps, 4..=1024).logarithmic(true).text("steps"));
+            ui.add(egui::Slider::new(&mut c.scale, 0.1..=1.0).text("scale"));
+            ui.separator();
+            ui.add(egui::Slider::new(&mut c.exposure, -6.0..=12.0).text("exposure"));
+            ui.add(egui::Slider::new(&mut c.sigma_scale, 0.0..=4.0).text("σ_t ×"));
+            if let Some(a) = &mut c.albedo {
+                ui.add(egui::Slider::new(a, 0.0..=1.0).text("albedo"));
+            }
+            if let Some(g) = &mut c.g {
+                ui.add(egui::Slider::new(g, -0.95..=0.95).text("phase g"));
+            }
+            ui.add(egui::Slider::new(&mut c.light_scale, 0.0..=8.0).text("lights ×"));
+            if let Some((cone, edge)) = &mut c.cone {
+                ui.add(egui::Slider::new(cone, 1.0..=89.0).text("spot cone (°)"));
+                ui.add(egui::Slider::new(edge, 0.0..=30.0).text("spot edge (°)"));
+            }
+            if let Some((e, a)) = &mut c.sun {
+                ui.add(egui::Slider::new(e, -10.0..=90.0).text("sun elevation (°)"));
+                ui.add(egui::Slider::new(a, -180.0..=180.0).text("sun azimuth (°)"));
+            }
+            ui.separator();
+            if ui.button("Save view (EXR, PNG, scene)").clicked() {
+                save = true;
+            }
+            if ui.button("CPU reference of this view").clicked() {
+                reference = true;
+            }
+            if let Some(job) = &self.job {
+                let f = job.rows.load(Ordering::Relaxed) as f32 / job.total.max(1) as f32;
+                ui.add(egui::ProgressBar::new(f).text("reference"));
+            }
+            if self.reference.is_some() {
+                let mut on = self.split >= 0.0;
+                ui.checkbox(&mut on, "A/B split (drag with shift)");
+                if on && self.split < 0.0 {
+                    self.split = 0.5;
+                }
+                if !on {
+                    self.split = -1.0;
+                }
+                if on {
+                    ui.add(egui::Slider::new(&mut self.split, 0.0..=1.0).text("split"));
+                }
+                ui.checkbox(&mut self.difference, "difference (heat map)");
+            }
+            if !self.status.is_empty() {
+                ui.separator();
+                ui.label(&self.status);
+            }
+        });
+        if save {
+            self.save_view();
+        }
+        if reference {
+            self.start_reference();
+        }
+    }
+
+    fn draw(&mut self) {
+        self.render_if_needed();
+        let Some(gfx) = &mut self.gfx else { return };
+        let input = gfx.egui_state.take_egui_input(&gfx.window);
+        let ctx = gfx.egui_ctx.clone();
+        let mut me = std::mem::replace(&mut self.gfx, None).expect("gfx");
+        let output = ctx.run_ui(input, |ui| self.panel(ui));
+        me.egui_state.handle_platform_output(&me.window, output.platform_output.clone());
+        let frame = match me.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            _ => {
+                me.surface.configure(&me.gpu.device, &me.config);
+                self.gfx = Some(me);
+                return;
+            }
+        };
+        let view = frame.texture.create_view(&Default::default());
+        let format = me.config.format;
+        self.paint(&mut me, &ctx, output, &view, format);
+        me.gpu.queue.present(frame);
+        self.frames += 1;
+        if let Some(path) = self.args.screenshot.clone() {
+            if self.frames >= self.args.frames && self.renderer.is_some() {
+                if let Err(e) = self.screenshot(&mut me, &path) {
+                    self.error = Some(e);
+                }
+                self.gfx = Some(me);
+                return;
+            }
+            me.window.request_redraw();
+        }
+        self.gfx = Some(me);
+    }
+
+    fn paint(
+        &self,
+        me: &mut Gfx,
+        ctx: &egui::Context,
+        output: egui::FullOutput,
+        target: &wgpu::TextureView,
+        format: wgpu::TextureFormat,
+    ) {
+        let d = &me.gpu.device;
+        let q = &me.gpu.queue;
+        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("view frame") });
+        let ppp = ctx.pixels_per_point();
+        let (w, h) = (me.config.width as f32, me.config.height as f32);
+        if let Some(r) = &self.renderer {
+            let (buffer, stride) = r.image_buffer();
+            let x0 = self.panel_width() * ppp;
+            // Fit the image into the area right of the panel, keeping its aspect.
+            let (iw, ih) = (self.image_size.0 as f32, self.image_size.1 as f32);
+            let k = ((w - x0) / iw).min(h / ih).max(1e-3);
+            let view = [x0, 0.0, iw * k, ih * k];
+            let u = DisplayUniform {
+                size: [self.image_size.0, self.image_size.1],
+                stride,
+                srgb_target: u32::from(format.is_srgb()),
+                view,
+                exposure: 2f32.powf(self.controls.exposure as f32),
+                split: if self.split >= 0.0 { view[0] + self.split * view[2] } else { -1.0 },
+                has_reference: u32::from(self.reference.is_some()),
+                difference: u32::from(self.difference),
+            };
+            me.display.draw(d, q, &mut enc, target, buffer, self.reference.as_ref(), &u);
+        }
+        let jobs = ctx.tessellate(output.shapes, output.pixels_per_point);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [me.config.width, me.config.height],
+            pixels_per_point: output.pixels_per_point,
+        };
+        for (id, deltas) in &output.textures_delta.set {
+            for delta in deltas {
+                me.egui_renderer.update_texture(d, q, *id, delta);
+            }
+        }
+        me.egui_renderer.update_buffers(d, q, &mut enc, &jobs, &screen);
+        {
+            let pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("egui"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: if self.renderer.is_some() {
+                            wgpu::LoadOp::Load
+                        } else {
+                            wgpu::LoadOp::Clear(wgpu::Color::BLACK)
+                        },
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            me.egui_renderer.render(&mut pass.forget_lifetime(), &jobs, &screen);
+        }
+        for id in &output.textures_delta.free {
+            me.egui_renderer.free_texture(id);
+        }
+        q.submit([enc.finish()]);
+    }
+
+    /// Draws the frame once more into an offscreen texture and writes it as a PNG.
+    fn screenshot(&mut self, me: &mut Gfx, path: &std::path::Path) -> Result<(), Failure> {
+        let d = &me.gpu.device;
+        let (w, h) = (me.config.width, me.config.height);
+        let texture = d.create_texture(&wgpu::TextureDescriptor {
+            label: Some("screenshot"),
+            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: me.config.format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let ctx = me.egui_ctx.clone();
+        let input = me.egui_state.take_egui_input(&me.window);
+        let output = ctx.run_ui(input, |ui| self.panel(ui));
+        let format = me.config.format;
+        self.paint(me, &ctx, output, &texture.create_view(&Default::default()), format);
+        let row = (w * 4).div_ceil(256) * 256;
+        let buffer = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("screenshot"),
+            size: row as u64 * h as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut enc = d.create_command_encoder(&Default::default());
+        enc.copy_texture_to_buffer(
+            texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(row), rows_per_image: None },
+            },
+            wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+        );
+        me.gpu.queue.submit([enc.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        buffer.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        d.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| Failure::Other(e.to_string()))?;
+        rx.recv().map_err(|e| Failure::Other(e.to_string()))?.map_err(|e| Failure::Other(e.to_string()))?;
+        let bytes = buffer.get_mapped_range(..).map_err(|e| Failure::Other(e.to_string()))?.to_vec();
+        let bgra = matches!(me.config.format, wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb);
+        let mut img = image::RgbImage::new(w, h);
+        for y in 0..h {
+            for x in 0..w {
+                let p = &bytes[(y * row + x * 4) as usize..][..4];
+                let rgb = if bgra { [p[2], p[1], p[0]] } else { [p[0], p[1], p[2]] };
+                img.put_pixel(x, y, image::Rgb(rgb));
+            }
+        }
+        airlight_core::image::atomic_write(path, |tmp| {
+            img.save_with_format(tmp, image::ImageFormat::Png).map_err(std::io::Error::other)
+        })
+        .map_err(|e| Failure::Other(format!("{}: {e}", path.display())))?;
+        eprintln!("wrote {} ({w}x{h}) after {} frames", path.display(), self.frames);
+        Ok(())
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.gfx.is_some() {
+            return;
+        }
+        let (iw, ih) = self.scene_size;
+        let scale = self.controls.scale;
+        let size = winit::dpi::LogicalSize::new(
+            (iw as f64 * scale).max(200.0) + self.panel_width() as f64,
+            (ih as f64 * scale).max(if self.args.no_panel { 100.0 } else { 560.0 }),
+        );
+        let attrs = Window::default_attributes()
+            .with_title(format!("airlight — {}", self.args.scene.display()))
+            .with_inner_size(size);
+        let window = match event_loop.create_window(attrs) {
+            Ok(w) => Arc::new(w),
+            Err(e) => {
+                self.error = Some(Failure::Other(format!("cannot open a window: {e}")));
+                event_loop.exit();
+                return;
+            }
+        };
+        match airlight_gpu::Gpu::with_surface(window.clone()) {
+            Ok((gpu, surface)) => {
+                let gpu: &'static airlight_gpu::Gpu = Box::leak(Box::new(gpu));
+                self.adapter = gpu.adapter_name();
+                let caps = surface.get_capabilities(&gpu.adapter);
+                // egui paints in gamma space: a non-sRGB target; the display pass encodes sRGB.
+                let format = caps.formats.iter().copied().find(|f| !f.is_srgb()).unwrap_or(caps.formats[0]);
+                let px = window.inner_size();
+                let config = wgpu::SurfaceConfiguration {
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                    format,
+                    width: px.width.max(1),
+                    height: px.height.max(1),
+                    present_mode: wgpu::PresentMode::Fifo,
+                    desired_maximum_frame_latency: 2,
+                    alpha_mode: caps.alpha_modes[0],
+                    view_formats: vec![],
+                    color_space: Default::default(),
+                };
+                surface.configure(&gpu.device, &config);
+                let egui_ctx = egui::Context::default();
+                let mut fonts = egui::FontDefinitions::empty();
+                fonts.font_data.insert("dejavu".into(), Arc::new(egui::FontData::from_static(FONT)));
+                for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
+                    fonts.families.entry(family).or_default().push("dejavu".into());
+                }
+                egui_ctx.set_fonts(fonts);
+                let egui_state = egui_winit::State::new(
+                    egui_ctx.clone(),
+                    egui::ViewportId::ROOT,
+                    &window,
+                    Some(window.scale_factor() as f32),
+                    None,
+                    None,
+                );
+                let egui_renderer = egui_wgpu::Renderer::new(&gpu.device, format, Default::default());
+                let display = DisplayPass::new(&gpu.device, format);
+                self.gfx = Some(Gfx {
+                    window: window.clone(),
+                    gpu,
+                    surface,
+                    config,
+                    egui_ctx,
+                    egui_state,
+                    egui_renderer,
+                    display,
+                });
+                window.request_redraw();
+            }
+            Err(e) => {
+                self.error = Some(Failure::Other(e.to_string()));
+                event_loop.exit();
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
+        let Some(gfx) = &mut self.gfx else { return };
+        let response = gfx.egui_state.on_window_event(&gfx.window, &event);
+        if response.repaint {
+            gfx.window.request_redraw();
+        }
+        let window = gfx.window.clone();
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                gfx.config.width = size.width.max(1);
+                gfx.config.height = size.height.max(1);
+                gfx.surface.configure(&gfx.gpu.device, &gfx.config);
+                window.request_redraw();
+            }
+            WindowEvent::RedrawRequested => {
+                self.draw();
+                if self.error.is_some()
+                    || (self.args.screenshot.is_some() && self.frames >= self.args.frames && self.renderer.is_some())
+                {
+                    event_loop.exit();
+                }
+            }
+            _ if response.consumed => {}
+            WindowEvent::MouseInput { state, button, .. } => {
+                self.drag = (state == ElementState::Pressed).then_some((button, self.cursor));
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                self.cursor = (position.x, position.y);
+                if let Some((button, from)) = self.drag {
+                    let (dx, dy) = ((position.x - from.0) * 0.005, (position.y - from.1) * 0.005);
+                    let c = &mut self.controls;
+                    match button {
+                        MouseButton::Left => {
+                            // Orbit the look-at point.
+                            let target = c.position + c.forward() * c.distance;
+                            c.yaw += dx;
+                            c.pitch = (c.pitch - dy).clamp(-1.5, 1.5);
+                            c.position = target - c.forward() * c.distance;
+                        }
+                        _ => {
+                            c.yaw += dx;
+                            c.pitch = (c.pitch - dy).clamp(-1.5, 1.5);
+                        }
+                    }
+                    self.drag = Some((button, self.cursor));
+                    window.request_redraw();
+                }
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y as f64,
+                    MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
+                };
+                let c = &mut self.controls;
+                let step = c.distance * 0.1 * lines;
+                c.position += c.forward() * step;
+                c.distance = (c.distance - step).max(1e-3);
+                window.request_redraw();
+            }
+            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+                let c = &mut self.controls;
+                let f = c.forward();
+                let right = f.cross(DVec3::Y).normalize_or(DVec3::X);
+                let step = 0.05 * c.distance;
+                let moved = match event.physical_key {
+                    PhysicalKey::Code(KeyCode::KeyW) => Some(f * step),
+                    PhysicalKey::Code(KeyCode::KeyS) => Some(-f * step),
+                    PhysicalKey::Code(KeyCode::KeyD) => Some(right * step),
+                    PhysicalKey::Code(KeyCode::KeyA) => Some(-right * step),
+                    PhysicalKey::Code(KeyCode::KeyE) => Some(DVec3::Y * step),
+                    PhysicalKey::Code(KeyCode::KeyQ) => Some(-DVec3::Y * step),
+                    _ => None,
+                };
+                if let Some(m) = moved {
+                    c.position += m;
+                    window.request_redraw();
+                }
+                if event.physical_key == PhysicalKey::Code(KeyCode::F12) {
+                    self.save_view();
+                    window.request_redraw();
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(gfx) = &self.gfx else { return };
+        let window = gfx.window.clone();
+        // Hot reload.
+        let mtime = std::fs::metadata(&self.args.scene).and_then(|m| m.modified()).ok();
+        if mtime != self.mtime {
+            self.mtime = mtime;
+            match read_table(&self.args.scene) {
+                Ok(t) => {
+                    self.base = t;
+                    self.rendered = None;
+                    self.status = "reloaded the scene file".into();
+                }
+                Err(Failure::Input(e)) => self.status = e.to_string(),
+                Err(Failure::Other(e)) => self.status = e,
+                Err(Failure::Cancelled) => {}
+            }
+            window.request_redraw();
+        }
+        // The background reference.
+        let mut wake = Instant::now() + Duration::from_millis(500);
+        if let Some(job) = &self.job {
+            match job.result.try_recv() {
+                Ok(Some(img)) => {
+                    let data: Vec<[f32; 4]> =
+                        img.pixels.iter().map(|p| [p.x as f32, p.y as f32, p.z as f32, 0.0]).collect();
+                    use wgpu::util::DeviceExt;
+                    self.reference = Some(gfx.gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("reference"),
+                        contents: bytemuck::cast_slice(&data),
+                        usage: wgpu::BufferUsages::STORAGE,
+                    }));
+                    self.split = 0.5;
+                    self.job = None;
+                }
+                Ok(None) | Err(std::sync::mpsc::TryRecvError::Disconnected) => self.job = None,
+                Err(std::sync::mpsc::TryRecvError::Empty) => wake = Instant::now() + Duration::from_millis(200),
+            }
+            window.request_redraw();
+        }
+        event_loop.set_control_flow(ControlFlow::WaitUntil(wake));
+    }
+}
