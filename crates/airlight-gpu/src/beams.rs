@@ -301,7 +301,7 @@ pub struct Renderer<'g> {
     /// The image, as the last frame left it (rows padded to `padded_row` bytes).
     out: wgpu::Buffer,
     padded_row: u64,
-    timing: Option<(wgpu::QuerySet, wgpu::Buffer)>,
+    timing: Option<crate::passes::Timer>,
     /// dobashi2002's lattice pass (pipeline, bindings, workgroups per plane), run first.
     lattice_pass: Option<(wgpu::ComputePipeline, wgpu::BindGroup, u32)>,
     /// dobashi2002's per-slab rule, run before the scattering pass.
@@ -723,31 +723,14 @@ impl<'g> Renderer<'g> {
                 dst_factor: wgpu::BlendFactor::One,
                 operation: wgpu::BlendOperation::Add,
             };
-            let pipeline = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("dobashi2002 planes"),
-                layout: None,
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("plane_vs"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: Default::default(),
-                depth_stencil: None,
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("plane_fs"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: wgpu::TextureFormat::Rgba32Float,
-                        blend: Some(wgpu::BlendState { color: add, alpha: add }),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            });
+            let pipeline = crate::passes::fullscreen_pipeline(
+                d,
+                &module,
+                "dobashi2002 planes",
+                ("plane_vs", "plane_fs"),
+                wgpu::TextureFormat::Rgba32Float,
+                Some(wgpu::BlendState { color: add, alpha: add }),
+            );
             let budgets = d.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("sub-plane budget per pixel"),
                 size: 4 * w as u64 * h as u64,
@@ -833,20 +816,7 @@ impl<'g> Renderer<'g> {
             });
             Scatter::Compute { pipeline, bind, resolve }
         };
-        let timing = gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY).then(|| {
-            let set = d.create_query_set(&wgpu::QuerySetDescriptor {
-                label: Some("dobashi2002 timestamps"),
-                ty: wgpu::QueryType::Timestamp,
-                count: 2,
-            });
-            let resolve = d.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("dobashi2002 timestamps"),
-                size: 16,
-                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            (set, resolve)
-        });
+        let timing = crate::passes::Timer::new(gpu, "dobashi2002 timestamps");
         Renderer {
             gpu,
             width: w,
@@ -918,8 +888,8 @@ impl<'g> Renderer<'g> {
                     depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
                     stencil_ops: None,
                 }),
-                timestamp_writes: self.timing.as_ref().map(|(set, _)| wgpu::RenderPassTimestampWrites {
-                    query_set: set,
+                timestamp_writes: self.timing.as_ref().map(|t| wgpu::RenderPassTimestampWrites {
+                    query_set: &t.set,
                     beginning_of_pass_write_index: Some(0),
                     end_of_pass_write_index: None,
                 }),
@@ -953,8 +923,8 @@ impl<'g> Renderer<'g> {
             Scatter::Compute { pipeline, bind, resolve } => {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("scattering"),
-                    timestamp_writes: self.timing.as_ref().map(|(set, _)| wgpu::ComputePassTimestampWrites {
-                        query_set: set,
+                    timestamp_writes: self.timing.as_ref().map(|t| wgpu::ComputePassTimestampWrites {
+                        query_set: &t.set,
                         beginning_of_pass_write_index: None,
                         end_of_pass_write_index: Some(1),
                     }),
@@ -999,8 +969,8 @@ impl<'g> Renderer<'g> {
                             },
                         })],
                         depth_stencil_attachment: None,
-                        timestamp_writes: self.timing.as_ref().map(|(set, _)| wgpu::RenderPassTimestampWrites {
-                            query_set: set,
+                        timestamp_writes: self.timing.as_ref().map(|t| wgpu::RenderPassTimestampWrites {
+                            query_set: &t.set,
                             beginning_of_pass_write_index: None,
                             end_of_pass_write_index: Some(1),
                         }),
@@ -1033,15 +1003,11 @@ impl<'g> Renderer<'g> {
                 );
             }
         }
-        if let Some((set, resolve)) = &self.timing {
-            enc.resolve_query_set(set, 0..2, resolve, 0);
+        if let Some(t) = &self.timing {
+            t.resolve(&mut enc);
         }
         self.gpu.queue.submit([enc.finish()]);
-        let (_, resolve) = self.timing.as_ref()?;
-        let bytes = read_buffer(self.gpu, resolve);
-        let t: &[u64] = bytemuck::cast_slice(&bytes);
-        let period = self.gpu.queue.get_timestamp_period() as f64;
-        Some(t[1].saturating_sub(t[0]) as f64 * period * 1e-6)
+        Some(self.timing.as_ref()?.ms(self.gpu))
     }
 
     /// The image buffer on the GPU (`vec4<f32>` per pixel, rows [`Renderer::row_stride`] pixels
@@ -1057,16 +1023,6 @@ impl<'g> Renderer<'g> {
 
     /// The last frame's image, read back.
     pub fn image(&self) -> HdrImage {
-        let bytes = read_buffer(self.gpu, &self.out);
-        let (w, h) = (self.width as usize, self.height as usize);
-        let mut image = HdrImage::new(w, h);
-        for y in 0..h {
-            let row = &bytes[y * self.padded_row as usize..][..w * 16];
-            let px: &[[f32; 4]] = bytemuck::cast_slice(row);
-            for (x, p) in px.iter().enumerate() {
-                image.set(x, y, Rgb::new(p[0] as f64, p[1] as f64, p[2] as f64));
-            }
-        }
-        image
+        crate::passes::read_image(self.gpu, &self.out, self.width, self.height, self.padded_row)
     }
 }

@@ -21,6 +21,7 @@ pub mod beams;
 pub mod device;
 pub mod gpu_scene;
 pub mod occluders;
+pub mod passes;
 pub mod q_table;
 mod readback;
 pub mod shadow_maps;

@@ -140,7 +140,6 @@ pub struct SkyRenderer<'g> {
     columns: wgpu::Buffer,
     out: wgpu::Buffer,
     padded_row: u64,
-    timing: Option<(wgpu::QuerySet, wgpu::Buffer)>,
     _params: wgpu::Buffer,
     _ms: wgpu::Buffer,
 }
@@ -277,31 +276,14 @@ impl<'g> SkyRenderer<'g> {
                     dst_factor: wgpu::BlendFactor::Src1,
                     operation: wgpu::BlendOperation::Add,
                 };
-                let p = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("sky planes"),
-                    layout: None,
-                    vertex: wgpu::VertexState {
-                        module: &planes_module,
-                        entry_point: Some("sky_plane_vs"),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
-                    primitive: Default::default(),
-                    depth_stencil: None,
-                    multisample: Default::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &planes_module,
-                        entry_point: Some("sky_plane_fs"),
-                        compilation_options: Default::default(),
-                        targets: &[Some(wgpu::ColorTargetState {
-                            format: wgpu::TextureFormat::Rgba32Float,
-                            blend: Some(wgpu::BlendState { color: blend, alpha: blend }),
-                            write_mask: wgpu::ColorWrites::ALL,
-                        })],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                });
+                let p = crate::passes::fullscreen_pipeline(
+                    d,
+                    &planes_module,
+                    "sky planes",
+                    ("sky_plane_vs", "sky_plane_fs"),
+                    wgpu::TextureFormat::Rgba32Float,
+                    Some(wgpu::BlendState { color: blend, alpha: blend }),
+                );
                 let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("sky planes"),
                     layout: &p.get_bind_group_layout(0),
@@ -314,20 +296,6 @@ impl<'g> SkyRenderer<'g> {
                 Pass::Planes { pipeline: p, bind, target }
             }
         };
-        let timing = gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY).then(|| {
-            let set = d.create_query_set(&wgpu::QuerySetDescriptor {
-                label: Some("sky timestamps"),
-                ty: wgpu::QueryType::Timestamp,
-                count: 2,
-            });
-            let resolve = d.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("sky timestamps"),
-                size: 16,
-                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            (set, resolve)
-        });
         Ok(SkyRenderer {
             gpu,
             width: w,
@@ -337,25 +305,30 @@ impl<'g> SkyRenderer<'g> {
             columns,
             out,
             padded_row,
-            timing,
             _params: params_buffer,
             _ms: ms_table,
         })
     }
 
-    /// Draws a frame; the GPU time (ms) where the adapter has timestamps.
+    /// Draws a frame; its time (ms) from submission to completion, by the wall clock.
+    /// (Timestamp queries around the sky's pass read ~0.05 ms for 13 ms of work on lavapipe once
+    /// another renderer had run on the device, so the sky is timed by the clock; on lavapipe
+    /// the wall time of a submitted frame is its GPU time.)
     pub fn frame(&self) -> Option<f64> {
+        let start = std::time::Instant::now();
+        self.draw();
+        self.gpu.device.poll(wgpu::PollType::wait_indefinitely()).ok()?;
+        Some(start.elapsed().as_secs_f64() * 1e3)
+    }
+
+    fn draw(&self) {
         let d = &self.gpu.device;
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sky frame") });
         match &self.pass {
             Pass::Fused { pipeline, bind } => {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("sky fused"),
-                    timestamp_writes: self.timing.as_ref().map(|(set, _)| wgpu::ComputePassTimestampWrites {
-                        query_set: set,
-                        beginning_of_pass_write_index: Some(0),
-                        end_of_pass_write_index: Some(1),
-                    }),
+                    timestamp_writes: None,
                 });
                 pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, bind, &[]);
@@ -376,11 +349,7 @@ impl<'g> SkyRenderer<'g> {
                             },
                         })],
                         depth_stencil_attachment: None,
-                        timestamp_writes: self.timing.as_ref().map(|(set, _)| wgpu::RenderPassTimestampWrites {
-                            query_set: set,
-                            beginning_of_pass_write_index: Some(0),
-                            end_of_pass_write_index: Some(1),
-                        }),
+                        timestamp_writes: None,
                         occlusion_query_set: None,
                         multiview_mask: None,
                     });
@@ -406,28 +375,12 @@ impl<'g> SkyRenderer<'g> {
                 );
             }
         }
-        if let Some((set, resolve)) = &self.timing {
-            enc.resolve_query_set(set, 0..2, resolve, 0);
-        }
         self.gpu.queue.submit([enc.finish()]);
-        let (_, resolve) = self.timing.as_ref()?;
-        let bytes = read_buffer(self.gpu, resolve);
-        let t: &[u64] = bytemuck::cast_slice(&bytes);
-        Some(t[1].saturating_sub(t[0]) as f64 * self.gpu.queue.get_timestamp_period() as f64 * 1e-6)
     }
 
     /// The last frame's image.
     pub fn image(&self) -> HdrImage {
-        let bytes = read_buffer(self.gpu, &self.out);
-        let (w, h) = (self.width as usize, self.height as usize);
-        let mut image = HdrImage::new(w, h);
-        for y in 0..h {
-            let px: &[[f32; 4]] = bytemuck::cast_slice(&bytes[y * self.padded_row as usize..][..w * 16]);
-            for (x, p) in px.iter().enumerate() {
-                image.set(x, y, Rgb::new(p[0] as f64, p[1] as f64, p[2] as f64));
-            }
-        }
-        image
+        crate::passes::read_image(self.gpu, &self.out, self.width, self.height, self.padded_row)
     }
 
     /// The image buffer (`vec4<f32>` per pixel, row-major, rows padded to 256 bytes for the

@@ -219,3 +219,28 @@ fn multiple_scattering_against_the_reference() {
         );
     }
 }
+
+/// A sky drawn after light beams on the same device is the same sky, and its frame is timed
+/// (by the clock: lavapipe's timestamps read ~0.05 ms there).
+#[test]
+fn sky_after_beams_on_the_same_device() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let scene = sky_scene(30.0, 48, 32);
+    let alone = SkyRenderer::new(&gpu, &scene, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+    let t_alone = alone.frame();
+    let img_alone = alone.image();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/lamp.toml");
+    let mut lamp = airlight_core::scene::load(&path).unwrap();
+    lamp.camera.width = 40;
+    lamp.camera.height = 30;
+    let beams =
+        airlight_gpu::beams::Renderer::new(&gpu, &lamp, &Default::default(), airlight_gpu::beams::Kernel::Dobashi2002);
+    beams.frame();
+    drop(beams);
+    let after = SkyRenderer::new(&gpu, &scene, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+    let t_after = after.frame();
+    let e = compare(&after.image(), &img_alone);
+    eprintln!("sky alone {t_alone:?} ms, after beams {t_after:?} ms; images differ by {:.2e}", e.max);
+    assert!(e.max < 1e-6, "{e:?}");
+    assert!(t_after.unwrap() > 0.1 * t_alone.unwrap(), "{t_after:?} against {t_alone:?}");
+}

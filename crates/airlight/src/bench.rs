@@ -73,6 +73,21 @@ pub enum BenchWhat {
         #[arg(long)]
         plot: Option<PathBuf>,
     },
+    /// Frame times of scenes at one size with a method (default dobashi2002), no reference:
+    /// what the viewer costs per frame.
+    Frames {
+        /// Scene files (TOML).
+        scenes: Vec<PathBuf>,
+        #[arg(long, default_value_t = 1280)]
+        width: u32,
+        #[arg(long, default_value_t = 720)]
+        height: u32,
+        #[arg(long, default_value = "dobashi2002")]
+        method: String,
+        /// Timed frames per scene (after one warm-up frame).
+        #[arg(long, default_value_t = 3)]
+        frames: usize,
+    },
     /// Time and convergence of the CPU reference renderer.
     Reference {
         /// Scene file (TOML).
@@ -99,6 +114,9 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
         }
         BenchWhat::Sky { scene, reference, planes, frames, json, plot } => {
             sky(scene, reference, planes, frames, json, plot)
+        }
+        BenchWhat::Frames { scenes, width, height, method, frames } => {
+            frame_times(scenes, width, height, &method, frames)
         }
         BenchWhat::Beams { scene, reference, planes, steps, epsilons, frames, json, plot } => {
             beams(scene, reference, Sweep { planes, steps, epsilons }, frames, json, plot)
@@ -242,6 +260,34 @@ fn beams(
             gpu.adapter_name()
         );
         crate::plot::error_vs_time(&path, &title, "99th-percentile relative error", &series).map_err(Failure::Other)?;
+    }
+    Ok(())
+}
+
+fn frame_times(scenes: Vec<PathBuf>, width: u32, height: u32, method: &str, frames: usize) -> Result<(), Failure> {
+    use clap::Parser;
+    #[derive(clap::Parser)]
+    struct Defaults {
+        #[command(flatten)]
+        gpu: crate::gpu_args::GpuArgs,
+    }
+    let args = Defaults::parse_from(["airlight"]).gpu;
+    let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
+    println!("{method} at {width}x{height} on {}; median GPU time of {frames} frames after one\n", gpu.adapter_name());
+    println!("| scene | GPU time per frame (ms) | frames/s |\n|---|---|---|");
+    for path in scenes {
+        let mut s = load_scene(&path)?;
+        s.camera.width = width;
+        s.camera.height = height;
+        let r = crate::gpu_args::GpuRenderer::new(&gpu, &s, method, &args)?;
+        r.frame();
+        let mut ms = Vec::new();
+        for _ in 0..frames.max(1) {
+            let start = std::time::Instant::now();
+            ms.push(r.frame().unwrap_or_else(|| start.elapsed().as_secs_f64() * 1e3));
+        }
+        let m = median(ms);
+        println!("| {} | {m:.1} | {:.2} |", path.display(), 1e3 / m);
     }
     Ok(())
 }

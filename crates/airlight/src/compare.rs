@@ -122,7 +122,7 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
                 if gpu_ms.is_empty() {
                     (image, median(wall_ms), "wall (no timestamps)")
                 } else {
-                    (image, median(gpu_ms), "GPU timestamps")
+                    (image, median(gpu_ms), r.timer())
                 }
             }
             other => return Err(Failure::Other(format!("method {other} is not available in this build"))),

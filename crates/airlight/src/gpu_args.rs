@@ -148,6 +148,15 @@ impl<'g> GpuRenderer<'g> {
         }
     }
 
+    /// How [`GpuRenderer::frame`] is timed.
+    pub fn timer(&self) -> &'static str {
+        match self {
+            GpuRenderer::Beams(_) => "GPU timestamps",
+            GpuRenderer::Sky(_) => "wall, submit to done",
+            GpuRenderer::Shafts(..) => "wall (sky) + GPU timestamps (beams)",
+        }
+    }
+
     /// The image on the GPU and its row stride (pixels), for display.
     pub fn image_buffer(&self) -> (&airlight_gpu::wgpu::Buffer, u32) {
         match self {

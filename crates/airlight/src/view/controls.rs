@@ -70,9 +70,20 @@ impl Controls {
             .and_then(Value::as_array)
             .and_then(|l| l.iter().find(|l| l.get("type").and_then(Value::as_str) == Some("spot")));
         let sun = table.get("sun").and_then(Value::as_table);
+        // A sky alone has its own default layers: 100 planes, or 64 spheres from space.
+        let sky_only =
+            table.contains_key("atmosphere") && !table.contains_key("medium") && !table.contains_key("objects");
+        let top = table.get("atmosphere").and_then(|a| num(a.get("top_radius"))).unwrap_or(6_420_000.0)
+            - table.get("atmosphere").and_then(|a| num(a.get("bottom_radius"))).unwrap_or(6_360_000.0);
+        let sky = airlight_gpu::sky::SkySettings::default();
+        let default_planes = match (sky_only, position.y > top) {
+            (true, true) => sky.spheres,
+            (true, false) => sky.planes,
+            _ => airlight_gpu::beams::Settings::default().planes,
+        };
         Controls {
             method: method.to_string(),
-            planes: gpu.planes.unwrap_or(airlight_gpu::beams::Settings::default().planes),
+            planes: gpu.planes.unwrap_or(default_planes),
             epsilon: gpu.epsilon,
             steps: gpu.steps,
             per_slab: gpu.per_slab,

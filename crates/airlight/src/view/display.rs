@@ -32,27 +32,8 @@ impl DisplayPass {
             label: Some("view/display.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("display.wgsl").into()),
         });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("display"),
-            layout: None,
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: Default::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipeline =
+            airlight_gpu::passes::fullscreen_pipeline(device, &module, "display", ("vs", "fs"), format, None);
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("display"),
             size: std::mem::size_of::<DisplayUniform>() as u64,

@@ -286,7 +286,7 @@ impl App {
             ui.add(egui::Slider::new(&mut c.epsilon, 0.0001..=0.05).logarithmic(true).text("ε"));
             ui.checkbox(&mut c.per_slab, "per-slab sub-plane rule");
             ui.add(egui::Slider::new(&mut c.steps, 4..=1024).logarithmic(true).text("steps"));
-            ui.add(egui::Slider::new(&mut c.scale, 0.1..=1.0).text("scale"));
+            ui.add(egui::Slider::new(&mut c.scale, 0.1..=4.0).text("scale"));
             ui.separator();
             ui.add(egui::Slider::new(&mut c.exposure, -6.0..=12.0).text("exposure"));
             ui.add(egui::Slider::new(&mut c.sigma_scale, 0.0..=4.0).text("σ_t ×"));
