@@ -409,12 +409,13 @@ impl App {
             };
             me.display.draw(d, q, &mut enc, target, buffer, self.reference.as_ref(), &u);
         }
+        let mut textures = output.textures_delta;
         let jobs = ctx.tessellate(output.shapes, output.pixels_per_point);
         let screen = egui_wgpu::ScreenDescriptor {
             size_in_pixels: [me.config.width, me.config.height],
             pixels_per_point: output.pixels_per_point,
         };
-        for (id, deltas) in &output.textures_delta.set {
+        for (id, deltas) in &textures.set {
             for delta in deltas {
                 me.egui_renderer.update_texture(d, q, *id, delta);
             }
@@ -443,9 +444,11 @@ impl App {
             });
             me.egui_renderer.render(&mut pass.forget_lifetime(), &jobs, &screen);
         }
-        for id in &output.textures_delta.free {
+        for id in &textures.free {
             me.egui_renderer.free_texture(id);
         }
+        // Applied: epaint asks for the deltas to be cleared before they are dropped.
+        textures.clear();
         q.submit([enc.finish()]);
     }
 
