@@ -347,13 +347,10 @@ fn depth_range(scene: &Scene, gs: &GpuScene) -> (f64, f64, f64) {
 /// Renders `scene` with a method: prepares it and draws one frame (under the sky, first
 /// drawn by the fused sky, when the scene has an atmosphere).
 pub fn render(gpu: &Gpu, scene: &Scene, s: &Settings, kernel: Kernel) -> Output {
-    let sky = scene.atmosphere.is_some().then(|| {
-        let sky = crate::sky::SkyRenderer::new(gpu, scene, &Default::default(), crate::sky::SkyPipeline::Fused)
-            .expect("a scene with an atmosphere has a sun");
+    let (sky, r) = Renderer::under_sky(gpu, scene, s, kernel);
+    if let Some(sky) = &sky {
         sky.frame();
-        sky
-    });
-    let r = Renderer::with_sky(gpu, scene, s, kernel, sky.as_ref().map(|k| k.image_buffer()));
+    }
     r.frame();
     Output { image: r.image(), z_range: r.z_range }
 }
@@ -362,6 +359,22 @@ impl<'g> Renderer<'g> {
     /// Builds the q table and the shadow maps, and prepares the passes.
     pub fn new(gpu: &'g Gpu, scene: &Scene, s: &Settings, kernel: Kernel) -> Renderer<'g> {
         Self::with_sky(gpu, scene, s, kernel, None)
+    }
+
+    /// The renderer of a scene, and for a scene under an atmosphere (sun shafts) the fused sky
+    /// whose image it shows behind the scene: draw the sky's frame before this one's.
+    pub fn under_sky(
+        gpu: &'g Gpu,
+        scene: &Scene,
+        s: &Settings,
+        kernel: Kernel,
+    ) -> (Option<crate::sky::SkyRenderer<'g>>, Renderer<'g>) {
+        let sky = scene.atmosphere.is_some().then(|| {
+            crate::sky::SkyRenderer::new(gpu, scene, &Default::default(), crate::sky::SkyPipeline::Fused)
+                .expect("a validated scene with an atmosphere has a sun")
+        });
+        let r = Self::with_sky(gpu, scene, s, kernel, sky.as_ref().map(|k| k.image_buffer()));
+        (sky, r)
     }
 
     /// As [`Renderer::new`], with what rays that leave the scene see given per pixel (a sky
@@ -611,7 +624,7 @@ impl<'g> Renderer<'g> {
         });
         let planes = matches!(kernel, Kernel::Dobashi2002Planes);
         // Rows of a texture copy must be multiples of 256 bytes.
-        let padded_row = if planes { (w as u64 * 16).div_ceil(256) * 256 } else { w as u64 * 16 };
+        let padded_row = if planes { crate::passes::padded_row(w as u64 * 16) } else { w as u64 * 16 };
         let out = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("image"),
             size: padded_row * h as u64,
@@ -708,16 +721,8 @@ impl<'g> Renderer<'g> {
             (p, bg)
         });
         let scatter = if planes {
-            let target = d.create_texture(&wgpu::TextureDescriptor {
-                label: Some("planes accumulation"),
-                size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba32Float,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
+            let target =
+                crate::passes::render_target(d, "planes accumulation", (w, h), wgpu::TextureFormat::Rgba32Float);
             let add = wgpu::BlendComponent {
                 src_factor: wgpu::BlendFactor::One,
                 dst_factor: wgpu::BlendFactor::One,
@@ -860,7 +865,6 @@ impl<'g> Renderer<'g> {
     /// both (ms, from timestamp queries) where the adapter has them.
     pub fn frame(&self) -> Option<f64> {
         let d = &self.gpu.device;
-        #[allow(unused_mut)]
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dobashi2002 frame") });
         {
             let clear = |c: f64| wgpu::Operations {
@@ -957,26 +961,12 @@ impl<'g> Renderer<'g> {
                 let cap = self.cap;
                 let view = target.create_view(&Default::default());
                 {
-                    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                        label: Some("sampling planes"),
-                        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                            view: &view,
-                            depth_slice: None,
-                            resolve_target: None,
-                            ops: wgpu::Operations {
-                                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                                store: wgpu::StoreOp::Store,
-                            },
-                        })],
-                        depth_stencil_attachment: None,
-                        timestamp_writes: self.timing.as_ref().map(|t| wgpu::RenderPassTimestampWrites {
-                            query_set: &t.set,
-                            beginning_of_pass_write_index: None,
-                            end_of_pass_write_index: Some(1),
-                        }),
-                        occlusion_query_set: None,
-                        multiview_mask: None,
+                    let timestamps = self.timing.as_ref().map(|t| wgpu::RenderPassTimestampWrites {
+                        query_set: &t.set,
+                        beginning_of_pass_write_index: None,
+                        end_of_pass_write_index: Some(1),
                     });
+                    let mut pass = crate::passes::clear_pass(&mut enc, &view, "sampling planes", timestamps);
                     pass.set_pipeline(pipeline);
                     pass.set_bind_group(0, bind, &[]);
                     // The surface first, then the planes back to front, each sub-plane a draw;
@@ -989,18 +979,7 @@ impl<'g> Renderer<'g> {
                         }
                     }
                 }
-                enc.copy_texture_to_buffer(
-                    target.as_image_copy(),
-                    wgpu::TexelCopyBufferInfo {
-                        buffer: &self.out,
-                        layout: wgpu::TexelCopyBufferLayout {
-                            offset: 0,
-                            bytes_per_row: Some(self.padded_row as u32),
-                            rows_per_image: None,
-                        },
-                    },
-                    wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
-                );
+                crate::passes::copy_to_buffer(&mut enc, target, &self.out, self.padded_row);
             }
         }
         if let Some(t) = &self.timing {

@@ -39,6 +39,84 @@ pub fn fullscreen_pipeline(
     })
 }
 
+/// A `format` texture of `width` x `height` to draw into and copy out of.
+pub fn render_target(
+    device: &wgpu::Device,
+    label: &str,
+    (width, height): (u32, u32),
+    format: wgpu::TextureFormat,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
+/// Bytes per row of a texture copy: `row_bytes` rounded up to the 256 a copy needs.
+pub fn padded_row(row_bytes: u64) -> u64 {
+    row_bytes.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64
+}
+
+/// A render pass into `view` that starts by clearing it to transparent black.
+pub fn clear_pass<'e>(
+    enc: &'e mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    label: &str,
+    timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
+) -> wgpu::RenderPass<'e> {
+    enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
+}
+
+/// Copies the whole of `texture` into `buffer`, rows `padded_row` bytes apart.
+pub fn copy_to_buffer(enc: &mut wgpu::CommandEncoder, texture: &wgpu::Texture, buffer: &wgpu::Buffer, padded_row: u64) {
+    enc.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded_row as u32),
+                rows_per_image: None,
+            },
+        },
+        texture.size(),
+    );
+}
+
+/// The bytes of a texture of 4-byte texels, and the bytes from one row to the next.
+pub fn read_texture(gpu: &Gpu, texture: &wgpu::Texture) -> (Vec<u8>, u64) {
+    let size = texture.size();
+    let row = padded_row(size.width as u64 * 4);
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("texture readback"),
+        size: row * size.height as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let mut enc = gpu.device.create_command_encoder(&Default::default());
+    copy_to_buffer(&mut enc, texture, &buffer, row);
+    gpu.queue.submit([enc.finish()]);
+    (read_buffer(gpu, &buffer), row)
+}
+
 /// Two timestamps around a frame's passes, where the adapter has timestamp queries.
 pub struct Timer {
     pub set: wgpu::QuerySet,

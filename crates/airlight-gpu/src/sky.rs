@@ -194,7 +194,7 @@ impl<'g> SkyRenderer<'g> {
             source: wgpu::ShaderSource::Wgsl(source.clone().into()),
         });
         let padded_row =
-            if pipeline == SkyPipeline::Planes { (w as u64 * 16).div_ceil(256) * 256 } else { w as u64 * 16 };
+            if pipeline == SkyPipeline::Planes { crate::passes::padded_row(w as u64 * 16) } else { w as u64 * 16 };
         let out = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("sky image"),
             size: padded_row * h as u64,
@@ -260,16 +260,7 @@ impl<'g> SkyRenderer<'g> {
                         format!("enable dual_source_blending;\n{source}\n{}", include_str!("sky/planes.wgsl")).into(),
                     ),
                 });
-                let target = d.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("sky planes"),
-                    size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: wgpu::TextureFormat::Rgba32Float,
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                    view_formats: &[],
-                });
+                let target = crate::passes::render_target(d, "sky planes", (w, h), wgpu::TextureFormat::Rgba32Float);
                 // FB = 1 · S + dg_v · FB, per channel.
                 let blend = wgpu::BlendComponent {
                     src_factor: wgpu::BlendFactor::One,
@@ -337,22 +328,7 @@ impl<'g> SkyRenderer<'g> {
             Pass::Planes { pipeline, bind, target } => {
                 let view = target.create_view(&Default::default());
                 {
-                    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                        label: Some("sky planes"),
-                        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                            view: &view,
-                            depth_slice: None,
-                            resolve_target: None,
-                            ops: wgpu::Operations {
-                                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                                store: wgpu::StoreOp::Store,
-                            },
-                        })],
-                        depth_stencil_attachment: None,
-                        timestamp_writes: None,
-                        occlusion_query_set: None,
-                        multiview_mask: None,
-                    });
+                    let mut pass = crate::passes::clear_pass(&mut enc, &view, "sky planes", None);
                     pass.set_pipeline(pipeline);
                     pass.set_bind_group(0, bind, &[]);
                     // The background, then the planes back to front.
@@ -361,18 +337,7 @@ impl<'g> SkyRenderer<'g> {
                         pass.draw(0..3, k..k + 1);
                     }
                 }
-                enc.copy_texture_to_buffer(
-                    target.as_image_copy(),
-                    wgpu::TexelCopyBufferInfo {
-                        buffer: &self.out,
-                        layout: wgpu::TexelCopyBufferLayout {
-                            offset: 0,
-                            bytes_per_row: Some(self.padded_row as u32),
-                            rows_per_image: None,
-                        },
-                    },
-                    wgpu::Extent3d { width: self.width, height: self.height, depth_or_array_layers: 1 },
-                );
+                crate::passes::copy_to_buffer(&mut enc, target, &self.out, self.padded_row);
             }
         }
         self.gpu.queue.submit([enc.finish()]);

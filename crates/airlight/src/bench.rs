@@ -13,9 +13,11 @@
 
 use crate::render::render_reference;
 use crate::{load_scene, median, Failure};
+use airlight_core::image::HdrImage;
 use airlight_core::metrics::compare;
+use airlight_gpu::Gpu;
 use clap::{Args, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct BenchArgs {
@@ -124,6 +126,37 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
     }
 }
 
+/// The reference image: read from `path`, or rendered now.
+fn reference_image(path: Option<PathBuf>, s: &airlight_core::scene::Scene) -> Result<HdrImage, Failure> {
+    match path {
+        Some(p) => HdrImage::read_exr(&p).map_err(|e| Failure::Other(format!("{}: {e}", p.display()))),
+        None => Ok(render_reference(s, s.render.tolerance, 1, "reference")?.image),
+    }
+}
+
+/// A sweep's JSON: the scene, the adapter, the frames timed and one record per point.
+fn write_sweep(path: &Path, scene: &Path, gpu: &Gpu, frames: usize, points: &[String]) -> Result<(), Failure> {
+    let text = format!(
+        "{{\"scene\": {:?}, \"adapter\": {:?}, \"frames\": {frames}, \"points\": [\n  {}\n]}}\n",
+        scene.display().to_string(),
+        gpu.adapter_name(),
+        points.join(",\n  ")
+    );
+    airlight_core::image::atomic_write(path, |tmp| std::fs::write(tmp, &text))
+        .map_err(|e| Failure::Other(format!("{}: cannot write: {e}", path.display())))
+}
+
+/// "SCENE WxH on ADAPTER", a plot's title.
+fn plot_title(scene: &Path, s: &airlight_core::scene::Scene, gpu: &Gpu) -> String {
+    format!(
+        "{} {}x{} on {}",
+        scene.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+        s.camera.width,
+        s.camera.height,
+        gpu.adapter_name()
+    )
+}
+
 /// The knobs swept.
 struct Sweep {
     planes: Vec<u32>,
@@ -151,12 +184,7 @@ fn beams(
 ) -> Result<(), Failure> {
     use airlight_gpu::beams::{Kernel, Renderer, Settings};
     let s = load_scene(&scene)?;
-    let reference = match reference {
-        Some(p) => {
-            airlight_core::image::HdrImage::read_exr(&p).map_err(|e| Failure::Other(format!("{}: {e}", p.display())))?
-        }
-        None => render_reference(&s, s.render.tolerance, 1, "reference")?.image,
-    };
+    let reference = reference_image(reference, &s)?;
     let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
     let base = Settings::default();
     let configs: Vec<(&'static str, String, Settings, Kernel)> = sweep
@@ -230,14 +258,7 @@ fn beams(
                 )
             })
             .collect();
-        let text = format!(
-            "{{\"scene\": {:?}, \"adapter\": {:?}, \"frames\": {frames}, \"points\": [\n  {}\n]}}\n",
-            scene.display().to_string(),
-            gpu.adapter_name(),
-            body.join(",\n  ")
-        );
-        airlight_core::image::atomic_write(&path, |tmp| std::fs::write(tmp, &text))
-            .map_err(|e| Failure::Other(format!("{}: cannot write: {e}", path.display())))?;
+        write_sweep(&path, &scene, &gpu, frames, &body)?;
     }
     if let Some(path) = plot {
         let series: Vec<crate::plot::Series> = ["dobashi2002", "dobashi2002 ε", "raymarch"]
@@ -252,13 +273,7 @@ fn beams(
             })
             .filter(|s| !s.points.is_empty())
             .collect();
-        let title = format!(
-            "{} {}x{} on {}",
-            scene.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
-            s.camera.width,
-            s.camera.height,
-            gpu.adapter_name()
-        );
+        let title = plot_title(&scene, &s, &gpu);
         crate::plot::error_vs_time(&path, &title, "99th-percentile relative error", &series).map_err(Failure::Other)?;
     }
     Ok(())
@@ -305,12 +320,7 @@ fn sky(
     if s.atmosphere.is_none() {
         return Err(Failure::Other(format!("{}: the scene has no [atmosphere]", scene.display())));
     }
-    let reference = match reference {
-        Some(p) => {
-            airlight_core::image::HdrImage::read_exr(&p).map_err(|e| Failure::Other(format!("{}: {e}", p.display())))?
-        }
-        None => render_reference(&s, s.render.tolerance, 1, "reference")?.image,
-    };
+    let reference = reference_image(reference, &s)?;
     let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
     let mut pipelines = vec![("fused", SkyPipeline::Fused)];
     if gpu.features.contains(airlight_gpu::wgpu::Features::DUAL_SOURCE_BLENDING) {
@@ -358,14 +368,7 @@ fn sky(
                 )
             })
             .collect();
-        let text = format!(
-            "{{\"scene\": {:?}, \"adapter\": {:?}, \"frames\": {frames}, \"points\": [\n  {}\n]}}\n",
-            scene.display().to_string(),
-            gpu.adapter_name(),
-            body.join(",\n  ")
-        );
-        airlight_core::image::atomic_write(&path, |tmp| std::fs::write(tmp, &text))
-            .map_err(|e| Failure::Other(format!("{}: cannot write: {e}", path.display())))?;
+        write_sweep(&path, &scene, &gpu, frames, &body)?;
     }
     if let Some(path) = plot {
         let series: Vec<crate::plot::Series> = pipelines
@@ -379,13 +382,7 @@ fn sky(
                     .collect(),
             })
             .collect();
-        let title = format!(
-            "{} {}x{} on {}",
-            scene.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
-            s.camera.width,
-            s.camera.height,
-            gpu.adapter_name()
-        );
+        let title = plot_title(&scene, &s, &gpu);
         crate::plot::error_vs_time(&path, &title, "relative RMSE", &series).map_err(Failure::Other)?;
     }
     Ok(())

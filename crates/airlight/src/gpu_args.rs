@@ -129,14 +129,10 @@ impl<'g> GpuRenderer<'g> {
         }
         let (settings, kernel) = gpu_method(method, a)?;
         kernel.check(gpu).map_err(Failure::Other)?;
-        if scene.atmosphere.is_some() {
-            let sky =
-                SkyRenderer::new(gpu, scene, &SkySettings::default(), SkyPipeline::Fused).map_err(Failure::Other)?;
-            let beams =
-                airlight_gpu::beams::Renderer::with_sky(gpu, scene, &settings, kernel, Some(sky.image_buffer()));
-            return Ok(GpuRenderer::Shafts(sky, beams));
-        }
-        Ok(GpuRenderer::Beams(airlight_gpu::beams::Renderer::new(gpu, scene, &settings, kernel)))
+        Ok(match airlight_gpu::beams::Renderer::under_sky(gpu, scene, &settings, kernel) {
+            (Some(sky), beams) => GpuRenderer::Shafts(sky, beams),
+            (None, beams) => GpuRenderer::Beams(beams),
+        })
     }
 
     /// Draws a frame; its GPU time (ms) where the adapter has timestamps.

@@ -456,45 +456,14 @@ impl App {
     fn screenshot(&mut self, me: &mut Gfx, path: &std::path::Path) -> Result<(), Failure> {
         let d = &me.gpu.device;
         let (w, h) = (me.config.width, me.config.height);
-        let texture = d.create_texture(&wgpu::TextureDescriptor {
-            label: Some("screenshot"),
-            size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: me.config.format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let texture = airlight_gpu::passes::render_target(d, "screenshot", (w, h), me.config.format);
         let ctx = me.egui_ctx.clone();
         let input = me.egui_state.take_egui_input(&me.window);
         let output = ctx.run_ui(input, |ui| self.panel(ui));
         let format = me.config.format;
         self.paint(me, &ctx, output, &texture.create_view(&Default::default()), format);
-        let row = (w * 4).div_ceil(256) * 256;
-        let buffer = d.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("screenshot"),
-            size: row as u64 * h as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        let mut enc = d.create_command_encoder(&Default::default());
-        enc.copy_texture_to_buffer(
-            texture.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(row), rows_per_image: None },
-            },
-            wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-        );
-        me.gpu.queue.submit([enc.finish()]);
-        let (tx, rx) = std::sync::mpsc::channel();
-        buffer.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = tx.send(r);
-        });
-        d.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| Failure::Other(e.to_string()))?;
-        rx.recv().map_err(|e| Failure::Other(e.to_string()))?.map_err(|e| Failure::Other(e.to_string()))?;
-        let bytes = buffer.get_mapped_range(..).map_err(|e| Failure::Other(e.to_string()))?.to_vec();
+        let (bytes, row) = airlight_gpu::passes::read_texture(me.gpu, &texture);
+        let row = row as u32;
         let bgra = matches!(me.config.format, wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb);
         let mut img = image::RgbImage::new(w, h);
         for y in 0..h {
