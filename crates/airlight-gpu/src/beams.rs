@@ -119,6 +119,14 @@ pub struct Settings {
     /// Surfaces: exact shadow rays through a BVH, as the CPU reference (default), or the
     /// shadow maps the medium uses (`surface_bias`, `normal_offset`).
     pub traced_surface_shadows: bool,
+    /// The camera pass: each pixel's ray traced through the same BVH to the nearest surface, as
+    /// the CPU reference finds it (default), or the scene's triangles rasterised (the paper's
+    /// way; pixels within the rasteriser's sub-pixel step of an edge may see the other face).
+    pub traced_camera_rays: bool,
+    /// dobashi2002, the medium: where the filtered shadow-map test is neither 0 nor 1 (the
+    /// point lies within a texel of a shadow edge) the sample asks an exact shadow ray through
+    /// the BVH instead (ours; default on). The maps stay the paper's test everywhere else.
+    pub edge_rays: bool,
     /// Surfaces (shadow maps): the shadow test accepts a stored distance this many texel footprints short of
     /// the point's own (against self-shadowing).
     pub surface_bias: f32,
@@ -132,13 +140,15 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             planes: 32,
-            epsilon: 0.002,
-            cap: 64,
+            epsilon: 0.001,
+            cap: 256,
             per_slab: false,
             lattice: [0, 0],
             show_sub_planes: false,
             shadow_resolution: 1024,
             traced_surface_shadows: true,
+            traced_camera_rays: true,
+            edge_rays: true,
             surface_bias: 1.0,
             normal_offset: 0.25,
         }
@@ -213,6 +223,12 @@ struct CameraUniform {
     surface_bias: f32,
     normal_offset: f32,
     ray_offset: f32,
+    forward: [f32; 4],
+    right: [f32; 4],
+    up: [f32; 4],
+    width: u32,
+    height: u32,
+    _pad: [u32; 2],
 }
 
 #[repr(C)]
@@ -243,6 +259,8 @@ struct Params {
     lattice_n: u32,
     show_sub_planes: u32,
     sky_background: u32,
+    edge_rays: u32,
+    _pad_edge: [u32; 3],
 }
 
 fn v4(v: DVec3) -> [f32; 4] {
@@ -294,6 +312,8 @@ pub struct Renderer<'g> {
     n_vertices: u32,
     surf_pipeline: wgpu::RenderPipeline,
     surf_bind: wgpu::BindGroup,
+    /// The traced camera pass (`Settings::traced_camera_rays`), in place of the rasterised one.
+    trace_pass: Option<(wgpu::ComputePipeline, wgpu::BindGroup)>,
     surface_view: wgpu::TextureView,
     hit_view: wgpu::TextureView,
     depth_view: wgpu::TextureView,
@@ -446,6 +466,7 @@ impl<'g> Renderer<'g> {
         let occluders = Occluders::new(d, scene, gs.diagonal());
         let frame = cam.frame();
         let aspect = w as f64 / h as f64;
+        let tan = cam.tan_half_fov();
         let near = 1e-4 * gs.diagonal().max(1e-3);
         let proj = Mat4::perspective_rh(
             cam.fov_y_deg.to_radians() as f32,
@@ -461,13 +482,24 @@ impl<'g> Renderer<'g> {
             surface_bias: s.surface_bias,
             normal_offset: s.normal_offset,
             ray_offset: if s.traced_surface_shadows { occluders.ray_offset } else { 0.0 },
+            forward: v4(frame.forward),
+            right: v4(frame.right * (tan * aspect)),
+            up: v4(frame.up * tan),
+            width: w,
+            height: h,
+            _pad: [0; 2],
         };
         let cam_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("camera"),
             contents: bytemuck::bytes_of(&cam_uniform),
             usage: wgpu::BufferUsages::UNIFORM,
         });
+        let traced = s.traced_camera_rays;
         let target = |label, format| {
+            let mut usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+            if traced && format != wgpu::TextureFormat::Depth32Float {
+                usage |= wgpu::TextureUsages::STORAGE_BINDING;
+            }
             d.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
                 size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
@@ -475,7 +507,7 @@ impl<'g> Renderer<'g> {
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
                 format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+                usage,
                 view_formats: &[],
             })
         };
@@ -554,6 +586,34 @@ impl<'g> Renderer<'g> {
                 wgpu::BindGroupEntry { binding: 7, resource: occluders.primitives.as_entire_binding() },
             ],
         });
+        let trace_pass = traced.then(|| {
+            let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("camera rays"),
+                layout: None,
+                module: &surf_module,
+                entry_point: Some("trace"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("camera rays"),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &[
+                    wgpu::BindGroupEntry { binding: 0, resource: cam_buffer.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: lights.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 2, resource: faces.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 3, resource: maps.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&shadows.view) },
+                    wgpu::BindGroupEntry { binding: 5, resource: medium.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 6, resource: occluders.nodes.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 7, resource: occluders.primitives.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 8, resource: occluders.materials.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 9, resource: wgpu::BindingResource::TextureView(&surface_view) },
+                    wgpu::BindGroupEntry { binding: 10, resource: wgpu::BindingResource::TextureView(&hit_view) },
+                ],
+            });
+            (pipeline, bind)
+        });
         // The scattering table.
         let u_max = 1.5 * (t_far.max(z_far) + gs.diagonal());
         let domain = QDomain::recommended(u_max, gs.diagonal().max(1e-3));
@@ -561,7 +621,6 @@ impl<'g> Renderer<'g> {
             GpuQTable::build(gpu, domain, &QMedium { sigma_t: m.sigma_t, sigma_s: m.sigma_s(), phase: m.phase });
 
         // The fused scattering pass.
-        let tan = cam.tan_half_fov();
         let params = Params {
             cam_position: v4(cam.position),
             cam_forward: v4(frame.forward),
@@ -605,6 +664,8 @@ impl<'g> Renderer<'g> {
             lattice_n: if s.lattice.contains(&0) { 0 } else { s.lattice[1] },
             show_sub_planes: u32::from(s.show_sub_planes),
             sky_background: u32::from(sky.is_some()),
+            edge_rays: u32::from(s.edge_rays),
+            _pad_edge: [0; 3],
         };
         let air = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("air"),
@@ -632,10 +693,18 @@ impl<'g> Renderer<'g> {
             mapped_at_creation: false,
         });
         let (kernel_label, kernel_source) = match kernel {
-            Kernel::Dobashi2002 => ("dobashi2002/fused.wgsl", include_str!("dobashi2002/fused.wgsl").to_string()),
+            Kernel::Dobashi2002 => (
+                "dobashi2002/fused.wgsl",
+                format!("{}\n{}", include_str!("occluders.wgsl"), include_str!("dobashi2002/fused.wgsl")),
+            ),
             Kernel::Dobashi2002Planes => (
                 "dobashi2002/planes.wgsl",
-                format!("{}\n{}", include_str!("dobashi2002/fused.wgsl"), include_str!("dobashi2002/planes.wgsl")),
+                format!(
+                    "{}\n{}\n{}",
+                    include_str!("occluders.wgsl"),
+                    include_str!("dobashi2002/fused.wgsl"),
+                    include_str!("dobashi2002/planes.wgsl")
+                ),
             ),
             Kernel::Raymarch { .. } => ("raymarch/raymarch.wgsl", include_str!("raymarch/raymarch.wgsl").to_string()),
             Kernel::Dobashi2000 { .. } | Kernel::Interleaved { .. } => {
@@ -683,6 +752,8 @@ impl<'g> Renderer<'g> {
         if is_2002 {
             shared.push(wgpu::BindGroupEntry { binding: 11, resource: slab_m.as_entire_binding() });
             shared.push(wgpu::BindGroupEntry { binding: 12, resource: lattice_fl.as_entire_binding() });
+            shared.push(wgpu::BindGroupEntry { binding: 17, resource: occluders.nodes.as_entire_binding() });
+            shared.push(wgpu::BindGroupEntry { binding: 18, resource: occluders.primitives.as_entire_binding() });
         }
         let lattice_pass = lattice_on.then(|| {
             let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -833,6 +904,7 @@ impl<'g> Renderer<'g> {
             n_vertices: gs.vertices.len() as u32,
             surf_pipeline,
             surf_bind,
+            trace_pass,
             surface_view,
             hit_view,
             depth_view,
@@ -866,7 +938,19 @@ impl<'g> Renderer<'g> {
     pub fn frame(&self) -> Option<f64> {
         let d = &self.gpu.device;
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dobashi2002 frame") });
-        {
+        if let Some((pipeline, bind)) = &self.trace_pass {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("camera rays"),
+                timestamp_writes: self.timing.as_ref().map(|t| wgpu::ComputePassTimestampWrites {
+                    query_set: &t.set,
+                    beginning_of_pass_write_index: Some(0),
+                    end_of_pass_write_index: None,
+                }),
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, bind, &[]);
+            pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+        } else {
             let clear = |c: f64| wgpu::Operations {
                 load: wgpu::LoadOp::Clear(wgpu::Color { r: c, g: 0.0, b: 0.0, a: 0.0 }),
                 store: wgpu::StoreOp::Store,

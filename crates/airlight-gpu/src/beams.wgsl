@@ -30,6 +30,10 @@ struct Params {
     lattice_n: u32,
     show_sub_planes: u32,     // dobashi2002: 1 writes (Σ m_k, terms, capped terms) instead of radiance
     sky_background: u32,      // 1: rays that leave the scene see `background_image` (the sky)
+    edge_rays: u32,           // dobashi2002: 1 asks exact shadow rays within a texel of an edge
+    _e0: u32,
+    _e1: u32,
+    _e2: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;

@@ -51,8 +51,12 @@ fn emitted(l: Light, w: vec3<f32>, x: vec3<f32>) -> vec3<f32> {
     return l.power.xyz * map_sample(l, s, t);
 }
 
-// Whether x sees the light, from its distance maps; `bias_texels` widens the depth test by that
-// many texel footprints (surfaces need more than points in the medium).
+// How much of light l x sees, from its distance maps, in [0, 1]: the depth test at the four
+// texel centres around x weighted bilinearly (percentage-closer filtering, Reeves, Salesin and
+// Cook 1987). A shadow edge becomes a ramp one texel wide centred on the edge, so the integral
+// of the visibility along a ray that crosses it is right to second order in the texel size,
+// where the nearest texel's staircase is right only to first. `bias_texels` widens the depth
+// test by that many texel footprints (surfaces need more than points in the medium).
 fn visible(l: Light, x: vec3<f32>, bias_texels: f32) -> f32 {
     var face_index = l.first_face;
     if l.kind != 2u {
@@ -72,10 +76,6 @@ fn visible(l: Light, x: vec3<f32>, bias_texels: f32) -> f32 {
     if ndc.x < -1.0 || ndc.x > 1.0 || ndc.y < -1.0 || ndc.y > 1.0 {
         return 1.0;
     }
-    let res = i32(f.resolution);
-    let px = clamp(i32((ndc.x * 0.5 + 0.5) * f32(res)), 0, res - 1);
-    let py = clamp(i32((0.5 - ndc.y * 0.5) * f32(res)), 0, res - 1);
-    let stored = textureLoad(distance_maps, vec2<i32>(px, py), i32(face_index), 0).x;
     var dist: f32;
     var footprint: f32;
     if f.kind == 0u {
@@ -85,6 +85,21 @@ fn visible(l: Light, x: vec3<f32>, bias_texels: f32) -> f32 {
         dist = dot(x - f.origin.xyz, f.forward.xyz);
         footprint = f.texel_angle;
     }
-    return select(0.0, 1.0, stored >= dist - bias_texels * footprint);
+    let threshold = dist - bias_texels * footprint;
+    let res = i32(f.resolution);
+    // Texel coordinates with texel centres at integers.
+    let gx = (ndc.x * 0.5 + 0.5) * f32(res) - 0.5;
+    let gy = (0.5 - ndc.y * 0.5) * f32(res) - 0.5;
+    let x0 = floor(gx);
+    let y0 = floor(gy);
+    let fx = gx - x0;
+    let fy = gy - y0;
+    var lit = array<f32, 4>(0.0, 0.0, 0.0, 0.0);
+    for (var c = 0; c < 4; c++) {
+        let px = clamp(i32(x0) + (c & 1), 0, res - 1);
+        let py = clamp(i32(y0) + (c >> 1), 0, res - 1);
+        let stored = textureLoad(distance_maps, vec2<i32>(px, py), i32(face_index), 0).x;
+        lit[c] = select(0.0, 1.0, stored >= threshold);
+    }
+    return mix(mix(lit[0], lit[1], fx), mix(lit[2], lit[3], fx), fy);
 }
-

@@ -1,6 +1,6 @@
-//! Shadow rays on the GPU: the scene's primitives and the `bvh` crate's hierarchy over them,
-//! flattened for a walk without a stack (`airlight_core::geometry::FlatNode`), as two storage
-//! buffers that `occluders.wgsl` reads.
+//! Rays on the GPU: the scene's primitives and the `bvh` crate's hierarchy over them, flattened
+//! for a walk without a stack (`airlight_core::geometry::FlatNode`), as storage buffers that
+//! `occluders.wgsl` reads, with each primitive's material for the traced camera pass.
 //!
 //! Surfaces use them for exact shadows, as the CPU reference does: a shadow map decides a
 //! surface point's visibility to within a texel, and a pixel that a texel's error puts on the
@@ -39,12 +39,36 @@ pub struct GpuOccluder {
     pub e2: [f32; 4],
 }
 
-/// The two buffers, and the offset (m) shadow rays start off a surface (1e-6 of the scene's
+/// A primitive's surface for the traced camera pass (`surfaces.wgsl`'s `Material`): albedo
+/// (w = 1 when one-sided) and emission (W/(m² sr)).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuMaterial {
+    pub albedo: [f32; 4],
+    pub emission: [f32; 4],
+}
+
+/// The three buffers, and the offset (m) shadow rays start off a surface (1e-6 of the scene's
 /// size: a few times the f32 rounding of the hit point; the ray skips its own primitive).
 pub struct Occluders {
     pub nodes: wgpu::Buffer,
     pub primitives: wgpu::Buffer,
+    pub materials: wgpu::Buffer,
     pub ray_offset: f32,
+}
+
+/// The materials of a scene's primitives, in the order of [`records`].
+pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
+    let f = |v: airlight_core::Rgb, w: f32| [v.x as f32, v.y as f32, v.z as f32, w];
+    scene
+        .geometry()
+        .primitives
+        .iter()
+        .map(|p| {
+            let o = &scene.objects[p.object];
+            GpuMaterial { albedo: f(o.albedo, if p.one_sided { 1.0 } else { 0.0 }), emission: f(o.emission, 0.0) }
+        })
+        .collect()
 }
 
 /// The records of a scene's primitives and their flat hierarchy.
@@ -95,9 +119,12 @@ impl Occluders {
         let node_bytes: Vec<u8> =
             bytemuck::cast_slice(if nodes.is_empty() { std::slice::from_ref(&empty) } else { &nodes }).to_vec();
         let prim_bytes: Vec<u8> = if prims.is_empty() { vec![0; 64] } else { bytemuck::cast_slice(&prims).to_vec() };
+        let mats = materials(scene);
+        let mat_bytes: Vec<u8> = if mats.is_empty() { vec![0; 32] } else { bytemuck::cast_slice(&mats).to_vec() };
         Occluders {
             nodes: storage("shadow-ray hierarchy", &node_bytes),
             primitives: storage("shadow-ray primitives", &prim_bytes),
+            materials: storage("primitive materials", &mat_bytes),
             ray_offset: (1e-6 * (1.0 + scene_size)) as f32,
         }
     }

@@ -34,42 +34,104 @@ fn segment_meets_box(o: vec3<f32>, inv_d: vec3<f32>, lo: vec3<f32>, hi: vec3<f32
     return t0 <= t1;
 }
 
-// airlight_core::geometry::Shape::intersect, as a yes/no for t in (0, t_max).
-fn occluder_hit(p: Occluder, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
+// airlight_core::geometry::Shape::intersect: the nearest t in (0, t_max) where the ray meets
+// p, or -1. `slack` widens parallelograms and triangles by that fraction of their edges.
+fn occluder_t(p: Occluder, o: vec3<f32>, d: vec3<f32>, t_max: f32, slack: f32) -> f32 {
     if p.kind == 0u {
         let q = o - p.a.xyz;
         let hb = dot(d, q);
         let c = dot(q, q) - p.a.w * p.a.w;
         let disc = hb * hb - c;
-        if disc < 0.0 { return false; }
+        if disc < 0.0 { return -1.0; }
         let sq = sqrt(disc);
-        let t0 = -hb - sq;
-        let t1 = -hb + sq;
-        return (t0 > 0.0 && t0 < t_max) || (t1 > 0.0 && t1 < t_max);
+        // The roots -hb ± sq, the one of hb's sign first and the other as c over it (their
+        // product), so neither cancels.
+        var near: f32;
+        var far: f32;
+        if hb <= 0.0 {
+            far = -hb + sq;
+            near = select(c / far, 0.0, far == 0.0);
+        } else {
+            near = -hb - sq;
+            far = c / near;
+        }
+        if near > 0.0 && near < t_max { return near; }
+        if far > 0.0 && far < t_max { return far; }
+        return -1.0;
     }
     // Möller and Trumbore (1997), as plane_hit.
     let e1 = p.e1.xyz;
     let e2 = p.e2.xyz;
     let pvec = cross(d, e2);
     let det = dot(e1, pvec);
-    if abs(det) < 1e-30 { return false; }
+    if abs(det) < 1e-30 { return -1.0; }
     let inv = 1.0 / det;
     let tvec = o - p.a.xyz;
     let a = dot(tvec, pvec) * inv;
     let qvec = cross(tvec, e1);
     let b = dot(d, qvec) * inv;
-    // A slack of 1e-5 of the edges closes the f32 cracks between neighbours sharing an edge
-    // (a shadow ray through a mesh edge must not slip through).
-    let e = 1e-5;
+    let e = slack;
     var inside: bool;
     if p.kind == 1u {
         inside = a >= -e && a <= 1.0 + e && b >= -e && b <= 1.0 + e;
     } else {
         inside = a >= -e && b >= -e && a + b <= 1.0 + e;
     }
-    if !inside { return false; }
+    if !inside { return -1.0; }
     let t = dot(e2, qvec) * inv;
-    return t > 0.0 && t < t_max;
+    return select(-1.0, t, t > 0.0 && t < t_max);
+}
+
+// The geometric unit normal of p at x (outward for spheres, e1 x e2 for planar shapes), as
+// airlight_core::geometry::Shape::intersect gives it.
+fn occluder_normal(p: Occluder, x: vec3<f32>) -> vec3<f32> {
+    if p.kind == 0u {
+        return (x - p.a.xyz) / p.a.w;
+    }
+    return normalize(cross(p.e1.xyz, p.e2.xyz));
+}
+
+// A slack of 1e-5 of the edges closes the f32 cracks between neighbours sharing an edge (a
+// shadow ray through a mesh edge must not slip through).
+const SHADOW_SLACK: f32 = 1e-5;
+
+// airlight_core::geometry::Shape::intersect, as a yes/no for t in (0, t_max).
+fn occluder_hit(p: Occluder, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
+    return occluder_t(p, o, d, t_max, SHADOW_SLACK) > 0.0;
+}
+
+// The nearest primitive the ray o + t d meets for t in (0, t_max), or t = -1. Primary rays take a slack of 1e-6 of the edges: enough for f32's rounding at a
+// shared mesh edge, small against the pixel footprints of any camera.
+struct Hit {
+    t: f32,
+    primitive: u32,
+}
+
+fn closest_hit(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Hit {
+    let safe = select(d, vec3<f32>(1e-30), d == vec3<f32>(0.0));
+    let inv_d = 1.0 / safe;
+    let n = arrayLength(&bvh_nodes);
+    var best = Hit(-1.0, 0xffffffffu);
+    var t_best = t_max;
+    var i = 0u;
+    for (var steps = 0u; steps < 2u * n + 2u && i < n; steps++) {
+        let node = bvh_nodes[i];
+        if node.entry == 0xffffffffu {
+            if node.primitive < arrayLength(&occluders) {
+                let t = occluder_t(occluders[node.primitive], o, d, t_best, 1e-6);
+                if t > 0.0 {
+                    t_best = t;
+                    best = Hit(t, node.primitive);
+                }
+            }
+            i = node.exit;
+        } else if segment_meets_box(o, inv_d, node.lo, node.hi, t_best) {
+            i = node.entry;
+        } else {
+            i = node.exit;
+        }
+    }
+    return best;
 }
 
 // Whether anything but primitive `skip` blocks o + t d, t in (0, t_max), d a unit vector.

@@ -1,8 +1,8 @@
 //! Shadow maps as distance maps: for every point and spot light six cube faces, for every
-//! directional light one orthographic face fitted to the scene's extent, all layers of one
-//! R32Float texture array. A texel holds the distance from the light (or, for a directional
-//! light, from the face's plane along the light) to the nearest surface, so a point is lit when
-//! its own distance is not beyond the stored one.
+//! directional light one orthographic face fitted to the scene's extent (or to its light map),
+//! all layers of one R32Float texture array. A texel holds the distance from the light (or, for
+//! a directional light, from the face's plane along the light) to the nearest surface, so a point
+//! is lit when its own distance is not beyond the stored one.
 
 use crate::gpu_scene::{GpuScene, Vertex};
 use crate::Gpu;
@@ -60,10 +60,24 @@ pub fn faces(scene: &GpuScene, resolution: u32) -> Vec<GpuFace> {
         if l.kind == 2 {
             let fwd = Vec3::from_slice(&l.forward[..3]);
             let up = Vec3::from_slice(&l.up[..3]);
-            let r = 0.5 * diag * 1.01;
-            let origin = centre - fwd * r;
+            // Depth: the scene's bounding sphere. Across: the scene, or, when the light has a
+            // light map (no light outside it), the square around the map's rectangle, which is
+            // often much smaller (the window's stained glass: 2.6 m against the room's 9.4 m).
+            let depth = 0.5 * diag * 1.01;
+            let mut r = depth;
+            let mut axis = centre;
+            if l.map_offset >= 0 {
+                let half = 0.5 * l.map_extent[0].max(l.map_extent[1]) * 1.01;
+                if half < r {
+                    r = half;
+                    axis = Vec3::from_slice(&l.map_center[..3]);
+                }
+            }
+            // The face's plane is `depth` before the scene's centre along the light; its centre
+            // lies on the line through `axis` along the light.
+            let origin = axis + fwd * (fwd.dot(centre - axis) - depth);
             let view = Mat4::look_at_rh(origin, origin + fwd, up);
-            let proj = Mat4::orthographic_rh(-r, r, -r, r, 0.0, 2.0 * r);
+            let proj = Mat4::orthographic_rh(-r, r, -r, r, 0.0, 2.0 * depth);
             out.push(GpuFace {
                 view_proj: (proj * view).to_cols_array_2d(),
                 origin: origin.extend(0.0).to_array(),

@@ -1,7 +1,10 @@
-// The camera pass: the scene's triangles from the camera, shaded as the reference shades them
-// (Lambertian, every light, shadows from the distance maps, attenuation on the light's leg),
-// with the hit distance beside. Shadows are exact shadow rays (occluders.wgsl) or, with
-// ray_offset = 0, the distance maps. Concatenated after physics.wgsl, lookups.wgsl and
+// The camera pass: what each pixel's ray sees, shaded as the reference shades it (Lambertian,
+// every light, attenuation on the light's leg), with the hit distance beside. Two ways to find
+// the surface: `trace` (a compute pass) follows each pixel's ray through the flat hierarchy of
+// occluders.wgsl to the nearest primitive, as the reference does in f64; `vs`/`fs` rasterise
+// the scene's triangles (the paper's way), whose f32 edge rules disagree with the ray on pixels
+// within a rasteriser's sub-pixel step of an edge. Shadows are exact shadow rays (occluders.wgsl)
+// or, with ray_offset = 0, the distance maps. Concatenated after physics.wgsl, lookups.wgsl and
 // occluders.wgsl.
 
 struct CameraUniform {
@@ -11,6 +14,13 @@ struct CameraUniform {
     surface_bias: f32,    // depth-test widening, in texel footprints
     normal_offset: f32,   // shadow lookups start this many texel footprints off the surface
     ray_offset: f32,      // > 0: exact shadow rays start this far (m) off the surface; 0: maps
+    forward: vec4<f32>,   // the camera's frame, for `trace`: forward,
+    right: vec4<f32>,     // right * tan(fov/2) * W/H,
+    up: vec4<f32>,        // up * tan(fov/2)
+    width: u32,
+    height: u32,
+    _p0: u32,
+    _p1: u32,
 }
 
 @group(0) @binding(0) var<uniform> cam: CameraUniform;
@@ -92,13 +102,18 @@ fn fs(v: VOut) -> FOut {
         let clip = cam.view_proj * vec4<f32>(x, 1.0);
         o.depth = clip.z / clip.w;
     }
+    o.hit = vec4<f32>(length(cam.position.xyz - x), 0.0, 0.0, 0.0);
+    o.radiance = vec4<f32>(shade(x, normal, v.albedo, v.emission, v.one_sided > 0.5, v.primitive), 1.0);
+    return o;
+}
+
+// The radiance leaving surface point x (geometric normal `normal`, of primitive `own`) towards
+// the camera, before the medium.
+fn shade(x: vec3<f32>, normal: vec3<f32>, albedo: vec3<f32>, emission: vec3<f32>, one_sided: bool, own: u32) -> vec3<f32> {
     let to_eye = cam.position.xyz - x;
-    let t = length(to_eye);
-    o.hit = vec4<f32>(t, 0.0, 0.0, 0.0);
     let facing = dot(normal, to_eye) >= 0.0;
-    if v.one_sided > 0.5 && !facing {
-        o.radiance = vec4<f32>(0.0, 0.0, 0.0, 1.0);
-        return o;
+    if one_sided && !facing {
+        return vec3<f32>(0.0);
     }
     let n = select(-normal, normal, facing);
     var irradiance = vec3<f32>(0.0);
@@ -109,7 +124,7 @@ fn fs(v: VOut) -> FOut {
             let c = dot(n, dir);
             if c <= 0.0 { continue; }
             let offset = faces[l.first_face].texel_angle * cam.normal_offset;
-            let vis = surface_visible(l, x, n, dir, 3.0e38, offset, v.primitive);
+            let vis = surface_visible(l, x, n, dir, 3.0e38, offset, own);
             let e = emitted(l, l.forward.xyz, x) * exp(-medium.sigma_t.xyz * directional_inside(medium, x, l.forward.xyz));
             irradiance += e * c * vis;
         } else {
@@ -119,11 +134,41 @@ fn fs(v: VOut) -> FOut {
             let c = dot(n, dir);
             if c <= 0.0 { continue; }
             let offset = dist * faces[l.first_face].texel_angle * cam.normal_offset;
-            let vis = surface_visible(l, x, n, dir, dist, offset, v.primitive);
+            let vis = surface_visible(l, x, n, dir, dist, offset, own);
             let e = emitted(l, -dir, x) * exp(-medium.sigma_t.xyz * length_inside(medium, l.position.xyz, x)) / (dist * dist);
             irradiance += e * c * vis;
         }
     }
-    o.radiance = vec4<f32>(v.albedo / PI * irradiance + v.emission, 1.0);
-    return o;
+    return albedo / PI * irradiance + emission;
+}
+
+// A primitive's surface (occluders.rs's GpuMaterial): albedo (w = 1 when one-sided), emission.
+struct Material {
+    albedo: vec4<f32>,
+    emission: vec4<f32>,
+}
+
+@group(0) @binding(8) var<storage, read> materials: array<Material>;
+@group(0) @binding(9) var surface_out: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(10) var hit_out: texture_storage_2d<r32float, write>;
+
+// The camera pass by ray tracing: pixel centres as in beams.wgsl's pixel_ray.
+@compute @workgroup_size(8, 8)
+fn trace(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= cam.width || id.y >= cam.height { return; }
+    let ndc = vec2<f32>((f32(id.x) + 0.5) / f32(cam.width) * 2.0 - 1.0, 1.0 - (f32(id.y) + 0.5) / f32(cam.height) * 2.0);
+    let o = cam.position.xyz;
+    let d = normalize(cam.forward.xyz + ndc.x * cam.right.xyz + ndc.y * cam.up.xyz);
+    let hit = closest_hit(o, d, 3.0e38);
+    var radiance = vec3<f32>(0.0);
+    var t = -1.0;
+    if hit.t > 0.0 {
+        t = hit.t;
+        let x = o + t * d;
+        let p = occluders[hit.primitive];
+        let m = materials[hit.primitive];
+        radiance = shade(x, occluder_normal(p, x), m.albedo.xyz, m.emission.xyz, m.albedo.w > 0.5, hit.primitive);
+    }
+    textureStore(surface_out, vec2<i32>(id.xy), vec4<f32>(radiance, 1.0));
+    textureStore(hit_out, vec2<i32>(id.xy), vec4<f32>(t, 0.0, 0.0, 0.0));
 }

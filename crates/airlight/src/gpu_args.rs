@@ -43,6 +43,14 @@ pub struct GpuArgs {
     /// the shadow maps the medium uses (`maps`).
     #[arg(long, default_value = "traced", value_parser = ["traced", "maps"])]
     pub surface_shadows: String,
+    /// GPU methods: find each pixel's surface by tracing its ray through the BVH (`traced`, as
+    /// the reference) or by rasterising the scene (`raster`, the paper's way).
+    #[arg(long, default_value = "traced", value_parser = ["traced", "raster"])]
+    pub camera_rays: String,
+    /// dobashi2002: in the medium, answer points within a shadow-map texel of a shadow edge by
+    /// an exact shadow ray (`rays`, default) or by the filtered map alone (`maps`, the paper's).
+    #[arg(long, default_value = "rays", value_parser = ["rays", "maps"])]
+    pub medium_edges: String,
     /// GPU methods: texels along a side of each shadow face.
     #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().shadow_resolution)]
     pub shadow_resolution: u32,
@@ -76,6 +84,8 @@ pub fn gpu_method(
         per_slab: a.per_slab,
         shadow_resolution: a.shadow_resolution,
         traced_surface_shadows: a.surface_shadows == "traced",
+        traced_camera_rays: a.camera_rays == "traced",
+        edge_rays: a.medium_edges == "rays",
         lattice: lattice(Settings::default().lattice)?,
         ..Default::default()
     };

@@ -130,15 +130,34 @@ fn scattering(l: Light, o: vec3<f32>, d: vec3<f32>, t0: f32, ta: f32, tb: f32) -
     return f;
 }
 
+// The scene's hierarchy and primitives (occluders.rs), for exact shadow rays near edges.
+@group(0) @binding(17) var<storage, read> bvh_nodes: array<BvhNode>;
+@group(0) @binding(18) var<storage, read> occluders: array<Occluder>;
+
+// Whether x in the medium sees light l, by a shadow ray through the hierarchy.
+fn ray_visible(l: Light, x: vec3<f32>) -> f32 {
+    if l.kind == 2u {
+        return select(1.0, 0.0, occluded(x, -l.forward.xyz, 3.0e38, 0xffffffffu));
+    }
+    let to_light = l.position.xyz - x;
+    let dist = length(to_light);
+    return select(1.0, 0.0, occluded(x, to_light / dist, dist, 0xffffffffu));
+}
+
 // I_l H at a point of the ray: the light's emission towards x (with cone and light map) and
-// its visibility.
+// its visibility: the filtered shadow map, or, where that is neither 0 nor 1 (x lies within a
+// texel of a shadow edge, whose place the map knows only to half a texel) and `edge_rays` is
+// on, an exact shadow ray (ours: the map serves as a cache of shadow rays away from edges).
 fn illumination(l: Light, x: vec3<f32>) -> vec3<f32> {
-    let vis = visible(l, x, 1.5);
+    var vis = visible(l, x, 1.5);
+    if params.edge_rays != 0u && vis > 0.0 && vis < 1.0 {
+        vis = ray_visible(l, x);
+    }
     if vis == 0.0 { return vec3<f32>(0.0); }
     if l.kind == 2u {
-        return emitted(l, l.forward.xyz, x);
+        return vis * emitted(l, l.forward.xyz, x);
     }
-    return emitted(l, normalize(x - l.position.xyz), x);
+    return vis * emitted(l, normalize(x - l.position.xyz), x);
 }
 
 
@@ -326,13 +345,70 @@ fn slab_contribution(ray: PixelRay, k: u32, budget: f32, only_j: i32) -> vec3<f3
                 j0 = u32(only_j);
                 j1 = min(j0 + 1u, m);
             }
+            // Sub-plane j adds its own sample and the edge between it and sub-plane j - 1.
+            var before = vec3<f32>(0.0);
+            if j0 > 0u {
+                before = illumination(l, o + (pa + (f32(j0) - 0.5) * h) * d);
+            }
             for (var j = j0; j < j1; j++) {
                 let sa = pa + f32(j) * h;
-                sum += scattering(l, o, d, ray.t0, sa, sa + h) * illumination(l, o + (sa + 0.5 * h) * d);
+                let f = scattering(l, o, d, ray.t0, sa, sa + h);
+                let here = illumination(l, o + (sa + 0.5 * h) * d);
+                sum += f * here;
+                if j > 0u {
+                    sum += edge_correction(l, ray, sa - 0.5 * h, sa + 0.5 * h, before, here, f, budget);
+                }
+                before = here;
             }
         }
     }
     return sum;
+}
+
+// Bisection steps of the edge search: an edge is placed to 1/2^EDGE_STEPS of the sub-plane
+// spacing.
+const EDGE_STEPS: u32 = 6u;
+
+// Edge-located sub-planes (ours). Between the middles a < b of two neighbouring sub-planes
+// whose samples of I_l H differ (i_a, i_b), the plain sum takes I_l H to switch from i_a to i_b
+// at their shared boundary (a + b) / 2. Where the change is an edge (a shadow, a cone, a pane
+// of the light map), its true place c is found by bisection on the fraction
+// s(t) = (I_l H(t) - i_a)·(i_b - i_a) / |i_b - i_a|² crossing 1/2, and the sum is corrected by
+//   (i_b - i_a) f_l[c, (a + b) / 2]   when c < (a + b) / 2 (f_l of the sub-slab from the table),
+//   (i_a - i_b) f_l[(a + b) / 2, c]   otherwise.
+// A change spread over [a, b] (a ramp: s within 1/4 of 1/2 at the middle) is left to the
+// plain sum, which is right for it to second order; at an edge the error drops from half a
+// sub-plane's f_l |Δ| to 2^-EDGE_STEPS of that. Edges whose whole error would be below 1/20 of
+// the pixel's budget (`f` is a sub-plane's f_l) are left alone.
+fn edge_correction(l: Light, ray: PixelRay, a: f32, b: f32, i_a: vec3<f32>, i_b: vec3<f32>, f: vec3<f32>, budget: f32) -> vec3<f32> {
+    let delta = i_b - i_a;
+    let dd = dot(delta, delta);
+    if dd <= 0.0 || max3(f * abs(delta)) * 0.5 < 0.05 * budget {
+        return vec3<f32>(0.0);
+    }
+    // The first step doubles as the test for an edge: a change spread over [a, b] has s near
+    // 1/2 at the middle, where the plain sum is already right to second order.
+    let m0 = 0.5 * (a + b);
+    let s0 = dot(illumination(l, ray.o + m0 * ray.d) - i_a, delta) / dd;
+    if abs(s0 - 0.5) < 0.25 {
+        return vec3<f32>(0.0);
+    }
+    var lo = select(a, m0, s0 < 0.5);
+    var hi = select(m0, b, s0 < 0.5);
+    for (var step = 1u; step < EDGE_STEPS; step++) {
+        let c = 0.5 * (lo + hi);
+        let s = dot(illumination(l, ray.o + c * ray.d) - i_a, delta) / dd;
+        if s < 0.5 { lo = c; } else { hi = c; }
+    }
+    let c = 0.5 * (lo + hi);
+    let m = 0.5 * (a + b);
+    if c < m {
+        return delta * scattering(l, ray.o, ray.d, ray.t0, c, m);
+    }
+    if c > m {
+        return -delta * scattering(l, ray.o, ray.d, ray.t0, m, c);
+    }
+    return vec3<f32>(0.0);
 }
 
 // What slab_contribution and lattice_slab return: 0 radiance; 1 the sub-plane counts

@@ -92,14 +92,15 @@ fn render(@builtin(global_invocation_id) id: vec3<u32>) {
             var plane = vec3<f32>(0.0);
             for (var j = 0u; j < params.n_lights; j++) {
                 let l = lights[j];
-                if visible(l, x, 1.5) == 0.0 { continue; }
+                let vis = visible(l, x, 1.5);
+                if vis == 0.0 { continue; }
                 var e: vec3<f32>;
                 if l.kind == 2u {
                     e = emitted(l, l.forward.xyz, x);
                 } else {
                     e = emitted(l, normalize(x - l.position.xyz), x);
                 }
-                plane += smooth_at(l, px, py, ray.d, z, ray.t0) * e * dz;
+                plane += smooth_at(l, px, py, ray.d, z, ray.t0) * e * (vis * dz);
             }
             if eight_bit() {
                 // The frame buffer holds 8 bits of [0, white]: each plane is rounded to a step

@@ -20,15 +20,16 @@ fn hash(p: vec2<u32>) -> f32 {
 
 // σ_s p E_l V at x: the in-scattering density towards the eye (per metre of ray).
 fn density(l: Light, x: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
-    if visible(l, x, 1.5) == 0.0 { return vec3<f32>(0.0); }
+    let vis = visible(l, x, 1.5);
+    if vis == 0.0 { return vec3<f32>(0.0); }
     if l.kind == 2u {
-        let e = emitted(l, l.forward.xyz, x) * exp(-medium.sigma_t.xyz * directional_inside(medium, x, l.forward.xyz));
+        let e = vis * emitted(l, l.forward.xyz, x) * exp(-medium.sigma_t.xyz * directional_inside(medium, x, l.forward.xyz));
         return medium.sigma_s.xyz * phase_eval(medium.model, medium.g, dot(l.forward.xyz, -d)) * e;
     }
     let to_x = x - l.position.xyz;
     let s = length(to_x);
     let w = to_x / s;
-    let e = emitted(l, w, x) * exp(-medium.sigma_t.xyz * length_inside(medium, l.position.xyz, x)) / (s * s);
+    let e = vis * emitted(l, w, x) * exp(-medium.sigma_t.xyz * length_inside(medium, l.position.xyz, x)) / (s * s);
     return medium.sigma_s.xyz * phase_eval(medium.model, medium.g, dot(w, -d)) * e;
 }
 
