@@ -34,7 +34,12 @@ impl Texture {
     pub fn load_png(path: &Path, field: &str) -> Result<Texture, InputError> {
         let bytes =
             std::fs::read(path).map_err(|e| InputError::new(path, field, format!("cannot read light map: {e}")))?;
-        let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+        Texture::from_png(path, field, &bytes)
+    }
+
+    /// Decodes the PNG `bytes` (read from `path`, named in errors) as linear RGB.
+    pub fn from_png(path: &Path, field: &str, bytes: &[u8]) -> Result<Texture, InputError> {
+        let img = image::load_from_memory_with_format(bytes, image::ImageFormat::Png)
             .map_err(|e| InputError::new(path, field, format!("not a readable PNG: {e}")))?;
         let rgb = img.to_rgb32f();
         let (width, height) = (rgb.width() as usize, rgb.height() as usize);

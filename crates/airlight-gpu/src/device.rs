@@ -50,11 +50,14 @@ impl Gpu {
 
     async fn from_adapter(adapter: wgpu::Adapter) -> Result<Gpu, GpuError> {
         let info = adapter.get_info();
+        // In a browser nothing may block on the GPU, and timestamps are read back by blocking.
+        let timestamps = if cfg!(target_arch = "wasm32") {
+            wgpu::Features::empty()
+        } else {
+            wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES
+        };
         let features = adapter.features()
-            & (wgpu::Features::TIMESTAMP_QUERY
-                | wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES
-                | wgpu::Features::FLOAT32_BLENDABLE
-                | wgpu::Features::DUAL_SOURCE_BLENDING);
+            & (timestamps | wgpu::Features::FLOAT32_BLENDABLE | wgpu::Features::DUAL_SOURCE_BLENDING);
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("airlight device"),
@@ -68,25 +71,31 @@ impl Gpu {
     }
 
     /// A GPU that can draw into `window`, and the window's surface (for the viewer).
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn with_surface(
         window: std::sync::Arc<impl wgpu::DisplayAndWindowHandle + 'static>,
     ) -> Result<(Gpu, wgpu::Surface<'static>), GpuError> {
-        pollster::block_on(async {
-            let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-            let surface =
-                instance.create_surface(window).map_err(|e| GpuError(format!("cannot draw into the window: {e}")))?;
-            let adapter = instance
-                .request_adapter(&wgpu::RequestAdapterOptions {
-                    power_preference: wgpu::PowerPreference::HighPerformance,
-                    force_fallback_adapter: false,
-                    compatible_surface: Some(&surface),
-                    ..Default::default()
-                })
-                .await
-                .map_err(|e| GpuError(format!("no GPU adapter can draw into the window: {e}")))?;
-            let gpu = Self::from_adapter(adapter).await?;
-            Ok((gpu, surface))
-        })
+        pollster::block_on(Self::with_surface_target(window.into()))
+    }
+
+    /// A GPU that can draw into `target` (a window, or on the web a canvas), and its surface.
+    pub async fn with_surface_target(
+        target: wgpu::SurfaceTarget<'static>,
+    ) -> Result<(Gpu, wgpu::Surface<'static>), GpuError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let surface =
+            instance.create_surface(target).map_err(|e| GpuError(format!("cannot draw into the window: {e}")))?;
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: Some(&surface),
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError(format!("no GPU adapter can draw into the window: {e}")))?;
+        let gpu = Self::from_adapter(adapter).await?;
+        Ok((gpu, surface))
     }
 
     /// "NAME (BACKEND)", for reports.

@@ -9,16 +9,21 @@
 //!   by the same cumulative rule as `airlight_core::tables::q_table` and tested against it.
 //! - [`gpu_scene`], [`shadow_maps`]: the scene as triangles and light records; distance-map
 //!   shadows (cube faces for point and spot lights, an orthographic face for directional ones).
-//! - [`occluders`]: the primitives and a flat BVH for exact shadow rays from surfaces.
+//! - [`occluders`]: the primitives and a flat BVH for camera rays and exact shadow rays.
 //! - [`beams`]: light beams: the shared frame (shadow maps, the camera pass, the table) and the
-//!   per-pixel scattering kernels of `dobashi2002` (the paper's method, `fused` pipeline) and
-//!   `raymarch` (the modern peer).
+//!   per-pixel scattering kernels of `dobashi2002` (the paper's method, `fused` and `planes`
+//!   pipelines), `dobashi2000`, `interleaved` and `raymarch` (the modern peer).
+//! - [`sky`]: the Earth's atmosphere from the ground and from space (planes and spheres).
+//! - [`display`]: an HDR image tone mapped into a window, canvas or offscreen target;
+//!   [`controls`]: what an interactive view edits in the scene.
 //!
 //! Shaders: `physics.wgsl` (records and pure functions, twins of airlight-core's),
 //! `lookups.wgsl` (light maps, emission, shadows), then each pass's own file.
 
 pub mod beams;
+pub mod controls;
 pub mod device;
+pub mod display;
 pub mod gpu_scene;
 pub mod occluders;
 pub mod passes;

@@ -307,12 +307,13 @@ impl<'g> SkyRenderer<'g> {
     /// the wall time of a submitted frame is its GPU time.)
     pub fn frame(&self) -> Option<f64> {
         let start = std::time::Instant::now();
-        self.draw();
+        self.submit();
         self.gpu.device.poll(wgpu::PollType::wait_indefinitely()).ok()?;
         Some(start.elapsed().as_secs_f64() * 1e3)
     }
 
-    fn draw(&self) {
+    /// Encodes and submits a frame without waiting for it (what a browser must do).
+    pub fn submit(&self) {
         let d = &self.gpu.device;
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sky frame") });
         match &self.pass {

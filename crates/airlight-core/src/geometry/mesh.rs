@@ -13,10 +13,20 @@ pub type Triangle = [DVec3; 3];
 
 /// Loads the triangles of a mesh file; `field` names the scene field, for errors.
 pub fn load_triangles(path: &Path, field: &str) -> Result<Vec<Triangle>, InputError> {
+    let bytes = std::fs::read(path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => InputError::new(path, field, "mesh file not found"),
+        _ => InputError::new(path, field, format!("cannot read mesh: {e}")),
+    })?;
+    triangles_from_bytes(path, field, &bytes)
+}
+
+/// The triangles of the mesh file `bytes`, read from `path` (its extension picks the format;
+/// a `.gltf` file's external buffers are read beside it).
+pub fn triangles_from_bytes(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, InputError> {
     let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
     let tris = match ext.as_deref() {
-        Some("gltf") | Some("glb") => load_gltf(path, field)?,
-        Some("obj") => load_obj(path, field)?,
+        Some("gltf") | Some("glb") => load_gltf(path, field, bytes)?,
+        Some("obj") => load_obj(path, field, bytes)?,
         _ => return Err(InputError::new(path, field, "unknown mesh format: expected .gltf, .glb or .obj")),
     };
     if tris.is_empty() {
@@ -28,12 +38,9 @@ pub fn load_triangles(path: &Path, field: &str) -> Result<Vec<Triangle>, InputEr
     Ok(tris)
 }
 
-fn load_gltf(path: &Path, field: &str) -> Result<Vec<Triangle>, InputError> {
-    if !path.exists() {
-        return Err(InputError::new(path, field, "mesh file not found"));
-    }
+fn load_gltf(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, InputError> {
     let bad = |e: gltf::Error| InputError::new(path, field, format!("not a readable glTF file: {e}"));
-    let gltf::Gltf { document, blob } = gltf::Gltf::open(path).map_err(bad)?;
+    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(bytes).map_err(bad)?;
     let buffers = gltf::import_buffers(&document, path.parent(), blob).map_err(bad)?;
     let scene = document.default_scene().or_else(|| document.scenes().next());
     let roots: Vec<gltf::Node> = match scene {
@@ -74,13 +81,9 @@ fn load_gltf(path: &Path, field: &str) -> Result<Vec<Triangle>, InputError> {
     Ok(out)
 }
 
-fn load_obj(path: &Path, field: &str) -> Result<Vec<Triangle>, InputError> {
-    if !path.exists() {
-        return Err(InputError::new(path, field, "mesh file not found"));
-    }
+fn load_obj(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, InputError> {
     let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
-    let file = std::fs::File::open(path).map_err(|e| InputError::new(path, field, format!("cannot read mesh: {e}")))?;
-    let mut reader = std::io::BufReader::new(file);
+    let mut reader = std::io::Cursor::new(bytes);
     let (models, _materials) = tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::OpenFileFailed))
         .map_err(|e| InputError::new(path, field, format!("not a readable OBJ file: {e}")))?;
     let mut out = Vec::new();

@@ -17,7 +17,7 @@ use crate::Rgb;
 use glam::DVec3;
 use std::path::{Path, PathBuf};
 
-pub use validate::{parse, unknown_method, MAX_SIZE, METHODS, TONEMAPS};
+pub use validate::{parse, parse_with, unknown_method, AssetSource, FileSystem, MAX_SIZE, METHODS, TONEMAPS};
 
 /// The shape of a scene object, in world space.
 #[derive(Debug, Clone, PartialEq)]

@@ -8,7 +8,7 @@ use super::{Object, ObjectShape, RenderSettings, Scene};
 use crate::atmosphere::{Atmosphere, Mie, Ozone, Rayleigh, Sun};
 use crate::camera::Camera;
 use crate::error::InputError;
-use crate::geometry::mesh::{load_triangles, placement};
+use crate::geometry::mesh::{placement, triangles_from_bytes};
 use crate::geometry::Aabb;
 use crate::light::{default_up, Light, LightFrame, OrthoMap};
 use crate::medium::Medium;
@@ -30,10 +30,32 @@ pub const TONEMAPS: &[&str] = &["aces", "reinhard", "clamp"];
 /// Largest image side, in pixels.
 pub const MAX_SIZE: i64 = 16384;
 
-/// Parses and validates scene text read from `path` (used for messages and to resolve assets).
+/// Parses and validates scene text read from `path` (used for messages and to resolve assets,
+/// which are read from the file system).
 pub fn parse(path: &Path, text: &str) -> Result<Scene, InputError> {
+    parse_with(path, text, &FileSystem)
+}
+
+/// Where a scene's asset files (light maps, meshes) come from.
+pub trait AssetSource {
+    /// The bytes of the asset at `path` (the scene file's folder joined with the name the scene
+    /// gives).
+    fn read(&self, path: &Path) -> std::io::Result<Vec<u8>>;
+}
+
+/// Assets from the file system.
+pub struct FileSystem;
+
+impl AssetSource for FileSystem {
+    fn read(&self, path: &Path) -> std::io::Result<Vec<u8>> {
+        std::fs::read(path)
+    }
+}
+
+/// [`parse`] with the assets read from `assets` (the web page bundles them into the program).
+pub fn parse_with(path: &Path, text: &str, assets: &dyn AssetSource) -> Result<Scene, InputError> {
     let raw: RawScene = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
-    let mut v = Validator { path, text, warnings: Vec::new() };
+    let mut v = Validator { path, text, assets, warnings: Vec::new() };
     v.scene(raw)
 }
 
@@ -62,6 +84,7 @@ fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> InputError {
 struct Validator<'a> {
     path: &'a Path,
     text: &'a str,
+    assets: &'a dyn AssetSource,
     warnings: Vec<String>,
 }
 
@@ -582,12 +605,16 @@ impl Validator<'_> {
 
     fn texture(&self, field: &str, name: &str) -> R<Texture> {
         let path = self.asset(name);
-        Texture::load_png(&path, field).map_err(|mut e| {
-            // Name the scene's field and line, and the asset file in the message.
-            e.message = format!("{}: {}", path.display(), e.message);
-            e.file = self.path.to_path_buf();
-            e.at_line(line_of_path(self.text, field))
-        })
+        self.assets
+            .read(&path)
+            .map_err(|e| InputError::new(&path, field, format!("cannot read light map: {e}")))
+            .and_then(|bytes| Texture::from_png(&path, field, &bytes))
+            .map_err(|mut e| {
+                // Name the scene's field and line, and the asset file in the message.
+                e.message = format!("{}: {}", path.display(), e.message);
+                e.file = self.path.to_path_buf();
+                e.at_line(line_of_path(self.text, field))
+            })
     }
 
     fn object(&self, i: usize, o: &RawObject) -> R<Object> {
@@ -660,11 +687,19 @@ impl Validator<'_> {
                 let rotate = self.vec3(&f("rotate_deg"), o.rotate_deg.unwrap_or([0.0; 3]))?;
                 let scale = self.scale(&f("scale"), o.scale.as_ref())?;
                 let path = self.asset(name);
-                let triangles = load_triangles(&path, &f("file")).map_err(|mut e| {
-                    e.message = format!("{}: {}", path.display(), e.message);
-                    e.file = self.path.to_path_buf();
-                    e.at_line(line_of_path(self.text, &f("file")))
-                })?;
+                let triangles = self
+                    .assets
+                    .read(&path)
+                    .map_err(|e| match e.kind() {
+                        std::io::ErrorKind::NotFound => InputError::new(&path, &f("file"), "mesh file not found"),
+                        _ => InputError::new(&path, &f("file"), format!("cannot read mesh: {e}")),
+                    })
+                    .and_then(|bytes| triangles_from_bytes(&path, &f("file"), &bytes))
+                    .map_err(|mut e| {
+                        e.message = format!("{}: {}", path.display(), e.message);
+                        e.file = self.path.to_path_buf();
+                        e.at_line(line_of_path(self.text, &f("file")))
+                    })?;
                 let m = placement(translate, rotate, scale);
                 let triangles = triangles.into_iter().map(|t| t.map(|p| m.transform_point3(p))).collect();
                 ObjectShape::Mesh { file: path, triangles }

@@ -15,16 +15,13 @@
 //! software rasteriser a frame takes seconds, so the render resolution defaults to half the
 //! scene's.
 
-mod controls;
-mod display;
-
 use crate::gpu_args::{GpuArgs, GpuRenderer};
 use crate::Failure;
 use airlight_core::image::{HdrImage, ToneMap};
+use airlight_gpu::controls::{Controls, Knobs};
+use airlight_gpu::display::{DisplayPass, DisplayUniform};
 use airlight_gpu::wgpu;
 use clap::Args;
-use controls::Controls;
-use display::{DisplayPass, DisplayUniform};
 use glam::DVec3;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -136,7 +133,13 @@ pub fn run(args: ViewArgs) -> Result<(), Failure> {
     }
     let dir = args.scene.parent().map(|p| p.to_path_buf()).unwrap_or_default();
     let dir = std::fs::canonicalize(&dir).unwrap_or(dir);
-    let controls = Controls::new(&base, &method, &args.gpu, args.scale.clamp(0.05, 4.0));
+    let knobs = Knobs {
+        planes: args.gpu.planes,
+        epsilon: args.gpu.epsilon,
+        steps: args.gpu.steps,
+        per_slab: args.gpu.per_slab,
+    };
+    let controls = Controls::new(&base, &method, knobs, args.scale.clamp(0.05, 4.0));
     let mut app = App {
         mtime: std::fs::metadata(&args.scene).and_then(|m| m.modified()).ok(),
         args,
@@ -196,7 +199,14 @@ impl App {
         let Some(gfx) = &self.gfx else { return };
         self.renderer = None;
         match self.current_scene().and_then(|(scene, _)| {
-            let args = self.controls.gpu_args(&self.args.gpu);
+            let k = self.controls.knobs();
+            let args = GpuArgs {
+                planes: k.planes,
+                epsilon: k.epsilon,
+                steps: k.steps,
+                per_slab: k.per_slab,
+                ..self.args.gpu.clone()
+            };
             let r = GpuRenderer::new(gfx.gpu, &scene, &self.controls.method, &args)?;
             Ok((r, (scene.camera.width, scene.camera.height)))
         }) {

@@ -1,9 +1,9 @@
-//! What the viewer's panel and mouse change: the camera, the method and its knobs, the medium,
-//! the lights and the sun, as edits of the scene file's TOML. Every change is applied to the
-//! text and the scene is validated again (so a derived value, such as the sun's light in a
-//! sun-shaft scene, follows), and "save" writes exactly that text.
+//! What an interactive view changes (the viewer's panel and mouse, the web page's controls):
+//! the camera, the method and its knobs, the medium, the lights and the sun, as edits of the
+//! scene file's TOML. Every change is applied to the text and the scene is validated again (so
+//! a derived value, such as the sun's light in a sun-shaft scene, follows), and "save" writes
+//! exactly that text.
 
-use crate::gpu_args::GpuArgs;
 use glam::DVec3;
 use std::path::Path;
 use toml::{Table, Value};
@@ -57,8 +57,9 @@ fn arr(v: DVec3) -> Value {
 }
 
 impl Controls {
-    /// The controls of a scene file's table, with the command line's knobs.
-    pub fn new(table: &Table, method: &str, gpu: &GpuArgs, scale: f64) -> Controls {
+    /// The controls of a scene file's table, with the method's knobs as given (`planes`: None
+    /// for the method's default).
+    pub fn new(table: &Table, method: &str, knobs: Knobs, scale: f64) -> Controls {
         let cam = table.get("camera").and_then(Value::as_table);
         let position = cam.and_then(|c| vec3(c.get("position"))).unwrap_or(DVec3::ZERO);
         let look_at = cam.and_then(|c| vec3(c.get("look_at"))).unwrap_or(DVec3::NEG_Z);
@@ -75,18 +76,18 @@ impl Controls {
             table.contains_key("atmosphere") && !table.contains_key("medium") && !table.contains_key("objects");
         let top = table.get("atmosphere").and_then(|a| num(a.get("top_radius"))).unwrap_or(6_420_000.0)
             - table.get("atmosphere").and_then(|a| num(a.get("bottom_radius"))).unwrap_or(6_360_000.0);
-        let sky = airlight_gpu::sky::SkySettings::default();
+        let sky = crate::sky::SkySettings::default();
         let default_planes = match (sky_only, position.y > top) {
             (true, true) => sky.spheres,
             (true, false) => sky.planes,
-            _ => airlight_gpu::beams::Settings::default().planes,
+            _ => crate::beams::Settings::default().planes,
         };
         Controls {
             method: method.to_string(),
-            planes: gpu.planes.unwrap_or(default_planes),
-            epsilon: gpu.epsilon,
-            steps: gpu.steps,
-            per_slab: gpu.per_slab,
+            planes: knobs.planes.unwrap_or(default_planes),
+            epsilon: knobs.epsilon,
+            steps: knobs.steps,
+            per_slab: knobs.per_slab,
             exposure: table.get("render").and_then(|r| num(r.get("exposure"))).unwrap_or(0.0),
             sigma_scale: 1.0,
             albedo: medium.map(|m| vec3(m.get("albedo")).map_or(1.0, |a| a.x)),
@@ -170,15 +171,25 @@ impl Controls {
         t
     }
 
-    /// The GPU knobs as the command line gives them.
-    pub fn gpu_args(&self, base: &GpuArgs) -> GpuArgs {
-        GpuArgs {
-            planes: Some(self.planes),
-            epsilon: self.epsilon,
-            steps: self.steps,
-            per_slab: self.per_slab,
-            ..base.clone()
-        }
+    /// The method's knobs.
+    pub fn knobs(&self) -> Knobs {
+        Knobs { planes: Some(self.planes), epsilon: self.epsilon, steps: self.steps, per_slab: self.per_slab }
+    }
+}
+
+/// A method's main knobs: sampling planes (or spheres), dobashi2002's ε and per-slab rule,
+/// raymarch's steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Knobs {
+    pub planes: Option<u32>,
+    pub epsilon: f32,
+    pub steps: u32,
+    pub per_slab: bool,
+}
+
+impl Default for Knobs {
+    fn default() -> Knobs {
+        Knobs { planes: None, epsilon: crate::beams::Settings::default().epsilon, steps: 64, per_slab: false }
     }
 }
 
@@ -191,14 +202,7 @@ mod tests {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
         let text = std::fs::read_to_string(dir.join("stage.toml")).unwrap();
         let table: Table = toml::from_str(&text).unwrap();
-        use clap::Parser;
-        #[derive(clap::Parser)]
-        struct A {
-            #[command(flatten)]
-            gpu: GpuArgs,
-        }
-        let gpu = A::parse_from(["x"]).gpu;
-        let mut c = Controls::new(&table, "dobashi2002", &gpu, 0.5);
+        let mut c = Controls::new(&table, "dobashi2002", Knobs::default(), 0.5);
         // The camera as read gives back the same look-at point.
         let scene = airlight_core::scene::load(&dir.join("stage.toml")).unwrap();
         let look = c.position + c.forward() * c.distance;

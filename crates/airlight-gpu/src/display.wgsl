@@ -1,4 +1,4 @@
-// The viewer's display pass: the renderer's HDR image (a storage buffer of vec4 per pixel) on
+// The display pass (display.rs): the renderer's HDR image (a storage buffer of vec4 per pixel) on
 // the window, exposed, tone mapped like the PNG copies (Narkowicz's ACES fit) and encoded as
 // sRGB; with the A/B split, the CPU reference's image on the right of `split`.
 

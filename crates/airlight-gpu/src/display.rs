@@ -1,10 +1,11 @@
-//! The display pass: a renderer's HDR image buffer drawn into the window (or an offscreen
-//! target for screenshots), exposed and tone mapped like the PNG copies; optionally the CPU
-//! reference beside it (A/B split) or their difference as a heat map.
+//! The display pass: a renderer's HDR image buffer drawn into a window, a web page's canvas or
+//! an offscreen target (screenshots), exposed and tone mapped like the PNG copies; optionally
+//! the CPU reference beside it (A/B split) or their difference as a heat map. Shared by the
+//! viewer and the web page.
 
-use airlight_gpu::wgpu;
 use wgpu::util::DeviceExt;
 
+/// The display's settings (`display.wgsl`'s `Display`).
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct DisplayUniform {
@@ -19,6 +20,7 @@ pub struct DisplayUniform {
     pub difference: u32,
 }
 
+/// The pipeline and its uniform.
 pub struct DisplayPass {
     pipeline: wgpu::RenderPipeline,
     uniform: wgpu::Buffer,
@@ -29,11 +31,10 @@ pub struct DisplayPass {
 impl DisplayPass {
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> DisplayPass {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("view/display.wgsl"),
+            label: Some("display.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("display.wgsl").into()),
         });
-        let pipeline =
-            airlight_gpu::passes::fullscreen_pipeline(device, &module, "display", ("vs", "fs"), format, None);
+        let pipeline = crate::passes::fullscreen_pipeline(device, &module, "display", ("vs", "fs"), format, None);
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("display"),
             size: std::mem::size_of::<DisplayUniform>() as u64,

@@ -1,0 +1,361 @@
+//! # airlight-web
+//!
+//! The web page's renderer: airlight's GPU crate built for `wasm32-unknown-unknown`, drawing
+//! into a canvas through WebGPU. `web/index.html` loads it (through the JavaScript glue that
+//! `wasm-bindgen` writes into `web/pkg/`) and drives it with the same controls as the native
+//! viewer ([`airlight_gpu::controls::Controls`]): method and knobs, medium, light intensity,
+//! spot cone, sun, exposure and an orbiting camera.
+//!
+//! What runs in a browser: the `fused` pipelines (one compute pass each) of `dobashi2002` for
+//! light beams, sun shafts and the sky, and `raymarch`. The `planes` pipelines are left out: the
+//! sky's needs dual-source blending, which no browser exposes yet, and the beams' reads its
+//! per-slab counts back, which a page cannot wait for. WebGL2 has no compute shaders, so it
+//! cannot run these passes at all; the page says so instead of drawing.
+//!
+//! The bundled scenes and their assets (light maps, meshes) are compiled in: a page has no
+//! file system, so scenes are parsed with [`airlight_core::scene::parse_with`] and an
+//! [`AssetSource`] that serves the bundled bytes.
+//!
+//! Build: `web/build.sh` (see the README).
+
+#![cfg(target_arch = "wasm32")]
+
+use airlight_core::scene::{parse_with, AssetSource, Scene};
+use airlight_gpu::beams::{Kernel, Renderer, Settings};
+use airlight_gpu::controls::{Controls, Knobs};
+use airlight_gpu::display::{DisplayPass, DisplayUniform};
+use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings};
+use airlight_gpu::Gpu;
+use std::path::Path;
+use wasm_bindgen::prelude::*;
+
+/// The bundled scenes, by name, with their text.
+const SCENES: &[(&str, &str)] = &[
+    ("sky-noon", include_str!("../../../scenes/sky-noon.toml")),
+    ("sunset", include_str!("../../../scenes/sunset.toml")),
+    ("twilight", include_str!("../../../scenes/twilight.toml")),
+    ("earth-from-space", include_str!("../../../scenes/earth-from-space.toml")),
+    ("sky-shafts", include_str!("../../../scenes/sky-shafts.toml")),
+    ("stage", include_str!("../../../scenes/stage.toml")),
+    ("example", include_str!("../../../scenes/example.toml")),
+    ("window", include_str!("../../../scenes/window.toml")),
+    ("lamp", include_str!("../../../scenes/lamp.toml")),
+];
+
+/// The assets the bundled scenes name, by their path under `scenes/`.
+const ASSETS: &[(&str, &[u8])] = &[
+    ("textures/gobo.png", include_bytes!("../../../scenes/textures/gobo.png")),
+    ("textures/lamp_pattern.png", include_bytes!("../../../scenes/textures/lamp_pattern.png")),
+    ("textures/stained_glass.png", include_bytes!("../../../scenes/textures/stained_glass.png")),
+    ("textures/orientation.png", include_bytes!("../../../scenes/textures/orientation.png")),
+    ("models/shade.obj", include_bytes!("../../../scenes/models/shade.obj")),
+    ("models/column.obj", include_bytes!("../../../scenes/models/column.obj")),
+    ("models/column.glb", include_bytes!("../../../scenes/models/column.glb")),
+];
+
+/// Serves [`ASSETS`] to the scene parser: a path matches the asset whose name it ends with.
+struct Bundled;
+
+impl AssetSource for Bundled {
+    fn read(&self, path: &Path) -> std::io::Result<Vec<u8>> {
+        ASSETS
+            .iter()
+            .find(|(name, _)| path.ends_with(name))
+            .map(|(_, bytes)| bytes.to_vec())
+            .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::NotFound, "not bundled with the web page"))
+    }
+}
+
+/// The names of the bundled scenes, for the page's menu.
+#[wasm_bindgen]
+pub fn scene_names() -> Vec<String> {
+    SCENES.iter().map(|(n, _)| n.to_string()).collect()
+}
+
+/// What draws a scene: the beams (with the sky behind them for sun shafts) or the sky alone.
+enum Prepared {
+    Beams(Option<SkyRenderer<'static>>, Renderer<'static>),
+    Sky(SkyRenderer<'static>),
+}
+
+impl Prepared {
+    /// Prepares `method` (`dobashi2002` or `raymarch`) for `scene`.
+    fn new(gpu: &'static Gpu, scene: &Scene, method: &str, k: Knobs) -> Result<Prepared, String> {
+        if scene.atmosphere.is_some() && scene.lights.is_empty() {
+            if method != "dobashi2002" {
+                return Err(format!("{method} does not render skies; dobashi2002 does"));
+            }
+            let d = SkySettings::default();
+            let s = SkySettings { planes: k.planes.unwrap_or(d.planes), spheres: k.planes.unwrap_or(d.spheres), ..d };
+            return SkyRenderer::new(gpu, scene, &s, SkyPipeline::Fused).map(Prepared::Sky);
+        }
+        let kernel = match method {
+            "dobashi2002" => Kernel::Dobashi2002,
+            "raymarch" => Kernel::Raymarch { steps: k.steps, jitter: false },
+            other => return Err(format!("{other} is not offered on the web page (dobashi2002, raymarch)")),
+        };
+        kernel.check(gpu)?;
+        let d = Settings::default();
+        let s = Settings { planes: k.planes.unwrap_or(d.planes), epsilon: k.epsilon, per_slab: k.per_slab, ..d };
+        let (sky, beams) = Renderer::under_sky(gpu, scene, &s, kernel);
+        Ok(Prepared::Beams(sky, beams))
+    }
+
+    fn submit(&self) {
+        match self {
+            Prepared::Beams(sky, beams) => {
+                if let Some(sky) = sky {
+                    sky.submit();
+                }
+                beams.frame();
+            }
+            Prepared::Sky(sky) => sky.submit(),
+        }
+    }
+
+    fn image_buffer(&self) -> (&wgpu::Buffer, u32) {
+        match self {
+            Prepared::Beams(_, r) => (r.image_buffer(), r.row_stride()),
+            Prepared::Sky(r) => (r.image_buffer(), r.row_stride()),
+        }
+    }
+}
+
+/// The page's renderer: a GPU, the canvas's surface, the scene and its controls.
+#[wasm_bindgen]
+pub struct App {
+    gpu: &'static Gpu,
+    surface: wgpu::Surface<'static>,
+    format: wgpu::TextureFormat,
+    display: DisplayPass,
+    scene: String,
+    base: toml::Table,
+    scene_size: (u32, u32),
+    controls: Controls,
+    prepared: Option<(Controls, Prepared, (u32, u32))>,
+    status: String,
+}
+
+/// Finds a GPU that draws into `canvas` (WebGPU) and returns the page's renderer with the
+/// first bundled scene loaded.
+#[wasm_bindgen]
+pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<App, JsValue> {
+    let (gpu, surface) =
+        Gpu::with_surface_target(wgpu::SurfaceTarget::Canvas(canvas)).await.map_err(|e| JsValue::from_str(&e.0))?;
+    // One GPU for the page's lifetime; the renderers borrow it.
+    let gpu: &'static Gpu = Box::leak(Box::new(gpu));
+    let caps = surface.get_capabilities(&gpu.adapter);
+    let format = *caps.formats.first().ok_or_else(|| JsValue::from_str("the canvas offers no format"))?;
+    let display = DisplayPass::new(&gpu.device, format);
+    let mut app = App {
+        gpu,
+        surface,
+        format,
+        display,
+        scene: String::new(),
+        base: toml::Table::new(),
+        scene_size: (0, 0),
+        controls: Controls::new(&toml::Table::new(), "dobashi2002", Knobs::default(), 1.0),
+        prepared: None,
+        status: String::new(),
+    };
+    app.load(SCENES[0].0)?;
+    Ok(app)
+}
+
+#[wasm_bindgen]
+impl App {
+    /// The adapter, as "NAME (BACKEND)".
+    pub fn adapter(&self) -> String {
+        self.gpu.adapter_name()
+    }
+
+    /// The last error (an invalid edit, a method that cannot run), or "".
+    pub fn status(&self) -> String {
+        self.status.clone()
+    }
+
+    /// Loads a bundled scene with its own settings.
+    pub fn load(&mut self, name: &str) -> Result<(), JsValue> {
+        let (_, text) = SCENES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .ok_or_else(|| JsValue::from_str(&format!("no bundled scene {name}")))?;
+        let base: toml::Table = toml::from_str(text).map_err(|e| JsValue::from_str(&e.to_string()))?;
+        let scene = self.parse(name, text).map_err(|e| JsValue::from_str(&e))?;
+        self.scene_size = (scene.camera.width, scene.camera.height);
+        let method = if scene.render.method == "reference" { "dobashi2002" } else { &scene.render.method };
+        self.controls = Controls::new(&base, method, Knobs::default(), 1.0);
+        self.base = base;
+        self.scene = name.to_string();
+        self.prepared = None;
+        Ok(())
+    }
+
+    /// The method (`dobashi2002` or `raymarch`).
+    pub fn set_method(&mut self, method: &str) {
+        self.controls.method = method.to_string();
+    }
+
+    /// Sets one control: planes, epsilon, steps, per_slab (0/1), exposure (stops), sigma_scale,
+    /// albedo, g, light_scale, cone, edge (degrees), sun_elevation, sun_azimuth (degrees), yaw,
+    /// pitch (degrees), distance (m), scale (of the scene's resolution). Unknown names, and
+    /// controls the scene lacks, are ignored.
+    pub fn set(&mut self, name: &str, value: f64) {
+        let c = &mut self.controls;
+        match name {
+            "planes" => c.planes = value.round().clamp(1.0, 4096.0) as u32,
+            "epsilon" => c.epsilon = value.clamp(1e-5, 1.0) as f32,
+            "steps" => c.steps = value.round().clamp(1.0, 8192.0) as u32,
+            "per_slab" => c.per_slab = value != 0.0,
+            "exposure" => c.exposure = value,
+            "sigma_scale" => c.sigma_scale = value.max(0.0),
+            "albedo" => c.albedo = c.albedo.map(|_| value.clamp(0.0, 1.0)),
+            "g" => c.g = c.g.map(|_| value.clamp(-0.99, 0.99)),
+            "light_scale" => c.light_scale = value.max(0.0),
+            "cone" => c.cone = c.cone.map(|(_, e)| (value.clamp(0.1, 89.0), e)),
+            "edge" => c.cone = c.cone.map(|(k, _)| (k, value.clamp(0.0, k))),
+            "sun_elevation" => c.sun = c.sun.map(|(_, a)| (value.clamp(-90.0, 90.0), a)),
+            "sun_azimuth" => c.sun = c.sun.map(|(e, _)| (e, value)),
+            "yaw" => c.yaw = value.to_radians(),
+            "pitch" => c.pitch = value.clamp(-89.0, 89.0).to_radians(),
+            "distance" => c.distance = value.max(1e-3),
+            "scale" => c.scale = value.clamp(0.05, 4.0),
+            _ => {}
+        }
+    }
+
+    /// The current value of a control named as in [`App::set`] (NaN where the scene lacks it).
+    pub fn get(&self, name: &str) -> f64 {
+        let c = &self.controls;
+        match name {
+            "planes" => c.planes as f64,
+            "epsilon" => c.epsilon as f64,
+            "steps" => c.steps as f64,
+            "per_slab" => f64::from(u8::from(c.per_slab)),
+            "exposure" => c.exposure,
+            "sigma_scale" => c.sigma_scale,
+            "albedo" => c.albedo.unwrap_or(f64::NAN),
+            "g" => c.g.unwrap_or(f64::NAN),
+            "light_scale" => c.light_scale,
+            "cone" => c.cone.map_or(f64::NAN, |c| c.0),
+            "edge" => c.cone.map_or(f64::NAN, |c| c.1),
+            "sun_elevation" => c.sun.map_or(f64::NAN, |s| s.0),
+            "sun_azimuth" => c.sun.map_or(f64::NAN, |s| s.1),
+            "yaw" => c.yaw.to_degrees(),
+            "pitch" => c.pitch.to_degrees(),
+            "distance" => c.distance,
+            "scale" => c.scale,
+            _ => f64::NAN,
+        }
+    }
+
+    /// The method in use.
+    pub fn method(&self) -> String {
+        self.controls.method.clone()
+    }
+
+    /// Orbits the camera about the point it looks at by (dx, dy) radians (a mouse drag).
+    pub fn orbit(&mut self, dx: f64, dy: f64) {
+        let c = &mut self.controls;
+        let target = c.position + c.forward() * c.distance;
+        c.yaw += dx;
+        c.pitch = (c.pitch + dy).clamp(-1.55, 1.55);
+        c.position = target - c.forward() * c.distance;
+    }
+
+    /// Moves the camera towards (factor < 1) or away from the point it looks at.
+    pub fn dolly(&mut self, factor: f64) {
+        let c = &mut self.controls;
+        let target = c.position + c.forward() * c.distance;
+        c.distance = (c.distance * factor).max(1e-3);
+        c.position = target - c.forward() * c.distance;
+    }
+
+    /// The scene text that renders the current view (for `airlight render`).
+    pub fn scene_text(&self) -> String {
+        let table = self.controls.apply(&self.base, Path::new("scenes"), self.scene_size);
+        toml::to_string(&table).unwrap_or_default()
+    }
+
+    /// Draws the current view into the canvas (the renderer is prepared again when a control
+    /// changed) and returns its size as [width, height]; the GPU work completes after the
+    /// promise of [`App::done`] resolves.
+    pub fn draw(&mut self, canvas: &web_sys::HtmlCanvasElement) -> Result<Vec<u32>, JsValue> {
+        if self.prepared.as_ref().map(|p| &p.0) != Some(&self.controls) {
+            self.prepared = None;
+            let text = self.scene_text();
+            let prepared = self
+                .parse(&self.scene, &text)
+                .and_then(|scene| {
+                    let size = (scene.camera.width, scene.camera.height);
+                    Prepared::new(self.gpu, &scene, &self.controls.method, self.controls.knobs()).map(|p| (p, size))
+                })
+                .map_err(|e| {
+                    self.status = e.clone();
+                    JsValue::from_str(&e)
+                })?;
+            self.status.clear();
+            self.prepared = Some((self.controls.clone(), prepared.0, prepared.1));
+        }
+        let (_, prepared, (w, h)) = self.prepared.as_ref().expect("prepared above");
+        let (w, h) = (*w, *h);
+        if canvas.width() != w || canvas.height() != h {
+            canvas.set_width(w);
+            canvas.set_height(h);
+        }
+        let d = &self.gpu.device;
+        self.surface.configure(
+            d,
+            &wgpu::SurfaceConfiguration {
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                format: self.format,
+                width: w,
+                height: h,
+                present_mode: wgpu::PresentMode::Fifo,
+                desired_maximum_frame_latency: 2,
+                alpha_mode: wgpu::CompositeAlphaMode::Auto,
+                view_formats: vec![],
+                color_space: Default::default(),
+            },
+        );
+        prepared.submit();
+        let frame = match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            _ => return Err(JsValue::from_str("the canvas gave no texture to draw into")),
+        };
+        let view = frame.texture.create_view(&Default::default());
+        let (buffer, stride) = prepared.image_buffer();
+        let u = DisplayUniform {
+            size: [w, h],
+            stride,
+            srgb_target: u32::from(self.format.is_srgb()),
+            view: [0.0, 0.0, w as f32, h as f32],
+            exposure: 2f32.powf(self.controls.exposure as f32),
+            split: -1.0,
+            has_reference: 0,
+            difference: 0,
+        };
+        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("web frame") });
+        self.display.draw(d, &self.gpu.queue, &mut enc, &view, buffer, None, &u);
+        self.gpu.queue.submit([enc.finish()]);
+        self.gpu.queue.present(frame);
+        Ok(vec![w, h])
+    }
+
+    /// A promise that resolves when the GPU has finished the work submitted so far.
+    pub fn done(&self) -> js_sys::Promise {
+        let queue = self.gpu.queue.clone();
+        js_sys::Promise::new(&mut |resolve, _reject| {
+            queue.on_submitted_work_done(move || {
+                let _ = resolve.call0(&JsValue::NULL);
+            });
+        })
+    }
+}
+
+impl App {
+    fn parse(&self, name: &str, text: &str) -> Result<Scene, String> {
+        parse_with(&Path::new("scenes").join(format!("{name}.toml")), text, &Bundled).map_err(|e| e.to_string())
+    }
+}

@@ -1,0 +1,113 @@
+// The web page's test: serve web/ on a local port, open the page in headless Chromium (WebGPU on
+// SwiftShader, flags from ../shared/reference/toolchain.md) for each view below, wait for its
+// first frame, screenshot the canvas, render the same view natively (`airlight render` of the
+// scene text the page reports, on whatever adapter this machine has), and compare the two PNGs
+// pixel by pixel in the page. Fails when a view does not render or differs beyond tolerance.
+//
+//   node web/test.mjs [path/to/airlight]      (after web/build.sh; `npm ci` in web/ first)
+//
+// Writes web/out/: web-NAME.png (the canvas), native-NAME.png, NAME.toml, report.json.
+
+import { chromium } from "playwright-core";
+import { createServer } from "node:http";
+import { readFile, writeFile, mkdir } from "node:fs/promises";
+import { execFileSync } from "node:child_process";
+import { join, extname, dirname } from "node:path";
+import { fileURLToPath } from "node:url";
+
+const web = dirname(fileURLToPath(import.meta.url));
+const out = join(web, "out");
+const airlight = process.argv[2] || join(web, "..", "target", "debug", "airlight");
+// Small views and light settings keep SwiftShader (a CPU emulating the GPU, about 200x slower
+// than lavapipe on these compute passes) inside CI's time: a sky, and light beams through a
+// perforated shade. `knobs` are given to both the page and `airlight render`.
+const views = [
+  { name: "sky-noon", query: "scene=sky-noon&scale=0.25", knobs: {} },
+  { name: "lamp", query: "scene=lamp&scale=0.15", knobs: { planes: 16, epsilon: 0.01 } },
+];
+// Per channel, 8-bit sRGB after the same tone map: mean and 99th-percentile absolute difference.
+const tolerance = { mean: 2.0, p99: 8.0 };
+
+const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm", ".png": "image/png" };
+const server = createServer(async (req, res) => {
+  let path = decodeURIComponent(new URL(req.url, "http://x").pathname);
+  if (path.endsWith("/")) path += "index.html";
+  try {
+    const body = await readFile(join(web, path));
+    res.writeHead(200, { "content-type": types[extname(path)] || "application/octet-stream" });
+    res.end(body);
+  } catch {
+    res.writeHead(404);
+    res.end();
+  }
+});
+await new Promise((ok) => server.listen(0, "127.0.0.1", ok));
+const base = `http://127.0.0.1:${server.address().port}/`;
+await mkdir(out, { recursive: true });
+
+const browser = await chromium.launch({
+  executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+  args: ["--enable-unsafe-webgpu", "--enable-features=Vulkan", "--use-vulkan=swiftshader", "--use-angle=swiftshader"],
+});
+const report = [];
+let failed = false;
+try {
+  for (const view of views) {
+    const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+    page.on("console", (m) => console.log(`  [page] ${m.text()}`));
+    const knobs = Object.entries(view.knobs);
+    await page.goto(`${base}?${view.query}${knobs.map(([k, v]) => `&${k}=${v}`).join("")}`);
+    await page.waitForFunction(() => window.airlight && (window.airlight.frames > 0 || window.airlight.error), null, {
+      timeout: 240_000,
+    });
+    const state = await page.evaluate(() => ({ error: window.airlight.error, ms: window.airlight.ms }));
+    if (state.error) throw new Error(`${view.name}: the page reports: ${state.error}`);
+    const adapter = await page.evaluate(() => document.getElementById("stats").textContent.split("\n")[0]);
+    const shot = await page.locator("#canvas").screenshot();
+    await writeFile(join(out, `web-${view.name}.png`), shot);
+    // The page names assets under scenes/; the native render reads them from the repository.
+    const scenes = join(web, "..", "scenes");
+    const text = (await page.evaluate(() => document.getElementById("text").value)).replaceAll('"scenes/', `"${scenes}/`);
+    const toml = join(out, `${view.name}.toml`);
+    await writeFile(toml, text);
+    const native = join(out, `native-${view.name}.png`);
+    const args = knobs.flatMap(([k, v]) => [`--${k}`, String(v)]);
+    execFileSync(airlight, ["render", toml, "--method", "dobashi2002", ...args, "-o", native], { stdio: "inherit" });
+    const stats = await page.evaluate(
+      async ([a, b]) => {
+        const pixels = async (url) => {
+          const img = new Image();
+          img.src = url;
+          await img.decode();
+          const c = new OffscreenCanvas(img.width, img.height);
+          const g = c.getContext("2d");
+          g.drawImage(img, 0, 0);
+          return { w: img.width, h: img.height, data: g.getImageData(0, 0, img.width, img.height).data };
+        };
+        const [p, q] = [await pixels(a), await pixels(b)];
+        if (p.w !== q.w || p.h !== q.h) return { size: [p.w, p.h, q.w, q.h] };
+        const d = [];
+        for (let i = 0; i < p.data.length; i += 4)
+          for (let c = 0; c < 3; c++) d.push(Math.abs(p.data[i + c] - q.data[i + c]));
+        d.sort((x, y) => x - y);
+        const mean = d.reduce((s, x) => s + x, 0) / d.length;
+        const brightest = Math.max(...q.data.filter((_, i) => i % 4 !== 3));
+        return { width: p.w, height: p.h, mean, p99: d[Math.floor(0.99 * (d.length - 1))], max: d[d.length - 1], brightest };
+      },
+      [`data:image/png;base64,${shot.toString("base64")}`, `${base}out/native-${view.name}.png`],
+    );
+    const ok = !stats.size && stats.mean <= tolerance.mean && stats.p99 <= tolerance.p99 && stats.brightest > 16;
+    report.push({ view: view.name, adapter, frame_ms: state.ms, ...stats, ok });
+    console.log(`${view.name}: ${JSON.stringify(stats)} on ${adapter}, ${state.ms.toFixed(0)} ms per frame: ${ok ? "ok" : "FAILED"}`);
+    failed ||= !ok;
+    await page.close();
+  }
+} finally {
+  await browser.close();
+  server.close();
+  await writeFile(join(out, "report.json"), JSON.stringify({ tolerance, report }, null, 2));
+}
+if (failed) {
+  console.error(`the web page differs from the native render beyond ${JSON.stringify(tolerance)}`);
+  process.exit(1);
+}
