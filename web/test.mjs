@@ -8,14 +8,11 @@
 //
 // Writes web/out/: web-NAME.png (the canvas), native-NAME.png, NAME.toml, report.json.
 
-import { chromium } from "playwright-core";
-import { createServer } from "node:http";
-import { readFile, writeFile, mkdir } from "node:fs/promises";
+import { serve, launch, firstFrame, web } from "./harness.mjs";
+import { writeFile, mkdir } from "node:fs/promises";
 import { execFileSync } from "node:child_process";
-import { join, extname, dirname } from "node:path";
-import { fileURLToPath } from "node:url";
+import { join } from "node:path";
 
-const web = dirname(fileURLToPath(import.meta.url));
 const out = join(web, "out");
 const airlight = process.argv[2] || join(web, "..", "target", "debug", "airlight");
 // Small views and light settings keep SwiftShader (a CPU emulating the GPU, about 200x slower
@@ -28,27 +25,10 @@ const views = [
 // Per channel, 8-bit sRGB after the same tone map: mean and 99th-percentile absolute difference.
 const tolerance = { mean: 2.0, p99: 8.0 };
 
-const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm", ".png": "image/png" };
-const server = createServer(async (req, res) => {
-  let path = decodeURIComponent(new URL(req.url, "http://x").pathname);
-  if (path.endsWith("/")) path += "index.html";
-  try {
-    const body = await readFile(join(web, path));
-    res.writeHead(200, { "content-type": types[extname(path)] || "application/octet-stream" });
-    res.end(body);
-  } catch {
-    res.writeHead(404);
-    res.end();
-  }
-});
-await new Promise((ok) => server.listen(0, "127.0.0.1", ok));
-const base = `http://127.0.0.1:${server.address().port}/`;
+const server = await serve();
+const base = server.base;
 await mkdir(out, { recursive: true });
-
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
-  args: ["--enable-unsafe-webgpu", "--enable-features=Vulkan", "--use-vulkan=swiftshader", "--use-angle=swiftshader"],
-});
+const browser = await launch();
 const report = [];
 let failed = false;
 try {
@@ -57,11 +37,8 @@ try {
     page.on("console", (m) => console.log(`  [page] ${m.text()}`));
     const knobs = Object.entries(view.knobs);
     await page.goto(`${base}?${view.query}${knobs.map(([k, v]) => `&${k}=${v}`).join("")}`);
-    await page.waitForFunction(() => window.airlight && (window.airlight.frames > 0 || window.airlight.error), null, {
-      timeout: 240_000,
-    });
-    const state = await page.evaluate(() => ({ error: window.airlight.error, ms: window.airlight.ms }));
-    if (state.error) throw new Error(`${view.name}: the page reports: ${state.error}`);
+    await firstFrame(page, 300_000);
+    const state = await page.evaluate(() => ({ ms: window.airlight.ms }));
     const adapter = await page.evaluate(() => document.getElementById("stats").textContent.split("\n")[0]);
     const shot = await page.locator("#canvas").screenshot();
     await writeFile(join(out, `web-${view.name}.png`), shot);

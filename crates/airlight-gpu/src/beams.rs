@@ -572,19 +572,21 @@ impl<'g> Renderer<'g> {
             multiview_mask: None,
             cache: None,
         });
+        // What both camera passes bind; the traced one adds the materials and its two targets.
+        let camera_entries = [
+            wgpu::BindGroupEntry { binding: 0, resource: cam_buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: lights.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 2, resource: faces.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 3, resource: maps.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&shadows.view) },
+            wgpu::BindGroupEntry { binding: 5, resource: medium.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 6, resource: occluders.nodes.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 7, resource: occluders.primitives.as_entire_binding() },
+        ];
         let surf_bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("camera pass"),
             layout: &surf_pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: cam_buffer.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: lights.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: faces.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: maps.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&shadows.view) },
-                wgpu::BindGroupEntry { binding: 5, resource: medium.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 6, resource: occluders.nodes.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 7, resource: occluders.primitives.as_entire_binding() },
-            ],
+            entries: &camera_entries,
         });
         let trace_pass = traced.then(|| {
             let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -599,18 +601,17 @@ impl<'g> Renderer<'g> {
                 label: Some("camera rays"),
                 layout: &pipeline.get_bind_group_layout(0),
                 entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: cam_buffer.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: lights.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: faces.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 3, resource: maps.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(&shadows.view) },
-                    wgpu::BindGroupEntry { binding: 5, resource: medium.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 6, resource: occluders.nodes.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 7, resource: occluders.primitives.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 8, resource: occluders.materials.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 9, resource: wgpu::BindingResource::TextureView(&surface_view) },
-                    wgpu::BindGroupEntry { binding: 10, resource: wgpu::BindingResource::TextureView(&hit_view) },
-                ],
+                    camera_entries.as_slice(),
+                    &[
+                        wgpu::BindGroupEntry { binding: 8, resource: occluders.materials.as_entire_binding() },
+                        wgpu::BindGroupEntry {
+                            binding: 9,
+                            resource: wgpu::BindingResource::TextureView(&surface_view),
+                        },
+                        wgpu::BindGroupEntry { binding: 10, resource: wgpu::BindingResource::TextureView(&hit_view) },
+                    ],
+                ]
+                .concat(),
             });
             (pipeline, bind)
         });

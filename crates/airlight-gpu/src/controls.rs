@@ -29,6 +29,8 @@ pub struct Controls {
     pub cone: Option<(f64, f64)>,
     /// The sun's elevation and azimuth (degrees), with an atmosphere.
     pub sun: Option<(f64, f64)>,
+    /// Added to the first point or spot light's position (m): the light the mouse drags.
+    pub light_offset: DVec3,
     /// The camera: position, yaw and pitch of its forward axis (rad), distance to the point
     /// it orbits.
     pub position: DVec3,
@@ -95,6 +97,7 @@ impl Controls {
             light_scale: 1.0,
             cone: first_spot.map(|s| (num(s.get("cone_deg")).unwrap_or(30.0), num(s.get("edge_deg")).unwrap_or(0.0))),
             sun: sun.map(|s| (num(s.get("elevation_deg")).unwrap_or(0.0), num(s.get("azimuth_deg")).unwrap_or(0.0))),
+            light_offset: DVec3::ZERO,
             position,
             yaw: forward.x.atan2(-forward.z),
             pitch: forward.y.clamp(-1.0, 1.0).asin(),
@@ -136,8 +139,13 @@ impl Controls {
             }
         }
         let mut spot_done = false;
+        let mut moved = false;
         if let Some(lights) = t.get_mut("lights").and_then(Value::as_array_mut) {
             for l in lights.iter_mut().filter_map(Value::as_table_mut) {
+                if let (false, Some(p)) = (moved, vec3(l.get("position"))) {
+                    l.insert("position".into(), arr(p + self.light_offset));
+                    moved = true;
+                }
                 for key in ["intensity", "irradiance"] {
                     if let Some(v) = vec3(l.get(key)) {
                         l.insert(key.into(), arr(v * self.light_scale));
@@ -169,6 +177,20 @@ impl Controls {
             s.insert("azimuth_deg".into(), Value::Float(a));
         }
         t
+    }
+
+    /// Drags what lights the scene by (dx, dy) (radians of the view, right and up): the sun
+    /// (azimuth and elevation) where there is one, else the first point or spot light across
+    /// the view, at its distance from the camera's look-at point.
+    pub fn drag_light(&mut self, dx: f64, dy: f64) {
+        if let Some((e, a)) = self.sun {
+            self.sun = Some(((e + dy.to_degrees() * 0.3).clamp(-90.0, 90.0), a + dx.to_degrees()));
+            return;
+        }
+        let f = self.forward();
+        let right = f.cross(DVec3::Y).normalize_or(DVec3::X);
+        let up = right.cross(f);
+        self.light_offset += (right * dx + up * dy) * self.distance;
     }
 
     /// The method's knobs.
@@ -209,6 +231,12 @@ mod tests {
         assert!((look - scene.camera.look_at).length() < 1e-9 && (c.position - scene.camera.position).length() < 1e-12);
         c.light_scale = 2.0;
         c.position += DVec3::X;
+        c.drag_light(0.1, 0.0);
+        let offset = c.light_offset;
+        assert!(
+            offset.length() > 0.0 && offset.y.abs() < 1e-12,
+            "a horizontal drag moves the light sideways: {offset}"
+        );
         let edited = c.apply(&table, &dir, (scene.camera.width, scene.camera.height));
         let text = toml::to_string(&edited).unwrap();
         // The edited text is a valid scene from anywhere (asset paths made absolute).
@@ -219,9 +247,12 @@ mod tests {
         assert_eq!(s.render.method, "dobashi2002");
         match (&s.lights[0], &scene.lights[0]) {
             (
-                airlight_core::light::Light::Spot { intensity: a, .. },
-                airlight_core::light::Light::Spot { intensity: b, .. },
-            ) => assert!((*a - *b * 2.0).length() < 1e-12),
+                airlight_core::light::Light::Spot { intensity: a, position: p, .. },
+                airlight_core::light::Light::Spot { intensity: b, position: q, .. },
+            ) => {
+                assert!((*a - *b * 2.0).length() < 1e-12);
+                assert!((*p - *q - offset).length() < 1e-12, "the dragged light moved by the offset");
+            }
             _ => panic!("stage's first light is a spot"),
         }
     }

@@ -100,7 +100,13 @@ impl Gpu {
 
     /// "NAME (BACKEND)", for reports.
     pub fn adapter_name(&self) -> String {
-        format!("{} ({:?})", self.info.name, self.info.backend)
+        // Browsers may hide the adapter's name; say what they do tell.
+        let name = match (&self.info.name, &self.info.driver) {
+            (n, _) if !n.is_empty() => n.clone(),
+            (_, d) if !d.is_empty() => d.clone(),
+            _ => "an unnamed adapter".to_string(),
+        };
+        format!("{name} ({:?})", self.info.backend)
     }
 
     /// For tests: the GPU, or None with a printed reason; a missing GPU is a failure instead when

@@ -95,19 +95,16 @@ fn occluder_normal(p: Occluder, x: vec3<f32>) -> vec3<f32> {
 // shadow ray through a mesh edge must not slip through).
 const SHADOW_SLACK: f32 = 1e-5;
 
-// airlight_core::geometry::Shape::intersect, as a yes/no for t in (0, t_max).
-fn occluder_hit(p: Occluder, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
-    return occluder_t(p, o, d, t_max, SHADOW_SLACK) > 0.0;
-}
-
-// The nearest primitive the ray o + t d meets for t in (0, t_max), or t = -1. Primary rays take a slack of 1e-6 of the edges: enough for f32's rounding at a
-// shared mesh edge, small against the pixel footprints of any camera.
+// The walk of the flat hierarchy: the nearest primitive other than `skip` that the ray
+// o + t d (d a unit vector) meets for t in (0, t_max), or, with `any`, the first one found;
+// t = -1 when none. Each node is visited at most once; the step bound guards against a
+// malformed hierarchy.
 struct Hit {
     t: f32,
     primitive: u32,
 }
 
-fn closest_hit(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Hit {
+fn walk(o: vec3<f32>, d: vec3<f32>, t_max: f32, skip: u32, any: bool, slack: f32) -> Hit {
     let safe = select(d, vec3<f32>(1e-30), d == vec3<f32>(0.0));
     let inv_d = 1.0 / safe;
     let n = arrayLength(&bvh_nodes);
@@ -117,11 +114,12 @@ fn closest_hit(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Hit {
     for (var steps = 0u; steps < 2u * n + 2u && i < n; steps++) {
         let node = bvh_nodes[i];
         if node.entry == 0xffffffffu {
-            if node.primitive < arrayLength(&occluders) {
-                let t = occluder_t(occluders[node.primitive], o, d, t_best, 1e-6);
+            if node.primitive != skip && node.primitive < arrayLength(&occluders) {
+                let t = occluder_t(occluders[node.primitive], o, d, t_best, slack);
                 if t > 0.0 {
                     t_best = t;
                     best = Hit(t, node.primitive);
+                    if any { return best; }
                 }
             }
             i = node.exit;
@@ -134,25 +132,14 @@ fn closest_hit(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Hit {
     return best;
 }
 
-// Whether anything but primitive `skip` blocks o + t d, t in (0, t_max), d a unit vector.
+// Whether anything but primitive `skip` blocks o + t d, t in (0, t_max).
 fn occluded(o: vec3<f32>, d: vec3<f32>, t_max: f32, skip: u32) -> bool {
-    let safe = select(d, vec3<f32>(1e-30), d == vec3<f32>(0.0));
-    let inv_d = 1.0 / safe;
-    let n = arrayLength(&bvh_nodes);
-    var i = 0u;
-    // Each node is visited at most once; the bound guards against a malformed hierarchy.
-    for (var steps = 0u; steps < 2u * n + 2u && i < n; steps++) {
-        let node = bvh_nodes[i];
-        if node.entry == 0xffffffffu {
-            if node.primitive != skip && node.primitive < arrayLength(&occluders) && occluder_hit(occluders[node.primitive], o, d, t_max) {
-                return true;
-            }
-            i = node.exit;
-        } else if segment_meets_box(o, inv_d, node.lo, node.hi, t_max) {
-            i = node.entry;
-        } else {
-            i = node.exit;
-        }
-    }
-    return false;
+    return walk(o, d, t_max, skip, true, SHADOW_SLACK).t > 0.0;
+}
+
+// The nearest primitive a camera ray meets. Primary rays take a slack of 1e-6 of the edges:
+// enough for f32's rounding at a shared mesh edge, small against the pixel footprints of any
+// camera.
+fn closest_hit(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Hit {
+    return walk(o, d, t_max, 0xffffffffu, false, 1e-6);
 }

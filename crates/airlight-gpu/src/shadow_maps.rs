@@ -227,3 +227,38 @@ impl ShadowMaps {
         ShadowMaps { faces, texture, view }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec4Swizzles;
+
+    /// A directional light with a light map gets a face fitted to the map (no light outside
+    /// it): the map's corners fall inside the face, and its texels are the map's size over the
+    /// resolution, not the scene's.
+    #[test]
+    fn directional_face_fits_the_light_map() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+        let scene = airlight_core::scene::load(&dir.join("window.toml")).unwrap();
+        let gs = GpuScene::new(&scene);
+        let face = faces(&gs, 1024)[0];
+        let l = &gs.lights[0];
+        let side = l.map_extent[0].max(l.map_extent[1]);
+        assert!((face.texel_angle - side * 1.01 / 1024.0).abs() < 1e-6 * side, "{}", face.texel_angle);
+        assert!(face.texel_angle < 0.5 * gs.diagonal() as f32 / 1024.0);
+        let m = Mat4::from_cols_array_2d(&face.view_proj);
+        let (c, r, u) =
+            (Vec3::from_slice(&l.map_center[..3]), Vec3::from_slice(&l.right[..3]), Vec3::from_slice(&l.up[..3]));
+        for (a, b) in [(-0.5, -0.5), (0.5, -0.5), (-0.5, 0.5), (0.5, 0.5)] {
+            let p = c + r * (a * l.map_extent[0]) + u * (b * l.map_extent[1]);
+            let ndc = m * p.extend(1.0);
+            let ndc = ndc.xyz() / ndc.w;
+            assert!(ndc.x.abs() <= 1.0 && ndc.y.abs() <= 1.0 && (0.0..=1.0).contains(&ndc.z), "{p} at {ndc}");
+        }
+        // Every point of the scene lies within the face's depth range.
+        for p in [gs.extent_min, gs.extent_max] {
+            let z = (m * p.as_vec3().extend(1.0)).z;
+            assert!((0.0..=1.0).contains(&z), "{p}: depth {z}");
+        }
+    }
+}

@@ -286,3 +286,41 @@ fn sub_plane_rule_doubles_with_the_intensity() {
     assert!(capped.pixels.iter().all(|p| p.x <= 4.0 * p.y), "a term exceeds the cap of 4");
     assert!(capped.pixels.iter().any(|p| p.z > 0.0), "the cap must bind somewhere at ε = 5e-4");
 }
+
+/// The camera pass by ray tracing (the default): with no medium every pixel is its surface, and
+/// the rays through the BVH find the reference's surface at every pixel, box edges and the
+/// sphere's silhouette included. The rasterised pass (the paper's) is reported beside it: its
+/// f32 edge rules may give a pixel centre near an edge the other face.
+#[test]
+fn traced_camera_rays_see_the_reference_surfaces() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let text = format!(
+        "{CAMERA}[[lights]]\ntype = \"point\"\nposition = [1.0, 2.5, 1.0]\nintensity = [20.0, 20.0, 20.0]\n\
+         [[objects]]\nshape = \"box\"\nmin = [-5.0, -0.1, -5.0]\nmax = [5.0, 0.0, 5.0]\n\
+         [[objects]]\nshape = \"box\"\nmin = [-1.3, 0.0, -0.7]\nmax = [-0.3, 0.8, 0.3]\nalbedo = [0.6, 0.4, 0.2]\n\
+         [[objects]]\nshape = \"sphere\"\ncenter = [0.7, 0.5, 0.0]\nradius = 0.5\n\
+         [[objects]]\nshape = \"quad\"\ncorner = [-3.0, 0.0, -2.0]\nedge_u = [6.0, 0.0, 0.0]\nedge_v = [0.0, 3.0, 0.0]\n"
+    );
+    let traced = errors(&gpu, "surfaces, traced camera rays", &text);
+    assert!(traced.max < 1e-3, "{traced:?}");
+    let raster = Settings { traced_camera_rays: false, ..Default::default() };
+    errors_set(&gpu, "surfaces, rasterised camera pass", &text, Kernel::Dobashi2002, &raster);
+}
+
+/// Exact shadow rays in the medium within a texel of a shadow edge (`edge_rays`, the default):
+/// the beam a sphere cuts out of a point light's, with coarse (128²) shadow faces. The filtered
+/// maps alone know the beam's edge to half a texel; with the rays the edge is exact and the
+/// sub-planes' edge search places it.
+#[test]
+fn exact_shadow_rays_at_the_edges_of_beams() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let text = format!(
+        "{CAMERA}{MEDIUM}[[lights]]\ntype = \"point\"\nposition = [0.3, 1.5, 0.0]\nintensity = [20.0, 20.0, 20.0]\n\
+         [[objects]]\nshape = \"box\"\nmin = [-5.0, -0.1, -5.0]\nmax = [5.0, 0.0, 5.0]\n[[objects]]\nshape = \"sphere\"\ncenter = [0.3, 0.9, 0.0]\nradius = 0.3\n"
+    );
+    let rays = Settings { shadow_resolution: 128, ..Default::default() };
+    let maps = Settings { edge_rays: false, ..rays };
+    let r = errors_set(&gpu, "beam edges, 128² maps + rays", &text, Kernel::Dobashi2002, &rays);
+    let m = errors_set(&gpu, "beam edges, 128² maps alone", &text, Kernel::Dobashi2002, &maps);
+    assert!(r.relative_rmse < 0.5 * m.relative_rmse && r.p99 < m.p99, "rays {r:?}, maps {m:?}");
+}

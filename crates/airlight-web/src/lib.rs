@@ -264,6 +264,11 @@ impl App {
         c.position = target - c.forward() * c.distance;
     }
 
+    /// Drags the sun, or the first point or spot light, by (dx, dy) radians of the view.
+    pub fn drag_light(&mut self, dx: f64, dy: f64) {
+        self.controls.drag_light(dx, dy);
+    }
+
     /// Moves the camera towards (factor < 1) or away from the point it looks at.
     pub fn dolly(&mut self, factor: f64) {
         let c = &mut self.controls;

@@ -44,9 +44,12 @@ pub enum BenchWhat {
         /// Timed frames per configuration (after one warm-up frame).
         #[arg(long, default_value_t = 3)]
         frames: usize,
-        /// dobashi2002 sub-plane thresholds to sweep (at 32 planes).
-        #[arg(long, value_delimiter = ',', default_values_t = vec![0.008, 0.002, 0.0005])]
+        /// dobashi2002 sub-plane thresholds to sweep (at `--epsilon-planes` planes).
+        #[arg(long, value_delimiter = ',', default_values_t = vec![0.016, 0.004, 0.001])]
         epsilons: Vec<f32>,
+        /// The planes of the ε sweep.
+        #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().planes)]
+        epsilon_planes: u32,
         /// Write the sweep as JSON too.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -120,8 +123,8 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
         BenchWhat::Frames { scenes, width, height, method, frames } => {
             frame_times(scenes, width, height, &method, frames)
         }
-        BenchWhat::Beams { scene, reference, planes, steps, epsilons, frames, json, plot } => {
-            beams(scene, reference, Sweep { planes, steps, epsilons }, frames, json, plot)
+        BenchWhat::Beams { scene, reference, planes, steps, epsilons, epsilon_planes, frames, json, plot } => {
+            beams(scene, reference, Sweep { planes, steps, epsilons, epsilon_planes }, frames, json, plot)
         }
     }
 }
@@ -162,11 +165,13 @@ struct Sweep {
     planes: Vec<u32>,
     steps: Vec<u32>,
     epsilons: Vec<f32>,
+    epsilon_planes: u32,
 }
 
 /// One configuration of the sweep.
 struct Point {
-    /// The series: "dobashi2002" (planes), "dobashi2002 ε" (epsilon at 32 planes), "raymarch".
+    /// The series: "dobashi2002" (planes), "dobashi2002 ε" (epsilon, at `Sweep::epsilon_planes`),
+    /// "raymarch".
     method: &'static str,
     knob: String,
     ms: f64,
@@ -191,12 +196,10 @@ fn beams(
         .planes
         .iter()
         .map(|&p| ("dobashi2002", p.to_string(), Settings { planes: p, ..base }, Kernel::Dobashi2002))
-        .chain(
-            sweep
-                .epsilons
-                .iter()
-                .map(|&e| ("dobashi2002 ε", format!("{e}"), Settings { epsilon: e, ..base }, Kernel::Dobashi2002)),
-        )
+        .chain(sweep.epsilons.iter().map(|&e| {
+            let s = Settings { epsilon: e, planes: sweep.epsilon_planes, ..base };
+            ("dobashi2002 ε", format!("{e}"), s, Kernel::Dobashi2002)
+        }))
         .chain(
             sweep
                 .steps
@@ -204,6 +207,7 @@ fn beams(
                 .map(|&n| ("raymarch", n.to_string(), base, Kernel::Raymarch { steps: n, jitter: false })),
         )
         .collect();
+    let sweep_planes = sweep.epsilon_planes;
     let mut points = Vec::new();
     for (method, knob, settings, kernel) in configs {
         if crate::CANCEL.load(std::sync::atomic::Ordering::Relaxed) {
@@ -266,7 +270,7 @@ fn beams(
             .map(|m| crate::plot::Series {
                 name: match *m {
                     "dobashi2002" => "dobashi2002, planes".into(),
-                    "dobashi2002 ε" => "dobashi2002, ε (32 planes)".into(),
+                    "dobashi2002 ε" => format!("dobashi2002, ε ({} planes)", sweep_planes),
                     _ => "raymarch, steps".into(),
                 },
                 points: points.iter().filter(|p| p.method == *m).map(|p| (p.ms, p.p99, p.knob.clone())).collect(),

@@ -3,7 +3,8 @@
 //! The scene is rendered by the GPU method chosen (the beams, the sky, or sun shafts, as
 //! `airlight render` does) into an HDR buffer that the display pass tone maps into the window;
 //! the panel changes the method and its knobs, the medium, the lights, the sun and the
-//! exposure; the mouse orbits (left drag) and looks around (right drag), the wheel dollies,
+//! exposure; the mouse orbits (left drag), looks around (right drag) and drags the sun or the
+//! first point or spot light (middle drag), the wheel dollies,
 //! WASD/QE fly. Every change re-renders once; when nothing changes the viewer sleeps (it only
 //! wakes twice a second to see whether the scene file changed, and reloads it when it has).
 //! "Save view" writes the image (EXR and PNG) and the scene file that renders it again;
@@ -603,6 +604,7 @@ impl ApplicationHandler for App {
                     let (dx, dy) = ((position.x - from.0) * 0.005, (position.y - from.1) * 0.005);
                     let c = &mut self.controls;
                     match button {
+                        MouseButton::Middle => c.drag_light(dx, -dy),
                         MouseButton::Left => {
                             // Orbit the look-at point.
                             let target = c.position + c.forward() * c.distance;

@@ -1,0 +1,22 @@
+// A screenshot of the web page (panel and canvas) after its first frame, in headless Chromium
+// with WebGPU on SwiftShader, for the README:
+//
+//   node web/screenshot.mjs "scene=sunset&scale=2" docs/images/web-sunset.png
+//
+// (after web/build.sh and `npm ci` in web/).
+
+import { serve, launch, firstFrame } from "./harness.mjs";
+
+const [query = "", out = "web-page.png"] = process.argv.slice(2);
+const server = await serve();
+const browser = await launch();
+try {
+  const page = await browser.newPage({ viewport: { width: 1000, height: 860 } });
+  await page.goto(`${server.base}?${query}`);
+  await firstFrame(page, 600_000);
+  await page.screenshot({ path: out });
+  console.log(`wrote ${out}`);
+} finally {
+  await browser.close();
+  server.close();
+}
