@@ -8,7 +8,7 @@
 //! which a relative RMSE cannot forgive. The medium keeps the paper's shadow maps: there the
 //! error is averaged along the ray.
 
-use airlight_core::geometry::Shape;
+use airlight_core::geometry::{Geometry, Shape};
 use airlight_core::scene::Scene;
 use wgpu::util::DeviceExt;
 
@@ -57,11 +57,10 @@ pub struct Occluders {
     pub ray_offset: f32,
 }
 
-/// The materials of a scene's primitives, in the order of [`records`].
-pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
+/// The materials of the primitives of `geometry` (the scene's), in the order of [`records`].
+pub fn materials(scene: &Scene, geometry: &Geometry) -> Vec<GpuMaterial> {
     let f = |v: airlight_core::Rgb, w: f32| [v.x as f32, v.y as f32, v.z as f32, w];
-    scene
-        .geometry()
+    geometry
         .primitives
         .iter()
         .map(|p| {
@@ -71,9 +70,8 @@ pub fn materials(scene: &Scene) -> Vec<GpuMaterial> {
         .collect()
 }
 
-/// The records of a scene's primitives and their flat hierarchy.
-pub fn records(scene: &Scene) -> (Vec<GpuNode>, Vec<GpuOccluder>) {
-    let geometry = scene.geometry();
+/// The records of a scene's primitives (its `geometry`) and their flat hierarchy.
+pub fn records(geometry: &Geometry) -> (Vec<GpuNode>, Vec<GpuOccluder>) {
     let f = |v: glam::DVec3, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
     let prims = geometry
         .primitives
@@ -106,7 +104,9 @@ pub fn records(scene: &Scene) -> (Vec<GpuNode>, Vec<GpuOccluder>) {
 
 impl Occluders {
     pub fn new(device: &wgpu::Device, scene: &Scene, scene_size: f64) -> Occluders {
-        let (nodes, prims) = records(scene);
+        // One hierarchy for both: building it is the costly part.
+        let geometry = scene.geometry();
+        let (nodes, prims) = records(&geometry);
         let storage = |label, bytes: &[u8]| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),
@@ -119,7 +119,7 @@ impl Occluders {
         let node_bytes: Vec<u8> =
             bytemuck::cast_slice(if nodes.is_empty() { std::slice::from_ref(&empty) } else { &nodes }).to_vec();
         let prim_bytes: Vec<u8> = if prims.is_empty() { vec![0; 64] } else { bytemuck::cast_slice(&prims).to_vec() };
-        let mats = materials(scene);
+        let mats = materials(scene, &geometry);
         let mat_bytes: Vec<u8> = if mats.is_empty() { vec![0; 32] } else { bytemuck::cast_slice(&mats).to_vec() };
         Occluders {
             nodes: storage("shadow-ray hierarchy", &node_bytes),

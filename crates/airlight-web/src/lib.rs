@@ -133,6 +133,8 @@ pub struct App {
     scene_size: (u32, u32),
     controls: Controls,
     prepared: Option<(Controls, Prepared, (u32, u32))>,
+    /// The size the canvas's surface is configured for ((0, 0) before the first frame).
+    configured: (u32, u32),
     status: String,
 }
 
@@ -157,6 +159,7 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<App, JsValue> {
         scene_size: (0, 0),
         controls: Controls::new(&toml::Table::new(), "dobashi2002", Knobs::default(), 1.0),
         prepared: None,
+        configured: (0, 0),
         status: String::new(),
     };
     app.load(SCENES[0].0)?;
@@ -303,27 +306,29 @@ impl App {
             self.status.clear();
             self.prepared = Some((self.controls.clone(), prepared.0, prepared.1));
         }
-        let (_, prepared, (w, h)) = self.prepared.as_ref().expect("prepared above");
-        let (w, h) = (*w, *h);
-        if canvas.width() != w || canvas.height() != h {
+        let (w, h) = self.prepared.as_ref().expect("prepared above").2;
+        let d = &self.gpu.device;
+        // The surface is configured once per size, not every frame.
+        if self.configured != (w, h) {
             canvas.set_width(w);
             canvas.set_height(h);
+            self.surface.configure(
+                d,
+                &wgpu::SurfaceConfiguration {
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                    format: self.format,
+                    width: w,
+                    height: h,
+                    present_mode: wgpu::PresentMode::Fifo,
+                    desired_maximum_frame_latency: 2,
+                    alpha_mode: wgpu::CompositeAlphaMode::Auto,
+                    view_formats: vec![],
+                    color_space: Default::default(),
+                },
+            );
+            self.configured = (w, h);
         }
-        let d = &self.gpu.device;
-        self.surface.configure(
-            d,
-            &wgpu::SurfaceConfiguration {
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                format: self.format,
-                width: w,
-                height: h,
-                present_mode: wgpu::PresentMode::Fifo,
-                desired_maximum_frame_latency: 2,
-                alpha_mode: wgpu::CompositeAlphaMode::Auto,
-                view_formats: vec![],
-                color_space: Default::default(),
-            },
-        );
+        let prepared = &self.prepared.as_ref().expect("prepared above").1;
         prepared.submit();
         let frame = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
