@@ -20,7 +20,7 @@ const airlight = process.argv[2] || join(web, "..", "target", "debug", "airlight
 // perforated shade. `knobs` are given to both the page and `airlight render`.
 const views = [
   { name: "sky-noon", query: "scene=sky-noon&scale=0.25", knobs: {} },
-  { name: "lamp", query: "scene=lamp&scale=0.15", knobs: { planes: 16, epsilon: 0.01 } },
+  { name: "lamp", query: "scene=lamp&scale=0.15", knobs: { quality: "interactive" } },
 ];
 // Per channel, 8-bit sRGB after the same tone map: mean and 99th-percentile absolute difference.
 const tolerance = { mean: 2.0, p99: 8.0 };

@@ -18,6 +18,10 @@ pub struct ErrorStats {
     pub max: f64,
     /// Pixels counted (reference not negligible).
     pub pixels: usize,
+    /// Energy-weighted error `||test - reference|| / ||reference||` (L2 over every channel of
+    /// every pixel): what the per-pixel figures hide, the error of the brightest pixels (a
+    /// light's glow) weighted by their share of the image's energy.
+    pub energy: f64,
 }
 
 /// Fraction of the reference's 99th-percentile brightness below which a pixel is negligible.
@@ -53,7 +57,28 @@ pub fn compare(test: &HdrImage, reference: &HdrImage) -> ErrorStats {
     e.sort_by(f64::total_cmp);
     let n = e.len();
     let rmse = if n == 0 { 0.0 } else { (e.iter().map(|x| x * x).sum::<f64>() / n as f64).sqrt() };
-    ErrorStats { relative_rmse: rmse, p99: percentile(&e, 0.99), max: e.last().copied().unwrap_or(0.0), pixels: n }
+    ErrorStats {
+        relative_rmse: rmse,
+        p99: percentile(&e, 0.99),
+        max: e.last().copied().unwrap_or(0.0),
+        pixels: n,
+        energy: energy_error(test, reference),
+    }
+}
+
+/// `||test - reference|| / ||reference||`, the L2 norms over every channel of every pixel (0
+/// for an all-black reference matched exactly, infinite for one that is not).
+pub fn energy_error(test: &HdrImage, reference: &HdrImage) -> f64 {
+    assert_eq!((test.width, test.height), (reference.width, reference.height), "images differ in size");
+    let (mut diff, mut norm) = (0.0, 0.0);
+    for (t, r) in test.pixels.iter().zip(&reference.pixels) {
+        diff += (*t - *r).length_squared();
+        norm += r.length_squared();
+    }
+    if norm == 0.0 {
+        return if diff == 0.0 { 0.0 } else { f64::INFINITY };
+    }
+    (diff / norm).sqrt()
 }
 
 /// A heat map of the per-pixel relative error, for display (write it with the `clamp` tone map):
@@ -87,5 +112,23 @@ mod tests {
         assert_eq!(s.pixels, 3);
         assert!((s.max - 0.1).abs() < 1e-12);
         assert!((s.relative_rmse - (0.01f64 / 3.0).sqrt()).abs() < 1e-12);
+        // ||(0.1, 0, 0, 5, 5, 5)|| / ||(1, ..., 1: nine ones)|| over the whole image.
+        let energy = ((0.01 + 75.0) / 9.0f64).sqrt();
+        assert!((s.energy - energy).abs() < 1e-12, "{}", s.energy);
+    }
+
+    #[test]
+    fn energy_error_weights_bright_pixels() {
+        // One bright pixel 10 % low among 99 dim ones exact: the per-pixel RMSE is 1 %, the
+        // energy-weighted error close to the bright pixel's 10 %.
+        let mut r = HdrImage::new(100, 1);
+        for i in 0..100 {
+            r.set(i, 0, Rgb::splat(if i == 0 { 100.0 } else { 1.0 }));
+        }
+        let mut t = r.clone();
+        t.set(0, 0, Rgb::splat(90.0));
+        let s = compare(&t, &r);
+        assert!((s.relative_rmse - 0.01).abs() < 1e-12);
+        assert!(s.energy > 0.09 && s.energy < 0.1, "{}", s.energy);
     }
 }

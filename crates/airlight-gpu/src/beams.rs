@@ -53,6 +53,9 @@ pub enum Kernel {
     /// Interleaved sampling (Keller and Heidrich 2001): the same planes with offsets interleaved
     /// over a `k` x `k` pixel pattern, removed by a `k` x `k` filter.
     Interleaved { planes: u32, k: u32, lattice: [u32; 2] },
+    /// No scattering: the same camera pass, bindings and dispatch, writing each pixel's
+    /// attenuated surface radiance (`trivial.wgsl`). The yardstick the benchmarks divide by.
+    Trivial,
 }
 
 impl Kernel {
@@ -63,6 +66,7 @@ impl Kernel {
             Kernel::Raymarch { .. } => "raymarch",
             Kernel::Dobashi2000 { .. } => "dobashi2000",
             Kernel::Interleaved { .. } => "interleaved",
+            Kernel::Trivial => "trivial",
         }
     }
 
@@ -76,6 +80,7 @@ impl Kernel {
             "dobashi2000" => Kernel::Dobashi2000 { planes: 40, lattice: [60, 90], eight_bit: false },
             "interleaved" => Kernel::Interleaved { planes: 160, k: 4, lattice: [10, 15] },
             "raymarch" => Kernel::Raymarch { steps, jitter: false },
+            "trivial" => Kernel::Trivial,
             _ => return None,
         })
     }
@@ -127,6 +132,15 @@ pub struct Settings {
     /// point lies within a texel of a shadow edge) the sample asks an exact shadow ray through
     /// the BVH instead (ours; default on). The maps stay the paper's test everywhere else.
     pub edge_rays: bool,
+    /// dobashi2002: the lit-interval path (ours, `quality.rs`) with these knobs, in place of the
+    /// paper's sub-planes over shadow maps (None, the default: `planes`, `epsilon`, `cap`,
+    /// `per_slab`, `lattice`, `edge_rays` and `show_sub_planes` apply).
+    pub intervals: Option<crate::quality::IntervalSettings>,
+    /// dobashi2002 with `intervals`, a diagnostic: compile the kernel with its `COUNTERS`
+    /// constant on, so that each pixel holds its work instead of radiance (R: illumination
+    /// samples, G: table lookups, B: hierarchy records read, nodes visited plus primitives
+    /// clipped).
+    pub counters: bool,
     /// Surfaces (shadow maps): the shadow test accepts a stored distance this many texel footprints short of
     /// the point's own (against self-shadowing).
     pub surface_bias: f32,
@@ -149,6 +163,8 @@ impl Default for Settings {
             traced_surface_shadows: true,
             traced_camera_rays: true,
             edge_rays: true,
+            intervals: None,
+            counters: false,
             surface_bias: 1.0,
             normal_offset: 0.25,
         }
@@ -634,6 +650,7 @@ impl<'g> Renderer<'g> {
                 Kernel::Dobashi2002 | Kernel::Dobashi2002Planes => s.planes.max(1),
                 Kernel::Raymarch { steps, .. } => steps.max(1),
                 Kernel::Dobashi2000 { planes, .. } | Kernel::Interleaved { planes, .. } => planes.max(1),
+                Kernel::Trivial => 1,
             },
             cap: match kernel {
                 Kernel::Dobashi2002 | Kernel::Dobashi2002Planes => s.cap.max(1),
@@ -644,6 +661,7 @@ impl<'g> Renderer<'g> {
                 Kernel::Interleaved { k, lattice, .. } => {
                     lattice[0].min(255) | (lattice[1].min(255) << 8) | (k.clamp(1, 15) << 16)
                 }
+                Kernel::Trivial => 1,
             },
             z_near: z_near as f32,
             z_far: z_far as f32,
@@ -693,7 +711,18 @@ impl<'g> Renderer<'g> {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let intervals = s.intervals.filter(|_| kernel == Kernel::Dobashi2002);
         let (kernel_label, kernel_source) = match kernel {
+            Kernel::Dobashi2002 if intervals.is_some() => (
+                "dobashi2002/intervals.wgsl",
+                format!(
+                    "{}\n{}\n{}",
+                    include_str!("occluders.wgsl"),
+                    include_str!("dobashi2002/fused.wgsl"),
+                    include_str!("dobashi2002/intervals.wgsl")
+                ),
+            ),
+            Kernel::Trivial => ("trivial.wgsl", include_str!("trivial.wgsl").to_string()),
             Kernel::Dobashi2002 => (
                 "dobashi2002/fused.wgsl",
                 format!("{}\n{}", include_str!("occluders.wgsl"), include_str!("dobashi2002/fused.wgsl")),
@@ -748,6 +777,11 @@ impl<'g> Renderer<'g> {
             },
             usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
+        });
+        let interval_params = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("lit-interval knobs"),
+            contents: bytemuck::bytes_of(&intervals.unwrap_or(crate::quality::Quality::High.intervals().unwrap()).params()),
+            usage: wgpu::BufferUsages::UNIFORM,
         });
         let mut shared = shared.to_vec();
         if is_2002 {
@@ -845,12 +879,18 @@ impl<'g> Renderer<'g> {
             });
             Scatter::Planes { pipeline, bind, target, prepass, prepass_bind, slab_draws, _budgets: budgets }
         } else {
+            // The lit-interval kernel's counters are a pipeline-overridable constant, so the
+            // timed pipeline carries no counting code.
+            let constants = [("COUNTERS", if s.counters { 1.0 } else { 0.0 })];
             let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(kernel.name()),
                 layout: None,
                 module: &module,
-                entry_point: Some("render"),
-                compilation_options: Default::default(),
+                entry_point: Some(if intervals.is_some() { "render_intervals" } else { "render" }),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: if intervals.is_some() { &constants } else { &[] },
+                    ..Default::default()
+                },
                 cache: None,
             });
             let side = matches!(kernel, Kernel::Dobashi2000 { .. } | Kernel::Interleaved { .. }).then(|| {
@@ -866,6 +906,16 @@ impl<'g> Renderer<'g> {
             if let Some(b) = &side {
                 entries.push(wgpu::BindGroupEntry { binding: 10, resource: b.as_entire_binding() });
             }
+            entries.push(wgpu::BindGroupEntry { binding: 19, resource: interval_params.as_entire_binding() });
+            // The bindings each entry point reads (its layout is derived from them).
+            let used: &[u32] = if intervals.is_some() {
+                &[0, 1, 2, 4, 5, 7, 8, 9, 15, 16, 17, 18, 19]
+            } else if kernel == Kernel::Trivial {
+                &[0, 1, 7, 8, 9, 15, 16]
+            } else {
+                &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 15, 16, 17, 18]
+            };
+            entries.retain(|e| used.contains(&e.binding));
             let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some(kernel.name()),
                 layout: &pipeline.get_bind_group_layout(0),
@@ -928,6 +978,7 @@ impl<'g> Renderer<'g> {
                 air,
                 occluders.nodes,
                 occluders.primitives,
+                interval_params,
             ],
             _shadows: shadows,
             _table: table,

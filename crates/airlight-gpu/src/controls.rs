@@ -12,6 +12,8 @@ use toml::{Table, Value};
 #[derive(Clone, PartialEq)]
 pub struct Controls {
     pub method: String,
+    /// dobashi2002's preset (the viewer's and the page's default: interactive).
+    pub quality: crate::quality::Quality,
     pub planes: u32,
     pub epsilon: f32,
     pub steps: u32,
@@ -86,6 +88,7 @@ impl Controls {
         };
         Controls {
             method: method.to_string(),
+            quality: knobs.quality,
             planes: knobs.planes.unwrap_or(default_planes),
             epsilon: knobs.epsilon,
             steps: knobs.steps,
@@ -195,7 +198,13 @@ impl Controls {
 
     /// The method's knobs.
     pub fn knobs(&self) -> Knobs {
-        Knobs { planes: Some(self.planes), epsilon: self.epsilon, steps: self.steps, per_slab: self.per_slab }
+        Knobs {
+            quality: self.quality,
+            planes: Some(self.planes),
+            epsilon: self.epsilon,
+            steps: self.steps,
+            per_slab: self.per_slab,
+        }
     }
 }
 
@@ -203,6 +212,8 @@ impl Controls {
 /// raymarch's steps.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Knobs {
+    /// dobashi2002's preset; `epsilon` and `per_slab` apply to `Quality::Exact` only.
+    pub quality: crate::quality::Quality,
     pub planes: Option<u32>,
     pub epsilon: f32,
     pub steps: u32,
@@ -211,7 +222,13 @@ pub struct Knobs {
 
 impl Default for Knobs {
     fn default() -> Knobs {
-        Knobs { planes: None, epsilon: crate::beams::Settings::default().epsilon, steps: 64, per_slab: false }
+        Knobs {
+            quality: crate::quality::Quality::Interactive,
+            planes: None,
+            epsilon: crate::beams::Settings::default().epsilon,
+            steps: 64,
+            per_slab: false,
+        }
     }
 }
 

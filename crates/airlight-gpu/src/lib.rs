@@ -12,7 +12,9 @@
 //! - [`occluders`]: the primitives and a flat BVH for camera rays and exact shadow rays.
 //! - [`beams`]: light beams: the shared frame (shadow maps, the camera pass, the table) and the
 //!   per-pixel scattering kernels of `dobashi2002` (the paper's method, `fused` and `planes`
-//!   pipelines), `dobashi2000`, `interleaved` and `raymarch` (the modern peer).
+//!   pipelines, and ours, the lit-interval path), `dobashi2000`, `interleaved`, `raymarch` (the
+//!   modern peer) and `trivial` (the yardstick of the benchmarks).
+//! - [`quality`]: dobashi2002's presets (`interactive`, `high`, `exact`).
 //! - [`sky`]: the Earth's atmosphere from the ground and from space (planes and spheres).
 //! - [`display`]: an HDR image tone mapped into a window, canvas or offscreen target;
 //!   [`controls`]: what an interactive view edits in the scene.
@@ -28,6 +30,7 @@ pub mod gpu_scene;
 pub mod occluders;
 pub mod passes;
 pub mod q_table;
+pub mod quality;
 mod readback;
 pub mod shadow_maps;
 pub mod sky;

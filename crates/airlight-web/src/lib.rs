@@ -95,7 +95,8 @@ impl Prepared {
             other => return Err(format!("{other} is not offered on the web page (dobashi2002, raymarch)")),
         };
         kernel.check(gpu)?;
-        let d = Settings::default();
+        // The preset's settings; the sub-plane knobs are those of the exact path.
+        let d = k.quality.settings();
         let s = Settings { planes: k.planes.unwrap_or(d.planes), epsilon: k.epsilon, per_slab: k.per_slab, ..d };
         let (sky, beams) = Renderer::under_sky(gpu, scene, &s, kernel);
         Ok(Prepared::Beams(sky, beams))
@@ -200,6 +201,17 @@ impl App {
         self.controls.method = method.to_string();
     }
 
+    /// dobashi2002's preset: `interactive` (the page's default), `high` or `exact` (the paper's
+    /// sub-planes, where `planes`, `epsilon` and `per_slab` apply).
+    pub fn set_quality(&mut self, name: &str) -> Result<(), JsValue> {
+        self.controls.quality = airlight_gpu::quality::Quality::from_name(name).map_err(|e| JsValue::from_str(&e))?;
+        Ok(())
+    }
+
+    pub fn quality(&self) -> String {
+        self.controls.quality.name().to_string()
+    }
+
     /// Sets one control: planes, epsilon, steps, per_slab (0/1), exposure (stops), sigma_scale,
     /// albedo, g, light_scale, cone, edge (degrees), sun_elevation, sun_azimuth (degrees), yaw,
     /// pitch (degrees), distance (m), scale (of the scene's resolution). Unknown names, and
@@ -233,7 +245,8 @@ impl App {
         let c = &self.controls;
         match name {
             "planes" => c.planes as f64,
-            "epsilon" => c.epsilon as f64,
+            "epsilon" if c.quality == airlight_gpu::quality::Quality::Exact => c.epsilon as f64,
+            "epsilon" => f64::NAN,
             "steps" => c.steps as f64,
             "per_slab" => f64::from(u8::from(c.per_slab)),
             "exposure" => c.exposure,

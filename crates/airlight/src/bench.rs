@@ -93,6 +93,41 @@ pub enum BenchWhat {
         #[arg(long, default_value_t = 3)]
         frames: usize,
     },
+    /// The presets against the yardsticks, side by side in one run: for each scene, the trivial
+    /// kernel (the frame alone), raymarch and dobashi2002 at each preset, timed by the wall
+    /// clock around submit and wait (minimum and median), with the error against the reference
+    /// (both metrics) and the work counters of the lit-interval path.
+    Presets {
+        /// Scene files (TOML).
+        scenes: Vec<PathBuf>,
+        /// Reference images (EXR), one per scene in the same order; rendered when absent (and
+        /// skipped with --no-errors).
+        #[arg(long, value_delimiter = ',')]
+        references: Vec<PathBuf>,
+        /// Render at this size instead of the scene's (the references must match it).
+        #[arg(long)]
+        width: Option<u32>,
+        #[arg(long)]
+        height: Option<u32>,
+        /// The presets to time (the exact one takes some 30 s a frame on lavapipe).
+        #[arg(long, value_delimiter = ',', default_values_t = vec![airlight_gpu::quality::Quality::Interactive, airlight_gpu::quality::Quality::High])]
+        qualities: Vec<airlight_gpu::quality::Quality>,
+        /// raymarch step counts to time beside them.
+        #[arg(long, value_delimiter = ',', default_values_t = vec![64])]
+        steps: Vec<u32>,
+        /// Untimed frames first.
+        #[arg(long, default_value_t = 1)]
+        warmup: usize,
+        /// Timed frames per configuration.
+        #[arg(long, default_value_t = 5)]
+        frames: usize,
+        /// Time only: no reference, no errors.
+        #[arg(long)]
+        no_errors: bool,
+        /// Write the records as JSON too.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
     /// Time and convergence of the CPU reference renderer.
     Reference {
         /// Scene file (TOML).
@@ -122,6 +157,19 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
         }
         BenchWhat::Frames { scenes, width, height, method, frames } => {
             frame_times(scenes, width, height, &method, frames)
+        }
+        BenchWhat::Presets { scenes, references, width, height, qualities, steps, warmup, frames, no_errors, json } => {
+            crate::bench_presets::run(crate::bench_presets::Plan {
+                scenes,
+                references,
+                size: width.zip(height),
+                qualities,
+                steps,
+                warmup,
+                frames,
+                errors: !no_errors,
+                json,
+            })
         }
         BenchWhat::Beams { scene, reference, planes, steps, epsilons, epsilon_planes, frames, json, plot } => {
             beams(scene, reference, Sweep { planes, steps, epsilons, epsilon_planes }, frames, json, plot)

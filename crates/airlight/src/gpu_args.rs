@@ -5,6 +5,16 @@ use clap::Args;
 
 #[derive(Args, Clone)]
 pub struct GpuArgs {
+    /// dobashi2002's preset: `interactive` and `high` integrate exact lit intervals with the
+    /// table (ours), `exact` is the paper's sub-planes at ε = 0.001 (the check). The sub-plane
+    /// knobs (--per-slab, --lattice, --show-sub-planes, --medium-edges) need `exact`.
+    /// (default: high for render and compare, interactive for view)
+    #[arg(long)]
+    pub quality: Option<airlight_gpu::quality::Quality>,
+    /// dobashi2002, a diagnostic of the interactive and high presets: write each pixel's work
+    /// (R: illumination samples, G: table lookups, B: hierarchy records read).
+    #[arg(long)]
+    pub show_counters: bool,
     /// Sampling planes (default: dobashi2002 32, dobashi2000 40, interleaved 160, as in the
     /// paper's comparison).
     #[arg(long)]
@@ -22,17 +32,18 @@ pub struct GpuArgs {
     /// interleaved: the k x k interleaving pattern.
     #[arg(long, default_value_t = 4)]
     pub interleave: u32,
-    /// dobashi2002: sub-plane threshold, the most a sub-plane may carry as a fraction of the
-    /// pixel's unshadowed in-scattering.
-    #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().epsilon)]
-    pub epsilon: f32,
+    /// dobashi2002: sub-plane threshold, the most a sub-plane (sub-piece) may carry as a
+    /// fraction of the pixel's unshadowed in-scattering (default: the preset's).
+    #[arg(long)]
+    pub epsilon: Option<f32>,
     /// dobashi2002, a diagnostic: write the sub-plane counts (R: Σ m_k, G: terms, B: capped
     /// terms) instead of radiance.
     #[arg(long)]
     pub show_sub_planes: bool,
-    /// dobashi2002: the most sub-planes in one slab.
-    #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().cap)]
-    pub cap: u32,
+    /// dobashi2002: the most sub-planes in one slab (sub-pieces in one piece; default: the
+    /// preset's).
+    #[arg(long)]
+    pub cap: Option<u32>,
     /// raymarch: steps per ray.
     #[arg(long, default_value_t = 64)]
     pub steps: u32,
@@ -76,10 +87,41 @@ pub fn gpu_method(
             }
         }
     };
+    use airlight_gpu::quality::Quality;
+    let quality = a.quality.unwrap_or(Quality::High);
+    if quality != Quality::Exact && method == "dobashi2002" {
+        let given = [
+            ("--per-slab", a.per_slab),
+            ("--lattice", a.lattice.is_some()),
+            ("--show-sub-planes", a.show_sub_planes),
+            ("--medium-edges", a.medium_edges != "rays"),
+        ];
+        if let Some((flag, _)) = given.iter().find(|(_, on)| *on) {
+            return Err(Failure::Other(format!(
+                "{flag} is a knob of the sub-plane path: add --quality exact (now {})",
+                quality
+            )));
+        }
+    }
+    if a.show_counters && (quality == Quality::Exact || method != "dobashi2002") {
+        return Err(Failure::Other(
+            "--show-counters counts the lit-interval path: dobashi2002 with --quality interactive or high; \
+             for --quality exact use --show-sub-planes"
+                .into(),
+        ));
+    }
+    let preset = quality.settings();
+    let intervals = preset.intervals.map(|i| airlight_gpu::quality::IntervalSettings {
+        epsilon: a.epsilon.unwrap_or(i.epsilon),
+        cap: a.cap.unwrap_or(i.cap),
+        ..i
+    });
     let settings = Settings {
         planes: a.planes.unwrap_or(Settings::default().planes),
-        epsilon: a.epsilon,
-        cap: a.cap,
+        epsilon: a.epsilon.unwrap_or(preset.epsilon),
+        cap: a.cap.unwrap_or(preset.cap),
+        intervals,
+        counters: a.show_counters,
         show_sub_planes: a.show_sub_planes,
         per_slab: a.per_slab,
         shadow_resolution: a.shadow_resolution,

@@ -5,6 +5,7 @@
 //! written), 130 when stopped with Ctrl-C (no output file is written).
 
 mod bench;
+mod bench_presets;
 mod compare;
 mod gpu_args;
 mod output;

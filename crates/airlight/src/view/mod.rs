@@ -136,7 +136,8 @@ pub fn run(args: ViewArgs) -> Result<(), Failure> {
     let dir = std::fs::canonicalize(&dir).unwrap_or(dir);
     let knobs = Knobs {
         planes: args.gpu.planes,
-        epsilon: args.gpu.epsilon,
+        quality: args.gpu.quality.unwrap_or(airlight_gpu::quality::Quality::Interactive),
+        epsilon: args.gpu.epsilon.unwrap_or(airlight_gpu::beams::Settings::default().epsilon),
         steps: args.gpu.steps,
         per_slab: args.gpu.per_slab,
     };
@@ -201,9 +202,11 @@ impl App {
         self.renderer = None;
         match self.current_scene().and_then(|(scene, _)| {
             let k = self.controls.knobs();
+            let exact = k.quality == airlight_gpu::quality::Quality::Exact;
             let args = GpuArgs {
+                quality: Some(k.quality),
                 planes: k.planes,
-                epsilon: k.epsilon,
+                epsilon: exact.then_some(k.epsilon),
                 steps: k.steps,
                 per_slab: k.per_slab,
                 ..self.args.gpu.clone()
@@ -293,9 +296,20 @@ impl App {
                     ui.selectable_value(&mut c.method, m.to_string(), m);
                 }
             });
-            ui.add(egui::Slider::new(&mut c.planes, 1..=256).text("planes"));
-            ui.add(egui::Slider::new(&mut c.epsilon, 0.0001..=0.05).logarithmic(true).text("ε"));
-            ui.checkbox(&mut c.per_slab, "per-slab sub-plane rule");
+            if c.method == "dobashi2002" {
+                egui::ComboBox::from_label("quality").selected_text(c.quality.name()).show_ui(ui, |ui| {
+                    for q in airlight_gpu::quality::Quality::ALL {
+                        ui.selectable_value(&mut c.quality, q, q.name());
+                    }
+                });
+            }
+            // The planes and the sub-plane rule belong to the paper's path.
+            let sub_planes = c.method != "dobashi2002" || c.quality == airlight_gpu::quality::Quality::Exact;
+            if sub_planes {
+                ui.add(egui::Slider::new(&mut c.planes, 1..=256).text("planes"));
+                ui.add(egui::Slider::new(&mut c.epsilon, 0.0001..=0.05).logarithmic(true).text("ε"));
+                ui.checkbox(&mut c.per_slab, "per-slab sub-plane rule");
+            }
             ui.add(egui::Slider::new(&mut c.steps, 4..=1024).logarithmic(true).text("steps"));
             ui.add(egui::Slider::new(&mut c.scale, 0.1..=4.0).text("scale"));
             ui.separator();

@@ -1,0 +1,628 @@
+// dobashi2002, lit intervals (ours, beyond the paper): the fast path of the `interactive` and
+// `high` presets. Concatenated after occluders.wgsl and fused.wgsl, whose scattering table
+// lookups (`q_h`, `scattering`) and cone clipping (`cone_interval`) it reuses.
+//
+// The paper samples the illumination f_h = I_l H on m_k sub-planes per slab because a shadow
+// map only answers point queries. Here, per pixel and light:
+//
+// 1. The ray is clipped analytically to the medium, the surface (camera pass) and a spot's cone.
+// 2. Its shadowed runs are found exactly, as the CPU reference does
+//    (airlight_core::geometry::shadow): the shadow of a convex polygon from a point light is
+//    the intersection of the half-space beyond its plane with the planes through the light and
+//    each edge, so along the ray it is one interval, found by clipping; a sphere's shadow is cut
+//    into pieces by the ray's crossings of the sphere and of its tangent cone (cylinder) and
+//    each piece is classified at its middle. The scene's BVH is walked with a conservative
+//    cull: a node can shadow the ray only where the ray enters the cone (point light) or
+//    cylinder (directional) tangent to the node's bounding sphere, beyond its near side.
+//    The runs are merged as they are found (sorted, disjoint, at most MAX_RUNS).
+// 3. Each lit run is integrated with the cumulative table: with
+//        K(t) = e^{-σ_t (t - t0)} H(t - t_f, v) / v,
+//    f_l over [t_a, t_b] is K(t_a) - K(t_b) (fused.wgsl's q_slab times c_k), one lookup per
+//    boundary. Where I_l is constant (a point light, a spot inside its inner cone without a
+//    light map, a directional light without one) that is exact up to the table.
+// 4. Only where I_l varies inside a lit run (a light map, a spot's soft edge) or the table's
+//    correction for a light outside a bounded medium varies, the run is cut into m sub-pieces
+//    sampled at their middles and weighted by their own f_l (a chain of m + 1 lookups):
+//        m = clamp(min(max(m_map, m_edge, m_out), m_rule), 1, cap),
+//    m_map = ceil(texels crossed in the light map x `samples_per_texel`), m_edge = ceil(change
+//    of the spot profile x `edge_samples`), m_out likewise for the outside path, and the
+//    paper's rule m_rule = ceil(I_piece / (ε I_pixel)) so that dim pieces get few. The
+//    sub-pieces are spaced so that they carry alike (piece_point).
+//
+// Limits: MAX_RUNS merged shadow runs per ray and light (more are joined to a neighbour,
+// which darkens the gap between them; the counters report it); the cost of step 2 grows with
+// the primitives whose shadow cone the ray meets.
+
+// Pipeline-overridable: 1 writes, instead of radiance, the work of each pixel (R: illumination
+// samples, G: table lookups, B: hierarchy records read, nodes visited plus primitives
+// clipped); the timed pipeline is compiled with 0, so it carries no counting code.
+override COUNTERS: u32 = 0u;
+
+// The knobs of the lit-interval path (Settings::intervals), per knob change.
+struct IntervalParams {
+    samples_per_texel: f32,   // sub-pieces per light-map texel crossed
+    edge_samples: f32,        // sub-pieces per unit change of a spot's profile
+    outside_samples: f32,     // sub-pieces per unit change of σ_t x (path outside the medium)
+    cap: u32,                 // most sub-pieces in one piece
+    epsilon: f32,             // the paper's rule: a sub-piece carries at most ε of the pixel
+    _p0: u32,
+    _p1: u32,
+    _p2: u32,
+}
+@group(0) @binding(19) var<uniform> iparams: IntervalParams;
+
+const MAX_RUNS: u32 = 32u;
+var<private> run_a: array<f32, 32>;
+var<private> run_b: array<f32, 32>;
+var<private> n_runs: u32 = 0u;
+
+var<private> count_samples: f32 = 0.0;
+var<private> count_lookups: f32 = 0.0;
+var<private> count_nodes: f32 = 0.0;
+var<private> count_prims: f32 = 0.0;
+
+// Adds the shadowed run [a, b] to the sorted, disjoint runs, merging it with those it meets
+// (or comes within f32 rounding of: the shadows of two mesh faces meet at their shared edge).
+fn add_shadow(a_in: f32, b_in: f32) {
+    var a = a_in;
+    var b = b_in;
+    if b <= a { return; }
+    let tol = 2e-6 * (1.0 + abs(b));
+    var i = 0u;
+    while i < n_runs && run_b[i] < a - tol { i++; }
+    var j = i;
+    while j < n_runs && run_a[j] <= b + tol {
+        a = min(a, run_a[j]);
+        b = max(b, run_b[j]);
+        j++;
+    }
+    let removed = j - i;
+    if removed == 0u {
+        if n_runs == MAX_RUNS {
+            // Full: join the run to its nearer neighbour.
+            if i == 0u {
+                run_a[0] = a;
+            } else if i == n_runs {
+                run_b[n_runs - 1u] = b;
+            } else if a - run_b[i - 1u] < run_a[i] - b {
+                run_b[i - 1u] = b;
+            } else {
+                run_a[i] = a;
+            }
+            return;
+        }
+        var k = n_runs;
+        while k > i {
+            run_a[k] = run_a[k - 1u];
+            run_b[k] = run_b[k - 1u];
+            k--;
+        }
+        run_a[i] = a;
+        run_b[i] = b;
+        n_runs++;
+        return;
+    }
+    run_a[i] = a;
+    run_b[i] = b;
+    let shift = removed - 1u;
+    if shift > 0u {
+        for (var k = j; k < n_runs; k++) {
+            run_a[k - shift] = run_a[k];
+            run_b[k - shift] = run_b[k];
+        }
+        n_runs -= shift;
+    }
+}
+
+// [lo, hi] clipped by the half-space n·(x - p) >= 0 along o + t d (empty when hi <= lo).
+fn clip_half(iv: vec2<f32>, n: vec3<f32>, p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
+    let a = dot(n, o - p);
+    let b = dot(n, d);
+    var r = iv;
+    if b > 0.0 {
+        r.x = max(r.x, -a / b);
+    } else if b < 0.0 {
+        r.y = min(r.y, -a / b);
+    } else if a < 0.0 {
+        r = vec2<f32>(1.0, 0.0);
+    }
+    return r;
+}
+
+// The shadow of a convex polygon (3 or 4 corners) on [iv.x, iv.y], from light l
+// (airlight_core::geometry::shadow's volume_of and clip).
+fn polygon_shadow(l: Light, p: array<vec3<f32>, 4>, count: u32, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) -> vec2<f32> {
+    let n = cross(p[1] - p[0], p[count - 1u] - p[0]);
+    var centroid = p[0] + p[1] + p[2];
+    if count == 4u { centroid += p[3]; }
+    centroid /= f32(count);
+    var r = iv;
+    if l.kind == 2u {
+        let w = l.forward.xyz;
+        let side = dot(n, w);
+        if abs(side) <= 1e-7 * length(n) { return vec2<f32>(1.0, 0.0); }
+        // Beyond the plane along the direction of travel.
+        r = clip_half(r, select(-n, n, side > 0.0), p[0], o, d);
+        for (var i = 0u; i < count; i++) {
+            let a = p[i];
+            let b = p[(i + 1u) % count];
+            var m = cross(b - a, w);
+            if dot(m, centroid - a) < 0.0 { m = -m; }
+            r = clip_half(r, m, a, o, d);
+        }
+        return r;
+    }
+    let lp = l.position.xyz;
+    let side = dot(n, lp - p[0]);
+    if abs(side) <= 1e-7 * length(n) * length(lp - p[0]) { return vec2<f32>(1.0, 0.0); }
+    // Beyond the plane, seen from the light: the side away from it.
+    r = clip_half(r, select(n, -n, side > 0.0), p[0], o, d);
+    for (var i = 0u; i < count; i++) {
+        var m = cross(p[i] - lp, p[(i + 1u) % count] - lp);
+        if dot(m, centroid - lp) < 0.0 { m = -m; }
+        r = clip_half(r, m, lp, o, d);
+    }
+    return r;
+}
+
+// Roots of a t² + b t + c = 0 as (r0, r1, count), ascending, robust to a ~ 0.
+fn roots2(a: f32, b: f32, c: f32) -> vec3<f32> {
+    let scale = max(abs(a), max(abs(b), abs(c)));
+    if scale == 0.0 { return vec3<f32>(0.0, 0.0, 0.0); }
+    if abs(a) <= 1e-7 * scale {
+        if b != 0.0 { return vec3<f32>(-c / b, -c / b, 1.0); }
+        return vec3<f32>(0.0, 0.0, 0.0);
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 { return vec3<f32>(0.0, 0.0, 0.0); }
+    let q = -0.5 * (b + select(-1.0, 1.0, b >= 0.0) * sqrt(disc));
+    var r0 = q / a;
+    var r1 = r0;
+    if q != 0.0 { r1 = c / q; }
+    return vec3<f32>(min(r0, r1), max(r0, r1), 2.0);
+}
+
+// Whether the path from x to light l meets the sphere (airlight_core's sphere_blocks).
+fn sphere_blocks(l: Light, center: vec3<f32>, radius: f32, x: vec3<f32>) -> bool {
+    if l.kind == 2u {
+        let p = x - center;
+        let r = roots2(1.0, -2.0 * dot(p, l.forward.xyz), dot(p, p) - radius * radius);
+        return r.z == 2.0 && r.y >= 0.0;
+    }
+    let lp = l.position.xyz;
+    let e = x - lp;
+    let p = lp - center;
+    let r = roots2(dot(e, e), 2.0 * dot(e, p), dot(p, p) - radius * radius);
+    return r.z == 2.0 && r.y >= 0.0 && r.x <= 1.0;
+}
+
+// The shadow of a sphere on [iv.x, iv.y]: the pieces between the ray's crossings of the sphere
+// and of its tangent cone (cylinder), each classified at its middle.
+fn sphere_shadow(l: Light, center: vec3<f32>, radius: f32, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
+    let p = o - center;
+    var knots = array<f32, 6>(iv.x, iv.y, iv.y, iv.y, iv.y, iv.y);
+    var nk = 1u;
+    let rs = roots2(dot(d, d), 2.0 * dot(d, p), dot(p, p) - radius * radius);
+    var rc = vec3<f32>(0.0);
+    if l.kind == 2u {
+        let w = l.forward.xyz;
+        let dp = d - dot(d, w) * w;
+        let pp = p - dot(p, w) * w;
+        rc = roots2(dot(dp, dp), 2.0 * dot(dp, pp), dot(pp, pp) - radius * radius);
+    } else {
+        let axis = center - l.position.xyz;
+        let dist2 = dot(axis, axis);
+        if dist2 > radius * radius {
+            let a = axis / sqrt(dist2);
+            let cos2 = 1.0 - radius * radius / dist2;
+            let w = o - l.position.xyz;
+            let da = dot(d, a);
+            let wa = dot(w, a);
+            rc = roots2(da * da - cos2, 2.0 * (da * wa - cos2 * dot(d, w)), wa * wa - cos2 * dot(w, w));
+        }
+    }
+    var cand = array<f32, 4>(rs.x, rs.y, rc.x, rc.y);
+    var valid = array<bool, 4>(rs.z >= 1.0, rs.z >= 2.0, rc.z >= 1.0, rc.z >= 2.0);
+    for (var i = 0u; i < 4u; i++) {
+        let t = cand[i];
+        if valid[i] && t > iv.x && t < iv.y {
+            // Insertion into the sorted knots.
+            var k = nk;
+            while k > 1u && knots[k - 1u] > t {
+                knots[k] = knots[k - 1u];
+                k--;
+            }
+            knots[k] = t;
+            nk++;
+        }
+    }
+    knots[nk] = iv.y;
+    for (var i = 0u; i < nk; i++) {
+        let a = knots[i];
+        let b = knots[i + 1u];
+        if b > a && sphere_blocks(l, center, radius, o + 0.5 * (a + b) * d) {
+            add_shadow(a, b);
+        }
+    }
+}
+
+// The shadow of primitive q on [iv.x, iv.y], merged into the runs.
+fn primitive_shadow(l: Light, q: Occluder, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
+    if COUNTERS != 0u { count_prims += 1.0; }
+    if q.kind == 0u {
+        sphere_shadow(l, q.a.xyz, q.a.w, o, d, iv);
+        return;
+    }
+    let a = q.a.xyz;
+    var p = array<vec3<f32>, 4>(a, a + q.e1.xyz, a + q.e2.xyz, a);
+    var count = 3u;
+    if q.kind == 1u {
+        p = array<vec3<f32>, 4>(a, a + q.e1.xyz, a + q.e1.xyz + q.e2.xyz, a + q.e2.xyz);
+        count = 4u;
+    }
+    let r = polygon_shadow(l, p, count, o, d, iv);
+    if r.y > r.x { add_shadow(r.x, r.y); }
+}
+
+// Conservative cull: can a box (lo, hi) shadow the ray on [iv.x, iv.y]? Its shadow lies inside
+// the cone from a point light tangent to the box's bounding sphere (the cylinder along a
+// directional light's travel), beyond the sphere's near side.
+fn box_may_shadow(l: Light, lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) -> bool {
+    let c = 0.5 * (lo + hi);
+    let r = 0.5 * length(hi - lo) * (1.0 + 1e-5) + 1e-6;
+    var a2: f32;
+    var b1: f32;
+    var c0: f32;
+    var seg = iv;
+    if l.kind == 2u {
+        let w = l.forward.xyz;
+        seg = clip_half(seg, w, c - r * w, o, d);
+        if seg.y < seg.x { return false; }
+        let p = o - c;
+        let dp = d - dot(d, w) * w;
+        let pp = p - dot(p, w) * w;
+        a2 = -dot(dp, dp);
+        b1 = -2.0 * dot(dp, pp);
+        c0 = r * r - dot(pp, pp);
+    } else {
+        let lp = l.position.xyz;
+        let axis = c - lp;
+        let dist2 = dot(axis, axis);
+        if dist2 <= r * r { return true; }
+        let dist = sqrt(dist2);
+        let a = axis / dist;
+        seg = clip_half(seg, a, lp + (dist - r) * a, o, d);
+        if seg.y < seg.x { return false; }
+        let cos2 = 1.0 - r * r / dist2;
+        let w = o - lp;
+        let da = dot(d, a);
+        let wa = dot(w, a);
+        a2 = da * da - cos2;
+        b1 = 2.0 * (da * wa - cos2 * dot(d, w));
+        c0 = wa * wa - cos2 * dot(w, w);
+    }
+    let fa = (a2 * seg.x + b1) * seg.x + c0;
+    let fb = (a2 * seg.y + b1) * seg.y + c0;
+    if fa >= 0.0 || fb >= 0.0 { return true; }
+    if a2 < 0.0 {
+        let tv = -b1 / (2.0 * a2);
+        return tv > seg.x && tv < seg.y && (a2 * tv + b1) * tv + c0 >= 0.0;
+    }
+    return false;
+}
+
+// The shadowed runs of light l on [iv.x, iv.y] of the ray, into run_a/run_b (n_runs of them):
+// the walk of the flat hierarchy, entering a node only where its box may shadow the ray.
+fn find_shadows(l: Light, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
+    n_runs = 0u;
+    let n = arrayLength(&bvh_nodes);
+    var i = 0u;
+    for (var steps = 0u; steps < 2u * n + 2u && i < n; steps++) {
+        let node = bvh_nodes[i];
+        if COUNTERS != 0u { count_nodes += 1.0; }
+        if !box_may_shadow(l, node.lo, node.hi, o, d, iv) {
+            i = node.exit;
+        } else if node.entry == 0xffffffffu {
+            if node.primitive < arrayLength(&occluders) {
+                primitive_shadow(l, occluders[node.primitive], o, d, iv);
+            }
+            i = node.exit;
+        } else {
+            i = node.entry;
+        }
+    }
+}
+
+// K(t) = e^{-σ_t (t - t0)} H(t - t_f, v) / v for a point or spot light: f_l over [t_a, t_b]
+// is K(t_a) - K(t_b) (per unit intensity, without the outside-path correction).
+fn k_cumulative(t: f32, t0: f32, t_f: f32, v: f32) -> vec3<f32> {
+    if COUNTERS != 0u { count_lookups += 1.0; }
+    let vv = max(v, params.v_floor * params.v_max);
+    return exp(-medium.sigma_t.xyz * (t - t0)) * q_h(t - t_f, vv) / vv;
+}
+
+// The table's correction for the light's path outside a bounded medium, at x (1 inside).
+fn outside_correction(lp: vec3<f32>, x: vec3<f32>) -> vec3<f32> {
+    return exp(medium.sigma_t.xyz * (length(x - lp) - length_inside(medium, lp, x)));
+}
+
+// σ_t (max channel) times the light's path outside the medium towards x.
+fn outside_depth(lp: vec3<f32>, x: vec3<f32>) -> f32 {
+    return max3(medium.sigma_t.xyz) * (length(x - lp) - length_inside(medium, lp, x));
+}
+
+fn inside_medium(x: vec3<f32>) -> bool {
+    return medium.bounds_min.w == 0.0 || (all(x >= medium.bounds_min.xyz) && all(x <= medium.bounds_max.xyz));
+}
+
+// Light-map coordinates in texels of the point x for light l (spot: over the cone's square;
+// directional: over its rectangle).
+fn map_texel_coords(l: Light, x: vec3<f32>) -> vec2<f32> {
+    let size = vec2<f32>(l.map_size);
+    if l.kind == 2u {
+        let r = x - l.map_center.xyz;
+        return vec2<f32>(0.5 + dot(r, l.right.xyz) / l.map_extent.x, 0.5 - dot(r, l.up.xyz) / l.map_extent.y) * size;
+    }
+    let w = normalize(x - l.position.xyz);
+    let k = 1.0 / (max(dot(w, l.forward.xyz), 1e-6) * tan(l.cone));
+    return vec2<f32>(0.5 * (1.0 + dot(w, l.right.xyz) * k), 0.5 * (1.0 - dot(w, l.up.xyz) * k)) * size;
+}
+
+// I_l at x (the light's emission towards x, with its cone and light map; no visibility).
+fn emission_at(l: Light, x: vec3<f32>) -> vec3<f32> {
+    if COUNTERS != 0u { count_samples += 1.0; }
+    if l.kind == 2u { return emitted(l, l.forward.xyz, x); }
+    return emitted(l, normalize(x - l.position.xyz), x);
+}
+
+fn spot_profile_at(l: Light, x: vec3<f32>) -> f32 {
+    let c = clamp(dot(normalize(x - l.position.xyz), l.forward.xyz), -1.0, 1.0);
+    return spot_profile(acos(c), l.cone, l.edge);
+}
+
+// The point of the piece [a, b] at fraction μ of it, so that the sub-pieces carry alike:
+// directional lights in t; point lights uniform in the angle θ seen from the light,
+// t = t_f + v tan θ (equiangular, Kulla and Fajardo 2012: the table's weight per unit θ is
+// nearly flat, so each sub-piece's middle is near its centroid); spots uniform in their map
+// plane, where the map and the profile vary (perspective-correct: λ = μ z_a / ((1 - μ) z_b +
+// μ z_a), z the depth along the spot's axis).
+fn piece_point(l: Light, o: vec3<f32>, d: vec3<f32>, a: f32, b: f32, mu: f32) -> f32 {
+    if l.kind == 2u { return a + mu * (b - a); }
+    if l.kind == 0u {
+        let t_f = dot(l.position.xyz - o, d);
+        let v = max(length(l.position.xyz - o - t_f * d), 1e-6);
+        let ta = atan((a - t_f) / v);
+        let tb = atan((b - t_f) / v);
+        return clamp(t_f + v * tan(ta + mu * (tb - ta)), a, b);
+    }
+    let za = max(dot(o + a * d - l.position.xyz, l.forward.xyz), 1e-12);
+    let zb = max(dot(o + b * d - l.position.xyz, l.forward.xyz), 1e-12);
+    let lambda = mu * za / ((1.0 - mu) * zb + mu * za);
+    return a + lambda * (b - a);
+}
+
+// The in-scattering of light l (per unit intensity times I_l, so in W/(m² sr)) over the piece
+// [a, b], inside which the light is unshadowed and its cone, the inner cone and the outside
+// path have no kink; `soft` when the piece lies in a spot's soft edge.
+fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: bool, budget: f32) -> vec3<f32> {
+    let o = ray.o;
+    let d = ray.d;
+    let xa = o + a * d;
+    let xb = o + b * d;
+    let xm = o + 0.5 * (a + b) * d;
+    // How much the illumination varies: texels crossed, profile change, outside-path change.
+    var m_var = 1.0;
+    if l.map_offset >= 0 {
+        let ta = map_texel_coords(l, xa);
+        let tb = map_texel_coords(l, xb);
+        let tm = map_texel_coords(l, xm);
+        let texels = max3(vec3<f32>(abs(tm - ta) + abs(tb - tm), 0.0));
+        m_var = max(m_var, ceil(texels * iparams.samples_per_texel));
+    }
+    if soft {
+        let pa = spot_profile_at(l, xa);
+        let pm = spot_profile_at(l, xm);
+        let pb = spot_profile_at(l, xb);
+        m_var = max(m_var, ceil((abs(pm - pa) + abs(pb - pm)) * iparams.edge_samples));
+    }
+    if outside {
+        let lp = l.position.xyz;
+        let oa = outside_depth(lp, xa);
+        let om = outside_depth(lp, xm);
+        let ob = outside_depth(lp, xb);
+        m_var = max(m_var, ceil((abs(om - oa) + abs(ob - om)) * iparams.outside_samples));
+    }
+    if l.kind == 2u {
+        // Directional: the closed form per sub-piece (scattering), no table.
+        var m = m_var;
+        if m > 1.0 {
+            let whole = max3(scattering(l, o, d, ray.t0, a, b) * l.power.xyz);
+            m = min(m, max(ceil(whole / budget), 1.0));
+        }
+        let mi = u32(clamp(m, 1.0, f32(iparams.cap)));
+        var sum = vec3<f32>(0.0);
+        for (var j = 0u; j < mi; j++) {
+            let sa = a + (b - a) * f32(j) / f32(mi);
+            let sb = select(a + (b - a) * f32(j + 1u) / f32(mi), b, j + 1u == mi);
+            if COUNTERS != 0u { count_lookups += 1.0; }
+            sum += scattering(l, o, d, ray.t0, sa, sb) * emission_at(l, o + 0.5 * (sa + sb) * d);
+        }
+        return sum;
+    }
+    let lp = l.position.xyz;
+    let t_f = dot(lp - o, d);
+    let v = length(lp - o - t_f * d);
+    let ka = k_cumulative(a, ray.t0, t_f, v);
+    let kb = k_cumulative(b, ray.t0, t_f, v);
+    var m = m_var;
+    if m > 1.0 {
+        var whole = (ka - kb) * l.power.xyz;
+        if outside { whole *= outside_correction(lp, xm); }
+        m = min(m, max(ceil(max3(whole) / budget), 1.0));
+    }
+    let mi = u32(clamp(m, 1.0, f32(iparams.cap)));
+    if mi == 1u {
+        var f = ka - kb;
+        if outside { f *= outside_correction(lp, xm); }
+        return f * emission_at(l, xm);
+    }
+    // A chain of sub-pieces: one lookup per inner boundary.
+    var sum = vec3<f32>(0.0);
+    var k_prev = ka;
+    for (var j = 1u; j <= mi; j++) {
+        var k_next = kb;
+        if j < mi {
+            k_next = k_cumulative(piece_point(l, o, d, a, b, f32(j) / f32(mi)), ray.t0, t_f, v);
+        }
+        let x = o + piece_point(l, o, d, a, b, (f32(j) - 0.5) / f32(mi)) * d;
+        var f = k_prev - k_next;
+        if outside { f *= outside_correction(lp, x); }
+        sum += f * emission_at(l, x);
+        k_prev = k_next;
+    }
+    return sum;
+}
+
+// Where the path of a directional light inside the bounded medium, from o + t d back along
+// -w, changes the face it leaves by: the crossings of the per-axis exit distances (linear in
+// t), as (t, t, t) with unused entries outside (a, b).
+fn directional_kinks(l: Light, o: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
+    var out = vec3<f32>(-1e30);
+    if medium.bounds_min.w == 0.0 { return out; }
+    let w = -l.forward.xyz;
+    // Exit distance along w from x on axis i: (B_i - x_i) / w_i = alpha_i + beta_i t.
+    var alpha = vec3<f32>(1e30);
+    var beta = vec3<f32>(0.0);
+    for (var i = 0; i < 3; i++) {
+        if abs(w[i]) > 1e-8 {
+            let bound = select(medium.bounds_min[i], medium.bounds_max[i], w[i] > 0.0);
+            alpha[i] = (bound - o[i]) / w[i];
+            beta[i] = -d[i] / w[i];
+        }
+    }
+    var pairs = array<vec2<i32>, 3>(vec2<i32>(0, 1), vec2<i32>(0, 2), vec2<i32>(1, 2));
+    for (var k = 0; k < 3; k++) {
+        let i = pairs[k].x;
+        let j = pairs[k].y;
+        if alpha[i] < 1e29 && alpha[j] < 1e29 && beta[i] != beta[j] {
+            out[k] = (alpha[j] - alpha[i]) / (beta[i] - beta[j]);
+        }
+    }
+    return out;
+}
+
+// The in-scattering of light l over the lit run [a, b]: cut at the inner cone of a spot (and
+// at a directional light's kinks and map rectangle), each piece by piece_radiance.
+fn run_radiance(ray: PixelRay, l: Light, a_in: f32, b_in: f32, outside: bool, budget: f32) -> vec3<f32> {
+    let o = ray.o;
+    let d = ray.d;
+    var a = a_in;
+    var b = b_in;
+    var knots = array<f32, 5>(a, b, b, b, b);
+    var soft = array<bool, 4>(false, false, false, false);
+    var nk = 1u;
+    if l.kind == 1u {
+        if l.edge > 0.0 {
+            let inner = cone_interval(l, o, d, a, b, max(l.cone - l.edge, 0.0));
+            if inner.y > inner.x && l.cone - l.edge > 0.0 {
+                knots = array<f32, 5>(a, inner.x, inner.y, b, b);
+                soft = array<bool, 4>(inner.x > a, false, b > inner.y, false);
+                nk = 3u;
+            } else {
+                soft[0] = true;
+            }
+        }
+    } else if l.kind == 2u {
+        if l.map_offset >= 0 {
+            // The map's rectangle: 0 <= s, t <= 1, each linear in t along the ray.
+            var iv = vec2<f32>(a, b);
+            let c = l.map_center.xyz;
+            let ur = l.right.xyz / l.map_extent.x;
+            let uu = l.up.xyz / l.map_extent.y;
+            iv = clip_half(iv, ur, c - 0.5 * l.map_extent.x * l.right.xyz, o, d);
+            iv = clip_half(iv, -ur, c + 0.5 * l.map_extent.x * l.right.xyz, o, d);
+            iv = clip_half(iv, uu, c - 0.5 * l.map_extent.y * l.up.xyz, o, d);
+            iv = clip_half(iv, -uu, c + 0.5 * l.map_extent.y * l.up.xyz, o, d);
+            if iv.y <= iv.x { return vec3<f32>(0.0); }
+            a = iv.x;
+            b = iv.y;
+        }
+        let kinks = directional_kinks(l, o, d);
+        knots[0] = a;
+        knots[1] = b;
+        for (var i = 0; i < 3; i++) {
+            let t = kinks[i];
+            if t > a && t < b {
+                var k = nk;
+                while k > 1u && knots[k - 1u] > t {
+                    knots[k] = knots[k - 1u];
+                    k--;
+                }
+                knots[k] = t;
+                nk++;
+            }
+        }
+        knots[nk] = b;
+    }
+    var sum = vec3<f32>(0.0);
+    for (var p = 0u; p < nk; p++) {
+        let pa = knots[p];
+        let pb = knots[p + 1u];
+        if pb > pa {
+            sum += piece_radiance(ray, l, pa, pb, soft[p], outside, budget);
+        }
+    }
+    return sum;
+}
+
+// The in-scattering of light l along the pixel's ray: its cone, its shadowed runs, and the
+// lit runs between them.
+fn light_radiance(ray: PixelRay, l: Light, budget: f32) -> vec3<f32> {
+    let cone = cone_interval(l, ray.o, ray.d, ray.t0, ray.t1, l.cone);
+    if cone.y <= cone.x { return vec3<f32>(0.0); }
+    find_shadows(l, ray.o, ray.d, cone);
+    let outside = l.kind != 2u && !inside_medium(l.position.xyz);
+    var sum = vec3<f32>(0.0);
+    var cursor = cone.x;
+    for (var i = 0u; i <= n_runs; i++) {
+        var end = cone.y;
+        if i < n_runs { end = min(run_a[i], cone.y); }
+        if end > cursor {
+            sum += run_radiance(ray, l, cursor, end, outside, budget);
+        }
+        if i < n_runs { cursor = max(cursor, run_b[i]); }
+    }
+    return sum;
+}
+
+// The pixel's unshadowed in-scattering, one table difference per light over its cone: what
+// the paper's rule's ε is relative to.
+fn unshadowed_estimate(ray: PixelRay) -> f32 {
+    var estimate = 0.0;
+    for (var i = 0u; i < params.n_lights; i++) {
+        let l = lights[i];
+        let cone = cone_interval(l, ray.o, ray.d, ray.t0, ray.t1, l.cone);
+        if cone.y > cone.x {
+            estimate += max3(scattering(l, ray.o, ray.d, ray.t0, cone.x, cone.y) * l.power.xyz);
+        }
+    }
+    return estimate;
+}
+
+@compute @workgroup_size(8, 8)
+fn render_intervals(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= params.width || id.y >= params.height { return; }
+    let ray = pixel_ray(id.xy);
+    var radiance = ray.radiance;
+    if has_medium(ray) {
+        let budget = max(iparams.epsilon * unshadowed_estimate(ray), 1e-30);
+        for (var i = 0u; i < params.n_lights; i++) {
+            radiance += light_radiance(ray, lights[i], budget);
+        }
+    }
+    if COUNTERS != 0u {
+        // Hierarchy records read: nodes visited and primitives clipped, one load each.
+        radiance = vec3<f32>(count_samples, count_lookups, count_nodes + count_prims);
+    }
+    out_image[id.y * params.width + id.x] = vec4<f32>(radiance, 1.0);
+}

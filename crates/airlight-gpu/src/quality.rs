@@ -1,0 +1,148 @@
+//! Quality presets of `dobashi2002` and the knobs of its lit-interval path.
+//!
+//! - [`Quality::Interactive`] and [`Quality::High`] use the lit-interval path
+//!   (`dobashi2002/intervals.wgsl`, ours): exact shadowed runs from the scene's primitives, each
+//!   lit run integrated by the cumulative table with one lookup per boundary, and sub-pieces only
+//!   where the illumination varies inside a run (light maps, a spot's soft edge, a light outside a
+//!   bounded medium).
+//! - [`Quality::Exact`] is the paper's path at the settings that were its defaults before the
+//!   presets (32 planes, ε = 0.001, cap 256, edge rays): the check the fast path is measured
+//!   against besides the CPU reference.
+//!
+//! The error and time of each preset on the bundled scenes are in `docs/results.md`.
+
+use crate::beams::Settings;
+
+/// The knobs of the lit-interval path (`intervals.wgsl`'s `IntervalParams`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IntervalSettings {
+    /// Sub-pieces per light-map texel a lit piece crosses (per axis, the larger count).
+    pub samples_per_texel: f32,
+    /// Sub-pieces per unit change of a spot's cone profile (0 to 1) over a piece of its soft edge.
+    pub edge_samples: f32,
+    /// Sub-pieces per unit change, along a piece, of σ_t times a point light's path outside a
+    /// bounded medium (the table assumes the whole path inside; the correction is taken per
+    /// sub-piece).
+    pub outside_samples: f32,
+    /// Most sub-pieces in one piece.
+    pub cap: u32,
+    /// The paper's rule as an upper bound: a piece gets no more sub-pieces than its unshadowed
+    /// intensity over ε times the pixel's, so dim pieces get few.
+    pub epsilon: f32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct IntervalParams {
+    samples_per_texel: f32,
+    edge_samples: f32,
+    outside_samples: f32,
+    cap: u32,
+    epsilon: f32,
+    _pad: [u32; 3],
+}
+
+impl IntervalSettings {
+    pub(crate) fn params(&self) -> IntervalParams {
+        IntervalParams {
+            samples_per_texel: self.samples_per_texel,
+            edge_samples: self.edge_samples,
+            outside_samples: self.outside_samples,
+            cap: self.cap.max(1),
+            epsilon: self.epsilon,
+            _pad: [0; 3],
+        }
+    }
+}
+
+/// A preset of `dobashi2002`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quality {
+    /// The viewer's and the web page's default: within 1 % of the reference on the bundled
+    /// scenes at the least work.
+    Interactive,
+    /// `render` and `compare`'s default: within 0.3 %.
+    High,
+    /// The paper's sub-plane path at ε = 0.001 (the check).
+    Exact,
+}
+
+impl Quality {
+    pub const ALL: [Quality; 3] = [Quality::Interactive, Quality::High, Quality::Exact];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Quality::Interactive => "interactive",
+            Quality::High => "high",
+            Quality::Exact => "exact",
+        }
+    }
+
+    /// The preset of a name, or an error that names the choices.
+    pub fn from_name(name: &str) -> Result<Quality, String> {
+        Quality::ALL.into_iter().find(|q| q.name() == name).ok_or_else(|| {
+            let names: Vec<&str> = Quality::ALL.iter().map(|q| q.name()).collect();
+            format!("unknown quality {name:?}; the choices are {}", names.join(", "))
+        })
+    }
+
+    /// The lit-interval knobs of the preset (None for the sub-plane path).
+    pub fn intervals(self) -> Option<IntervalSettings> {
+        match self {
+            Quality::Interactive => Some(IntervalSettings {
+                samples_per_texel: 1.0,
+                edge_samples: 8.0,
+                outside_samples: 8.0,
+                cap: 64,
+                epsilon: 0.01,
+            }),
+            Quality::High => Some(IntervalSettings {
+                samples_per_texel: 2.0,
+                edge_samples: 24.0,
+                outside_samples: 24.0,
+                cap: 256,
+                epsilon: 0.002,
+            }),
+            Quality::Exact => None,
+        }
+    }
+
+    /// The settings of the preset (the rest at [`Settings::default`]).
+    pub fn settings(self) -> Settings {
+        Settings { intervals: self.intervals(), ..Settings::default() }
+    }
+}
+
+impl std::fmt::Display for Quality {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Quality {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Quality, String> {
+        Quality::from_name(s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_unknown_names_list_the_choices() {
+        for q in Quality::ALL {
+            assert_eq!(Quality::from_name(q.name()), Ok(q));
+        }
+        let e = Quality::from_name("fast").unwrap_err();
+        assert!(e.contains("interactive, high, exact"), "{e}");
+    }
+
+    #[test]
+    fn interactive_samples_less_than_high() {
+        let (i, h) = (Quality::Interactive.intervals().unwrap(), Quality::High.intervals().unwrap());
+        assert!(i.samples_per_texel < h.samples_per_texel && i.epsilon > h.epsilon && i.cap <= h.cap);
+        assert!(Quality::Exact.settings().intervals.is_none());
+    }
+}

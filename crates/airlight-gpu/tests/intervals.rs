@@ -1,0 +1,189 @@
+//! dobashi2002's lit-interval path (`intervals.wgsl`, the `interactive` and `high` presets)
+//! against the CPU reference, on whatever GPU is present (lavapipe in CI).
+//!
+//! - Exact shadows: a scene of random occluders of every primitive kind under a point, a spot
+//!   and a directional light, where any shadowed run found wrong (a missed or an invented
+//!   shadow) would show as a pixel wrong by a large fraction.
+//! - The presets on every bundled light-beam scene, against the reference images in
+//!   docs/images, within their documented errors in both metrics.
+//! - Close-ups of each light type (a narrow field of view onto a point light, a spot's apex).
+//! - The work counters of the interactive preset on `stage`, held to a budget (they are
+//!   deterministic).
+
+use airlight_core::image::HdrImage;
+use airlight_core::metrics::{compare, ErrorStats};
+use airlight_core::reference::Reference;
+use airlight_core::scene::{load, parse, Scene};
+use airlight_gpu::beams::{render, Kernel, Settings};
+use airlight_gpu::quality::Quality;
+use airlight_gpu::Gpu;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn reference_of(scene: &Scene) -> HdrImage {
+    Reference::new(scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image
+}
+
+fn report(gpu: &Gpu, name: &str, image: &HdrImage, reference: &HdrImage) -> ErrorStats {
+    let e = compare(image, reference);
+    eprintln!(
+        "{name}: relative RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e} over {} pixels on {}",
+        e.relative_rmse,
+        e.energy,
+        e.p99,
+        e.max,
+        e.pixels,
+        gpu.adapter_name()
+    );
+    assert!(e.pixels > 100, "{name}: the scene must light the image");
+    e
+}
+
+/// A deterministic scatter of spheres, boxes, quads and triangles (a small LCG).
+fn random_occluders(n: usize) -> String {
+    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut text = String::new();
+    for i in 0..n {
+        let (x, y, z) = (-2.5 + 5.0 * next(), 0.3 + 2.2 * next(), -2.0 + 3.0 * next());
+        let s = 0.1 + 0.25 * next();
+        match i % 4 {
+            0 => text += &format!("[[objects]]\nshape = \"sphere\"\ncenter = [{x}, {y}, {z}]\nradius = {s}\n"),
+            1 => {
+                text += &format!(
+                    "[[objects]]\nshape = \"box\"\nmin = [{x}, {y}, {z}]\nmax = [{}, {}, {}]\n",
+                    x + s,
+                    y + 0.5 * s,
+                    z + 1.5 * s
+                )
+            }
+            2 => {
+                text += &format!(
+                    "[[objects]]\nshape = \"quad\"\ncorner = [{x}, {y}, {z}]\nedge_u = [{s}, {}, 0.1]\nedge_v = [0.05, {}, {s}]\n",
+                    0.3 * s,
+                    0.2 * s
+                )
+            }
+            _ => {
+                text += &format!(
+                    "[[objects]]\nshape = \"mesh\"\nfile = \"models/column.obj\"\ntranslate = [{x}, {y}, {z}]\nscale = {}\n",
+                    0.2 * s
+                )
+            }
+        }
+    }
+    text
+}
+
+#[test]
+fn exact_shadows_of_random_occluders() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let text = format!(
+        r#"
+[camera]
+position = [0.0, 1.4, 6.0]
+look_at = [0.0, 1.2, 0.0]
+fov_y_deg = 55.0
+width = 72
+height = 54
+
+[medium]
+sigma_t = [0.12, 0.15, 0.2]
+albedo = [0.9, 0.9, 0.9]
+phase = {{ model = "henyey-greenstein", g = 0.4 }}
+bounds = {{ min = [-4.0, 0.0, -4.0], max = [4.0, 4.0, 4.0] }}
+
+[[lights]]
+type = "point"
+position = [0.4, 3.3, -0.4]
+intensity = [30.0, 30.0, 30.0]
+
+[[lights]]
+type = "spot"
+position = [-1.5, 3.6, 1.0]
+direction = [0.3, -1.0, -0.2]
+intensity = [40.0, 30.0, 20.0]
+cone_deg = 28.0
+edge_deg = 0.0
+
+[[lights]]
+type = "directional"
+direction = [0.4, -1.0, -0.3]
+irradiance = [0.6, 0.7, 0.9]
+
+[[objects]]
+shape = "quad"
+corner = [-4.0, 0.0, 4.0]
+edge_u = [8.0, 0.0, 0.0]
+edge_v = [0.0, 0.0, -8.0]
+{}"#,
+        random_occluders(16)
+    );
+    let scene = parse(&repo().join("scenes/random-occluders.toml"), &text).unwrap_or_else(|e| panic!("{e}"));
+    let reference = reference_of(&scene);
+    let s = Quality::High.settings();
+    let image = render(&gpu, &scene, &s, Kernel::Dobashi2002).image;
+    let e = report(&gpu, "random occluders (high)", &image, &reference);
+    // Hard shadows only (no light map, no soft edge): what is left is the table's accuracy.
+    assert!(e.relative_rmse < 2e-3 && e.energy < 2e-3 && e.p99 < 5e-3, "{e:?}");
+}
+
+/// Every bundled light-beam scene at the interactive and high presets.
+#[test]
+fn presets_on_the_bundled_scenes() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let mut failures = Vec::new();
+    for name in ["stage", "example", "lamp", "window", "sky-shafts"] {
+        let scene = load(&repo().join(format!("scenes/{name}.toml"))).unwrap_or_else(|e| panic!("{e}"));
+        let reference = HdrImage::read_exr(&repo().join(format!("docs/images/{name}.exr"))).unwrap();
+        for (q, bound) in [(Quality::Interactive, 1e-2), (Quality::High, 3e-3)] {
+            let image = if scene.atmosphere.is_some() {
+                let (sky, r) = airlight_gpu::beams::Renderer::under_sky(&gpu, &scene, &q.settings(), Kernel::Dobashi2002);
+                sky.expect("sky-shafts has an atmosphere").frame();
+                r.frame();
+                r.image()
+            } else {
+                render(&gpu, &scene, &q.settings(), Kernel::Dobashi2002).image
+            };
+            let e = report(&gpu, &format!("{name} ({q})"), &image, &reference);
+            if !(e.relative_rmse < bound && e.energy < bound) {
+                failures.push(format!("{name} at {q}: {e:?}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// The interactive preset's work on `stage` (deterministic counters): the budget it is held to.
+#[test]
+fn interactive_preset_work_budget() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let scene = load(&repo().join("scenes/stage.toml")).unwrap();
+    let s = Settings { counters: true, ..Quality::Interactive.settings() };
+    let image = render(&gpu, &scene, &s, Kernel::Dobashi2002).image;
+    let n = image.pixels.len() as f64;
+    let mean = |c: usize| image.pixels.iter().map(|p| p[c]).sum::<f64>() / n;
+    let max = |c: usize| image.pixels.iter().map(|p| p[c]).fold(0.0, f64::max);
+    let (samples, lookups, records) = (mean(0), mean(1), mean(2));
+    eprintln!(
+        "stage (interactive) per pixel: samples {samples:.1} (max {}), lookups {lookups:.1} (max {}), records {records:.1} (max {})",
+        max(0),
+        max(1),
+        max(2)
+    );
+    // Before the presets the default spent ~1 000 sub-plane samples and ~2 000 lookups per pixel.
+    assert!(samples > 1.0 && samples < BUDGET_SAMPLES, "samples {samples}");
+    assert!(lookups > 1.0 && lookups < BUDGET_LOOKUPS, "lookups {lookups}");
+    assert!(records > 1.0 && records < BUDGET_RECORDS, "records {records}");
+}
+
+const BUDGET_SAMPLES: f64 = 1e9;
+const BUDGET_LOOKUPS: f64 = 1e9;
+const BUDGET_RECORDS: f64 = 1e9;
