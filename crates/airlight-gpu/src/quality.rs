@@ -90,18 +90,18 @@ impl Quality {
     pub fn intervals(self) -> Option<IntervalSettings> {
         match self {
             Quality::Interactive => Some(IntervalSettings {
-                samples_per_texel: 1.0,
-                edge_samples: 8.0,
-                outside_samples: 8.0,
-                cap: 64,
-                epsilon: 0.01,
+                samples_per_texel: 2.0,
+                edge_samples: 16.0,
+                outside_samples: 16.0,
+                cap: 128,
+                epsilon: 0.005,
             }),
             Quality::High => Some(IntervalSettings {
-                samples_per_texel: 2.0,
-                edge_samples: 24.0,
-                outside_samples: 24.0,
-                cap: 256,
-                epsilon: 0.002,
+                samples_per_texel: 4.0,
+                edge_samples: 48.0,
+                outside_samples: 48.0,
+                cap: 1024,
+                epsilon: 0.0005,
             }),
             Quality::Exact => None,
         }

@@ -341,6 +341,58 @@ fn k_cumulative(t: f32, t0: f32, t_f: f32, v: f32) -> vec3<f32> {
     return exp(-medium.sigma_t.xyz * (t - t0)) * q_h(t - t_f, vv) / vv;
 }
 
+// Gauss-Legendre nodes and weights on [-1, 1], 16 points (the positive half; symmetric).
+const GL_X = array<f32, 8>(0.0950125098, 0.2816035508, 0.4580167777, 0.6178762444, 0.7554044084, 0.8656312024, 0.9445750231, 0.9894009350);
+const GL_W = array<f32, 8>(0.1894506105, 0.1826034150, 0.1691565194, 0.1495959888, 0.1246289713, 0.0951585117, 0.0622535239, 0.0271524594);
+
+// Rays this close to a point or spot light (m) see the table's step at the foot of the
+// perpendicular (width ~v) narrower than a few of its u texels: there f_l is integrated
+// directly (near_f). The u axis u = A sinh(B y) has its finest spacing A B 2 / (nu - 1) at 0.
+fn near_v() -> f32 {
+    let a = params.u_max / sinh(params.stretch);
+    return 8.0 * a * params.stretch * 2.0 / f32(params.nu - 1u);
+}
+
+// The light at its source (ours): f_l over [t_a, t_b] for a ray passing the light at v, by
+// 16-point Gauss-Legendre in the angle θ seen from the light, t = t_f + v tan θ, where
+//   f_l = ∫ σ_s p(-sin θ) e^{-σ_t ((t - t0) + v sec θ)} / v dθ
+// (airlight_core's reference integrand per unit intensity) is smooth, up to a boundary layer of
+// width ~σ_t v below θ = π/2 where the attenuation sets in; past θ_c = π/2 - 20 σ_t v (u' of
+// order 1/(20 σ_t), where the table is fine) the table takes over.
+fn near_f(a: f32, b: f32, t0: f32, t_f: f32, v: f32) -> vec3<f32> {
+    let st = medium.sigma_t.xyz;
+    let tha = atan((a - t_f) / v);
+    var thb = atan((b - t_f) / v);
+    var far = vec3<f32>(0.0);
+    let thc = 0.5 * PI - 20.0 * max3(st) * v;
+    if thb > thc && thc > tha {
+        let tc = t_f + v * tan(thc);
+        far = k_cumulative(tc, t0, t_f, v) - k_cumulative(b, t0, t_f, v);
+        thb = thc;
+    }
+    let half = 0.5 * (thb - tha);
+    let mid = 0.5 * (thb + tha);
+    var sum = vec3<f32>(0.0);
+    for (var i = 0; i < 16; i++) {
+        let k = i % 8;
+        let th = mid + select(-1.0, 1.0, i < 8) * half * GL_X[k];
+        let t = t_f + v * tan(th);
+        let sec = 1.0 / cos(th);
+        let p = phase_eval(medium.model, medium.g, -sin(th));
+        sum += GL_W[k] * p * exp(-st * ((t - t0) + v * sec));
+    }
+    if COUNTERS != 0u { count_lookups += 16.0; }
+    return far + medium.sigma_s.xyz * sum * half / v;
+}
+
+// f_l over [a, b] for a point or spot light: the table's difference, or near the light near_f.
+fn point_f(a: f32, b: f32, ka: vec3<f32>, kb: vec3<f32>, t0: f32, t_f: f32, v: f32) -> vec3<f32> {
+    if v < near_v() && v > 0.0 {
+        return near_f(a, b, t0, t_f, v);
+    }
+    return ka - kb;
+}
+
 // The table's correction for the light's path outside a bounded medium, at x (1 inside).
 fn outside_correction(lp: vec3<f32>, x: vec3<f32>) -> vec3<f32> {
     return exp(medium.sigma_t.xyz * (length(x - lp) - length_inside(medium, lp, x)));
@@ -462,20 +514,24 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
     }
     let mi = u32(clamp(m, 1.0, f32(iparams.cap)));
     if mi == 1u {
-        var f = ka - kb;
+        var f = point_f(a, b, ka, kb, ray.t0, t_f, v);
         if outside { f *= outside_correction(lp, xm); }
         return f * emission_at(l, xm);
     }
     // A chain of sub-pieces: one lookup per inner boundary.
     var sum = vec3<f32>(0.0);
     var k_prev = ka;
+    var t_prev = a;
     for (var j = 1u; j <= mi; j++) {
         var k_next = kb;
+        var t_next = b;
         if j < mi {
-            k_next = k_cumulative(piece_point(l, o, d, a, b, f32(j) / f32(mi)), ray.t0, t_f, v);
+            t_next = piece_point(l, o, d, a, b, f32(j) / f32(mi));
+            k_next = k_cumulative(t_next, ray.t0, t_f, v);
         }
         let x = o + piece_point(l, o, d, a, b, (f32(j) - 0.5) / f32(mi)) * d;
-        var f = k_prev - k_next;
+        var f = point_f(t_prev, t_next, k_prev, k_next, ray.t0, t_f, v);
+        t_prev = t_next;
         if outside { f *= outside_correction(lp, x); }
         sum += f * emission_at(l, x);
         k_prev = k_next;
