@@ -6,7 +6,8 @@
 //!   shadow) would show as a pixel wrong by a large fraction.
 //! - The presets on every bundled light-beam scene, against the reference images in
 //!   docs/images, within their documented errors in both metrics.
-//! - Close-ups of each light type (a narrow field of view onto a point light, a spot's apex).
+//! - Close-ups of each light type (a narrow field of view onto a point light, a spot's apex),
+//!   the high preset within 1 %.
 //! - The work counters of the interactive preset on `stage`, held to a budget (they are
 //!   deterministic).
 
@@ -147,7 +148,7 @@ fn presets_on_the_bundled_scenes() {
     for name in ["stage", "example", "lamp", "window", "sky-shafts"] {
         let scene = load(&repo().join(format!("scenes/{name}.toml"))).unwrap_or_else(|e| panic!("{e}"));
         let reference = HdrImage::read_exr(&repo().join(format!("docs/images/{name}.exr"))).unwrap();
-        for (q, bound) in [(Quality::Interactive, 1e-2), (Quality::High, 3e-3)] {
+        for (q, bound) in [(Quality::Interactive, 1e-2f64), (Quality::High, 3e-3)] {
             let rmse_bound = if name == "lamp" { bound.max(5e-3) } else { bound };
             let image = if scene.atmosphere.is_some() {
                 let (sky, r) = airlight_gpu::beams::Renderer::under_sky(&gpu, &scene, &q.settings(), Kernel::Dobashi2002);
@@ -194,3 +195,43 @@ fn interactive_preset_work_budget() {
 const BUDGET_SAMPLES: f64 = 70.0;
 const BUDGET_LOOKUPS: f64 = 75.0;
 const BUDGET_RECORDS: f64 = 130.0;
+
+/// Close-ups: a narrow field of view onto a point light and onto a spot's apex, where the
+/// 1/s² peak fills the image (the glow that per-pixel figures of a whole scene hide).
+#[test]
+fn close_ups_of_the_lights() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let medium = "[medium]\nsigma_t = [0.1, 0.15, 0.2]\nalbedo = [0.9, 0.9, 0.9]\nphase = { model = \"henyey-greenstein\", g = 0.3 }\n";
+    let views = [
+        ("point light, 4° view", "[[lights]]\ntype = \"point\"\nposition = [0.0, 1.0, 0.0]\nintensity = [20.0, 20.0, 20.0]\n", 4.0),
+        ("point light, 0.5° view", "[[lights]]\ntype = \"point\"\nposition = [0.0, 1.0, 0.0]\nintensity = [20.0, 20.0, 20.0]\n", 0.5),
+        (
+            "spot apex, 6° view",
+            "[[lights]]\ntype = \"spot\"\nposition = [0.0, 1.0, 0.0]\ndirection = [0.2, -1.0, 0.1]\nintensity = [20.0, 20.0, 20.0]\ncone_deg = 25.0\nedge_deg = 4.0\n",
+            6.0,
+        ),
+        (
+            "spot apex with a light map, 6° view",
+            "[[lights]]\ntype = \"spot\"\nposition = [0.0, 1.0, 0.0]\ndirection = [0.2, -1.0, 0.1]\nintensity = [20.0, 20.0, 20.0]\ncone_deg = 25.0\nedge_deg = 4.0\nlight_map = \"textures/gobo.png\"\n",
+            6.0,
+        ),
+    ];
+    let mut failures = Vec::new();
+    for (name, light, fov) in views {
+        let text = format!(
+            "[camera]\nposition = [0.3, 1.2, 4.0]\nlook_at = [0.0, 1.0, 0.0]\nfov_y_deg = {fov}\nwidth = 40\nheight = 40\n{medium}{light}"
+        );
+        let scene = parse(&repo().join("scenes/close-up.toml"), &text).unwrap_or_else(|e| panic!("{e}"));
+        let reference = reference_of(&scene);
+        for q in [Quality::Interactive, Quality::High] {
+            let image = render(&gpu, &scene, &q.settings(), Kernel::Dobashi2002).image;
+            let e = report(&gpu, &format!("{name} ({q})"), &image, &reference);
+            // The high preset within 1 % in both metrics; the interactive one is reported
+            // (docs/results.md: 1.6e-2 per pixel at a light-mapped spot's apex).
+            if q == Quality::High && !(e.relative_rmse < 1e-2 && e.energy < 1e-2) {
+                failures.push(format!("{name} at {q}: {e:?}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
