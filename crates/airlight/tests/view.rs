@@ -71,7 +71,7 @@ fn viewer_under_xvfb_matches_a_headless_render() {
     let status = Command::new(env!("CARGO_BIN_EXE_airlight"))
         .args(["render"])
         .arg(&scene)
-        .args(["--method", "dobashi2002", "-o"])
+        .args(["--method", "dobashi2002", "--quality", "interactive", "-o"])
         .arg(&headless)
         .env("XDG_RUNTIME_DIR", &dir)
         .status()
