@@ -780,7 +780,9 @@ impl<'g> Renderer<'g> {
         });
         let interval_params = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("lit-interval knobs"),
-            contents: bytemuck::bytes_of(&intervals.unwrap_or(crate::quality::Quality::High.intervals().unwrap()).params()),
+            contents: bytemuck::bytes_of(
+                &intervals.unwrap_or(crate::quality::Quality::High.intervals().unwrap()).params(),
+            ),
             usage: wgpu::BufferUsages::UNIFORM,
         });
         let mut shared = shared.to_vec();

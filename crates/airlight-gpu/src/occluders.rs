@@ -94,11 +94,8 @@ pub fn records(geometry: &Geometry) -> (Vec<GpuNode>, Vec<GpuOccluder>) {
         .map(|n| {
             // The bvh crate leaves a leaf's box empty; give it its primitive's, which the
             // lit-interval kernel's shadow cull reads (the ray walks ignore leaf boxes).
-            let bounds = if n.entry == u32::MAX {
-                geometry.primitives[n.primitive as usize].shape.bounds()
-            } else {
-                n.bounds
-            };
+            let bounds =
+                if n.entry == u32::MAX { geometry.primitives[n.primitive as usize].shape.bounds() } else { n.bounds };
             // Widen the boxes by f32 rounding so a box test never misses what the exact one meets.
             let pad = 1e-5 * (1.0 + bounds.diagonal().min(1e12));
             let lo = (bounds.min - glam::DVec3::splat(pad)).as_vec3().to_array();

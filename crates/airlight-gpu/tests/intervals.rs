@@ -151,7 +151,8 @@ fn presets_on_the_bundled_scenes() {
         for (q, bound) in [(Quality::Interactive, 1e-2f64), (Quality::High, 3e-3)] {
             let rmse_bound = if name == "lamp" { bound.max(5e-3) } else { bound };
             let image = if scene.atmosphere.is_some() {
-                let (sky, r) = airlight_gpu::beams::Renderer::under_sky(&gpu, &scene, &q.settings(), Kernel::Dobashi2002);
+                let (sky, r) =
+                    airlight_gpu::beams::Renderer::under_sky(&gpu, &scene, &q.settings(), Kernel::Dobashi2002);
                 sky.expect("sky-shafts has an atmosphere").frame();
                 r.frame();
                 r.image()
