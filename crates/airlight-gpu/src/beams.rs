@@ -18,9 +18,12 @@
 //! with ε relative to the pixel's unshadowed estimate). Surfaces come from a raster pass shaded
 //! like the reference.
 //!
-//! Limits of this first version: the `planes` pipeline (one blended draw per plane), the M x N
-//! lattice and the per-slab rule of the paper are not built yet; spheres are tessellated
-//! (48 rings); shadows are nearest-texel distance maps with a bias of 1.5 texels.
+//! With [`Settings::intervals`] (the `interactive` and `high` presets, `quality.rs`),
+//! dobashi2002 runs its lit-interval path instead (`dobashi2002/intervals.wgsl`, ours): exact
+//! shadowed runs from the primitives' shadow volumes through the BVH, each lit run integrated
+//! by the cumulative table with one lookup per boundary, sub-pieces only where the light map,
+//! a soft edge or an outside path varies; no shadow map is read in the medium.
+//! [`Kernel::Trivial`] runs the frame alone, the benchmarks' yardstick.
 
 use crate::gpu_scene::GpuScene;
 use crate::occluders::Occluders;
