@@ -781,12 +781,13 @@ impl<'g> Renderer<'g> {
             usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
-        let interval_params = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("lit-interval knobs"),
-            contents: bytemuck::bytes_of(
-                &intervals.unwrap_or(crate::quality::Quality::High.intervals().unwrap()).params(),
-            ),
-            usage: wgpu::BufferUsages::UNIFORM,
+        // The lit-interval kernel's knobs, only where it runs.
+        let interval_params = intervals.map(|i| {
+            d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("lit-interval knobs"),
+                contents: bytemuck::bytes_of(&i.params()),
+                usage: wgpu::BufferUsages::UNIFORM,
+            })
         });
         let mut shared = shared.to_vec();
         if is_2002 {
@@ -911,7 +912,9 @@ impl<'g> Renderer<'g> {
             if let Some(b) = &side {
                 entries.push(wgpu::BindGroupEntry { binding: 10, resource: b.as_entire_binding() });
             }
-            entries.push(wgpu::BindGroupEntry { binding: 19, resource: interval_params.as_entire_binding() });
+            if let Some(b) = &interval_params {
+                entries.push(wgpu::BindGroupEntry { binding: 19, resource: b.as_entire_binding() });
+            }
             // The bindings each entry point reads (its layout is derived from them).
             let used: &[u32] = if intervals.is_some() {
                 &[0, 1, 2, 4, 5, 7, 8, 9, 15, 16, 17, 18, 19]
@@ -983,8 +986,10 @@ impl<'g> Renderer<'g> {
                 air,
                 occluders.nodes,
                 occluders.primitives,
-                interval_params,
-            ],
+            ]
+            .into_iter()
+            .chain(interval_params)
+            .collect(),
             _shadows: shadows,
             _table: table,
         }

@@ -96,9 +96,8 @@ fn time_frames(gpu: &airlight_gpu::Gpu, r: &GpuRenderer, warmup: usize, frames: 
     (0..frames.max(1)).map(|_| frame()).collect()
 }
 
-fn min_median(mut v: Vec<f64>) -> (f64, f64) {
-    v.sort_by(f64::total_cmp);
-    (v[0], v[v.len() / 2])
+fn min_median(v: Vec<f64>) -> (f64, f64) {
+    (v.iter().copied().fold(f64::INFINITY, f64::min), crate::median(v))
 }
 
 pub fn run(plan: Plan) -> Result<(), Failure> {

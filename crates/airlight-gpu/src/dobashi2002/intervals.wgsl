@@ -196,6 +196,17 @@ fn sphere_blocks(l: Light, center: vec3<f32>, radius: f32, x: vec3<f32>) -> bool
     return r.z == 2.0 && r.y >= 0.0 && r.x <= 1.0;
 }
 
+// Inserts t into knots[1..nk] (sorted, knots[0] the smallest) and counts it.
+fn insert_knot(knots: ptr<function, array<f32, 6>>, nk: ptr<function, u32>, t: f32) {
+    var k = *nk;
+    while k > 1u && (*knots)[k - 1u] > t {
+        (*knots)[k] = (*knots)[k - 1u];
+        k--;
+    }
+    (*knots)[k] = t;
+    *nk += 1u;
+}
+
 // The shadow of a sphere on [iv.x, iv.y]: the pieces between the ray's crossings of the sphere
 // and of its tangent cone (cylinder), each classified at its middle.
 fn sphere_shadow(l: Light, center: vec3<f32>, radius: f32, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
@@ -226,14 +237,7 @@ fn sphere_shadow(l: Light, center: vec3<f32>, radius: f32, o: vec3<f32>, d: vec3
     for (var i = 0u; i < 4u; i++) {
         let t = cand[i];
         if valid[i] && t > iv.x && t < iv.y {
-            // Insertion into the sorted knots.
-            var k = nk;
-            while k > 1u && knots[k - 1u] > t {
-                knots[k] = knots[k - 1u];
-                k--;
-            }
-            knots[k] = t;
-            nk++;
+            insert_knot(&knots, &nk, t);
         }
     }
     knots[nk] = iv.y;
@@ -393,14 +397,10 @@ fn point_f(a: f32, b: f32, ka: vec3<f32>, kb: vec3<f32>, t0: f32, t_f: f32, v: f
     return ka - kb;
 }
 
-// The table's correction for the light's path outside a bounded medium, at x (1 inside).
-fn outside_correction(lp: vec3<f32>, x: vec3<f32>) -> vec3<f32> {
-    return exp(medium.sigma_t.xyz * (length(x - lp) - length_inside(medium, lp, x)));
-}
-
-// σ_t (max channel) times the light's path outside the medium towards x.
-fn outside_depth(lp: vec3<f32>, x: vec3<f32>) -> f32 {
-    return max3(medium.sigma_t.xyz) * (length(x - lp) - length_inside(medium, lp, x));
+// The light's path outside a bounded medium towards x (m; 0 inside): the table assumes the
+// whole path inside, so its value is corrected by e^{σ_t x this}.
+fn outside_length(lp: vec3<f32>, x: vec3<f32>) -> f32 {
+    return length(x - lp) - length_inside(medium, lp, x);
 }
 
 fn inside_medium(x: vec3<f32>) -> bool {
@@ -477,12 +477,15 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
         let pb = spot_profile_at(l, xb);
         m_var = max(m_var, ceil((abs(pm - pa) + abs(pb - pm)) * iparams.edge_samples));
     }
+    // The outside path at the middle (its correction when the piece is not cut).
+    var out_m = 0.0;
     if outside {
         let lp = l.position.xyz;
-        let oa = outside_depth(lp, xa);
-        let om = outside_depth(lp, xm);
-        let ob = outside_depth(lp, xb);
-        m_var = max(m_var, ceil((abs(om - oa) + abs(ob - om)) * iparams.outside_samples));
+        let oa = outside_length(lp, xa);
+        out_m = outside_length(lp, xm);
+        let ob = outside_length(lp, xb);
+        let change = max3(medium.sigma_t.xyz) * (abs(out_m - oa) + abs(ob - out_m));
+        m_var = max(m_var, ceil(change * iparams.outside_samples));
     }
     if l.kind == 2u {
         // Directional: the closed form per sub-piece (scattering), no table.
@@ -509,13 +512,13 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
     var m = m_var;
     if m > 1.0 {
         var whole = (ka - kb) * l.power.xyz;
-        if outside { whole *= outside_correction(lp, xm); }
+        if outside { whole *= exp(medium.sigma_t.xyz * out_m); }
         m = min(m, max(ceil(max3(whole) / budget), 1.0));
     }
     let mi = u32(clamp(m, 1.0, f32(iparams.cap)));
     if mi == 1u {
         var f = point_f(a, b, ka, kb, ray.t0, t_f, v);
-        if outside { f *= outside_correction(lp, xm); }
+        if outside { f *= exp(medium.sigma_t.xyz * out_m); }
         return f * emission_at(l, xm);
     }
     // A chain of sub-pieces: one lookup per inner boundary.
@@ -532,7 +535,7 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
         let x = o + piece_point(l, o, d, a, b, (f32(j) - 0.5) / f32(mi)) * d;
         var f = point_f(t_prev, t_next, k_prev, k_next, ray.t0, t_f, v);
         t_prev = t_next;
-        if outside { f *= outside_correction(lp, x); }
+        if outside { f *= exp(medium.sigma_t.xyz * outside_length(lp, x)); }
         sum += f * emission_at(l, x);
         k_prev = k_next;
     }
@@ -574,14 +577,14 @@ fn run_radiance(ray: PixelRay, l: Light, a_in: f32, b_in: f32, outside: bool, bu
     let d = ray.d;
     var a = a_in;
     var b = b_in;
-    var knots = array<f32, 5>(a, b, b, b, b);
+    var knots = array<f32, 6>(a, b, b, b, b, b);
     var soft = array<bool, 4>(false, false, false, false);
     var nk = 1u;
     if l.kind == 1u {
         if l.edge > 0.0 {
             let inner = cone_interval(l, o, d, a, b, max(l.cone - l.edge, 0.0));
             if inner.y > inner.x && l.cone - l.edge > 0.0 {
-                knots = array<f32, 5>(a, inner.x, inner.y, b, b);
+                knots = array<f32, 6>(a, inner.x, inner.y, b, b, b);
                 soft = array<bool, 4>(inner.x > a, false, b > inner.y, false);
                 nk = 3u;
             } else {
@@ -609,13 +612,7 @@ fn run_radiance(ray: PixelRay, l: Light, a_in: f32, b_in: f32, outside: bool, bu
         for (var i = 0; i < 3; i++) {
             let t = kinks[i];
             if t > a && t < b {
-                var k = nk;
-                while k > 1u && knots[k - 1u] > t {
-                    knots[k] = knots[k - 1u];
-                    k--;
-                }
-                knots[k] = t;
-                nk++;
+                insert_knot(&knots, &nk, t);
             }
         }
         knots[nk] = b;
