@@ -47,9 +47,11 @@ pub enum Kernel {
     /// The same mathematics as the paper's hardware pipeline, `planes`: one additively blended
     /// full-screen draw per plane and sub-plane (needs float32 blending).
     Dobashi2002Planes,
-    /// Ray marching with `steps` equal steps over each ray's extent in the medium, sampled at
-    /// the steps' middles or, with `jitter`, at a per-pixel offset.
-    Raymarch { steps: u32, jitter: bool },
+    /// Ray marching with `steps` steps over each ray's extent in the medium, sampled at the
+    /// steps' middles or, with `jitter`, at a per-pixel offset; equal in length, or with
+    /// `equiangular` equal in the angle seen from each point or spot light (Kulla and Fajardo
+    /// 2012; `steps` per such light).
+    Raymarch { steps: u32, jitter: bool, equiangular: bool },
     /// The previous method (Dobashi et al. 2000): `planes` uniform planes, the smooth part on an
     /// M x N `lattice` (`[0, 0]`: per fragment), optionally accumulated in 8 bits.
     Dobashi2000 { planes: u32, lattice: [u32; 2], eight_bit: bool },
@@ -82,7 +84,7 @@ impl Kernel {
             "dobashi2002-planes" => Kernel::Dobashi2002Planes,
             "dobashi2000" => Kernel::Dobashi2000 { planes: 40, lattice: [60, 90], eight_bit: false },
             "interleaved" => Kernel::Interleaved { planes: 160, k: 4, lattice: [10, 15] },
-            "raymarch" => Kernel::Raymarch { steps, jitter: false },
+            "raymarch" => Kernel::Raymarch { steps, jitter: false, equiangular: false },
             "trivial" => Kernel::Trivial,
             _ => return None,
         })
@@ -294,6 +296,9 @@ pub struct Output {
 }
 
 /// The scattering pass of a frame.
+/// The bindings the lit-interval kernel reads (its layout is derived from them).
+const INTERVAL_BINDINGS: [u32; 13] = [0, 1, 2, 4, 5, 7, 8, 9, 15, 16, 17, 18, 19];
+
 enum Scatter {
     /// A compute kernel writing the image buffer, and for the 2000-style baselines a second
     /// one (the interleaving filter) that adds their in-scattered light from a side buffer.
@@ -314,6 +319,8 @@ enum Scatter {
         slab_draws: wgpu::Buffer,
         _budgets: wgpu::Buffer,
     },
+    /// The lit-interval path on an adaptive subset of the pixels (`adaptive.rs`).
+    Adaptive(crate::adaptive::AdaptivePasses),
 }
 
 /// A prepared render: tables, shadow maps, pipelines and targets for one scene and settings;
@@ -719,10 +726,11 @@ impl<'g> Renderer<'g> {
             Kernel::Dobashi2002 if intervals.is_some() => (
                 "dobashi2002/intervals.wgsl",
                 format!(
-                    "{}\n{}\n{}",
+                    "{}\n{}\n{}\n{}",
                     include_str!("occluders.wgsl"),
                     include_str!("dobashi2002/fused.wgsl"),
-                    include_str!("dobashi2002/intervals.wgsl")
+                    include_str!("dobashi2002/intervals.wgsl"),
+                    include_str!("dobashi2002/adaptive.wgsl")
                 ),
             ),
             Kernel::Trivial => ("trivial.wgsl", include_str!("trivial.wgsl").to_string()),
@@ -888,68 +896,85 @@ impl<'g> Renderer<'g> {
             // The lit-interval kernel's counters are a pipeline-overridable constant, so the
             // timed pipeline carries no counting code.
             let constants = [("COUNTERS", if s.counters { 1.0 } else { 0.0 })];
-            let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(kernel.name()),
-                layout: None,
-                module: &module,
-                entry_point: Some(if intervals.is_some() { "render_intervals" } else { "render" }),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: if intervals.is_some() { &constants } else { &[] },
-                    ..Default::default()
-                },
-                cache: None,
-            });
-            let side = matches!(kernel, Kernel::Dobashi2000 { .. } | Kernel::Interleaved { .. }).then(|| {
-                d.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("in-scattered light"),
-                    size: (w as u64) * (h as u64) * 16,
-                    usage: wgpu::BufferUsages::STORAGE,
-                    mapped_at_creation: false,
-                })
-            });
-            let mut entries = shared.clone();
-            entries.push(wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() });
-            if let Some(b) = &side {
-                entries.push(wgpu::BindGroupEntry { binding: 10, resource: b.as_entire_binding() });
-            }
-            if let Some(b) = &interval_params {
-                entries.push(wgpu::BindGroupEntry { binding: 19, resource: b.as_entire_binding() });
-            }
-            // The bindings each entry point reads (its layout is derived from them).
-            let used: &[u32] = if intervals.is_some() {
-                &[0, 1, 2, 4, 5, 7, 8, 9, 15, 16, 17, 18, 19]
-            } else if kernel == Kernel::Trivial {
-                &[0, 1, 7, 8, 9, 15, 16]
+            let coarse = intervals.map_or(1, |i| i.coarse.max(1));
+            if coarse > 1 {
+                let mut entries = shared.clone();
+                entries.push(wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() });
+                entries.push(wgpu::BindGroupEntry {
+                    binding: 19,
+                    resource: interval_params.as_ref().expect("the lit-interval knobs").as_entire_binding(),
+                });
+                entries.retain(|e| INTERVAL_BINDINGS.contains(&e.binding));
+                Scatter::Adaptive(crate::adaptive::AdaptivePasses::new(d, &module, &entries, &constants, (w, h), coarse))
             } else {
-                &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 15, 16, 17, 18]
-            };
-            entries.retain(|e| used.contains(&e.binding));
-            let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(kernel.name()),
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &entries,
-            });
-            let resolve = side.map(|b| {
-                let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("interleaving filter"),
+                let marched = [("EQUIANGULAR", if matches!(kernel, Kernel::Raymarch { equiangular: true, .. }) { 1.0 } else { 0.0 })];
+                let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(kernel.name()),
                     layout: None,
                     module: &module,
-                    entry_point: Some("resolve"),
-                    compilation_options: Default::default(),
+                    entry_point: Some(if intervals.is_some() { "render_intervals" } else { "render" }),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: match kernel {
+                            _ if intervals.is_some() => &constants,
+                            Kernel::Raymarch { .. } => &marched,
+                            _ => &[],
+                        },
+                        ..Default::default()
+                    },
                     cache: None,
                 });
-                let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("interleaving filter"),
-                    layout: &p.get_bind_group_layout(0),
-                    entries: &[
-                        wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 10, resource: b.as_entire_binding() },
-                    ],
+                let side = matches!(kernel, Kernel::Dobashi2000 { .. } | Kernel::Interleaved { .. }).then(|| {
+                    d.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("in-scattered light"),
+                        size: (w as u64) * (h as u64) * 16,
+                        usage: wgpu::BufferUsages::STORAGE,
+                        mapped_at_creation: false,
+                    })
                 });
-                (p, bg, b)
-            });
-            Scatter::Compute { pipeline, bind, resolve }
+                let mut entries = shared.clone();
+                entries.push(wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() });
+                if let Some(b) = &side {
+                    entries.push(wgpu::BindGroupEntry { binding: 10, resource: b.as_entire_binding() });
+                }
+                if let Some(b) = &interval_params {
+                    entries.push(wgpu::BindGroupEntry { binding: 19, resource: b.as_entire_binding() });
+                }
+                // The bindings each entry point reads (its layout is derived from them).
+                let used: &[u32] = if intervals.is_some() {
+                    &INTERVAL_BINDINGS
+                } else if kernel == Kernel::Trivial {
+                    &[0, 1, 7, 8, 9, 15, 16]
+                } else {
+                    &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 15, 16, 17, 18]
+                };
+                entries.retain(|e| used.contains(&e.binding));
+                let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(kernel.name()),
+                    layout: &pipeline.get_bind_group_layout(0),
+                    entries: &entries,
+                });
+                let resolve = side.map(|b| {
+                    let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                        label: Some("interleaving filter"),
+                        layout: None,
+                        module: &module,
+                        entry_point: Some("resolve"),
+                        compilation_options: Default::default(),
+                        cache: None,
+                    });
+                    let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("interleaving filter"),
+                        layout: &p.get_bind_group_layout(0),
+                        entries: &[
+                            wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
+                            wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() },
+                            wgpu::BindGroupEntry { binding: 10, resource: b.as_entire_binding() },
+                        ],
+                    });
+                    (p, bg, b)
+                });
+                Scatter::Compute { pipeline, bind, resolve }
+            }
         };
         let timing = crate::passes::Timer::new(gpu, "dobashi2002 timestamps");
         Renderer {
@@ -1088,6 +1113,14 @@ impl<'g> Renderer<'g> {
                     pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
                 }
             }
+            Scatter::Adaptive(passes) => passes.encode(
+                &mut enc,
+                self.timing.as_ref().map(|t| wgpu::ComputePassTimestampWrites {
+                    query_set: &t.set,
+                    beginning_of_pass_write_index: None,
+                    end_of_pass_write_index: Some(1),
+                }),
+            ),
             Scatter::Planes { pipeline, bind, target, prepass, prepass_bind, slab_draws, .. } => {
                 // The pre-pass, then read back how many sub-planes each slab needs.
                 enc.clear_buffer(slab_draws, 0, None);
@@ -1133,6 +1166,15 @@ impl<'g> Renderer<'g> {
         }
         self.gpu.queue.submit([enc.finish()]);
         Some(self.timing.as_ref()?.ms(self.gpu))
+    }
+
+    /// The fraction of the pixels the last frame computed by lit intervals: 1 where every pixel
+    /// is, less where the preset interpolates (`coarse` > 1; read back from the GPU).
+    pub fn computed_fraction(&self) -> f64 {
+        match &self.scatter {
+            Scatter::Adaptive(p) => p.computed(self.gpu) as f64 / (self.width as f64 * self.height as f64),
+            _ => 1.0,
+        }
     }
 
     /// The image buffer on the GPU (`vec4<f32>` per pixel, rows [`Renderer::row_stride`] pixels

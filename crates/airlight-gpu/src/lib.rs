@@ -22,6 +22,7 @@
 //! Shaders: `physics.wgsl` (records and pure functions, twins of airlight-core's),
 //! `lookups.wgsl` (light maps, emission, shadows), then each pass's own file.
 
+mod adaptive;
 pub mod beams;
 pub mod controls;
 pub mod device;

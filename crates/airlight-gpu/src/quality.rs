@@ -29,6 +29,17 @@ pub struct IntervalSettings {
     /// The paper's rule as an upper bound: a piece gets no more sub-pieces than its unshadowed
     /// intensity over ε times the pixel's, so dim pieces get few.
     pub epsilon: f32,
+    /// Fewer rays (`dobashi2002/adaptive.wgsl`): the spacing, in pixels, of the lattice of
+    /// pixels computed first; the others are interpolated from it where it is smooth and
+    /// computed where it is not. 1 computes every pixel.
+    pub coarse: u32,
+    /// The most a pixel's interpolation may err by its estimate (1/8 of the largest second
+    /// difference of the in-scattered radiance's largest channel at its cell's corners), as a
+    /// fraction of the brightest channel of what the pixel shows, for it to be interpolated.
+    pub tolerance: f32,
+    /// Likewise for the ray's end (surface or medium exit, m), as a fraction of the pixel's:
+    /// a silhouette between lattice pixels makes the estimate as large as the jump.
+    pub depth_tolerance: f32,
 }
 
 #[repr(C)]
@@ -39,7 +50,9 @@ pub(crate) struct IntervalParams {
     outside_samples: f32,
     cap: u32,
     epsilon: f32,
-    _pad: [u32; 3],
+    coarse: u32,
+    tolerance: f32,
+    depth_tolerance: f32,
 }
 
 impl IntervalSettings {
@@ -50,7 +63,9 @@ impl IntervalSettings {
             outside_samples: self.outside_samples,
             cap: self.cap.max(1),
             epsilon: self.epsilon,
-            _pad: [0; 3],
+            coarse: self.coarse.max(1),
+            tolerance: self.tolerance,
+            depth_tolerance: self.depth_tolerance,
         }
     }
 }
@@ -95,6 +110,9 @@ impl Quality {
                 outside_samples: 16.0,
                 cap: 128,
                 epsilon: 0.005,
+                coarse: 4,
+                tolerance: 0.01,
+                depth_tolerance: 0.01,
             }),
             Quality::High => Some(IntervalSettings {
                 samples_per_texel: 4.0,
@@ -102,6 +120,9 @@ impl Quality {
                 outside_samples: 48.0,
                 cap: 1024,
                 epsilon: 0.0005,
+                coarse: 2,
+                tolerance: 0.002,
+                depth_tolerance: 0.005,
             }),
             Quality::Exact => None,
         }

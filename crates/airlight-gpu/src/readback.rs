@@ -5,7 +5,11 @@ use crate::Gpu;
 /// Copies `source` (which must have `COPY_SRC` usage) into a mappable buffer and returns its
 /// bytes.
 pub fn read_buffer(gpu: &Gpu, source: &wgpu::Buffer) -> Vec<u8> {
-    let size = source.size();
+    read_range(gpu, source, 0, source.size())
+}
+
+/// `size` bytes of `source` from `offset` (both multiples of 4), as [`read_buffer`].
+pub fn read_range(gpu: &Gpu, source: &wgpu::Buffer, offset: u64, size: u64) -> Vec<u8> {
     let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback staging"),
         size,
@@ -13,7 +17,7 @@ pub fn read_buffer(gpu: &Gpu, source: &wgpu::Buffer) -> Vec<u8> {
         mapped_at_creation: false,
     });
     let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
-    enc.copy_buffer_to_buffer(source, 0, &staging, 0, size);
+    enc.copy_buffer_to_buffer(source, offset, &staging, 0, size);
     gpu.queue.submit([enc.finish()]);
     let (tx, rx) = std::sync::mpsc::channel();
     staging.map_async(wgpu::MapMode::Read, .., move |r| {

@@ -152,15 +152,15 @@ fn raymarch_converges_and_dobashi2002_beats_it_at_64_steps() {
     let text = format!(
         "{CAMERA}{MEDIUM}[[lights]]\ntype = \"point\"\nposition = [0.3, 1.5, 0.0]\nintensity = [20.0, 20.0, 20.0]\n"
     );
-    let coarse = errors_with(&gpu, "point", &text, Kernel::Raymarch { steps: 64, jitter: false });
-    let fine = errors_with(&gpu, "point", &text, Kernel::Raymarch { steps: 1024, jitter: false });
+    let coarse = errors_with(&gpu, "point", &text, Kernel::Raymarch { steps: 64, jitter: false, equiangular: false });
+    let fine = errors_with(&gpu, "point", &text, Kernel::Raymarch { steps: 1024, jitter: false, equiangular: false });
     let planes = errors(&gpu, "point", &text);
     assert!(fine.relative_rmse < coarse.relative_rmse / 4.0, "64 steps {coarse:?}, 1024 steps {fine:?}");
     assert!(planes.relative_rmse < coarse.relative_rmse / 10.0, "dobashi2002 {planes:?}, raymarch 64 {coarse:?}");
     let dir = format!(
         "{CAMERA}{MEDIUM}bounds = {{ min = [-3.0, 0.0, -3.0], max = [3.0, 3.0, 3.0] }}\n[[lights]]\ntype = \"directional\"\ndirection = [0.3, -1.0, 0.2]\nirradiance = [3.0, 3.0, 3.0]\n"
     );
-    let e = errors_with(&gpu, "directional", &dir, Kernel::Raymarch { steps: 512, jitter: true });
+    let e = errors_with(&gpu, "directional", &dir, Kernel::Raymarch { steps: 512, jitter: true, equiangular: false });
     assert!(e.relative_rmse < 1e-3, "{e:?}");
 }
 

@@ -197,6 +197,43 @@ const BUDGET_SAMPLES: f64 = 70.0;
 const BUDGET_LOOKUPS: f64 = 75.0;
 const BUDGET_RECORDS: f64 = 130.0;
 
+/// Fewer rays: the presets compute a lattice of pixels and the pixels where it is not smooth,
+/// and interpolate the rest. Against the same preset on every pixel (`coarse` = 1), on the
+/// bundled scenes with shadow edges, soft edges, a light map and depth breaks: the image within
+/// the preset's tolerance, at a fraction of the pixels computed.
+#[test]
+fn adaptive_subset_against_every_pixel() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let mut failures = Vec::new();
+    for name in ["stage", "window", "lamp"] {
+        let scene = load(&repo().join(format!("scenes/{name}.toml"))).unwrap_or_else(|e| panic!("{e}"));
+        for q in [Quality::Interactive, Quality::High] {
+            let adaptive = airlight_gpu::beams::Renderer::new(&gpu, &scene, &q.settings(), Kernel::Dobashi2002);
+            adaptive.frame();
+            let fraction = adaptive.computed_fraction();
+            let i = q.intervals().unwrap();
+            let every = Settings {
+                intervals: Some(airlight_gpu::quality::IntervalSettings { coarse: 1, ..i }),
+                ..q.settings()
+            };
+            let full = render(&gpu, &scene, &every, Kernel::Dobashi2002).image;
+            let e = report(&gpu, &format!("{name} ({q}) against every pixel"), &adaptive.image(), &full);
+            eprintln!("  {:.1} % of the pixels computed", 100.0 * fraction);
+            // The lattice alone is 1/coarse² of the pixels; the interpolation must not cost
+            // more than the tolerance it was given (with some room: it bounds a cell's spread,
+            // not the error at its middle).
+            let lattice = 1.0 / (i.coarse * i.coarse) as f64;
+            if !(e.relative_rmse < 2.0 * i.tolerance as f64 && e.energy < 2.0 * i.tolerance as f64) {
+                failures.push(format!("{name} at {q}: {e:?}"));
+            }
+            if !(fraction >= lattice && fraction < 0.6) {
+                failures.push(format!("{name} at {q}: {fraction} of the pixels computed"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
 /// Close-ups: a narrow field of view onto a point light and onto a spot's apex, where the
 /// 1/s² peak fills the image (the glow that per-pixel figures of a whole scene hide).
 #[test]

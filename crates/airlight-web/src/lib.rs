@@ -91,7 +91,7 @@ impl Prepared {
         }
         let kernel = match method {
             "dobashi2002" => Kernel::Dobashi2002,
-            "raymarch" => Kernel::Raymarch { steps: k.steps, jitter: false },
+            "raymarch" => Kernel::Raymarch { steps: k.steps, jitter: false, equiangular: false },
             other => return Err(format!("{other} is not offered on the web page (dobashi2002, raymarch)")),
         };
         kernel.check(gpu)?;

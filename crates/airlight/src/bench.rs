@@ -112,9 +112,18 @@ pub enum BenchWhat {
         /// The presets to time (the exact one takes some 30 s a frame on lavapipe).
         #[arg(long, value_delimiter = ',', default_values_t = vec![airlight_gpu::quality::Quality::Interactive, airlight_gpu::quality::Quality::High])]
         qualities: Vec<airlight_gpu::quality::Quality>,
-        /// raymarch step counts to time beside them.
+        /// raymarch step counts to time beside them, each with uniform and with equiangular
+        /// steps.
         #[arg(long, value_delimiter = ',', default_values_t = vec![64])]
         steps: Vec<u32>,
+        /// Also time each lit-interval preset on every pixel (`--coarse 1`), to show what the
+        /// adaptive subset saves.
+        #[arg(long)]
+        every_pixel: bool,
+        /// Plot the energy-weighted error against the median time into this PNG (one per scene,
+        /// named after it, when there are several).
+        #[arg(long)]
+        plot: Option<PathBuf>,
         /// Untimed frames first.
         #[arg(long, default_value_t = 1)]
         warmup: usize,
@@ -158,13 +167,28 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
         BenchWhat::Frames { scenes, width, height, method, frames } => {
             frame_times(scenes, width, height, &method, frames)
         }
-        BenchWhat::Presets { scenes, references, width, height, qualities, steps, warmup, frames, no_errors, json } => {
+        BenchWhat::Presets {
+            scenes,
+            references,
+            width,
+            height,
+            qualities,
+            steps,
+            every_pixel,
+            plot,
+            warmup,
+            frames,
+            no_errors,
+            json,
+        } => {
             crate::bench_presets::run(crate::bench_presets::Plan {
                 scenes,
                 references,
                 size: width.zip(height),
                 qualities,
                 steps,
+                every_pixel,
+                plot,
                 warmup,
                 frames,
                 errors: !no_errors,
@@ -198,7 +222,7 @@ fn write_sweep(path: &Path, scene: &Path, gpu: &Gpu, frames: usize, points: &[St
 }
 
 /// "SCENE WxH on ADAPTER", a plot's title.
-fn plot_title(scene: &Path, s: &airlight_core::scene::Scene, gpu: &Gpu) -> String {
+pub(crate) fn plot_title(scene: &Path, s: &airlight_core::scene::Scene, gpu: &Gpu) -> String {
     format!(
         "{} {}x{} on {}",
         scene.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
@@ -252,7 +276,7 @@ fn beams(
             sweep
                 .steps
                 .iter()
-                .map(|&n| ("raymarch", n.to_string(), base, Kernel::Raymarch { steps: n, jitter: false })),
+                .map(|&n| ("raymarch", n.to_string(), base, Kernel::Raymarch { steps: n, jitter: false, equiangular: false })),
         )
         .collect();
     let sweep_planes = sweep.epsilon_planes;

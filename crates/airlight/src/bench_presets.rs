@@ -1,14 +1,17 @@
 //! `airlight bench presets`: dobashi2002's presets against the yardsticks, in one run.
 //!
 //! For each scene, side by side on one adapter: the `trivial` kernel (the camera pass and the
-//! frame's bindings and dispatch, no scattering), `raymarch` at the given steps, and
-//! `dobashi2002` at each preset. Each configuration is prepared once (tables, shadow maps and
+//! frame's bindings and dispatch, no scattering), `raymarch` at the given steps (uniform and
+//! equiangular), and `dobashi2002` at each preset. Each configuration is prepared once (tables, shadow maps and
 //! pipelines are not timed), run for `warmup` frames, then timed over `frames` frames by the
 //! wall clock around submit and a blocking wait (lavapipe's timestamps mislead); the table
 //! gives the minimum and the median and each median as a multiple of the trivial kernel's.
 //! Errors against the reference are the per-pixel relative RMSE, p99 and max and the
 //! energy-weighted ||a - b|| / ||b||; the lit-interval presets also report their work
-//! counters (a second pipeline with `COUNTERS` on: the timed one carries no counting code).
+//! counters (a second pipeline with `COUNTERS` on: the timed one carries no counting code) and
+//! the fraction of the pixels they computed. With errors, each scene ends with the equal-error
+//! comparison: the time of each ray marcher at 1 % energy-weighted error (interpolated along its
+//! steps in log-log) against the fastest lit-interval setting within 1 %.
 
 use crate::gpu_args::{GpuArgs, GpuRenderer};
 use crate::{load_scene, Failure};
@@ -25,6 +28,8 @@ pub struct Plan {
     pub size: Option<(u32, u32)>,
     pub qualities: Vec<Quality>,
     pub steps: Vec<u32>,
+    pub every_pixel: bool,
+    pub plot: Option<PathBuf>,
     pub warmup: usize,
     pub frames: usize,
     pub errors: bool,
@@ -80,6 +85,8 @@ pub struct Record {
     pub p99: Option<f64>,
     pub max: Option<f64>,
     pub counters: Option<Counters>,
+    /// The fraction of the pixels computed by lit intervals (the rest interpolated).
+    pub computed: Option<f64>,
 }
 
 /// Wall-clock milliseconds of `frames` frames after `warmup`, each from submit to done.
@@ -138,9 +145,21 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         let mut configs: Vec<(&str, String, GpuArgs)> = vec![("trivial", "-".into(), defaults.clone())];
         for &n in &plan.steps {
             configs.push(("raymarch", format!("{n} steps"), GpuArgs { steps: n, ..defaults.clone() }));
+            configs.push((
+                "raymarch",
+                format!("{n} steps, equiangular"),
+                GpuArgs { steps: n, equiangular: true, ..defaults.clone() },
+            ));
         }
         for &q in &plan.qualities {
             configs.push(("dobashi2002", q.name().into(), GpuArgs { quality: Some(q), ..defaults.clone() }));
+            if plan.every_pixel && q != Quality::Exact {
+                configs.push((
+                    "dobashi2002",
+                    format!("{q}, every pixel"),
+                    GpuArgs { quality: Some(q), coarse: Some(1), ..defaults.clone() },
+                ));
+            }
         }
         let mut trivial_ms = f64::NAN;
         for (method, setting, args) in configs {
@@ -157,7 +176,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             let counters = if lit_intervals {
                 let c = GpuRenderer::new(&gpu, &s, method, &GpuArgs { show_counters: true, ..args.clone() })?;
                 c.frame();
-                Some(Counters::of(&c.image()))
+                Some((Counters::of(&c.image()), c.computed_fraction()))
             } else {
                 None
             };
@@ -174,13 +193,22 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 energy: e.map(|e| e.energy),
                 p99: e.map(|e| e.p99),
                 max: e.map(|e| e.max),
-                counters,
+                counters: counters.map(|c| c.0),
+                computed: counters.map(|c| c.1),
             };
             eprintln!(
                 "{} {} {}: {:.1} ms (min {:.1}), {:.1}x trivial",
                 rec.scene, rec.method, rec.setting, rec.ms_median, rec.ms_min, rec.over_trivial
             );
             records.push(rec);
+        }
+        if reference.is_some() {
+            let here: Vec<&Record> = records.iter().filter(|r| r.scene == path.display().to_string()).collect();
+            equal_error(&here);
+            if let Some(p) = &plan.plot {
+                let out = if plan.scenes.len() == 1 { p.clone() } else { per_scene(p, path) };
+                plot(&out, &here, &crate::bench::plot_title(path, &s, &gpu))?;
+            }
         }
     }
     println!(
@@ -197,7 +225,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
     for r in &records {
         let c = r.counters.map_or("-".to_string(), |c| {
             format!("{:.1} / {:.1} / {:.1}", c.samples_mean, c.lookups_mean, c.records_mean)
-        });
+        }) + &r.computed.map_or(String::new(), |f| format!(" ({:.0} % of pixels computed)", 100.0 * f));
         println!(
             "| {} | {}x{} | {} | {} | {:.1} | {:.1} | {:.1} | {} | {} | {} | {} | {} |",
             r.scene,
@@ -228,4 +256,95 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             .map_err(|e| Failure::Other(format!("{}: cannot write: {e}", path.display())))?;
     }
     Ok(())
+}
+
+/// The energy-weighted error the equal-error comparison is made at.
+const EQUAL_ERROR: f64 = 0.01;
+
+/// The median time (ms) at which a sweep of (ms, error) points reaches `target` error, by
+/// log-log interpolation between the cheapest point within it and the dearer point before it;
+/// None when no point is within it.
+pub fn time_at_error(points: &[(f64, f64)], target: f64) -> Option<f64> {
+    let mut p: Vec<(f64, f64)> = points.iter().copied().filter(|p| p.0 > 0.0 && p.1 > 0.0).collect();
+    p.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let k = p.iter().position(|q| q.1 <= target)?;
+    if k == 0 {
+        return Some(p[0].0);
+    }
+    let ((t0, e0), (t1, e1)) = (p[k - 1], p[k]);
+    // e0 > target >= e1: interpolate ln t linearly in ln e.
+    let s = (target.ln() - e0.ln()) / (e1.ln() - e0.ln());
+    Some((t0.ln() + s * (t1.ln() - t0.ln())).exp())
+}
+
+/// Prints, for one scene's records, each ray marcher's time at 1 % energy-weighted error and
+/// the fastest lit-interval setting within it.
+fn equal_error(records: &[&Record]) {
+    let sweep = |f: &dyn Fn(&Record) -> bool| -> Vec<(f64, f64)> {
+        records.iter().filter(|r| f(r)).filter_map(|r| Some((r.ms_median, r.energy?))).collect()
+    };
+    let uniform = time_at_error(&sweep(&|r| r.method == "raymarch" && !r.setting.contains("equiangular")), EQUAL_ERROR);
+    let equi = time_at_error(&sweep(&|r| r.method == "raymarch" && r.setting.contains("equiangular")), EQUAL_ERROR);
+    let ours = records
+        .iter()
+        .filter(|r| r.method == "dobashi2002" && r.energy.is_some_and(|e| e <= EQUAL_ERROR))
+        .min_by(|a, b| a.ms_median.total_cmp(&b.ms_median));
+    let show = |t: Option<f64>| t.map_or("not reached by the steps timed".to_string(), |t| format!("{t:.1} ms"));
+    let scene = records.first().map_or("", |r| r.scene.as_str());
+    eprintln!("{scene}: at {:.0} % energy-weighted error", 100.0 * EQUAL_ERROR);
+    eprintln!("  raymarch, uniform steps: {}", show(uniform));
+    eprintln!("  raymarch, equiangular steps: {}", show(equi));
+    match ours {
+        Some(o) => {
+            let better = [uniform, equi].into_iter().flatten().fold(f64::INFINITY, f64::min);
+            let ratio = if better.is_finite() { format!("{:.1}x faster than the better ray marcher", better / o.ms_median) } else { "the ray marchers do not reach it".into() };
+            eprintln!("  dobashi2002 {}: {:.1} ms, {ratio}", o.setting, o.ms_median);
+        }
+        None => eprintln!("  dobashi2002: no setting within it"),
+    }
+}
+
+/// `base` with the scene's file stem added: plot.png, stage.toml -> plot-stage.png.
+fn per_scene(base: &std::path::Path, scene: &std::path::Path) -> PathBuf {
+    let stem = base.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    base.with_file_name(format!("{stem}-{name}.png"))
+}
+
+/// One scene's error-against-time plot: the two ray marchers along their steps and the
+/// lit-interval and sub-plane settings.
+fn plot(path: &std::path::Path, records: &[&Record], title: &str) -> Result<(), Failure> {
+    let series = |name: &str, f: &dyn Fn(&Record) -> bool| crate::plot::Series {
+        name: name.into(),
+        points: records
+            .iter()
+            .filter(|r| f(r))
+            .filter_map(|r| Some((r.ms_median, r.energy?, r.setting.replace(", equiangular", ""))))
+            .collect(),
+    };
+    let all = [
+        series("raymarch, uniform steps", &|r| r.method == "raymarch" && !r.setting.contains("equiangular")),
+        series("raymarch, equiangular steps", &|r| r.method == "raymarch" && r.setting.contains("equiangular")),
+        series("dobashi2002, lit intervals", &|r| r.method == "dobashi2002" && r.setting != "exact"),
+        series("dobashi2002, sub-planes (exact)", &|r| r.method == "dobashi2002" && r.setting == "exact"),
+    ];
+    let all: Vec<crate::plot::Series> = all.into_iter().filter(|s| !s.points.is_empty()).collect();
+    crate::plot::error_vs_time(path, title, "energy-weighted error ||a - b|| / ||b|| (median ms on x)", &all)
+        .map_err(Failure::Other)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::time_at_error;
+
+    #[test]
+    fn time_at_error_interpolates_in_log_log() {
+        // 1 % lies halfway in ln e between 2 % (10 ms) and 0.5 % (20 ms), so halfway in ln t:
+        // sqrt(10 x 20) ms.
+        let p = [(20.0, 0.005), (10.0, 0.02), (40.0, 0.001)];
+        let t = time_at_error(&p, 0.01).unwrap();
+        assert!((t - 10.0 * 2f64.sqrt()).abs() < 1e-9, "{t}");
+        assert_eq!(time_at_error(&p, 0.05), Some(10.0));
+        assert_eq!(time_at_error(&[(5.0, 0.2)], 0.01), None);
+    }
 }

@@ -36,6 +36,16 @@ pub struct GpuArgs {
     /// fraction of the pixel's unshadowed in-scattering (default: the preset's).
     #[arg(long)]
     pub epsilon: Option<f32>,
+    /// dobashi2002 interactive and high: compute every N-th pixel in x and y first and
+    /// interpolate the others where that lattice is smooth, computing the rest (1: every
+    /// pixel; default: the preset's).
+    #[arg(long)]
+    pub coarse: Option<u32>,
+    /// dobashi2002 interactive and high: how far (a fraction of the pixel's radiance) the four
+    /// lattice pixels around a pixel may spread for it to be interpolated (default: the
+    /// preset's).
+    #[arg(long)]
+    pub fill_tolerance: Option<f32>,
     /// dobashi2002, a diagnostic: write the sub-plane counts (R: Σ m_k, G: terms, B: capped
     /// terms) instead of radiance.
     #[arg(long)]
@@ -50,6 +60,10 @@ pub struct GpuArgs {
     /// raymarch: jitter the steps per pixel.
     #[arg(long)]
     pub jitter: bool,
+    /// raymarch: place the steps equally in the angle seen from each point or spot light
+    /// (Kulla and Fajardo 2012), `--steps` per light, instead of equally in length.
+    #[arg(long)]
+    pub equiangular: bool,
     /// GPU methods: surface shadows from exact shadow rays (`traced`, as the reference) or from
     /// the shadow maps the medium uses (`maps`).
     #[arg(long, default_value = "traced", value_parser = ["traced", "maps"])]
@@ -103,6 +117,14 @@ pub fn gpu_method(
             )));
         }
     }
+    if quality == Quality::Exact && (a.coarse.is_some() || a.fill_tolerance.is_some()) {
+        return Err(Failure::Other(
+            "--coarse and --fill-tolerance are knobs of the lit-interval path: --quality interactive or high".into(),
+        ));
+    }
+    if a.coarse == Some(0) {
+        return Err(Failure::Other("--coarse must be at least 1 (1 computes every pixel)".into()));
+    }
     if a.show_counters && (quality == Quality::Exact || method != "dobashi2002") {
         return Err(Failure::Other(
             "--show-counters counts the lit-interval path: dobashi2002 with --quality interactive or high; \
@@ -114,6 +136,8 @@ pub fn gpu_method(
     let intervals = preset.intervals.map(|i| airlight_gpu::quality::IntervalSettings {
         epsilon: a.epsilon.unwrap_or(i.epsilon),
         cap: a.cap.unwrap_or(i.cap),
+        coarse: a.coarse.unwrap_or(i.coarse),
+        tolerance: a.fill_tolerance.unwrap_or(i.tolerance),
         ..i
     });
     let settings = Settings {
@@ -133,7 +157,7 @@ pub fn gpu_method(
     };
     // The paper's settings, with what the command line overrides.
     let kernel = match Kernel::from_name(method, a.steps).unwrap_or(Kernel::Dobashi2002) {
-        Kernel::Raymarch { steps, .. } => Kernel::Raymarch { steps, jitter: a.jitter },
+        Kernel::Raymarch { steps, .. } => Kernel::Raymarch { steps, jitter: a.jitter, equiangular: a.equiangular },
         Kernel::Dobashi2000 { planes, lattice: l, .. } => {
             Kernel::Dobashi2000 { planes: a.planes.unwrap_or(planes), lattice: lattice(l)?, eight_bit: a.eight_bit }
         }
@@ -202,6 +226,14 @@ impl<'g> GpuRenderer<'g> {
             GpuRenderer::Beams(_) => "GPU timestamps",
             GpuRenderer::Sky(_) => "wall, submit to done",
             GpuRenderer::Shafts(..) => "wall (sky) + GPU timestamps (beams)",
+        }
+    }
+
+    /// The fraction of the pixels the last frame computed by lit intervals (1 for the others).
+    pub fn computed_fraction(&self) -> f64 {
+        match self {
+            GpuRenderer::Beams(r) | GpuRenderer::Shafts(_, r) => r.computed_fraction(),
+            GpuRenderer::Sky(_) => 1.0,
         }
     }
 

@@ -45,9 +45,9 @@ struct IntervalParams {
     outside_samples: f32,     // sub-pieces per unit change of σ_t x (path outside the medium)
     cap: u32,                 // most sub-pieces in one piece
     epsilon: f32,             // the paper's rule: a sub-piece carries at most ε of the pixel
-    _p0: u32,
-    _p1: u32,
-    _p2: u32,
+    coarse: u32,              // adaptive.wgsl: the lattice's spacing (pixels; 1: every pixel)
+    tolerance: f32,           // adaptive.wgsl: largest spread of a cell's corners, relative
+    depth_tolerance: f32,     // adaptive.wgsl: largest relative difference of ray ends
 }
 @group(0) @binding(19) var<uniform> iparams: IntervalParams;
 
@@ -662,20 +662,30 @@ fn unshadowed_estimate(ray: PixelRay) -> f32 {
     return estimate;
 }
 
+// The in-scattered radiance along a pixel's ray from all lights, by lit intervals.
+fn interval_scattering(ray: PixelRay) -> vec3<f32> {
+    var sum = vec3<f32>(0.0);
+    if has_medium(ray) {
+        let budget = max(iparams.epsilon * unshadowed_estimate(ray), 1e-30);
+        for (var i = 0u; i < params.n_lights; i++) {
+            sum += light_radiance(ray, lights[i], budget);
+        }
+    }
+    return sum;
+}
+
+// The counters' image (COUNTERS = 1): illumination samples, table lookups, and hierarchy
+// records read (nodes visited plus primitives clipped, one load each).
+fn work_counts() -> vec4<f32> {
+    return vec4<f32>(count_samples, count_lookups, count_nodes + count_prims, 1.0);
+}
+
+// Every pixel by lit intervals (the presets with `coarse` = 1).
 @compute @workgroup_size(8, 8)
 fn render_intervals(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.width || id.y >= params.height { return; }
     let ray = pixel_ray(id.xy);
-    var radiance = ray.radiance;
-    if has_medium(ray) {
-        let budget = max(iparams.epsilon * unshadowed_estimate(ray), 1e-30);
-        for (var i = 0u; i < params.n_lights; i++) {
-            radiance += light_radiance(ray, lights[i], budget);
-        }
-    }
-    if COUNTERS != 0u {
-        // Hierarchy records read: nodes visited and primitives clipped, one load each.
-        radiance = vec3<f32>(count_samples, count_lookups, count_nodes + count_prims);
-    }
-    out_image[id.y * params.width + id.x] = vec4<f32>(radiance, 1.0);
+    var out = vec4<f32>(ray.radiance + interval_scattering(ray), 1.0);
+    if COUNTERS != 0u { out = work_counts(); }
+    out_image[id.y * params.width + id.x] = out;
 }

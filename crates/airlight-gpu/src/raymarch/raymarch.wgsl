@@ -6,6 +6,15 @@
 // It shares the frame (camera pass, shadow maps) and the parameter block (beams.wgsl) of dobashi2002:
 // `n_planes` holds the number of steps, `cap` 1 for jitter. Concatenated after physics.wgsl,
 // lookups.wgsl and beams.wgsl.
+//
+// With EQUIANGULAR = 1 (Kulla and Fajardo 2012, "Importance sampling techniques for path
+// tracing in participating media", deterministic here) each point or spot light gets its own
+// N steps, equally spaced in the angle θ the ray subtends at the light: with D the light's
+// distance from the ray's line and t_c the foot of the perpendicular,
+//     t = t_c + D tan θ,   dt = D / cos²θ dθ = (D² + (t - t_c)²) / D dθ,
+// so the 1/s² of the light's falloff is cancelled by the step lengths and the integrand in θ is
+// as smooth as the phase function and the shadows. Directional lights keep the uniform steps.
+// The work is the same as the uniform marcher's: N density evaluations per light.
 
 // A per-pixel offset in [0, 1) (a 2D integer hash).
 fn hash(p: vec2<u32>) -> f32 {
@@ -33,6 +42,35 @@ fn density(l: Light, x: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
     return medium.sigma_s.xyz * phase_eval(medium.model, medium.g, dot(w, -d)) * e;
 }
 
+// Pipeline-overridable: 1 places the steps equiangularly per point or spot light.
+override EQUIANGULAR: u32 = 0u;
+
+// Light l's in-scattering along [t0, t1] by n equal steps in the angle seen from the light, the
+// steps at fraction `offset` of their angle; 0 where the ray passes (almost) through the light,
+// which the caller marches uniformly instead.
+fn equiangular(l: Light, o: vec3<f32>, d: vec3<f32>, t0: f32, t1: f32, n: u32, offset: f32) -> vec3<f32> {
+    let to_l = l.position.xyz - o;
+    let tc = dot(to_l, d);
+    let dist = length(to_l - tc * d);
+    let theta_a = atan2(t0 - tc, dist);
+    let theta_b = atan2(t1 - tc, dist);
+    let dtheta = (theta_b - theta_a) / f32(n);
+    var sum = vec3<f32>(0.0);
+    for (var i = 0u; i < n; i++) {
+        let theta = theta_a + (f32(i) + offset) * dtheta;
+        let t = tc + dist * tan(theta);
+        let c = cos(theta);
+        sum += density(l, o + t * d, d) * exp(-medium.sigma_t.xyz * (t - t0)) * (dist / (c * c));
+    }
+    return sum * dtheta;
+}
+
+// Whether light l is marched equiangularly along a ray of length `span` from o in direction d.
+fn equiangular_for(l: Light, o: vec3<f32>, d: vec3<f32>, span: f32) -> bool {
+    let to_l = l.position.xyz - o;
+    return EQUIANGULAR != 0u && l.kind != 2u && length(to_l - dot(to_l, d) * d) > 1e-6 * span;
+}
+
 @compute @workgroup_size(8, 8)
 fn render(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.width || id.y >= params.height { return; }
@@ -50,16 +88,27 @@ fn render(@builtin(global_invocation_id) id: vec3<u32>) {
         var offset = 0.5;
         if params.cap != 0u { offset = hash(id.xy); }
         var sum = vec3<f32>(0.0);
-        for (var i = 0u; i < n; i++) {
+        var uniform_lights = 0u;
+        for (var k = 0u; k < params.n_lights; k++) {
+            if !equiangular_for(lights[k], o, d, t1 - t0) { uniform_lights++; }
+        }
+        for (var i = 0u; i < n * u32(uniform_lights > 0u); i++) {
             let t = t0 + (f32(i) + offset) * dt;
             let x = o + t * d;
             var f = vec3<f32>(0.0);
             for (var k = 0u; k < params.n_lights; k++) {
-                f += density(lights[k], x, d);
+                if !equiangular_for(lights[k], o, d, t1 - t0) { f += density(lights[k], x, d); }
             }
             sum += f * exp(-medium.sigma_t.xyz * (t - t0));
         }
         radiance += sum * dt;
+        if EQUIANGULAR != 0u {
+            for (var k = 0u; k < params.n_lights; k++) {
+                if equiangular_for(lights[k], o, d, t1 - t0) {
+                    radiance += equiangular(lights[k], o, d, t0, t1, n, offset);
+                }
+            }
+        }
     }
     out_image[id.y * params.width + id.x] = vec4<f32>(radiance, 1.0);
 }
