@@ -4,7 +4,9 @@
 //!   (`dobashi2002/intervals.wgsl`, ours): exact shadowed runs from the scene's primitives, each
 //!   lit run integrated by the cumulative table with one lookup per boundary, and sub-pieces only
 //!   where the illumination varies inside a run (light maps, a spot's soft edge, a light outside a
-//!   bounded medium).
+//!   bounded medium). Both compute a lattice of pixels first (every 4th in x and y at
+//!   interactive, every 2nd at high) and interpolate the others where the lattice says that is
+//!   accurate, computing the rest (`adaptive.rs`).
 //! - [`Quality::Exact`] is the paper's path at the settings that were its defaults before the
 //!   presets (32 planes, ε = 0.001, cap 256, edge rays): the check the fast path is measured
 //!   against besides the CPU reference.

@@ -10,6 +10,7 @@
 //!   the high preset within 1 %.
 //! - The work counters of the interactive preset on `stage`, held to a budget (they are
 //!   deterministic).
+//! - The adaptive subset of the pixels against the same preset on every pixel.
 
 use airlight_core::image::HdrImage;
 use airlight_core::metrics::{compare, ErrorStats};
@@ -191,11 +192,12 @@ fn interactive_preset_work_budget() {
     assert!(records > 1.0 && records < BUDGET_RECORDS, "records {records}");
 }
 
-// Measured on lavapipe (they do not depend on the adapter): 57.6, 60.6 and 106.1 per pixel;
-// the budgets leave about 20 % for changes that should be looked at when they pass it.
-const BUDGET_SAMPLES: f64 = 70.0;
-const BUDGET_LOOKUPS: f64 = 75.0;
-const BUDGET_RECORDS: f64 = 130.0;
+// Measured on lavapipe (they do not depend on the adapter): 47.8, 50.0 and 69.8 per pixel with
+// the adaptive subset (57.6, 60.6 and 106.1 computing every pixel); the budgets leave about
+// 20 % for changes that should be looked at when they pass it.
+const BUDGET_SAMPLES: f64 = 58.0;
+const BUDGET_LOOKUPS: f64 = 60.0;
+const BUDGET_RECORDS: f64 = 85.0;
 
 /// Fewer rays: the presets compute a lattice of pixels and the pixels where it is not smooth,
 /// and interpolate the rest. Against the same preset on every pixel (`coarse` = 1), on the
@@ -226,7 +228,9 @@ fn adaptive_subset_against_every_pixel() {
             if !(e.relative_rmse < 2.0 * i.tolerance as f64 && e.energy < 2.0 * i.tolerance as f64) {
                 failures.push(format!("{name} at {q}: {e:?}"));
             }
-            if !(fraction >= lattice && fraction < 0.6) {
+            // Measured: stage 36 % and 48 %, window 21 % and 36 %, lamp (a shade full of holes,
+            // every rim a break) 57 % and 67 % at interactive and high.
+            if !(fraction >= lattice && fraction < 0.75) {
                 failures.push(format!("{name} at {q}: {fraction} of the pixels computed"));
             }
         }
