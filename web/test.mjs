@@ -2,7 +2,9 @@
 // SwiftShader, flags from ../shared/reference/toolchain.md) for each view below, wait for its
 // first frame, screenshot the canvas, render the same view natively (`airlight render` of the
 // scene text the page reports, on whatever adapter this machine has), and compare the two PNGs
-// pixel by pixel in the page. Fails when a view does not render or differs beyond tolerance.
+// pixel by pixel in the page; then, where a view says `move`, orbit its camera and check that the
+// next frame built nothing (pipelines, tables, shadow faces, counted by the GPU crate). Fails
+// when a view does not render, differs beyond tolerance, or a camera move builds anything.
 //
 //   node web/test.mjs [path/to/airlight]      (after web/build.sh; `npm ci` in web/ first)
 //
@@ -20,7 +22,7 @@ const airlight = process.argv[2] || join(web, "..", "target", "debug", "airlight
 // perforated shade. `knobs` are given to both the page and `airlight render`.
 const views = [
   { name: "sky-noon", query: "scene=sky-noon&scale=0.25", knobs: {} },
-  { name: "lamp", query: "scene=lamp&scale=0.15", knobs: { quality: "interactive" } },
+  { name: "lamp", query: "scene=lamp&scale=0.15", knobs: { quality: "interactive" }, move: true },
 ];
 // Per channel, 8-bit sRGB after the same tone map: mean and 99th-percentile absolute difference.
 const tolerance = { mean: 2.0, p99: 8.0 };
@@ -77,6 +79,19 @@ try {
     report.push({ view: view.name, adapter, frame_ms: state.ms, ...stats, ok });
     console.log(`${view.name}: ${JSON.stringify(stats)} on ${adapter}, ${state.ms.toFixed(0)} ms per frame: ${ok ? "ok" : "FAILED"}`);
     failed ||= !ok;
+    if (view.move) {
+      // A camera move draws one frame and builds nothing: no pipeline, table or shadow face.
+      const before = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), frames: window.airlight.frames }));
+      await page.evaluate(() => { window.airlight.app.orbit(0.05, 0.02); window.airlight.redraw(); });
+      await page.waitForFunction((n) => window.airlight.frames > n || window.airlight.error, before.frames, { timeout: 300_000 });
+      const after = await page.evaluate(() => ({
+        builds: Array.from(window.airlight.app.builds()), moves: window.airlight.app.moves(), ms: window.airlight.ms, error: window.airlight.error,
+      }));
+      const still = !after.error && after.moves === 1 && JSON.stringify(after.builds) === JSON.stringify(before.builds);
+      console.log(`${view.name}, camera moved: ${after.ms.toFixed(0)} ms, builds ${JSON.stringify(before.builds)} -> ${JSON.stringify(after.builds)} (pipelines, tables, shadow faces), ${after.moves} moves: ${still ? "ok" : "FAILED"}`);
+      report.push({ view: `${view.name} moved`, frame_ms: after.ms, builds_before: before.builds, builds_after: after.builds, ok: still });
+      failed ||= !still;
+    }
     await page.close();
   }
 } finally {

@@ -69,7 +69,7 @@ impl AdaptivePasses {
         // Each entry point binds the same resources (`same_bindings` in the shader), so the one
         // list of entries fits each pipeline's derived layout.
         let pass = |label: &str, entry: &str| {
-            let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            let pipeline = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
                 label: Some(label),
                 layout: None,
                 module,

@@ -31,6 +31,8 @@ use crate::q_table::{phase_model, GpuQTable};
 use crate::readback::read_buffer;
 use crate::shadow_maps::ShadowMaps;
 use crate::Gpu;
+use crate::view::ViewInputs;
+use airlight_core::camera::Camera;
 use airlight_core::image::HdrImage;
 use airlight_core::scene::Scene;
 use airlight_core::tables::q_table::{QDomain, QMedium, U_STRETCH, V_FLOOR};
@@ -284,6 +286,56 @@ struct Params {
     _pad_edge: [u32; 3],
 }
 
+/// What a camera sets in the uniforms (view.rs): the camera pass's projection and the rays'
+/// frame (right and up scaled to the image plane at unit distance), the planes' depth range
+/// and the end of unbounded rays (m).
+struct ViewFields {
+    view_proj: [[f32; 4]; 4],
+    position: [f32; 4],
+    forward: [f32; 4],
+    right: [f32; 4],
+    up: [f32; 4],
+    z_near: f32,
+    z_far: f32,
+    t_far: f32,
+}
+
+fn view_fields(cam: &Camera, v: &ViewInputs) -> ViewFields {
+    let (z_near, z_far, t_far) = crate::view::depth_range(cam, v);
+    let frame = cam.frame();
+    let aspect = cam.width as f64 / cam.height as f64;
+    let tan = cam.tan_half_fov();
+    let diagonal = v.diagonal();
+    let near = 1e-4 * diagonal.max(1e-3);
+    let proj =
+        Mat4::perspective_rh(cam.fov_y_deg.to_radians() as f32, aspect as f32, near as f32, (t_far * 2.0 + diagonal) as f32);
+    let view = Mat4::look_at_rh(cam.position.as_vec3(), cam.look_at.as_vec3(), cam.up.as_vec3());
+    ViewFields {
+        view_proj: (proj * view).to_cols_array_2d(),
+        position: v4(cam.position),
+        forward: v4(frame.forward),
+        right: v4(frame.right * (tan * aspect)),
+        up: v4(frame.up * tan),
+        z_near: z_near as f32,
+        z_far: z_far as f32,
+        t_far: t_far as f32,
+    }
+}
+
+impl CameraUniform {
+    fn set_view(&mut self, f: &ViewFields) {
+        (self.view_proj, self.position, self.forward, self.right, self.up) =
+            (f.view_proj, f.position, f.forward, f.right, f.up);
+    }
+}
+
+impl Params {
+    fn set_view(&mut self, f: &ViewFields) {
+        (self.cam_position, self.cam_forward, self.cam_right, self.cam_up) = (f.position, f.forward, f.right, f.up);
+        (self.z_near, self.z_far, self.t_far) = (f.z_near, f.z_far, f.t_far);
+    }
+}
+
 fn v4(v: DVec3) -> [f32; 4] {
     [v.x as f32, v.y as f32, v.z as f32, 0.0]
 }
@@ -352,42 +404,19 @@ pub struct Renderer<'g> {
     lattice_pass: Option<(wgpu::ComputePipeline, wgpu::BindGroup, u32)>,
     /// dobashi2002's per-slab rule, run before the scattering pass.
     slab_rule: Option<(wgpu::ComputePipeline, wgpu::BindGroup)>,
+    /// Per view: what a camera needs of the scene, the reach the table was built for (m), the
+    /// camera, and the two uniforms it sets (view.rs).
+    view_inputs: ViewInputs,
+    table_reach: f64,
+    camera: Camera,
+    cam_uniform: CameraUniform,
+    params: Params,
+    cam_buffer: wgpu::Buffer,
+    params_buffer: wgpu::Buffer,
     // Kept alive for the bind groups.
     _keep: Vec<wgpu::Buffer>,
     _shadows: ShadowMaps,
     _table: GpuQTable,
-}
-
-/// The depth range (m, along the camera's forward axis) the planes must cover, and the end of
-/// unbounded rays.
-fn depth_range(scene: &Scene, gs: &GpuScene) -> (f64, f64, f64) {
-    let cam = &scene.camera;
-    let fwd = cam.frame().forward;
-    let corners = |lo: DVec3, hi: DVec3| {
-        (0..8).map(move |i| {
-            DVec3::new(
-                if i & 1 == 0 { lo.x } else { hi.x },
-                if i & 2 == 0 { lo.y } else { hi.y },
-                if i & 4 == 0 { lo.z } else { hi.z },
-            )
-        })
-    };
-    let sigma_min = scene.medium.sigma_t.min_element().max(1e-6);
-    match &scene.medium.bounds {
-        Some(b) => {
-            let depths: Vec<f64> = corners(b.min, b.max).map(|c| (c - cam.position).dot(fwd)).collect();
-            let near = depths.iter().cloned().fold(f64::INFINITY, f64::min).max(0.0);
-            let far = depths.iter().cloned().fold(0.0, f64::max);
-            (near, far, far * 4.0)
-        }
-        None => {
-            let far_scene =
-                corners(gs.extent_min, gs.extent_max).map(|c| (c - cam.position).dot(fwd)).fold(0.0, f64::max);
-            // Past the scene, in-scattering falls as 1/s² and e^{-σ t}: 4 attenuation lengths more.
-            let far = far_scene + 4.0 / sigma_min;
-            (0.0, far, far * 2.0)
-        }
-    }
 }
 
 /// Renders `scene` with a method: prepares it and draws one frame (under the sky, first
@@ -436,7 +465,9 @@ impl<'g> Renderer<'g> {
         let cam = &scene.camera;
         let (w, h) = (cam.width, cam.height);
         let gs = GpuScene::new(scene);
-        let (z_near, z_far, t_far) = depth_range(scene, &gs);
+        let view_inputs = ViewInputs::of(scene, (gs.extent_min, gs.extent_max));
+        let view = view_fields(cam, &view_inputs);
+        let (z_near, z_far) = (view.z_near as f64, view.z_far as f64);
 
         // Buffers shared by the passes.
         let vertex_bytes: &[u8] = if gs.vertices.is_empty() { &[0u8; 80] } else { bytemuck::cast_slice(&gs.vertices) };
@@ -490,35 +521,20 @@ impl<'g> Renderer<'g> {
 
         // The camera pass: surface radiance and hit distance.
         let occluders = Occluders::new(d, scene, gs.diagonal());
-        let frame = cam.frame();
-        let aspect = w as f64 / h as f64;
-        let tan = cam.tan_half_fov();
-        let near = 1e-4 * gs.diagonal().max(1e-3);
-        let proj = Mat4::perspective_rh(
-            cam.fov_y_deg.to_radians() as f32,
-            aspect as f32,
-            near as f32,
-            (t_far * 2.0 + gs.diagonal()) as f32,
-        );
-        let view = Mat4::look_at_rh(cam.position.as_vec3(), cam.look_at.as_vec3(), cam.up.as_vec3());
-        let cam_uniform = CameraUniform {
-            view_proj: (proj * view).to_cols_array_2d(),
-            position: v4(cam.position),
+        let mut cam_uniform = CameraUniform {
             n_lights: gs.lights.len() as u32,
             surface_bias: s.surface_bias,
             normal_offset: s.normal_offset,
             ray_offset: if s.traced_surface_shadows { occluders.ray_offset } else { 0.0 },
-            forward: v4(frame.forward),
-            right: v4(frame.right * (tan * aspect)),
-            up: v4(frame.up * tan),
             width: w,
             height: h,
-            _pad: [0; 2],
+            ..bytemuck::Zeroable::zeroed()
         };
+        cam_uniform.set_view(&view);
         let cam_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("camera"),
             contents: bytemuck::bytes_of(&cam_uniform),
-            usage: wgpu::BufferUsages::UNIFORM,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let traced = s.traced_camera_rays;
         let target = |label, format| {
@@ -562,7 +578,7 @@ impl<'g> Renderer<'g> {
             wgpu::VertexAttribute { offset: 64, ..attrs[5] },
             wgpu::VertexAttribute { offset: 28, ..attrs[6] },
         ];
-        let surf_pipeline = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        let surf_pipeline = crate::stats::render_pipeline(d, &wgpu::RenderPipelineDescriptor {
             label: Some("camera pass"),
             layout: None,
             vertex: wgpu::VertexState {
@@ -615,7 +631,7 @@ impl<'g> Renderer<'g> {
             entries: &camera_entries,
         });
         let trace_pass = traced.then(|| {
-            let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            let pipeline = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
                 label: Some("camera rays"),
                 layout: None,
                 module: &surf_module,
@@ -642,17 +658,19 @@ impl<'g> Renderer<'g> {
             (pipeline, bind)
         });
         // The scattering table.
-        let u_max = 1.5 * (t_far.max(z_far) + gs.diagonal());
+        // Sized for the scene, so that cameras inside it reuse it (view.rs).
+        let reach = crate::view::table_reach(cam, &view_inputs);
+        let u_max = 1.5 * (reach + gs.diagonal());
         let domain = QDomain::recommended(u_max, gs.diagonal().max(1e-3));
         let table =
             GpuQTable::build(gpu, domain, &QMedium { sigma_t: m.sigma_t, sigma_s: m.sigma_s(), phase: m.phase });
 
         // The fused scattering pass.
-        let params = Params {
-            cam_position: v4(cam.position),
-            cam_forward: v4(frame.forward),
-            cam_right: v4(frame.right * (tan * aspect)),
-            cam_up: v4(frame.up * tan),
+        let mut params = Params {
+            cam_position: [0.0; 4],
+            cam_forward: [0.0; 4],
+            cam_right: [0.0; 4],
+            cam_up: [0.0; 4],
             background: v4(scene.background),
             width: w,
             height: h,
@@ -673,8 +691,8 @@ impl<'g> Renderer<'g> {
                 }
                 Kernel::Trivial => 1,
             },
-            z_near: z_near as f32,
-            z_far: z_far as f32,
+            z_near: 0.0,
+            z_far: 0.0,
             // dobashi2000's 8-bit frame buffer maps this radiance to 255 (the display white).
             epsilon: match kernel {
                 Kernel::Dobashi2000 { .. } => 2f32.powf(-scene.render.exposure as f32),
@@ -687,7 +705,7 @@ impl<'g> Renderer<'g> {
             nv: domain.nv as u32,
             stretch: U_STRETCH as f32,
             v_floor: V_FLOOR as f32,
-            t_far: t_far as f32,
+            t_far: 0.0,
             per_slab: u32::from(s.per_slab),
             lattice_m: if s.lattice.contains(&0) { 0 } else { s.lattice[0] },
             lattice_n: if s.lattice.contains(&0) { 0 } else { s.lattice[1] },
@@ -696,6 +714,7 @@ impl<'g> Renderer<'g> {
             edge_rays: u32::from(s.edge_rays),
             _pad_edge: [0; 3],
         };
+        params.set_view(&view);
         let air = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("air"),
             contents: bytemuck::bytes_of(&air_params(scene)),
@@ -710,7 +729,7 @@ impl<'g> Renderer<'g> {
         let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("fused params"),
             contents: bytemuck::bytes_of(&params),
-            usage: wgpu::BufferUsages::UNIFORM,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let planes = matches!(kernel, Kernel::Dobashi2002Planes);
         // Rows of a texture copy must be multiples of 256 bytes.
@@ -805,7 +824,7 @@ impl<'g> Renderer<'g> {
             shared.push(wgpu::BindGroupEntry { binding: 18, resource: occluders.primitives.as_entire_binding() });
         }
         let lattice_pass = lattice_on.then(|| {
-            let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            let p = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
                 label: Some("dobashi2002 lattice"),
                 layout: None,
                 module: &module,
@@ -823,7 +842,7 @@ impl<'g> Renderer<'g> {
             (p, bg, (lattice_vertices as u32).div_ceil(64))
         });
         let slab_rule = (is_2002 && s.per_slab).then(|| {
-            let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            let p = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
                 label: Some("per-slab sub-plane rule"),
                 layout: None,
                 module: &module,
@@ -878,7 +897,7 @@ impl<'g> Renderer<'g> {
                 layout: &layout,
                 entries: &entries.iter().filter(|e| e.binding != 14).cloned().collect::<Vec<_>>(),
             });
-            let prepass = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            let prepass = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
                 label: Some("dobashi2002 planes pre-pass"),
                 layout: None,
                 module: &module,
@@ -908,7 +927,7 @@ impl<'g> Renderer<'g> {
                 Scatter::Adaptive(crate::adaptive::AdaptivePasses::new(d, &module, &entries, &constants, (w, h), coarse))
             } else {
                 let marched = [("EQUIANGULAR", if matches!(kernel, Kernel::Raymarch { equiangular: true, .. }) { 1.0 } else { 0.0 })];
-                let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                let pipeline = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
                     label: Some(kernel.name()),
                     layout: None,
                     module: &module,
@@ -954,7 +973,7 @@ impl<'g> Renderer<'g> {
                     entries: &entries,
                 });
                 let resolve = side.map(|b| {
-                    let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    let p = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
                         label: Some("interleaving filter"),
                         layout: None,
                         module: &module,
@@ -998,13 +1017,18 @@ impl<'g> Renderer<'g> {
             timing,
             slab_rule,
             lattice_pass,
+            view_inputs,
+            table_reach: reach,
+            camera: *cam,
+            cam_uniform,
+            params,
+            cam_buffer,
+            params_buffer,
             _keep: vec![
                 lights,
                 maps,
                 faces,
                 medium,
-                cam_buffer,
-                params_buffer,
                 slab_m,
                 lattice_fl,
                 no_sky,
@@ -1166,6 +1190,41 @@ impl<'g> Renderer<'g> {
         }
         self.gpu.queue.submit([enc.finish()]);
         Some(self.timing.as_ref()?.ms(self.gpu))
+    }
+
+    /// Moves the camera: rewrites the camera pass's and the scattering pass's view uniforms and
+    /// nothing else (no table, shadow face, buffer or pipeline is built), so the next
+    /// [`Renderer::frame`] draws the new view. The image size must stay; and for an unbounded
+    /// medium the camera must stay where the scene's table reaches (inside the scene's extent,
+    /// or no farther from the lights than the table was built for). Otherwise an error says
+    /// why, the renderer is unchanged, and a new one is needed.
+    pub fn set_camera(&mut self, cam: &Camera) -> Result<(), String> {
+        if (cam.width, cam.height) != (self.width, self.height) {
+            return Err(format!(
+                "the image size changed ({}x{} to {}x{}): build a new renderer",
+                self.width, self.height, cam.width, cam.height
+            ));
+        }
+        let reach = crate::view::view_reach(cam, &self.view_inputs);
+        if reach > self.table_reach {
+            return Err(format!(
+                "the view reaches {reach:.3} m from a light, past the {:.3} m the table was built for: build a new renderer",
+                self.table_reach
+            ));
+        }
+        let view = view_fields(cam, &self.view_inputs);
+        self.cam_uniform.set_view(&view);
+        self.params.set_view(&view);
+        self.gpu.queue.write_buffer(&self.cam_buffer, 0, bytemuck::bytes_of(&self.cam_uniform));
+        self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
+        self.z_range = (view.z_near as f64, view.z_far as f64);
+        self.camera = *cam;
+        Ok(())
+    }
+
+    /// The camera of the view the renderer draws.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
     }
 
     /// The fraction of the pixels the last frame computed by lit intervals: 1 where every pixel

@@ -61,6 +61,23 @@ fn arr(v: DVec3) -> Value {
 }
 
 impl Controls {
+    /// Orbits the camera about the point it looks at, `dx` radians in yaw and `dy` in pitch
+    /// (pitch held within ±1.5 rad).
+    pub fn orbit(&mut self, dx: f64, dy: f64) {
+        let target = self.position + self.forward() * self.distance;
+        self.yaw += dx;
+        self.pitch = (self.pitch - dy).clamp(-1.5, 1.5);
+        self.position = target - self.forward() * self.distance;
+    }
+
+    /// Whether `other` differs from these controls in the camera alone (position, yaw, pitch,
+    /// distance): a change the renderer takes without rebuilding anything.
+    pub fn same_but_camera(&self, other: &Controls) -> bool {
+        let mut moved = other.clone();
+        (moved.position, moved.yaw, moved.pitch, moved.distance) = (self.position, self.yaw, self.pitch, self.distance);
+        moved == *self
+    }
+
     /// The controls of a scene file's table, with the method's knobs as given (`planes`: None
     /// for the method's default).
     pub fn new(table: &Table, method: &str, knobs: Knobs, scale: f64) -> Controls {

@@ -93,7 +93,7 @@ pub struct GpuScene {
     pub lights: Vec<GpuLight>,
     /// Linear RGB texels of every light map, each map row-major from the top.
     pub map_texels: Vec<[f32; 4]>,
-    /// A box (m) holding the camera, the lights, the objects and the medium's bounds.
+    /// A box (m) holding the lights, the objects and the medium's bounds (not the camera).
     pub extent_min: DVec3,
     pub extent_max: DVec3,
 }
@@ -101,8 +101,10 @@ pub struct GpuScene {
 impl GpuScene {
     pub fn new(scene: &Scene) -> GpuScene {
         let mut vertices = Vec::new();
-        let mut lo = scene.camera.position;
-        let mut hi = scene.camera.position;
+        // Not the camera: the extent is the scene's, so that a camera move changes nothing
+        // built from it (the table's reach, the directional shadow faces; view.rs).
+        let mut lo = DVec3::INFINITY;
+        let mut hi = DVec3::NEG_INFINITY;
         for (index, prim) in scene.primitives().into_iter().enumerate() {
             let o = &scene.objects[prim.object];
             let mut sphere = [0.0f32; 4];
@@ -215,6 +217,10 @@ impl GpuScene {
         }
         if map_texels.is_empty() {
             map_texels.push([0.0; 4]);
+        }
+        if lo.cmpgt(hi).any() {
+            // Nothing but a medium without bounds and directional lights: a point at the camera.
+            (lo, hi) = (scene.camera.position, scene.camera.position);
         }
         GpuScene { vertices, lights, map_texels, extent_min: lo, extent_max: hi }
     }

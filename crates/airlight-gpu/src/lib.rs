@@ -35,6 +35,8 @@ pub mod quality;
 mod readback;
 pub mod shadow_maps;
 pub mod sky;
+pub mod stats;
+mod view;
 
 pub use device::{Gpu, GpuError};
 /// The wgpu this crate is built on, for callers that check features.

@@ -44,6 +44,7 @@ impl GpuQTable {
     /// Builds the table on the GPU.
     pub fn build(gpu: &Gpu, domain: QDomain, medium: &QMedium) -> GpuQTable {
         assert!(domain.nu >= 2 && domain.nv >= 2, "a table needs at least 2 x 2 texels");
+        crate::stats::count_table();
         let d = &gpu.device;
         let params = Params {
             sigma_t: [medium.sigma_t.x as f32, medium.sigma_t.y as f32, medium.sigma_t.z as f32, 0.0],
@@ -73,7 +74,7 @@ impl GpuQTable {
             label: Some("q_table.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
-        let pipeline = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        let pipeline = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
             label: Some("q table build"),
             layout: None,
             module: &module,

@@ -112,6 +112,7 @@ impl ShadowMaps {
     pub fn render(gpu: &Gpu, scene: &GpuScene, vertices: &wgpu::Buffer, resolution: u32) -> ShadowMaps {
         let d = &gpu.device;
         let faces = faces(scene, resolution);
+        crate::stats::count_shadow_faces(faces.len());
         let layers = (faces.len() as u32).max(1);
         let texture = d.create_texture(&wgpu::TextureDescriptor {
             label: Some("shadow distance maps"),
@@ -139,7 +140,7 @@ impl ShadowMaps {
             label: Some("distance.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
-        let pipeline = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        let pipeline = crate::stats::render_pipeline(d, &wgpu::RenderPipelineDescriptor {
             label: Some("shadow distance map"),
             layout: None,
             vertex: wgpu::VertexState {

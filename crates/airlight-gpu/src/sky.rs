@@ -203,7 +203,7 @@ impl<'g> SkyRenderer<'g> {
         });
         // The table, once.
         {
-            let build = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            let build = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
                 label: Some("column table"),
                 layout: None,
                 module: &module,
@@ -233,7 +233,7 @@ impl<'g> SkyRenderer<'g> {
         }
         let pass = match pipeline {
             SkyPipeline::Fused => {
-                let p = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                let p = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
                     label: Some("sky fused"),
                     layout: None,
                     module: &module,

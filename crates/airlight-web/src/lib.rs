@@ -137,6 +137,8 @@ pub struct App {
     /// The size the canvas's surface is configured for ((0, 0) before the first frame).
     configured: (u32, u32),
     status: String,
+    /// Camera moves drawn without preparing the renderer again.
+    moves: u32,
 }
 
 /// Finds a GPU that draws into `canvas` (WebGPU) and returns the page's renderer with the
@@ -162,6 +164,7 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<App, JsValue> {
         prepared: None,
         configured: (0, 0),
         status: String::new(),
+        moves: 0,
     };
     app.load(SCENES[0].0)?;
     Ok(app)
@@ -271,13 +274,21 @@ impl App {
         self.controls.method.clone()
     }
 
-    /// Orbits the camera about the point it looks at by (dx, dy) radians (a mouse drag).
+    /// Orbits the camera about the point it looks at by (dx, dy) radians (a mouse drag, y up).
     pub fn orbit(&mut self, dx: f64, dy: f64) {
-        let c = &mut self.controls;
-        let target = c.position + c.forward() * c.distance;
-        c.yaw += dx;
-        c.pitch = (c.pitch + dy).clamp(-1.55, 1.55);
-        c.position = target - c.forward() * c.distance;
+        self.controls.orbit(dx, -dy);
+    }
+
+    /// Camera moves drawn without preparing the renderer again.
+    pub fn moves(&self) -> u32 {
+        self.moves
+    }
+
+    /// What the GPU crate has built so far: [pipelines, scattering tables, shadow faces]
+    /// (airlight_gpu::stats; a camera move adds none).
+    pub fn builds(&self) -> Vec<f64> {
+        let b = airlight_gpu::stats::builds();
+        vec![b.pipelines as f64, b.tables as f64, b.shadow_faces as f64]
     }
 
     /// Drags the sun, or the first point or spot light, by (dx, dy) radians of the view.
@@ -303,6 +314,19 @@ impl App {
     /// changed) and returns its size as [width, height]; the GPU work completes after the
     /// promise of [`App::done`] resolves.
     pub fn draw(&mut self, canvas: &web_sys::HtmlCanvasElement) -> Result<Vec<u32>, JsValue> {
+        // A camera move rewrites the beams' view uniforms; nothing is built.
+        if self.prepared.as_ref().is_some_and(|p| p.0 != self.controls && p.0.same_but_camera(&self.controls)) {
+            let moved = self.parse(&self.scene, &self.scene_text()).ok().and_then(|scene| {
+                match &mut self.prepared.as_mut()?.1 {
+                    Prepared::Beams(None, r) => r.set_camera(&scene.camera).ok(),
+                    _ => None,
+                }
+            });
+            if moved.is_some() {
+                self.moves += 1;
+                self.prepared.as_mut().expect("checked").0 = self.controls.clone();
+            }
+        }
         if self.prepared.as_ref().map(|p| &p.0) != Some(&self.controls) {
             self.prepared = None;
             let text = self.scene_text();

@@ -297,7 +297,11 @@ fn equal_error(records: &[&Record]) {
     match ours {
         Some(o) => {
             let better = [uniform, equi].into_iter().flatten().fold(f64::INFINITY, f64::min);
-            let ratio = if better.is_finite() { format!("{:.1}x faster than the better ray marcher", better / o.ms_median) } else { "the ray marchers do not reach it".into() };
+            let ratio = match better / o.ms_median {
+                r if !r.is_finite() => "the ray marchers do not reach it with the steps timed".to_string(),
+                r if r >= 1.0 => format!("{r:.1}x faster than the better ray marcher"),
+                r => format!("{:.1}x slower than the better ray marcher", 1.0 / r),
+            };
             eprintln!("  dobashi2002 {}: {:.1} ms, {ratio}", o.setting, o.ms_median);
         }
         None => eprintln!("  dobashi2002: no setting within it"),

@@ -229,6 +229,15 @@ impl<'g> GpuRenderer<'g> {
         }
     }
 
+    /// Moves the camera without rebuilding anything where the renderer can (the light beams;
+    /// see [`airlight_gpu::beams::Renderer::set_camera`]); an error where a new renderer is needed.
+    pub fn set_camera(&mut self, cam: &airlight_core::camera::Camera) -> Result<(), String> {
+        match self {
+            GpuRenderer::Beams(r) => r.set_camera(cam),
+            GpuRenderer::Sky(_) | GpuRenderer::Shafts(..) => Err("the sky is rebuilt for each view".into()),
+        }
+    }
+
     /// The fraction of the pixels the last frame computed by lit intervals (1 for the others).
     pub fn computed_fraction(&self) -> f64 {
         match self {

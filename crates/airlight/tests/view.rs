@@ -34,12 +34,16 @@ exposure = 1.0
 "#;
 
 fn view(dir: &Path, scene: &Path, shot: &Path, extra: &[&str]) -> bool {
+    view_frames(dir, scene, shot, 2, extra).status.success()
+}
+
+fn view_frames(dir: &Path, scene: &Path, shot: &Path, frames: u32, extra: &[&str]) -> std::process::Output {
     let out = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1024x768x24"])
         .arg(env!("CARGO_BIN_EXE_airlight"))
         .args(["view"])
         .arg(scene)
-        .args(["--scale", "1", "--frames", "2", "--screenshot"])
+        .args(["--scale", "1", "--frames", &frames.to_string(), "--screenshot"])
         .arg(shot)
         .args(extra)
         .env("XDG_RUNTIME_DIR", dir)
@@ -48,7 +52,7 @@ fn view(dir: &Path, scene: &Path, shot: &Path, extra: &[&str]) -> bool {
     if !out.status.success() {
         eprintln!("{}", String::from_utf8_lossy(&out.stderr));
     }
-    out.status.success()
+    out
 }
 
 #[test]
@@ -106,5 +110,19 @@ fn viewer_under_xvfb_matches_a_headless_render() {
         }
     }
     assert!(shades.len() > 20, "the panel shows text and widgets ({} shades)", shades.len());
+
+    // Camera moves: after the first frame the camera orbits 5 degrees a frame; each move is
+    // drawn without building a pipeline, a table or a shadow face.
+    let shot = dir.join("orbit.png");
+    let out = view_frames(&dir, &scene, &shot, 4, &["--no-panel", "--orbit", "5"]);
+    assert!(out.status.success(), "the viewer failed orbiting");
+    let text = String::from_utf8_lossy(&out.stdout);
+    eprintln!("{text}");
+    assert!(
+        text.contains("camera moves: 3 without a rebuild; built during them: 0 pipelines, 0 tables, 0 shadow faces"),
+        "{text}"
+    );
+    let moved = image::open(&shot).unwrap().to_rgb8();
+    assert!(moved.pixels().zip(a.pixels()).any(|(p, q)| p != q), "the orbit moved the view");
     std::fs::remove_dir_all(&dir).unwrap();
 }

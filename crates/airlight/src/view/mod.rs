@@ -12,9 +12,10 @@
 //! progress bar) and shows it beside the GPU image (A/B split) or as an error heat map.
 //!
 //! Text is drawn with DejaVu Sans, shipped in `assets/fonts` (egui's own fonts are not used).
-//! Limits: every camera move rebuilds the renderer (tables and shadow maps included); on a
-//! software rasteriser a frame takes seconds, so the render resolution defaults to half the
-//! scene's.
+//! A camera move (orbit, look, dolly, fly) rewrites the view's uniforms and draws one frame:
+//! no table, shadow face or pipeline is built (the sky and sun-shaft scenes excepted, whose
+//! sky follows the view). Any other change rebuilds the renderer. Limits: on a software
+//! rasteriser a frame takes seconds, so the render resolution defaults to half the scene's.
 
 use crate::gpu_args::{GpuArgs, GpuRenderer};
 use crate::Failure;
@@ -54,6 +55,11 @@ pub struct ViewArgs {
     /// Frames drawn before the screenshot.
     #[arg(long, default_value_t = 2)]
     pub frames: u32,
+    /// With --screenshot: orbit the camera by this many degrees every frame after the first,
+    /// and report at exit what the moves built (nothing, where the view can move without a
+    /// rebuild) and the time from a move to its frame against a steady frame.
+    #[arg(long, default_value_t = 0.0)]
+    pub orbit: f64,
     /// Folder for saved views.
     #[arg(long, default_value = "out/views")]
     pub out: PathBuf,
@@ -98,6 +104,13 @@ struct App {
     image_size: (u32, u32),
     gpu_ms: Option<f64>,
     frame_times: Vec<Instant>,
+    /// Camera moves drawn without rebuilding the renderer.
+    moves: usize,
+    /// The builds counted when the renderer was last built, and per move the wall-clock ms
+    /// from the move to its frame done and (with --orbit) of the same view drawn again.
+    builds_at_build: Option<airlight_gpu::stats::Builds>,
+    move_ms: Vec<f64>,
+    steady_ms: Vec<f64>,
     status: String,
     reference: Option<wgpu::Buffer>,
     job: Option<ReferenceJob>,
@@ -154,6 +167,10 @@ pub fn run(args: ViewArgs) -> Result<(), Failure> {
         image_size: (1, 1),
         gpu_ms: None,
         frame_times: Vec::new(),
+        moves: 0,
+        builds_at_build: None,
+        move_ms: Vec::new(),
+        steady_ms: Vec::new(),
         status: String::new(),
         reference: None,
         job: None,
@@ -199,6 +216,33 @@ impl App {
             return;
         }
         let Some(gfx) = &self.gfx else { return };
+        // A camera move rewrites the view's uniforms and draws one frame; anything else (or a
+        // view the scene's table does not reach) builds the renderer anew.
+        let moved = self.rendered.as_ref().is_some_and(|r| r.same_but_camera(&self.controls));
+        if let (true, Ok((scene, _))) = (moved && self.renderer.is_some(), self.current_scene()) {
+            let r = self.renderer.as_mut().expect("checked");
+            let start = Instant::now();
+            if r.set_camera(&scene.camera).is_ok() {
+                let wait = || gfx.gpu.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ());
+                self.gpu_ms = r.frame();
+                let _ = wait();
+                self.move_ms.push(start.elapsed().as_secs_f64() * 1e3);
+                if self.args.orbit != 0.0 {
+                    let again = Instant::now();
+                    r.frame();
+                    let _ = wait();
+                    self.steady_ms.push(again.elapsed().as_secs_f64() * 1e3);
+                }
+                self.frame_times.push(Instant::now());
+                self.moves += 1;
+                if let Some(job) = self.job.take() {
+                    job.cancel.store(true, Ordering::Relaxed);
+                }
+                self.reference = None;
+                self.rendered = Some(self.controls.clone());
+                return;
+            }
+        }
         self.renderer = None;
         match self.current_scene().and_then(|(scene, _)| {
             let k = self.controls.knobs();
@@ -215,6 +259,7 @@ impl App {
             Ok((r, (scene.camera.width, scene.camera.height)))
         }) {
             Ok((r, size)) => {
+                self.builds_at_build = Some(airlight_gpu::stats::builds());
                 self.gpu_ms = r.frame();
                 self.frame_times.push(Instant::now());
                 self.image_size = size;
@@ -390,7 +435,11 @@ impl App {
         me.gpu.queue.present(frame);
         self.frames += 1;
         if let Some(path) = self.args.screenshot.clone() {
+            if self.args.orbit != 0.0 && self.frames < self.args.frames && self.renderer.is_some() {
+                self.controls.orbit(self.args.orbit.to_radians(), 0.0);
+            }
             if self.frames >= self.args.frames && self.renderer.is_some() {
+                self.report_moves();
                 if let Err(e) = self.screenshot(&mut me, &path) {
                     self.error = Some(e);
                 }
@@ -478,6 +527,25 @@ impl App {
     }
 
     /// Draws the frame once more into an offscreen texture and writes it as a PNG.
+    /// Prints what the camera moves since the last build cost (--orbit).
+    fn report_moves(&self) {
+        if self.args.orbit == 0.0 {
+            return;
+        }
+        let (Some(at), now) = (self.builds_at_build, airlight_gpu::stats::builds()) else { return };
+        let median = |v: &[f64]| if v.is_empty() { f64::NAN } else { crate::median(v.to_vec()) };
+        let (moved, steady) = (median(&self.move_ms), median(&self.steady_ms));
+        println!(
+            "camera moves: {} without a rebuild; built during them: {} pipelines, {} tables, {} shadow faces; \
+             move to frame {moved:.1} ms, steady frame {steady:.1} ms (median, wall clock), ratio {:.2}",
+            self.moves,
+            now.pipelines - at.pipelines,
+            now.tables - at.tables,
+            now.shadow_faces - at.shadow_faces,
+            moved / steady
+        );
+    }
+
     fn screenshot(&mut self, me: &mut Gfx, path: &std::path::Path) -> Result<(), Failure> {
         let d = &me.gpu.device;
         let (w, h) = (me.config.width, me.config.height);
@@ -619,13 +687,7 @@ impl ApplicationHandler for App {
                     let c = &mut self.controls;
                     match button {
                         MouseButton::Middle => c.drag_light(dx, -dy),
-                        MouseButton::Left => {
-                            // Orbit the look-at point.
-                            let target = c.position + c.forward() * c.distance;
-                            c.yaw += dx;
-                            c.pitch = (c.pitch - dy).clamp(-1.5, 1.5);
-                            c.position = target - c.forward() * c.distance;
-                        }
+                        MouseButton::Left => c.orbit(dx, dy),
                         _ => {
                             c.yaw += dx;
                             c.pitch = (c.pitch - dy).clamp(-1.5, 1.5);

@@ -1,0 +1,85 @@
+//! A camera move (`Renderer::set_camera`) rewrites the view's uniforms and builds nothing: no
+//! pipeline, scattering table or shadow face (counted by `airlight_gpu::stats`), and the frame
+//! it draws is the image of a renderer built for the new view. One test in this file, so that
+//! no other test's builds run beside it (the counts are process-wide).
+
+use airlight_core::camera::Camera;
+use airlight_core::image::HdrImage;
+use airlight_core::scene::load;
+use airlight_gpu::beams::{Kernel, Renderer, Settings};
+use airlight_gpu::quality::Quality;
+use airlight_gpu::stats::builds;
+use airlight_gpu::Gpu;
+use glam::{DQuat, DVec3};
+use std::path::Path;
+
+/// The camera turned by `angle` (rad) about the vertical through the point it looks at.
+fn orbited(cam: &Camera, angle: f64) -> Camera {
+    let r = DQuat::from_rotation_y(angle);
+    Camera { position: cam.look_at + r * (cam.position - cam.look_at), ..*cam }
+}
+
+/// The largest difference of two images, relative to the brightest channel of `b`.
+fn largest_difference(a: &HdrImage, b: &HdrImage) -> f64 {
+    let peak = b.pixels.iter().map(|p| p.max_element()).fold(0.0, f64::max).max(1e-30);
+    a.pixels.iter().zip(&b.pixels).map(|(x, y)| (*x - *y).abs().max_element()).fold(0.0, f64::max) / peak
+}
+
+#[test]
+fn a_camera_move_builds_nothing_and_draws_the_new_view() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let kernels = [
+        ("interactive", Quality::Interactive.settings(), Kernel::Dobashi2002),
+        ("exact", Quality::Exact.settings(), Kernel::Dobashi2002),
+        ("raymarch", Settings::default(), Kernel::Raymarch { steps: 32, jitter: false, equiangular: true }),
+    ];
+    let mut failures = Vec::new();
+    // stage: a bounded medium; lamp: an unbounded one, the camera inside the room.
+    for name in ["stage", "lamp"] {
+        let mut scene = load(&repo.join(format!("scenes/{name}.toml"))).unwrap_or_else(|e| panic!("{e}"));
+        scene.camera.width /= 4;
+        scene.camera.height /= 4;
+        let moved = orbited(&scene.camera, 0.25);
+        let mut at_moved = scene.clone();
+        at_moved.camera = moved;
+        for (label, settings, kernel) in &kernels {
+            let mut r = Renderer::new(&gpu, &scene, settings, *kernel);
+            r.frame();
+            let first = r.image();
+            let before = builds();
+            r.set_camera(&moved).unwrap_or_else(|e| panic!("{name} {label}: {e}"));
+            r.frame();
+            let image = r.image();
+            let after = builds();
+            let fresh = Renderer::new(&gpu, &at_moved, settings, *kernel);
+            fresh.frame();
+            let (same, changed) = (largest_difference(&image, &fresh.image()), largest_difference(&first, &image));
+            eprintln!(
+                "{name} {label}: builds during the move {:?} -> {:?}; against a renderer built for the new view {same:.1e}; against the first view {changed:.2}",
+                before, after
+            );
+            if after != before {
+                failures.push(format!("{name} {label}: the move built {before:?} -> {after:?}"));
+            }
+            if same > 1e-6 {
+                failures.push(format!("{name} {label}: {same:e} from a renderer built for the new view"));
+            }
+            if changed < 1e-2 {
+                failures.push(format!("{name} {label}: the image did not change ({changed:e})"));
+            }
+        }
+        // What a move cannot take: another image size.
+        let mut r = Renderer::new(&gpu, &scene, &Quality::Interactive.settings(), Kernel::Dobashi2002);
+        let bigger = Camera { width: scene.camera.width + 1, ..scene.camera };
+        assert!(r.set_camera(&bigger).unwrap_err().contains("size"));
+    }
+    // A camera far outside an unbounded medium's scene needs a larger table than the one built.
+    let mut lamp = load(&repo.join("scenes/lamp.toml")).unwrap();
+    (lamp.camera.width, lamp.camera.height) = (16, 12);
+    let mut r = Renderer::new(&gpu, &lamp, &Quality::Interactive.settings(), Kernel::Dobashi2002);
+    let far = Camera { position: lamp.camera.look_at + DVec3::new(0.0, 0.0, 5e3), ..lamp.camera };
+    let e = r.set_camera(&far).unwrap_err();
+    assert!(e.contains("table"), "{e}");
+    assert!(failures.is_empty(), "{failures:#?}");
+}
