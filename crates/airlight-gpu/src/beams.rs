@@ -180,26 +180,26 @@ impl Default for Settings {
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct MediumParams {
-    sigma_t: [f32; 4],
-    sigma_s: [f32; 4],
-    bounds_min: [f32; 4],
-    bounds_max: [f32; 4],
-    model: u32,
-    g: f32,
-    _pad: [f32; 2],
+pub(crate) struct MediumParams {
+    pub(crate) sigma_t: [f32; 4],
+    pub(crate) sigma_s: [f32; 4],
+    pub(crate) bounds_min: [f32; 4],
+    pub(crate) bounds_max: [f32; 4],
+    pub(crate) model: u32,
+    pub(crate) g: f32,
+    pub(crate) _pad: [f32; 2],
 }
 
 /// The air for aerial perspective (see `beams.wgsl`'s `Air`).
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct AirParams {
-    sigma_t: [f32; 4],
-    rayleigh: [f32; 4],
-    mie: [f32; 4],
-    sun_dir: [f32; 4],
-    sun_e: [f32; 4],
-    ms: [f32; 4],
+pub(crate) struct AirParams {
+    pub(crate) sigma_t: [f32; 4],
+    pub(crate) rayleigh: [f32; 4],
+    pub(crate) mie: [f32; 4],
+    pub(crate) sun_dir: [f32; 4],
+    pub(crate) sun_e: [f32; 4],
+    pub(crate) ms: [f32; 4],
 }
 
 /// The air at the camera of an atmosphere scene with `aerial_perspective`, else all zero (off).
@@ -239,51 +239,51 @@ fn air_params(scene: &Scene) -> AirParams {
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct CameraUniform {
-    view_proj: [[f32; 4]; 4],
-    position: [f32; 4],
-    n_lights: u32,
-    surface_bias: f32,
-    normal_offset: f32,
-    ray_offset: f32,
-    forward: [f32; 4],
-    right: [f32; 4],
-    up: [f32; 4],
-    width: u32,
-    height: u32,
-    _pad: [u32; 2],
+pub(crate) struct CameraUniform {
+    pub(crate) view_proj: [[f32; 4]; 4],
+    pub(crate) position: [f32; 4],
+    pub(crate) n_lights: u32,
+    pub(crate) surface_bias: f32,
+    pub(crate) normal_offset: f32,
+    pub(crate) ray_offset: f32,
+    pub(crate) forward: [f32; 4],
+    pub(crate) right: [f32; 4],
+    pub(crate) up: [f32; 4],
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) _pad: [u32; 2],
 }
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    cam_position: [f32; 4],
-    cam_forward: [f32; 4],
-    cam_right: [f32; 4],
-    cam_up: [f32; 4],
-    background: [f32; 4],
-    width: u32,
-    height: u32,
-    n_planes: u32,
-    cap: u32,
-    z_near: f32,
-    z_far: f32,
-    epsilon: f32,
-    n_lights: u32,
-    u_max: f32,
-    v_max: f32,
-    nu: u32,
-    nv: u32,
-    stretch: f32,
-    v_floor: f32,
-    t_far: f32,
-    per_slab: u32,
-    lattice_m: u32,
-    lattice_n: u32,
-    show_sub_planes: u32,
-    sky_background: u32,
-    edge_rays: u32,
-    _pad_edge: [u32; 3],
+pub(crate) struct Params {
+    pub(crate) cam_position: [f32; 4],
+    pub(crate) cam_forward: [f32; 4],
+    pub(crate) cam_right: [f32; 4],
+    pub(crate) cam_up: [f32; 4],
+    pub(crate) background: [f32; 4],
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) n_planes: u32,
+    pub(crate) cap: u32,
+    pub(crate) z_near: f32,
+    pub(crate) z_far: f32,
+    pub(crate) epsilon: f32,
+    pub(crate) n_lights: u32,
+    pub(crate) u_max: f32,
+    pub(crate) v_max: f32,
+    pub(crate) nu: u32,
+    pub(crate) nv: u32,
+    pub(crate) stretch: f32,
+    pub(crate) v_floor: f32,
+    pub(crate) t_far: f32,
+    pub(crate) per_slab: u32,
+    pub(crate) lattice_m: u32,
+    pub(crate) lattice_n: u32,
+    pub(crate) show_sub_planes: u32,
+    pub(crate) sky_background: u32,
+    pub(crate) edge_rays: u32,
+    pub(crate) _pad_edge: [u32; 3],
 }
 
 /// What a camera sets in the uniforms (view.rs): the camera pass's projection and the rays'
@@ -408,6 +408,7 @@ pub struct Renderer<'g> {
     /// camera, and the two uniforms it sets (view.rs).
     view_inputs: ViewInputs,
     table_reach: f64,
+    table_v: f64,
     camera: Camera,
     cam_uniform: CameraUniform,
     params: Params,
@@ -661,7 +662,8 @@ impl<'g> Renderer<'g> {
         // Sized for the scene, so that cameras inside it reuse it (view.rs).
         let reach = crate::view::table_reach(cam, &view_inputs);
         let u_max = 1.5 * (reach + gs.diagonal());
-        let domain = QDomain::recommended(u_max, gs.diagonal().max(1e-3));
+        let table_v = crate::view::table_v_max(cam, &view_inputs);
+        let domain = QDomain::recommended(u_max, table_v);
         let table =
             GpuQTable::build(gpu, domain, &QMedium { sigma_t: m.sigma_t, sigma_s: m.sigma_s(), phase: m.phase });
 
@@ -1019,6 +1021,7 @@ impl<'g> Renderer<'g> {
             lattice_pass,
             view_inputs,
             table_reach: reach,
+            table_v,
             camera: *cam,
             cam_uniform,
             params,
@@ -1206,7 +1209,7 @@ impl<'g> Renderer<'g> {
             ));
         }
         let reach = crate::view::view_reach(cam, &self.view_inputs);
-        if reach > self.table_reach {
+        if reach > self.table_reach || crate::view::view_v_max(cam, &self.view_inputs) > self.table_v {
             return Err(format!(
                 "the view reaches {reach:.3} m from a light, past the {:.3} m the table was built for: build a new renderer",
                 self.table_reach

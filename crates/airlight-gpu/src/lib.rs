@@ -14,7 +14,13 @@
 //!   per-pixel scattering kernels of `dobashi2002` (the paper's method, `fused` and `planes`
 //!   pipelines, and ours, the lit-interval path), `dobashi2000`, `interleaved`, `raymarch` (the
 //!   modern peer) and `trivial` (the yardstick of the benchmarks).
-//! - [`quality`]: dobashi2002's presets (`interactive`, `high`, `exact`).
+//! - [`quality`]: dobashi2002's presets (`interactive`, `high`, `exact`); `adaptive`: the
+//!   presets' adaptive subset of the pixels (a lattice, interpolation where it is smooth, an
+//!   indirect dispatch for the rest).
+//! - `view`: what a camera changes (the depth range, the table's reach), so that
+//!   `beams::Renderer::set_camera` rewrites two uniforms and builds nothing; [`stats`]: counts of
+//!   the pipelines, tables and shadow faces built (what the tests of camera moves read).
+//! - `layout` (tests): every uploaded record against its WGSL struct's layout, by naga.
 //! - [`sky`]: the Earth's atmosphere from the ground and from space (planes and spheres).
 //! - [`display`]: an HDR image tone mapped into a window, canvas or offscreen target;
 //!   [`controls`]: what an interactive view edits in the scene.
@@ -28,6 +34,8 @@ pub mod controls;
 pub mod device;
 pub mod display;
 pub mod gpu_scene;
+#[cfg(test)]
+mod layout;
 pub mod occluders;
 pub mod passes;
 pub mod q_table;

@@ -9,17 +9,17 @@ use wgpu::util::DeviceExt;
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    sigma_t: [f32; 4],
-    sigma_s: [f32; 4],
-    u_max: f32,
-    v_max: f32,
-    nu: u32,
-    nv: u32,
-    model: u32,
-    g: f32,
-    stretch: f32,
-    v_floor: f32,
+pub(crate) struct Params {
+    pub(crate) sigma_t: [f32; 4],
+    pub(crate) sigma_s: [f32; 4],
+    pub(crate) u_max: f32,
+    pub(crate) v_max: f32,
+    pub(crate) nu: u32,
+    pub(crate) nv: u32,
+    pub(crate) model: u32,
+    pub(crate) g: f32,
+    pub(crate) stretch: f32,
+    pub(crate) v_floor: f32,
 }
 
 /// The WGSL model number of a phase function (see `q_table.wgsl`).

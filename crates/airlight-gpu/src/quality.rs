@@ -47,14 +47,14 @@ pub struct IntervalSettings {
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub(crate) struct IntervalParams {
-    samples_per_texel: f32,
-    edge_samples: f32,
-    outside_samples: f32,
-    cap: u32,
-    epsilon: f32,
-    coarse: u32,
-    tolerance: f32,
-    depth_tolerance: f32,
+    pub(crate) samples_per_texel: f32,
+    pub(crate) edge_samples: f32,
+    pub(crate) outside_samples: f32,
+    pub(crate) cap: u32,
+    pub(crate) epsilon: f32,
+    pub(crate) coarse: u32,
+    pub(crate) tolerance: f32,
+    pub(crate) depth_tolerance: f32,
 }
 
 impl IntervalSettings {

@@ -113,6 +113,24 @@ pub(crate) fn table_reach(cam: &Camera, v: &ViewInputs) -> f64 {
     inside.max(view_reach(cam, v))
 }
 
+/// The table's v axis: v, a light's distance from a ray's line, is at most the distance from the
+/// light of any point the ray integrates. Inside a bounded medium that is within the scene's
+/// extent (which holds the box and the lights); an unbounded medium's rays start at the camera,
+/// so v is at most the camera's distance from the light, within the extent's diagonal for a
+/// camera inside it. Sized for the scene and at least for `cam` (m).
+pub(crate) fn table_v_max(cam: &Camera, v: &ViewInputs) -> f64 {
+    v.diagonal().max(view_v_max(cam, v)).max(1e-3)
+}
+
+/// The largest v of `cam`'s view (m): 0 for a bounded medium (the extent's diagonal bounds it),
+/// else the farthest point or spot light's distance from the camera.
+pub(crate) fn view_v_max(cam: &Camera, v: &ViewInputs) -> f64 {
+    match v.bounds {
+        Some(_) => 0.0,
+        None => v.point_lights.iter().map(|&l| (cam.position - l).length()).fold(0.0, f64::max),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -148,7 +166,7 @@ mod tests {
                 let reach = view_reach(&cam, &v);
                 assert!(reach <= table_reach(&cam, &v));
                 let (_, _, t_far) = depth_range(&cam, &v);
-                let mut largest = 0.0f64;
+                let (mut largest, mut largest_v) = (0.0f64, 0.0f64);
                 let frame = cam.frame();
                 for i in 0..64 {
                     let d = cam.pixel_direction(&frame, i % 8, i / 8);
@@ -168,9 +186,13 @@ mod tests {
                         let light = v.point_lights[0];
                         let t_foot = (light - position).dot(d);
                         largest = largest.max((t - t_foot).abs());
+                        let line = (light - position - t_foot * d).length();
+                        largest_v = largest_v.max(line);
                     }
                 }
                 assert!(largest <= reach * (1.0 + 1e-12), "{largest} > {reach} at {position}");
+                let v_max = table_v_max(&cam, &v);
+                assert!(largest_v <= v_max * (1.0 + 1e-12), "v {largest_v} > {v_max} at {position}");
             }
         }
     }

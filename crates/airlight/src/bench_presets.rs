@@ -277,34 +277,46 @@ pub fn time_at_error(points: &[(f64, f64)], target: f64) -> Option<f64> {
     Some((t0.ln() + s * (t1.ln() - t0.ln())).exp())
 }
 
-/// Prints, for one scene's records, each ray marcher's time at 1 % energy-weighted error and
-/// the fastest lit-interval setting within it.
+/// Prints, for one scene's records, each ray marcher's time at 1 % error and the fastest
+/// lit-interval setting within it: in the energy-weighted metric, and in both (the larger of
+/// the energy-weighted error and the per-pixel relative RMSE), since a marcher that resolves a
+/// light's glow can meet the first while its shadows are wrong pixel by pixel.
 fn equal_error(records: &[&Record]) {
-    let sweep = |f: &dyn Fn(&Record) -> bool| -> Vec<(f64, f64)> {
-        records.iter().filter(|r| f(r)).filter_map(|r| Some((r.ms_median, r.energy?))).collect()
-    };
-    let uniform = time_at_error(&sweep(&|r| r.method == "raymarch" && !r.setting.contains("equiangular")), EQUAL_ERROR);
-    let equi = time_at_error(&sweep(&|r| r.method == "raymarch" && r.setting.contains("equiangular")), EQUAL_ERROR);
-    let ours = records
-        .iter()
-        .filter(|r| r.method == "dobashi2002" && r.energy.is_some_and(|e| e <= EQUAL_ERROR))
-        .min_by(|a, b| a.ms_median.total_cmp(&b.ms_median));
-    let show = |t: Option<f64>| t.map_or("not reached by the steps timed".to_string(), |t| format!("{t:.1} ms"));
     let scene = records.first().map_or("", |r| r.scene.as_str());
-    eprintln!("{scene}: at {:.0} % energy-weighted error", 100.0 * EQUAL_ERROR);
-    eprintln!("  raymarch, uniform steps: {}", show(uniform));
-    eprintln!("  raymarch, equiangular steps: {}", show(equi));
-    match ours {
-        Some(o) => {
-            let better = [uniform, equi].into_iter().flatten().fold(f64::INFINITY, f64::min);
-            let ratio = match better / o.ms_median {
-                r if !r.is_finite() => "the ray marchers do not reach it with the steps timed".to_string(),
-                r if r >= 1.0 => format!("{r:.1}x faster than the better ray marcher"),
-                r => format!("{:.1}x slower than the better ray marcher", 1.0 / r),
-            };
-            eprintln!("  dobashi2002 {}: {:.1} ms, {ratio}", o.setting, o.ms_median);
+    type Metric = fn(&Record) -> Option<f64>;
+    let metrics: [(&str, Metric); 2] = [
+        ("energy-weighted error", |r| r.energy),
+        ("error in both metrics", |r| Some(r.energy?.max(r.relative_rmse?))),
+    ];
+    for (label, error) in metrics {
+        let sweep = |equiangular: bool| -> Vec<(f64, f64)> {
+            records
+                .iter()
+                .filter(|r| r.method == "raymarch" && r.setting.contains("equiangular") == equiangular)
+                .filter_map(|r| Some((r.ms_median, error(r)?)))
+                .collect()
+        };
+        let (uniform, equi) = (time_at_error(&sweep(false), EQUAL_ERROR), time_at_error(&sweep(true), EQUAL_ERROR));
+        let ours = records
+            .iter()
+            .filter(|r| r.method == "dobashi2002" && error(r).is_some_and(|e| e <= EQUAL_ERROR))
+            .min_by(|a, b| a.ms_median.total_cmp(&b.ms_median));
+        let show = |t: Option<f64>| t.map_or("not reached by the steps timed".to_string(), |t| format!("{t:.1} ms"));
+        eprintln!("{scene}: at {:.0} % {label}", 100.0 * EQUAL_ERROR);
+        eprintln!("  raymarch, uniform steps: {}", show(uniform));
+        eprintln!("  raymarch, equiangular steps: {}", show(equi));
+        match ours {
+            Some(o) => {
+                let better = [uniform, equi].into_iter().flatten().fold(f64::INFINITY, f64::min);
+                let ratio = match better / o.ms_median {
+                    r if !r.is_finite() => "the ray marchers do not reach it with the steps timed".to_string(),
+                    r if r >= 1.0 => format!("{r:.1}x faster than the better ray marcher"),
+                    r => format!("{:.1}x slower than the better ray marcher", 1.0 / r),
+                };
+                eprintln!("  dobashi2002 {}: {:.1} ms, {ratio}", o.setting, o.ms_median);
+            }
+            None => eprintln!("  dobashi2002: no setting within it"),
         }
-        None => eprintln!("  dobashi2002: no setting within it"),
     }
 }
 

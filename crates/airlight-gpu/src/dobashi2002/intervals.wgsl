@@ -350,11 +350,13 @@ const GL_X = array<f32, 8>(0.0950125098, 0.2816035508, 0.4580167777, 0.617876244
 const GL_W = array<f32, 8>(0.1894506105, 0.1826034150, 0.1691565194, 0.1495959888, 0.1246289713, 0.0951585117, 0.0622535239, 0.0271524594);
 
 // Rays this close to a point or spot light (m) see the table's step at the foot of the
-// perpendicular (width ~v) narrower than a few of its u texels: there f_l is integrated
-// directly (near_f). The u axis u = A sinh(B y) has its finest spacing A B 2 / (nu - 1) at 0.
+// perpendicular (width ~v) narrower than 32 of its u texels: there f_l is integrated directly
+// (near_f). The u axis u = A sinh(B y) has its finest spacing A B 2 / (nu - 1) at 0. (8 texels
+// left stage's energy-weighted error at high at 2.4e-3 once the table was sized for the scene,
+// finer than before; 32 give 8.8e-4 for 5 % more lookups.)
 fn near_v() -> f32 {
     let a = params.u_max / sinh(params.stretch);
-    return 8.0 * a * params.stretch * 2.0 / f32(params.nu - 1u);
+    return 32.0 * a * params.stretch * 2.0 / f32(params.nu - 1u);
 }
 
 // The light at its source (ours): f_l over [t_a, t_b] for a ray passing the light at v, by
