@@ -89,9 +89,10 @@ pub(crate) fn depth_range(cam: &Camera, v: &ViewInputs) -> (f64, f64, f64) {
 /// the table's |u|: inside a bounded medium, its box's farthest corner; otherwise the camera's
 /// distance from the light plus `t_far`.
 pub(crate) fn view_reach(cam: &Camera, v: &ViewInputs) -> f64 {
+    let t_far = depth_range(cam, v).2;
     let far_from = |l: DVec3| match v.bounds {
         Some(b) => corners(b).map(|c| (c - l).length()).fold(0.0, f64::max),
-        None => (cam.position - l).length() + depth_range(cam, v).2,
+        None => (cam.position - l).length() + t_far,
     };
     v.point_lights.iter().map(|&l| far_from(l)).fold(0.0, f64::max)
 }
