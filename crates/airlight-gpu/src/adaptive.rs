@@ -69,14 +69,17 @@ impl AdaptivePasses {
         // Each entry point binds the same resources (`same_bindings` in the shader), so the one
         // list of entries fits each pipeline's derived layout.
         let pass = |label: &str, entry: &str| {
-            let pipeline = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
-                label: Some(label),
-                layout: None,
-                module,
-                entry_point: Some(entry),
-                compilation_options: options.clone(),
-                cache: None,
-            });
+            let pipeline = crate::stats::compute_pipeline(
+                d,
+                &wgpu::ComputePipelineDescriptor {
+                    label: Some(label),
+                    layout: None,
+                    module,
+                    entry_point: Some(entry),
+                    compilation_options: options.clone(),
+                    cache: None,
+                },
+            );
             let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some(label),
                 layout: &pipeline.get_bind_group_layout(0),
@@ -95,8 +98,8 @@ impl AdaptivePasses {
     pub(crate) fn encode(&self, enc: &mut wgpu::CommandEncoder, end: Option<wgpu::ComputePassTimestampWrites>) {
         enc.clear_buffer(&self.state, 0, Some(16));
         {
-            let mut pass =
-                enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("adaptive"), timestamp_writes: None });
+            let mut pass = enc
+                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("adaptive"), timestamp_writes: None });
             for ((pipeline, bind), groups) in [
                 (&self.coarse, (self.lattice.0.div_ceil(8), self.lattice.1.div_ceil(8))),
                 (&self.fill, (self.size.0.div_ceil(8), self.size.1.div_ceil(8))),

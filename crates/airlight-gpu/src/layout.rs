@@ -38,9 +38,8 @@ fn differences(name: &str, host: &Layout, shader: &Layout) -> Vec<String> {
     if host.0 != shader.0 {
         out.push(format!("{name}: {} bytes in Rust, {} in WGSL", host.0, shader.0));
     }
-    let named = |l: &Layout| -> HashMap<String, u32> {
-        l.1.iter().filter(|(n, _)| !n.starts_with('_')).cloned().collect()
-    };
+    let named =
+        |l: &Layout| -> HashMap<String, u32> { l.1.iter().filter(|(n, _)| !n.starts_with('_')).cloned().collect() };
     let (h, s) = (named(host), named(shader));
     for (field, offset) in &h {
         match s.get(field) {
@@ -82,7 +81,12 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
     let display = wgsl_layouts(include_str!("display.wgsl"));
 
     let pairs: Vec<(&str, &HashMap<String, Layout>, &str, Layout)> = vec![
-        ("beams", &beams, "MediumParams", host_layout!(MediumParams; sigma_t, sigma_s, bounds_min, bounds_max, model, g, _pad)),
+        (
+            "beams",
+            &beams,
+            "MediumParams",
+            host_layout!(MediumParams; sigma_t, sigma_s, bounds_min, bounds_max, model, g, _pad),
+        ),
         ("beams", &beams, "Air", host_layout!(AirParams; sigma_t, rayleigh, mie, sun_dir, sun_e, ms)),
         (
             "beams",
@@ -99,7 +103,12 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
             host_layout!(GpuLight; kind, first_face, map_offset, _pad0, map_size, cone, edge, position, forward, right,
                 up, power, map_center, map_extent),
         ),
-        ("beams", &beams, "Face", host_layout!(GpuFace; view_proj, origin, forward, kind, resolution, texel_angle, _pad)),
+        (
+            "beams",
+            &beams,
+            "Face",
+            host_layout!(GpuFace; view_proj, origin, forward, kind, resolution, texel_angle, _pad),
+        ),
         ("beams", &beams, "BvhNode", host_layout!(GpuNode; lo, entry, hi, exit, primitive, _pad)),
         ("beams", &beams, "Occluder", host_layout!(GpuOccluder; kind, _pad, a, e1, e2)),
         (
@@ -117,7 +126,12 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
                 right, up, width, height, _pad),
         ),
         ("surfaces", &surfaces, "Material", host_layout!(GpuMaterial; albedo, emission)),
-        ("q_table", &q_table, "Params", host_layout!(QParams; sigma_t, sigma_s, u_max, v_max, nu, nv, model, g, stretch, v_floor)),
+        (
+            "q_table",
+            &q_table,
+            "Params",
+            host_layout!(QParams; sigma_t, sigma_s, u_max, v_max, nu, nv, model, g, stretch, v_floor),
+        ),
         (
             "sky",
             &sky,

@@ -74,14 +74,17 @@ impl GpuQTable {
             label: Some("q_table.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
-        let pipeline = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
-            label: Some("q table build"),
-            layout: None,
-            module: &module,
-            entry_point: Some("build"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let pipeline = crate::stats::compute_pipeline(
+            d,
+            &wgpu::ComputePipelineDescriptor {
+                label: Some("q table build"),
+                layout: None,
+                module: &module,
+                entry_point: Some("build"),
+                compilation_options: Default::default(),
+                cache: None,
+            },
+        );
         let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("q table bindings"),
             layout: &pipeline.get_bind_group_layout(0),

@@ -203,14 +203,17 @@ impl<'g> SkyRenderer<'g> {
         });
         // The table, once.
         {
-            let build = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
-                label: Some("column table"),
-                layout: None,
-                module: &module,
-                entry_point: Some("build_columns"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
+            let build = crate::stats::compute_pipeline(
+                d,
+                &wgpu::ComputePipelineDescriptor {
+                    label: Some("column table"),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("build_columns"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                },
+            );
             let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("column table"),
                 layout: &build.get_bind_group_layout(0),
@@ -233,14 +236,17 @@ impl<'g> SkyRenderer<'g> {
         }
         let pass = match pipeline {
             SkyPipeline::Fused => {
-                let p = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
-                    label: Some("sky fused"),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some("sky_fused"),
-                    compilation_options: Default::default(),
-                    cache: None,
-                });
+                let p = crate::stats::compute_pipeline(
+                    d,
+                    &wgpu::ComputePipelineDescriptor {
+                        label: Some("sky fused"),
+                        layout: None,
+                        module: &module,
+                        entry_point: Some("sky_fused"),
+                        compilation_options: Default::default(),
+                        cache: None,
+                    },
+                );
                 let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("sky fused"),
                     layout: &p.get_bind_group_layout(0),

@@ -146,14 +146,7 @@ mod tests {
     }
 
     fn camera(position: DVec3) -> Camera {
-        Camera {
-            position,
-            look_at: DVec3::ZERO,
-            up: DVec3::Y,
-            fov_y_deg: 50.0,
-            width: 8,
-            height: 8,
-        }
+        Camera { position, look_at: DVec3::ZERO, up: DVec3::Y, fov_y_deg: 50.0, width: 8, height: 8 }
     }
 
     /// Brute force: the largest |u| over points along rays of the view, u measured from the
