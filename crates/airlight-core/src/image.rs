@@ -28,7 +28,48 @@ impl HdrImage {
 
     /// Writes float32 RGB OpenEXR, atomically.
     pub fn write_exr(&self, path: &Path) -> std::io::Result<()> {
-        atomic_write(path, |tmp| {
+        atomic_write(path, |tmp| self.encode_exr(tmp))
+    }
+
+    /// Writes the EXR at `exr` and the PNG display copy at `png` as a pair: both are written to
+    /// temporary files and renamed into place only when both were written, so a failure leaves
+    /// neither (and no temporary file). An image with a non-finite pixel is refused before
+    /// anything is written.
+    pub fn write_pair(&self, exr: &Path, png: &Path, ev: f64, tonemap: ToneMap) -> std::io::Result<()> {
+        if let Some(i) = self.pixels.iter().position(|p| !p.is_finite()) {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!(
+                    "pixel ({}, {}) is not a finite number ({:?}); nothing was written",
+                    i % self.width,
+                    i / self.width,
+                    self.pixels[i].to_array()
+                ),
+            ));
+        }
+        let (exr_tmp, png_tmp) = (temporary_path(exr), temporary_path(png));
+        let result = self
+            .encode_exr(&exr_tmp)
+            .map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", exr.display())))
+            .and_then(|_| {
+                self.encode_png(&png_tmp, ev, tonemap)
+                    .map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", png.display())))
+            })
+            .and_then(|_| std::fs::rename(&exr_tmp, exr))
+            .and_then(|_| {
+                std::fs::rename(&png_tmp, png).inspect_err(|_| {
+                    let _ = std::fs::remove_file(exr);
+                })
+            });
+        if result.is_err() {
+            let _ = std::fs::remove_file(&exr_tmp);
+            let _ = std::fs::remove_file(&png_tmp);
+        }
+        result
+    }
+
+    fn encode_exr(&self, tmp: &Path) -> std::io::Result<()> {
+        {
             use exr::prelude::*;
             // Lossless ZIP compression of float32 RGB: exact values, about half the size.
             let channels = SpecificChannels::rgb(|pos: Vec2<usize>| {
@@ -42,7 +83,7 @@ impl HdrImage {
                 channels,
             );
             Image::from_layer(layer).write().to_file(tmp).map_err(std::io::Error::other)
-        })
+        }
     }
 
     /// Reads the first RGB(A) layer of an OpenEXR file.
@@ -72,14 +113,16 @@ impl HdrImage {
 
     /// Writes the PNG display copy, atomically.
     pub fn write_png(&self, path: &Path, ev: f64, tonemap: ToneMap) -> std::io::Result<()> {
+        atomic_write(path, |tmp| self.encode_png(tmp, ev, tonemap))
+    }
+
+    fn encode_png(&self, tmp: &Path, ev: f64, tonemap: ToneMap) -> std::io::Result<()> {
         let img = self.to_display(ev, tonemap);
-        atomic_write(path, |tmp| {
-            let file = std::fs::File::create(tmp)?;
-            let mut w = std::io::BufWriter::new(file);
-            img.write_to(&mut w, image::ImageFormat::Png).map_err(std::io::Error::other)?;
-            use std::io::Write;
-            w.flush()
-        })
+        let file = std::fs::File::create(tmp)?;
+        let mut w = std::io::BufWriter::new(file);
+        img.write_to(&mut w, image::ImageFormat::Png).map_err(std::io::Error::other)?;
+        use std::io::Write;
+        w.flush()
     }
 }
 

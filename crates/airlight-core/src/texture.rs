@@ -32,15 +32,28 @@ impl Texture {
     /// Reads a PNG (any bit depth or colour type the `image` crate reads) as linear RGB.
     /// `field` names the scene field that refers to it, for the error message.
     pub fn load_png(path: &Path, field: &str) -> Result<Texture, InputError> {
-        let bytes =
-            std::fs::read(path).map_err(|e| InputError::new(path, field, format!("cannot read light map: {e}")))?;
+        let bytes = crate::limits::read_regular_file(path)
+            .map_err(|e| InputError::new(path, field, format!("cannot read light map: {e}")))?;
         Texture::from_png(path, field, &bytes)
     }
 
     /// Decodes the PNG `bytes` (read from `path`, named in errors) as linear RGB.
     pub fn from_png(path: &Path, field: &str, bytes: &[u8]) -> Result<Texture, InputError> {
-        let img = image::load_from_memory_with_format(bytes, image::ImageFormat::Png)
-            .map_err(|e| InputError::new(path, field, format!("not a readable PNG: {e}")))?;
+        use crate::limits::{past, MAX_LIGHT_MAP_PIXELS};
+        let unreadable = |e: image::ImageError| InputError::new(path, field, format!("not a readable PNG: {e}"));
+        let reader = || image::ImageReader::with_format(std::io::Cursor::new(bytes), image::ImageFormat::Png);
+        // The declared size first: a small file may declare a huge image.
+        let (w, h) = reader().into_dimensions().map_err(unreadable)?;
+        let pixels = w as u64 * h as u64;
+        if pixels > MAX_LIGHT_MAP_PIXELS {
+            let size = format!("{w}x{h} ({pixels} pixels)");
+            return Err(InputError::new(
+                path,
+                field,
+                past("the light map", size, format!("{MAX_LIGHT_MAP_PIXELS} pixels")),
+            ));
+        }
+        let img = reader().decode().map_err(unreadable)?;
         let rgb = img.to_rgb32f();
         let (width, height) = (rgb.width() as usize, rgb.height() as usize);
         if width == 0 || height == 0 {

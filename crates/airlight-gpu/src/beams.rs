@@ -30,10 +30,11 @@ use crate::occluders::Occluders;
 use crate::q_table::{phase_model, GpuQTable};
 use crate::readback::read_buffer;
 use crate::shadow_maps::ShadowMaps;
-use crate::Gpu;
 use crate::view::ViewInputs;
+use crate::Gpu;
 use airlight_core::camera::Camera;
 use airlight_core::image::HdrImage;
+use airlight_core::method::Method;
 use airlight_core::scene::Scene;
 use airlight_core::tables::q_table::{QDomain, QMedium, U_STRETCH, V_FLOOR};
 use airlight_core::Rgb;
@@ -66,29 +67,34 @@ pub enum Kernel {
 }
 
 impl Kernel {
-    pub fn name(&self) -> &'static str {
-        match self {
-            Kernel::Dobashi2002 => "dobashi2002",
-            Kernel::Dobashi2002Planes => "dobashi2002-planes",
-            Kernel::Raymarch { .. } => "raymarch",
-            Kernel::Dobashi2000 { .. } => "dobashi2000",
-            Kernel::Interleaved { .. } => "interleaved",
-            Kernel::Trivial => "trivial",
-        }
+    /// The method the kernel draws (None for the trivial yardstick).
+    pub fn method(&self) -> Option<Method> {
+        Some(match self {
+            Kernel::Dobashi2002 => Method::Dobashi2002,
+            Kernel::Dobashi2002Planes => Method::Dobashi2002Planes,
+            Kernel::Raymarch { .. } => Method::Raymarch,
+            Kernel::Dobashi2000 { .. } => Method::Dobashi2000,
+            Kernel::Interleaved { .. } => Method::Interleaved,
+            Kernel::Trivial => return None,
+        })
     }
 
-    /// The kernel of a method name, at the settings of the paper's comparison (dobashi2000: 40
+    /// The method's name, or "trivial".
+    pub fn name(&self) -> &'static str {
+        self.method().map_or("trivial", Method::name)
+    }
+
+    /// The kernel of a GPU method, at the settings of the paper's comparison (dobashi2000: 40
     /// planes, 60 x 90 lattice; interleaved: 160 planes, 10 x 15 lattice, 4 x 4 pattern), raymarch
-    /// with `steps` unjittered steps. None for a name that is not a GPU method.
-    pub fn from_name(name: &str, steps: u32) -> Option<Kernel> {
-        Some(match name {
-            "dobashi2002" => Kernel::Dobashi2002,
-            "dobashi2002-planes" => Kernel::Dobashi2002Planes,
-            "dobashi2000" => Kernel::Dobashi2000 { planes: 40, lattice: [60, 90], eight_bit: false },
-            "interleaved" => Kernel::Interleaved { planes: 160, k: 4, lattice: [10, 15] },
-            "raymarch" => Kernel::Raymarch { steps, jitter: false, equiangular: false },
-            "trivial" => Kernel::Trivial,
-            _ => return None,
+    /// with `steps` unjittered steps. None for the CPU reference.
+    pub fn of(method: Method, steps: u32) -> Option<Kernel> {
+        Some(match method {
+            Method::Dobashi2002 => Kernel::Dobashi2002,
+            Method::Dobashi2002Planes => Kernel::Dobashi2002Planes,
+            Method::Dobashi2000 => Kernel::Dobashi2000 { planes: 40, lattice: [60, 90], eight_bit: false },
+            Method::Interleaved => Kernel::Interleaved { planes: 160, k: 4, lattice: [10, 15] },
+            Method::Raymarch => Kernel::Raymarch { steps, jitter: false, equiangular: false },
+            Method::Reference => return None,
         })
     }
 
@@ -307,8 +313,12 @@ fn view_fields(cam: &Camera, v: &ViewInputs) -> ViewFields {
     let tan = cam.tan_half_fov();
     let diagonal = v.diagonal();
     let near = 1e-4 * diagonal.max(1e-3);
-    let proj =
-        Mat4::perspective_rh(cam.fov_y_deg.to_radians() as f32, aspect as f32, near as f32, (t_far * 2.0 + diagonal) as f32);
+    let proj = Mat4::perspective_rh(
+        cam.fov_y_deg.to_radians() as f32,
+        aspect as f32,
+        near as f32,
+        (t_far * 2.0 + diagonal) as f32,
+    );
     let view = Mat4::look_at_rh(cam.position.as_vec3(), cam.look_at.as_vec3(), cam.up.as_vec3());
     ViewFields {
         view_proj: (proj * view).to_cols_array_2d(),
@@ -579,42 +589,45 @@ impl<'g> Renderer<'g> {
             wgpu::VertexAttribute { offset: 64, ..attrs[5] },
             wgpu::VertexAttribute { offset: 28, ..attrs[6] },
         ];
-        let surf_pipeline = crate::stats::render_pipeline(d, &wgpu::RenderPipelineDescriptor {
-            label: Some("camera pass"),
-            layout: None,
-            vertex: wgpu::VertexState {
-                module: &surf_module,
-                entry_point: Some("vs"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<crate::gpu_scene::Vertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &attributes,
-                })],
+        let surf_pipeline = crate::stats::render_pipeline(
+            d,
+            &wgpu::RenderPipelineDescriptor {
+                label: Some("camera pass"),
+                layout: None,
+                vertex: wgpu::VertexState {
+                    module: &surf_module,
+                    entry_point: Some("vs"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<crate::gpu_scene::Vertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &attributes,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+                depth_stencil: Some(crate::shadow_maps::nearest_first()),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &surf_module,
+                    entry_point: Some("fs"),
+                    compilation_options: Default::default(),
+                    targets: &[
+                        Some(wgpu::ColorTargetState {
+                            format: wgpu::TextureFormat::Rgba32Float,
+                            blend: None,
+                            write_mask: wgpu::ColorWrites::ALL,
+                        }),
+                        Some(wgpu::ColorTargetState {
+                            format: wgpu::TextureFormat::R32Float,
+                            blend: None,
+                            write_mask: wgpu::ColorWrites::ALL,
+                        }),
+                    ],
+                }),
+                multiview_mask: None,
+                cache: None,
             },
-            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-            depth_stencil: Some(crate::shadow_maps::nearest_first()),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &surf_module,
-                entry_point: Some("fs"),
-                compilation_options: Default::default(),
-                targets: &[
-                    Some(wgpu::ColorTargetState {
-                        format: wgpu::TextureFormat::Rgba32Float,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    }),
-                    Some(wgpu::ColorTargetState {
-                        format: wgpu::TextureFormat::R32Float,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    }),
-                ],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        );
         // What both camera passes bind; the traced one adds the materials and its two targets.
         let camera_entries = [
             wgpu::BindGroupEntry { binding: 0, resource: cam_buffer.as_entire_binding() },
@@ -632,14 +645,17 @@ impl<'g> Renderer<'g> {
             entries: &camera_entries,
         });
         let trace_pass = traced.then(|| {
-            let pipeline = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
-                label: Some("camera rays"),
-                layout: None,
-                module: &surf_module,
-                entry_point: Some("trace"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
+            let pipeline = crate::stats::compute_pipeline(
+                d,
+                &wgpu::ComputePipelineDescriptor {
+                    label: Some("camera rays"),
+                    layout: None,
+                    module: &surf_module,
+                    entry_point: Some("trace"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                },
+            );
             let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("camera rays"),
                 layout: &pipeline.get_bind_group_layout(0),
@@ -826,14 +842,17 @@ impl<'g> Renderer<'g> {
             shared.push(wgpu::BindGroupEntry { binding: 18, resource: occluders.primitives.as_entire_binding() });
         }
         let lattice_pass = lattice_on.then(|| {
-            let p = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
-                label: Some("dobashi2002 lattice"),
-                layout: None,
-                module: &module,
-                entry_point: Some("lattice_pass"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
+            let p = crate::stats::compute_pipeline(
+                d,
+                &wgpu::ComputePipelineDescriptor {
+                    label: Some("dobashi2002 lattice"),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("lattice_pass"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                },
+            );
             let entries: Vec<wgpu::BindGroupEntry> =
                 shared.iter().filter(|e| [0, 1, 2, 5, 12].contains(&e.binding)).cloned().collect();
             let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -844,14 +863,17 @@ impl<'g> Renderer<'g> {
             (p, bg, (lattice_vertices as u32).div_ceil(64))
         });
         let slab_rule = (is_2002 && s.per_slab).then(|| {
-            let p = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
-                label: Some("per-slab sub-plane rule"),
-                layout: None,
-                module: &module,
-                entry_point: Some("slab_rule"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
+            let p = crate::stats::compute_pipeline(
+                d,
+                &wgpu::ComputePipelineDescriptor {
+                    label: Some("per-slab sub-plane rule"),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("slab_rule"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                },
+            );
             let entries: Vec<wgpu::BindGroupEntry> =
                 shared.iter().filter(|e| [0, 1, 2, 5, 7, 8, 11, 15, 16].contains(&e.binding)).cloned().collect();
             let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -899,14 +921,17 @@ impl<'g> Renderer<'g> {
                 layout: &layout,
                 entries: &entries.iter().filter(|e| e.binding != 14).cloned().collect::<Vec<_>>(),
             });
-            let prepass = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
-                label: Some("dobashi2002 planes pre-pass"),
-                layout: None,
-                module: &module,
-                entry_point: Some("plane_prepass"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
+            let prepass = crate::stats::compute_pipeline(
+                d,
+                &wgpu::ComputePipelineDescriptor {
+                    label: Some("dobashi2002 planes pre-pass"),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("plane_prepass"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                },
+            );
             let prepass_bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("dobashi2002 planes pre-pass"),
                 layout: &prepass.get_bind_group_layout(0),
@@ -926,24 +951,37 @@ impl<'g> Renderer<'g> {
                     resource: interval_params.as_ref().expect("the lit-interval knobs").as_entire_binding(),
                 });
                 entries.retain(|e| INTERVAL_BINDINGS.contains(&e.binding));
-                Scatter::Adaptive(crate::adaptive::AdaptivePasses::new(d, &module, &entries, &constants, (w, h), coarse))
+                Scatter::Adaptive(crate::adaptive::AdaptivePasses::new(
+                    d,
+                    &module,
+                    &entries,
+                    &constants,
+                    (w, h),
+                    coarse,
+                ))
             } else {
-                let marched = [("EQUIANGULAR", if matches!(kernel, Kernel::Raymarch { equiangular: true, .. }) { 1.0 } else { 0.0 })];
-                let pipeline = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
-                    label: Some(kernel.name()),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some(if intervals.is_some() { "render_intervals" } else { "render" }),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: match kernel {
-                            _ if intervals.is_some() => &constants,
-                            Kernel::Raymarch { .. } => &marched,
-                            _ => &[],
+                let marched = [(
+                    "EQUIANGULAR",
+                    if matches!(kernel, Kernel::Raymarch { equiangular: true, .. }) { 1.0 } else { 0.0 },
+                )];
+                let pipeline = crate::stats::compute_pipeline(
+                    d,
+                    &wgpu::ComputePipelineDescriptor {
+                        label: Some(kernel.name()),
+                        layout: None,
+                        module: &module,
+                        entry_point: Some(if intervals.is_some() { "render_intervals" } else { "render" }),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: match kernel {
+                                _ if intervals.is_some() => &constants,
+                                Kernel::Raymarch { .. } => &marched,
+                                _ => &[],
+                            },
+                            ..Default::default()
                         },
-                        ..Default::default()
+                        cache: None,
                     },
-                    cache: None,
-                });
+                );
                 let side = matches!(kernel, Kernel::Dobashi2000 { .. } | Kernel::Interleaved { .. }).then(|| {
                     d.create_buffer(&wgpu::BufferDescriptor {
                         label: Some("in-scattered light"),
@@ -975,14 +1013,17 @@ impl<'g> Renderer<'g> {
                     entries: &entries,
                 });
                 let resolve = side.map(|b| {
-                    let p = crate::stats::compute_pipeline(d, &wgpu::ComputePipelineDescriptor {
-                        label: Some("interleaving filter"),
-                        layout: None,
-                        module: &module,
-                        entry_point: Some("resolve"),
-                        compilation_options: Default::default(),
-                        cache: None,
-                    });
+                    let p = crate::stats::compute_pipeline(
+                        d,
+                        &wgpu::ComputePipelineDescriptor {
+                            label: Some("interleaving filter"),
+                            layout: None,
+                            module: &module,
+                            entry_point: Some("resolve"),
+                            compilation_options: Default::default(),
+                            cache: None,
+                        },
+                    );
                     let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
                         label: Some("interleaving filter"),
                         layout: &p.get_bind_group_layout(0),

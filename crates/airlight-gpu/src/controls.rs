@@ -4,6 +4,7 @@
 //! a derived value, such as the sun's light in a sun-shaft scene, follows), and "save" writes
 //! exactly that text.
 
+use airlight_core::method::Method;
 use glam::DVec3;
 use std::path::Path;
 use toml::{Table, Value};
@@ -11,7 +12,7 @@ use toml::{Table, Value};
 /// The editable state.
 #[derive(Clone, PartialEq)]
 pub struct Controls {
-    pub method: String,
+    pub method: Method,
     /// dobashi2002's preset (the viewer's and the page's default: interactive).
     pub quality: crate::quality::Quality,
     pub planes: u32,
@@ -80,7 +81,7 @@ impl Controls {
 
     /// The controls of a scene file's table, with the method's knobs as given (`planes`: None
     /// for the method's default).
-    pub fn new(table: &Table, method: &str, knobs: Knobs, scale: f64) -> Controls {
+    pub fn new(table: &Table, method: Method, knobs: Knobs, scale: f64) -> Controls {
         let cam = table.get("camera").and_then(Value::as_table);
         let position = cam.and_then(|c| vec3(c.get("position"))).unwrap_or(DVec3::ZERO);
         let look_at = cam.and_then(|c| vec3(c.get("look_at"))).unwrap_or(DVec3::NEG_Z);
@@ -104,7 +105,7 @@ impl Controls {
             _ => crate::beams::Settings::default().planes,
         };
         Controls {
-            method: method.to_string(),
+            method,
             quality: knobs.quality,
             planes: knobs.planes.unwrap_or(default_planes),
             epsilon: knobs.epsilon,
@@ -145,7 +146,7 @@ impl Controls {
         let render = t.entry("render").or_insert(Value::Table(Table::new()));
         if let Some(r) = render.as_table_mut() {
             r.insert("exposure".into(), Value::Float(self.exposure));
-            r.insert("method".into(), Value::String(self.method.clone()));
+            r.insert("method".into(), Value::String(self.method.name().into()));
         }
         if let Some(m) = t.get_mut("medium").and_then(Value::as_table_mut) {
             if let Some(s) = vec3(m.get("sigma_t")) {
@@ -258,7 +259,7 @@ mod tests {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
         let text = std::fs::read_to_string(dir.join("stage.toml")).unwrap();
         let table: Table = toml::from_str(&text).unwrap();
-        let mut c = Controls::new(&table, "dobashi2002", Knobs::default(), 0.5);
+        let mut c = Controls::new(&table, Method::Dobashi2002, Knobs::default(), 0.5);
         // The camera as read gives back the same look-at point.
         let scene = airlight_core::scene::load(&dir.join("stage.toml")).unwrap();
         let look = c.position + c.forward() * c.distance;
@@ -278,7 +279,7 @@ mod tests {
             .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!((s.camera.width, s.camera.height), (150, 225));
         assert!((s.camera.position - scene.camera.position - DVec3::X).length() < 1e-12);
-        assert_eq!(s.render.method, "dobashi2002");
+        assert_eq!(s.render.method, Method::Dobashi2002);
         match (&s.lights[0], &scene.lights[0]) {
             (
                 airlight_core::light::Light::Spot { intensity: a, position: p, .. },

@@ -22,6 +22,8 @@
 //!   the pipelines, tables and shadow faces built (what the tests of camera moves read).
 //! - `layout` (tests): every uploaded record against its WGSL struct's layout, by naga.
 //! - [`sky`]: the Earth's atmosphere from the ground and from space (planes and spheres).
+//! - [`frame`]: which renderers draw a scene (beams, sky, or the sky then the beams), the one
+//!   dispatcher of the command line, the benchmarks, the viewer and the page.
 //! - [`display`]: an HDR image tone mapped into a window, canvas or offscreen target;
 //!   [`controls`]: what an interactive view edits in the scene.
 //!
@@ -33,6 +35,7 @@ pub mod beams;
 pub mod controls;
 pub mod device;
 pub mod display;
+pub mod frame;
 pub mod gpu_scene;
 #[cfg(test)]
 mod layout;

@@ -20,11 +20,13 @@
 
 #![cfg(target_arch = "wasm32")]
 
+use airlight_core::method::Method;
 use airlight_core::scene::{parse_with, AssetSource, Scene};
-use airlight_gpu::beams::{Kernel, Renderer, Settings};
+use airlight_gpu::beams::{Kernel, Settings};
 use airlight_gpu::controls::{Controls, Knobs};
 use airlight_gpu::display::{DisplayPass, DisplayUniform};
-use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings};
+use airlight_gpu::frame::Frame;
+use airlight_gpu::sky::SkySettings;
 use airlight_gpu::Gpu;
 use std::path::Path;
 use wasm_bindgen::prelude::*;
@@ -72,54 +74,21 @@ pub fn scene_names() -> Vec<String> {
     SCENES.iter().map(|(n, _)| n.to_string()).collect()
 }
 
-/// What draws a scene: the beams (with the sky behind them for sun shafts) or the sky alone.
-enum Prepared {
-    Beams(Option<SkyRenderer<'static>>, Renderer<'static>),
-    Sky(SkyRenderer<'static>),
-}
+/// The methods the page offers.
+const PAGE_METHODS: [Method; 2] = [Method::Dobashi2002, Method::Raymarch];
 
-impl Prepared {
-    /// Prepares `method` (`dobashi2002` or `raymarch`) for `scene`.
-    fn new(gpu: &'static Gpu, scene: &Scene, method: &str, k: Knobs) -> Result<Prepared, String> {
-        if scene.atmosphere.is_some() && scene.lights.is_empty() {
-            if method != "dobashi2002" {
-                return Err(format!("{method} does not render skies; dobashi2002 does"));
-            }
-            let d = SkySettings::default();
-            let s = SkySettings { planes: k.planes.unwrap_or(d.planes), spheres: k.planes.unwrap_or(d.spheres), ..d };
-            return SkyRenderer::new(gpu, scene, &s, SkyPipeline::Fused).map(Prepared::Sky);
-        }
-        let kernel = match method {
-            "dobashi2002" => Kernel::Dobashi2002,
-            "raymarch" => Kernel::Raymarch { steps: k.steps, jitter: false, equiangular: false },
-            other => return Err(format!("{other} is not offered on the web page (dobashi2002, raymarch)")),
-        };
-        kernel.check(gpu)?;
-        // The preset's settings; the sub-plane knobs are those of the exact path.
-        let d = k.quality.settings();
-        let s = Settings { planes: k.planes.unwrap_or(d.planes), epsilon: k.epsilon, per_slab: k.per_slab, ..d };
-        let (sky, beams) = Renderer::under_sky(gpu, scene, &s, kernel);
-        Ok(Prepared::Beams(sky, beams))
+/// Prepares `method` for `scene` at the page's knobs: the frame of the command line, with the
+/// preset's settings (the sub-plane knobs are those of the exact path).
+fn prepare(gpu: &'static Gpu, scene: &Scene, method: Method, k: Knobs) -> Result<Frame<'static>, String> {
+    if !PAGE_METHODS.contains(&method) {
+        return Err(format!("{method} is not offered on the web page (dobashi2002, raymarch)"));
     }
-
-    fn submit(&self) {
-        match self {
-            Prepared::Beams(sky, beams) => {
-                if let Some(sky) = sky {
-                    sky.submit();
-                }
-                beams.frame();
-            }
-            Prepared::Sky(sky) => sky.submit(),
-        }
-    }
-
-    fn image_buffer(&self) -> (&wgpu::Buffer, u32) {
-        match self {
-            Prepared::Beams(_, r) => (r.image_buffer(), r.row_stride()),
-            Prepared::Sky(r) => (r.image_buffer(), r.row_stride()),
-        }
-    }
+    let kernel = Kernel::of(method, k.steps).expect("a GPU method");
+    let d = k.quality.settings();
+    let s = Settings { planes: k.planes.unwrap_or(d.planes), epsilon: k.epsilon, per_slab: k.per_slab, ..d };
+    let sky = SkySettings::default();
+    let sky = SkySettings { planes: k.planes.unwrap_or(sky.planes), spheres: k.planes.unwrap_or(sky.spheres), ..sky };
+    Frame::new(gpu, scene, &s, kernel, &sky)
 }
 
 /// The page's renderer: a GPU, the canvas's surface, the scene and its controls.
@@ -133,7 +102,7 @@ pub struct App {
     base: toml::Table,
     scene_size: (u32, u32),
     controls: Controls,
-    prepared: Option<(Controls, Prepared, (u32, u32))>,
+    prepared: Option<(Controls, Frame<'static>, (u32, u32))>,
     /// The size the canvas's surface is configured for ((0, 0) before the first frame).
     configured: (u32, u32),
     status: String,
@@ -160,7 +129,7 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<App, JsValue> {
         scene: String::new(),
         base: toml::Table::new(),
         scene_size: (0, 0),
-        controls: Controls::new(&toml::Table::new(), "dobashi2002", Knobs::default(), 1.0),
+        controls: Controls::new(&toml::Table::new(), Method::Dobashi2002, Knobs::default(), 1.0),
         prepared: None,
         configured: (0, 0),
         status: String::new(),
@@ -191,7 +160,7 @@ impl App {
         let base: toml::Table = toml::from_str(text).map_err(|e| JsValue::from_str(&e.to_string()))?;
         let scene = self.parse(name, text).map_err(|e| JsValue::from_str(&e))?;
         self.scene_size = (scene.camera.width, scene.camera.height);
-        let method = if scene.render.method == "reference" { "dobashi2002" } else { &scene.render.method };
+        let method = scene.render.method.on_gpu_or_default();
         self.controls = Controls::new(&base, method, Knobs::default(), 1.0);
         self.base = base;
         self.scene = name.to_string();
@@ -199,9 +168,15 @@ impl App {
         Ok(())
     }
 
-    /// The method (`dobashi2002` or `raymarch`).
-    pub fn set_method(&mut self, method: &str) {
-        self.controls.method = method.to_string();
+    /// The method (`dobashi2002` or `raymarch`); an error naming them for any other.
+    pub fn set_method(&mut self, method: &str) -> Result<(), JsValue> {
+        match method.parse::<Method>() {
+            Ok(m) if PAGE_METHODS.contains(&m) => {
+                self.controls.method = m;
+                Ok(())
+            }
+            _ => Err(JsValue::from_str(&format!("unknown method \"{method}\"; the page offers dobashi2002, raymarch"))),
+        }
     }
 
     /// dobashi2002's preset: `interactive` (the page's default), `high` or `exact` (the paper's
@@ -271,7 +246,7 @@ impl App {
 
     /// The method in use.
     pub fn method(&self) -> String {
-        self.controls.method.clone()
+        self.controls.method.name().into()
     }
 
     /// Orbits the camera about the point it looks at by (dx, dy) radians (a mouse drag, y up).
@@ -316,12 +291,10 @@ impl App {
     pub fn draw(&mut self, canvas: &web_sys::HtmlCanvasElement) -> Result<Vec<u32>, JsValue> {
         // A camera move rewrites the beams' view uniforms; nothing is built.
         if self.prepared.as_ref().is_some_and(|p| p.0 != self.controls && p.0.same_but_camera(&self.controls)) {
-            let moved = self.parse(&self.scene, &self.scene_text()).ok().and_then(|scene| {
-                match &mut self.prepared.as_mut()?.1 {
-                    Prepared::Beams(None, r) => r.set_camera(&scene.camera).ok(),
-                    _ => None,
-                }
-            });
+            let moved = self
+                .parse(&self.scene, &self.scene_text())
+                .ok()
+                .and_then(|scene| self.prepared.as_mut()?.1.set_camera(&scene.camera).ok());
             if moved.is_some() {
                 self.moves += 1;
                 self.prepared.as_mut().expect("checked").0 = self.controls.clone();
@@ -334,7 +307,7 @@ impl App {
                 .parse(&self.scene, &text)
                 .and_then(|scene| {
                     let size = (scene.camera.width, scene.camera.height);
-                    Prepared::new(self.gpu, &scene, &self.controls.method, self.controls.knobs()).map(|p| (p, size))
+                    prepare(self.gpu, &scene, self.controls.method, self.controls.knobs()).map(|p| (p, size))
                 })
                 .map_err(|e| {
                     self.status = e.clone();

@@ -87,8 +87,8 @@ pub enum BenchWhat {
         width: u32,
         #[arg(long, default_value_t = 720)]
         height: u32,
-        #[arg(long, default_value = "dobashi2002")]
-        method: String,
+        #[arg(long, default_value = "dobashi2002", value_parser = crate::gpu_args::parse_method)]
+        method: airlight_core::method::Method,
         /// Timed frames per scene (after one warm-up frame).
         #[arg(long, default_value_t = 3)]
         frames: usize,
@@ -165,7 +165,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
             sky(scene, reference, planes, frames, json, plot)
         }
         BenchWhat::Frames { scenes, width, height, method, frames } => {
-            frame_times(scenes, width, height, &method, frames)
+            frame_times(scenes, width, height, method, frames)
         }
         BenchWhat::Presets {
             scenes,
@@ -180,21 +180,19 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
             frames,
             no_errors,
             json,
-        } => {
-            crate::bench_presets::run(crate::bench_presets::Plan {
-                scenes,
-                references,
-                size: width.zip(height),
-                qualities,
-                steps,
-                every_pixel,
-                plot,
-                warmup,
-                frames,
-                errors: !no_errors,
-                json,
-            })
-        }
+        } => crate::bench_presets::run(crate::bench_presets::Plan {
+            scenes,
+            references,
+            size: width.zip(height),
+            qualities,
+            steps,
+            every_pixel,
+            plot,
+            warmup,
+            frames,
+            errors: !no_errors,
+            json,
+        }),
         BenchWhat::Beams { scene, reference, planes, steps, epsilons, epsilon_planes, frames, json, plot } => {
             beams(scene, reference, Sweep { planes, steps, epsilons, epsilon_planes }, frames, json, plot)
         }
@@ -272,12 +270,9 @@ fn beams(
             let s = Settings { epsilon: e, planes: sweep.epsilon_planes, ..base };
             ("dobashi2002 ε", format!("{e}"), s, Kernel::Dobashi2002)
         }))
-        .chain(
-            sweep
-                .steps
-                .iter()
-                .map(|&n| ("raymarch", n.to_string(), base, Kernel::Raymarch { steps: n, jitter: false, equiangular: false })),
-        )
+        .chain(sweep.steps.iter().map(|&n| {
+            ("raymarch", n.to_string(), base, Kernel::Raymarch { steps: n, jitter: false, equiangular: false })
+        }))
         .collect();
     let sweep_planes = sweep.epsilon_planes;
     let mut points = Vec::new();
@@ -355,7 +350,13 @@ fn beams(
     Ok(())
 }
 
-fn frame_times(scenes: Vec<PathBuf>, width: u32, height: u32, method: &str, frames: usize) -> Result<(), Failure> {
+fn frame_times(
+    scenes: Vec<PathBuf>,
+    width: u32,
+    height: u32,
+    method: airlight_core::method::Method,
+    frames: usize,
+) -> Result<(), Failure> {
     use clap::Parser;
     #[derive(clap::Parser)]
     struct Defaults {
@@ -370,7 +371,7 @@ fn frame_times(scenes: Vec<PathBuf>, width: u32, height: u32, method: &str, fram
         let mut s = load_scene(&path)?;
         s.camera.width = width;
         s.camera.height = height;
-        let r = crate::gpu_args::GpuRenderer::new(&gpu, &s, method, &args)?;
+        let r = crate::gpu_args::gpu_frame(&gpu, &s, method, &args)?;
         r.frame();
         let mut ms = Vec::new();
         for _ in 0..frames.max(1) {

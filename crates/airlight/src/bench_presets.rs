@@ -13,10 +13,12 @@
 //! comparison: the time of each ray marcher at 1 % energy-weighted error (interpolated along its
 //! steps in log-log) against the fastest lit-interval setting within 1 %.
 
-use crate::gpu_args::{GpuArgs, GpuRenderer};
+use crate::gpu_args::{gpu_frame, GpuArgs};
 use crate::{load_scene, Failure};
 use airlight_core::image::HdrImage;
+use airlight_core::method::Method;
 use airlight_core::metrics::compare;
+use airlight_gpu::frame::Frame;
 use airlight_gpu::quality::Quality;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -90,7 +92,7 @@ pub struct Record {
 }
 
 /// Wall-clock milliseconds of `frames` frames after `warmup`, each from submit to done.
-fn time_frames(gpu: &airlight_gpu::Gpu, r: &GpuRenderer, warmup: usize, frames: usize) -> Vec<f64> {
+fn time_frames(gpu: &airlight_gpu::Gpu, r: &Frame, warmup: usize, frames: usize) -> Vec<f64> {
     let frame = || {
         let start = Instant::now();
         r.frame();
@@ -142,20 +144,25 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         } else {
             None
         };
-        let mut configs: Vec<(&str, String, GpuArgs)> = vec![("trivial", "-".into(), defaults.clone())];
+        // None: the trivial kernel.
+        let mut configs: Vec<(Option<Method>, String, GpuArgs)> = vec![(None, "-".into(), defaults.clone())];
         for &n in &plan.steps {
-            configs.push(("raymarch", format!("{n} steps"), GpuArgs { steps: n, ..defaults.clone() }));
+            configs.push((Some(Method::Raymarch), format!("{n} steps"), GpuArgs { steps: n, ..defaults.clone() }));
             configs.push((
-                "raymarch",
+                Some(Method::Raymarch),
                 format!("{n} steps, equiangular"),
                 GpuArgs { steps: n, equiangular: true, ..defaults.clone() },
             ));
         }
         for &q in &plan.qualities {
-            configs.push(("dobashi2002", q.name().into(), GpuArgs { quality: Some(q), ..defaults.clone() }));
+            configs.push((
+                Some(Method::Dobashi2002),
+                q.name().into(),
+                GpuArgs { quality: Some(q), ..defaults.clone() },
+            ));
             if plan.every_pixel && q != Quality::Exact {
                 configs.push((
-                    "dobashi2002",
+                    Some(Method::Dobashi2002),
                     format!("{q}, every pixel"),
                     GpuArgs { quality: Some(q), coarse: Some(1), ..defaults.clone() },
                 ));
@@ -166,15 +173,23 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             if crate::CANCEL.load(std::sync::atomic::Ordering::Relaxed) {
                 return Err(Failure::Cancelled);
             }
-            let r = GpuRenderer::new(&gpu, &s, method, &args)?;
+            let r = match method {
+                Some(m) => gpu_frame(&gpu, &s, m, &args)?,
+                None => {
+                    let (settings, _) = crate::gpu_args::gpu_method(Method::Dobashi2002, &args)?;
+                    let sky = airlight_gpu::sky::SkySettings::default();
+                    Frame::new(&gpu, &s, &settings, airlight_gpu::beams::Kernel::Trivial, &sky)
+                        .map_err(Failure::Other)?
+                }
+            };
             let (ms_min, ms_median) = min_median(time_frames(&gpu, &r, plan.warmup, plan.frames));
-            if method == "trivial" {
+            if method.is_none() {
                 trivial_ms = ms_median;
             }
             let e = reference.as_ref().map(|re| compare(&r.image(), re));
-            let lit_intervals = method == "dobashi2002" && args.quality != Some(Quality::Exact);
+            let lit_intervals = method == Some(Method::Dobashi2002) && args.quality != Some(Quality::Exact);
             let counters = if lit_intervals {
-                let c = GpuRenderer::new(&gpu, &s, method, &GpuArgs { show_counters: true, ..args.clone() })?;
+                let c = gpu_frame(&gpu, &s, Method::Dobashi2002, &GpuArgs { show_counters: true, ..args.clone() })?;
                 c.frame();
                 Some((Counters::of(&c.image()), c.computed_fraction()))
             } else {
@@ -184,7 +199,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 scene: path.display().to_string(),
                 width: s.camera.width,
                 height: s.camera.height,
-                method: method.into(),
+                method: method.map_or("trivial", Method::name).into(),
                 setting,
                 ms_min,
                 ms_median,
@@ -284,10 +299,8 @@ pub fn time_at_error(points: &[(f64, f64)], target: f64) -> Option<f64> {
 fn equal_error(records: &[&Record]) {
     let scene = records.first().map_or("", |r| r.scene.as_str());
     type Metric = fn(&Record) -> Option<f64>;
-    let metrics: [(&str, Metric); 2] = [
-        ("energy-weighted error", |r| r.energy),
-        ("error in both metrics", |r| Some(r.energy?.max(r.relative_rmse?))),
-    ];
+    let metrics: [(&str, Metric); 2] =
+        [("energy-weighted error", |r| r.energy), ("error in both metrics", |r| Some(r.energy?.max(r.relative_rmse?)))];
     for (label, error) in metrics {
         let sweep = |equiangular: bool| -> Vec<(f64, f64)> {
             records

@@ -6,12 +6,12 @@
 //! see `airlight_core::metrics`), and writes a markdown table, a JSON file, the images and error
 //! heat maps. The reference is rendered and cached beside the outputs when not given.
 
-use crate::gpu_args::{GpuArgs, GpuRenderer};
+use crate::gpu_args::{gpu_frame, parse_method, GpuArgs};
 use crate::render::render_reference;
 use crate::{load_scene, median, Failure};
 use airlight_core::image::{HdrImage, ToneMap};
+use airlight_core::method::Method;
 use airlight_core::metrics::{compare, heat_map, ErrorStats};
-use airlight_core::scene::METHODS;
 use clap::Args;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -21,8 +21,8 @@ pub struct CompareArgs {
     /// Scene file (TOML).
     pub scene: PathBuf,
     /// Methods to compare, comma separated.
-    #[arg(long, value_delimiter = ',', default_value = "dobashi2002")]
-    pub methods: Vec<String>,
+    #[arg(long, value_delimiter = ',', default_value = "dobashi2002", value_parser = parse_method)]
+    pub methods: Vec<Method>,
     /// The reference image (EXR); rendered and cached in the output folder when absent.
     #[arg(long)]
     pub reference: Option<PathBuf>,
@@ -40,18 +40,13 @@ pub struct CompareArgs {
 }
 
 struct Row {
-    method: String,
+    method: Method,
     ms: f64,
     timer: &'static str,
     stats: ErrorStats,
 }
 
 pub fn run(a: CompareArgs) -> Result<(), Failure> {
-    for m in &a.methods {
-        if !METHODS.contains(&m.as_str()) {
-            return Err(Failure::Other(format!("--methods: {}", airlight_core::scene::unknown_method(m))));
-        }
-    }
     let scene = load_scene(&a.scene)?;
     let stem = a.scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into());
     let dir = a.out.join(&stem);
@@ -90,28 +85,31 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
 
     let mut rows = Vec::new();
     let mut adapter = String::from("none (CPU only)");
-    let gpu = if a.methods.iter().any(|m| m != "reference") {
+    let gpu = if a.methods.iter().any(|m| m.on_gpu()) {
         let g = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
         adapter = g.adapter_name();
         Some(g)
     } else {
         None
     };
-    for m in &a.methods {
-        let (image, ms, timer) = match m.as_str() {
-            "reference" => {
+    for &m in &a.methods {
+        let (image, ms, timer) = match m {
+            Method::Reference => {
                 let start = Instant::now();
                 let out = render_reference(&scene, scene.render.tolerance, 1, "reference")?;
                 (out.image, start.elapsed().as_secs_f64() * 1e3, "CPU wall")
             }
-            "dobashi2002" | "dobashi2002-planes" | "dobashi2000" | "interleaved" | "raymarch" => {
+            _ => {
                 let gpu = gpu.as_ref().expect("a GPU for GPU methods");
-                let r = GpuRenderer::new(gpu, &scene, m, &a.gpu)?;
+                let r = gpu_frame(gpu, &scene, m, &a.gpu)?;
                 r.frame();
                 r.frame();
                 let mut gpu_ms = Vec::new();
                 let mut wall_ms = Vec::new();
                 for _ in 0..a.frames.max(1) {
+                    if crate::CANCEL.load(std::sync::atomic::Ordering::Relaxed) {
+                        return Err(Failure::Cancelled);
+                    }
                     let start = Instant::now();
                     if let Some(t) = r.frame() {
                         gpu_ms.push(t);
@@ -125,10 +123,9 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
                     (image, median(gpu_ms), r.timer())
                 }
             }
-            other => return Err(Failure::Other(format!("method {other} is not available in this build"))),
         };
         let stats = compare(&image, &reference);
-        let base = dir.join(m);
+        let base = dir.join(m.name());
         image.write_exr(&base.with_extension("exr")).map_err(|e| io(&base, e))?;
         image
             .write_png(
@@ -139,37 +136,41 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
             .map_err(|e| io(&base, e))?;
         let heat = dir.join(format!("{m}-error.png"));
         heat_map(&image, &reference).write_png(&heat, 0.0, ToneMap::Clamp).map_err(|e| io(&heat, e))?;
-        rows.push(Row { method: m.clone(), ms, timer, stats });
+        rows.push(Row { method: m, ms, timer, stats });
     }
 
     let mut table = format!(
-        "{} ({}x{}) on {adapter}; errors against the reference per pixel\n\n| method | time (ms) | timer | rel. RMSE | p99 rel. error | max rel. error |\n|---|---|---|---|---|---|\n",
+        "{} ({}x{}) on {adapter}; errors against the reference: per pixel (relative RMSE, p99, max) and \
+         energy-weighted (||a-b||/||b||)\n\n| method | time (ms) | timer | rel. RMSE | p99 rel. error | max rel. error | energy |\n|---|---|---|---|---|---|---|\n",
         a.scene.display(),
         scene.camera.width,
         scene.camera.height
     );
     for r in &rows {
         table += &format!(
-            "| {} | {:.2} | {} | {:.2e} | {:.2e} | {:.2e} |\n",
-            r.method, r.ms, r.timer, r.stats.relative_rmse, r.stats.p99, r.stats.max
+            "| {} | {:.2} | {} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |\n",
+            r.method, r.ms, r.timer, r.stats.relative_rmse, r.stats.p99, r.stats.max, r.stats.energy
         );
     }
     print!("{table}");
-    let json = format!(
-        "{{\"scene\": {:?}, \"width\": {}, \"height\": {}, \"adapter\": {:?}, \"frames\": {}, \"methods\": [\n  {}\n]}}\n",
-        a.scene.display().to_string(),
-        scene.camera.width,
-        scene.camera.height,
-        adapter,
-        a.frames,
-        rows.iter()
-            .map(|r| format!(
-                "{{\"method\": {:?}, \"ms\": {:.4}, \"timer\": {:?}, \"rmse\": {:e}, \"p99\": {:e}, \"max\": {:e}, \"pixels\": {}}}",
-                r.method, r.ms, r.timer, r.stats.relative_rmse, r.stats.p99, r.stats.max, r.stats.pixels
-            ))
-            .collect::<Vec<_>>()
-            .join(",\n  ")
-    );
+    let json = serde_json::json!({
+        "scene": a.scene.display().to_string(),
+        "width": scene.camera.width,
+        "height": scene.camera.height,
+        "adapter": adapter,
+        "frames": a.frames,
+        "methods": rows.iter().map(|r| serde_json::json!({
+            "method": r.method.name(),
+            "ms": r.ms,
+            "timer": r.timer,
+            "rmse": r.stats.relative_rmse,
+            "p99": r.stats.p99,
+            "max": r.stats.max,
+            "energy": r.stats.energy,
+            "pixels": r.stats.pixels,
+        })).collect::<Vec<_>>(),
+    });
+    let json = serde_json::to_string_pretty(&json).expect("JSON of numbers and strings") + "\n";
     let write = |p: &std::path::Path, text: &str| {
         airlight_core::image::atomic_write(p, |tmp| std::fs::write(tmp, text)).map_err(|e| io(p, e))
     };

@@ -1,7 +1,18 @@
 //! The knobs of the GPU methods on the command line, shared by `render` and `compare`.
 
 use crate::Failure;
+use airlight_core::method::Method;
 use clap::Args;
+
+/// The GPU methods' names, for messages.
+pub fn gpu_method_names() -> String {
+    Method::GPU.map(Method::name).join(", ")
+}
+
+/// Parses a method name on the command line (clap: an unknown name is a usage error, exit 2).
+pub fn parse_method(s: &str) -> Result<Method, String> {
+    s.parse()
+}
 
 #[derive(Args, Clone)]
 pub struct GpuArgs {
@@ -83,7 +94,7 @@ pub struct GpuArgs {
 
 /// The settings and kernel of a GPU method from the command line.
 pub fn gpu_method(
-    method: &str,
+    method: Method,
     a: &GpuArgs,
 ) -> Result<(airlight_gpu::beams::Settings, airlight_gpu::beams::Kernel), Failure> {
     use airlight_gpu::beams::{Kernel, Settings};
@@ -91,7 +102,7 @@ pub fn gpu_method(
         match &a.lattice {
             None => Ok(default),
             Some(t) => {
-                let bad = || Failure::Other(format!("--lattice must be MxN with M, N in 0..=255, got {t}"));
+                let bad = || Failure::Usage(format!("--lattice must be MxN with M, N in 0..=255, got {t}"));
                 let (m, n) = t.split_once('x').ok_or_else(bad)?;
                 let (m, n): (u32, u32) = (m.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
                 if m > 255 || n > 255 || (m == 0) != (n == 0) {
@@ -103,7 +114,7 @@ pub fn gpu_method(
     };
     use airlight_gpu::quality::Quality;
     let quality = a.quality.unwrap_or(Quality::High);
-    if quality != Quality::Exact && method == "dobashi2002" {
+    if quality != Quality::Exact && method == Method::Dobashi2002 {
         let given = [
             ("--per-slab", a.per_slab),
             ("--lattice", a.lattice.is_some()),
@@ -111,22 +122,22 @@ pub fn gpu_method(
             ("--medium-edges", a.medium_edges != "rays"),
         ];
         if let Some((flag, _)) = given.iter().find(|(_, on)| *on) {
-            return Err(Failure::Other(format!(
+            return Err(Failure::Usage(format!(
                 "{flag} is a knob of the sub-plane path: add --quality exact (now {})",
                 quality
             )));
         }
     }
     if quality == Quality::Exact && (a.coarse.is_some() || a.fill_tolerance.is_some()) {
-        return Err(Failure::Other(
+        return Err(Failure::Usage(
             "--coarse and --fill-tolerance are knobs of the lit-interval path: --quality interactive or high".into(),
         ));
     }
     if a.coarse == Some(0) {
-        return Err(Failure::Other("--coarse must be at least 1 (1 computes every pixel)".into()));
+        return Err(Failure::Usage("--coarse must be at least 1 (1 computes every pixel)".into()));
     }
-    if a.show_counters && (quality == Quality::Exact || method != "dobashi2002") {
-        return Err(Failure::Other(
+    if a.show_counters && (quality == Quality::Exact || method != Method::Dobashi2002) {
+        return Err(Failure::Usage(
             "--show-counters counts the lit-interval path: dobashi2002 with --quality interactive or high; \
              for --quality exact use --show-sub-planes"
                 .into(),
@@ -156,7 +167,10 @@ pub fn gpu_method(
         ..Default::default()
     };
     // The paper's settings, with what the command line overrides.
-    let kernel = match Kernel::from_name(method, a.steps).unwrap_or(Kernel::Dobashi2002) {
+    let Some(kernel) = Kernel::of(method, a.steps) else {
+        return Err(Failure::Other(format!("{method} is not a GPU method; expected one of {}", gpu_method_names())));
+    };
+    let kernel = match kernel {
         Kernel::Raymarch { steps, .. } => Kernel::Raymarch { steps, jitter: a.jitter, equiangular: a.equiangular },
         Kernel::Dobashi2000 { planes, lattice: l, .. } => {
             Kernel::Dobashi2000 { planes: a.planes.unwrap_or(planes), lattice: lattice(l)?, eight_bit: a.eight_bit }
@@ -169,95 +183,20 @@ pub fn gpu_method(
     Ok((settings, kernel))
 }
 
-/// A prepared GPU render of any kind of scene: light beams; the sky of an atmosphere
-/// (`dobashi2002` is the fused sky, `dobashi2002-planes` the blended layers); or sun shafts,
-/// the beams of the sun under the fused sky.
-pub enum GpuRenderer<'g> {
-    Beams(airlight_gpu::beams::Renderer<'g>),
-    Sky(airlight_gpu::sky::SkyRenderer<'g>),
-    Shafts(airlight_gpu::sky::SkyRenderer<'g>, airlight_gpu::beams::Renderer<'g>),
-}
-
-impl<'g> GpuRenderer<'g> {
-    /// Prepares `method` for `scene` with the command line's knobs.
-    pub fn new(
-        gpu: &'g airlight_gpu::Gpu,
-        scene: &airlight_core::scene::Scene,
-        method: &str,
-        a: &GpuArgs,
-    ) -> Result<Self, Failure> {
-        use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings};
-        let sky_only = scene.atmosphere.is_some() && scene.lights.is_empty();
-        if sky_only {
-            let pipeline = match method {
-                "dobashi2002" => SkyPipeline::Fused,
-                "dobashi2002-planes" => SkyPipeline::Planes,
-                other => {
-                    return Err(Failure::Other(format!(
-                        "method {other} does not render atmospheres; dobashi2002 (fused), dobashi2002-planes and reference do"
-                    )))
-                }
-            };
-            // --planes sets the planes, or the sampling spheres of a camera above the atmosphere.
-            let d = SkySettings::default();
-            let s = SkySettings { planes: a.planes.unwrap_or(d.planes), spheres: a.planes.unwrap_or(d.spheres), ..d };
-            return SkyRenderer::new(gpu, scene, &s, pipeline).map(GpuRenderer::Sky).map_err(Failure::Other);
-        }
-        let (settings, kernel) = gpu_method(method, a)?;
-        kernel.check(gpu).map_err(Failure::Other)?;
-        Ok(match airlight_gpu::beams::Renderer::under_sky(gpu, scene, &settings, kernel) {
-            (Some(sky), beams) => GpuRenderer::Shafts(sky, beams),
-            (None, beams) => GpuRenderer::Beams(beams),
-        })
-    }
-
-    /// Draws a frame; its GPU time (ms) where the adapter has timestamps.
-    pub fn frame(&self) -> Option<f64> {
-        match self {
-            GpuRenderer::Beams(r) => r.frame(),
-            GpuRenderer::Sky(r) => r.frame(),
-            GpuRenderer::Shafts(sky, beams) => Some(sky.frame()? + beams.frame()?),
-        }
-    }
-
-    /// How [`GpuRenderer::frame`] is timed.
-    pub fn timer(&self) -> &'static str {
-        match self {
-            GpuRenderer::Beams(_) => "GPU timestamps",
-            GpuRenderer::Sky(_) => "wall, submit to done",
-            GpuRenderer::Shafts(..) => "wall (sky) + GPU timestamps (beams)",
-        }
-    }
-
-    /// Moves the camera without rebuilding anything where the renderer can (the light beams;
-    /// see [`airlight_gpu::beams::Renderer::set_camera`]); an error where a new renderer is needed.
-    pub fn set_camera(&mut self, cam: &airlight_core::camera::Camera) -> Result<(), String> {
-        match self {
-            GpuRenderer::Beams(r) => r.set_camera(cam),
-            GpuRenderer::Sky(_) | GpuRenderer::Shafts(..) => Err("the sky is rebuilt for each view".into()),
-        }
-    }
-
-    /// The fraction of the pixels the last frame computed by lit intervals (1 for the others).
-    pub fn computed_fraction(&self) -> f64 {
-        match self {
-            GpuRenderer::Beams(r) | GpuRenderer::Shafts(_, r) => r.computed_fraction(),
-            GpuRenderer::Sky(_) => 1.0,
-        }
-    }
-
-    /// The image on the GPU and its row stride (pixels), for display.
-    pub fn image_buffer(&self) -> (&airlight_gpu::wgpu::Buffer, u32) {
-        match self {
-            GpuRenderer::Beams(r) | GpuRenderer::Shafts(_, r) => (r.image_buffer(), r.row_stride()),
-            GpuRenderer::Sky(r) => (r.image_buffer(), r.row_stride()),
-        }
-    }
-
-    pub fn image(&self) -> airlight_core::image::HdrImage {
-        match self {
-            GpuRenderer::Beams(r) | GpuRenderer::Shafts(_, r) => r.image(),
-            GpuRenderer::Sky(r) => r.image(),
-        }
-    }
+/// Prepares `method` for `scene` with the command line's knobs (`--planes` sets the sky's
+/// planes, or its sampling spheres from above the atmosphere).
+pub fn gpu_frame<'g>(
+    gpu: &'g airlight_gpu::Gpu,
+    scene: &airlight_core::scene::Scene,
+    method: Method,
+    a: &GpuArgs,
+) -> Result<airlight_gpu::frame::Frame<'g>, Failure> {
+    let d = airlight_gpu::sky::SkySettings::default();
+    let sky = airlight_gpu::sky::SkySettings {
+        planes: a.planes.unwrap_or(d.planes),
+        spheres: a.planes.unwrap_or(d.spheres),
+        ..d
+    };
+    let (settings, kernel) = gpu_method(method, a)?;
+    airlight_gpu::frame::Frame::new(gpu, scene, &settings, kernel, &sky).map_err(Failure::Other)
 }

@@ -51,6 +51,8 @@ enum Command {
 /// A failure and the exit status it maps to.
 pub enum Failure {
     Input(airlight_core::error::InputError),
+    /// A command-line value or combination that cannot be used (exit 2, as clap's own).
+    Usage(String),
     Other(String),
     Cancelled,
 }
@@ -81,6 +83,10 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(e)) => {
             eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Usage(msg)) => {
+            eprintln!("error: {msg}");
             ExitCode::from(2)
         }
         Err(Failure::Other(msg)) => {

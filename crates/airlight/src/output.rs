@@ -13,15 +13,15 @@ pub fn output_paths(out: &Path) -> Result<(PathBuf, PathBuf), Failure> {
     }
 }
 
-/// Writes both files atomically.
+/// Writes both files as a pair: neither is left behind when one cannot be written, and an
+/// image with a non-finite pixel writes nothing.
 pub fn write_both(img: &HdrImage, out: &Path, exposure: f64, tonemap: ToneMap) -> Result<(PathBuf, PathBuf), Failure> {
     let (exr, png) = output_paths(out)?;
     if let Some(dir) = exr.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
             .map_err(|e| Failure::Other(format!("{}: cannot create folder: {e}", dir.display())))?;
     }
-    img.write_exr(&exr).map_err(|e| Failure::Other(format!("{}: cannot write: {e}", exr.display())))?;
-    img.write_png(&png, exposure, tonemap)
-        .map_err(|e| Failure::Other(format!("{}: cannot write: {e}", png.display())))?;
+    img.write_pair(&exr, &png, exposure, tonemap)
+        .map_err(|e| Failure::Other(format!("cannot write the images: {e}")))?;
     Ok((exr, png))
 }

@@ -1,10 +1,11 @@
 //! `airlight render`.
 
-use crate::gpu_args::{GpuArgs, GpuRenderer};
+use crate::gpu_args::{gpu_frame, parse_method, GpuArgs};
 use crate::{load_scene, output, Failure, CANCEL};
 use airlight_core::image::ToneMap;
+use airlight_core::method::Method;
 use airlight_core::reference::{Reference, RenderOutput};
-use airlight_core::scene::{Scene, MAX_SIZE, METHODS, TONEMAPS};
+use airlight_core::scene::{Scene, MAX_SIZE, TONEMAPS};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
@@ -18,8 +19,8 @@ pub struct RenderArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Method (default: the scene's `render.method`, else `reference`).
-    #[arg(long)]
-    pub method: Option<String>,
+    #[arg(long, value_parser = parse_method)]
+    pub method: Option<Method>,
     /// Override the image width (pixels).
     #[arg(long)]
     pub width: Option<u32>,
@@ -48,19 +49,16 @@ pub struct RenderArgs {
 
 /// Applies the command-line overrides to a loaded scene.
 pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<(), Failure> {
-    if let Some(m) = &a.method {
-        if !METHODS.contains(&m.as_str()) {
-            return Err(Failure::Other(format!("--method: {}", airlight_core::scene::unknown_method(m))));
-        }
-        scene.render.method = m.clone();
+    if let Some(m) = a.method {
+        scene.render.method = m;
     }
     if a.backend == "cpu" {
-        scene.render.method = "reference".into();
+        scene.render.method = Method::Reference;
     }
     for (name, v) in [("--width", a.width), ("--height", a.height)] {
         if let Some(v) = v {
             if !(1..=MAX_SIZE).contains(&(v as i64)) {
-                return Err(Failure::Other(format!("{name} must be in 1..={MAX_SIZE}, got {v}")));
+                return Err(Failure::Usage(format!("{name} must be in 1..={MAX_SIZE}, got {v}")));
             }
         }
     }
@@ -72,16 +70,19 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<(), Failure>
     }
     if let Some(t) = a.tolerance {
         if !(t > 0.0 && t <= 0.1) {
-            return Err(Failure::Other(format!("--tolerance must be in (0, 0.1], got {t}")));
+            return Err(Failure::Usage(format!("--tolerance must be in (0, 0.1], got {t}")));
         }
         scene.render.tolerance = t;
     }
     if let Some(e) = a.exposure {
+        if !e.is_finite() || e.abs() > 100.0 {
+            return Err(Failure::Usage(format!("--exposure must be a finite number of stops in [-100, 100], got {e}")));
+        }
         scene.render.exposure = e;
     }
     if let Some(t) = &a.tonemap {
         if !TONEMAPS.contains(&t.as_str()) {
-            return Err(Failure::Other(format!("--tonemap must be one of {}, got {t}", TONEMAPS.join(", "))));
+            return Err(Failure::Usage(format!("--tonemap must be one of {}, got {t}", TONEMAPS.join(", "))));
         }
         scene.render.tonemap = t.clone();
     }
@@ -121,13 +122,22 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
     output::output_paths(&a.output)?;
     let mut scene = load_scene(&a.scene)?;
     apply_overrides(&mut scene, &a)?;
-    let out = match scene.render.method.as_str() {
-        "reference" => render_reference(&scene, scene.render.tolerance, 1, "reference")?,
-        "dobashi2002" | "dobashi2002-planes" | "dobashi2000" | "interleaved" | "raymarch" => {
+    let out = match scene.render.method {
+        Method::Reference => render_reference(&scene, scene.render.tolerance, 1, "reference")?,
+        method => {
             let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
             let start = std::time::Instant::now();
-            let r = GpuRenderer::new(&gpu, &scene, &scene.render.method, &a.gpu)?;
+            // Ctrl-C is honoured between the preparation and the frame and after the frame
+            // (a submitted frame runs to its end): exit 130, nothing written.
+            let cancelled = || CANCEL.load(std::sync::atomic::Ordering::Relaxed);
+            let r = gpu_frame(&gpu, &scene, method, &a.gpu)?;
+            if cancelled() {
+                return Err(Failure::Cancelled);
+            }
             r.frame();
+            if cancelled() {
+                return Err(Failure::Cancelled);
+            }
             eprintln!("{} on {}", scene.render.method, gpu.adapter_name());
             RenderOutput {
                 image: r.image(),
@@ -136,7 +146,6 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
                 seconds: start.elapsed().as_secs_f64(),
             }
         }
-        other => return Err(Failure::Other(format!("method {other} is not available in this build"))),
     };
     let tonemap = ToneMap::from_name(&scene.render.tonemap).expect("validated tone map");
     let (exr, png) = output::write_both(&out.image, &a.output, scene.render.exposure, tonemap)?;

@@ -310,3 +310,86 @@ fn bad_output_path_writes_nothing() {
     assert_ne!(o.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&o.stderr).contains(".exr or .png"));
 }
+
+#[test]
+fn unknown_method_in_the_scene_names_the_near_miss() {
+    bad(
+        "method",
+        "[medium]",
+        "[render]\nmethod = \"dobashi2002-plane\"\n\n[medium]",
+        "render.method",
+        Some(10),
+        "did you mean \"dobashi2002-planes\"?",
+    );
+}
+
+/// An unknown method on the command line is a usage error (exit 2) that lists the methods,
+/// for each command that takes one.
+#[test]
+fn unknown_method_on_the_command_line_is_a_usage_error() {
+    let dir = std::env::temp_dir().join(format!("airlight-bad-method-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, base()).unwrap();
+    let out = dir.join("out.png");
+    let (scene, out) = (scene.to_str().unwrap(), out.to_str().unwrap());
+    for args in [
+        vec!["render", scene, "-o", out, "--method", "foo"],
+        vec!["compare", scene, "--methods", "dobashi2002,foo"],
+        vec!["view", scene, "--method", "foo"],
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_airlight")).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        for m in ["reference", "dobashi2002", "dobashi2002-planes", "dobashi2000", "interleaved", "raymarch"] {
+            assert!(err.contains(m), "{args:?}: `{err}` should list {m}");
+        }
+        assert!(!dir.join("out.png").exists() && !dir.join("out.exr").exists());
+    }
+}
+
+/// Command-line values that cannot be used are usage errors, exit 2, like clap's own.
+#[test]
+fn bad_command_line_values_exit_2() {
+    let dir = std::env::temp_dir().join(format!("airlight-bad-values-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, base()).unwrap();
+    let out = dir.join("out.png");
+    for (flag, value, says) in [
+        ("--tolerance", "nan", "--tolerance"),
+        ("--width", "0", "--width"),
+        ("--exposure", "nan", "--exposure"),
+        ("--tonemap", "filmic", "--tonemap"),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_airlight"))
+            .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), flag, value])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {err}");
+        assert!(err.contains(says), "{flag} {value}: {err}");
+        assert!(!out.exists() && !dir.join("out.exr").exists(), "{flag} {value}: an output was written");
+    }
+}
+
+/// The EXR and the PNG are a pair: when the PNG cannot be written (its path is a folder),
+/// the EXR is not left behind either.
+#[test]
+fn an_unwritable_png_leaves_no_exr() {
+    let dir = std::env::temp_dir().join(format!("airlight-bad-pair-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("out.png")).unwrap();
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, base()).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_airlight"))
+        .args(["render", scene.to_str().unwrap(), "-o", dir.join("out.exr").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!dir.join("out.exr").exists(), "the EXR was left behind");
+    let stray = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".tmp"))
+        .count();
+    assert_eq!(stray, 0);
+}

@@ -82,3 +82,39 @@ fn ctrl_c_stops_cleanly_and_writes_nothing() {
     let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert!(left.is_empty(), "nothing may be written: {left:?}");
 }
+
+/// A GPU render stops at Ctrl-C too (it rendered on and wrote both files): exit 130 and
+/// nothing written. The frame already submitted runs to its end, so the scene is small.
+#[test]
+fn ctrl_c_stops_a_gpu_render_and_writes_nothing() {
+    let dir = temp("cancel-gpu");
+    let out = dir.join("stage.png");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_airlight"))
+        .args([
+            "render",
+            scenes().join("stage.toml").to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--method",
+            "dobashi2002",
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    if let Some(status) = child.try_wait().unwrap() {
+        let err = std::io::read_to_string(child.stderr.take().unwrap()).unwrap();
+        if err.contains("no GPU adapter") && std::env::var("AIRLIGHT_REQUIRE_GPU").as_deref() != Ok("1") {
+            eprintln!("skipped: no GPU adapter ({err})");
+            return;
+        }
+        panic!("the render ended within 1.5 s ({status}), before it could be stopped: {err}");
+    }
+    let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    let err = std::io::read_to_string(child.stderr.take().unwrap()).unwrap();
+    assert_eq!(status.code(), Some(130), "exit status after Ctrl-C: {err}");
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(left.is_empty(), "nothing may be written: {left:?}");
+}

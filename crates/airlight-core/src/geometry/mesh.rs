@@ -5,6 +5,7 @@
 //! triangulated; materials are ignored. Units are the file's (glTF specifies metres).
 
 use crate::error::InputError;
+use crate::limits::{past, MAX_ASSET_BYTES, MAX_TRIANGLES};
 use glam::{DMat4, DVec3, Mat4};
 use std::path::Path;
 
@@ -13,7 +14,7 @@ pub type Triangle = [DVec3; 3];
 
 /// Loads the triangles of a mesh file; `field` names the scene field, for errors.
 pub fn load_triangles(path: &Path, field: &str) -> Result<Vec<Triangle>, InputError> {
-    let bytes = std::fs::read(path).map_err(|e| match e.kind() {
+    let bytes = crate::limits::read_regular_file(path).map_err(|e| match e.kind() {
         std::io::ErrorKind::NotFound => InputError::new(path, field, "mesh file not found"),
         _ => InputError::new(path, field, format!("cannot read mesh: {e}")),
     })?;
@@ -41,16 +42,54 @@ pub fn triangles_from_bytes(path: &Path, field: &str, bytes: &[u8]) -> Result<Ve
 fn load_gltf(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, InputError> {
     let bad = |e: gltf::Error| InputError::new(path, field, format!("not a readable glTF file: {e}"));
     let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(bytes).map_err(bad)?;
+    // External buffers must be regular files within the size limit before they are read (a
+    // `uri` may name a FIFO or /dev/zero).
+    for buffer in document.buffers() {
+        if let gltf::buffer::Source::Uri(uri) = buffer.source() {
+            if !uri.starts_with("data:") {
+                let file = path.parent().unwrap_or(Path::new("")).join(uri);
+                let meta = std::fs::metadata(&file).map_err(|e| {
+                    InputError::new(path, field, format!("buffer {}: {}: {e}", buffer.index(), file.display()))
+                })?;
+                if !meta.is_file() || meta.len() > MAX_ASSET_BYTES {
+                    let why = if meta.is_file() {
+                        past("its size", meta.len(), MAX_ASSET_BYTES)
+                    } else {
+                        "not a regular file".into()
+                    };
+                    return Err(InputError::new(
+                        path,
+                        field,
+                        format!("buffer {}: {}: {why}", buffer.index(), file.display()),
+                    ));
+                }
+            }
+        }
+    }
     let buffers = gltf::import_buffers(&document, path.parent(), blob).map_err(bad)?;
     let scene = document.default_scene().or_else(|| document.scenes().next());
     let roots: Vec<gltf::Node> = match scene {
         Some(s) => s.nodes().collect(),
         None => document.nodes().collect(),
     };
-    // Depth-first over the node tree with an explicit stack (glTF node trees are acyclic).
+    // Depth-first over the node tree with an explicit stack. glTF 2.0 requires the node
+    // hierarchy to be a set of disjoint trees (no cycles, at most one parent per node, §3.5.3);
+    // a node reached twice breaks that, and is refused: a cycle would never end, and a node
+    // listed twice at each of 24 levels instances its mesh 16 million times.
+    let mut seen = vec![false; document.nodes().len()];
     let mut stack: Vec<(gltf::Node, DMat4)> = roots.into_iter().map(|n| (n, DMat4::IDENTITY)).collect();
     let mut out = Vec::new();
     while let Some((node, parent)) = stack.pop() {
+        if std::mem::replace(&mut seen[node.index()], true) {
+            return Err(InputError::new(
+                path,
+                field,
+                format!(
+                    "node {} is reached twice (a cycle, or a node with two parents): glTF node hierarchies must be trees",
+                    node.index()
+                ),
+            ));
+        }
         let m = parent * Mat4::from_cols_array_2d(&node.transform().matrix()).as_dmat4();
         if let Some(mesh) = node.mesh() {
             for prim in mesh.primitives() {
@@ -65,6 +104,10 @@ fn load_gltf(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, In
                     Some(i) => i.into_u32().collect(),
                     None => (0..pos.len() as u32).collect(),
                 };
+                if out.len() + idx.len() / 3 > MAX_TRIANGLES {
+                    let n = out.len() + idx.len() / 3;
+                    return Err(InputError::new(path, field, past("the mesh's triangle count", n, MAX_TRIANGLES)));
+                }
                 for t in idx.chunks_exact(3) {
                     let get = |i: u32| pos.get(i as usize).copied();
                     match (get(t[0]), get(t[1]), get(t[2])) {

@@ -33,35 +33,66 @@ fn segments(path: &str) -> Vec<Seg<'_>> {
     out
 }
 
-/// The line of the value at `path`, or of its deepest ancestor present in the file.
+/// The line of the value at `path`, or of its deepest ancestor present in the file. (Parses
+/// the text; for many lookups in one text use a [`Locator`].)
+#[cfg(test)]
 pub fn line_of_path(text: &str, path: &str) -> Option<usize> {
-    let doc = DeTable::parse(text).ok()?;
-    let mut span = None;
-    let mut value: Option<&Spanned<DeValue>> = None;
-    let root = doc.get_ref();
-    for seg in segments(path) {
-        match seg {
-            Seg::Key(k) => {
-                let table = match value {
-                    None => root,
-                    Some(v) => match v.get_ref() {
-                        DeValue::Table(t) => t,
-                        _ => break,
-                    },
-                };
-                let Some((key, v)) = table.iter().find(|(key, _)| key.get_ref().as_ref() == k) else { break };
-                span = Some(key.span().start);
-                value = Some(v);
-            }
-            Seg::Index(i) => {
-                let Some(DeValue::Array(a)) = value.map(|v| v.get_ref()) else { break };
-                let Some(v) = a.get(i) else { break };
-                span = Some(v.span().start);
-                value = Some(v);
+    Locator::new(text).line_of_path(path)
+}
+
+/// One text parsed once for many lookups: a scene with thousands of warnings locates each in
+/// the time of its path, not of the file (the whole text was parsed again per warning, which
+/// made 5 000 warnings take minutes).
+pub struct Locator<'a> {
+    text: &'a str,
+    doc: Option<Spanned<DeTable<'a>>>,
+    /// Byte offset of each line's first byte.
+    line_starts: Vec<usize>,
+}
+
+impl<'a> Locator<'a> {
+    pub fn new(text: &'a str) -> Locator<'a> {
+        let line_starts = std::iter::once(0)
+            .chain(text.bytes().enumerate().filter(|(_, b)| *b == b'\n').map(|(i, _)| i + 1))
+            .collect();
+        Locator { text, doc: DeTable::parse(text).ok(), line_starts }
+    }
+
+    /// 1-based line of byte offset `pos`.
+    pub fn line_of(&self, pos: usize) -> usize {
+        let pos = pos.min(self.text.len());
+        self.line_starts.partition_point(|&s| s <= pos)
+    }
+
+    /// The line of the value at `path`, or of its deepest ancestor present in the file.
+    pub fn line_of_path(&self, path: &str) -> Option<usize> {
+        let root = self.doc.as_ref()?.get_ref();
+        let mut span = None;
+        let mut value: Option<&Spanned<DeValue>> = None;
+        for seg in segments(path) {
+            match seg {
+                Seg::Key(k) => {
+                    let table = match value {
+                        None => root,
+                        Some(v) => match v.get_ref() {
+                            DeValue::Table(t) => t,
+                            _ => break,
+                        },
+                    };
+                    let Some((key, v)) = table.iter().find(|(key, _)| key.get_ref().as_ref() == k) else { break };
+                    span = Some(key.span().start);
+                    value = Some(v);
+                }
+                Seg::Index(i) => {
+                    let Some(DeValue::Array(a)) = value.map(|v| v.get_ref()) else { break };
+                    let Some(v) = a.get(i) else { break };
+                    span = Some(v.span().start);
+                    value = Some(v);
+                }
             }
         }
+        span.map(|s| self.line_of(s))
     }
-    span.map(|s| line_of(text, s))
 }
 
 /// The dotted path of the innermost value whose span holds byte offset `pos`.
@@ -121,6 +152,14 @@ mod tests {
         assert_eq!(line_of_path(TEXT, "camera.fov_y_deg"), Some(2));
         assert_eq!(line_of_path(TEXT, "lights[1].cone_deg"), Some(9));
         assert_eq!(line_of_path(TEXT, "lights[0].type"), Some(5));
+    }
+
+    #[test]
+    fn the_locator_counts_lines_as_line_of() {
+        let l = Locator::new(TEXT);
+        for pos in 0..=TEXT.len() + 2 {
+            assert_eq!(l.line_of(pos), line_of(TEXT, pos), "offset {pos}");
+        }
     }
 
     #[test]

@@ -17,7 +17,7 @@ use crate::Rgb;
 use glam::DVec3;
 use std::path::{Path, PathBuf};
 
-pub use validate::{parse, parse_with, unknown_method, AssetSource, FileSystem, MAX_SIZE, METHODS, TONEMAPS};
+pub use validate::{parse, parse_with, unknown_name, AssetSource, FileSystem, MAX_SIZE, TONEMAPS};
 
 /// The shape of a scene object, in world space.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,8 +58,8 @@ pub struct Object {
 /// Defaults for rendering; command-line flags override them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RenderSettings {
-    /// Method name, one of [`METHODS`]; default `reference`.
-    pub method: String,
+    /// The method; default [`Method::Reference`](crate::method::Method::Reference).
+    pub method: crate::method::Method,
     /// Relative tolerance of the reference's quadrature per pixel; default 1e-4.
     pub tolerance: f64,
     /// Exposure of the PNG display copy, in stops (EV); default 0.
@@ -70,7 +70,12 @@ pub struct RenderSettings {
 
 impl Default for RenderSettings {
     fn default() -> Self {
-        RenderSettings { method: "reference".into(), tolerance: 1e-4, exposure: 0.0, tonemap: "aces".into() }
+        RenderSettings {
+            method: crate::method::Method::Reference,
+            tolerance: 1e-4,
+            exposure: 0.0,
+            tonemap: "aces".into(),
+        }
     }
 }
 

@@ -2,7 +2,7 @@
 //! in range, every vector usable, every asset loaded. The first problem found is returned as an
 //! [`InputError`] naming the file, the field and its line.
 
-use super::locate::{line_of, line_of_path, path_at};
+use super::locate::{line_of, path_at, Locator};
 use super::raw::*;
 use super::{Object, ObjectShape, RenderSettings, Scene};
 use crate::atmosphere::{Atmosphere, Mie, Ozone, Rayleigh, Sun};
@@ -11,6 +11,7 @@ use crate::error::InputError;
 use crate::geometry::mesh::{placement, triangles_from_bytes};
 use crate::geometry::Aabb;
 use crate::light::{default_up, Light, LightFrame, OrthoMap};
+use crate::limits::{self, MAX_MAGNITUDE};
 use crate::medium::Medium;
 use crate::phase::Phase;
 use crate::texture::Texture;
@@ -19,12 +20,6 @@ use glam::DVec3;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Render methods a scene may name: `reference` is the CPU reference, `dobashi2002` the
-/// paper's sampling-plane method on the GPU (`fused` pipeline; `dobashi2002-planes` is the same
-/// mathematics as one blended draw per plane and sub-plane), the baselines `dobashi2000` and
-/// `interleaved`, and `raymarch`, per-pixel ray marching.
-pub const METHODS: &[&str] =
-    &["reference", "dobashi2002", "dobashi2002-planes", "dobashi2000", "interleaved", "raymarch"];
 /// Tone maps for the PNG display copy.
 pub const TONEMAPS: &[&str] = &["aces", "reinhard", "clamp"];
 /// Largest image side, in pixels.
@@ -47,15 +42,17 @@ pub trait AssetSource {
 pub struct FileSystem;
 
 impl AssetSource for FileSystem {
+    /// Reads a regular file of at most [`limits::MAX_ASSET_BYTES`] (a FIFO, a device such as
+    /// `/dev/zero` or a folder is refused before reading).
     fn read(&self, path: &Path) -> std::io::Result<Vec<u8>> {
-        std::fs::read(path)
+        limits::read_regular_file(path)
     }
 }
 
 /// [`parse`] with the assets read from `assets` (the web page bundles them into the program).
 pub fn parse_with(path: &Path, text: &str, assets: &dyn AssetSource) -> Result<Scene, InputError> {
     let raw: RawScene = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
-    let mut v = Validator { path, text, assets, warnings: Vec::new() };
+    let mut v = Validator { path, locate: Locator::new(text), assets, warnings: Vec::new() };
     v.scene(raw)
 }
 
@@ -83,7 +80,8 @@ fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> InputError {
 
 struct Validator<'a> {
     path: &'a Path,
-    text: &'a str,
+    /// The text parsed once, to put lines on errors and warnings.
+    locate: Locator<'a>,
     assets: &'a dyn AssetSource,
     warnings: Vec<String>,
 }
@@ -92,27 +90,34 @@ type R<T> = Result<T, InputError>;
 
 impl Validator<'_> {
     fn err(&self, field: &str, message: impl Into<String>) -> InputError {
-        InputError::new(self.path, field, message).at_line(line_of_path(self.text, field))
+        InputError::new(self.path, field, message).at_line(self.locate.line_of_path(field))
     }
 
     fn warn(&mut self, field: &str, message: &str) {
-        let line = line_of_path(self.text, field).map(|l| format!(":{l}")).unwrap_or_default();
+        let line = self.locate.line_of_path(field).map(|l| format!(":{l}")).unwrap_or_default();
         let field = if field.is_empty() { String::new() } else { format!(" {field}:") };
         self.warnings.push(format!("{}{line}:{field} {message}", self.path.display()));
     }
 
     fn finite(&self, field: &str, x: f64) -> R<f64> {
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(self.err(field, format!("must be a finite number, got {x}")))
+        if !x.is_finite() {
+            return Err(self.err(field, format!("must be a finite number, got {x}")));
         }
+        if x.abs() > MAX_MAGNITUDE {
+            return Err(self.err(field, limits::past("its magnitude", x.abs(), MAX_MAGNITUDE)));
+        }
+        Ok(x)
     }
 
     fn vec3(&self, field: &str, v: V3) -> R<DVec3> {
         for (i, x) in v.iter().enumerate() {
             if !x.is_finite() {
                 return Err(self.err(field, format!("component {i} must be a finite number, got {x}")));
+            }
+            if x.abs() > MAX_MAGNITUDE {
+                return Err(
+                    self.err(field, limits::past(&format!("component {i}'s magnitude"), x.abs(), MAX_MAGNITUDE))
+                );
             }
         }
         Ok(DVec3::from_array(v))
@@ -181,8 +186,19 @@ impl Validator<'_> {
             lights.push(self.light(i, l)?);
         }
         let mut objects = Vec::new();
+        let mut triangles = 0usize;
         for (i, o) in raw.objects.iter().enumerate() {
-            objects.push(self.object(i, o)?);
+            let object = self.object(i, o)?;
+            if let ObjectShape::Mesh { triangles: t, .. } = &object.shape {
+                triangles += t.len();
+                if triangles > limits::MAX_TRIANGLES {
+                    return Err(self.err(
+                        &format!("objects[{i}].file"),
+                        limits::past("the scene's triangle count", triangles, limits::MAX_TRIANGLES),
+                    ));
+                }
+            }
+            objects.push(object);
         }
         let render = self.render(raw.render.as_ref())?;
         let atmosphere = match &raw.atmosphere {
@@ -613,7 +629,7 @@ impl Validator<'_> {
                 // Name the scene's field and line, and the asset file in the message.
                 e.message = format!("{}: {}", path.display(), e.message);
                 e.file = self.path.to_path_buf();
-                e.at_line(line_of_path(self.text, field))
+                e.at_line(self.locate.line_of_path(field))
             })
     }
 
@@ -698,10 +714,17 @@ impl Validator<'_> {
                     .map_err(|mut e| {
                         e.message = format!("{}: {}", path.display(), e.message);
                         e.file = self.path.to_path_buf();
-                        e.at_line(line_of_path(self.text, &f("file")))
+                        e.at_line(self.locate.line_of_path(&f("file")))
                     })?;
                 let m = placement(translate, rotate, scale);
-                let triangles = triangles.into_iter().map(|t| t.map(|p| m.transform_point3(p))).collect();
+                let triangles: Vec<_> = triangles.into_iter().map(|t| t.map(|p| m.transform_point3(p))).collect();
+                // Placed, the vertices must stay within the limit too (a large scale of a large mesh).
+                if let Some(p) = triangles.iter().flatten().find(|p| p.abs().max_element() > MAX_MAGNITUDE) {
+                    return Err(self.err(
+                        &f("scale"),
+                        limits::past("a placed vertex's coordinate", p.abs().max_element(), MAX_MAGNITUDE),
+                    ));
+                }
                 ObjectShape::Mesh { file: path, triangles }
             }
         };
@@ -721,6 +744,9 @@ impl Validator<'_> {
         if !(s.is_finite() && s.min_element() > 0.0) {
             return Err(self.err(field, format!("must be positive and finite, got {s:?}")));
         }
+        if s.max_element() > MAX_MAGNITUDE {
+            return Err(self.err(field, limits::past("the scale", s.max_element(), MAX_MAGNITUDE)));
+        }
         Ok(s)
     }
 
@@ -728,10 +754,7 @@ impl Validator<'_> {
         let mut s = RenderSettings::default();
         let Some(r) = r else { return Ok(s) };
         if let Some(m) = &r.method {
-            if !METHODS.contains(&m.as_str()) {
-                return Err(self.err("render.method", unknown_name(m, METHODS)));
-            }
-            s.method = m.clone();
+            s.method = m.parse().map_err(|e| self.err("render.method", e))?;
         }
         if let Some(t) = r.tolerance {
             let t = self.finite("render.tolerance", t)?;
@@ -751,11 +774,6 @@ impl Validator<'_> {
         }
         Ok(s)
     }
-}
-
-/// The message for a method name that is not known.
-pub fn unknown_method(name: &str) -> String {
-    unknown_name(name, METHODS)
 }
 
 /// "unknown X; did you mean Y?" or the list of known names.

@@ -17,9 +17,10 @@
 //! sky follows the view). Any other change rebuilds the renderer. Limits: on a software
 //! rasteriser a frame takes seconds, so the render resolution defaults to half the scene's.
 
-use crate::gpu_args::{GpuArgs, GpuRenderer};
+use crate::gpu_args::{gpu_frame, parse_method, GpuArgs};
 use crate::Failure;
 use airlight_core::image::{HdrImage, ToneMap};
+use airlight_core::method::Method;
 use airlight_gpu::controls::{Controls, Knobs};
 use airlight_gpu::display::{DisplayPass, DisplayUniform};
 use airlight_gpu::wgpu;
@@ -40,8 +41,8 @@ pub struct ViewArgs {
     /// Scene file (TOML).
     pub scene: PathBuf,
     /// GPU method (default: the scene's, else dobashi2002).
-    #[arg(long)]
-    pub method: Option<String>,
+    #[arg(long, value_parser = parse_method)]
+    pub method: Option<Method>,
     /// Render resolution as a fraction of the scene's camera size.
     #[arg(long, default_value_t = 0.5)]
     pub scale: f64,
@@ -69,7 +70,6 @@ pub struct ViewArgs {
 
 /// Width of the panel (logical pixels).
 const PANEL: f32 = 320.0;
-const METHODS: [&str; 5] = ["dobashi2002", "dobashi2002-planes", "dobashi2000", "interleaved", "raymarch"];
 
 static FONT: &[u8] = include_bytes!("../../../../assets/fonts/DejaVuSans.ttf");
 
@@ -97,10 +97,12 @@ struct App {
     base: toml::Table,
     dir: PathBuf,
     scene_size: (u32, u32),
+    /// An atmosphere without lights: only the methods that draw skies are offered.
+    sky_only: bool,
     mtime: Option<SystemTime>,
     controls: Controls,
     rendered: Option<Controls>,
-    renderer: Option<GpuRenderer<'static>>,
+    renderer: Option<airlight_gpu::frame::Frame<'static>>,
     image_size: (u32, u32),
     gpu_ms: Option<f64>,
     frame_times: Vec<Instant>,
@@ -135,15 +137,12 @@ fn read_table(path: &std::path::Path) -> Result<toml::Table, Failure> {
 pub fn run(args: ViewArgs) -> Result<(), Failure> {
     let scene = crate::load_scene(&args.scene)?;
     let base = read_table(&args.scene)?;
-    let method = args.method.clone().unwrap_or_else(|| {
-        if scene.render.method == "reference" {
-            "dobashi2002".into()
-        } else {
-            scene.render.method.clone()
-        }
-    });
-    if !METHODS.contains(&method.as_str()) {
-        return Err(Failure::Other(format!("--method: {method} is not a GPU method ({})", METHODS.join(", "))));
+    let method = args.method.unwrap_or(scene.render.method.on_gpu_or_default());
+    if !method.on_gpu() {
+        return Err(Failure::Other(format!(
+            "--method: {method} is not a GPU method ({})",
+            crate::gpu_args::gpu_method_names()
+        )));
     }
     let dir = args.scene.parent().map(|p| p.to_path_buf()).unwrap_or_default();
     let dir = std::fs::canonicalize(&dir).unwrap_or(dir);
@@ -154,13 +153,14 @@ pub fn run(args: ViewArgs) -> Result<(), Failure> {
         steps: args.gpu.steps,
         per_slab: args.gpu.per_slab,
     };
-    let controls = Controls::new(&base, &method, knobs, args.scale.clamp(0.05, 4.0));
+    let controls = Controls::new(&base, method, knobs, args.scale.clamp(0.05, 4.0));
     let mut app = App {
         mtime: std::fs::metadata(&args.scene).and_then(|m| m.modified()).ok(),
         args,
         base,
         dir,
         scene_size: (scene.camera.width, scene.camera.height),
+        sky_only: scene.atmosphere.is_some() && scene.lights.is_empty(),
         controls,
         rendered: None,
         renderer: None,
@@ -255,7 +255,7 @@ impl App {
                 per_slab: k.per_slab,
                 ..self.args.gpu.clone()
             };
-            let r = GpuRenderer::new(gfx.gpu, &scene, &self.controls.method, &args)?;
+            let r = gpu_frame(gfx.gpu, &scene, self.controls.method, &args)?;
             Ok((r, (scene.camera.width, scene.camera.height)))
         }) {
             Ok((r, size)) => {
@@ -267,7 +267,7 @@ impl App {
                 self.status.clear();
             }
             Err(Failure::Input(e)) => self.status = e.to_string(),
-            Err(Failure::Other(e)) => self.status = e,
+            Err(Failure::Other(e) | Failure::Usage(e)) => self.status = e,
             Err(Failure::Cancelled) => {}
         }
         // A reference of another view is stale.
@@ -308,7 +308,7 @@ impl App {
                 });
         self.status = match result {
             Ok(()) => format!("saved {}.exr, .png and .toml", base.display()),
-            Err(Failure::Other(e)) => e,
+            Err(Failure::Other(e) | Failure::Usage(e)) => e,
             Err(_) => "could not save".into(),
         };
     }
@@ -336,12 +336,14 @@ impl App {
             });
             ui.separator();
             let c = &mut self.controls;
-            egui::ComboBox::from_label("method").selected_text(c.method.clone()).show_ui(ui, |ui| {
-                for m in METHODS {
-                    ui.selectable_value(&mut c.method, m.to_string(), m);
+            // Only the methods that draw this scene (a sky without lights: the paper's).
+            let sky_only = self.sky_only;
+            egui::ComboBox::from_label("method").selected_text(c.method.name()).show_ui(ui, |ui| {
+                for m in Method::GPU.into_iter().filter(|m| !sky_only || m.draws_skies()) {
+                    ui.selectable_value(&mut c.method, m, m.name());
                 }
             });
-            if c.method == "dobashi2002" {
+            if c.method == Method::Dobashi2002 {
                 egui::ComboBox::from_label("quality").selected_text(c.quality.name()).show_ui(ui, |ui| {
                     for q in airlight_gpu::quality::Quality::ALL {
                         ui.selectable_value(&mut c.quality, q, q.name());
@@ -349,13 +351,15 @@ impl App {
                 });
             }
             // The planes and the sub-plane rule belong to the paper's path.
-            let sub_planes = c.method != "dobashi2002" || c.quality == airlight_gpu::quality::Quality::Exact;
+            let sub_planes = c.method != Method::Dobashi2002 || c.quality == airlight_gpu::quality::Quality::Exact;
             if sub_planes {
                 ui.add(egui::Slider::new(&mut c.planes, 1..=256).text("planes"));
                 ui.add(egui::Slider::new(&mut c.epsilon, 0.0001..=0.05).logarithmic(true).text("ε"));
                 ui.checkbox(&mut c.per_slab, "per-slab sub-plane rule");
             }
-            ui.add(egui::Slider::new(&mut c.steps, 4..=1024).logarithmic(true).text("steps"));
+            if c.method == Method::Raymarch {
+                ui.add(egui::Slider::new(&mut c.steps, 4..=1024).logarithmic(true).text("steps"));
+            }
             ui.add(egui::Slider::new(&mut c.scale, 0.1..=4.0).text("scale"));
             ui.separator();
             ui.add(egui::Slider::new(&mut c.exposure, -6.0..=12.0).text("exposure"));
@@ -749,7 +753,7 @@ impl ApplicationHandler for App {
                     self.status = "reloaded the scene file".into();
                 }
                 Err(Failure::Input(e)) => self.status = e.to_string(),
-                Err(Failure::Other(e)) => self.status = e,
+                Err(Failure::Other(e) | Failure::Usage(e)) => self.status = e,
                 Err(Failure::Cancelled) => {}
             }
             window.request_redraw();

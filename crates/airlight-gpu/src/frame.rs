@@ -1,0 +1,120 @@
+//! The frame of any kind of scene: which renderers draw it, in which order.
+//!
+//! A scene with lights is drawn by the light beams ([`beams::Renderer`]); an atmosphere with no
+//! lights by the sky alone ([`sky::SkyRenderer`]); an atmosphere with lights (sun shafts) by
+//! the fused sky first, whose image the beams then show where rays leave the scene. This is the
+//! one dispatcher the command line, the benchmarks, the viewer and the page share.
+
+use crate::beams::{self, Kernel};
+use crate::sky::{self, SkyPipeline, SkySettings};
+use crate::Gpu;
+use airlight_core::camera::Camera;
+use airlight_core::image::HdrImage;
+use airlight_core::scene::Scene;
+
+/// A prepared GPU render of a scene.
+pub enum Frame<'g> {
+    /// Light beams.
+    Beams(beams::Renderer<'g>),
+    /// The sky of an atmosphere without lights.
+    Sky(sky::SkyRenderer<'g>),
+    /// Sun shafts: the fused sky, then the beams of the sun under it.
+    Shafts(sky::SkyRenderer<'g>, beams::Renderer<'g>),
+}
+
+impl<'g> Frame<'g> {
+    /// Prepares `scene` for `kernel` with the beams' `settings`, or, for a sky without lights,
+    /// the sky at `sky` (dobashi2002 is the fused sky, dobashi2002-planes the blended layers;
+    /// the other kernels draw no skies and are refused with a message that names those that do).
+    pub fn new(
+        gpu: &'g Gpu,
+        scene: &Scene,
+        settings: &beams::Settings,
+        kernel: Kernel,
+        sky: &SkySettings,
+    ) -> Result<Frame<'g>, String> {
+        if scene.atmosphere.is_some() && scene.lights.is_empty() {
+            let pipeline = match kernel {
+                Kernel::Dobashi2002 => SkyPipeline::Fused,
+                Kernel::Dobashi2002Planes => SkyPipeline::Planes,
+                other => return Err(format!(
+                    "method {} does not render atmospheres; dobashi2002 (fused), dobashi2002-planes and reference do",
+                    other.name()
+                )),
+            };
+            return sky::SkyRenderer::new(gpu, scene, sky, pipeline).map(Frame::Sky);
+        }
+        kernel.check(gpu)?;
+        Ok(match beams::Renderer::under_sky(gpu, scene, settings, kernel) {
+            (Some(sky), beams) => Frame::Shafts(sky, beams),
+            (None, beams) => Frame::Beams(beams),
+        })
+    }
+
+    /// Draws a frame and waits for it; its time (ms): the beams' GPU timestamps where the
+    /// adapter has them, the sky's by the wall clock ([`Frame::timer`] says which).
+    pub fn frame(&self) -> Option<f64> {
+        match self {
+            Frame::Beams(r) => r.frame(),
+            Frame::Sky(r) => r.frame(),
+            Frame::Shafts(sky, beams) => Some(sky.frame()? + beams.frame()?),
+        }
+    }
+
+    /// Encodes and submits a frame without waiting for the sky (what a browser must do; the
+    /// beams wait only where they read timestamps back).
+    pub fn submit(&self) {
+        match self {
+            Frame::Beams(r) => {
+                r.frame();
+            }
+            Frame::Sky(r) => r.submit(),
+            Frame::Shafts(sky, beams) => {
+                sky.submit();
+                beams.frame();
+            }
+        }
+    }
+
+    /// How [`Frame::frame`] is timed.
+    pub fn timer(&self) -> &'static str {
+        match self {
+            Frame::Beams(_) => "GPU timestamps",
+            Frame::Sky(_) => "wall, submit to done",
+            Frame::Shafts(..) => "wall (sky) + GPU timestamps (beams)",
+        }
+    }
+
+    /// Moves the camera without rebuilding anything where the renderer can (the light beams;
+    /// see [`beams::Renderer::set_camera`]); an error where a new frame is needed.
+    pub fn set_camera(&mut self, cam: &Camera) -> Result<(), String> {
+        match self {
+            Frame::Beams(r) => r.set_camera(cam),
+            Frame::Sky(_) | Frame::Shafts(..) => Err("the sky is rebuilt for each view".into()),
+        }
+    }
+
+    /// The fraction of the pixels the last frame computed by lit intervals (1 for the others).
+    pub fn computed_fraction(&self) -> f64 {
+        match self {
+            Frame::Beams(r) | Frame::Shafts(_, r) => r.computed_fraction(),
+            Frame::Sky(_) => 1.0,
+        }
+    }
+
+    /// The image on the GPU (`vec4<f32>` per pixel) and its row stride (pixels), for display.
+    pub fn image_buffer(&self) -> (&wgpu::Buffer, u32) {
+        match self {
+            Frame::Beams(r) | Frame::Shafts(_, r) => (r.image_buffer(), r.row_stride()),
+            Frame::Sky(r) => (r.image_buffer(), r.row_stride()),
+        }
+    }
+
+    /// The last frame's image, read back.
+    pub fn image(&self) -> HdrImage {
+        match self {
+            Frame::Beams(r) | Frame::Shafts(_, r) => r.image(),
+            Frame::Sky(r) => r.image(),
+        }
+    }
+}
