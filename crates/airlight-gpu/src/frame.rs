@@ -37,10 +37,12 @@ impl<'g> Frame<'g> {
             let pipeline = match kernel {
                 Kernel::Dobashi2002 => SkyPipeline::Fused,
                 Kernel::Dobashi2002Planes => SkyPipeline::Planes,
-                other => return Err(format!(
+                other => {
+                    return Err(format!(
                     "method {} does not render atmospheres; dobashi2002 (fused), dobashi2002-planes and reference do",
                     other.name()
-                )),
+                ))
+                }
             };
             return sky::SkyRenderer::new(gpu, scene, sky, pipeline).map(Frame::Sky);
         }

@@ -77,7 +77,12 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
     let surfaces =
         wgsl_layouts(&format!("{lib}\n{}\n{}", include_str!("occluders.wgsl"), include_str!("surfaces.wgsl")));
     let q_table = wgsl_layouts(&format!("{}\n{}", include_str!("physics.wgsl"), include_str!("q_table.wgsl")));
-    let sky = wgsl_layouts(&format!("{}\n{}", include_str!("physics.wgsl"), include_str!("sky/sky.wgsl")));
+    let sky = wgsl_layouts(&format!(
+        "{}\n{}\n{}",
+        include_str!("physics.wgsl"),
+        include_str!("sky/sky.wgsl"),
+        include_str!("sky/view_table.wgsl")
+    ));
     let display = wgsl_layouts(include_str!("display.wgsl"));
 
     let pairs: Vec<(&str, &HashMap<String, Layout>, &str, Layout)> = vec![
@@ -138,7 +143,7 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
             "SkyParams",
             host_layout!(SkyParams; cam_forward, cam_right, cam_up, cam_p, sun, sun_irradiance, rayleigh, mie_s, mie_t,
                 ozone, albedo, bottom, top, width, height, n_planes, nx_mu, nx_r, mie_model, z_max, spacing, z_min,
-                table_slabs, spheres, multiple, _pad),
+                table_slabs, spheres, multiple, view_azimuths, view_rows),
         ),
         (
             "display",

@@ -54,6 +54,11 @@ pub struct SkySettings {
     pub layers: Layers,
     /// Growth `c` of the spheres' altitudes, `h_k = (top - bottom) (e^{c k/n} - 1) / (e^c - 1)`.
     pub sphere_spacing: f32,
+    /// The fused pipeline inside the atmosphere: integrate the slabs for a table of view
+    /// directions, `[azimuths, rows per half]`, and have each pixel read it
+    /// (`sky/view_table.wgsl`); `None`: every pixel integrates its own planes (the check). From
+    /// space the sampling spheres are per pixel either way.
+    pub view_table: Option<[u32; 2]>,
 }
 
 impl Default for SkySettings {
@@ -66,9 +71,14 @@ impl Default for SkySettings {
             spheres: 64,
             sphere_spacing: 6.0,
             layers: Layers::Auto,
+            view_table: Some(VIEW_TABLE),
         }
     }
 }
+
+/// The default table of view directions: azimuths over [0, π] from the sun's vertical plane,
+/// and rows on each side of the horizon.
+pub const VIEW_TABLE: [u32; 2] = [64, 128];
 
 /// What cuts the view rays into slabs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -113,7 +123,8 @@ pub(crate) struct SkyParams {
     pub(crate) table_slabs: u32,
     pub(crate) spheres: u32,
     pub(crate) multiple: u32,
-    pub(crate) _pad: [u32; 2],
+    pub(crate) view_azimuths: u32,
+    pub(crate) view_rows: u32,
 }
 
 fn v4(v: DVec3, w: f64) -> [f32; 4] {
@@ -124,8 +135,17 @@ fn c4(v: Rgb, w: f64) -> [f32; 4] {
     v4(v, w)
 }
 
+/// The build of the table of view directions, and whether this view's table is built.
+struct ViewTablePass {
+    pipeline: wgpu::ComputePipeline,
+    bind: wgpu::BindGroup,
+    entries: u32,
+    built: std::cell::Cell<bool>,
+    _buffer: wgpu::Buffer,
+}
+
 enum Pass {
-    Fused { pipeline: wgpu::ComputePipeline, bind: wgpu::BindGroup },
+    Fused { pipeline: wgpu::ComputePipeline, bind: wgpu::BindGroup, view_table: Option<ViewTablePass> },
     Planes { pipeline: wgpu::RenderPipeline, bind: wgpu::BindGroup, target: wgpu::Texture },
 }
 
@@ -160,7 +180,7 @@ impl<'g> SkyRenderer<'g> {
         let d = &gpu.device;
         let cam = &scene.camera;
         let (w, h) = (cam.width, cam.height);
-        let params = sky_params(scene, atm, sun, s);
+        let params = sky_params(scene, atm, sun, s, pipeline);
         let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("sky params"),
             contents: bytemuck::bytes_of(&params),
@@ -188,7 +208,12 @@ impl<'g> SkyRenderer<'g> {
             contents: bytemuck::cast_slice(&ms),
             usage: wgpu::BufferUsages::STORAGE,
         });
-        let source = format!("{}\n{}", include_str!("physics.wgsl"), include_str!("sky/sky.wgsl"));
+        let source = format!(
+            "{}\n{}\n{}",
+            include_str!("physics.wgsl"),
+            include_str!("sky/sky.wgsl"),
+            include_str!("sky/view_table.wgsl")
+        );
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("sky/sky.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.clone().into()),
@@ -236,28 +261,70 @@ impl<'g> SkyRenderer<'g> {
         }
         let pass = match pipeline {
             SkyPipeline::Fused => {
+                let table = params.view_azimuths > 0;
+                let entries = 2 * params.view_azimuths * params.view_rows;
+                let view_buffer = table.then(|| {
+                    d.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("sky view table"),
+                        size: 64 * entries as u64,
+                        usage: wgpu::BufferUsages::STORAGE,
+                        mapped_at_creation: false,
+                    })
+                });
                 let p = crate::stats::compute_pipeline(
                     d,
                     &wgpu::ComputePipelineDescriptor {
-                        label: Some("sky fused"),
+                        label: Some(if table { "sky from the view table" } else { "sky fused" }),
                         layout: None,
                         module: &module,
-                        entry_point: Some("sky_fused"),
+                        entry_point: Some(if table { "sky_from_view_table" } else { "sky_fused" }),
                         compilation_options: Default::default(),
                         cache: None,
                     },
                 );
+                let mut entries_of = vec![
+                    wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 1, resource: columns.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 2, resource: out.as_entire_binding() },
+                ];
+                // The per-pixel kernel reads multiple scattering's table; the table's pixels
+                // read the table of view directions instead.
+                match &view_buffer {
+                    Some(v) => entries_of.push(wgpu::BindGroupEntry { binding: 4, resource: v.as_entire_binding() }),
+                    None => {
+                        entries_of.push(wgpu::BindGroupEntry { binding: 3, resource: ms_table.as_entire_binding() })
+                    }
+                }
                 let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("sky fused"),
                     layout: &p.get_bind_group_layout(0),
-                    entries: &[
-                        wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 1, resource: columns.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 2, resource: out.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 3, resource: ms_table.as_entire_binding() },
-                    ],
+                    entries: &entries_of,
                 });
-                Pass::Fused { pipeline: p, bind }
+                let view_table = view_buffer.map(|buffer| {
+                    let pipeline = crate::stats::compute_pipeline(
+                        d,
+                        &wgpu::ComputePipelineDescriptor {
+                            label: Some("sky view table"),
+                            layout: None,
+                            module: &module,
+                            entry_point: Some("build_view_table"),
+                            compilation_options: Default::default(),
+                            cache: None,
+                        },
+                    );
+                    let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("sky view table"),
+                        layout: &pipeline.get_bind_group_layout(0),
+                        entries: &[
+                            wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
+                            wgpu::BindGroupEntry { binding: 1, resource: columns.as_entire_binding() },
+                            wgpu::BindGroupEntry { binding: 3, resource: ms_table.as_entire_binding() },
+                            wgpu::BindGroupEntry { binding: 4, resource: buffer.as_entire_binding() },
+                        ],
+                    });
+                    ViewTablePass { pipeline, bind, entries, built: std::cell::Cell::new(false), _buffer: buffer }
+                });
+                Pass::Fused { pipeline: p, bind, view_table }
             }
             SkyPipeline::Planes => {
                 let planes_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -318,12 +385,34 @@ impl<'g> SkyRenderer<'g> {
         Some(start.elapsed().as_secs_f64() * 1e3)
     }
 
+    /// Builds the table of view directions again and waits; its wall-clock time (ms). None
+    /// where the sky has no table (the per-pixel path, or sampling spheres from space). The
+    /// first frame builds it; a new sun, camera altitude or atmosphere is a new renderer.
+    pub fn build_view_table(&self) -> Option<f64> {
+        let Pass::Fused { view_table: Some(v), .. } = &self.pass else { return None };
+        let start = std::time::Instant::now();
+        let mut enc =
+            self.gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sky view table") });
+        v.encode(&mut enc);
+        self.gpu.queue.submit([enc.finish()]);
+        self.gpu.device.poll(wgpu::PollType::wait_indefinitely()).ok()?;
+        Some(start.elapsed().as_secs_f64() * 1e3)
+    }
+
+    /// Whether the frames read a table of view directions (else every pixel integrates).
+    pub fn has_view_table(&self) -> bool {
+        matches!(&self.pass, Pass::Fused { view_table: Some(_), .. })
+    }
+
     /// Encodes and submits a frame without waiting for it (what a browser must do).
     pub fn submit(&self) {
         let d = &self.gpu.device;
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sky frame") });
         match &self.pass {
-            Pass::Fused { pipeline, bind } => {
+            Pass::Fused { pipeline, bind, view_table } => {
+                if let Some(v) = view_table.as_ref().filter(|v| !v.built.get()) {
+                    v.encode(&mut enc);
+                }
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("sky fused"),
                     timestamp_writes: None,
@@ -372,6 +461,17 @@ impl<'g> SkyRenderer<'g> {
     }
 }
 
+impl ViewTablePass {
+    fn encode(&self, enc: &mut wgpu::CommandEncoder) {
+        let mut pass = enc
+            .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("sky view table"), timestamp_writes: None });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind, &[]);
+        pass.dispatch_workgroups(self.entries.div_ceil(64), 1, 1);
+        self.built.set(true);
+    }
+}
+
 /// Renders the sky of `scene` once.
 pub fn render(gpu: &Gpu, scene: &Scene, s: &SkySettings, pipeline: SkyPipeline) -> Result<HdrImage, String> {
     let r = SkyRenderer::new(gpu, scene, s, pipeline)?;
@@ -379,7 +479,7 @@ pub fn render(gpu: &Gpu, scene: &Scene, s: &SkySettings, pipeline: SkyPipeline) 
     Ok(r.image())
 }
 
-fn sky_params(scene: &Scene, atm: &Atmosphere, sun: &Sun, s: &SkySettings) -> SkyParams {
+fn sky_params(scene: &Scene, atm: &Atmosphere, sun: &Sun, s: &SkySettings, pipeline: SkyPipeline) -> SkyParams {
     let cam = &scene.camera;
     let frame = cam.frame();
     let aspect = cam.width as f64 / cam.height as f64;
@@ -405,6 +505,8 @@ fn sky_params(scene: &Scene, atm: &Atmosphere, sun: &Sun, s: &SkySettings) -> Sk
     // Above the atmosphere: sampling spheres, spaced by altitude with growth `sphere_spacing`.
     let spacing = if spheres { s.sphere_spacing } else { s.spacing };
     let omega = 2.0 * std::f64::consts::PI * (1.0 - sun.angular_radius.cos());
+    // The table of view directions: the fused pipeline, with planes (inside the atmosphere).
+    let view_table = s.view_table.filter(|_| pipeline == SkyPipeline::Fused && !spheres);
     SkyParams {
         cam_forward: v4(frame.forward, 0.0),
         cam_right: v4(frame.right * (tan * aspect), 0.0),
@@ -431,6 +533,7 @@ fn sky_params(scene: &Scene, atm: &Atmosphere, sun: &Sun, s: &SkySettings) -> Sk
         table_slabs: u32::from(s.table_slabs),
         spheres: u32::from(spheres),
         multiple: u32::from(atm.multiple_scattering),
-        _pad: [0; 2],
+        view_azimuths: view_table.map_or(0, |t| t[0].max(2)),
+        view_rows: view_table.map_or(0, |t| t[1].max(2)),
     }
 }

@@ -66,28 +66,45 @@ fn column_table_gpu_equals_cpu() {
     assert!(worst < 1e-4, "{worst}");
 }
 
+/// The fused sky both ways, each pixel integrating its planes (the check) and through the
+/// table of view directions (the default), against the CPU reference: all pixels and the band
+/// within 2° of the horizon, in both metrics (per-pixel relative RMSE and energy-weighted).
 #[test]
 fn fused_sky_against_the_reference() {
     let Some(gpu) = Gpu::for_tests() else { return };
     for elevation in [90.0, 30.0, 5.0, -2.0] {
         let scene = sky_scene(elevation, 48, 32);
         let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
-        let image = render(&gpu, &scene, &SkySettings::default(), SkyPipeline::Fused).unwrap();
-        let all = stats(&format!("sun {elevation}°, all pixels"), &image, &reference);
-        let (g_band, g_rest) = split_horizon(&scene, &image);
         let (r_band, r_rest) = split_horizon(&scene, &reference);
-        let band = stats(&format!("sun {elevation}°, within 2° of the horizon"), &g_band, &r_band);
-        let rest = stats(&format!("sun {elevation}°, away from the horizon"), &g_rest, &r_rest);
-        assert!(all.pixels > 500 && band.pixels > 10, "{all:?} {band:?}");
-        assert!(rest.relative_rmse < 1e-2, "sun {elevation}°: {rest:?}");
-        assert!(all.relative_rmse < 1e-2, "sun {elevation}°: {all:?}");
+        let mut errors = Vec::new();
+        for (path, view_table) in [("per pixel", None), ("view table", Some(airlight_gpu::sky::VIEW_TABLE))] {
+            let s = SkySettings { view_table, ..Default::default() };
+            let image = render(&gpu, &scene, &s, SkyPipeline::Fused).unwrap();
+            let all = stats(&format!("sun {elevation}°, {path}, all pixels"), &image, &reference);
+            let (g_band, g_rest) = split_horizon(&scene, &image);
+            let band = stats(&format!("sun {elevation}°, {path}, within 2° of the horizon"), &g_band, &r_band);
+            let rest = stats(&format!("sun {elevation}°, {path}, away from the horizon"), &g_rest, &r_rest);
+            eprintln!(
+                "sun {elevation}°, {path}: energy-weighted {:.2e} (all), {:.2e} (horizon band)",
+                all.energy, band.energy
+            );
+            assert!(all.pixels > 500 && band.pixels > 10, "{all:?} {band:?}");
+            assert!(rest.relative_rmse < 1e-2, "sun {elevation}°, {path}: {rest:?}");
+            assert!(all.relative_rmse < 1e-2 && all.energy < 1e-2, "sun {elevation}°, {path}: {all:?}");
+            assert!(band.relative_rmse < 1e-2 && band.energy < 1e-2, "sun {elevation}°, {path}: {band:?}");
+            errors.push((all, image));
+        }
+        // The table against the per-pixel path it stands for.
+        let e = stats(&format!("sun {elevation}°, view table against per pixel"), &errors[1].1, &errors[0].1);
+        eprintln!("sun {elevation}°: view table against per pixel, energy-weighted {:.2e}", e.energy);
+        assert!(e.relative_rmse < 5e-3 && e.energy < 5e-3, "sun {elevation}°: {e:?}");
         if elevation == 5.0 {
             // The paper's form, R and dg_v from the table: differences of long columns lose
             // their precision on the short slabs of rays that graze the ground.
-            let s = SkySettings { table_slabs: true, ..Default::default() };
+            let s = SkySettings { table_slabs: true, view_table: None, ..Default::default() };
             let paper = render(&gpu, &scene, &s, SkyPipeline::Fused).unwrap();
             let p = stats("sun 5°, R and dg_v from the table", &paper, &reference);
-            assert!(p.relative_rmse > all.relative_rmse, "table {p:?}, quadrature {all:?}");
+            assert!(p.relative_rmse > errors[0].0.relative_rmse, "table {p:?}, quadrature {:?}", errors[0].0);
         }
     }
 }
@@ -117,7 +134,9 @@ fn planes_and_fused_skies_agree() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
     let space = parse(&path, SPACE).unwrap();
     for (name, scene) in [("from the ground", sky_scene(5.0, 48, 32)), ("from space", space)] {
-        let s = SkySettings::default();
+        // The same per-pixel planes both ways (the table of view directions is the fused
+        // pipeline's alone).
+        let s = SkySettings { view_table: None, ..Default::default() };
         let fused = render(&gpu, &scene, &s, SkyPipeline::Fused).unwrap();
         let planes = render(&gpu, &scene, &s, SkyPipeline::Planes).unwrap();
         let e = stats(&format!("sky {name}: blended layers vs fused"), &planes, &fused);

@@ -78,6 +78,32 @@ pub enum BenchWhat {
         #[arg(long)]
         plot: Option<PathBuf>,
     },
+    /// The sky through the table of view directions against every pixel integrating its own
+    /// planes: times at each size (the table's build and a steady frame apart), and both
+    /// paths' errors against the references for each plane count.
+    SkyTable {
+        /// Scene files with an [atmosphere] and no lights (TOML).
+        scenes: Vec<PathBuf>,
+        /// Reference images (EXR), one per scene in the same order, at the size the errors are
+        /// measured at (their own); scenes without one are timed only.
+        #[arg(long, value_delimiter = ',')]
+        references: Vec<PathBuf>,
+        /// Sizes to time, `WxH`, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "720x480,1280x720,1920x1080", value_parser = parse_size)]
+        sizes: Vec<(u32, u32)>,
+        /// Plane counts of the error sweep.
+        #[arg(long, value_delimiter = ',', default_value = "10,30,100")]
+        planes: Vec<u32>,
+        /// Timed frames per configuration (after one untimed).
+        #[arg(long, default_value_t = 3)]
+        frames: usize,
+        /// Write the records as JSON too.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Plot the energy-weighted error against the time per frame into this PNG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// Frame times of scenes at one size with a method (default dobashi2002), no reference:
     /// what the viewer costs per frame.
     Frames {
@@ -164,6 +190,9 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
         BenchWhat::Sky { scene, reference, planes, frames, json, plot } => {
             sky(scene, reference, planes, frames, json, plot)
         }
+        BenchWhat::SkyTable { scenes, references, sizes, planes, frames, json, plot } => {
+            crate::bench_sky::run(crate::bench_sky::Plan { scenes, references, sizes, planes, frames, json, plot })
+        }
         BenchWhat::Frames { scenes, width, height, method, frames } => {
             frame_times(scenes, width, height, method, frames)
         }
@@ -196,6 +225,16 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
         BenchWhat::Beams { scene, reference, planes, steps, epsilons, epsilon_planes, frames, json, plot } => {
             beams(scene, reference, Sweep { planes, steps, epsilons, epsilon_planes }, frames, json, plot)
         }
+    }
+}
+
+/// `WxH` as a size in pixels.
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("expected WxH (e.g. 1280x720), got {s}");
+    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+    match (w.parse::<u32>(), h.parse::<u32>()) {
+        (Ok(w), Ok(h)) if w > 0 && h > 0 => Ok((w, h)),
+        _ => Err(bad()),
     }
 }
 
@@ -345,7 +384,14 @@ fn beams(
             .filter(|s| !s.points.is_empty())
             .collect();
         let title = plot_title(&scene, &s, &gpu);
-        crate::plot::error_vs_time(&path, &title, "99th-percentile relative error", &series).map_err(Failure::Other)?;
+        crate::plot::error_vs_time(
+            &path,
+            &title,
+            "GPU time per frame, timestamps (ms)",
+            "99th-percentile relative error",
+            &series,
+        )
+        .map_err(Failure::Other)?;
     }
     Ok(())
 }
@@ -460,7 +506,8 @@ fn sky(
             })
             .collect();
         let title = plot_title(&scene, &s, &gpu);
-        crate::plot::error_vs_time(&path, &title, "relative RMSE", &series).map_err(Failure::Other)?;
+        crate::plot::error_vs_time(&path, &title, "time per frame, wall clock (ms)", "relative RMSE", &series)
+            .map_err(Failure::Other)?;
     }
     Ok(())
 }

@@ -358,8 +358,14 @@ fn plot(path: &std::path::Path, records: &[&Record], title: &str) -> Result<(), 
         series("dobashi2002, sub-planes (exact)", &|r| r.method == "dobashi2002" && r.setting == "exact"),
     ];
     let all: Vec<crate::plot::Series> = all.into_iter().filter(|s| !s.points.is_empty()).collect();
-    crate::plot::error_vs_time(path, title, "energy-weighted error ||a - b|| / ||b|| (median ms on x)", &all)
-        .map_err(Failure::Other)
+    crate::plot::error_vs_time(
+        path,
+        title,
+        "wall time per frame, submit to done (median ms)",
+        "energy-weighted error ||a - b|| / ||b||",
+        &all,
+    )
+    .map_err(Failure::Other)
 }
 
 #[cfg(test)]

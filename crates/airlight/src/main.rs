@@ -6,6 +6,7 @@
 
 mod bench;
 mod bench_presets;
+mod bench_sky;
 mod compare;
 mod gpu_args;
 mod output;

@@ -4,7 +4,7 @@
 use plotters::prelude::*;
 use std::path::Path;
 
-/// One method's sweep: its name and (GPU time in ms, error, knob label) per configuration.
+/// One method's sweep: its name and (time in ms, error, knob label) per configuration.
 pub struct Series {
     pub name: String,
     pub points: Vec<(f64, f64, String)>,
@@ -13,7 +13,7 @@ pub struct Series {
 static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 
 /// Writes a log-log plot of error against time to `path` (atomically).
-pub fn error_vs_time(path: &Path, title: &str, y_label: &str, series: &[Series]) -> Result<(), String> {
+pub fn error_vs_time(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> Result<(), String> {
     let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
     let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.points.iter().map(|p| (p.0, p.1))).collect();
     if all.is_empty() {
@@ -43,7 +43,7 @@ pub fn error_vs_time(path: &Path, title: &str, y_label: &str, series: &[Series])
             .configure_mesh()
             .x_labels(6)
             .x_label_formatter(&|x| format!("{x:.3}").trim_end_matches('0').trim_end_matches('.').to_string())
-            .x_desc("GPU time per frame (ms)")
+            .x_desc(x_label)
             .y_desc(y_label)
             .label_style(("sans-serif", 14))
             .draw()
@@ -93,7 +93,7 @@ mod tests {
             name: name.into(),
             points: (1..5).map(|i| (10.0 * i as f64, k / i as f64, format!("{i}"))).collect(),
         };
-        error_vs_time(&path, "test", "p99", &[s("a", 0.1), s("b", 0.5)]).unwrap();
+        error_vs_time(&path, "test", "ms", "p99", &[s("a", 0.1), s("b", 0.5)]).unwrap();
         let img = image::open(&path).unwrap().to_rgb8();
         assert_eq!(img.dimensions(), (900, 600));
         // Curves and text put more than a few non-white pixels on the page.

@@ -33,12 +33,12 @@ struct SkyParams {
     z_max: f32,                // planes span view depths [z_min, z_max] (m)
     spacing: f32,              // z_k = z_min + (z_max - z_min) (e^{c k/n} - 1) / (e^c - 1), c = spacing
     z_min: f32,
-    table_slabs: u32,
+    table_slabs: u32,          // 1: R and dg_v from table differences (the paper's textures);
+                               // 0: R by 3-point Gauss-Legendre of the densities (ours)
     spheres: u32,              // 1: sampling spheres (n_planes of them) instead of planes
     multiple: u32,             // 1: add multiple scattering from `ms_table` (Hillaire 2020)
-    _p1: u32,
-    _p2: u32,          // 1: R and dg_v from table differences (the paper's textures);
-                               // 0: R by 3-point Gauss-Legendre of the densities (ours)
+    view_azimuths: u32,        // the table of view directions (sky/view_table.wgsl): columns,
+    view_rows: u32,            // and rows per half (sky, ground); 0: every pixel integrates
 }
 
 @group(0) @binding(0) var<uniform> sky: SkyParams;
@@ -169,8 +169,18 @@ fn rho2_at(ray: SkyRay, t: f32) -> f32 {
 }
 
 fn sky_ray(pixel: vec2<u32>) -> SkyRay {
+    return ray_toward(pixel_direction(pixel));
+}
+
+// The unit view direction through a pixel's centre.
+fn pixel_direction(pixel: vec2<u32>) -> vec3<f32> {
     let ndc = vec2<f32>((f32(pixel.x) + 0.5) / f32(sky.width) * 2.0 - 1.0, 1.0 - (f32(pixel.y) + 0.5) / f32(sky.height) * 2.0);
-    let d = normalize(sky.cam_forward.xyz + ndc.x * sky.cam_right.xyz + ndc.y * sky.cam_up.xyz);
+    return normalize(sky.cam_forward.xyz + ndc.x * sky.cam_right.xyz + ndc.y * sky.cam_up.xyz);
+}
+
+// The ray from the camera along unit direction d: its extent in the atmosphere, and whether
+// it ends on the ground.
+fn ray_toward(d: vec3<f32>) -> SkyRay {
     var ray: SkyRay;
     ray.d = d;
     ray.rmu = dot(sky.cam_p.xyz, d);

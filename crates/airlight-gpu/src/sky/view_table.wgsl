@@ -1,0 +1,183 @@
+// The sky through a table of view directions (ours, after Hillaire 2020's sky-view table):
+// the camera's sky depends on the direction alone, and away from the horizon and the sun it
+// varies slowly, so the slabs are integrated for a small table of directions once per frame
+// (or once per camera altitude and sun) and each pixel reads it.
+//
+// What the table holds: along a direction d, single scattering is
+//   L(d) = Σ_k T_k E own_k g_l,k [β_R R_R,k P_R(cos) + β_M R_M,k P_M(cos)] + MS(d) + T(d) L_end
+// with cos = d · sun the same on every slab, so the phase functions factor out: the table keeps
+//   A_R(d) = Σ_k T_k E own_k g_l,k β_R R_R,k   (rgb)
+//   A_M(d) = Σ_k T_k E own_k g_l,k β_M R_M,k   (rgb)
+//   A_S(d) = Σ_k T_k E own_k (β_R R_R,k + β_M R_M,k) Ψ_ms,k   (multiple scattering, rgb)
+//   T(d)   = Π_k dg_v,k                         (rgb)
+// and a pixel evaluates L = P_R(cos) A_R + P_M(cos) A_M + A_S + T L_end with its own exact
+// direction: the Mie lobe around the sun (g = 0.8) is not interpolated, and neither is what the
+// ray ends on (the sun's disc, the lit ground).
+//
+// Parametrisation: about the camera's zenith `up`, the zenith angle θ and the azimuth φ from
+// the sun's vertical plane (the sky is symmetric about it, so φ in [0, π]). The horizon (the
+// ground's tangent from the camera, θ_h = acos(-ρ/r)) splits the table into a sky half and a
+// ground half, each with `view_rows` rows at v = sqrt(angle from the horizon / the half's span)
+// (dense at the horizon, where the sky changes fastest, as Hillaire's non-linear latitude).
+// A pixel reads only the half its ray is on (known exactly from the ray), so no texel ever
+// blends the ground with the sky across the horizon. Rows and columns are nodes: row 0 is the
+// direction just off the horizon (v = 1e-3), the last row the zenith or nadir.
+//
+// Each direction is integrated over its own extent in the atmosphere with `n_planes` slabs
+// spaced exponentially along the ray (t_k = t0 + (t1 - t0) (e^{c k/n} - 1) / (e^c - 1)): the
+// sampling planes perpendicular to that direction. Inside the atmosphere only; from space the
+// renderer keeps the per-pixel sampling spheres (the limb is a thin ring of the view there).
+// Concatenated after physics.wgsl and sky/sky.wgsl.
+
+@group(0) @binding(4) var<storage, read_write> view_table: array<vec4<f32>>;
+
+const V_EDGE: f32 = 1e-3;
+
+// The camera's zenith and the two horizontal axes: `east` towards the sun's azimuth (any
+// horizontal axis when the sun is at the zenith or nadir), `north` = up × east.
+struct ViewFrame {
+    up: vec3<f32>,
+    east: vec3<f32>,
+    north: vec3<f32>,
+    horizon: f32,   // θ_h, the zenith angle of the ground's tangent (rad)
+}
+
+fn view_frame() -> ViewFrame {
+    var f: ViewFrame;
+    let r = length(sky.cam_p.xyz);
+    f.up = sky.cam_p.xyz / r;
+    var e = sky.sun.xyz - dot(sky.sun.xyz, f.up) * f.up;
+    if dot(e, e) < 1e-12 {
+        e = cross(f.up, select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 0.0, 1.0), abs(f.up.x) > 0.9));
+    }
+    f.east = normalize(e);
+    f.north = cross(f.up, f.east);
+    f.horizon = acos(clamp(-sqrt(max(sky.cam_p.w, 0.0)) / r, -1.0, 1.0));
+    return f;
+}
+
+// The zenith angle of row coordinate v in [0, 1] of a half (0: just off the horizon).
+fn row_angle(f: ViewFrame, v: f32, ground: bool) -> f32 {
+    let w = max(v, V_EDGE);
+    if ground {
+        return f.horizon + (PI - f.horizon) * w * w;
+    }
+    return f.horizon * (1.0 - w * w);
+}
+
+// The row coordinate of zenith angle θ on its half (the inverse of row_angle, clamped).
+fn angle_row(f: ViewFrame, theta: f32, ground: bool) -> f32 {
+    if ground {
+        return sqrt(clamp((theta - f.horizon) / max(PI - f.horizon, 1e-6), 0.0, 1.0));
+    }
+    return sqrt(clamp((f.horizon - theta) / max(f.horizon, 1e-6), 0.0, 1.0));
+}
+
+// Layer k of n along the ray's own extent.
+fn own_layer(ray: SkyRay, k: u32) -> vec2<f32> {
+    let c = sky.spacing;
+    let n = f32(sky.n_planes);
+    let scale = (ray.t1 - ray.t0) / (exp(c) - 1.0);
+    return vec2<f32>(ray.t0 + scale * (exp(c * f32(k) / n) - 1.0), ray.t0 + scale * (exp(c * f32(k + 1u) / n) - 1.0));
+}
+
+// One table entry: the sums A_R, A_M, A_S and T along direction d.
+fn view_entry(d: vec3<f32>) -> array<vec3<f32>, 4> {
+    let ray = ray_toward(d);
+    var a_r = vec3<f32>(0.0);
+    var a_m = vec3<f32>(0.0);
+    var a_s = vec3<f32>(0.0);
+    var t = vec3<f32>(1.0);
+    if ray.t1 > ray.t0 {
+        for (var k = 0u; k < sky.n_planes; k++) {
+            let span = own_layer(ray, k);
+            let ta = span.x;
+            let tb = span.y;
+            if tb <= ta { continue; }
+            var r: vec3<f32>;
+            if sky.table_slabs != 0u {
+                r = along(ray, ta) - along(ray, tb);
+                if ray.ground { r = -r; }
+                r = max(r, vec3<f32>(0.0));
+            } else {
+                r = slab_density(ray, ta, tb);
+            }
+            let tau = optical(r);
+            let dg = exp(-tau);
+            var own: vec3<f32>;
+            for (var c = 0; c < 3; c++) {
+                if tau[c] < 1e-4 { own[c] = 1.0 - 0.5 * tau[c]; } else { own[c] = (1.0 - dg[c]) / tau[c]; }
+            }
+            let mid = 0.5 * (ta + tb);
+            let w = t * sky.sun_irradiance.xyz * own;
+            let g_l = sun_transmittance(ray, mid);
+            a_r += w * g_l * sky.rayleigh.xyz * r.x;
+            a_m += w * g_l * sky.mie_s.xyz * r.y;
+            if sky.multiple != 0u {
+                let rho2 = rho2_at(ray, mid);
+                let mu_s = dot(sky.cam_p.xyz + mid * ray.d, sky.sun.xyz) / sqrt(rho2 + sky.bottom * sky.bottom);
+                a_s += w * (sky.rayleigh.xyz * r.x + sky.mie_s.xyz * r.y) * ms_psi(altitude(rho2), mu_s);
+            }
+            t *= dg;
+        }
+    }
+    return array<vec3<f32>, 4>(a_r, a_m, a_s, t);
+}
+
+// The direction of table node (i, j) on a half.
+fn node_direction(f: ViewFrame, i: u32, j: u32, ground: bool) -> vec3<f32> {
+    let phi = PI * f32(i) / f32(sky.view_azimuths - 1u);
+    let theta = row_angle(f, f32(j) / f32(sky.view_rows - 1u), ground);
+    return cos(theta) * f.up + sin(theta) * (cos(phi) * f.east + sin(phi) * f.north);
+}
+
+// Entry e of the table: half (0 sky, 1 ground), row j, column i; four vec4 per entry.
+@compute @workgroup_size(64)
+fn build_view_table(@builtin(global_invocation_id) id: vec3<u32>) {
+    let per_half = sky.view_azimuths * sky.view_rows;
+    if id.x >= 2u * per_half { return; }
+    let ground = id.x >= per_half;
+    let e = id.x % per_half;
+    let f = view_frame();
+    let d = node_direction(f, e % sky.view_azimuths, e / sky.view_azimuths, ground);
+    let a = view_entry(d);
+    for (var c = 0u; c < 4u; c++) {
+        view_table[4u * id.x + c] = vec4<f32>(a[c], 0.0);
+    }
+}
+
+fn view_fetch(half: u32, i: u32, j: u32, c: u32) -> vec3<f32> {
+    return view_table[4u * ((half * sky.view_rows + j) * sky.view_azimuths + i) + c].xyz;
+}
+
+// The pixels: read the table (bilinear on the ray's half), the phase functions and what the
+// ray ends on exactly.
+@compute @workgroup_size(8, 8)
+fn sky_from_view_table(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= sky.width || id.y >= sky.height { return; }
+    let ray = sky_ray(id.xy);
+    var sum = vec3<f32>(0.0);
+    var t = vec3<f32>(1.0);
+    if ray.t1 > ray.t0 {
+        let f = view_frame();
+        let theta = acos(clamp(dot(ray.d, f.up), -1.0, 1.0));
+        let phi = abs(atan2(dot(ray.d, f.north), dot(ray.d, f.east)));
+        let half = select(0u, 1u, ray.ground);
+        let fx = phi / PI * f32(sky.view_azimuths - 1u);
+        let fy = angle_row(f, theta, ray.ground) * f32(sky.view_rows - 1u);
+        let i0 = min(u32(fx), sky.view_azimuths - 2u);
+        let j0 = min(u32(fy), sky.view_rows - 2u);
+        let tx = clamp(fx - f32(i0), 0.0, 1.0);
+        let ty = clamp(fy - f32(j0), 0.0, 1.0);
+        var a: array<vec3<f32>, 4>;
+        for (var c = 0u; c < 4u; c++) {
+            let lo = mix(view_fetch(half, i0, j0, c), view_fetch(half, i0 + 1u, j0, c), tx);
+            let hi = mix(view_fetch(half, i0, j0 + 1u, c), view_fetch(half, i0 + 1u, j0 + 1u, c), tx);
+            a[c] = mix(lo, hi, ty);
+        }
+        let cos = dot(sky.sun.xyz, ray.d);
+        sum = a[0] * (3.0 / (16.0 * PI) * (1.0 + cos * cos)) + a[1] * phase_eval(sky.mie_model, sky.mie_t.w, cos) + a[2];
+        t = a[3];
+    }
+    sky_image[id.y * sky.width + id.x] = vec4<f32>(sum + t * background(ray), 1.0);
+}

@@ -1,0 +1,277 @@
+//! `airlight bench sky-table`: the sky through the table of view directions against every
+//! pixel integrating its own planes, side by side in one run.
+//!
+//! For each scene: at each size, the per-pixel frame and, for the table, its build and a
+//! steady frame (the pixels reading it), each timed by the wall clock from submit to done
+//! (minimum and median); at the reference's size, both paths' errors against the reference for
+//! each plane count (per-pixel relative RMSE, energy-weighted, p99, max, and the same within 2°
+//! of the horizon). From space both rows are the per-pixel sampling spheres.
+
+use crate::{load_scene, Failure};
+use airlight_core::image::HdrImage;
+use airlight_core::metrics::{compare, ErrorStats};
+use airlight_core::scene::Scene;
+use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings, VIEW_TABLE};
+use std::path::PathBuf;
+
+/// What to run.
+pub struct Plan {
+    pub scenes: Vec<PathBuf>,
+    /// One reference per scene, at the size the errors are measured at.
+    pub references: Vec<PathBuf>,
+    pub sizes: Vec<(u32, u32)>,
+    /// Plane counts of the error sweep (the timings at each size use the default).
+    pub planes: Vec<u32>,
+    pub frames: usize,
+    pub json: Option<PathBuf>,
+    pub plot: Option<PathBuf>,
+}
+
+#[derive(serde::Serialize, Clone, Copy)]
+struct Errors {
+    relative_rmse: f64,
+    energy: f64,
+    p99: f64,
+    max: f64,
+}
+
+impl From<ErrorStats> for Errors {
+    fn from(e: ErrorStats) -> Errors {
+        Errors { relative_rmse: e.relative_rmse, energy: e.energy, p99: e.p99, max: e.max }
+    }
+}
+
+#[derive(serde::Serialize)]
+struct Timing {
+    scene: String,
+    width: u32,
+    height: u32,
+    planes: u32,
+    per_pixel_ms: [f64; 2],
+    /// Build of the table of view directions (None from space, where there is none).
+    table_build_ms: Option<[f64; 2]>,
+    table_steady_ms: Option<[f64; 2]>,
+}
+
+#[derive(serde::Serialize)]
+struct Accuracy {
+    scene: String,
+    width: u32,
+    height: u32,
+    planes: u32,
+    path: &'static str,
+    /// A frame's time (ms, median), the table's build included.
+    ms: f64,
+    all: Errors,
+    horizon: Errors,
+}
+
+fn min_median(mut v: Vec<f64>) -> [f64; 2] {
+    v.sort_by(f64::total_cmp);
+    [v[0], v[v.len() / 2]]
+}
+
+/// Times `f` (ms, wall) `frames` times after one untimed call.
+fn times(frames: usize, f: impl Fn() -> Option<f64>) -> [f64; 2] {
+    f();
+    min_median((0..frames.max(1)).map(|_| f().unwrap_or(f64::NAN)).collect())
+}
+
+/// The image with every pixel whose direction is more than 2° from the horizontal zeroed.
+fn horizon_band(scene: &Scene, img: &HdrImage) -> HdrImage {
+    let cam = &scene.camera;
+    let frame = cam.frame();
+    let mut out = img.clone();
+    for j in 0..cam.height {
+        for i in 0..cam.width {
+            if cam.pixel_direction(&frame, i, j).y.abs().asin().to_degrees() >= 2.0 {
+                out.set(i as usize, j as usize, airlight_core::Rgb::ZERO);
+            }
+        }
+    }
+    out
+}
+
+fn settings(planes: u32, table: bool) -> SkySettings {
+    SkySettings { planes, spheres: planes, view_table: table.then_some(VIEW_TABLE), ..Default::default() }
+}
+
+pub fn run(plan: Plan) -> Result<(), Failure> {
+    let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
+    let cancelled = || crate::CANCEL.load(std::sync::atomic::Ordering::Relaxed);
+    let mut timings = Vec::new();
+    let mut accuracy = Vec::new();
+    let default_planes = SkySettings::default().planes;
+    for (k, path) in plan.scenes.iter().enumerate() {
+        let base = load_scene(path)?;
+        if base.atmosphere.is_none() || !base.lights.is_empty() {
+            return Err(Failure::Other(format!(
+                "{}: a sky alone is timed here ([atmosphere], no lights)",
+                path.display()
+            )));
+        }
+        let name = path.display().to_string();
+        for &(w, h) in &plan.sizes {
+            if cancelled() {
+                return Err(Failure::Cancelled);
+            }
+            let mut s = base.clone();
+            (s.camera.width, s.camera.height) = (w, h);
+            let per_pixel = SkyRenderer::new(&gpu, &s, &settings(default_planes, false), SkyPipeline::Fused)
+                .map_err(Failure::Other)?;
+            let per_pixel_ms = times(plan.frames, || per_pixel.frame());
+            drop(per_pixel);
+            let table = SkyRenderer::new(&gpu, &s, &settings(default_planes, true), SkyPipeline::Fused)
+                .map_err(Failure::Other)?;
+            let (build, steady) = if table.has_view_table() {
+                table.frame();
+                (Some(times(plan.frames, || table.build_view_table())), Some(times(plan.frames, || table.frame())))
+            } else {
+                (None, None)
+            };
+            eprintln!("{name} {w}x{h}: per pixel {per_pixel_ms:?} ms, table build {build:?}, steady {steady:?}");
+            timings.push(Timing {
+                scene: name.clone(),
+                width: w,
+                height: h,
+                planes: default_planes,
+                per_pixel_ms,
+                table_build_ms: build,
+                table_steady_ms: steady,
+            });
+        }
+        let Some(reference_path) = plan.references.get(k) else { continue };
+        let reference = HdrImage::read_exr(reference_path)
+            .map_err(|e| Failure::Other(format!("{}: {e}", reference_path.display())))?;
+        let mut s = base.clone();
+        (s.camera.width, s.camera.height) = (reference.width as u32, reference.height as u32);
+        let reference_band = horizon_band(&s, &reference);
+        for &n in &plan.planes {
+            for (label, table) in [("per pixel", false), ("view table", true)] {
+                if cancelled() {
+                    return Err(Failure::Cancelled);
+                }
+                let r = SkyRenderer::new(&gpu, &s, &settings(n, table), SkyPipeline::Fused).map_err(Failure::Other)?;
+                let ms = times(plan.frames, || {
+                    let build = r.build_view_table().unwrap_or(0.0);
+                    Some(build + r.frame()?)
+                })[1];
+                let image = r.image();
+                let all = compare(&image, &reference);
+                let horizon = compare(&horizon_band(&s, &image), &reference_band);
+                let path_name = if r.has_view_table() || !table { label } else { "per pixel (spheres)" };
+                eprintln!(
+                    "{name} {n} planes, {path_name}: {ms:.1} ms, RMSE {:.2e}, energy {:.2e}; horizon RMSE {:.2e}",
+                    all.relative_rmse, all.energy, horizon.relative_rmse
+                );
+                accuracy.push(Accuracy {
+                    scene: name.clone(),
+                    width: s.camera.width,
+                    height: s.camera.height,
+                    planes: n,
+                    path: if table { "view table" } else { "per pixel" },
+                    ms,
+                    all: all.into(),
+                    horizon: horizon.into(),
+                });
+            }
+        }
+    }
+    let adapter = gpu.adapter_name();
+    println!(
+        "sky on {adapter}; wall clock from submit to done, min / median of {} frames; {default_planes} planes; \
+         table {}x{} per half\n",
+        plan.frames, VIEW_TABLE[0], VIEW_TABLE[1]
+    );
+    println!("| scene | size | per pixel (ms) | table build (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for t in &timings {
+        let pair = |v: Option<[f64; 2]>| v.map_or("-".into(), |v| format!("{:.1} / {:.1}", v[0], v[1]));
+        let total = t.table_build_ms.zip(t.table_steady_ms).map(|(b, s)| b[1] + s[1]);
+        println!(
+            "| {} | {}x{} | {:.1} / {:.1} | {} | {} | {} | {} | {} |",
+            t.scene,
+            t.width,
+            t.height,
+            t.per_pixel_ms[0],
+            t.per_pixel_ms[1],
+            pair(t.table_build_ms),
+            pair(t.table_steady_ms),
+            total.map_or("-".into(), |v| format!("{v:.1}")),
+            total.map_or("-".into(), |v| format!("{:.1}x", t.per_pixel_ms[1] / v)),
+            total.map_or("-".into(), |v| format!("{:.2}", (t.width * t.height) as f64 / (v * 1e3))),
+        );
+    }
+    if !accuracy.is_empty() {
+        println!(
+            "\n| scene | size | planes | path | ms | rel. RMSE | energy | p99 | max | horizon RMSE | horizon energy |"
+        );
+        println!("|---|---|---|---|---|---|---|---|---|---|---|");
+        for a in &accuracy {
+            println!(
+                "| {} | {}x{} | {} | {} | {:.1} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |",
+                a.scene,
+                a.width,
+                a.height,
+                a.planes,
+                a.path,
+                a.ms,
+                a.all.relative_rmse,
+                a.all.energy,
+                a.all.p99,
+                a.all.max,
+                a.horizon.relative_rmse,
+                a.horizon.energy
+            );
+        }
+    }
+    if let Some(p) = &plan.json {
+        let json = serde_json::json!({
+            "adapter": adapter,
+            "frames": plan.frames,
+            "view_table": VIEW_TABLE,
+            "timings": timings,
+            "accuracy": accuracy,
+        });
+        let text = serde_json::to_string_pretty(&json).expect("JSON of numbers and strings") + "\n";
+        airlight_core::image::atomic_write(p, |tmp| std::fs::write(tmp, &text))
+            .map_err(|e| Failure::Other(format!("{}: cannot write: {e}", p.display())))?;
+    }
+    if let Some(p) = &plan.plot {
+        let series: Vec<crate::plot::Series> = plan
+            .scenes
+            .iter()
+            .flat_map(|scene| {
+                let scene = scene.display().to_string();
+                let short = std::path::Path::new(&scene)
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                ["per pixel", "view table"].into_iter().map({
+                    let accuracy = &accuracy;
+                    move |path| crate::plot::Series {
+                        name: format!("{short}, {path}"),
+                        points: accuracy
+                            .iter()
+                            .filter(|a| a.scene == scene && a.path == path)
+                            .map(|a| (a.ms, a.all.energy, a.planes.to_string()))
+                            .collect(),
+                    }
+                })
+            })
+            .filter(|s| !s.points.is_empty())
+            .collect();
+        if !series.is_empty() {
+            let title = format!("sky, per pixel and through the table, on {adapter}");
+            crate::plot::error_vs_time(
+                p,
+                &title,
+                "wall time per frame, table included (ms)",
+                "energy-weighted error",
+                &series,
+            )
+            .map_err(Failure::Other)?;
+        }
+    }
+    Ok(())
+}
