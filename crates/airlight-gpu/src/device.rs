@@ -22,7 +22,8 @@ pub struct Gpu {
     /// The adapter (for a window's surface capabilities).
     pub adapter: wgpu::Adapter,
     /// Optional features this device was given where offered: timestamp queries, float32
-    /// blending (the `planes` pipeline).
+    /// blending (the `planes` pipeline), dual-source blending (the sky's planes), float32
+    /// filtering (the sky's table of view directions in f32 rather than f16).
     pub features: wgpu::Features,
 }
 
@@ -57,7 +58,10 @@ impl Gpu {
             wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES
         };
         let features = adapter.features()
-            & (timestamps | wgpu::Features::FLOAT32_BLENDABLE | wgpu::Features::DUAL_SOURCE_BLENDING);
+            & (timestamps
+                | wgpu::Features::FLOAT32_BLENDABLE
+                | wgpu::Features::DUAL_SOURCE_BLENDING
+                | wgpu::Features::FLOAT32_FILTERABLE);
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("airlight device"),

@@ -87,12 +87,22 @@ impl<'g> Frame<'g> {
         }
     }
 
-    /// Moves the camera without rebuilding anything where the renderer can (the light beams;
-    /// see [`beams::Renderer::set_camera`]); an error where a new frame is needed.
+    /// Moves the camera without rebuilding anything (see [`beams::Renderer::set_camera`] and
+    /// [`sky::SkyRenderer::set_camera`]); an error, nothing changed, where a new frame is
+    /// needed.
     pub fn set_camera(&mut self, cam: &Camera) -> Result<(), String> {
         match self {
             Frame::Beams(r) => r.set_camera(cam),
-            Frame::Sky(_) | Frame::Shafts(..) => Err("the sky is rebuilt for each view".into()),
+            Frame::Sky(r) => r.set_camera(cam),
+            Frame::Shafts(sky, beams) => {
+                // Both or neither: the beams first (they refuse more: a camera past the
+                // table's reach), put back if the sky refuses.
+                let before = *beams.camera();
+                beams.set_camera(cam)?;
+                sky.set_camera(cam).inspect_err(|_| {
+                    let _ = beams.set_camera(&before);
+                })
+            }
         }
     }
 

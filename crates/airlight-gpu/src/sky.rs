@@ -28,6 +28,7 @@
 use crate::readback::read_buffer;
 use crate::Gpu;
 use airlight_core::atmosphere::{Atmosphere, Sun};
+use airlight_core::camera::Camera;
 use airlight_core::image::HdrImage;
 use airlight_core::scene::Scene;
 use airlight_core::Rgb;
@@ -139,9 +140,10 @@ fn c4(v: Rgb, w: f64) -> [f32; 4] {
 struct ViewTablePass {
     pipeline: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
-    entries: u32,
+    /// Texels per layer: azimuths, rows per half.
+    size: [u32; 2],
     built: std::cell::Cell<bool>,
-    _buffer: wgpu::Buffer,
+    _texture: wgpu::Texture,
 }
 
 enum Pass {
@@ -160,7 +162,10 @@ pub struct SkyRenderer<'g> {
     columns: wgpu::Buffer,
     out: wgpu::Buffer,
     padded_row: u64,
-    _params: wgpu::Buffer,
+    /// What a camera move rewrites: the parameters, from the atmosphere, the sun and the knobs.
+    params: SkyParams,
+    params_buffer: wgpu::Buffer,
+    inputs: (Atmosphere, Sun, SkySettings, SkyPipeline),
     _ms: wgpu::Buffer,
 }
 
@@ -180,11 +185,11 @@ impl<'g> SkyRenderer<'g> {
         let d = &gpu.device;
         let cam = &scene.camera;
         let (w, h) = (cam.width, cam.height);
-        let params = sky_params(scene, atm, sun, s, pipeline);
+        let params = sky_params(&scene.camera, atm, sun, s, pipeline);
         let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("sky params"),
             contents: bytemuck::bytes_of(&params),
-            usage: wgpu::BufferUsages::UNIFORM,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let texels = (s.table[0].max(2) * s.table[1].max(2)) as u64;
         let columns = d.create_buffer(&wgpu::BufferDescriptor {
@@ -208,11 +213,13 @@ impl<'g> SkyRenderer<'g> {
             contents: bytemuck::cast_slice(&ms),
             usage: wgpu::BufferUsages::STORAGE,
         });
+        let view_format = view_table_format(gpu);
+        let format_name = if view_format == wgpu::TextureFormat::Rgba32Float { "rgba32float" } else { "rgba16float" };
         let source = format!(
             "{}\n{}\n{}",
             include_str!("physics.wgsl"),
             include_str!("sky/sky.wgsl"),
-            include_str!("sky/view_table.wgsl")
+            include_str!("sky/view_table.wgsl").replace("VIEW_FORMAT", format_name)
         );
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("sky/sky.wgsl"),
@@ -262,14 +269,33 @@ impl<'g> SkyRenderer<'g> {
         let pass = match pipeline {
             SkyPipeline::Fused => {
                 let table = params.view_azimuths > 0;
-                let entries = 2 * params.view_azimuths * params.view_rows;
-                let view_buffer = table.then(|| {
-                    d.create_buffer(&wgpu::BufferDescriptor {
+                let view_texture = table.then(|| {
+                    d.create_texture(&wgpu::TextureDescriptor {
                         label: Some("sky view table"),
-                        size: 64 * entries as u64,
-                        usage: wgpu::BufferUsages::STORAGE,
-                        mapped_at_creation: false,
+                        size: wgpu::Extent3d {
+                            width: params.view_azimuths,
+                            height: params.view_rows,
+                            depth_or_array_layers: 8,
+                        },
+                        mip_level_count: 1,
+                        sample_count: 1,
+                        dimension: wgpu::TextureDimension::D2,
+                        format: view_format,
+                        usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
+                        view_formats: &[],
                     })
+                });
+                let array_view = |t: &wgpu::Texture| {
+                    t.create_view(&wgpu::TextureViewDescriptor {
+                        dimension: Some(wgpu::TextureViewDimension::D2Array),
+                        ..Default::default()
+                    })
+                };
+                let sampler = d.create_sampler(&wgpu::SamplerDescriptor {
+                    label: Some("sky view table"),
+                    mag_filter: wgpu::FilterMode::Linear,
+                    min_filter: wgpu::FilterMode::Linear,
+                    ..Default::default()
                 });
                 let p = crate::stats::compute_pipeline(
                     d,
@@ -289,8 +315,16 @@ impl<'g> SkyRenderer<'g> {
                 ];
                 // The per-pixel kernel reads multiple scattering's table; the table's pixels
                 // read the table of view directions instead.
-                match &view_buffer {
-                    Some(v) => entries_of.push(wgpu::BindGroupEntry { binding: 4, resource: v.as_entire_binding() }),
+                let read_view = view_texture.as_ref().map(array_view);
+                match &read_view {
+                    Some(v) => {
+                        entries_of
+                            .push(wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(v) });
+                        entries_of.push(wgpu::BindGroupEntry {
+                            binding: 6,
+                            resource: wgpu::BindingResource::Sampler(&sampler),
+                        });
+                    }
                     None => {
                         entries_of.push(wgpu::BindGroupEntry { binding: 3, resource: ms_table.as_entire_binding() })
                     }
@@ -300,7 +334,8 @@ impl<'g> SkyRenderer<'g> {
                     layout: &p.get_bind_group_layout(0),
                     entries: &entries_of,
                 });
-                let view_table = view_buffer.map(|buffer| {
+                let view_table = view_texture.map(|texture| {
+                    let write_view = array_view(&texture);
                     let pipeline = crate::stats::compute_pipeline(
                         d,
                         &wgpu::ComputePipelineDescriptor {
@@ -319,10 +354,14 @@ impl<'g> SkyRenderer<'g> {
                             wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
                             wgpu::BindGroupEntry { binding: 1, resource: columns.as_entire_binding() },
                             wgpu::BindGroupEntry { binding: 3, resource: ms_table.as_entire_binding() },
-                            wgpu::BindGroupEntry { binding: 4, resource: buffer.as_entire_binding() },
+                            wgpu::BindGroupEntry {
+                                binding: 4,
+                                resource: wgpu::BindingResource::TextureView(&write_view),
+                            },
                         ],
                     });
-                    ViewTablePass { pipeline, bind, entries, built: std::cell::Cell::new(false), _buffer: buffer }
+                    let size = [params.view_azimuths, params.view_rows];
+                    ViewTablePass { pipeline, bind, size, built: std::cell::Cell::new(false), _texture: texture }
                 });
                 Pass::Fused { pipeline: p, bind, view_table }
             }
@@ -369,7 +408,9 @@ impl<'g> SkyRenderer<'g> {
             columns,
             out,
             padded_row,
-            _params: params_buffer,
+            params,
+            params_buffer,
+            inputs: (*atm, *sun, *s, pipeline),
             _ms: ms_table,
         })
     }
@@ -397,6 +438,35 @@ impl<'g> SkyRenderer<'g> {
         self.gpu.queue.submit([enc.finish()]);
         self.gpu.device.poll(wgpu::PollType::wait_indefinitely()).ok()?;
         Some(start.elapsed().as_secs_f64() * 1e3)
+    }
+
+    /// Moves the camera: rewrites the sky's parameters and nothing else is built. The table of
+    /// view directions is kept while the camera only turns, and integrated again with the next
+    /// frame when it moved (its directions hang on the camera's zenith and altitude). The image
+    /// size must stay, and the camera must stay on its side of the top of the atmosphere (planes
+    /// inside, spheres above); otherwise an error, the renderer unchanged.
+    pub fn set_camera(&mut self, cam: &Camera) -> Result<(), String> {
+        if (cam.width, cam.height) != (self.width, self.height) {
+            return Err(format!(
+                "the image size changed ({}x{} to {}x{}): build a new renderer",
+                self.width, self.height, cam.width, cam.height
+            ));
+        }
+        let (atm, sun, s, pipeline) = &self.inputs;
+        let params = sky_params(cam, atm, sun, s, *pipeline);
+        if params.spheres != self.params.spheres {
+            return Err(
+                "the camera crossed the top of the atmosphere (planes and spheres): build a new renderer".into()
+            );
+        }
+        if params.cam_p != self.params.cam_p {
+            if let Pass::Fused { view_table: Some(v), .. } = &self.pass {
+                v.built.set(false);
+            }
+        }
+        self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
+        self.params = params;
+        Ok(())
     }
 
     /// Whether the frames read a table of view directions (else every pixel integrates).
@@ -467,8 +537,18 @@ impl ViewTablePass {
             .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("sky view table"), timestamp_writes: None });
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind, &[]);
-        pass.dispatch_workgroups(self.entries.div_ceil(64), 1, 1);
+        pass.dispatch_workgroups(self.size[0].div_ceil(8), self.size[1].div_ceil(8), 2);
         self.built.set(true);
+    }
+}
+
+/// The texel format of the table of view directions: f32 where the device filters it, else f16
+/// (relative precision 2^-11, against the table's own error of some 1e-4).
+fn view_table_format(gpu: &Gpu) -> wgpu::TextureFormat {
+    if gpu.features.contains(wgpu::Features::FLOAT32_FILTERABLE) {
+        wgpu::TextureFormat::Rgba32Float
+    } else {
+        wgpu::TextureFormat::Rgba16Float
     }
 }
 
@@ -479,8 +559,7 @@ pub fn render(gpu: &Gpu, scene: &Scene, s: &SkySettings, pipeline: SkyPipeline) 
     Ok(r.image())
 }
 
-fn sky_params(scene: &Scene, atm: &Atmosphere, sun: &Sun, s: &SkySettings, pipeline: SkyPipeline) -> SkyParams {
-    let cam = &scene.camera;
+fn sky_params(cam: &Camera, atm: &Atmosphere, sun: &Sun, s: &SkySettings, pipeline: SkyPipeline) -> SkyParams {
     let frame = cam.frame();
     let aspect = cam.width as f64 / cam.height as f64;
     let tan = cam.tan_half_fov();
@@ -505,7 +584,8 @@ fn sky_params(scene: &Scene, atm: &Atmosphere, sun: &Sun, s: &SkySettings, pipel
     // Above the atmosphere: sampling spheres, spaced by altitude with growth `sphere_spacing`.
     let spacing = if spheres { s.sphere_spacing } else { s.spacing };
     let omega = 2.0 * std::f64::consts::PI * (1.0 - sun.angular_radius.cos());
-    // The table of view directions: the fused pipeline, with planes (inside the atmosphere).
+    // The table of view directions: the fused pipeline, with planes (inside the atmosphere;
+    // from above it the spheres are per pixel, see sky/view_table.wgsl).
     let view_table = s.view_table.filter(|_| pipeline == SkyPipeline::Fused && !spheres);
     SkyParams {
         cam_forward: v4(frame.forward, 0.0),

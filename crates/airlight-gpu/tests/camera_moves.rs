@@ -1,6 +1,7 @@
 //! A camera move (`Renderer::set_camera`) rewrites the view's uniforms and builds nothing: no
 //! pipeline, scattering table or shadow face (counted by `airlight_gpu::stats`), and the frame
-//! it draws is the image of a renderer built for the new view. One test in this file, so that
+//! it draws is the image of a renderer built for the new view; the sky's
+//! (`SkyRenderer::set_camera`) alike. One test in this file, so that
 //! no other test's builds run beside it (the counts are process-wide).
 
 use airlight_core::camera::Camera;
@@ -8,6 +9,7 @@ use airlight_core::image::HdrImage;
 use airlight_core::scene::load;
 use airlight_gpu::beams::{Kernel, Renderer, Settings};
 use airlight_gpu::quality::Quality;
+use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings, VIEW_TABLE};
 use airlight_gpu::stats::builds;
 use airlight_gpu::Gpu;
 use glam::{DQuat, DVec3};
@@ -81,5 +83,42 @@ fn a_camera_move_builds_nothing_and_draws_the_new_view() {
     let far = Camera { position: lamp.camera.look_at + DVec3::new(0.0, 0.0, 5e3), ..lamp.camera };
     let e = r.set_camera(&far).unwrap_err();
     assert!(e.contains("table"), "{e}");
+
+    // The sky: a turn keeps its table of view directions, a climb integrates it again; neither
+    // builds a pipeline, and both draw what a renderer built for the new view draws. The
+    // per-pixel path alike.
+    let mut sunset = load(&repo.join("scenes/sunset.toml")).unwrap();
+    (sunset.camera.width, sunset.camera.height) = (60, 40);
+    let turned = Camera { look_at: sunset.camera.look_at + DVec3::new(30.0, 10.0, 0.0), ..sunset.camera };
+    let climbed = Camera { position: turned.position + DVec3::new(0.0, 1500.0, 0.0), ..turned };
+    for (label, view_table) in [("view table", Some(VIEW_TABLE)), ("per pixel", None)] {
+        let s = SkySettings { view_table, ..Default::default() };
+        let mut r = SkyRenderer::new(&gpu, &sunset, &s, SkyPipeline::Fused).unwrap();
+        r.frame();
+        let mut previous = r.image();
+        for (step, cam) in [("turned", turned), ("climbed", climbed)] {
+            let before = builds();
+            r.set_camera(&cam).unwrap_or_else(|e| panic!("sky {label} {step}: {e}"));
+            r.frame();
+            let image = r.image();
+            let after = builds();
+            let mut at = sunset.clone();
+            at.camera = cam;
+            let fresh = SkyRenderer::new(&gpu, &at, &s, SkyPipeline::Fused).unwrap();
+            fresh.frame();
+            let (same, changed) = (largest_difference(&image, &fresh.image()), largest_difference(&previous, &image));
+            eprintln!("sky {label} {step}: builds {before:?} -> {after:?}; against a fresh renderer {same:.1e}; changed {changed:.2}");
+            if after != before {
+                failures.push(format!("sky {label} {step}: the move built {before:?} -> {after:?}"));
+            }
+            if same > 1e-6 {
+                failures.push(format!("sky {label} {step}: {same:e} from a renderer built for the new view"));
+            }
+            if changed < 1e-3 {
+                failures.push(format!("sky {label} {step}: the image did not change ({changed:e})"));
+            }
+            previous = image;
+        }
+    }
     assert!(failures.is_empty(), "{failures:#?}");
 }

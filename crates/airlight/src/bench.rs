@@ -97,6 +97,9 @@ pub enum BenchWhat {
         /// Timed frames per configuration (after one untimed).
         #[arg(long, default_value_t = 3)]
         frames: usize,
+        /// The table of view directions, `AxR`: azimuths, rows per half.
+        #[arg(long, default_value = "64x128", value_parser = crate::gpu_args::parse_view_table)]
+        view_table: [u32; 2],
         /// Write the records as JSON too.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -190,8 +193,17 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
         BenchWhat::Sky { scene, reference, planes, frames, json, plot } => {
             sky(scene, reference, planes, frames, json, plot)
         }
-        BenchWhat::SkyTable { scenes, references, sizes, planes, frames, json, plot } => {
-            crate::bench_sky::run(crate::bench_sky::Plan { scenes, references, sizes, planes, frames, json, plot })
+        BenchWhat::SkyTable { scenes, references, sizes, planes, frames, view_table, json, plot } => {
+            crate::bench_sky::run(crate::bench_sky::Plan {
+                scenes,
+                references,
+                sizes,
+                planes,
+                frames,
+                view_table,
+                json,
+                plot,
+            })
         }
         BenchWhat::Frames { scenes, width, height, method, frames } => {
             frame_times(scenes, width, height, method, frames)

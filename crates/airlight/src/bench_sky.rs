@@ -11,7 +11,7 @@ use crate::{load_scene, Failure};
 use airlight_core::image::HdrImage;
 use airlight_core::metrics::{compare, ErrorStats};
 use airlight_core::scene::Scene;
-use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings, VIEW_TABLE};
+use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings};
 use std::path::PathBuf;
 
 /// What to run.
@@ -23,6 +23,8 @@ pub struct Plan {
     /// Plane counts of the error sweep (the timings at each size use the default).
     pub planes: Vec<u32>,
     pub frames: usize,
+    /// The table of view directions: azimuths, rows per half.
+    pub view_table: [u32; 2],
     pub json: Option<PathBuf>,
     pub plot: Option<PathBuf>,
 }
@@ -92,8 +94,8 @@ fn horizon_band(scene: &Scene, img: &HdrImage) -> HdrImage {
     out
 }
 
-fn settings(planes: u32, table: bool) -> SkySettings {
-    SkySettings { planes, spheres: planes, view_table: table.then_some(VIEW_TABLE), ..Default::default() }
+fn settings(planes: u32, table: Option<[u32; 2]>) -> SkySettings {
+    SkySettings { planes, spheres: planes, view_table: table, ..Default::default() }
 }
 
 pub fn run(plan: Plan) -> Result<(), Failure> {
@@ -117,12 +119,13 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             }
             let mut s = base.clone();
             (s.camera.width, s.camera.height) = (w, h);
-            let per_pixel = SkyRenderer::new(&gpu, &s, &settings(default_planes, false), SkyPipeline::Fused)
+            let per_pixel = SkyRenderer::new(&gpu, &s, &settings(default_planes, None), SkyPipeline::Fused)
                 .map_err(Failure::Other)?;
             let per_pixel_ms = times(plan.frames, || per_pixel.frame());
             drop(per_pixel);
-            let table = SkyRenderer::new(&gpu, &s, &settings(default_planes, true), SkyPipeline::Fused)
-                .map_err(Failure::Other)?;
+            let table =
+                SkyRenderer::new(&gpu, &s, &settings(default_planes, Some(plan.view_table)), SkyPipeline::Fused)
+                    .map_err(Failure::Other)?;
             let (build, steady) = if table.has_view_table() {
                 table.frame();
                 (Some(times(plan.frames, || table.build_view_table())), Some(times(plan.frames, || table.frame())))
@@ -147,7 +150,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         (s.camera.width, s.camera.height) = (reference.width as u32, reference.height as u32);
         let reference_band = horizon_band(&s, &reference);
         for &n in &plan.planes {
-            for (label, table) in [("per pixel", false), ("view table", true)] {
+            for (label, table) in [("per pixel", None), ("view table", Some(plan.view_table))] {
                 if cancelled() {
                     return Err(Failure::Cancelled);
                 }
@@ -159,7 +162,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 let image = r.image();
                 let all = compare(&image, &reference);
                 let horizon = compare(&horizon_band(&s, &image), &reference_band);
-                let path_name = if r.has_view_table() || !table { label } else { "per pixel (spheres)" };
+                let path_name = if r.has_view_table() || table.is_none() { label } else { "per pixel (spheres)" };
                 eprintln!(
                     "{name} {n} planes, {path_name}: {ms:.1} ms, RMSE {:.2e}, energy {:.2e}; horizon RMSE {:.2e}",
                     all.relative_rmse, all.energy, horizon.relative_rmse
@@ -169,7 +172,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                     width: s.camera.width,
                     height: s.camera.height,
                     planes: n,
-                    path: if table { "view table" } else { "per pixel" },
+                    path: label,
                     ms,
                     all: all.into(),
                     horizon: horizon.into(),
@@ -181,7 +184,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
     println!(
         "sky on {adapter}; wall clock from submit to done, min / median of {} frames; {default_planes} planes; \
          table {}x{} per half\n",
-        plan.frames, VIEW_TABLE[0], VIEW_TABLE[1]
+        plan.frames, plan.view_table[0], plan.view_table[1]
     );
     println!("| scene | size | per pixel (ms) | table build (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) |");
     println!("|---|---|---|---|---|---|---|---|");
@@ -229,7 +232,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         let json = serde_json::json!({
             "adapter": adapter,
             "frames": plan.frames,
-            "view_table": VIEW_TABLE,
+            "view_table": plan.view_table,
             "timings": timings,
             "accuracy": accuracy,
         });

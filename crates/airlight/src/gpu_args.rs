@@ -9,6 +9,16 @@ pub fn gpu_method_names() -> String {
     Method::GPU.map(Method::name).join(", ")
 }
 
+/// Parses `AxR` (azimuths x rows per half, each at least 2) for `--view-table`.
+pub fn parse_view_table(s: &str) -> Result<[u32; 2], String> {
+    let bad = || format!("expected AxR with A, R in 2..=4096 (e.g. 64x128), got {s}");
+    let (a, r) = s.split_once('x').ok_or_else(bad)?;
+    match (a.parse::<u32>(), r.parse::<u32>()) {
+        (Ok(a), Ok(r)) if (2..=4096).contains(&a) && (2..=4096).contains(&r) => Ok([a, r]),
+        _ => Err(bad()),
+    }
+}
+
 /// Parses a method name on the command line (clap: an unknown name is a usage error, exit 2).
 pub fn parse_method(s: &str) -> Result<Method, String> {
     s.parse()
@@ -87,6 +97,14 @@ pub struct GpuArgs {
     /// an exact shadow ray (`rays`, default) or by the filtered map alone (`maps`, the paper's).
     #[arg(long, default_value = "rays", value_parser = ["rays", "maps"])]
     pub medium_edges: String,
+    /// The sky (dobashi2002, fused): every pixel integrates its own planes (the check) instead
+    /// of reading the table of view directions integrated once per frame.
+    #[arg(long)]
+    pub sky_per_pixel: bool,
+    /// The sky's table of view directions, `AxR`: azimuths, and rows on each side of the
+    /// horizon (default 64x128).
+    #[arg(long, value_parser = parse_view_table)]
+    pub view_table: Option<[u32; 2]>,
     /// GPU methods: texels along a side of each shadow face.
     #[arg(long, default_value_t = airlight_gpu::beams::Settings::default().shadow_resolution)]
     pub shadow_resolution: u32,

@@ -26,10 +26,21 @@
 // Each direction is integrated over its own extent in the atmosphere with `n_planes` slabs
 // spaced exponentially along the ray (t_k = t0 + (t1 - t0) (e^{c k/n} - 1) / (e^c - 1)): the
 // sampling planes perpendicular to that direction. Inside the atmosphere only; from space the
-// renderer keeps the per-pixel sampling spheres (the limb is a thin ring of the view there).
+// renderer keeps the per-pixel sampling spheres: a table tried there (its sky half spanning the
+// thin ring of the limb, each direction cut by its own spheres) gave 4.6e-2 relative RMSE and
+// 2.8e-3 energy-weighted against 3.1e-3 and 2.9e-4 per pixel at 720x480 with 64 x 128 texels,
+// still 1.1e-2 / 2.5e-3 with 256 azimuths: the terminator and the lit limb need the pixel's
+// own spheres.
 // Concatenated after physics.wgsl and sky/sky.wgsl.
 
-@group(0) @binding(4) var<storage, read_write> view_table: array<vec4<f32>>;
+// The table: eight layers of view_azimuths x view_rows texels, A_R, A_M, A_S and T of the sky
+// half, then of the ground half (apart, so that no filter reaches across the horizon); written
+// by build_view_table, read filtered (bilinear, clamped at the edges) by the pixels. The texel
+// format is rgba32float where the device filters it, else rgba16float (VIEW_FORMAT, replaced
+// by the host).
+@group(0) @binding(4) var view_table_out: texture_storage_2d_array<VIEW_FORMAT, write>;
+@group(0) @binding(5) var view_table: texture_2d_array<f32>;
+@group(0) @binding(6) var view_sampler: sampler;
 
 const V_EDGE: f32 = 1e-3;
 
@@ -131,23 +142,16 @@ fn node_direction(f: ViewFrame, i: u32, j: u32, ground: bool) -> vec3<f32> {
     return cos(theta) * f.up + sin(theta) * (cos(phi) * f.east + sin(phi) * f.north);
 }
 
-// Entry e of the table: half (0 sky, 1 ground), row j, column i; four vec4 per entry.
-@compute @workgroup_size(64)
+// Texel (i, j) of half id.z (0: sky, 1: ground).
+@compute @workgroup_size(8, 8)
 fn build_view_table(@builtin(global_invocation_id) id: vec3<u32>) {
-    let per_half = sky.view_azimuths * sky.view_rows;
-    if id.x >= 2u * per_half { return; }
-    let ground = id.x >= per_half;
-    let e = id.x % per_half;
+    if id.x >= sky.view_azimuths || id.y >= sky.view_rows { return; }
     let f = view_frame();
-    let d = node_direction(f, e % sky.view_azimuths, e / sky.view_azimuths, ground);
+    let d = node_direction(f, id.x, id.y, id.z == 1u);
     let a = view_entry(d);
     for (var c = 0u; c < 4u; c++) {
-        view_table[4u * id.x + c] = vec4<f32>(a[c], 0.0);
+        textureStore(view_table_out, id.xy, 4u * id.z + c, vec4<f32>(a[c], 0.0));
     }
-}
-
-fn view_fetch(half: u32, i: u32, j: u32, c: u32) -> vec3<f32> {
-    return view_table[4u * ((half * sky.view_rows + j) * sky.view_azimuths + i) + c].xyz;
 }
 
 // The pixels: read the table (bilinear on the ray's half), the phase functions and what the
@@ -165,15 +169,11 @@ fn sky_from_view_table(@builtin(global_invocation_id) id: vec3<u32>) {
         let half = select(0u, 1u, ray.ground);
         let fx = phi / PI * f32(sky.view_azimuths - 1u);
         let fy = angle_row(f, theta, ray.ground) * f32(sky.view_rows - 1u);
-        let i0 = min(u32(fx), sky.view_azimuths - 2u);
-        let j0 = min(u32(fy), sky.view_rows - 2u);
-        let tx = clamp(fx - f32(i0), 0.0, 1.0);
-        let ty = clamp(fy - f32(j0), 0.0, 1.0);
+        // Texel centres are the nodes.
+        let uv = vec2<f32>((fx + 0.5) / f32(sky.view_azimuths), (fy + 0.5) / f32(sky.view_rows));
         var a: array<vec3<f32>, 4>;
         for (var c = 0u; c < 4u; c++) {
-            let lo = mix(view_fetch(half, i0, j0, c), view_fetch(half, i0 + 1u, j0, c), tx);
-            let hi = mix(view_fetch(half, i0, j0 + 1u, c), view_fetch(half, i0 + 1u, j0 + 1u, c), tx);
-            a[c] = mix(lo, hi, ty);
+            a[c] = textureSampleLevel(view_table, view_sampler, uv, 4u * half + c, 0.0).xyz;
         }
         let cos = dot(sky.sun.xyz, ray.d);
         sum = a[0] * (3.0 / (16.0 * PI) * (1.0 + cos * cos)) + a[1] * phase_eval(sky.mie_model, sky.mie_t.w, cos) + a[2];
