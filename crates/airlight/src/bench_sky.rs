@@ -163,6 +163,19 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 let all = compare(&image, &reference);
                 let horizon = compare(&horizon_band(&s, &image), &reference_band);
                 let path_name = if r.has_view_table() || table.is_none() { label } else { "per pixel (spheres)" };
+                let worst = airlight_core::metrics::relative_errors(&image, &reference)
+                    .into_iter()
+                    .enumerate()
+                    .filter_map(|(i, e)| e.map(|e| (i, e)))
+                    .max_by(|a, b| a.1.total_cmp(&b.1));
+                if let Some((i, e)) = worst {
+                    let (x, y) = (i % image.width, i / image.width);
+                    eprintln!(
+                        "  worst pixel ({x}, {y}): {e:.2e}, {:?} against {:?}",
+                        image.get(x, y).to_array(),
+                        reference.get(x, y).to_array()
+                    );
+                }
                 eprintln!(
                     "{name} {n} planes, {path_name}: {ms:.1} ms, RMSE {:.2e}, energy {:.2e}; horizon RMSE {:.2e}",
                     all.relative_rmse, all.energy, horizon.relative_rmse

@@ -11,7 +11,7 @@ pub fn gpu_method_names() -> String {
 
 /// Parses `AxR` (azimuths x rows per half, each at least 2) for `--view-table`.
 pub fn parse_view_table(s: &str) -> Result<[u32; 2], String> {
-    let bad = || format!("expected AxR with A, R in 2..=4096 (e.g. 64x128), got {s}");
+    let bad = || format!("expected AxR with A, R in 2..=4096 (e.g. 16x512), got {s}");
     let (a, r) = s.split_once('x').ok_or_else(bad)?;
     match (a.parse::<u32>(), r.parse::<u32>()) {
         (Ok(a), Ok(r)) if (2..=4096).contains(&a) && (2..=4096).contains(&r) => Ok([a, r]),
@@ -102,7 +102,7 @@ pub struct GpuArgs {
     #[arg(long)]
     pub sky_per_pixel: bool,
     /// The sky's table of view directions, `AxR`: azimuths, and rows on each side of the
-    /// horizon (default 64x128).
+    /// horizon (default 16x512).
     #[arg(long, value_parser = parse_view_table)]
     pub view_table: Option<[u32; 2]>,
     /// GPU methods: texels along a side of each shadow face.

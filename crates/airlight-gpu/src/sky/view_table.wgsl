@@ -9,10 +9,13 @@
 //   A_R(d) = Σ_k T_k E own_k g_l,k β_R R_R,k   (rgb)
 //   A_M(d) = Σ_k T_k E own_k g_l,k β_M R_M,k   (rgb)
 //   A_S(d) = Σ_k T_k E own_k (β_R R_R,k + β_M R_M,k) Ψ_ms,k   (multiple scattering, rgb)
-//   T(d)   = Π_k dg_v,k                         (rgb)
+//   τ(d)   = Σ_k τ_k, T(d) = e^{-τ(d)}          (rgb: the optical depth, which interpolates
+//                                                far better than T near the horizon)
 // and a pixel evaluates L = P_R(cos) A_R + P_M(cos) A_M + A_S + T L_end with its own exact
 // direction: the Mie lobe around the sun (g = 0.8) is not interpolated, and neither is what the
-// ray ends on (the sun's disc, the lit ground).
+// ray ends on (the sun's disc, the lit ground). (T from the column table's lookup instead, on
+// rays that leave the air, was worse on the sun's disc: 5.6e-4 energy-weighted against 2.4e-4
+// at sunset.)
 //
 // Parametrisation: about the camera's zenith `up`, the zenith angle θ and the azimuth φ from
 // the sun's vertical plane (the sky is symmetric about it, so φ in [0, π]). The horizon (the
@@ -92,13 +95,14 @@ fn own_layer(ray: SkyRay, k: u32) -> vec2<f32> {
     return vec2<f32>(ray.t0 + scale * (exp(c * f32(k) / n) - 1.0), ray.t0 + scale * (exp(c * f32(k + 1u) / n) - 1.0));
 }
 
-// One table entry: the sums A_R, A_M, A_S and T along direction d.
+// One table entry: the sums A_R, A_M, A_S and τ along direction d.
 fn view_entry(d: vec3<f32>) -> array<vec3<f32>, 4> {
     let ray = ray_toward(d);
     var a_r = vec3<f32>(0.0);
     var a_m = vec3<f32>(0.0);
     var a_s = vec3<f32>(0.0);
     var t = vec3<f32>(1.0);
+    var tau_sum = vec3<f32>(0.0);
     if ray.t1 > ray.t0 {
         for (var k = 0u; k < sky.n_planes; k++) {
             let span = own_layer(ray, k);
@@ -130,9 +134,10 @@ fn view_entry(d: vec3<f32>) -> array<vec3<f32>, 4> {
                 a_s += w * (sky.rayleigh.xyz * r.x + sky.mie_s.xyz * r.y) * ms_psi(altitude(rho2), mu_s);
             }
             t *= dg;
+            tau_sum += tau;
         }
     }
-    return array<vec3<f32>, 4>(a_r, a_m, a_s, t);
+    return array<vec3<f32>, 4>(a_r, a_m, a_s, tau_sum);
 }
 
 // The direction of table node (i, j) on a half.
@@ -177,7 +182,7 @@ fn sky_from_view_table(@builtin(global_invocation_id) id: vec3<u32>) {
         }
         let cos = dot(sky.sun.xyz, ray.d);
         sum = a[0] * (3.0 / (16.0 * PI) * (1.0 + cos * cos)) + a[1] * phase_eval(sky.mie_model, sky.mie_t.w, cos) + a[2];
-        t = a[3];
+        t = exp(-a[3]);
     }
     sky_image[id.y * sky.width + id.x] = vec4<f32>(sum + t * background(ray), 1.0);
 }
