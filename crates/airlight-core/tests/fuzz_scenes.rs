@@ -3,7 +3,7 @@
 //! doubled, swapped or cut, stray syntax), parsed with its assets. Each mutant must give a
 //! scene or one line of error naming the file: never a panic, never a multi-line message, and
 //! never a scene holding a number past the limits. The cases are deterministic (a fixed seed);
-//! `AIRLIGHT_FUZZ_CASES` sets how many (default 3 000, a few seconds), and the count run is
+//! `AIRLIGHT_FUZZ_CASES` sets how many (default 20 000, a few seconds), and the count run is
 //! printed. The hostile findings of issue 12 are regression cases in `hostile.rs`.
 
 use airlight_core::scene::{parse, Scene};
@@ -70,6 +70,9 @@ fn numbers(text: &str) -> Vec<(usize, usize)> {
 
 fn mutate(text: &str, rng: &mut Rng) -> String {
     let lines: Vec<&str> = text.lines().collect();
+    if lines.is_empty() {
+        return format!("{text}{}", STRAY[rng.below(STRAY.len())]);
+    }
     match rng.below(6) {
         0 => {
             let nums = numbers(text);
@@ -146,7 +149,7 @@ fn mutated_scenes_give_a_scene_or_one_line_of_error() {
         .collect();
     corpus.sort();
     assert!(corpus.len() >= 5, "the bundled scenes");
-    let cases: usize = std::env::var("AIRLIGHT_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(3000);
+    let cases: usize = std::env::var("AIRLIGHT_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(20_000);
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
     let (mut accepted, mut refused) = (0usize, 0usize);
     let mut failures = Vec::new();
