@@ -242,12 +242,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
 
 /// `WxH` as a size in pixels.
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let bad = || format!("expected WxH (e.g. 1280x720), got {s}");
-    let (w, h) = s.split_once('x').ok_or_else(bad)?;
-    match (w.parse::<u32>(), h.parse::<u32>()) {
-        (Ok(w), Ok(h)) if w > 0 && h > 0 => Ok((w, h)),
-        _ => Err(bad()),
-    }
+    crate::gpu_args::parse_pair(s, 1..=airlight_core::scene::MAX_SIZE as u32, "1280x720").map(|[w, h]| (w, h))
 }
 
 /// The reference image: read from `path`, or rendered now.

@@ -9,14 +9,19 @@ pub fn gpu_method_names() -> String {
     Method::GPU.map(Method::name).join(", ")
 }
 
-/// Parses `AxR` (azimuths x rows per half, each at least 2) for `--view-table`.
-pub fn parse_view_table(s: &str) -> Result<[u32; 2], String> {
-    let bad = || format!("expected AxR with A, R in 2..=4096 (e.g. 16x512), got {s}");
-    let (a, r) = s.split_once('x').ok_or_else(bad)?;
-    match (a.parse::<u32>(), r.parse::<u32>()) {
-        (Ok(a), Ok(r)) if (2..=4096).contains(&a) && (2..=4096).contains(&r) => Ok([a, r]),
+/// Parses `AxB` as two whole numbers in `range` (sizes, table sizes); the message shows `example`.
+pub fn parse_pair(s: &str, range: std::ops::RangeInclusive<u32>, example: &str) -> Result<[u32; 2], String> {
+    let bad = || format!("expected {example}-style AxB with A, B in {}..={}, got {s}", range.start(), range.end());
+    let (a, b) = s.split_once('x').ok_or_else(bad)?;
+    match (a.parse::<u32>(), b.parse::<u32>()) {
+        (Ok(a), Ok(b)) if range.contains(&a) && range.contains(&b) => Ok([a, b]),
         _ => Err(bad()),
     }
+}
+
+/// Parses `AxR` (azimuths x rows per half, each in 2..=4096) for `--view-table`.
+pub fn parse_view_table(s: &str) -> Result<[u32; 2], String> {
+    parse_pair(s, 2..=4096, "16x512")
 }
 
 /// Parses a method name on the command line (clap: an unknown name is a usage error, exit 2).

@@ -305,38 +305,61 @@ fn layer(ray: SkyRay, i: u32) -> vec2<f32> {
     return vec2<f32>(inner.y, outer.y);
 }
 
+// What the slab [ta, tb] of the ray holds before the phase functions: its column densities R
+// (Rayleigh, Mie, ozone), optical depth τ, attenuation dg_v = e^{-τ}, its own attenuation
+// (1 - dg_v) / τ (exact for a uniform slab), the sun's transmittance g_l at its middle and, with
+// multiple scattering, Ψ_ms there (else 0). Shared by the per-pixel slabs and the table of
+// view directions (sky/view_table.wgsl).
+struct SlabParts {
+    r: vec3<f32>,
+    tau: vec3<f32>,
+    dg: vec3<f32>,
+    own: vec3<f32>,
+    g_l: vec3<f32>,
+    psi: vec3<f32>,
+}
+
+fn slab_parts(ray: SkyRay, ta: f32, tb: f32) -> SlabParts {
+    var p: SlabParts;
+    if sky.table_slabs != 0u {
+        p.r = along(ray, ta) - along(ray, tb);
+        if ray.ground { p.r = -p.r; }
+        p.r = max(p.r, vec3<f32>(0.0));
+    } else {
+        p.r = slab_density(ray, ta, tb);
+    }
+    p.tau = optical(p.r);
+    p.dg = exp(-p.tau);
+    for (var c = 0; c < 3; c++) {
+        if p.tau[c] < 1e-4 { p.own[c] = 1.0 - 0.5 * p.tau[c]; } else { p.own[c] = (1.0 - p.dg[c]) / p.tau[c]; }
+    }
+    let mid = 0.5 * (ta + tb);
+    p.g_l = sun_transmittance(ray, mid);
+    p.psi = vec3<f32>(0.0);
+    if sky.multiple != 0u {
+        let rho2 = rho2_at(ray, mid);
+        let mu_s = dot(sky.cam_p.xyz + mid * ray.d, sky.sun.xyz) / sqrt(rho2 + sky.bottom * sky.bottom);
+        p.psi = ms_psi(altitude(rho2), mu_s);
+    }
+    return p;
+}
+
 fn slab(ray: SkyRay, k: u32) -> Slab {
     var out = Slab(vec3<f32>(0.0), vec3<f32>(1.0));
     let span = layer(ray, k);
     let ta = max(span.x, ray.t0);
     let tb = min(span.y, ray.t1);
     if tb <= ta { return out; }
-    var r: vec3<f32>;
-    if sky.table_slabs != 0u {
-        r = along(ray, ta) - along(ray, tb);
-        if ray.ground { r = -r; }
-        r = max(r, vec3<f32>(0.0));
-    } else {
-        r = slab_density(ray, ta, tb);
-    }
-    let tau = optical(r);
-    out.dg = exp(-tau);
-    // The slab's own attenuation, (1 - e^{-τ}) / τ per channel.
-    var own: vec3<f32>;
-    for (var c = 0; c < 3; c++) {
-        if tau[c] < 1e-4 { own[c] = 1.0 - 0.5 * tau[c]; } else { own[c] = (1.0 - out.dg[c]) / tau[c]; }
-    }
+    let p = slab_parts(ray, ta, tb);
+    out.dg = p.dg;
     let cos = dot(sky.sun.xyz, ray.d);
-    let phase = sky.rayleigh.xyz * (r.x * 3.0 / (16.0 * PI) * (1.0 + cos * cos))
-        + sky.mie_s.xyz * (r.y * phase_eval(sky.mie_model, sky.mie_t.w, cos));
-    let mid = 0.5 * (ta + tb);
-    var light = phase * sun_transmittance(ray, mid);
+    let phase = sky.rayleigh.xyz * (p.r.x * 3.0 / (16.0 * PI) * (1.0 + cos * cos))
+        + sky.mie_s.xyz * (p.r.y * phase_eval(sky.mie_model, sky.mie_t.w, cos));
+    var light = phase * p.g_l;
     if sky.multiple != 0u {
-        let rho2 = rho2_at(ray, mid);
-        let mu_s = dot(sky.cam_p.xyz + mid * ray.d, sky.sun.xyz) / sqrt(rho2 + sky.bottom * sky.bottom);
-        light += (sky.rayleigh.xyz * r.x + sky.mie_s.xyz * r.y) * ms_psi(altitude(rho2), mu_s);
+        light += (sky.rayleigh.xyz * p.r.x + sky.mie_s.xyz * p.r.y) * p.psi;
     }
-    out.s = sky.sun_irradiance.xyz * light * own;
+    out.s = sky.sun_irradiance.xyz * light * p.own;
     return out;
 }
 

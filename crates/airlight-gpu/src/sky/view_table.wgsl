@@ -109,32 +109,15 @@ fn view_entry(d: vec3<f32>) -> array<vec3<f32>, 4> {
             let ta = span.x;
             let tb = span.y;
             if tb <= ta { continue; }
-            var r: vec3<f32>;
-            if sky.table_slabs != 0u {
-                r = along(ray, ta) - along(ray, tb);
-                if ray.ground { r = -r; }
-                r = max(r, vec3<f32>(0.0));
-            } else {
-                r = slab_density(ray, ta, tb);
-            }
-            let tau = optical(r);
-            let dg = exp(-tau);
-            var own: vec3<f32>;
-            for (var c = 0; c < 3; c++) {
-                if tau[c] < 1e-4 { own[c] = 1.0 - 0.5 * tau[c]; } else { own[c] = (1.0 - dg[c]) / tau[c]; }
-            }
-            let mid = 0.5 * (ta + tb);
-            let w = t * sky.sun_irradiance.xyz * own;
-            let g_l = sun_transmittance(ray, mid);
-            a_r += w * g_l * sky.rayleigh.xyz * r.x;
-            a_m += w * g_l * sky.mie_s.xyz * r.y;
+            let p = slab_parts(ray, ta, tb);
+            let w = t * sky.sun_irradiance.xyz * p.own;
+            a_r += w * p.g_l * sky.rayleigh.xyz * p.r.x;
+            a_m += w * p.g_l * sky.mie_s.xyz * p.r.y;
             if sky.multiple != 0u {
-                let rho2 = rho2_at(ray, mid);
-                let mu_s = dot(sky.cam_p.xyz + mid * ray.d, sky.sun.xyz) / sqrt(rho2 + sky.bottom * sky.bottom);
-                a_s += w * (sky.rayleigh.xyz * r.x + sky.mie_s.xyz * r.y) * ms_psi(altitude(rho2), mu_s);
+                a_s += w * (sky.rayleigh.xyz * p.r.x + sky.mie_s.xyz * p.r.y) * p.psi;
             }
-            t *= dg;
-            tau_sum += tau;
+            t *= p.dg;
+            tau_sum += p.tau;
         }
     }
     return array<vec3<f32>, 4>(a_r, a_m, a_s, tau_sum);
