@@ -81,7 +81,8 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
         "{}\n{}\n{}",
         include_str!("physics.wgsl"),
         include_str!("sky/sky.wgsl"),
-        include_str!("sky/view_table.wgsl")
+        // The host names the table's texel format (sky.rs, view_table_format).
+        include_str!("sky/view_table.wgsl").replace("VIEW_FORMAT", "rgba32float")
     ));
     let display = wgsl_layouts(include_str!("display.wgsl"));
 
