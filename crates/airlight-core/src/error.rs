@@ -37,11 +37,46 @@ impl fmt::Display for InputError {
             write!(f, ":{line}")?;
         }
         if !self.field.is_empty() {
-            write!(f, ": {}", self.field)?;
+            write!(f, ": {}", one_line(&self.field, 80))?;
         }
         // Keep the error on one line whatever the underlying message holds.
         let message = self.message.split_whitespace().collect::<Vec<_>>().join(" ");
-        write!(f, ": {message}")
+        write!(f, ": {}", one_line(&message, 400))
+    }
+}
+
+/// `s` fit for one line of a message: control characters escaped (a quoted key may hold a
+/// newline), and past `max` characters cut, saying how many were left out (a 1 MB key must not
+/// make a 1 MB line).
+pub fn one_line(s: &str, max: usize) -> String {
+    let mut out = String::new();
+    for (n, c) in s.chars().enumerate() {
+        if n == max {
+            out.push_str(&format!("... ({} more characters)", s.chars().count() - max));
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fields_and_messages_stay_on_one_short_line() {
+        let e = InputError::new(Path::new("s.toml"), "medium.\"a\nb\"", "bad\nvalue");
+        assert_eq!(e.to_string(), "s.toml: medium.\"a\\nb\": bad value");
+        let long = "k".repeat(1 << 20);
+        let e = InputError::new(Path::new("s.toml"), long.clone(), long);
+        let line = e.to_string();
+        assert!(line.len() < 600 && !line.contains('\n'), "{} characters", line.len());
+        assert!(line.contains(&format!("({} more characters)", (1 << 20) - 80)), "{line}");
     }
 }
 

@@ -393,3 +393,17 @@ fn an_unwritable_png_leaves_no_exr() {
         .count();
     assert_eq!(stray, 0);
 }
+
+/// A duplicate key is named; a quoted key holding a newline still gives one line.
+#[test]
+fn duplicate_and_odd_keys_are_named_on_one_line() {
+    bad(
+        "duplicate",
+        "fov_y_deg = 45.0",
+        "fov_y_deg = 45.0\nfov_y_deg = 50.0",
+        "",
+        Some(6),
+        "duplicate key `fov_y_deg`",
+    );
+    bad("newline-key", "fov_y_deg = 45.0", "fov_y_deg = 45.0\n\"fov\\ny\" = 1.0", "camera.", Some(6), "unknown field");
+}

@@ -64,6 +64,12 @@ fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> InputError {
         None => (None, String::new()),
     };
     let mut message = e.message().trim().to_string();
+    // Name the key a duplicate is of (the parser says only "duplicate key").
+    if message.starts_with("duplicate key") {
+        if let Some(key) = e.span().and_then(|s| text.get(s)).map(str::trim).filter(|k| !k.is_empty()) {
+            message = format!("duplicate key `{}`", crate::error::one_line(key, 80));
+        }
+    }
     if let Some(rest) = message.strip_prefix("unknown field `") {
         if let Some((name, expected)) = rest.split_once('`') {
             let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
