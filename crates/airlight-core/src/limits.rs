@@ -32,21 +32,32 @@ pub fn past(what: &str, value: impl std::fmt::Display, limit: impl std::fmt::Dis
     format!("{what} is {value}, past airlight's limit of {limit} (see \"Limits\" in docs/scene-format.md)")
 }
 
-/// Reads `path` if it is a regular file of at most [`MAX_ASSET_BYTES`]; otherwise an
-/// error that says what it is. The read itself stops at the limit, should the file grow.
-pub fn read_regular_file(path: &Path) -> std::io::Result<Vec<u8>> {
-    use std::io::Read;
+/// The size of `path` if it is a regular file of at most [`MAX_ASSET_BYTES`]; otherwise an
+/// error that says what it is (a folder, a device, FIFO or socket, or too large). Nothing is
+/// read (files that others read, such as glTF buffers, are checked with it first).
+pub fn check_regular_file(path: &Path) -> std::io::Result<u64> {
     let meta = std::fs::metadata(path)?;
     if !meta.is_file() {
         let what = if meta.is_dir() { "a folder" } else { "not a regular file (a device, FIFO or socket)" };
         return Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, what));
     }
+    if meta.len() > MAX_ASSET_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            past("the file's size", meta.len(), MAX_ASSET_BYTES),
+        ));
+    }
+    Ok(meta.len())
+}
+
+/// Reads `path` if it is a regular file of at most [`MAX_ASSET_BYTES`]; otherwise an
+/// error that says what it is. The read itself stops at the limit, should the file grow.
+pub fn read_regular_file(path: &Path) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let len = check_regular_file(path)?;
     let too_big =
         |n: u64| std::io::Error::new(std::io::ErrorKind::InvalidData, past("the file's size", n, MAX_ASSET_BYTES));
-    if meta.len() > MAX_ASSET_BYTES {
-        return Err(too_big(meta.len()));
-    }
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    let mut bytes = Vec::with_capacity(len as usize);
     std::fs::File::open(path)?.take(MAX_ASSET_BYTES + 1).read_to_end(&mut bytes)?;
     if bytes.len() as u64 > MAX_ASSET_BYTES {
         return Err(too_big(bytes.len() as u64));

@@ -77,13 +77,7 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
     let surfaces =
         wgsl_layouts(&format!("{lib}\n{}\n{}", include_str!("occluders.wgsl"), include_str!("surfaces.wgsl")));
     let q_table = wgsl_layouts(&format!("{}\n{}", include_str!("physics.wgsl"), include_str!("q_table.wgsl")));
-    let sky = wgsl_layouts(&format!(
-        "{}\n{}\n{}",
-        include_str!("physics.wgsl"),
-        include_str!("sky/sky.wgsl"),
-        // The host names the table's texel format (sky.rs, view_table_format).
-        include_str!("sky/view_table.wgsl").replace("VIEW_FORMAT", "rgba32float")
-    ));
+    let sky = wgsl_layouts(&crate::sky::sky_source(wgpu::TextureFormat::Rgba32Float));
     let display = wgsl_layouts(include_str!("display.wgsl"));
 
     let pairs: Vec<(&str, &HashMap<String, Layout>, &str, Layout)> = vec![

@@ -214,13 +214,7 @@ impl<'g> SkyRenderer<'g> {
             usage: wgpu::BufferUsages::STORAGE,
         });
         let view_format = view_table_format(gpu);
-        let format_name = if view_format == wgpu::TextureFormat::Rgba32Float { "rgba32float" } else { "rgba16float" };
-        let source = format!(
-            "{}\n{}\n{}",
-            include_str!("physics.wgsl"),
-            include_str!("sky/sky.wgsl"),
-            include_str!("sky/view_table.wgsl").replace("VIEW_FORMAT", format_name)
-        );
+        let source = sky_source(view_format);
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("sky/sky.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.clone().into()),
@@ -550,6 +544,18 @@ fn view_table_format(gpu: &Gpu) -> wgpu::TextureFormat {
     } else {
         wgpu::TextureFormat::Rgba16Float
     }
+}
+
+/// The sky's WGSL: physics, the slabs and the table of view directions, whose texel format
+/// (`VIEW_FORMAT` there) is `view_format`, rgba32float or rgba16float.
+pub(crate) fn sky_source(view_format: wgpu::TextureFormat) -> String {
+    let format_name = if view_format == wgpu::TextureFormat::Rgba32Float { "rgba32float" } else { "rgba16float" };
+    format!(
+        "{}\n{}\n{}",
+        include_str!("physics.wgsl"),
+        include_str!("sky/sky.wgsl"),
+        include_str!("sky/view_table.wgsl").replace("VIEW_FORMAT", format_name)
+    )
 }
 
 /// Renders the sky of `scene` once.

@@ -105,7 +105,8 @@ fn time_frames(gpu: &airlight_gpu::Gpu, r: &Frame, warmup: usize, frames: usize)
     (0..frames.max(1)).map(|_| frame()).collect()
 }
 
-fn min_median(v: Vec<f64>) -> (f64, f64) {
+/// The minimum and the median of timings.
+pub(crate) fn min_median(v: Vec<f64>) -> (f64, f64) {
     (v.iter().copied().fold(f64::INFINITY, f64::min), crate::median(v))
 }
 

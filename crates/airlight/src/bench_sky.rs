@@ -68,15 +68,11 @@ struct Accuracy {
     horizon: Errors,
 }
 
-fn min_median(mut v: Vec<f64>) -> [f64; 2] {
-    v.sort_by(f64::total_cmp);
-    [v[0], v[v.len() / 2]]
-}
-
 /// Times `f` (ms, wall) `frames` times after one untimed call.
 fn times(frames: usize, f: impl Fn() -> Option<f64>) -> [f64; 2] {
     f();
-    min_median((0..frames.max(1)).map(|_| f().unwrap_or(f64::NAN)).collect())
+    let (min, median) = crate::bench_presets::min_median((0..frames.max(1)).map(|_| f().unwrap_or(f64::NAN)).collect());
+    [min, median]
 }
 
 /// The image with every pixel whose direction is more than 2° from the horizontal zeroed.

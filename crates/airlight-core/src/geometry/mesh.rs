@@ -5,7 +5,7 @@
 //! triangulated; materials are ignored. Units are the file's (glTF specifies metres).
 
 use crate::error::InputError;
-use crate::limits::{past, MAX_ASSET_BYTES, MAX_TRIANGLES};
+use crate::limits::{past, MAX_TRIANGLES};
 use glam::{DMat4, DVec3, Mat4};
 use std::path::Path;
 
@@ -48,21 +48,9 @@ fn load_gltf(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, In
         if let gltf::buffer::Source::Uri(uri) = buffer.source() {
             if !uri.starts_with("data:") {
                 let file = path.parent().unwrap_or(Path::new("")).join(uri);
-                let meta = std::fs::metadata(&file).map_err(|e| {
+                crate::limits::check_regular_file(&file).map_err(|e| {
                     InputError::new(path, field, format!("buffer {}: {}: {e}", buffer.index(), file.display()))
                 })?;
-                if !meta.is_file() || meta.len() > MAX_ASSET_BYTES {
-                    let why = if meta.is_file() {
-                        past("its size", meta.len(), MAX_ASSET_BYTES)
-                    } else {
-                        "not a regular file".into()
-                    };
-                    return Err(InputError::new(
-                        path,
-                        field,
-                        format!("buffer {}: {}: {why}", buffer.index(), file.display()),
-                    ));
-                }
             }
         }
     }
