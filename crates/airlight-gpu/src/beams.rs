@@ -388,8 +388,8 @@ enum Scatter {
 /// A prepared render: tables, shadow maps, pipelines and targets for one scene and settings;
 /// [`Renderer::frame`] draws a frame (the camera pass and the scattering pass) and can be
 /// called again to time it.
-pub struct Renderer<'g> {
-    gpu: &'g Gpu,
+pub struct Renderer {
+    gpu: Gpu,
     width: u32,
     height: u32,
     n_planes: u32,
@@ -441,20 +441,20 @@ pub fn render(gpu: &Gpu, scene: &Scene, s: &Settings, kernel: Kernel) -> Output 
     Output { image: r.image(), z_range: r.z_range }
 }
 
-impl<'g> Renderer<'g> {
+impl Renderer {
     /// Builds the q table and the shadow maps, and prepares the passes.
-    pub fn new(gpu: &'g Gpu, scene: &Scene, s: &Settings, kernel: Kernel) -> Renderer<'g> {
+    pub fn new(gpu: &Gpu, scene: &Scene, s: &Settings, kernel: Kernel) -> Renderer {
         Self::with_sky(gpu, scene, s, kernel, None)
     }
 
     /// The renderer of a scene, and for a scene under an atmosphere (sun shafts) the fused sky
     /// whose image it shows behind the scene: draw the sky's frame before this one's.
     pub fn under_sky(
-        gpu: &'g Gpu,
+        gpu: &Gpu,
         scene: &Scene,
         s: &Settings,
         kernel: Kernel,
-    ) -> (Option<crate::sky::SkyRenderer<'g>>, Renderer<'g>) {
+    ) -> (Option<crate::sky::SkyRenderer>, Renderer) {
         let sky = scene.atmosphere.is_some().then(|| {
             crate::sky::SkyRenderer::new(gpu, scene, &Default::default(), crate::sky::SkyPipeline::Fused)
                 .expect("a validated scene with an atmosphere has a sun")
@@ -465,13 +465,7 @@ impl<'g> Renderer<'g> {
 
     /// As [`Renderer::new`], with what rays that leave the scene see given per pixel (a sky
     /// image of the same size, `vec4<f32>` per pixel, row-major) instead of the background.
-    pub fn with_sky(
-        gpu: &'g Gpu,
-        scene: &Scene,
-        s: &Settings,
-        kernel: Kernel,
-        sky: Option<&wgpu::Buffer>,
-    ) -> Renderer<'g> {
+    pub fn with_sky(gpu: &Gpu, scene: &Scene, s: &Settings, kernel: Kernel, sky: Option<&wgpu::Buffer>) -> Renderer {
         let d = &gpu.device;
         let cam = &scene.camera;
         let (w, h) = (cam.width, cam.height);
@@ -1040,7 +1034,7 @@ impl<'g> Renderer<'g> {
         };
         let timing = crate::passes::Timer::new(gpu, "dobashi2002 timestamps");
         Renderer {
-            gpu,
+            gpu: gpu.clone(),
             width: w,
             height: h,
             n_planes: params.n_planes,
@@ -1093,59 +1087,93 @@ impl<'g> Renderer<'g> {
     pub fn frame(&self) -> Option<f64> {
         let d = &self.gpu.device;
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dobashi2002 frame") });
+        self.encode_camera_pass(&mut enc);
+        if let Scatter::Planes { .. } = &self.scatter {
+            enc = self.encode_planes(enc);
+        } else {
+            self.encode_scattering(&mut enc, true);
+        }
+        if let Some(t) = &self.timing {
+            t.resolve(&mut enc);
+        }
+        self.gpu.queue.submit([enc.finish()]);
+        Some(self.timing.as_ref()?.ms(&self.gpu))
+    }
+
+    /// The first timestamp of a frame (the camera pass's start), where the adapter has them.
+    fn first_stamp(&self) -> Option<wgpu::ComputePassTimestampWrites<'_>> {
+        self.timing.as_ref().map(|t| wgpu::ComputePassTimestampWrites {
+            query_set: &t.set,
+            beginning_of_pass_write_index: Some(0),
+            end_of_pass_write_index: None,
+        })
+    }
+
+    /// The last timestamp of a frame (the scattering pass's end).
+    fn last_stamp(&self) -> Option<wgpu::ComputePassTimestampWrites<'_>> {
+        self.timing.as_ref().map(|t| wgpu::ComputePassTimestampWrites {
+            query_set: &t.set,
+            beginning_of_pass_write_index: None,
+            end_of_pass_write_index: Some(1),
+        })
+    }
+
+    /// Records the camera pass: each pixel's surface radiance and hit distance.
+    fn encode_camera_pass(&self, enc: &mut wgpu::CommandEncoder) {
         if let Some((pipeline, bind)) = &self.trace_pass {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("camera rays"),
-                timestamp_writes: self.timing.as_ref().map(|t| wgpu::ComputePassTimestampWrites {
-                    query_set: &t.set,
-                    beginning_of_pass_write_index: Some(0),
-                    end_of_pass_write_index: None,
-                }),
+                timestamp_writes: self.first_stamp(),
             });
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, bind, &[]);
             pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
-        } else {
-            let clear = |c: f64| wgpu::Operations {
-                load: wgpu::LoadOp::Clear(wgpu::Color { r: c, g: 0.0, b: 0.0, a: 0.0 }),
-                store: wgpu::StoreOp::Store,
-            };
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("camera pass"),
-                color_attachments: &[
-                    Some(wgpu::RenderPassColorAttachment {
-                        view: &self.surface_view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: clear(0.0),
-                    }),
-                    Some(wgpu::RenderPassColorAttachment {
-                        view: &self.hit_view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: clear(-1.0),
-                    }),
-                ],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.depth_view,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: self.timing.as_ref().map(|t| wgpu::RenderPassTimestampWrites {
-                    query_set: &t.set,
-                    beginning_of_pass_write_index: Some(0),
-                    end_of_pass_write_index: None,
-                }),
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            if self.n_vertices > 0 {
-                pass.set_pipeline(&self.surf_pipeline);
-                pass.set_bind_group(0, &self.surf_bind, &[]);
-                pass.set_vertex_buffer(0, self.vertices.slice(..));
-                pass.draw(0..self.n_vertices, 0..1);
-            }
+            return;
         }
+        let clear = |c: f64| wgpu::Operations {
+            load: wgpu::LoadOp::Clear(wgpu::Color { r: c, g: 0.0, b: 0.0, a: 0.0 }),
+            store: wgpu::StoreOp::Store,
+        };
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("camera pass"),
+            color_attachments: &[
+                Some(wgpu::RenderPassColorAttachment {
+                    view: &self.surface_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: clear(0.0),
+                }),
+                Some(wgpu::RenderPassColorAttachment {
+                    view: &self.hit_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: clear(-1.0),
+                }),
+            ],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.depth_view,
+                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: self.timing.as_ref().map(|t| wgpu::RenderPassTimestampWrites {
+                query_set: &t.set,
+                beginning_of_pass_write_index: Some(0),
+                end_of_pass_write_index: None,
+            }),
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        if self.n_vertices > 0 {
+            pass.set_pipeline(&self.surf_pipeline);
+            pass.set_bind_group(0, &self.surf_bind, &[]);
+            pass.set_vertex_buffer(0, self.vertices.slice(..));
+            pass.draw(0..self.n_vertices, 0..1);
+        }
+    }
+
+    /// dobashi2002's passes before the scattering: the lattice of smooth terms and the per-slab
+    /// rule, where the settings ask for them.
+    fn encode_before_scattering(&self, enc: &mut wgpu::CommandEncoder) {
         if let Some((p, bg, groups)) = &self.lattice_pass {
             let mut pass =
                 enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("lattice"), timestamp_writes: None });
@@ -1162,15 +1190,20 @@ impl<'g> Renderer<'g> {
             pass.set_bind_group(0, bg, &[]);
             pass.dispatch_workgroups(self.n_planes.div_ceil(64), 1, 1);
         }
+    }
+
+    /// Records the scattering passes of the compute kernels (everything but the planes
+    /// pipeline, whose draws hang on a read-back: false there, nothing recorded), after the
+    /// camera pass or whatever wrote [`Renderer::camera_targets`]. `timed`: with the frame's
+    /// closing timestamp.
+    pub(crate) fn encode_scattering(&self, enc: &mut wgpu::CommandEncoder, timed: bool) -> bool {
+        self.encode_before_scattering(enc);
+        let stamp = if timed { self.last_stamp() } else { None };
         match &self.scatter {
             Scatter::Compute { pipeline, bind, resolve } => {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("scattering"),
-                    timestamp_writes: self.timing.as_ref().map(|t| wgpu::ComputePassTimestampWrites {
-                        query_set: &t.set,
-                        beginning_of_pass_write_index: None,
-                        end_of_pass_write_index: Some(1),
-                    }),
+                    timestamp_writes: stamp,
                 });
                 pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, bind, &[]);
@@ -1180,60 +1213,62 @@ impl<'g> Renderer<'g> {
                     pass.set_bind_group(0, bg, &[]);
                     pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
                 }
+                true
             }
-            Scatter::Adaptive(passes) => passes.encode(
-                &mut enc,
-                self.timing.as_ref().map(|t| wgpu::ComputePassTimestampWrites {
-                    query_set: &t.set,
-                    beginning_of_pass_write_index: None,
-                    end_of_pass_write_index: Some(1),
-                }),
-            ),
-            Scatter::Planes { pipeline, bind, target, prepass, prepass_bind, slab_draws, .. } => {
-                // The pre-pass, then read back how many sub-planes each slab needs.
-                enc.clear_buffer(slab_draws, 0, None);
-                {
-                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                        label: Some("planes pre-pass"),
-                        timestamp_writes: None,
-                    });
-                    pass.set_pipeline(prepass);
-                    pass.set_bind_group(0, prepass_bind, &[]);
-                    pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
-                }
-                self.gpu.queue.submit([enc.finish()]);
-                let bytes = read_buffer(self.gpu, slab_draws);
-                let m_k: Vec<u32> = bytemuck::cast_slice::<u8, u32>(&bytes).to_vec();
-                enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dobashi2002 planes") });
-                let cap = self.cap;
-                let view = target.create_view(&Default::default());
-                {
-                    let timestamps = self.timing.as_ref().map(|t| wgpu::RenderPassTimestampWrites {
-                        query_set: &t.set,
-                        beginning_of_pass_write_index: None,
-                        end_of_pass_write_index: Some(1),
-                    });
-                    let mut pass = crate::passes::clear_pass(&mut enc, &view, "sampling planes", timestamps);
-                    pass.set_pipeline(pipeline);
-                    pass.set_bind_group(0, bind, &[]);
-                    // The surface first, then the planes back to front, each sub-plane a draw;
-                    // only the sub-planes some pixel of the slab uses.
-                    let surface = self.n_planes * cap;
-                    pass.draw(0..3, surface..surface + 1);
-                    for k in (0..self.n_planes).rev() {
-                        for j in (0..m_k[k as usize].min(cap)).rev() {
-                            pass.draw(0..3, k * cap + j..k * cap + j + 1);
-                        }
-                    }
-                }
-                crate::passes::copy_to_buffer(&mut enc, target, &self.out, self.padded_row);
+            Scatter::Adaptive(passes) => {
+                passes.encode(enc, stamp);
+                true
             }
+            Scatter::Planes { .. } => false,
         }
-        if let Some(t) = &self.timing {
-            t.resolve(&mut enc);
+    }
+
+    /// The planes pipeline's scattering: the pre-pass, submitted with what `enc` holds, its
+    /// per-slab draw counts read back, then the draws in a new encoder (returned).
+    fn encode_planes(&self, mut enc: wgpu::CommandEncoder) -> wgpu::CommandEncoder {
+        let Scatter::Planes { pipeline, bind, target, prepass, prepass_bind, slab_draws, .. } = &self.scatter else {
+            return enc;
+        };
+        self.encode_before_scattering(&mut enc);
+        let d = &self.gpu.device;
+        // The pre-pass, then read back how many sub-planes each slab needs.
+        enc.clear_buffer(slab_draws, 0, None);
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("planes pre-pass"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(prepass);
+            pass.set_bind_group(0, prepass_bind, &[]);
+            pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
         }
         self.gpu.queue.submit([enc.finish()]);
-        Some(self.timing.as_ref()?.ms(self.gpu))
+        let bytes = read_buffer(&self.gpu, slab_draws);
+        let m_k: Vec<u32> = bytemuck::cast_slice::<u8, u32>(&bytes).to_vec();
+        enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dobashi2002 planes") });
+        let cap = self.cap;
+        let view = target.create_view(&Default::default());
+        {
+            let timestamps = self.timing.as_ref().map(|t| wgpu::RenderPassTimestampWrites {
+                query_set: &t.set,
+                beginning_of_pass_write_index: None,
+                end_of_pass_write_index: Some(1),
+            });
+            let mut pass = crate::passes::clear_pass(&mut enc, &view, "sampling planes", timestamps);
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, bind, &[]);
+            // The surface first, then the planes back to front, each sub-plane a draw;
+            // only the sub-planes some pixel of the slab uses.
+            let surface = self.n_planes * cap;
+            pass.draw(0..3, surface..surface + 1);
+            for k in (0..self.n_planes).rev() {
+                for j in (0..m_k[k as usize].min(cap)).rev() {
+                    pass.draw(0..3, k * cap + j..k * cap + j + 1);
+                }
+            }
+        }
+        crate::passes::copy_to_buffer(&mut enc, target, &self.out, self.padded_row);
+        enc
     }
 
     /// Moves the camera: rewrites the camera pass's and the scattering pass's view uniforms and
@@ -1266,6 +1301,18 @@ impl<'g> Renderer<'g> {
         Ok(())
     }
 
+    /// The camera pass's two targets, surface radiance (rgba32float) and hit distance (r32float,
+    /// m; negative where the ray leaves the scene), for a pass that writes them in its place
+    /// (the embedding's host pass); None unless they take storage writes (traced camera rays).
+    pub(crate) fn camera_targets(&self) -> Option<(&wgpu::TextureView, &wgpu::TextureView)> {
+        self.trace_pass.as_ref().map(|_| (&self.surface_view, &self.hit_view))
+    }
+
+    /// The image's size (pixels).
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
     /// The camera of the view the renderer draws.
     pub fn camera(&self) -> &Camera {
         &self.camera
@@ -1275,7 +1322,7 @@ impl<'g> Renderer<'g> {
     /// is, less where the preset interpolates (`coarse` > 1; read back from the GPU).
     pub fn computed_fraction(&self) -> f64 {
         match &self.scatter {
-            Scatter::Adaptive(p) => p.computed(self.gpu) as f64 / (self.width as f64 * self.height as f64),
+            Scatter::Adaptive(p) => p.computed(&self.gpu) as f64 / (self.width as f64 * self.height as f64),
             _ => 1.0,
         }
     }
@@ -1293,6 +1340,6 @@ impl<'g> Renderer<'g> {
 
     /// The last frame's image, read back.
     pub fn image(&self) -> HdrImage {
-        crate::passes::read_image(self.gpu, &self.out, self.width, self.height, self.padded_row)
+        crate::passes::read_image(&self.gpu, &self.out, self.width, self.height, self.padded_row)
     }
 }

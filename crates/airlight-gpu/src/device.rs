@@ -15,6 +15,7 @@ impl fmt::Display for GpuError {
 impl std::error::Error for GpuError {}
 
 /// A device and its queue, with what the adapter is.
+#[derive(Clone)]
 pub struct Gpu {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
@@ -26,6 +27,9 @@ pub struct Gpu {
     /// filtering (the sky's table of view directions in f32 rather than f16).
     pub features: wgpu::Features,
 }
+
+/// Storage buffers per shader stage the largest kernel binds.
+const STORAGE_BUFFERS: u32 = 10;
 
 impl Gpu {
     /// Takes the first adapter wgpu offers (high performance preferred; the backends can be
@@ -72,6 +76,51 @@ impl Gpu {
             .await
             .map_err(|e| GpuError(format!("the adapter {} refused a device: {e}", info.name)))?;
         Ok(Gpu { device, queue, info, adapter, features })
+    }
+
+    /// The host's device, for embedding ([`crate::embed`]): airlight draws with the host's
+    /// device and queue (shared, not copied) and uses the optional features the host's device
+    /// was given among those airlight can use ([`Gpu::wanted_features`]).
+    pub fn from_host(adapter: &wgpu::Adapter, device: &wgpu::Device, queue: &wgpu::Queue) -> Gpu {
+        let features = device.features() & Self::wanted_features();
+        Gpu {
+            device: device.clone(),
+            queue: queue.clone(),
+            info: adapter.get_info(),
+            adapter: adapter.clone(),
+            features,
+        }
+    }
+
+    /// The optional features airlight uses where a device has them: timestamp queries (frame
+    /// times), float32 blending (the `planes` pipeline), dual-source blending (the sky's planes),
+    /// float32 filtering (the sky's table of view directions in f32 rather than f16).
+    pub fn wanted_features() -> wgpu::Features {
+        wgpu::Features::TIMESTAMP_QUERY
+            | wgpu::Features::TIMESTAMP_QUERY_INSIDE_PASSES
+            | wgpu::Features::FLOAT32_BLENDABLE
+            | wgpu::Features::DUAL_SOURCE_BLENDING
+            | wgpu::Features::FLOAT32_FILTERABLE
+    }
+
+    /// The least limits a device needs for airlight's passes: wgpu's defaults but for the storage
+    /// buffers one kernel binds (the scene's lights, faces, light maps, table, hierarchy and
+    /// images). A host asks its device for these (or more) to embed airlight.
+    pub fn required_limits() -> wgpu::Limits {
+        wgpu::Limits { max_storage_buffers_per_shader_stage: STORAGE_BUFFERS, ..wgpu::Limits::default() }
+    }
+
+    /// An error that names the limit where this device has less than [`Gpu::required_limits`].
+    pub fn check_limits(&self) -> Result<(), String> {
+        let have = self.device.limits();
+        let need = Self::required_limits();
+        if have.max_storage_buffers_per_shader_stage < need.max_storage_buffers_per_shader_stage {
+            return Err(format!(
+                "max_storage_buffers_per_shader_stage is {}, airlight needs {} (request Gpu::required_limits())",
+                have.max_storage_buffers_per_shader_stage, need.max_storage_buffers_per_shader_stage
+            ));
+        }
+        Ok(())
     }
 
     /// A GPU that can draw into `window`, and the window's surface (for the viewer).

@@ -13,26 +13,26 @@ use airlight_core::image::HdrImage;
 use airlight_core::scene::Scene;
 
 /// A prepared GPU render of a scene.
-pub enum Frame<'g> {
+pub enum Frame {
     /// Light beams.
-    Beams(beams::Renderer<'g>),
+    Beams(beams::Renderer),
     /// The sky of an atmosphere without lights.
-    Sky(sky::SkyRenderer<'g>),
+    Sky(sky::SkyRenderer),
     /// Sun shafts: the fused sky, then the beams of the sun under it.
-    Shafts(sky::SkyRenderer<'g>, beams::Renderer<'g>),
+    Shafts(sky::SkyRenderer, beams::Renderer),
 }
 
-impl<'g> Frame<'g> {
+impl Frame {
     /// Prepares `scene` for `kernel` with the beams' `settings`, or, for a sky without lights,
     /// the sky at `sky` (dobashi2002 is the fused sky, dobashi2002-planes the blended layers;
     /// the other kernels draw no skies and are refused with a message that names those that do).
     pub fn new(
-        gpu: &'g Gpu,
+        gpu: &Gpu,
         scene: &Scene,
         settings: &beams::Settings,
         kernel: Kernel,
         sky: &SkySettings,
-    ) -> Result<Frame<'g>, String> {
+    ) -> Result<Frame, String> {
         if scene.atmosphere.is_some() && scene.lights.is_empty() {
             let pipeline = match kernel {
                 Kernel::Dobashi2002 => SkyPipeline::Fused,

@@ -24,6 +24,8 @@
 //! - [`sky`]: the Earth's atmosphere from the ground and from space (planes and spheres).
 //! - [`frame`]: which renderers draw a scene (beams, sky, or the sky then the beams), the one
 //!   dispatcher of the command line, the benchmarks, the viewer and the page.
+//! - [`embed`]: airlight over a host program's own wgpu frame (its device, camera, colour and
+//!   depth), the entry point for engines and tools.
 //! - [`display`]: an HDR image tone mapped into a window, canvas or offscreen target;
 //!   [`controls`]: what an interactive view edits in the scene.
 //!
@@ -35,6 +37,7 @@ pub mod beams;
 pub mod controls;
 pub mod device;
 pub mod display;
+pub mod embed;
 pub mod frame;
 pub mod gpu_scene;
 #[cfg(test)]

@@ -104,10 +104,11 @@ pub fn copy_to_buffer(enc: &mut wgpu::CommandEncoder, texture: &wgpu::Texture, b
     );
 }
 
-/// The bytes of a texture of 4-byte texels, and the bytes from one row to the next.
+/// The bytes of a colour texture, and the bytes from one row to the next.
 pub fn read_texture(gpu: &Gpu, texture: &wgpu::Texture) -> (Vec<u8>, u64) {
     let size = texture.size();
-    let row = padded_row(size.width as u64 * 4);
+    let texel = texture.format().block_copy_size(None).expect("a colour format") as u64;
+    let row = padded_row(size.width as u64 * texel);
     let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("texture readback"),
         size: row * size.height as u64,

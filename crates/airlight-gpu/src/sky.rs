@@ -152,8 +152,8 @@ enum Pass {
 }
 
 /// A prepared sky: the table, the pipeline and the image; [`SkyRenderer::frame`] draws a frame.
-pub struct SkyRenderer<'g> {
-    gpu: &'g Gpu,
+pub struct SkyRenderer {
+    gpu: Gpu,
     width: u32,
     height: u32,
     /// Layers drawn: planes, or twice the spheres.
@@ -169,10 +169,10 @@ pub struct SkyRenderer<'g> {
     _ms: wgpu::Buffer,
 }
 
-impl<'g> SkyRenderer<'g> {
+impl SkyRenderer {
     /// Builds the table and prepares the pipeline; an error for a scene without an atmosphere,
     /// or the planes pipeline on an adapter without dual-source blending.
-    pub fn new(gpu: &'g Gpu, scene: &Scene, s: &SkySettings, pipeline: SkyPipeline) -> Result<SkyRenderer<'g>, String> {
+    pub fn new(gpu: &Gpu, scene: &Scene, s: &SkySettings, pipeline: SkyPipeline) -> Result<SkyRenderer, String> {
         let (Some(atm), Some(sun)) = (&scene.atmosphere, &scene.sun) else {
             return Err("the scene has no [atmosphere] and [sun]".into());
         };
@@ -394,7 +394,7 @@ impl<'g> SkyRenderer<'g> {
             }
         };
         Ok(SkyRenderer {
-            gpu,
+            gpu: gpu.clone(),
             width: w,
             height: h,
             layers: if params.spheres != 0 { 2 * params.n_planes } else { params.n_planes },
@@ -472,10 +472,16 @@ impl<'g> SkyRenderer<'g> {
     pub fn submit(&self) {
         let d = &self.gpu.device;
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sky frame") });
+        self.encode(&mut enc);
+        self.gpu.queue.submit([enc.finish()]);
+    }
+
+    /// Records a frame into `enc` (the table of view directions first where the view needs it).
+    pub(crate) fn encode(&self, enc: &mut wgpu::CommandEncoder) {
         match &self.pass {
             Pass::Fused { pipeline, bind, view_table } => {
                 if let Some(v) = view_table.as_ref().filter(|v| !v.built.get()) {
-                    v.encode(&mut enc);
+                    v.encode(enc);
                 }
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("sky fused"),
@@ -488,7 +494,7 @@ impl<'g> SkyRenderer<'g> {
             Pass::Planes { pipeline, bind, target } => {
                 let view = target.create_view(&Default::default());
                 {
-                    let mut pass = crate::passes::clear_pass(&mut enc, &view, "sky planes", None);
+                    let mut pass = crate::passes::clear_pass(enc, &view, "sky planes", None);
                     pass.set_pipeline(pipeline);
                     pass.set_bind_group(0, bind, &[]);
                     // The background, then the planes back to front.
@@ -497,15 +503,14 @@ impl<'g> SkyRenderer<'g> {
                         pass.draw(0..3, k..k + 1);
                     }
                 }
-                crate::passes::copy_to_buffer(&mut enc, target, &self.out, self.padded_row);
+                crate::passes::copy_to_buffer(enc, target, &self.out, self.padded_row);
             }
         }
-        self.gpu.queue.submit([enc.finish()]);
     }
 
     /// The last frame's image.
     pub fn image(&self) -> HdrImage {
-        crate::passes::read_image(self.gpu, &self.out, self.width, self.height, self.padded_row)
+        crate::passes::read_image(&self.gpu, &self.out, self.width, self.height, self.padded_row)
     }
 
     /// The image buffer (`vec4<f32>` per pixel, row-major, rows padded to 256 bytes for the
@@ -521,7 +526,7 @@ impl<'g> SkyRenderer<'g> {
 
     /// The column-density table as built on the GPU (row-major in x_r; xyz = N_R, N_M, N_O).
     pub fn columns(&self) -> Vec<[f32; 4]> {
-        bytemuck::cast_slice(&read_buffer(self.gpu, &self.columns)).to_vec()
+        bytemuck::cast_slice(&read_buffer(&self.gpu, &self.columns)).to_vec()
     }
 }
 

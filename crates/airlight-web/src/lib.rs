@@ -79,7 +79,7 @@ const PAGE_METHODS: [Method; 2] = [Method::Dobashi2002, Method::Raymarch];
 
 /// Prepares `method` for `scene` at the page's knobs: the frame of the command line, with the
 /// preset's settings (the sub-plane knobs are those of the exact path).
-fn prepare(gpu: &'static Gpu, scene: &Scene, method: Method, k: Knobs) -> Result<Frame<'static>, String> {
+fn prepare(gpu: &'static Gpu, scene: &Scene, method: Method, k: Knobs) -> Result<Frame, String> {
     if !PAGE_METHODS.contains(&method) {
         return Err(format!("{method} is not offered on the web page (dobashi2002, raymarch)"));
     }
@@ -102,7 +102,7 @@ pub struct App {
     base: toml::Table,
     scene_size: (u32, u32),
     controls: Controls,
-    prepared: Option<(Controls, Frame<'static>, (u32, u32))>,
+    prepared: Option<(Controls, Frame, (u32, u32))>,
     /// The size the canvas's surface is configured for ((0, 0) before the first frame).
     configured: (u32, u32),
     status: String,

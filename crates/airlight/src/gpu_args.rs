@@ -208,12 +208,12 @@ pub fn gpu_method(
 
 /// Prepares `method` for `scene` with the command line's knobs (`--planes` sets the sky's
 /// planes, or its sampling spheres from above the atmosphere).
-pub fn gpu_frame<'g>(
-    gpu: &'g airlight_gpu::Gpu,
+pub fn gpu_frame(
+    gpu: &airlight_gpu::Gpu,
     scene: &airlight_core::scene::Scene,
     method: Method,
     a: &GpuArgs,
-) -> Result<airlight_gpu::frame::Frame<'g>, Failure> {
+) -> Result<airlight_gpu::frame::Frame, Failure> {
     let d = airlight_gpu::sky::SkySettings::default();
     let sky = airlight_gpu::sky::SkySettings {
         planes: a.planes.unwrap_or(d.planes),

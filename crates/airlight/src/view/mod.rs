@@ -102,7 +102,7 @@ struct App {
     mtime: Option<SystemTime>,
     controls: Controls,
     rendered: Option<Controls>,
-    renderer: Option<airlight_gpu::frame::Frame<'static>>,
+    renderer: Option<airlight_gpu::frame::Frame>,
     image_size: (u32, u32),
     gpu_ms: Option<f64>,
     frame_times: Vec<Instant>,

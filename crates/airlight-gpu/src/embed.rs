@@ -1,0 +1,619 @@
+//! # Embedding: airlight's beams and skies over a host's own frame
+//!
+//! For programs that draw their own scene with their own wgpu device: [`Embedded`] adds the
+//! light beams of a scene's lights (with volumetric shadows) and, for a scene with an
+//! atmosphere, the sky, onto the host's colour target, reading each pixel's distance from the
+//! host's depth buffer instead of tracing airlight's own camera rays.
+//!
+//! ```no_run
+//! # fn host(adapter: &wgpu::Adapter, device: &wgpu::Device, queue: &wgpu::Queue,
+//! #         color: &wgpu::TextureView, depth: &wgpu::TextureView) -> Result<(), airlight_gpu::embed::EmbedError> {
+//! use airlight_gpu::embed::{Embedded, HostCamera, HostImage, Options};
+//! let scene = airlight_core::scene::load("scenes/stage.toml".as_ref()).unwrap();
+//! let gpu = airlight_gpu::Gpu::from_host(adapter, device, queue);
+//! let camera = HostCamera { camera: scene.camera, near: 0.05, far: 100.0 };
+//! let mut airlight = Embedded::new(&gpu, &scene, &camera, &Options::new(wgpu::TextureFormat::Rgba16Float))?;
+//! // Each frame: the host draws its geometry with `camera.clip_from_world()` into `color` and
+//! // `depth`, then
+//! let mut enc = device.create_command_encoder(&Default::default());
+//! airlight.set_camera(&camera)?;
+//! airlight.encode(&mut enc, &HostImage { color, depth })?;
+//! queue.submit([enc.finish()]);
+//! # Ok(()) }
+//! ```
+//!
+//! What each frame does (all recorded into the host's encoder, nothing submitted or waited on):
+//!
+//! 1. the host pass (`embed/host_input.wgsl`): the host's depth, unprojected through the
+//!    inverse of [`HostCamera::clip_from_world`], gives the distance each pixel's ray travels
+//!    before it meets the host's geometry; the host's colour is what leaves that surface. Pixels
+//!    at the depth the host clears to see the background (the host's colour there, or the sky);
+//! 2. for a scene with lights, the scattering kernel of `dobashi2002` at the chosen preset
+//!    (`quality.rs`), which attenuates the host's colour through the medium and adds the light
+//!    scattered towards the eye; for an atmosphere, the fused sky first;
+//! 3. the composite (`embed/composite.wgsl`): the result written into the host's colour target
+//!    (linear radiance, W sr⁻¹ m⁻² in the scene's units; tone mapping is the host's).
+//!
+//! State follows how often it changes: the tables, shadow faces and pipelines are built once per
+//! scene in [`Embedded::new`]; [`Embedded::set_camera`] rewrites uniforms only, and rebuilds
+//! only when the camera leaves the reach the tables were built for or the size changes.
+//!
+//! Limits: shadows in the medium come from the scene's own geometry (hand the host's geometry
+//! in as scene objects, or load it from a glTF: `airlight_core::scene`); the host's projection
+//! must be the perspective of [`HostCamera::clip_from_world`] (wgpu's 0..1 depth, cleared to 1;
+//! no reversed or infinite depth); a sky with no lights is drawn behind the host's geometry
+//! without aerial perspective over it (a scene with an atmosphere and lights, the sun shafts,
+//! attenuates the host's geometry through the air as well). The host's colour texture needs
+//! `TEXTURE_BINDING | RENDER_ATTACHMENT` usage, its depth `TEXTURE_BINDING`, both one sample
+//! per pixel and of the camera's size.
+
+use crate::beams::{Kernel, Renderer};
+use crate::quality::Quality;
+use crate::sky::{SkyPipeline, SkyRenderer, SkySettings};
+use crate::Gpu;
+use airlight_core::camera::Camera;
+use airlight_core::scene::Scene;
+use glam::Mat4;
+use std::fmt;
+
+/// Why the embedding could not be built or could not draw a frame. Nothing panics on the
+/// host's behalf: each error leaves the host's device and frame as they were.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EmbedError {
+    /// The host's device lacks a limit or feature airlight needs (see [`Gpu::required_limits`]),
+    /// or wgpu refused an object (its validation message).
+    Device(String),
+    /// The scene cannot be drawn this way (no lights and no atmosphere, for example).
+    Scene(String),
+    /// The host's images do not fit (size, format, usage).
+    Image(String),
+}
+
+impl fmt::Display for EmbedError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            EmbedError::Device(m) => write!(f, "the host's device: {m}"),
+            EmbedError::Scene(m) => write!(f, "the scene: {m}"),
+            EmbedError::Image(m) => write!(f, "the host's images: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for EmbedError {}
+
+/// The host's camera: airlight's camera (position, look-at point and up in m; vertical field of
+/// view in degrees; the image's width and height in pixels) and the depth range of the host's
+/// perspective projection.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HostCamera {
+    pub camera: Camera,
+    /// Near plane (m, > 0).
+    pub near: f32,
+    /// Far plane (m, > near). Geometry past it is clipped by the host and shows the background.
+    pub far: f32,
+}
+
+impl HostCamera {
+    /// The view-projection the host draws with: glam's right-handed perspective (wgpu's 0..1
+    /// depth) times the look-at view, so that its pixels are airlight's rays.
+    pub fn clip_from_world(&self) -> Mat4 {
+        let c = &self.camera;
+        let proj = Mat4::perspective_rh(
+            (c.fov_y_deg as f32).to_radians(),
+            c.width as f32 / c.height as f32,
+            self.near,
+            self.far,
+        );
+        proj * Mat4::look_at_rh(c.position.as_vec3(), c.look_at.as_vec3(), c.up.as_vec3())
+    }
+}
+
+/// What [`Embedded::new`] is asked for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// The host colour target's format (any float or unorm colour format it renders to).
+    pub target_format: wgpu::TextureFormat,
+    /// The beams' preset (default `interactive`: within 1 % of the reference on the bundled
+    /// scenes; `high`: 0.3 %).
+    pub quality: Quality,
+    /// The sky's knobs (default: the fused sky through its table of view directions).
+    pub sky: SkySettings,
+}
+
+impl Options {
+    /// The defaults for a target of `format`.
+    pub fn new(target_format: wgpu::TextureFormat) -> Options {
+        Options { target_format, quality: Quality::Interactive, sky: SkySettings::default() }
+    }
+}
+
+/// The host's images of a frame: its colour (read, then written with airlight's result) and its
+/// depth, both of the camera's size.
+pub struct HostImage<'a> {
+    pub color: &'a wgpu::TextureView,
+    pub depth: &'a wgpu::TextureView,
+}
+
+/// The renderers of a scene over the host's frame.
+enum Layers {
+    /// Beams, whose background is the host's colour where it drew nothing.
+    Beams(Renderer),
+    /// The sky alone, behind the host's geometry.
+    Sky(SkyRenderer),
+    /// The sky, then the beams of the sun under it (the host's geometry under the air).
+    Shafts(SkyRenderer, Renderer),
+}
+
+/// The host pass's uniform (`host_input.wgsl`'s `Host`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct HostUniform {
+    world_from_clip: [[f32; 4]; 4],
+    position: [f32; 4],
+    width: u32,
+    height: u32,
+    far_depth: f32,
+    _p: u32,
+}
+
+/// The composite's uniform (`composite.wgsl`'s `Composite`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct CompositeUniform {
+    stride: u32,
+    sky_only: u32,
+    far_depth: f32,
+    _p: u32,
+}
+
+/// The depth the host clears to (wgpu's 0..1 depth, nearest first).
+const FAR_DEPTH: f32 = 1.0;
+
+/// airlight drawn into a host's frame: see the [module documentation](self).
+pub struct Embedded {
+    gpu: Gpu,
+    /// The scene as given, with the host's camera, for the rebuilds a camera may need.
+    scene: Scene,
+    options: Options,
+    camera: HostCamera,
+    layers: Layers,
+    /// The host's colour where it drew nothing, per pixel (the beams' background).
+    background: wgpu::Buffer,
+    host_pipeline: wgpu::ComputePipeline,
+    host_layout: wgpu::BindGroupLayout,
+    host_uniform: wgpu::Buffer,
+    composite_pipeline: wgpu::RenderPipeline,
+    composite_layout: wgpu::BindGroupLayout,
+    composite_uniform: wgpu::Buffer,
+}
+
+impl Embedded {
+    /// Builds the tables, shadow faces and pipelines of `scene` seen by `camera` (its own
+    /// `[camera]` is ignored). An error where the scene has neither lights nor an atmosphere,
+    /// where the camera is not a valid perspective, or where the host's device refuses what
+    /// airlight needs (nothing is left half-built).
+    pub fn new(gpu: &Gpu, scene: &Scene, camera: &HostCamera, options: &Options) -> Result<Embedded, EmbedError> {
+        check_camera(camera)?;
+        if scene.lights.is_empty() && scene.atmosphere.is_none() {
+            return Err(EmbedError::Scene(
+                "it has no lights and no atmosphere: nothing to add to the host's frame".into(),
+            ));
+        }
+        gpu.check_limits().map_err(EmbedError::Device)?;
+        let mut scene = scene.clone();
+        scene.camera = camera.camera;
+        let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let built = Self::build(gpu, scene, camera, options);
+        match pop(scope) {
+            Some(e) => Err(EmbedError::Device(e)),
+            None => built,
+        }
+    }
+
+    fn build(gpu: &Gpu, scene: Scene, camera: &HostCamera, options: &Options) -> Result<Embedded, EmbedError> {
+        let d = &gpu.device;
+        let (w, h) = (camera.camera.width, camera.camera.height);
+        let background = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("embed: host background"),
+            size: w as u64 * h as u64 * 16,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let layers = layers(gpu, &scene, options, &background)?;
+        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("embed/host_input.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("embed/host_input.wgsl").into()),
+        });
+        let host_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("embed: host pass"),
+            entries: &[
+                uniform_entry(0, wgpu::ShaderStages::COMPUTE),
+                texture_entry(1, wgpu::ShaderStages::COMPUTE, wgpu::TextureSampleType::Float { filterable: false }),
+                texture_entry(2, wgpu::ShaderStages::COMPUTE, wgpu::TextureSampleType::Depth),
+                storage_texture_entry(3, wgpu::TextureFormat::Rgba32Float),
+                storage_texture_entry(4, wgpu::TextureFormat::R32Float),
+                buffer_entry(5, wgpu::ShaderStages::COMPUTE, false),
+            ],
+        });
+        let host_pipeline = crate::stats::compute_pipeline(
+            d,
+            &wgpu::ComputePipelineDescriptor {
+                label: Some("embed: host pass"),
+                layout: Some(&d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some("embed: host pass"),
+                    bind_group_layouts: &[Some(&host_layout)],
+                    immediate_size: 0,
+                })),
+                module: &module,
+                entry_point: Some("main"),
+                compilation_options: Default::default(),
+                cache: None,
+            },
+        );
+        let composite_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("embed/composite.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("embed/composite.wgsl").into()),
+        });
+        let composite_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("embed: composite"),
+            entries: &[
+                uniform_entry(0, wgpu::ShaderStages::FRAGMENT),
+                buffer_entry(1, wgpu::ShaderStages::FRAGMENT, true),
+                texture_entry(2, wgpu::ShaderStages::FRAGMENT, wgpu::TextureSampleType::Depth),
+            ],
+        });
+        let composite_pipeline = crate::stats::render_pipeline(
+            d,
+            &wgpu::RenderPipelineDescriptor {
+                label: Some("embed: composite"),
+                layout: Some(&d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some("embed: composite"),
+                    bind_group_layouts: &[Some(&composite_layout)],
+                    immediate_size: 0,
+                })),
+                vertex: wgpu::VertexState {
+                    module: &composite_module,
+                    entry_point: Some("vs"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: Default::default(),
+                depth_stencil: None,
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &composite_module,
+                    entry_point: Some("fs"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: options.target_format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            },
+        );
+        let uniform = |label, size| {
+            d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let host_uniform = uniform("embed: host", std::mem::size_of::<HostUniform>() as u64);
+        let composite_uniform = uniform("embed: composite", std::mem::size_of::<CompositeUniform>() as u64);
+        Ok(Embedded {
+            gpu: gpu.clone(),
+            scene,
+            options: *options,
+            camera: *camera,
+            layers,
+            background,
+            host_pipeline,
+            host_layout,
+            host_uniform,
+            composite_pipeline,
+            composite_layout,
+            composite_uniform,
+        })
+    }
+
+    /// Moves the camera. Rewrites uniforms only while the size stays and the camera stays
+    /// where the scene's tables reach; otherwise builds the renderers again for the new view
+    /// (the cost of [`Embedded::new`]). An error, nothing changed, for an invalid camera.
+    pub fn set_camera(&mut self, camera: &HostCamera) -> Result<(), EmbedError> {
+        check_camera(camera)?;
+        if *camera == self.camera {
+            return Ok(());
+        }
+        let moved = match &mut self.layers {
+            Layers::Beams(b) => b.set_camera(&camera.camera),
+            Layers::Sky(s) => s.set_camera(&camera.camera),
+            Layers::Shafts(s, b) => {
+                let before = *b.camera();
+                b.set_camera(&camera.camera).and_then(|_| {
+                    s.set_camera(&camera.camera).inspect_err(|_| {
+                        let _ = b.set_camera(&before);
+                    })
+                })
+            }
+        };
+        if moved.is_err() {
+            let mut scene = self.scene.clone();
+            scene.camera = camera.camera;
+            let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let rebuilt = Self::build(&self.gpu, scene, camera, &self.options);
+            if let Some(e) = pop(scope) {
+                return Err(EmbedError::Device(e));
+            }
+            *self = rebuilt?;
+        }
+        self.camera = *camera;
+        self.scene.camera = camera.camera;
+        Ok(())
+    }
+
+    /// The camera the next frame is drawn from.
+    pub fn camera(&self) -> &HostCamera {
+        &self.camera
+    }
+
+    /// Records a frame into the host's encoder: the sky and beams of the scene over the host's
+    /// colour, written back into it. The host submits. An error, nothing recorded, where the
+    /// images are not of the camera's size or one sample per pixel.
+    pub fn encode(&self, enc: &mut wgpu::CommandEncoder, host: &HostImage) -> Result<(), EmbedError> {
+        self.check_images(host)?;
+        let d = &self.gpu.device;
+        let (w, h) = (self.camera.camera.width, self.camera.camera.height);
+        let (image, stride, sky_only) = match &self.layers {
+            Layers::Sky(s) => {
+                s.encode(enc);
+                (s.image_buffer(), s.row_stride(), 1)
+            }
+            Layers::Beams(b) | Layers::Shafts(_, b) => {
+                if let Layers::Shafts(s, _) = &self.layers {
+                    s.encode(enc);
+                }
+                self.encode_host_pass(enc, host, b)?;
+                if !b.encode_scattering(enc, false) {
+                    return Err(EmbedError::Scene("the planes pipeline cannot be embedded".into()));
+                }
+                (b.image_buffer(), b.row_stride(), 0)
+            }
+        };
+        let u = CompositeUniform { stride, sky_only, far_depth: FAR_DEPTH, _p: 0 };
+        self.gpu.queue.write_buffer(&self.composite_uniform, 0, bytemuck::bytes_of(&u));
+        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("embed: composite"),
+            layout: &self.composite_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: self.composite_uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: image.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(host.depth) },
+            ],
+        });
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("embed: composite"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: host.color,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_viewport(0.0, 0.0, w as f32, h as f32, 0.0, 1.0);
+        pass.set_pipeline(&self.composite_pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.draw(0..3, 0..1);
+        Ok(())
+    }
+
+    /// The host pass: the beams' camera targets and background from the host's images.
+    fn encode_host_pass(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        host: &HostImage,
+        beams: &Renderer,
+    ) -> Result<(), EmbedError> {
+        let (surface, hit) = beams
+            .camera_targets()
+            .ok_or_else(|| EmbedError::Scene("the beams were built without storage camera targets".into()))?;
+        let c = &self.camera.camera;
+        let u = HostUniform {
+            world_from_clip: self.camera.clip_from_world().inverse().to_cols_array_2d(),
+            position: [c.position.x as f32, c.position.y as f32, c.position.z as f32, 0.0],
+            width: c.width,
+            height: c.height,
+            far_depth: FAR_DEPTH,
+            _p: 0,
+        };
+        self.gpu.queue.write_buffer(&self.host_uniform, 0, bytemuck::bytes_of(&u));
+        let bind = self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("embed: host pass"),
+            layout: &self.host_layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: self.host_uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(host.color) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(host.depth) },
+                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(surface) },
+                wgpu::BindGroupEntry { binding: 4, resource: wgpu::BindingResource::TextureView(hit) },
+                wgpu::BindGroupEntry { binding: 5, resource: self.background.as_entire_binding() },
+            ],
+        });
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("embed: host pass"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&self.host_pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups(c.width.div_ceil(8), c.height.div_ceil(8), 1);
+        Ok(())
+    }
+
+    fn check_images(&self, host: &HostImage) -> Result<(), EmbedError> {
+        let size = (self.camera.camera.width, self.camera.camera.height);
+        for (name, view, usage) in [
+            ("colour", host.color, wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::RENDER_ATTACHMENT),
+            ("depth", host.depth, wgpu::TextureUsages::TEXTURE_BINDING),
+        ] {
+            let t = view.texture();
+            if (t.width(), t.height()) != size {
+                return Err(EmbedError::Image(format!(
+                    "the {name} texture is {}x{}, the camera {}x{}",
+                    t.width(),
+                    t.height(),
+                    size.0,
+                    size.1
+                )));
+            }
+            if t.sample_count() != 1 {
+                return Err(EmbedError::Image(format!(
+                    "the {name} texture has {} samples per pixel (resolve it first)",
+                    t.sample_count()
+                )));
+            }
+            if !t.usage().contains(usage) {
+                return Err(EmbedError::Image(format!(
+                    "the {name} texture needs {usage:?} usage, it has {:?}",
+                    t.usage()
+                )));
+            }
+        }
+        if host.color.texture().format().remove_srgb_suffix() != self.options.target_format.remove_srgb_suffix() {
+            return Err(EmbedError::Image(format!(
+                "the colour texture is {:?}, the embedding was built for {:?}",
+                host.color.texture().format(),
+                self.options.target_format
+            )));
+        }
+        if !host.depth.texture().format().has_depth_aspect() {
+            return Err(EmbedError::Image(format!(
+                "the depth texture is {:?}, not a depth format",
+                host.depth.texture().format()
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The renderers of `scene` (its camera the host's): beams over the host's background, the sky
+/// alone, or the sun shafts under the sky.
+fn layers(gpu: &Gpu, scene: &Scene, options: &Options, background: &wgpu::Buffer) -> Result<Layers, EmbedError> {
+    let mut settings = options.quality.settings();
+    // The host pass writes the camera targets by storage, as the traced camera pass does.
+    settings.traced_camera_rays = true;
+    let kernel = Kernel::Dobashi2002;
+    kernel.check(gpu).map_err(EmbedError::Device)?;
+    if scene.atmosphere.is_some() {
+        let sky = SkyRenderer::new(gpu, scene, &options.sky, SkyPipeline::Fused).map_err(EmbedError::Scene)?;
+        if scene.lights.is_empty() {
+            return Ok(Layers::Sky(sky));
+        }
+        let beams = Renderer::with_sky(gpu, scene, &settings, kernel, Some(sky.image_buffer()));
+        return Ok(Layers::Shafts(sky, beams));
+    }
+    Ok(Layers::Beams(Renderer::with_sky(gpu, scene, &settings, kernel, Some(background))))
+}
+
+fn check_camera(c: &HostCamera) -> Result<(), EmbedError> {
+    let cam = &c.camera;
+    let finite = [cam.position, cam.look_at, cam.up].iter().all(|v| v.is_finite());
+    let dir = (cam.look_at - cam.position).normalize_or_zero();
+    let ok = finite
+        && cam.width > 0
+        && cam.height > 0
+        && cam.fov_y_deg > 0.0
+        && cam.fov_y_deg < 180.0
+        && dir != glam::DVec3::ZERO
+        && dir.cross(cam.up).length() > 1e-9
+        && c.near > 0.0
+        && c.far > c.near
+        && c.far.is_finite();
+    if ok {
+        Ok(())
+    } else {
+        Err(EmbedError::Scene(format!(
+            "the camera is not a perspective airlight can follow (position {:?}, look_at {:?}, up {:?}, fov_y_deg {}, {}x{}, near {}, far {})",
+            cam.position.as_vec3(),
+            cam.look_at.as_vec3(),
+            cam.up.as_vec3(),
+            cam.fov_y_deg,
+            cam.width,
+            cam.height,
+            c.near,
+            c.far
+        )))
+    }
+}
+
+/// The error an error scope caught, as text (on the web the scope's answer cannot be waited
+/// for, so there validation errors reach the device's handler instead).
+fn pop(scope: wgpu::ErrorScopeGuard) -> Option<String> {
+    if cfg!(target_arch = "wasm32") {
+        drop(scope);
+        return None;
+    }
+    pollster::block_on(scope.pop()).map(|e| e.to_string())
+}
+
+fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn buffer_entry(binding: u32, visibility: wgpu::ShaderStages, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn texture_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    sample_type: wgpu::TextureSampleType,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Texture {
+            sample_type,
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+fn storage_texture_entry(binding: u32, format: wgpu::TextureFormat) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::StorageTexture {
+            access: wgpu::StorageTextureAccess::WriteOnly,
+            format,
+            view_dimension: wgpu::TextureViewDimension::D2,
+        },
+        count: None,
+    }
+}

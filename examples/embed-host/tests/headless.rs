@@ -1,0 +1,166 @@
+//! The example host, headless: its frame against airlight's own render of the same scene, the
+//! sky layer against the sky's render, errors as values, and camera moves that build nothing.
+
+use airlight_core::image::HdrImage;
+use airlight_core::metrics;
+use airlight_gpu::beams::Kernel;
+use airlight_gpu::embed::{EmbedError, Embedded, HostCamera, Options};
+use airlight_gpu::frame::Frame;
+use airlight_gpu::quality::Quality;
+use airlight_gpu::{wgpu, Gpu};
+use embed_host::{beams_scene, demo_boxes, demo_camera, sky_scene, Host, COLOR_FORMAT};
+use std::sync::Mutex;
+
+/// One test at a time on the device (the build counters are per process).
+static DEVICE: Mutex<()> = Mutex::new(());
+
+const W: u32 = 160;
+const H: u32 = 100;
+
+/// The host's device, or None with a printed reason (a failure where CI requires a GPU).
+fn host() -> Option<(Gpu, wgpu::Adapter)> {
+    match embed_host::host_device(None) {
+        Ok((adapter, device, queue)) => Some((Gpu::from_host(&adapter, &device, &queue), adapter)),
+        Err(e) if std::env::var("AIRLIGHT_REQUIRE_GPU").as_deref() == Ok("1") => {
+            panic!("AIRLIGHT_REQUIRE_GPU=1 but {e}")
+        }
+        Err(e) => {
+            eprintln!("skipping GPU test: {e}");
+            None
+        }
+    }
+}
+
+/// airlight's own render of `scene` (what `airlight render --quality q` draws).
+fn airlight_render(gpu: &Gpu, scene: &airlight_core::scene::Scene, q: Quality) -> HdrImage {
+    let frame = Frame::new(gpu, scene, &q.settings(), Kernel::Dobashi2002, &Default::default()).unwrap();
+    frame.frame();
+    frame.image()
+}
+
+fn host_frame(gpu: &Gpu, camera: &HostCamera, layers: &[&Embedded]) -> HdrImage {
+    let host = Host::new(&gpu.device, &demo_boxes(), camera.camera.width, camera.camera.height);
+    host.frame(&gpu.queue, camera, layers).unwrap();
+    host.read_color(gpu)
+}
+
+#[test]
+fn host_frame_with_beams_matches_airlight_render() {
+    let _one = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
+    let Some((gpu, _)) = host() else { return };
+    let camera = demo_camera(W, H, 0.35);
+    let scene = beams_scene(&demo_boxes(), &camera);
+    for q in [Quality::Interactive, Quality::High] {
+        let options = Options { quality: q, ..Options::new(COLOR_FORMAT) };
+        let beams = Embedded::new(&gpu, &scene, &camera, &options).unwrap();
+        let embedded = host_frame(&gpu, &camera, &[&beams]);
+        let own = airlight_render(&gpu, &scene, q);
+        let s = metrics::compare(&embedded, &own);
+        let energy = s.energy;
+        eprintln!("{q}: rel. RMSE {:.2e}, energy {energy:.2e}, p99 {:.2e}, max {:.2e}", s.relative_rmse, s.p99, s.max);
+        // The beams themselves: a column of light over a good part of the frame, not a
+        // pass-through of the host's image.
+        let no_beams = host_frame(&gpu, &camera, &[]);
+        let lit = (0..own.pixels.len())
+            .filter(|&i| embedded.pixels[i].max_element() > 1.5 * no_beams.pixels[i].max_element())
+            .count();
+        assert!(lit * 20 > own.pixels.len(), "only {lit} pixels brighter by half than the host's own");
+        assert!(s.relative_rmse < 1e-2 && energy < 1e-2, "{q}: rel. RMSE {:.2e}, energy {energy:.2e}", s.relative_rmse);
+    }
+}
+
+#[test]
+fn sky_layer_fills_only_the_background() {
+    let _one = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
+    let Some((gpu, _)) = host() else { return };
+    let camera = demo_camera(W, H, 0.35);
+    let sky = Embedded::new(&gpu, &sky_scene(&camera), &camera, &Options::new(COLOR_FORMAT)).unwrap();
+    let with_sky = host_frame(&gpu, &camera, &[&sky]);
+    let bare = host_frame(&gpu, &camera, &[]);
+    let own = airlight_render(&gpu, &sky_scene(&camera), Quality::Interactive);
+    let clear = glam::DVec3::from_array(embed_host::CLEAR.map(f64::from));
+    let (mut background, mut geometry) = (0, 0);
+    for i in 0..bare.pixels.len() {
+        if (bare.pixels[i] - clear).abs().max_element() < 1e-9 {
+            background += 1;
+            let (a, b) = (with_sky.pixels[i], own.pixels[i]);
+            assert!(
+                (a - b).abs().max_element() <= 1e-6 * b.max_element().max(1e-3),
+                "pixel {i}: {a} against the sky's {b}"
+            );
+        } else {
+            geometry += 1;
+            assert_eq!(with_sky.pixels[i], bare.pixels[i], "pixel {i}: the host's geometry changed");
+        }
+    }
+    assert!(background > 1000 && geometry > 1000, "{background} background, {geometry} geometry pixels");
+}
+
+#[test]
+fn errors_are_values() {
+    let _one = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
+    let Some((gpu, adapter)) = host() else { return };
+    let camera = demo_camera(W, H, 0.35);
+    let scene = beams_scene(&demo_boxes(), &camera);
+    let options = Options::new(COLOR_FORMAT);
+
+    // Images of the wrong size: an error, nothing recorded.
+    let beams = Embedded::new(&gpu, &scene, &camera, &options).unwrap();
+    let small = Host::new(&gpu.device, &demo_boxes(), W / 2, H);
+    let mut enc = gpu.device.create_command_encoder(&Default::default());
+    match beams.encode(&mut enc, &small.images()) {
+        Err(EmbedError::Image(m)) => assert!(m.contains("80x100") && m.contains("160x100"), "{m}"),
+        other => panic!("{:?}", other.err()),
+    }
+
+    // Nothing to draw; a camera that is no perspective.
+    let mut empty = scene.clone();
+    empty.lights.clear();
+    assert!(matches!(Embedded::new(&gpu, &empty, &camera, &options), Err(EmbedError::Scene(_))));
+    let mut bad = camera;
+    bad.near = 0.0;
+    assert!(matches!(Embedded::new(&gpu, &scene, &bad, &options), Err(EmbedError::Scene(_))));
+
+    // A target format that is not the one the embedding was built for.
+    let other = Options::new(wgpu::TextureFormat::Rgba16Float);
+    let wrong = Embedded::new(&gpu, &scene, &camera, &other).unwrap();
+    let host = Host::new(&gpu.device, &demo_boxes(), W, H);
+    assert!(matches!(wrong.encode(&mut enc, &host.images()), Err(EmbedError::Image(_))));
+
+    // A device with wgpu's default limits has too few storage buffers per stage.
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default())).unwrap();
+    let small_device = Gpu::from_host(&adapter, &device, &queue);
+    match Embedded::new(&small_device, &scene, &camera, &options) {
+        Err(EmbedError::Device(m)) => assert!(m.contains("max_storage_buffers_per_shader_stage"), "{m}"),
+        other => panic!("{:?}", other.err()),
+    }
+}
+
+#[test]
+fn camera_moves_build_nothing() {
+    let _one = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
+    let Some((gpu, _)) = host() else { return };
+    let camera = demo_camera(W, H, 0.35);
+    let options = Options::new(COLOR_FORMAT);
+    let mut beams = Embedded::new(&gpu, &beams_scene(&demo_boxes(), &camera), &camera, &options).unwrap();
+    let mut sky = Embedded::new(&gpu, &sky_scene(&camera), &camera, &options).unwrap();
+    let host = Host::new(&gpu.device, &demo_boxes(), W, H);
+    host.frame(&gpu.queue, &camera, &[&sky, &beams]).unwrap();
+    let before = airlight_gpu::stats::builds();
+    let moved = demo_camera(W, H, 1.2);
+    beams.set_camera(&moved).unwrap();
+    sky.set_camera(&moved).unwrap();
+    host.frame(&gpu.queue, &moved, &[&sky, &beams]).unwrap();
+    let after = airlight_gpu::stats::builds();
+    assert_eq!(
+        (after.pipelines, after.tables, after.shadow_faces),
+        (before.pipelines, before.tables, before.shadow_faces),
+        "a camera move built something"
+    );
+    // And the moved frame is the frame of a renderer built for the new view.
+    let moved_image = host.read_color(&gpu);
+    let fresh_beams = Embedded::new(&gpu, &beams_scene(&demo_boxes(), &moved), &moved, &options).unwrap();
+    let fresh_sky = Embedded::new(&gpu, &sky_scene(&moved), &moved, &options).unwrap();
+    let fresh = host_frame(&gpu, &moved, &[&fresh_sky, &fresh_beams]);
+    assert_eq!(moved_image.pixels, fresh.pixels);
+}
