@@ -30,7 +30,7 @@ pub enum BenchWhat {
     /// The equal-error study of the light-beam methods: sweep dobashi2002's planes and
     /// raymarch's steps, record (GPU time, error) against the reference.
     Beams {
-        /// Scene file (TOML).
+        /// Scene file (TOML, or a glTF file with its lights and camera).
         scene: PathBuf,
         /// The reference image (EXR); rendered when absent.
         #[arg(long)]
@@ -168,7 +168,7 @@ pub enum BenchWhat {
     },
     /// Time and convergence of the CPU reference renderer.
     Reference {
-        /// Scene file (TOML).
+        /// Scene file (TOML, or a glTF file with its lights and camera).
         scene: PathBuf,
         /// Tolerances to time, comma separated.
         #[arg(long, value_delimiter = ',', default_values_t = vec![1e-2, 1e-3, 1e-4])]

@@ -18,7 +18,7 @@ use std::time::Instant;
 
 #[derive(Args)]
 pub struct CompareArgs {
-    /// Scene file (TOML).
+    /// Scene file (TOML, or a glTF file with its lights and camera).
     pub scene: PathBuf,
     /// Methods to compare, comma separated.
     #[arg(long, value_delimiter = ',', default_value = "dobashi2002", value_parser = parse_method)]

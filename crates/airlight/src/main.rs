@@ -38,7 +38,7 @@ enum Command {
     Render(render::RenderArgs),
     /// Check a scene file and print what it holds (exit status 2 if it is invalid).
     Check {
-        /// Scene file (TOML).
+        /// Scene file (TOML, or a glTF file with its lights and camera).
         scene: std::path::PathBuf,
     },
     /// Compare methods with the reference: GPU time, relative RMSE, 99th percentile, heat maps.

@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 #[derive(Args)]
 pub struct RenderArgs {
-    /// Scene file (TOML).
+    /// Scene file (TOML), or a glTF file (`.gltf`, `.glb`) with its lights and camera: see docs/scene-format.md, `[gltf]`.
     pub scene: PathBuf,
     /// Output image: `.exr` or `.png`; both are written (`x.exr` and `x.png`).
     #[arg(short, long)]

@@ -1,7 +1,9 @@
 //! Triangle meshes from glTF 2.0 (`.gltf`, `.glb`) and Wavefront `.obj` files.
 //!
 //! glTF: every triangle primitive of every mesh reachable from the default scene (or the first
-//! scene), with the node transforms applied; images are not loaded. OBJ: all faces,
+//! scene), with the node transforms applied; images are not loaded. [`read_gltf`] also gives
+//! the materials' base colour and emission, the `KHR_lights_punctual` lights and the
+//! perspective cameras, for scenes drawn from a glTF (`scene::gltf`). OBJ: all faces,
 //! triangulated; materials are ignored. Units are the file's (glTF specifies metres).
 
 use crate::error::InputError;
@@ -40,6 +42,70 @@ pub fn triangles_from_bytes(path: &Path, field: &str, bytes: &[u8]) -> Result<Ve
 }
 
 fn load_gltf(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, InputError> {
+    Ok(read_gltf(path, field, bytes)?.triangles.into_iter().map(|(t, _)| t).collect())
+}
+
+/// What a glTF file holds for airlight: its triangles in the world (m) with their material,
+/// its materials, and its `KHR_lights_punctual` lights and perspective cameras, each placed by
+/// its node's world transform.
+#[derive(Debug, Clone, Default)]
+pub struct GltfContents {
+    /// Triangles, each with its material's index into `materials` (None: glTF's default).
+    pub triangles: Vec<(Triangle, Option<usize>)>,
+    pub materials: Vec<GltfMaterial>,
+    pub lights: Vec<GltfLight>,
+    pub cameras: Vec<GltfCamera>,
+}
+
+/// A material's base colour (linear, the alpha dropped) and emission (its emissive factor
+/// times `KHR_materials_emissive_strength`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GltfMaterial {
+    pub base_color: DVec3,
+    pub emissive: DVec3,
+}
+
+/// A `KHR_lights_punctual` light in the world: colour (linear) times intensity (candela for
+/// point and spot lights, lux for directional ones), as the file gives them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GltfLight {
+    /// The node index (for messages).
+    pub node: usize,
+    pub kind: GltfLightKind,
+    /// Position (m), for point and spot lights.
+    pub position: DVec3,
+    /// Unit direction the light shines in (the node's -z), for spot and directional lights.
+    pub direction: DVec3,
+    pub color: DVec3,
+    pub intensity: f64,
+    /// The distance past which the file's light is meant to stop (m); airlight's lights follow
+    /// the inverse-square law without a cut-off.
+    pub range: Option<f64>,
+}
+
+/// Which light, with a spot's cone half-angles (radians): full intensity inside `inner`, none
+/// past `outer`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GltfLightKind {
+    Point,
+    Spot { inner: f64, outer: f64 },
+    Directional,
+}
+
+/// A perspective camera in the world: position (m), unit forward (the node's -z) and up (+y),
+/// vertical field of view (radians) and, where the file gives it, the aspect ratio.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GltfCamera {
+    pub node: usize,
+    pub position: DVec3,
+    pub forward: DVec3,
+    pub up: DVec3,
+    pub yfov: f64,
+    pub aspect_ratio: Option<f64>,
+}
+
+/// Reads a glTF file's triangles, materials, lights and cameras (see [`GltfContents`]).
+pub fn read_gltf(path: &Path, field: &str, bytes: &[u8]) -> Result<GltfContents, InputError> {
     let bad = |e: gltf::Error| InputError::new(path, field, format!("not a readable glTF file: {e}"));
     let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(bytes).map_err(bad)?;
     // External buffers must be regular files within the size limit before they are read (a
@@ -55,6 +121,17 @@ fn load_gltf(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, In
         }
     }
     let buffers = gltf::import_buffers(&document, path.parent(), blob).map_err(bad)?;
+    let v3 = |a: [f32; 3]| DVec3::new(a[0] as f64, a[1] as f64, a[2] as f64);
+    let mut out = GltfContents {
+        materials: document
+            .materials()
+            .map(|m| GltfMaterial {
+                base_color: v3(m.pbr_metallic_roughness().base_color_factor()[..3].try_into().expect("4 > 3")),
+                emissive: v3(m.emissive_factor()) * m.emissive_strength().unwrap_or(1.0) as f64,
+            })
+            .collect(),
+        ..Default::default()
+    };
     let scene = document.default_scene().or_else(|| document.scenes().next());
     let roots: Vec<gltf::Node> = match scene {
         Some(s) => s.nodes().collect(),
@@ -66,7 +143,6 @@ fn load_gltf(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, In
     // listed twice at each of 24 levels instances its mesh 16 million times.
     let mut seen = vec![false; document.nodes().len()];
     let mut stack: Vec<(gltf::Node, DMat4)> = roots.into_iter().map(|n| (n, DMat4::IDENTITY)).collect();
-    let mut out = Vec::new();
     while let Some((node, parent)) = stack.pop() {
         if std::mem::replace(&mut seen[node.index()], true) {
             return Err(InputError::new(
@@ -84,6 +160,7 @@ fn load_gltf(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, In
                 if prim.mode() != gltf::mesh::Mode::Triangles {
                     continue;
                 }
+                let material = prim.material().index();
                 let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
                 let Some(positions) = reader.read_positions() else { continue };
                 let pos: Vec<DVec3> =
@@ -92,14 +169,14 @@ fn load_gltf(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, In
                     Some(i) => i.into_u32().collect(),
                     None => (0..pos.len() as u32).collect(),
                 };
-                if out.len() + idx.len() / 3 > MAX_TRIANGLES {
-                    let n = out.len() + idx.len() / 3;
+                if out.triangles.len() + idx.len() / 3 > MAX_TRIANGLES {
+                    let n = out.triangles.len() + idx.len() / 3;
                     return Err(InputError::new(path, field, past("the mesh's triangle count", n, MAX_TRIANGLES)));
                 }
                 for t in idx.chunks_exact(3) {
                     let get = |i: u32| pos.get(i as usize).copied();
                     match (get(t[0]), get(t[1]), get(t[2])) {
-                        (Some(a), Some(b), Some(c)) => out.push([a, b, c]),
+                        (Some(a), Some(b), Some(c)) => out.triangles.push(([a, b, c], material)),
                         _ => {
                             return Err(InputError::new(path, field, "an index refers to a vertex that does not exist"))
                         }
@@ -107,8 +184,46 @@ fn load_gltf(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, In
                 }
             }
         }
+        // Lights and cameras look down their node's -z with +y up; scale does not apply.
+        let position = m.transform_point3(DVec3::ZERO);
+        let forward = m.transform_vector3(DVec3::NEG_Z).normalize_or_zero();
+        let up = m.transform_vector3(DVec3::Y).normalize_or_zero();
+        if let Some(light) = node.light() {
+            use gltf::khr_lights_punctual::Kind;
+            let kind = match light.kind() {
+                Kind::Point => GltfLightKind::Point,
+                Kind::Directional => GltfLightKind::Directional,
+                Kind::Spot { inner_cone_angle, outer_cone_angle } => {
+                    GltfLightKind::Spot { inner: inner_cone_angle as f64, outer: outer_cone_angle as f64 }
+                }
+            };
+            out.lights.push(GltfLight {
+                node: node.index(),
+                kind,
+                position,
+                direction: forward,
+                color: v3(light.color()),
+                intensity: light.intensity() as f64,
+                range: light.range().map(f64::from),
+            });
+        }
+        if let Some(camera) = node.camera() {
+            if let gltf::camera::Projection::Perspective(p) = camera.projection() {
+                out.cameras.push(GltfCamera {
+                    node: node.index(),
+                    position,
+                    forward,
+                    up,
+                    yfov: p.yfov() as f64,
+                    aspect_ratio: p.aspect_ratio().map(f64::from),
+                });
+            }
+        }
         stack.extend(node.children().map(|c| (c, m)));
     }
+    // Lights and cameras in the order of their nodes, whatever the walk's order.
+    out.lights.sort_by_key(|l| l.node);
+    out.cameras.sort_by_key(|c| c.node);
     Ok(out)
 }
 

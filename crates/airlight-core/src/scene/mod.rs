@@ -4,6 +4,7 @@
 //! Loading never half-succeeds: [`load`] returns a complete, checked [`Scene`] or one
 //! [`InputError`] that names the file, the field and the line.
 
+pub mod gltf;
 mod locate;
 mod raw;
 mod validate;
@@ -99,8 +100,12 @@ pub struct Scene {
     pub warnings: Vec<String>,
 }
 
-/// Reads and validates a scene file; asset paths are relative to the scene file's folder.
+/// Reads and validates a scene file; asset paths are relative to the scene file's folder. A
+/// glTF file (`.gltf`, `.glb`) is a scene too: see [`gltf::load_alone`].
 pub fn load(path: &Path) -> Result<Scene, InputError> {
+    if gltf::is_gltf(path) {
+        return gltf::load_alone(path);
+    }
     let text =
         std::fs::read_to_string(path).map_err(|e| InputError::new(path, "", format!("cannot read scene file: {e}")))?;
     parse(path, &text)

@@ -8,7 +8,9 @@ pub type V3 = [f64; 3];
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawScene {
-    pub camera: RawCamera,
+    /// Required unless `gltf` names a file with a perspective camera.
+    pub camera: Option<RawCamera>,
+    pub gltf: Option<RawGltf>,
     pub medium: Option<RawMedium>,
     pub background: Option<RawBackground>,
     #[serde(default)]
@@ -18,6 +20,16 @@ pub struct RawScene {
     pub render: Option<RawRender>,
     pub atmosphere: Option<RawAtmosphere>,
     pub sun: Option<RawSun>,
+}
+
+/// `[gltf]`: a glTF file whose meshes, lights and camera join the scene.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawGltf {
+    pub file: String,
+    pub light_scale: Option<f64>,
+    pub width: Option<i64>,
+    pub height: Option<i64>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -8,7 +8,7 @@ use super::{Object, ObjectShape, RenderSettings, Scene};
 use crate::atmosphere::{Atmosphere, Mie, Ozone, Rayleigh, Sun};
 use crate::camera::Camera;
 use crate::error::InputError;
-use crate::geometry::mesh::{placement, triangles_from_bytes};
+use crate::geometry::mesh::{placement, read_gltf, triangles_from_bytes};
 use crate::geometry::Aabb;
 use crate::light::{default_up, Light, LightFrame, OrthoMap};
 use crate::limits::{self, MAX_MAGNITUDE};
@@ -178,7 +178,19 @@ impl Validator<'_> {
     }
 
     fn scene(&mut self, raw: RawScene) -> R<Scene> {
-        let camera = self.camera(&raw.camera)?;
+        let gltf = match &raw.gltf {
+            Some(g) => Some(self.gltf(g)?),
+            None => None,
+        };
+        let camera = match (&raw.camera, gltf.as_ref().and_then(|g| g.camera)) {
+            (Some(c), _) => self.camera(c)?,
+            (None, Some(c)) => c,
+            (None, None) => {
+                return Err(
+                    self.err("camera", "is required (a [camera] table, or a [gltf] file with a perspective camera)")
+                )
+            }
+        };
         let medium = match &raw.medium {
             Some(m) => self.medium(m)?,
             None => Medium { sigma_t: Rgb::ZERO, albedo: Rgb::ZERO, phase: Phase::Isotropic, bounds: None },
@@ -205,6 +217,26 @@ impl Validator<'_> {
                 }
             }
             objects.push(object);
+        }
+        if let Some(g) = gltf {
+            for (field, message) in &g.warnings {
+                self.warn(&format!("gltf.{field}"), message);
+            }
+            triangles += g
+                .objects
+                .iter()
+                .map(|o| match &o.shape {
+                    ObjectShape::Mesh { triangles, .. } => triangles.len(),
+                    _ => 0,
+                })
+                .sum::<usize>();
+            if triangles > limits::MAX_TRIANGLES {
+                return Err(
+                    self.err("gltf.file", limits::past("the scene's triangle count", triangles, limits::MAX_TRIANGLES))
+                );
+            }
+            objects.extend(g.objects);
+            lights.extend(g.lights);
         }
         let render = self.render(raw.render.as_ref())?;
         let atmosphere = match &raw.atmosphere {
@@ -280,6 +312,55 @@ impl Validator<'_> {
             sun,
             warnings: std::mem::take(&mut self.warnings),
         })
+    }
+
+    /// `[gltf]`: the file's objects, lights and camera (`scene/gltf.rs`).
+    fn gltf(&self, g: &RawGltf) -> R<super::gltf::GltfParts> {
+        let scale = self.finite("gltf.light_scale", g.light_scale.unwrap_or(super::gltf::DEFAULT_LIGHT_SCALE))?;
+        if scale < 0.0 {
+            return Err(self.err("gltf.light_scale", format!("must be >= 0 (W/lm), got {scale}")));
+        }
+        let mut size = [None, None];
+        for (k, (name, v)) in [("gltf.width", g.width), ("gltf.height", g.height)].into_iter().enumerate() {
+            if let Some(v) = v {
+                if !(1..=MAX_SIZE).contains(&v) {
+                    return Err(self.err(name, format!("must be in 1..={MAX_SIZE} pixels, got {v}")));
+                }
+                size[k] = Some(v as u32);
+            }
+        }
+        let path = self.asset(&g.file);
+        let located = |mut e: InputError| {
+            e.message = format!("{}: {}", path.display(), e.message);
+            e.file = self.path.to_path_buf();
+            e.field = "gltf.file".into();
+            e.at_line(self.locate.line_of_path("gltf.file"))
+        };
+        let contents = self
+            .assets
+            .read(&path)
+            .map_err(|e| match e.kind() {
+                std::io::ErrorKind::NotFound => InputError::new(&path, "gltf.file", "glTF file not found"),
+                _ => InputError::new(&path, "gltf.file", format!("cannot read glTF: {e}")),
+            })
+            .and_then(|bytes| read_gltf(&path, "gltf.file", &bytes))
+            .map_err(located)?;
+        if contents.triangles.is_empty() && contents.lights.is_empty() {
+            return Err(located(InputError::new(&path, "gltf.file", "has no triangles and no lights")));
+        }
+        if let Some(p) = contents.triangles.iter().flat_map(|(t, _)| t).find(|p| p.abs().max_element() > MAX_MAGNITUDE)
+        {
+            return Err(self
+                .err("gltf.file", limits::past("a placed vertex's coordinate", p.abs().max_element(), MAX_MAGNITUDE)));
+        }
+        let parts = super::gltf::convert(&path, contents, scale, (size[0], size[1]))
+            .map_err(|(field, message)| located(InputError::new(&path, &format!("gltf.{field}"), message)))?;
+        if let Some(c) = &parts.camera {
+            if c.position.abs().max_element() > MAX_MAGNITUDE {
+                return Err(self.err("gltf.file", "the camera lies past the coordinate limit"));
+            }
+        }
+        Ok(parts)
     }
 
     fn camera(&self, c: &RawCamera) -> R<Camera> {

@@ -38,7 +38,7 @@ use winit::window::{Window, WindowId};
 
 #[derive(Args)]
 pub struct ViewArgs {
-    /// Scene file (TOML).
+    /// Scene file (TOML, or a glTF file with its lights and camera).
     pub scene: PathBuf,
     /// GPU method (default: the scene's, else dobashi2002).
     #[arg(long, value_parser = parse_method)]
