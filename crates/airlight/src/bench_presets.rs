@@ -170,10 +170,12 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             }
         }
         let mut trivial_ms = f64::NAN;
+        let mut steps = crate::progress::Steps::new(&path.display().to_string(), configs.len() as u64);
         for (method, setting, args) in configs {
             if crate::CANCEL.load(std::sync::atomic::Ordering::Relaxed) {
                 return Err(Failure::Cancelled);
             }
+            steps.doing(&format!("{} {setting}", method.map_or("trivial", |m| m.name())));
             let r = match method {
                 Some(m) => gpu_frame(&gpu, &s, m, &args)?,
                 None => {
@@ -196,6 +198,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             } else {
                 None
             };
+            steps.step();
             let rec = Record {
                 scene: path.display().to_string(),
                 width: s.camera.width,

@@ -92,7 +92,10 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
     } else {
         None
     };
+    let gpu_frames = a.methods.iter().filter(|m| m.on_gpu()).count() as u64 * (a.frames.max(1) as u64 + 2);
+    let mut steps = crate::progress::Steps::new("compare", gpu_frames);
     for &m in &a.methods {
+        steps.doing(m.name());
         let (image, ms, timer) = match m {
             Method::Reference => {
                 let start = Instant::now();
@@ -102,8 +105,10 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
             _ => {
                 let gpu = gpu.as_ref().expect("a GPU for GPU methods");
                 let r = gpu_frame(gpu, &scene, m, &a.gpu)?;
-                r.frame();
-                r.frame();
+                for _ in 0..2 {
+                    r.frame();
+                    steps.step();
+                }
                 let mut gpu_ms = Vec::new();
                 let mut wall_ms = Vec::new();
                 for _ in 0..a.frames.max(1) {
@@ -115,6 +120,7 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
                         gpu_ms.push(t);
                     }
                     wall_ms.push(start.elapsed().as_secs_f64() * 1e3);
+                    steps.step();
                 }
                 let image = r.image();
                 if gpu_ms.is_empty() {

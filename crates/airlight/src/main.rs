@@ -11,6 +11,7 @@ mod compare;
 mod gpu_args;
 mod output;
 mod plot;
+mod progress;
 mod render;
 mod view;
 

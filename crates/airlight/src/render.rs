@@ -130,11 +130,13 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
             // Ctrl-C is honoured between the preparation and the frame and after the frame
             // (a submitted frame runs to its end): exit 130, nothing written.
             let cancelled = || CANCEL.load(std::sync::atomic::Ordering::Relaxed);
-            let r = gpu_frame(&gpu, &scene, method, &a.gpu)?;
+            let r = crate::progress::waiting("preparing the tables, shadow maps and pipelines", || {
+                gpu_frame(&gpu, &scene, method, &a.gpu)
+            })?;
             if cancelled() {
                 return Err(Failure::Cancelled);
             }
-            r.frame();
+            crate::progress::waiting(&format!("drawing {method} on the GPU"), || r.frame());
             if cancelled() {
                 return Err(Failure::Cancelled);
             }
