@@ -4,8 +4,40 @@
 # wasm-bindgen-cli 0.2.130 (cargo install wasm-bindgen-cli --version 0.2.130). Then serve web/
 # with any static server, e.g. `python3 -m http.server -d web 8000`, and open
 # http://localhost:8000/ in a browser with WebGPU.
+#
+#   web/build.sh --dist [DIR]   also writes a self-contained folder to host (default web/dist):
+#                               index.html and pkg/, the wasm optimised for size by wasm-opt
+#                               (Binaryen's npm package, `npm ci` in web/ first), the sizes
+#                               printed. Serve DIR as it is; the scenes are inside the wasm.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --locked --release --target wasm32-unknown-unknown -p airlight-web
 wasm-bindgen --target web --no-typescript --out-dir web/pkg target/wasm32-unknown-unknown/release/airlight_web.wasm
 ls -l web/pkg
+
+if [ "${1:-}" = "--dist" ]; then
+    dist="${2:-web/dist}"
+    opt=web/node_modules/binaryen/bin/wasm-opt
+    if [ ! -x "$opt" ]; then
+        echo "error: $opt is missing: run \`npm ci\` in web/ (Binaryen's package is a dependency)" >&2
+        exit 1
+    fi
+    tmp="$(mktemp -d)"
+    trap 'rm -rf "$tmp"' EXIT
+    mkdir -p "$tmp/pkg"
+    cp web/index.html "$tmp/"
+    cp web/pkg/airlight_web.js "$tmp/pkg/"
+    # -Oz: size first; the features are those rustc's wasm32 target emits by default.
+    node "$opt" -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+        --enable-mutable-globals --enable-reference-types --enable-multivalue \
+        web/pkg/airlight_web_bg.wasm -o "$tmp/pkg/airlight_web_bg.wasm"
+    rm -rf "$dist"
+    mkdir -p "$(dirname "$dist")"
+    chmod 755 "$tmp"
+    mv "$tmp" "$dist"
+    trap - EXIT
+    size() { wc -c < "$1" | tr -d ' '; }
+    gz() { gzip -9 -c "$1" | wc -c | tr -d ' '; }
+    echo "wasm: $(size web/pkg/airlight_web_bg.wasm) bytes ($(gz web/pkg/airlight_web_bg.wasm) gzipped) -> $(size "$dist/pkg/airlight_web_bg.wasm") bytes ($(gz "$dist/pkg/airlight_web_bg.wasm") gzipped) after wasm-opt -Oz"
+    echo "wrote $dist: serve it as it is (python3 -m http.server -d $dist 8000)"
+fi

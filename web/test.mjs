@@ -91,6 +91,21 @@ try {
       console.log(`${view.name}, camera moved: ${after.ms.toFixed(0)} ms, builds ${JSON.stringify(before.builds)} -> ${JSON.stringify(after.builds)} (pipelines, tables, shadow faces), ${after.moves} moves: ${still ? "ok" : "FAILED"}`);
       report.push({ view: `${view.name} moved`, frame_ms: after.ms, builds_before: before.builds, builds_after: after.builds, ok: still });
       failed ||= !still;
+
+      // The address bar holds the moved view: opened anew, it shows the same scene (every
+      // number of the scene text within 1e-9 of the moved page's).
+      const moved = await page.evaluate(() => ({ search: location.search, text: document.getElementById("text").value }));
+      const again = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+      await again.goto(`${base}${moved.search}`);
+      await firstFrame(again, 300_000);
+      const text = await again.evaluate(() => document.getElementById("text").value);
+      const numbers = (t) => (t.match(/-?\d+(\.\d+)?(e-?\d+)?/g) || []).map(Number);
+      const [a, b] = [numbers(moved.text), numbers(text)];
+      const same = a.length > 10 && a.length === b.length && a.every((x, i) => Math.abs(x - b[i]) <= 1e-9 * Math.max(1, Math.abs(x)));
+      console.log(`${view.name}, permalink ${moved.search}: ${same ? "ok" : "FAILED"} (${a.length} numbers)`);
+      report.push({ view: `${view.name} permalink`, search: moved.search, ok: same });
+      failed ||= !same;
+      await again.close();
     }
     await page.close();
   }

@@ -79,6 +79,42 @@ const PAGE_METHODS: [Method; 2] = [Method::Dobashi2002, Method::Raymarch];
 
 /// Prepares `method` for `scene` at the page's knobs: the frame of the command line, with the
 /// preset's settings (the sub-plane knobs are those of the exact path).
+/// The controls a permalink carries (named as in [`App::set`]).
+const PERMALINK_CONTROLS: [&str; 23] = [
+    "planes",
+    "epsilon",
+    "steps",
+    "per_slab",
+    "exposure",
+    "sigma_scale",
+    "albedo",
+    "g",
+    "light_scale",
+    "cone",
+    "edge",
+    "sun_elevation",
+    "sun_azimuth",
+    "x",
+    "y",
+    "z",
+    "yaw",
+    "pitch",
+    "distance",
+    "scale",
+    "light_x",
+    "light_y",
+    "light_z",
+];
+
+/// The axis a control's name ends with (x, y, z).
+fn axis(name: &str) -> usize {
+    match name.as_bytes().last() {
+        Some(b'y') => 1,
+        Some(b'z') => 2,
+        _ => 0,
+    }
+}
+
 fn prepare(gpu: &'static Gpu, scene: &Scene, method: Method, k: Knobs) -> Result<Frame, String> {
     if !PAGE_METHODS.contains(&method) {
         return Err(format!("{method} is not offered on the web page (dobashi2002, raymarch)"));
@@ -214,6 +250,8 @@ impl App {
             "pitch" => c.pitch = value.clamp(-89.0, 89.0).to_radians(),
             "distance" => c.distance = value.max(1e-3),
             "scale" => c.scale = value.clamp(0.05, 4.0),
+            "x" | "y" | "z" if value.is_finite() => c.position[axis(name)] = value,
+            "light_x" | "light_y" | "light_z" if value.is_finite() => c.light_offset[axis(name)] = value,
             _ => {}
         }
     }
@@ -240,8 +278,29 @@ impl App {
             "pitch" => c.pitch.to_degrees(),
             "distance" => c.distance,
             "scale" => c.scale,
+            "x" | "y" | "z" => c.position[axis(name)],
+            "light_x" | "light_y" | "light_z" => c.light_offset[axis(name)],
             _ => f64::NAN,
         }
+    }
+
+    /// The query string of a link to the current view (scene, method, preset, and every
+    /// control the scene has: the camera's position, yaw, pitch and distance, the light's
+    /// offset, the knobs), which the page's URL parameters set again on load.
+    pub fn permalink(&self) -> String {
+        let mut q = vec![
+            format!("scene={}", self.scene),
+            format!("method={}", self.method()),
+            format!("quality={}", self.quality()),
+        ];
+        for name in PERMALINK_CONTROLS {
+            let v = self.get(name);
+            if v.is_finite() {
+                // Enough digits that the view comes back as it was (f64's shortest round trip).
+                q.push(format!("{name}={v}"));
+            }
+        }
+        q.join("&")
     }
 
     /// The method in use.
