@@ -202,6 +202,7 @@ impl Embedded {
         gpu.check_limits().map_err(EmbedError::Device)?;
         let mut scene = scene.clone();
         scene.camera = camera.camera;
+        crate::budget::check(gpu, &scene, options.quality.settings().shadow_resolution).map_err(EmbedError::Device)?;
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let built = Self::build(gpu, scene, camera, options);
         match pop(scope) {

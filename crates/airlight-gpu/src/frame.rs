@@ -33,6 +33,7 @@ impl Frame {
         kernel: Kernel,
         sky: &SkySettings,
     ) -> Result<Frame, String> {
+        crate::budget::check(gpu, scene, settings.shadow_resolution)?;
         if scene.atmosphere.is_some() && scene.lights.is_empty() {
             let pipeline = match kernel {
                 Kernel::Dobashi2002 => SkyPipeline::Fused,

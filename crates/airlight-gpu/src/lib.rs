@@ -22,6 +22,8 @@
 //!   the pipelines, tables and shadow faces built (what the tests of camera moves read).
 //! - `layout` (tests): every uploaded record against its WGSL struct's layout, by naga.
 //! - [`sky`]: the Earth's atmosphere from the ground and from space (planes and spheres).
+//! - [`budget`]: what a scene asks of the device (image, shadow faces, buffers) against the
+//!   adapter's limits, an error naming the limit before anything is built.
 //! - [`frame`]: which renderers draw a scene (beams, sky, or the sky then the beams), the one
 //!   dispatcher of the command line, the benchmarks, the viewer and the page.
 //! - [`embed`]: airlight over a host program's own wgpu frame (its device, camera, colour and
@@ -34,6 +36,7 @@
 
 mod adaptive;
 pub mod beams;
+pub mod budget;
 pub mod controls;
 pub mod device;
 pub mod display;

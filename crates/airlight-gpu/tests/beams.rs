@@ -324,3 +324,46 @@ fn exact_shadow_rays_at_the_edges_of_beams() {
     let m = errors_set(&gpu, "beam edges, 128² maps alone", &text, Kernel::Dobashi2002, &maps);
     assert!(r.relative_rmse < 0.5 * m.relative_rmse && r.p99 < m.p99, "rays {r:?}, maps {m:?}");
 }
+
+/// A scene past the adapter's limits is refused before anything is built, with the limit named:
+/// hundreds of point lights (six shadow faces each), and an image too large for one buffer.
+#[test]
+fn a_scene_past_the_adapters_limits_is_an_error_naming_the_limit() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let limits = gpu.device.limits();
+    let frame_at = |text: &str, shadow_resolution: u32| {
+        let scene = parse(Path::new("limits.toml"), text).unwrap();
+        let settings = Settings { shadow_resolution, ..Settings::default() };
+        airlight_gpu::frame::Frame::new(&gpu, &scene, &settings, Kernel::Dobashi2002, &Default::default()).err()
+    };
+    let frame = |text: &str| frame_at(text, 64);
+    let camera = |w: u32, h: u32| {
+        format!("[camera]\nposition = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_y_deg = 40.0\nwidth = {w}\nheight = {h}\n[medium]\nsigma_t = [0.1, 0.1, 0.1]\n")
+    };
+    let light = |i: u32| {
+        format!(
+            "[[lights]]\ntype = \"point\"\nposition = [{}, 1.0, 0.0]\nintensity = [1.0, 1.0, 1.0]\n",
+            i as f64 * 0.01
+        )
+    };
+
+    // One light more than the faces' texture array holds.
+    let n = limits.max_texture_array_layers / 6 + 1;
+    let many: String = (0..n).map(light).collect();
+    let e = frame(&format!("{}{many}", camera(8, 8))).expect("refused");
+    assert!(
+        e.contains("max_texture_array_layers")
+            && e.contains(&format!("{} shadow faces", n * 6))
+            && e.contains("--backend cpu"),
+        "{e}"
+    );
+    // As many as it holds are fine, with small faces; at 1024² texels they pass the memory budget.
+    let fits: String = (0..n - 1).map(light).collect();
+    assert_eq!(frame(&format!("{}{fits}", camera(8, 8))), None);
+    let e = frame_at(&format!("{}{fits}", camera(8, 8)), 1024).expect("refused");
+    assert!(e.contains("shadow-map budget") && e.contains("1024² texels"), "{e}");
+
+    // The largest image the scene format allows: a 4 GiB image buffer.
+    let e = frame(&format!("{}{}", camera(16384, 16384), light(0))).expect("refused");
+    assert!(e.contains("16384x16384") && e.contains("past the max_"), "{e}");
+}
