@@ -322,10 +322,13 @@ fn beams(
         .collect();
     let sweep_planes = sweep.epsilon_planes;
     let mut points = Vec::new();
+    let mut steps = crate::progress::Steps::new("bench beams", configs.len() as u64);
     for (method, knob, settings, kernel) in configs {
         if crate::CANCEL.load(std::sync::atomic::Ordering::Relaxed) {
             return Err(Failure::Cancelled);
         }
+        steps.step();
+        steps.doing(&format!("{method} {knob}"));
         let r = Renderer::new(&gpu, &s, &settings, kernel);
         r.frame();
         let mut ms = Vec::new();
@@ -457,11 +460,14 @@ fn sky(
         pipelines.push(("planes (dual-source blending)", SkyPipeline::Planes));
     }
     let mut points: Vec<(&str, u32, f64, airlight_core::metrics::ErrorStats)> = Vec::new();
+    let mut steps = crate::progress::Steps::new("bench sky", (pipelines.len() * planes.len()) as u64);
     for &(name, pipeline) in &pipelines {
         for &n in &planes {
             if crate::CANCEL.load(std::sync::atomic::Ordering::Relaxed) {
                 return Err(Failure::Cancelled);
             }
+            steps.doing(&format!("{name}, {n} planes"));
+            steps.step();
             let settings = SkySettings { planes: n, spheres: n, ..Default::default() };
             let r = SkyRenderer::new(&gpu, &s, &settings, pipeline).map_err(Failure::Other)?;
             r.frame();

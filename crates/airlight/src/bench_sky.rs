@@ -100,6 +100,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
     let mut timings = Vec::new();
     let mut accuracy = Vec::new();
     let default_planes = SkySettings::default().planes;
+    let work = plan.scenes.len() * plan.sizes.len() + plan.references.len() * plan.planes.len() * 2;
+    let mut steps = crate::progress::Steps::new("bench sky-table", work as u64);
     for (k, path) in plan.scenes.iter().enumerate() {
         let base = load_scene(path)?;
         if base.atmosphere.is_none() || !base.lights.is_empty() {
@@ -113,6 +115,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             if cancelled() {
                 return Err(Failure::Cancelled);
             }
+            steps.doing(&format!("{name} {w}x{h}"));
+            steps.step();
             let mut s = base.clone();
             (s.camera.width, s.camera.height) = (w, h);
             let per_pixel = SkyRenderer::new(&gpu, &s, &settings(default_planes, None), SkyPipeline::Fused)
@@ -150,6 +154,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 if cancelled() {
                     return Err(Failure::Cancelled);
                 }
+                steps.doing(&format!("{name}, {n} planes, {label}"));
+                steps.step();
                 let r = SkyRenderer::new(&gpu, &s, &settings(n, table), SkyPipeline::Fused).map_err(Failure::Other)?;
                 let ms = times(plan.frames, || {
                     let build = r.build_view_table().unwrap_or(0.0);

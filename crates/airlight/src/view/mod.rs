@@ -324,15 +324,25 @@ impl App {
         egui::Panel::left("controls").exact_size(PANEL - 12.0).resizable(false).show(root, |ui| {
             ui.heading("airlight");
             ui.label(adapter);
-            let fps = {
+            // The viewer sleeps while nothing changes: a rate over the frames of the last five
+            // seconds while it draws, "idle" once it has stopped.
+            let pace = {
                 let now = Instant::now();
-                let recent =
-                    self.frame_times.iter().filter(|t| now.duration_since(**t) < Duration::from_secs(5)).count();
-                recent as f64 / 5.0
+                let recent: Vec<&Instant> =
+                    self.frame_times.iter().filter(|t| now.duration_since(**t) < Duration::from_secs(5)).collect();
+                match (recent.first(), recent.last()) {
+                    (Some(a), Some(b)) if recent.len() >= 2 && now.duration_since(**b) < Duration::from_secs(1) => {
+                        format!(
+                            "{:.1} frames/s",
+                            (recent.len() - 1) as f64 / b.duration_since(**a).as_secs_f64().max(1e-6)
+                        )
+                    }
+                    _ => "idle (draws when something changes)".to_string(),
+                }
             };
             ui.label(match self.gpu_ms {
-                Some(ms) => format!("GPU {ms:.1} ms per frame; {fps:.1} frames/s"),
-                None => format!("{fps:.1} frames/s (no GPU timestamps)"),
+                Some(ms) => format!("GPU {ms:.1} ms per frame; {pace}"),
+                None => format!("{pace} (no GPU timestamps)"),
             });
             ui.separator();
             let c = &mut self.controls;
