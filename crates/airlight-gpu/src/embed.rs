@@ -135,6 +135,8 @@ pub struct HostImage<'a> {
 }
 
 /// The renderers of a scene over the host's frame.
+// One per view, moved rarely: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 enum Layers {
     /// Beams, whose background is the host's colour where it drew nothing.
     Beams(Renderer),

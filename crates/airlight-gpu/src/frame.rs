@@ -13,6 +13,8 @@ use airlight_core::image::HdrImage;
 use airlight_core::scene::Scene;
 
 /// A prepared GPU render of a scene.
+// One per view, moved rarely: the variants' sizes do not matter.
+#[allow(clippy::large_enum_variant)]
 pub enum Frame {
     /// Light beams.
     Beams(beams::Renderer),

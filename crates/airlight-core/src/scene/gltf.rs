@@ -76,7 +76,7 @@ pub(super) fn convert(
     let mut lights = Vec::new();
     for l in &g.lights {
         let what = format!("node {}", l.node);
-        if !(l.intensity.is_finite() && l.intensity >= 0.0) || !l.color.is_finite() || l.color.min_element() < 0.0 {
+        if !(l.intensity.is_finite() && l.intensity >= 0.0 && l.color.is_finite()) || l.color.min_element() < 0.0 {
             return Err((
                 "file".into(),
                 format!("the light of {what} has a negative or non-finite colour or intensity"),
