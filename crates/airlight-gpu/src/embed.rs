@@ -257,46 +257,15 @@ impl Embedded {
             label: Some("embed/composite.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("embed/composite.wgsl").into()),
         });
-        let composite_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("embed: composite"),
-            entries: &[
-                uniform_entry(0, wgpu::ShaderStages::FRAGMENT),
-                buffer_entry(1, wgpu::ShaderStages::FRAGMENT, true),
-                texture_entry(2, wgpu::ShaderStages::FRAGMENT, wgpu::TextureSampleType::Depth),
-            ],
-        });
-        let composite_pipeline = crate::stats::render_pipeline(
+        let composite_pipeline = crate::passes::fullscreen_pipeline(
             d,
-            &wgpu::RenderPipelineDescriptor {
-                label: Some("embed: composite"),
-                layout: Some(&d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                    label: Some("embed: composite"),
-                    bind_group_layouts: &[Some(&composite_layout)],
-                    immediate_size: 0,
-                })),
-                vertex: wgpu::VertexState {
-                    module: &composite_module,
-                    entry_point: Some("vs"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: Default::default(),
-                depth_stencil: None,
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &composite_module,
-                    entry_point: Some("fs"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: options.target_format,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            },
+            &composite_module,
+            "embed: composite",
+            ("vs", "fs"),
+            options.target_format,
+            None,
         );
+        let composite_layout = composite_pipeline.get_bind_group_layout(0);
         let uniform = |label, size| {
             d.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
