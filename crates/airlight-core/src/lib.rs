@@ -6,7 +6,7 @@
 //! metrics that every GPU method is judged by.
 //!
 //! Data flows one way: a scene file is parsed and validated into a [`scene::Scene`]; the
-//! [`reference`] renderer turns it into an [`image::HdrImage`] of linear radiance; the image is
+//! [`reference`](mod@reference) renderer turns it into an [`image::HdrImage`] of linear radiance; the image is
 //! written as float32 OpenEXR (the reference format) and as a tone-mapped PNG display copy.
 //!
 //! Units: lengths in scene units (metres), extinction and scattering coefficients per metre,
