@@ -50,7 +50,7 @@ fn host_frame_with_beams_matches_airlight_render() {
     let Some((gpu, _)) = host() else { return };
     let camera = demo_camera(W, H, 0.35);
     let scene = beams_scene(&demo_boxes(), &camera);
-    for q in [Quality::Interactive, Quality::High] {
+    for q in [Quality::Interactive, Quality::High, Quality::Exact] {
         let options = Options { quality: q, ..Options::new(COLOR_FORMAT) };
         let beams = Embedded::new(&gpu, &scene, &camera, &options).unwrap();
         let embedded = host_frame(&gpu, &camera, &[&beams]);
