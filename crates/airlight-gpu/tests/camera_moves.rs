@@ -33,7 +33,10 @@ fn a_camera_move_builds_nothing_and_draws_the_new_view() {
     let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let kernels = [
         ("interactive", Quality::Interactive.settings(), Kernel::Dobashi2002),
-        ("exact", Quality::Exact.settings(), Kernel::Dobashi2002),
+        // The paper's sub-plane path (the exact preset's), at a coarser ε: the move's state
+        // split is what is tested, and ε = 1e-3 spends ~1 000 samples a pixel (20 s a frame
+        // here on lavapipe).
+        ("sub-planes, ε 0.02", Settings { epsilon: 0.02, ..Quality::Exact.settings() }, Kernel::Dobashi2002),
         ("raymarch", Settings::default(), Kernel::Raymarch { steps: 32, jitter: false, equiangular: true }),
     ];
     let mut failures = Vec::new();

@@ -142,8 +142,14 @@ edge_v = [0.0, 0.0, -8.0]
 /// is 4.9e-3 at every preset, the exact sub-plane path included (6.9e-3), from a few surface
 /// pixels at the rims of the shade's holes (max 1.15) that the medium does not change; its
 /// energy-weighted error is 3e-4. It is held to 5e-3 here.
+///
+/// Fewer rays, on the scenes with shadow edges, soft edges, a light map and depth breaks
+/// (stage, window, lamp): the presets compute a lattice of pixels and the pixels where it is
+/// not smooth, and interpolate the rest. The same images against the same preset on every
+/// pixel (`coarse` = 1): within the preset's tolerance, at a fraction of the pixels computed.
+/// (One test for both, so that each preset's image is rendered once: 5 s a frame here.)
 #[test]
-fn presets_on_the_bundled_scenes() {
+fn presets_on_the_bundled_scenes_and_the_adaptive_subset() {
     let Some(gpu) = Gpu::for_tests() else { return };
     let mut failures = Vec::new();
     for name in ["stage", "example", "lamp", "window", "sky-shafts"] {
@@ -151,22 +157,59 @@ fn presets_on_the_bundled_scenes() {
         let reference = HdrImage::read_exr(&repo().join(format!("docs/images/{name}.exr"))).unwrap();
         for (q, bound) in [(Quality::Interactive, 1e-2f64), (Quality::High, 3e-3)] {
             let rmse_bound = if name == "lamp" { bound.max(5e-3) } else { bound };
-            let image = if scene.atmosphere.is_some() {
+            let (image, fraction) = if scene.atmosphere.is_some() {
                 let (sky, r) =
                     airlight_gpu::beams::Renderer::under_sky(&gpu, &scene, &q.settings(), Kernel::Dobashi2002);
                 sky.expect("sky-shafts has an atmosphere").frame();
                 r.frame();
-                r.image()
+                (r.image(), r.computed_fraction())
             } else {
-                render(&gpu, &scene, &q.settings(), Kernel::Dobashi2002).image
+                let r = airlight_gpu::beams::Renderer::new(&gpu, &scene, &q.settings(), Kernel::Dobashi2002);
+                r.frame();
+                (r.image(), r.computed_fraction())
             };
             let e = report(&gpu, &format!("{name} ({q})"), &image, &reference);
             if !(e.relative_rmse < rmse_bound && e.energy < bound) {
                 failures.push(format!("{name} at {q}: {e:?}"));
             }
+            if ["stage", "window", "lamp"].contains(&name) {
+                failures.extend(against_every_pixel(&gpu, &scene, name, q, &image, fraction));
+            }
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// The adaptive subset's image (`fraction` of its pixels computed) against the preset on
+/// every pixel: what went wrong, if anything.
+fn against_every_pixel(
+    gpu: &Gpu,
+    scene: &Scene,
+    name: &str,
+    q: Quality,
+    adaptive: &HdrImage,
+    fraction: f64,
+) -> Vec<String> {
+    let mut failures = Vec::new();
+    let i = q.intervals().unwrap();
+    let every =
+        Settings { intervals: Some(airlight_gpu::quality::IntervalSettings { coarse: 1, ..i }), ..q.settings() };
+    let full = render(gpu, scene, &every, Kernel::Dobashi2002).image;
+    let e = report(gpu, &format!("{name} ({q}) against every pixel"), adaptive, &full);
+    eprintln!("  {:.1} % of the pixels computed", 100.0 * fraction);
+    // The lattice alone is 1/coarse² of the pixels; the interpolation must not cost more than
+    // the tolerance it was given (with some room: it bounds a cell's spread, not the error at
+    // its middle).
+    let lattice = 1.0 / (i.coarse * i.coarse) as f64;
+    if !(e.relative_rmse < 2.0 * i.tolerance as f64 && e.energy < 2.0 * i.tolerance as f64) {
+        failures.push(format!("{name} at {q} against every pixel: {e:?}"));
+    }
+    // Measured: stage 36 % and 48 %, window 21 % and 36 %, lamp (a shade full of holes, every
+    // rim a break) 57 % and 67 % at interactive and high.
+    if !(fraction >= lattice && fraction < 0.75) {
+        failures.push(format!("{name} at {q}: {fraction} of the pixels computed"));
+    }
+    failures
 }
 
 /// The interactive preset's work on `stage` (deterministic counters): the budget it is held to.
@@ -198,45 +241,6 @@ fn interactive_preset_work_budget() {
 const BUDGET_SAMPLES: f64 = 58.0;
 const BUDGET_LOOKUPS: f64 = 60.0;
 const BUDGET_RECORDS: f64 = 85.0;
-
-/// Fewer rays: the presets compute a lattice of pixels and the pixels where it is not smooth,
-/// and interpolate the rest. Against the same preset on every pixel (`coarse` = 1), on the
-/// bundled scenes with shadow edges, soft edges, a light map and depth breaks: the image within
-/// the preset's tolerance, at a fraction of the pixels computed.
-#[test]
-fn adaptive_subset_against_every_pixel() {
-    let Some(gpu) = Gpu::for_tests() else { return };
-    let mut failures = Vec::new();
-    for name in ["stage", "window", "lamp"] {
-        let scene = load(&repo().join(format!("scenes/{name}.toml"))).unwrap_or_else(|e| panic!("{e}"));
-        for q in [Quality::Interactive, Quality::High] {
-            let adaptive = airlight_gpu::beams::Renderer::new(&gpu, &scene, &q.settings(), Kernel::Dobashi2002);
-            adaptive.frame();
-            let fraction = adaptive.computed_fraction();
-            let i = q.intervals().unwrap();
-            let every = Settings {
-                intervals: Some(airlight_gpu::quality::IntervalSettings { coarse: 1, ..i }),
-                ..q.settings()
-            };
-            let full = render(&gpu, &scene, &every, Kernel::Dobashi2002).image;
-            let e = report(&gpu, &format!("{name} ({q}) against every pixel"), &adaptive.image(), &full);
-            eprintln!("  {:.1} % of the pixels computed", 100.0 * fraction);
-            // The lattice alone is 1/coarse² of the pixels; the interpolation must not cost
-            // more than the tolerance it was given (with some room: it bounds a cell's spread,
-            // not the error at its middle).
-            let lattice = 1.0 / (i.coarse * i.coarse) as f64;
-            if !(e.relative_rmse < 2.0 * i.tolerance as f64 && e.energy < 2.0 * i.tolerance as f64) {
-                failures.push(format!("{name} at {q}: {e:?}"));
-            }
-            // Measured: stage 36 % and 48 %, window 21 % and 36 %, lamp (a shade full of holes,
-            // every rim a break) 57 % and 67 % at interactive and high.
-            if !(fraction >= lattice && fraction < 0.75) {
-                failures.push(format!("{name} at {q}: {fraction} of the pixels computed"));
-            }
-        }
-    }
-    assert!(failures.is_empty(), "{failures:#?}");
-}
 
 /// Close-ups: a narrow field of view onto a point light and onto a spot's apex, where the
 /// 1/s² peak fills the image (the glow that per-pixel figures of a whole scene hide).
