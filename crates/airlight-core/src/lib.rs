@@ -13,6 +13,7 @@
 //! point and spot intensities in W/sr, directional irradiance in W/m^2, radiance in W/(m^2 sr).
 //! RGB channels are three independent wavelengths. See `docs/method.md` for the integral.
 
+pub mod assets;
 pub mod atmosphere;
 pub mod camera;
 pub mod error;

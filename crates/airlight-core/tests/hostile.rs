@@ -5,7 +5,7 @@
 use airlight_core::geometry::mesh::triangles_from_bytes;
 use airlight_core::image::{HdrImage, ToneMap};
 use airlight_core::limits::{read_regular_file, MAX_LIGHT_MAP_PIXELS};
-use airlight_core::scene::parse;
+use airlight_core::scene::{load_with, parse, Confined, FileSystem};
 use airlight_core::texture::Texture;
 use airlight_core::Rgb;
 use std::path::{Path, PathBuf};
@@ -26,7 +26,7 @@ fn gltf_with_nodes(nodes: &str) -> Vec<u8> {
 fn a_gltf_node_cycle_is_refused() {
     // Finding 1: node 0's child is node 1 and node 1's child node 0 (memory grew without end).
     let bytes = gltf_with_nodes(r#"[{"children": [1]}, {"children": [0]}]"#);
-    let e = triangles_from_bytes(Path::new("cycle.gltf"), "objects[0].file", &bytes).unwrap_err();
+    let e = triangles_from_bytes(Path::new("cycle.gltf"), "objects[0].file", &bytes, &FileSystem).unwrap_err();
     assert!(e.message.contains("reached twice"), "{e}");
 }
 
@@ -37,7 +37,7 @@ fn a_gltf_that_instances_itself_is_refused() {
         .map(|i| if i < 23 { format!(r#"{{"children": [{}, {}]}}"#, i + 1, i + 1) } else { "{}".into() })
         .collect();
     let bytes = gltf_with_nodes(&format!("[{}]", nodes.join(",")));
-    let e = triangles_from_bytes(Path::new("dag.gltf"), "objects[0].file", &bytes).unwrap_err();
+    let e = triangles_from_bytes(Path::new("dag.gltf"), "objects[0].file", &bytes, &FileSystem).unwrap_err();
     assert!(e.message.contains("reached twice"), "{e}");
 }
 
@@ -215,4 +215,58 @@ fn the_output_pair_is_written_whole_or_not_at_all() {
         .filter(|n| n.ends_with(".tmp"))
         .collect();
     assert!(stray.is_empty(), "{stray:?}");
+}
+
+#[test]
+fn assets_root_confines_every_read() {
+    // Finding 11: `../`, absolute paths and glTF buffer URIs could name any file. Confined to a
+    // root, each asset that resolves outside it is refused, naming the field; unconfined, the
+    // same scene reads it.
+    let dir = temp("confined");
+    let root = dir.join("root");
+    std::fs::create_dir_all(&root).unwrap();
+    let triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    std::fs::write(root.join("inside.obj"), triangle).unwrap();
+    std::fs::write(dir.join("outside.obj"), triangle).unwrap();
+    let gobo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/textures/gobo.png");
+    std::fs::copy(&gobo, dir.join("outside.png")).unwrap();
+    std::fs::write(dir.join("outside.bin"), [0u8; 4]).unwrap();
+    let gltf = r#"{"asset": {"version": "2.0"}, "buffers": [{"uri": "..%2Foutside.bin", "byteLength": 4}]}"#;
+    std::fs::write(root.join("buffer-outside.gltf"), gltf).unwrap();
+    let confined = Confined::new(&root).unwrap();
+    let mesh = |file: &str| format!("[[objects]]\nshape = \"mesh\"\nfile = {}\n", toml_string(file));
+    let spot_map = |file: &str| {
+        format!(
+            "[[lights]]\ntype = \"spot\"\nposition = [0.0, 3.0, 0.0]\ndirection = [0.0, -1.0, 0.0]\nintensity = [1.0, 1.0, 1.0]\ncone_deg = 20.0\nlight_map = {}\n",
+            toml_string(file)
+        )
+    };
+    let outside_png = dir.join("outside.png");
+    let cases = [
+        ("a mesh through ..", mesh("../outside.obj"), "objects[1].file"),
+        ("a light map by an absolute path", spot_map(outside_png.to_str().unwrap()), "lights[1].light_map"),
+        ("a glTF buffer", mesh("buffer-outside.gltf"), "objects[1].file"),
+    ];
+    for (what, extra, field) in cases {
+        let scene_file = root.join("scene.toml");
+        std::fs::write(&scene_file, format!("{SCENE}\n{extra}")).unwrap();
+        let e = load_with(&scene_file, &confined).unwrap_err();
+        assert_eq!(e.field, field, "{what}: {e}");
+        assert!(e.message.contains("outside the assets root"), "{what}: {e}");
+        assert!(!e.to_string().contains('\n'), "{what}: one line: {e}");
+        // Unconfined, the file outside is read (the glTF then has no triangles).
+        match load_with(&scene_file, &FileSystem) {
+            Ok(_) => assert!(what != "a glTF buffer"),
+            Err(e) => assert!(what == "a glTF buffer" && e.message.contains("no triangles"), "{what}: {e}"),
+        }
+    }
+    // A scene whose assets are all inside loads, confined.
+    let scene_file = root.join("scene.toml");
+    std::fs::write(&scene_file, format!("{SCENE}\n{}", mesh("inside.obj"))).unwrap();
+    let scene = load_with(&scene_file, &confined).unwrap();
+    assert_eq!(scene.objects.len(), 2);
+}
+
+fn toml_string(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
 }

@@ -31,6 +31,21 @@ pub static CANCEL: AtomicBool = AtomicBool::new(false);
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Confine every asset read (meshes, light maps, glTF files and their buffers) to the tree
+    /// under this folder: a name that resolves outside it, through `..`, an absolute path or a
+    /// symbolic link, is an error (exit 2). For scenes you did not write.
+    #[arg(long, global = true, value_name = "DIR")]
+    assets_root: Option<std::path::PathBuf>,
+}
+
+/// Where scene assets are read from: the file system, or confined by `--assets-root`.
+static ASSETS: std::sync::OnceLock<Option<airlight_core::scene::Confined>> = std::sync::OnceLock::new();
+
+fn assets() -> &'static dyn airlight_core::scene::AssetSource {
+    match ASSETS.get() {
+        Some(Some(confined)) => confined,
+        _ => &airlight_core::scene::FileSystem,
+    }
 }
 
 #[derive(Subcommand)]
@@ -67,6 +82,14 @@ impl From<airlight_core::error::InputError> for Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let confined = match cli.assets_root.as_deref().map(airlight_core::scene::Confined::new).transpose() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: --assets-root {e}");
+            return ExitCode::from(2);
+        }
+    };
+    ASSETS.set(confined).expect("set once");
     let _ = ctrlc::set_handler(|| {
         if CANCEL.swap(true, Ordering::SeqCst) {
             // A second Ctrl-C: stop now (outputs are written atomically, so none is half-written).
@@ -108,13 +131,19 @@ pub fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Loads a scene and prints its warnings.
+/// Loads a scene (its assets confined by `--assets-root`) and prints its warnings.
 pub fn load_scene(path: &std::path::Path) -> Result<airlight_core::scene::Scene, Failure> {
-    let scene = airlight_core::scene::load(path)?;
+    let scene = airlight_core::scene::load_with(path, assets())?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
     Ok(scene)
+}
+
+/// Parses scene text read from `path`, its assets confined by `--assets-root` (the viewer's
+/// edits).
+pub fn parse_scene(path: &std::path::Path, text: &str) -> Result<airlight_core::scene::Scene, Failure> {
+    Ok(airlight_core::scene::parse_with(path, text, assets())?)
 }
 
 fn check(path: &std::path::Path) -> Result<(), Failure> {

@@ -407,3 +407,34 @@ fn duplicate_and_odd_keys_are_named_on_one_line() {
     );
     bad("newline-key", "fov_y_deg = 45.0", "fov_y_deg = 45.0\n\"fov\\ny\" = 1.0", "camera.", Some(6), "unknown field");
 }
+
+/// `--assets-root`: the base scene's light map and mesh lie under scenes/; confined to the
+/// scene's own folder they are refused (exit 2, the field named, nothing written), confined to
+/// scenes/ the scene renders; a root that is not a folder is a usage error.
+#[test]
+fn assets_root_confines_the_reads() {
+    let dir = std::env::temp_dir().join(format!("airlight-bad-input-{}-assets-root", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, base()).unwrap();
+    let out = dir.join("out.exr");
+    let render = |root: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_airlight"))
+            .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--assets-root"])
+            .arg(root)
+            .output()
+            .unwrap()
+    };
+    let o = render(&dir);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("lights[0].light_map") && stderr.contains("outside the assets root"), "{stderr}");
+    assert!(!out.exists());
+    let o = render(&assets());
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.exists());
+    let o = render(&dir.join("absent"));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.starts_with("error: --assets-root"), "{stderr}");
+}

@@ -6,6 +6,7 @@
 //! perspective cameras, for scenes drawn from a glTF (`scene::gltf`). OBJ: all faces,
 //! triangulated; materials are ignored. Units are the file's (glTF specifies metres).
 
+use crate::assets::{buffer_file, AssetSource, FileSystem};
 use crate::error::InputError;
 use crate::limits::{past, MAX_TRIANGLES};
 use glam::{DMat4, DVec3, Mat4};
@@ -20,15 +21,20 @@ pub fn load_triangles(path: &Path, field: &str) -> Result<Vec<Triangle>, InputEr
         std::io::ErrorKind::NotFound => InputError::new(path, field, "mesh file not found"),
         _ => InputError::new(path, field, format!("cannot read mesh: {e}")),
     })?;
-    triangles_from_bytes(path, field, &bytes)
+    triangles_from_bytes(path, field, &bytes, &FileSystem)
 }
 
 /// The triangles of the mesh file `bytes`, read from `path` (its extension picks the format;
 /// a `.gltf` file's external buffers are read beside it).
-pub fn triangles_from_bytes(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, InputError> {
+pub fn triangles_from_bytes(
+    path: &Path,
+    field: &str,
+    bytes: &[u8],
+    assets: &dyn AssetSource,
+) -> Result<Vec<Triangle>, InputError> {
     let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
     let tris = match ext.as_deref() {
-        Some("gltf") | Some("glb") => load_gltf(path, field, bytes)?,
+        Some("gltf") | Some("glb") => load_gltf(path, field, bytes, assets)?,
         Some("obj") => load_obj(path, field, bytes)?,
         _ => return Err(InputError::new(path, field, "unknown mesh format: expected .gltf, .glb or .obj")),
     };
@@ -41,8 +47,8 @@ pub fn triangles_from_bytes(path: &Path, field: &str, bytes: &[u8]) -> Result<Ve
     Ok(tris)
 }
 
-fn load_gltf(path: &Path, field: &str, bytes: &[u8]) -> Result<Vec<Triangle>, InputError> {
-    Ok(read_gltf(path, field, bytes)?.triangles.into_iter().map(|(t, _)| t).collect())
+fn load_gltf(path: &Path, field: &str, bytes: &[u8], assets: &dyn AssetSource) -> Result<Vec<Triangle>, InputError> {
+    Ok(read_gltf(path, field, bytes, assets)?.triangles.into_iter().map(|(t, _)| t).collect())
 }
 
 /// What a glTF file holds for airlight: its triangles in the world (m) with their material,
@@ -104,19 +110,19 @@ pub struct GltfCamera {
     pub aspect_ratio: Option<f64>,
 }
 
-/// Reads a glTF file's triangles, materials, lights and cameras (see [`GltfContents`]).
-pub fn read_gltf(path: &Path, field: &str, bytes: &[u8]) -> Result<GltfContents, InputError> {
+/// Reads a glTF file's triangles, materials, lights and cameras (see [`GltfContents`]); its
+/// external buffers must be files that `assets` allows.
+pub fn read_gltf(path: &Path, field: &str, bytes: &[u8], assets: &dyn AssetSource) -> Result<GltfContents, InputError> {
     let bad = |e: gltf::Error| InputError::new(path, field, format!("not a readable glTF file: {e}"));
     let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(bytes).map_err(bad)?;
-    // External buffers must be regular files within the size limit before they are read (a
-    // `uri` may name a FIFO or /dev/zero).
+    // External buffers must be regular files within the size limit (a `uri` may name a FIFO or
+    // /dev/zero) and within the assets' tree, before the glTF reader opens them.
     for buffer in document.buffers() {
         if let gltf::buffer::Source::Uri(uri) = buffer.source() {
-            if !uri.starts_with("data:") {
-                let file = path.parent().unwrap_or(Path::new("")).join(uri);
-                crate::limits::check_regular_file(&file).map_err(|e| {
-                    InputError::new(path, field, format!("buffer {}: {}: {e}", buffer.index(), file.display()))
-                })?;
+            let buffer_error = |e: String| InputError::new(path, field, format!("buffer {}: {e}", buffer.index()));
+            let file = buffer_file(path.parent().unwrap_or(Path::new("")), uri).map_err(buffer_error)?;
+            if let Some(file) = file {
+                assets.check(&file).map_err(|e| buffer_error(format!("{}: {e}", file.display())))?;
             }
         }
     }

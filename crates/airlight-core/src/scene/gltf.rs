@@ -166,6 +166,12 @@ pub fn is_gltf(path: &Path) -> bool {
 /// objects, or a camera), else the file alone in [`DEFAULT_MEDIUM`] (said in a warning). The
 /// glTF must then hold a perspective camera.
 pub fn load_alone(path: &Path) -> Result<Scene, InputError> {
+    load_alone_with(path, &crate::assets::FileSystem)
+}
+
+/// [`load_alone`] with the glTF and its buffers read from `assets` (the TOML beside it, a
+/// scene file, from the file system).
+pub fn load_alone_with(path: &Path, assets: &dyn crate::assets::AssetSource) -> Result<Scene, InputError> {
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
     let source = format!("[gltf]\nfile = {}\n", toml::Value::String(name.to_string()));
     let beside = path.with_extension("toml");
@@ -176,9 +182,9 @@ pub fn load_alone(path: &Path) -> Result<Scene, InputError> {
         // end keeps the TOML's line numbers for its messages).
         let names_one = text.parse::<toml::Table>().map(|t| t.contains_key("gltf")).unwrap_or(false);
         let text = if names_one { text } else { format!("{text}\n{source}") };
-        return super::parse(&beside, &text);
+        return super::parse_with(&beside, &text, assets);
     }
-    let mut scene = super::parse(path, &format!("{source}{DEFAULT_MEDIUM}"))?;
+    let mut scene = super::parse_with(path, &format!("{source}{DEFAULT_MEDIUM}"), assets)?;
     // Lines of the text made up here mean nothing to the reader: "file:N:field" becomes
     // "file: field".
     let prefix = format!("{}:", path.display());

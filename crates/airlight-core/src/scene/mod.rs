@@ -18,7 +18,8 @@ use crate::Rgb;
 use glam::DVec3;
 use std::path::{Path, PathBuf};
 
-pub use validate::{parse, parse_with, unknown_name, AssetSource, FileSystem, MAX_SIZE, TONEMAPS};
+pub use crate::assets::{AssetSource, Confined, FileSystem};
+pub use validate::{parse, parse_with, unknown_name, MAX_SIZE, TONEMAPS};
 
 /// The shape of a scene object, in world space.
 #[derive(Debug, Clone, PartialEq)]
@@ -103,12 +104,18 @@ pub struct Scene {
 /// Reads and validates a scene file; asset paths are relative to the scene file's folder. A
 /// glTF file (`.gltf`, `.glb`) is a scene too: see [`gltf::load_alone`].
 pub fn load(path: &Path) -> Result<Scene, InputError> {
+    load_with(path, &FileSystem)
+}
+
+/// [`load`] with the assets read from `assets` (e.g. [`Confined`] to one tree; the scene file
+/// itself is read from `path` as given).
+pub fn load_with(path: &Path, assets: &dyn AssetSource) -> Result<Scene, InputError> {
     if gltf::is_gltf(path) {
-        return gltf::load_alone(path);
+        return gltf::load_alone_with(path, assets);
     }
     let text =
         std::fs::read_to_string(path).map_err(|e| InputError::new(path, "", format!("cannot read scene file: {e}")))?;
-    parse(path, &text)
+    parse_with(path, &text, assets)
 }
 
 impl Scene {

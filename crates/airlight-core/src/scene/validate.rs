@@ -5,6 +5,7 @@
 use super::locate::{line_of, path_at, Locator};
 use super::raw::*;
 use super::{Object, ObjectShape, RenderSettings, Scene};
+use crate::assets::{AssetSource, FileSystem};
 use crate::atmosphere::{Atmosphere, Mie, Ozone, Rayleigh, Sun};
 use crate::camera::Camera;
 use crate::error::InputError;
@@ -31,25 +32,8 @@ pub fn parse(path: &Path, text: &str) -> Result<Scene, InputError> {
     parse_with(path, text, &FileSystem)
 }
 
-/// Where a scene's asset files (light maps, meshes) come from.
-pub trait AssetSource {
-    /// The bytes of the asset at `path` (the scene file's folder joined with the name the scene
-    /// gives).
-    fn read(&self, path: &Path) -> std::io::Result<Vec<u8>>;
-}
-
-/// Assets from the file system.
-pub struct FileSystem;
-
-impl AssetSource for FileSystem {
-    /// Reads a regular file of at most [`limits::MAX_ASSET_BYTES`] (a FIFO, a device such as
-    /// `/dev/zero` or a folder is refused before reading).
-    fn read(&self, path: &Path) -> std::io::Result<Vec<u8>> {
-        limits::read_regular_file(path)
-    }
-}
-
-/// [`parse`] with the assets read from `assets` (the web page bundles them into the program).
+/// [`parse`] with the assets read from `assets`: [`crate::assets::Confined`] to one tree, or
+/// bundled into the program (the web page).
 pub fn parse_with(path: &Path, text: &str, assets: &dyn AssetSource) -> Result<Scene, InputError> {
     let raw: RawScene = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;
     let mut v = Validator { path, locate: Locator::new(text), assets, warnings: Vec::new() };
@@ -343,7 +327,7 @@ impl Validator<'_> {
                 std::io::ErrorKind::NotFound => InputError::new(&path, "gltf.file", "glTF file not found"),
                 _ => InputError::new(&path, "gltf.file", format!("cannot read glTF: {e}")),
             })
-            .and_then(|bytes| read_gltf(&path, "gltf.file", &bytes))
+            .and_then(|bytes| read_gltf(&path, "gltf.file", &bytes, self.assets))
             .map_err(located)?;
         if contents.triangles.is_empty() && contents.lights.is_empty() {
             return Err(located(InputError::new(&path, "gltf.file", "has no triangles and no lights")));
@@ -797,7 +781,7 @@ impl Validator<'_> {
                         std::io::ErrorKind::NotFound => InputError::new(&path, &f("file"), "mesh file not found"),
                         _ => InputError::new(&path, &f("file"), format!("cannot read mesh: {e}")),
                     })
-                    .and_then(|bytes| triangles_from_bytes(&path, &f("file"), &bytes))
+                    .and_then(|bytes| triangles_from_bytes(&path, &f("file"), &bytes, self.assets))
                     .map_err(|mut e| {
                         e.message = format!("{}: {}", path.display(), e.message);
                         e.file = self.path.to_path_buf();

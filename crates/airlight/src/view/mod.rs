@@ -206,7 +206,7 @@ impl App {
     fn current_scene(&self) -> Result<(airlight_core::scene::Scene, String), Failure> {
         let table = self.controls.apply(&self.base, &self.dir, self.scene_size);
         let text = toml::to_string(&table).map_err(|e| Failure::Other(e.to_string()))?;
-        let scene = airlight_core::scene::parse(&self.args.scene, &text)?;
+        let scene = crate::parse_scene(&self.args.scene, &text)?;
         Ok((scene, text))
     }
 
