@@ -51,8 +51,9 @@ pub fn check(gpu: &Gpu, scene: &Scene, shadow_resolution: u32) -> Result<(), Str
             _ => 6,
         })
         .sum();
-    let gs = GpuScene::new(scene);
-    let primitives = scene.primitives().len() as u64;
+    let (vertices, texels) = GpuScene::sizes(scene);
+    let vertex_bytes = vertices * std::mem::size_of::<crate::gpu_scene::Vertex>() as u64;
+    let primitives = scene.primitive_count() as u64;
     let bytes = |label: &str, n: u64| -> Need {
         Need {
             what: format!("{label} ({})", mib(n)),
@@ -90,14 +91,10 @@ pub fn check(gpu: &Gpu, scene: &Scene, shadow_resolution: u32) -> Result<(), Str
             limit: limits.max_texture_dimension_2d as u64,
             limit_name: "max_texture_dimension_2d",
         },
-        bytes("the light maps' texels", gs.map_texels.len() as u64 * 16),
+        bytes("the light maps' texels", texels * 16),
         Need {
-            what: format!(
-                "the scene's {} raster vertices ({})",
-                gs.vertices.len(),
-                mib(std::mem::size_of_val(&gs.vertices[..]) as u64)
-            ),
-            need: std::mem::size_of_val(&gs.vertices[..]) as u64,
+            what: format!("the scene's {vertices} raster vertices ({})", mib(vertex_bytes)),
+            need: vertex_bytes,
             limit: limits.max_buffer_size,
             limit_name: "max_buffer_size",
         },

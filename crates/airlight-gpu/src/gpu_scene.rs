@@ -3,7 +3,7 @@
 
 use airlight_core::geometry::Shape;
 use airlight_core::light::Light;
-use airlight_core::scene::Scene;
+use airlight_core::scene::{ObjectShape, Scene};
 use glam::DVec3;
 
 /// One vertex of the triangle list (every triangle has its own three vertices): position (m),
@@ -98,7 +98,37 @@ pub struct GpuScene {
     pub extent_max: DVec3,
 }
 
+/// The rings of the triangulated sphere the raster passes draw for a sphere primitive.
+const SPHERE_RINGS: usize = 24;
+
 impl GpuScene {
+    /// At most how many raster vertices and light-map texels [`GpuScene::new`] makes of
+    /// `scene`, counted without building them (degenerate triangles are dropped when built):
+    /// what `budget::check` holds against the device's limits.
+    pub fn sizes(scene: &Scene) -> (u64, u64) {
+        let sphere = (2 * SPHERE_RINGS * 2 * SPHERE_RINGS) as u64; // two a quad of the lattice
+        let triangles: u64 = scene
+            .objects
+            .iter()
+            .map(|o| match &o.shape {
+                ObjectShape::Sphere { .. } => sphere,
+                ObjectShape::Box { .. } => 12,
+                ObjectShape::Quad { .. } => 2,
+                ObjectShape::Mesh { triangles, .. } => triangles.len() as u64,
+            })
+            .sum();
+        let texels: u64 = scene
+            .lights
+            .iter()
+            .filter_map(|l| match l {
+                Light::Spot { light_map: Some(t), .. } => Some(t.texels.len() as u64),
+                Light::Directional { light_map: Some(m), .. } => Some(m.texture.texels.len() as u64),
+                _ => None,
+            })
+            .sum();
+        (3 * triangles, texels.max(1))
+    }
+
     pub fn new(scene: &Scene) -> GpuScene {
         let mut vertices = Vec::new();
         // Not the camera: the extent is the scene's, so that a camera move changes nothing
@@ -111,7 +141,7 @@ impl GpuScene {
             let tris: Vec<[DVec3; 3]> = match prim.shape {
                 Shape::Sphere { center, radius } => {
                     sphere = [center.x as f32, center.y as f32, center.z as f32, radius as f32];
-                    sphere_triangles(center, circumscribe(radius, 24), 24)
+                    sphere_triangles(center, circumscribe(radius, SPHERE_RINGS), SPHERE_RINGS)
                 }
                 Shape::Parallelogram { corner, edge_u, edge_v } => {
                     vec![
@@ -239,6 +269,21 @@ impl GpuScene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The counts the budget holds against the limits bound what is built, and are close.
+    #[test]
+    fn sizes_bound_what_is_built() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+        for name in ["stage", "example", "lamp", "window"] {
+            let scene = airlight_core::scene::load(&dir.join(format!("{name}.toml"))).unwrap();
+            let (vertices, texels) = GpuScene::sizes(&scene);
+            let built = GpuScene::new(&scene);
+            let n = built.vertices.len() as u64;
+            assert!(vertices >= n && vertices <= n + n / 10 + 300, "{name}: {vertices} for {n} vertices");
+            assert_eq!(texels, built.map_texels.len() as u64, "{name}");
+            assert_eq!(scene.primitive_count(), scene.primitives().len(), "{name}");
+        }
+    }
 
     #[test]
     fn circumscribed_tessellation_encloses_the_sphere() {

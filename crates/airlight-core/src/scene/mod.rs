@@ -146,6 +146,19 @@ impl Scene {
         out
     }
 
+    /// How many primitives [`Scene::primitives`] gives, without building them (a sphere is
+    /// one, a box six faces, a quad one, a mesh one per triangle).
+    pub fn primitive_count(&self) -> usize {
+        self.objects
+            .iter()
+            .map(|o| match &o.shape {
+                ObjectShape::Sphere { .. } | ObjectShape::Quad { .. } => 1,
+                ObjectShape::Box { .. } => 6,
+                ObjectShape::Mesh { triangles, .. } => triangles.len(),
+            })
+            .sum()
+    }
+
     /// The primitives with a BVH over them.
     pub fn geometry(&self) -> Geometry {
         Geometry::new(self.primitives())
