@@ -1,6 +1,21 @@
-//! The GPU device: which adapter, which features.
+//! The GPU device: which adapter, which features, and whether it was lost.
+//!
+//! A device can be lost under a running program (a driver reset after a dispatch ran too long,
+//! the GPU removed, `Device::destroy`). airlight's own devices ([`Gpu::new`],
+//! [`Gpu::with_surface`]) record why ([`Gpu::lost`], and [`lost_device`] for the process), so
+//! that a read-back that fails says so and the command line can report it instead of a panic;
+//! a host's device ([`Gpu::from_host`]) keeps the host's own callback.
 
 use std::fmt;
+use std::sync::{Arc, Mutex};
+
+/// Why any device airlight created was lost, if one was (the latest).
+static LOST: Mutex<Option<String>> = Mutex::new(None);
+
+/// Why a device airlight created (not a host's) was lost in this process, if one was.
+pub fn lost_device() -> Option<String> {
+    LOST.lock().ok()?.clone()
+}
 
 /// Why no GPU could be used.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -26,6 +41,8 @@ pub struct Gpu {
     /// blending (the `planes` pipeline), dual-source blending (the sky's planes), float32
     /// filtering (the sky's table of view directions in f32 rather than f16).
     pub features: wgpu::Features,
+    /// Why the device was lost, once it was (airlight's own devices only).
+    lost: Arc<Mutex<Option<String>>>,
 }
 
 /// Storage buffers per shader stage the largest kernel binds.
@@ -75,7 +92,22 @@ impl Gpu {
             })
             .await
             .map_err(|e| GpuError(format!("the adapter {} refused a device: {e}", info.name)))?;
-        Ok(Gpu { device, queue, info, adapter, features })
+        let lost = Arc::new(Mutex::new(None));
+        let record = lost.clone();
+        let name = info.name.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            let why = format!(
+                "{name}: {reason:?}{}",
+                if message.is_empty() { String::new() } else { format!(", {message}") }
+            );
+            if let Ok(mut r) = record.lock() {
+                *r = Some(why.clone());
+            }
+            if let Ok(mut r) = LOST.lock() {
+                *r = Some(why);
+            }
+        });
+        Ok(Gpu { device, queue, info, adapter, features, lost })
     }
 
     /// The host's device, for embedding ([`crate::embed`]): airlight draws with the host's
@@ -89,6 +121,21 @@ impl Gpu {
             info: adapter.get_info(),
             adapter: adapter.clone(),
             features,
+            lost: Arc::new(Mutex::new(None)),
+        }
+    }
+
+    /// Why this device was lost, once it was (None while it works, and always for a host's
+    /// device, whose loss the host's own callback hears).
+    pub fn lost(&self) -> Option<String> {
+        self.lost.lock().ok()?.clone()
+    }
+
+    /// What to say when the device stopped answering: the loss, if it was recorded.
+    pub fn failure(&self, what: &str, error: impl fmt::Display) -> String {
+        match self.lost() {
+            Some(why) => format!("the GPU device was lost ({why}) during {what}"),
+            None => format!("{what} failed: {error}"),
         }
     }
 

@@ -49,7 +49,7 @@ pub mod occluders;
 pub mod passes;
 pub mod q_table;
 pub mod quality;
-mod readback;
+pub mod readback;
 pub mod shadow_maps;
 pub mod sky;
 pub mod stats;

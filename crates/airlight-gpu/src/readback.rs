@@ -10,6 +10,9 @@ pub fn read_buffer(gpu: &Gpu, source: &wgpu::Buffer) -> Vec<u8> {
 
 /// `size` bytes of `source` from `offset` (both multiples of 4), as [`read_buffer`].
 pub fn read_range(gpu: &Gpu, source: &wgpu::Buffer, offset: u64, size: u64) -> Vec<u8> {
+    if let Some(why) = gpu.lost() {
+        panic!("the GPU device was lost ({why}) before a read-back");
+    }
     let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback staging"),
         size,
@@ -23,8 +26,15 @@ pub fn read_range(gpu: &Gpu, source: &wgpu::Buffer, offset: u64, size: u64) -> V
     staging.map_async(wgpu::MapMode::Read, .., move |r| {
         let _ = tx.send(r);
     });
-    gpu.device.poll(wgpu::PollType::wait_indefinitely()).expect("the device answers");
-    rx.recv().expect("the map callback runs").expect("the buffer maps");
+    // A lost device fails here: the panic says so (the command line reports it, Gpu::lost).
+    if let Err(e) = gpu.device.poll(wgpu::PollType::wait_indefinitely()) {
+        panic!("{}", gpu.failure("a read-back", e));
+    }
+    match rx.recv() {
+        Ok(Ok(())) => {}
+        Ok(Err(e)) => panic!("{}", gpu.failure("a read-back", e)),
+        Err(e) => panic!("{}", gpu.failure("a read-back", e)),
+    }
     let bytes = staging.get_mapped_range(..).expect("mapped").to_vec();
     staging.unmap();
     bytes

@@ -367,3 +367,28 @@ fn a_scene_past_the_adapters_limits_is_an_error_naming_the_limit() {
     let e = frame(&format!("{}{}", camera(16384, 16384), light(0))).expect("refused");
     assert!(e.contains("16384x16384") && e.contains("past the max_"), "{e}");
 }
+
+/// A lost device (here `Device::destroy`; a driver reset in the field) is recorded with its
+/// reason, and a read-back after it fails saying so (the command line turns that into an
+/// error line and exit status 1) rather than with an unrelated validation panic.
+#[test]
+fn a_lost_device_is_recorded_and_named_by_a_read_back() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    assert_eq!(gpu.lost(), None);
+    let buffer = gpu.device.create_buffer(&airlight_gpu::wgpu::BufferDescriptor {
+        label: Some("test: read after loss"),
+        size: 16,
+        usage: airlight_gpu::wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    gpu.device.destroy();
+    let _ = gpu.device.poll(airlight_gpu::wgpu::PollType::wait_indefinitely());
+    let why = gpu.lost().expect("the loss is recorded");
+    assert!(why.contains("Destroyed"), "{why}");
+    assert_eq!(airlight_gpu::device::lost_device().as_deref(), Some(why.as_str()));
+    let panic =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| airlight_gpu::readback::read_buffer(&gpu, &buffer)))
+            .expect_err("a read-back of a lost device fails");
+    let message = panic.downcast_ref::<String>().cloned().unwrap_or_default();
+    assert!(message.contains("the GPU device was lost") && message.contains("Destroyed"), "{message}");
+}

@@ -122,6 +122,23 @@ pub enum BenchWhat {
         #[arg(long, default_value_t = 3)]
         frames: usize,
     },
+    /// A soak: one renderer draws many frames of a small orbiting view (a camera move before
+    /// each), and the process's resident memory is sampled: it must stay flat.
+    Soak {
+        /// Scene file (TOML).
+        #[arg(default_value = "scenes/stage.toml")]
+        scene: PathBuf,
+        #[arg(long, default_value_t = 10_000)]
+        frames: usize,
+        #[arg(long, default_value_t = 64)]
+        width: u32,
+        #[arg(long, default_value_t = 48)]
+        height: u32,
+        #[arg(long, default_value = "dobashi2002", value_parser = crate::gpu_args::parse_method)]
+        method: airlight_core::method::Method,
+        #[command(flatten)]
+        gpu: crate::gpu_args::GpuArgs,
+    },
     /// The presets against the yardsticks, side by side in one run: for each scene, the trivial
     /// kernel (the frame alone), raymarch and dobashi2002 at each preset, timed by the wall
     /// clock around submit and wait (minimum and median), with the error against the reference
@@ -207,6 +224,9 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
         }
         BenchWhat::Frames { scenes, width, height, method, frames } => {
             frame_times(scenes, width, height, method, frames)
+        }
+        BenchWhat::Soak { scene, frames, width, height, method, gpu } => {
+            crate::bench_soak::run(crate::bench_soak::Plan { scene, frames, width, height, method, gpu })
         }
         BenchWhat::Presets {
             scenes,

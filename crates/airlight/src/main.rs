@@ -7,6 +7,7 @@
 mod bench;
 mod bench_presets;
 mod bench_sky;
+mod bench_soak;
 mod compare;
 mod gpu_args;
 mod output;
@@ -90,6 +91,16 @@ fn main() -> ExitCode {
         }
     };
     ASSETS.set(confined).expect("set once");
+    // A GPU device lost under the work fails its next read-back with a panic: say it as an
+    // error instead (exit 1; outputs are written whole or not at all, so none is half-written).
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| match airlight_gpu::device::lost_device() {
+        Some(why) => {
+            eprintln!("error: the GPU device was lost ({why}); nothing was written");
+            std::process::exit(1);
+        }
+        None => default_hook(info),
+    }));
     let _ = ctrlc::set_handler(|| {
         if CANCEL.swap(true, Ordering::SeqCst) {
             // A second Ctrl-C: stop now (outputs are written atomically, so none is half-written).

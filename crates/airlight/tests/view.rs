@@ -98,6 +98,20 @@ fn viewer_under_xvfb_matches_a_headless_render() {
     // The image is not blank.
     assert!(a.pixels().any(|p| p[0] > 100), "the beam shows");
 
+    // A lost device (destroyed after the first frame, as a driver reset would lose it): the
+    // viewer makes a new one, says so, and draws the same view.
+    let shot = dir.join("lost.png");
+    let out = view_frames(&dir, &scene, &shot, 3, &["--no-panel", "--lose-device-after", "1"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "the viewer failed after a device loss: {text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("the GPU device was lost") && text.contains("drawing again on a new device"), "{text}");
+    let after = image::open(&shot).unwrap().to_rgb8();
+    assert_eq!(after, a, "the view drawn on the new device is the same image");
+
     // With the panel: wider by it, and its text drawn (many shades where the labels are).
     let shot = dir.join("panel.png");
     assert!(view(&dir, &scene, &shot, &[]), "the viewer failed with its panel");

@@ -56,6 +56,10 @@ pub struct ViewArgs {
     /// Frames drawn before the screenshot.
     #[arg(long, default_value_t = 2)]
     pub frames: u32,
+    /// For tests: destroy the GPU device after this many frames, as a driver reset would lose
+    /// it; the viewer makes a new one and draws on.
+    #[arg(long, hide = true)]
+    pub lose_device_after: Option<u32>,
     /// With --screenshot: orbit the camera by this many degrees every frame after the first,
     /// and report at exit what the moves built (nothing, where the view can move without a
     /// rebuild) and the time from a move to its frame against a steady frame.
@@ -427,7 +431,90 @@ impl App {
         }
     }
 
+    /// A device, the window's surface and the panel's painter for `window`.
+    fn open_gfx(&mut self, window: Arc<Window>) -> Result<Gfx, Failure> {
+        let (gpu, surface) =
+            airlight_gpu::Gpu::with_surface(window.clone()).map_err(|e| Failure::Other(e.to_string()))?;
+        // One device a window (another only after a device loss): it lives as long as the program.
+        let gpu: &'static airlight_gpu::Gpu = Box::leak(Box::new(gpu));
+        self.adapter = gpu.adapter_name();
+        let caps = surface.get_capabilities(&gpu.adapter);
+        // egui paints in gamma space: a non-sRGB target; the display pass encodes sRGB.
+        let format = caps.formats.iter().copied().find(|f| !f.is_srgb()).unwrap_or(caps.formats[0]);
+        let px = window.inner_size();
+        let config = wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            format,
+            width: px.width.max(1),
+            height: px.height.max(1),
+            present_mode: wgpu::PresentMode::Fifo,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps.alpha_modes[0],
+            view_formats: vec![],
+            color_space: Default::default(),
+        };
+        surface.configure(&gpu.device, &config);
+        let egui_ctx = egui::Context::default();
+        let mut fonts = egui::FontDefinitions::empty();
+        fonts.font_data.insert("dejavu".into(), Arc::new(egui::FontData::from_static(FONT)));
+        for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
+            fonts.families.entry(family).or_default().push("dejavu".into());
+        }
+        egui_ctx.set_fonts(fonts);
+        let egui_state = egui_winit::State::new(
+            egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            None,
+        );
+        let egui_renderer = egui_wgpu::Renderer::new(&gpu.device, format, Default::default());
+        let display = DisplayPass::new(&gpu.device, format);
+        Ok(Gfx { window, gpu, surface, config, egui_ctx, egui_state, egui_renderer, display })
+    }
+
+    /// After the device was lost (a driver reset, the GPU removed): everything built on it is
+    /// dropped, and a new device, surface and renderer are made for the same window and view.
+    fn recover_lost_device(&mut self, why: &str) {
+        let Some(old) = self.gfx.take() else { return };
+        let window = old.window.clone();
+        drop(old);
+        self.renderer = None;
+        self.rendered = None;
+        self.reference = None;
+        if let Some(job) = self.job.take() {
+            job.cancel.store(true, Ordering::Relaxed);
+        }
+        match self.open_gfx(window) {
+            Ok(gfx) => {
+                println!("the GPU device was lost ({why}): drawing again on a new device");
+                gfx.window.request_redraw();
+                self.gfx = Some(gfx);
+                self.render_if_needed();
+                self.status = format!("the GPU device was lost ({why}); drawing on a new device");
+            }
+            Err(e) => {
+                self.error = Some(Failure::Other(format!(
+                    "the GPU device was lost ({why}) and no new one could be made: {}",
+                    match e {
+                        Failure::Other(m) | Failure::Usage(m) => m,
+                        Failure::Input(e) => e.to_string(),
+                        Failure::Cancelled => "cancelled".into(),
+                    }
+                )))
+            }
+        }
+    }
+
     fn draw(&mut self) {
+        // A poll runs the device's callbacks, the loss's among them.
+        if let Some(g) = &self.gfx {
+            let _ = g.gpu.device.poll(wgpu::PollType::Poll);
+        }
+        if let Some(why) = self.gfx.as_ref().and_then(|g| g.gpu.lost()) {
+            self.recover_lost_device(&why);
+        }
         self.render_if_needed();
         let Some(gfx) = &mut self.gfx else { return };
         let input = gfx.egui_state.take_egui_input(&gfx.window);
@@ -448,6 +535,10 @@ impl App {
         self.paint(&mut me, &ctx, output, &view, format);
         me.gpu.queue.present(frame);
         self.frames += 1;
+        if self.args.lose_device_after == Some(self.frames) {
+            me.gpu.device.destroy();
+            me.window.request_redraw();
+        }
         if let Some(path) = self.args.screenshot.clone() {
             if self.args.orbit != 0.0 && self.frames < self.args.frames && self.renderer.is_some() {
                 self.controls.orbit(self.args.orbit.to_radians(), 0.0);
@@ -611,57 +702,13 @@ impl ApplicationHandler for App {
                 return;
             }
         };
-        match airlight_gpu::Gpu::with_surface(window.clone()) {
-            Ok((gpu, surface)) => {
-                let gpu: &'static airlight_gpu::Gpu = Box::leak(Box::new(gpu));
-                self.adapter = gpu.adapter_name();
-                let caps = surface.get_capabilities(&gpu.adapter);
-                // egui paints in gamma space: a non-sRGB target; the display pass encodes sRGB.
-                let format = caps.formats.iter().copied().find(|f| !f.is_srgb()).unwrap_or(caps.formats[0]);
-                let px = window.inner_size();
-                let config = wgpu::SurfaceConfiguration {
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                    format,
-                    width: px.width.max(1),
-                    height: px.height.max(1),
-                    present_mode: wgpu::PresentMode::Fifo,
-                    desired_maximum_frame_latency: 2,
-                    alpha_mode: caps.alpha_modes[0],
-                    view_formats: vec![],
-                    color_space: Default::default(),
-                };
-                surface.configure(&gpu.device, &config);
-                let egui_ctx = egui::Context::default();
-                let mut fonts = egui::FontDefinitions::empty();
-                fonts.font_data.insert("dejavu".into(), Arc::new(egui::FontData::from_static(FONT)));
-                for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
-                    fonts.families.entry(family).or_default().push("dejavu".into());
-                }
-                egui_ctx.set_fonts(fonts);
-                let egui_state = egui_winit::State::new(
-                    egui_ctx.clone(),
-                    egui::ViewportId::ROOT,
-                    &window,
-                    Some(window.scale_factor() as f32),
-                    None,
-                    None,
-                );
-                let egui_renderer = egui_wgpu::Renderer::new(&gpu.device, format, Default::default());
-                let display = DisplayPass::new(&gpu.device, format);
-                self.gfx = Some(Gfx {
-                    window: window.clone(),
-                    gpu,
-                    surface,
-                    config,
-                    egui_ctx,
-                    egui_state,
-                    egui_renderer,
-                    display,
-                });
+        match self.open_gfx(window.clone()) {
+            Ok(gfx) => {
+                self.gfx = Some(gfx);
                 window.request_redraw();
             }
             Err(e) => {
-                self.error = Some(Failure::Other(e.to_string()));
+                self.error = Some(e);
                 event_loop.exit();
             }
         }
