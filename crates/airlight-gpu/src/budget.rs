@@ -102,7 +102,7 @@ pub fn check(gpu: &Gpu, scene: &Scene, shadow_resolution: u32) -> Result<(), Str
             &format!("the {primitives} primitives' records"),
             primitives * std::mem::size_of::<crate::occluders::GpuOccluder>() as u64,
         ),
-        // A binary hierarchy has fewer than two nodes per primitive.
+        // The flat hierarchy has 2n - 1 nodes for n primitives (Geometry::flatten).
         bytes(
             &format!("the hierarchy of {primitives} primitives"),
             2 * primitives * std::mem::size_of::<crate::occluders::GpuNode>() as u64,

@@ -235,12 +235,13 @@ fn interactive_preset_work_budget() {
     assert!(records > 1.0 && records < BUDGET_RECORDS, "records {records}");
 }
 
-// Measured on lavapipe (they do not depend on the adapter): 47.8, 50.0 and 69.8 per pixel with
-// the adaptive subset (57.6, 60.6 and 106.1 computing every pixel); the budgets leave about
-// 20 % for changes that should be looked at when they pass it.
+// Measured on lavapipe (they do not depend on the adapter): 47.8, 52.1 and 55.7 per pixel with
+// the adaptive subset (records were 69.8 before the hierarchy lost the bvh crate's extra node
+// above each leaf); the budgets leave about 20 % for changes that should be looked at when they
+// pass it.
 const BUDGET_SAMPLES: f64 = 58.0;
 const BUDGET_LOOKUPS: f64 = 60.0;
-const BUDGET_RECORDS: f64 = 85.0;
+const BUDGET_RECORDS: f64 = 67.0;
 
 /// Close-ups: a narrow field of view onto a point light and onto a spot's apex, where the
 /// 1/s² peak fills the image (the glow that per-pixel figures of a whole scene hide).

@@ -43,8 +43,9 @@ pub struct Hit {
 
 /// A node of the hierarchy flattened for traversal without a stack (the GPU's shadow rays):
 /// visit nodes in order from 0; at an inner node go to `entry` when the ray meets `bounds`,
-/// else to `exit`; at a leaf (`entry == u32::MAX`, `bounds` unused) test `primitive` and go to
-/// `exit`. The walk ends at an index past the last node.
+/// else to `exit`; at a leaf (`entry == u32::MAX`; `bounds` holds its primitive, and a walk
+/// may test the box first or not) test `primitive` and go to `exit`. The walk ends at an index
+/// past the last node.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlatNode {
     pub bounds: Aabb,
@@ -99,15 +100,46 @@ impl Geometry {
         best
     }
 
-    /// The hierarchy as [`FlatNode`]s (empty without primitives).
+    /// The hierarchy as [`FlatNode`]s (empty without primitives): one node per node of the
+    /// tree, 2n - 1 for n primitives, in depth-first order, each with its own box (a leaf's is
+    /// the box its parent keeps for it). The bvh crate's own flat form puts a navigating node
+    /// above every leaf as well, 3n - 2 in all: half as many again, and a million-triangle mesh
+    /// past a 128 MiB storage binding.
     pub fn flatten(&self) -> Vec<FlatNode> {
+        use bvh::bvh::BvhNode;
         let Some(bvh) = self.bvh.as_ref() else { return Vec::new() };
-        bvh.flatten_custom(&|b: &BAabb<f64, 3>, entry, exit, shape| FlatNode {
-            bounds: Aabb::new(DVec3::new(b.min.x, b.min.y, b.min.z), DVec3::new(b.max.x, b.max.y, b.max.z)),
-            entry,
-            exit,
-            primitive: if entry == u32::MAX { self.leaves[shape as usize].index as u32 } else { u32::MAX },
-        })
+        let to_aabb =
+            |b: &BAabb<f64, 3>| Aabb::new(DVec3::new(b.min.x, b.min.y, b.min.z), DVec3::new(b.max.x, b.max.y, b.max.z));
+        enum Step {
+            Enter(usize, Aabb),
+            /// The subtree of the node at this flat index is done: its exit is the next index.
+            Leave(usize),
+        }
+        let mut out: Vec<FlatNode> = Vec::with_capacity(bvh.nodes.len());
+        let mut stack = vec![Step::Enter(0, self.bounds)];
+        while let Some(step) = stack.pop() {
+            match step {
+                Step::Leave(at) => out[at].exit = out.len() as u32,
+                Step::Enter(node, bounds) => {
+                    let at = out.len();
+                    match &bvh.nodes[node] {
+                        BvhNode::Leaf { shape_index, .. } => out.push(FlatNode {
+                            bounds,
+                            entry: u32::MAX,
+                            exit: at as u32 + 1,
+                            primitive: self.leaves[*shape_index].index as u32,
+                        }),
+                        BvhNode::Node { child_l_index, child_l_aabb, child_r_index, child_r_aabb, .. } => {
+                            out.push(FlatNode { bounds, entry: at as u32 + 1, exit: 0, primitive: u32::MAX });
+                            stack.push(Step::Leave(at));
+                            stack.push(Step::Enter(*child_r_index, to_aabb(child_r_aabb)));
+                            stack.push(Step::Enter(*child_l_index, to_aabb(child_l_aabb)));
+                        }
+                    }
+                }
+            }
+        }
+        out
     }
 
     /// Whether anything blocks `o + t d` for `t` in `(t_min, t_max)`.
@@ -165,6 +197,14 @@ mod tests {
         let g = Geometry::new(prims);
         let nodes = g.flatten();
         assert!(nodes.iter().filter(|n| n.entry == u32::MAX).count() == 200, "every primitive is a leaf");
+        assert_eq!(nodes.len(), 2 * 200 - 1, "one node per node of the tree");
+        for n in nodes.iter().filter(|n| n.entry == u32::MAX) {
+            let b = g.primitives[n.primitive as usize].shape.bounds();
+            assert!(
+                n.bounds.min.cmple(b.min).all() && n.bounds.max.cmpge(b.max).all(),
+                "a leaf's box holds its primitive"
+            );
+        }
         let mut blocked = 0;
         for _ in 0..2000 {
             let a = DVec3::new(rnd(), rnd(), rnd()) * 10.0;
