@@ -36,7 +36,8 @@ pub struct GpuLight {
     pub first_face: u32,
     /// Light map: first texel in the texel buffer, or -1 for none.
     pub map_offset: i32,
-    pub _pad0: u32,
+    /// Light map: first entry of its min/max pyramid ([`min_max_pyramid`]) in the texel buffer.
+    pub map_pyramid: u32,
     pub map_size: [u32; 2],
     /// Spot: cone and edge half angles (rad).
     pub cone: f32,
@@ -52,6 +53,52 @@ pub struct GpuLight {
     pub map_center: [f32; 4],
     /// Directional light map: width and height (m).
     pub map_extent: [f32; 4],
+}
+
+/// The min/max pyramid of a `w` x `h` light map (ours): level k = 1, 2, ... holds, for each
+/// block of 2^k x 2^k texels (clipped at the map's right and bottom edges), the per-channel
+/// minimum and then the maximum (two entries a block), row-major, ceil(w / 2^k) x ceil(h / 2^k)
+/// blocks, the levels one after another down to 1 x 1. The lit-interval kernel reads it to
+/// find where the map is uniform along a ray (`map_range` in intervals.wgsl): there one table
+/// difference is exact, and no sub-pieces are spent.
+pub fn min_max_pyramid(w: usize, h: usize, texels: &[[f32; 4]]) -> Vec<[f32; 4]> {
+    let mut out = Vec::new();
+    // The level below, as (min, max) per block: level 0 is the texels themselves.
+    let mut below: Vec<([f32; 4], [f32; 4])> = texels[..w * h].iter().map(|t| (*t, *t)).collect();
+    let (mut bw, mut bh) = (w, h);
+    while bw > 1 || bh > 1 {
+        let (nw, nh) = (bw.div_ceil(2), bh.div_ceil(2));
+        let mut level = Vec::with_capacity(nw * nh);
+        for y in 0..nh {
+            for x in 0..nw {
+                let (mut lo, mut hi) = ([f32::INFINITY; 4], [f32::NEG_INFINITY; 4]);
+                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                    let (sx, sy) = (2 * x + dx, 2 * y + dy);
+                    if sx < bw && sy < bh {
+                        let (l, m) = below[sy * bw + sx];
+                        for c in 0..4 {
+                            lo[c] = lo[c].min(l[c]);
+                            hi[c] = hi[c].max(m[c]);
+                        }
+                    }
+                }
+                level.push((lo, hi));
+            }
+        }
+        out.extend(level.iter().flat_map(|(l, m)| [*l, *m]));
+        (below, bw, bh) = (level, nw, nh);
+    }
+    out
+}
+
+/// The entries [`min_max_pyramid`] makes for a `w` x `h` map.
+pub fn pyramid_len(w: usize, h: usize) -> usize {
+    let (mut bw, mut bh, mut n) = (w, h, 0);
+    while bw > 1 || bh > 1 {
+        (bw, bh) = (bw.div_ceil(2), bh.div_ceil(2));
+        n += 2 * bw * bh;
+    }
+    n
 }
 
 /// Triangles of a UV sphere of `rings` x `2 rings` quads whose vertices lie on the sphere of
@@ -121,8 +168,10 @@ impl GpuScene {
             .lights
             .iter()
             .filter_map(|l| match l {
-                Light::Spot { light_map: Some(t), .. } => Some(t.texels.len() as u64),
-                Light::Directional { light_map: Some(m), .. } => Some(m.texture.texels.len() as u64),
+                Light::Spot { light_map: Some(t), .. } => Some((t.texels.len() + pyramid_len(t.width, t.height)) as u64),
+                Light::Directional { light_map: Some(m), .. } => {
+                    Some((m.texture.texels.len() + pyramid_len(m.texture.width, m.texture.height)) as u64)
+                }
                 _ => None,
             })
             .sum();
@@ -187,7 +236,7 @@ impl GpuScene {
                 kind: 0,
                 first_face: face,
                 map_offset: -1,
-                _pad0: 0,
+                map_pyramid: 0,
                 map_size: [0, 0],
                 cone: 0.0,
                 edge: 0.0,
@@ -202,7 +251,11 @@ impl GpuScene {
             let mut add_map = |g: &mut GpuLight, t: &airlight_core::texture::Texture| {
                 g.map_offset = map_texels.len() as i32;
                 g.map_size = [t.width as u32, t.height as u32];
+                let first = map_texels.len();
                 map_texels.extend(t.texels.iter().map(|c| [c.x as f32, c.y as f32, c.z as f32, 0.0]));
+                g.map_pyramid = map_texels.len() as u32;
+                let pyramid = min_max_pyramid(t.width, t.height, &map_texels[first..]);
+                map_texels.extend(pyramid);
             };
             match l {
                 Light::Point { position, intensity } => {
@@ -269,6 +322,40 @@ impl GpuScene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each block of each level holds the minimum and maximum of its texels, by brute force.
+    #[test]
+    fn min_max_pyramid_against_brute_force() {
+        let (w, h) = (13usize, 6usize);
+        let texels: Vec<[f32; 4]> =
+            (0..w * h).map(|i| [(i * 7 % 11) as f32, (i % 5) as f32, (i / w) as f32, 0.0]).collect();
+        let p = min_max_pyramid(w, h, &texels);
+        assert_eq!(p.len(), pyramid_len(w, h));
+        let (mut at, mut k) = (0usize, 1u32);
+        loop {
+            let s = 1usize << k;
+            let (bw, bh) = (w.div_ceil(s), h.div_ceil(s));
+            for by in 0..bh {
+                for bx in 0..bw {
+                    for c in 0..3 {
+                        let block = (by * s..((by + 1) * s).min(h))
+                            .flat_map(|y| (bx * s..((bx + 1) * s).min(w)).map(move |x| (x, y)))
+                            .map(|(x, y)| texels[y * w + x][c]);
+                        let lo = block.clone().fold(f32::INFINITY, f32::min);
+                        let hi = block.fold(f32::NEG_INFINITY, f32::max);
+                        let i = at + 2 * (by * bw + bx);
+                        assert_eq!((p[i][c], p[i + 1][c]), (lo, hi), "level {k} block ({bx}, {by}) channel {c}");
+                    }
+                }
+            }
+            at += 2 * bw * bh;
+            if bw == 1 && bh == 1 {
+                break;
+            }
+            k += 1;
+        }
+        assert_eq!(at, p.len());
+    }
 
     /// The counts the budget holds against the limits bound what is built, and are close.
     #[test]

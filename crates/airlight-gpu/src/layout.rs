@@ -100,7 +100,7 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
             "beams",
             &beams,
             "Light",
-            host_layout!(GpuLight; kind, first_face, map_offset, _pad0, map_size, cone, edge, position, forward, right,
+            host_layout!(GpuLight; kind, first_face, map_offset, map_pyramid, map_size, cone, edge, position, forward, right,
                 up, power, map_center, map_extent),
         ),
         (

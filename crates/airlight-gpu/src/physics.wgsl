@@ -7,7 +7,7 @@ struct Light {
     kind: u32,            // 0 point, 1 spot, 2 directional
     first_face: u32,      // first shadow face (6 for point and spot, 1 for directional)
     map_offset: i32,      // first texel of its light map in `map_texels`, -1 for none
-    _pad0: u32,
+    map_pyramid: u32,     // first entry of the map's min/max pyramid in `map_texels`
     map_size: vec2<u32>,
     cone: f32,            // spot half angle (rad)
     edge: f32,            // spot soft edge (rad)

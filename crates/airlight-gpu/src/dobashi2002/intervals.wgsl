@@ -455,6 +455,92 @@ fn piece_point(l: Light, o: vec3<f32>, d: vec3<f32>, a: f32, b: f32, mu: f32) ->
     return a + lambda * (b - a);
 }
 
+// Per-channel bounds of a light map over a range of its texels.
+struct MapRange {
+    lo: vec3<f32>,
+    hi: vec3<f32>,
+}
+
+// The per-channel minimum and maximum of light l's map over its texels i0..i1 (inclusive,
+// clamped to the map), from the coarsest level of its min/max pyramid (gpu_scene.rs's
+// min_max_pyramid) at which the range spans at most 2 x 2 blocks. The blocks may take in
+// texels past the range, so a range found uniform from them is uniform.
+fn map_range(l: Light, i0_in: vec2<i32>, i1_in: vec2<i32>) -> MapRange {
+    if COUNTERS != 0u { count_lookups += 1.0; }
+    let size = vec2<i32>(l.map_size);
+    let i0 = clamp(i0_in, vec2<i32>(0), size - 1);
+    let i1 = clamp(i1_in, vec2<i32>(0), size - 1);
+    var k = 0u;
+    while k < 16u && any((i1 >> vec2<u32>(k)) - (i0 >> vec2<u32>(k)) > vec2<i32>(1)) { k++; }
+    let b0 = i0 >> vec2<u32>(k);
+    let b1 = i1 >> vec2<u32>(k);
+    var r = MapRange(vec3<f32>(1e30), vec3<f32>(-1e30));
+    if k == 0u {
+        for (var y = b0.y; y <= b1.y; y++) {
+            for (var x = b0.x; x <= b1.x; x++) {
+                let t = map_texel(l, x, y, size.x);
+                r.lo = min(r.lo, t);
+                r.hi = max(r.hi, t);
+            }
+        }
+        return r;
+    }
+    // Level k follows levels 1 .. k-1, each of ceil(dims / 2) blocks of two entries.
+    var offset = l.map_pyramid;
+    var dims = l.map_size;
+    for (var j = 1u; j < k; j++) {
+        dims = (dims + 1u) / 2u;
+        offset += 2u * dims.x * dims.y;
+    }
+    dims = (dims + 1u) / 2u;
+    for (var y = b0.y; y <= b1.y; y++) {
+        for (var x = b0.x; x <= b1.x; x++) {
+            let i = offset + 2u * (u32(y) * dims.x + u32(x));
+            r.lo = min(r.lo, map_texels[i].xyz);
+            r.hi = max(r.hi, map_texels[i + 1u].xyz);
+        }
+    }
+    return r;
+}
+
+// Whether light l's map is uniform (to f32 rounding) where bilinear lookups along the straight
+// path between texel coordinates c0 and c1 read it (map_texel_coords: a spot's map plane and a
+// directional light's rectangle both take straight lines to straight lines).
+fn map_uniform(l: Light, c0: vec2<f32>, c1: vec2<f32>) -> bool {
+    let i0 = vec2<i32>(floor(min(c0, c1) - 0.5));
+    let i1 = vec2<i32>(floor(max(c0, c1) - 0.5)) + 1;
+    let r = map_range(l, i0, i1);
+    return all(r.hi - r.lo <= 1e-6 * r.hi);
+}
+
+// Light-map texels a segment of a piece may cross before the map is read for uniformity.
+const SEGMENT_TEXELS: f32 = 8.0;
+
+// A chain of mi sub-pieces of the piece [a, b] of a point or spot light (K = ka and kb at its
+// ends): one lookup per inner boundary, each sub-piece weighted by I_l at its middle.
+fn sub_pieces(ray: PixelRay, l: Light, a: f32, b: f32, ka: vec3<f32>, kb: vec3<f32>, mi: u32, t_f: f32, v: f32, outside: bool) -> vec3<f32> {
+    let o = ray.o;
+    let d = ray.d;
+    var sum = vec3<f32>(0.0);
+    var k_prev = ka;
+    var t_prev = a;
+    for (var j = 1u; j <= mi; j++) {
+        var k_next = kb;
+        var t_next = b;
+        if j < mi {
+            t_next = piece_point(l, o, d, a, b, f32(j) / f32(mi));
+            k_next = k_cumulative(t_next, ray.t0, t_f, v);
+        }
+        let x = o + piece_point(l, o, d, a, b, (f32(j) - 0.5) / f32(mi)) * d;
+        var f = point_f(t_prev, t_next, k_prev, k_next, ray.t0, t_f, v);
+        t_prev = t_next;
+        if outside { f *= exp(medium.sigma_t.xyz * outside_length(l.position.xyz, x)); }
+        sum += f * emission_at(l, x);
+        k_prev = k_next;
+    }
+    return sum;
+}
+
 // The in-scattering of light l (per unit intensity times I_l, so in W/(m² sr)) over the piece
 // [a, b], inside which the light is unshadowed and its cone, the inner cone and the outside
 // path have no kink; `soft` when the piece lies in a spot's soft edge.
@@ -466,18 +552,23 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
     let xm = o + 0.5 * (a + b) * d;
     // How much the illumination varies: texels crossed, profile change, outside-path change.
     var m_var = 1.0;
+    // Beside the map's (m_other): the profile's and the outside path's.
+    var m_other = 1.0;
+    var ta = vec2<f32>(0.0);
+    var tb = vec2<f32>(0.0);
+    var texels = 0.0;
     if l.map_offset >= 0 {
-        let ta = map_texel_coords(l, xa);
-        let tb = map_texel_coords(l, xb);
+        ta = map_texel_coords(l, xa);
+        tb = map_texel_coords(l, xb);
         let tm = map_texel_coords(l, xm);
-        let texels = max3(vec3<f32>(abs(tm - ta) + abs(tb - tm), 0.0));
+        texels = max3(vec3<f32>(abs(tm - ta) + abs(tb - tm), 0.0));
         m_var = max(m_var, ceil(texels * iparams.samples_per_texel));
     }
     if soft {
         let pa = spot_profile_at(l, xa);
         let pm = spot_profile_at(l, xm);
         let pb = spot_profile_at(l, xb);
-        m_var = max(m_var, ceil((abs(pm - pa) + abs(pb - pm)) * iparams.edge_samples));
+        m_other = max(m_other, ceil((abs(pm - pa) + abs(pb - pm)) * iparams.edge_samples));
     }
     // The outside path at the middle (its correction when the piece is not cut).
     var out_m = 0.0;
@@ -487,7 +578,38 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
         out_m = outside_length(lp, xm);
         let ob = outside_length(lp, xb);
         let change = max3(medium.sigma_t.xyz) * (abs(out_m - oa) + abs(ob - out_m));
-        m_var = max(m_var, ceil(change * iparams.outside_samples));
+        m_other = max(m_other, ceil(change * iparams.outside_samples));
+    }
+    m_var = max(m_var, m_other);
+    // A map crossed over many texels is read by segments of at most SEGMENT_TEXELS: a segment
+    // where it is uniform takes one sub-piece (its table difference or closed form is exact
+    // there), the others the rule's count, and each its share of m_other.
+    let n_seg = u32(clamp(ceil(texels / SEGMENT_TEXELS), 1.0, f32(iparams.cap)));
+    if l.kind == 2u && n_seg > 1u {
+        var sum = vec3<f32>(0.0);
+        var c_prev = ta;
+        for (var s = 0u; s < n_seg; s++) {
+            let sa = a + (b - a) * f32(s) / f32(n_seg);
+            let sb = select(a + (b - a) * f32(s + 1u) / f32(n_seg), b, s + 1u == n_seg);
+            let c_next = select(map_texel_coords(l, o + sb * d), tb, s + 1u == n_seg);
+            var m = ceil(m_other / f32(n_seg));
+            if !map_uniform(l, c_prev, c_next) {
+                m = max(m, ceil(max3(vec3<f32>(abs(c_next - c_prev), 0.0)) * iparams.samples_per_texel));
+            }
+            c_prev = c_next;
+            if m > 1.0 {
+                let whole = max3(scattering(l, o, d, ray.t0, sa, sb) * l.power.xyz);
+                m = min(m, max(ceil(whole / budget), 1.0));
+            }
+            let mi = u32(clamp(m, 1.0, f32(iparams.cap)));
+            for (var j = 0u; j < mi; j++) {
+                let ua = sa + (sb - sa) * f32(j) / f32(mi);
+                let ub = select(sa + (sb - sa) * f32(j + 1u) / f32(mi), sb, j + 1u == mi);
+                if COUNTERS != 0u { count_lookups += 1.0; }
+                sum += scattering(l, o, d, ray.t0, ua, ub) * emission_at(l, o + 0.5 * (ua + ub) * d);
+            }
+        }
+        return sum;
     }
     if l.kind == 2u {
         // Directional: the closed form per sub-piece (scattering), no table.
@@ -517,31 +639,43 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
         if outside { whole *= exp(medium.sigma_t.xyz * out_m); }
         m = min(m, max(ceil(max3(whole) / budget), 1.0));
     }
+    if n_seg > 1u {
+        var sum = vec3<f32>(0.0);
+        var t_prev = a;
+        var k_prev = ka;
+        var c_prev = ta;
+        for (var s = 1u; s <= n_seg; s++) {
+            var t_next = b;
+            var k_next = kb;
+            var c_next = tb;
+            if s < n_seg {
+                t_next = piece_point(l, o, d, a, b, f32(s) / f32(n_seg));
+                k_next = k_cumulative(t_next, ray.t0, t_f, v);
+                c_next = map_texel_coords(l, o + t_next * d);
+            }
+            var ms = ceil(m_other / f32(n_seg));
+            if !map_uniform(l, c_prev, c_next) {
+                ms = max(ms, ceil(max3(vec3<f32>(abs(c_next - c_prev), 0.0)) * iparams.samples_per_texel));
+            }
+            if ms > 1.0 {
+                var whole = (k_prev - k_next) * l.power.xyz;
+                if outside { whole *= exp(medium.sigma_t.xyz * out_m); }
+                ms = min(ms, max(ceil(max3(whole) / budget), 1.0));
+            }
+            sum += sub_pieces(ray, l, t_prev, t_next, k_prev, k_next, u32(clamp(ms, 1.0, f32(iparams.cap))), t_f, v, outside);
+            t_prev = t_next;
+            k_prev = k_next;
+            c_prev = c_next;
+        }
+        return sum;
+    }
     let mi = u32(clamp(m, 1.0, f32(iparams.cap)));
     if mi == 1u {
         var f = point_f(a, b, ka, kb, ray.t0, t_f, v);
         if outside { f *= exp(medium.sigma_t.xyz * out_m); }
         return f * emission_at(l, xm);
     }
-    // A chain of sub-pieces: one lookup per inner boundary.
-    var sum = vec3<f32>(0.0);
-    var k_prev = ka;
-    var t_prev = a;
-    for (var j = 1u; j <= mi; j++) {
-        var k_next = kb;
-        var t_next = b;
-        if j < mi {
-            t_next = piece_point(l, o, d, a, b, f32(j) / f32(mi));
-            k_next = k_cumulative(t_next, ray.t0, t_f, v);
-        }
-        let x = o + piece_point(l, o, d, a, b, (f32(j) - 0.5) / f32(mi)) * d;
-        var f = point_f(t_prev, t_next, k_prev, k_next, ray.t0, t_f, v);
-        t_prev = t_next;
-        if outside { f *= exp(medium.sigma_t.xyz * outside_length(lp, x)); }
-        sum += f * emission_at(l, x);
-        k_prev = k_next;
-    }
-    return sum;
+    return sub_pieces(ray, l, a, b, ka, kb, mi, t_f, v, outside);
 }
 
 // Where the path of a directional light inside the bounded medium, from o + t d back along
