@@ -347,8 +347,7 @@ fn beams(
         if crate::CANCEL.load(std::sync::atomic::Ordering::Relaxed) {
             return Err(Failure::Cancelled);
         }
-        steps.step();
-        steps.doing(&format!("{method} {knob}"));
+        steps.next(&format!("{method} {knob}"));
         let r = Renderer::new(&gpu, &s, &settings, kernel);
         r.frame();
         let mut ms = Vec::new();
@@ -486,8 +485,7 @@ fn sky(
             if crate::CANCEL.load(std::sync::atomic::Ordering::Relaxed) {
                 return Err(Failure::Cancelled);
             }
-            steps.doing(&format!("{name}, {n} planes"));
-            steps.step();
+            steps.next(&format!("{name}, {n} planes"));
             let settings = SkySettings { planes: n, spheres: n, ..Default::default() };
             let r = SkyRenderer::new(&gpu, &s, &settings, pipeline).map_err(Failure::Other)?;
             r.frame();

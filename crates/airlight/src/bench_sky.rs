@@ -115,8 +115,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             if cancelled() {
                 return Err(Failure::Cancelled);
             }
-            steps.doing(&format!("{name} {w}x{h}"));
-            steps.step();
+            steps.next(&format!("{name} {w}x{h}"));
             let mut s = base.clone();
             (s.camera.width, s.camera.height) = (w, h);
             let per_pixel = SkyRenderer::new(&gpu, &s, &settings(default_planes, None), SkyPipeline::Fused)
@@ -154,8 +153,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 if cancelled() {
                     return Err(Failure::Cancelled);
                 }
-                steps.doing(&format!("{name}, {n} planes, {label}"));
-                steps.step();
+                steps.next(&format!("{name}, {n} planes, {label}"));
                 let r = SkyRenderer::new(&gpu, &s, &settings(n, table), SkyPipeline::Fused).map_err(Failure::Other)?;
                 let ms = times(plan.frames, || {
                     let build = r.build_view_table().unwrap_or(0.0);

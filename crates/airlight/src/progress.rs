@@ -14,6 +14,8 @@ pub struct Steps {
     bar: ProgressBar,
     start: Instant,
     shown: bool,
+    /// Whether [`Steps::next`] has begun an item (which its next call counts as done).
+    begun: bool,
 }
 
 impl Steps {
@@ -25,13 +27,22 @@ impl Steps {
                 .progress_chars("=> "),
         );
         bar.set_prefix(label.to_string());
-        Steps { bar, start: Instant::now(), shown: false }
+        Steps { bar, start: Instant::now(), shown: false, begun: false }
     }
 
     /// Says what runs now (`what`), before its frames.
     pub fn doing(&mut self, what: &str) {
         self.bar.set_message(what.to_string());
         self.show_if_long();
+    }
+
+    /// Begins the item `what`, counting the one begun before it (if any) as done: for loops
+    /// whose items end where the next begins.
+    pub fn next(&mut self, what: &str) {
+        if std::mem::replace(&mut self.begun, true) {
+            self.bar.inc(1);
+        }
+        self.doing(what);
     }
 
     /// One step done.
