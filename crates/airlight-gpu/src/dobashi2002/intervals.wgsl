@@ -516,6 +516,28 @@ fn map_uniform(l: Light, c0: vec2<f32>, c1: vec2<f32>) -> bool {
 // Light-map texels a segment of a piece may cross before the map is read for uniformity.
 const SEGMENT_TEXELS: f32 = 8.0;
 
+// Up to m sub-pieces of the piece [a, b] of a directional light, as many as the paper's rule
+// allows: the closed form per sub-piece (scattering), no table, each weighted by I_l at its
+// middle.
+fn directional_pieces(ray: PixelRay, l: Light, a: f32, b: f32, m_in: f32, budget: f32) -> vec3<f32> {
+    let o = ray.o;
+    let d = ray.d;
+    var m = m_in;
+    if m > 1.0 {
+        let whole = max3(scattering(l, o, d, ray.t0, a, b) * l.power.xyz);
+        m = min(m, max(ceil(whole / budget), 1.0));
+    }
+    let mi = u32(clamp(m, 1.0, f32(iparams.cap)));
+    var sum = vec3<f32>(0.0);
+    for (var j = 0u; j < mi; j++) {
+        let sa = a + (b - a) * f32(j) / f32(mi);
+        let sb = select(a + (b - a) * f32(j + 1u) / f32(mi), b, j + 1u == mi);
+        if COUNTERS != 0u { count_lookups += 1.0; }
+        sum += scattering(l, o, d, ray.t0, sa, sb) * emission_at(l, o + 0.5 * (sa + sb) * d);
+    }
+    return sum;
+}
+
 // A chain of mi sub-pieces of the piece [a, b] of a point or spot light (K = ka and kb at its
 // ends): one lookup per inner boundary, each sub-piece weighted by I_l at its middle.
 fn sub_pieces(ray: PixelRay, l: Light, a: f32, b: f32, ka: vec3<f32>, kb: vec3<f32>, mi: u32, t_f: f32, v: f32, outside: bool) -> vec3<f32> {
@@ -597,36 +619,12 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
                 m = max(m, ceil(max3(vec3<f32>(abs(c_next - c_prev), 0.0)) * iparams.samples_per_texel));
             }
             c_prev = c_next;
-            if m > 1.0 {
-                let whole = max3(scattering(l, o, d, ray.t0, sa, sb) * l.power.xyz);
-                m = min(m, max(ceil(whole / budget), 1.0));
-            }
-            let mi = u32(clamp(m, 1.0, f32(iparams.cap)));
-            for (var j = 0u; j < mi; j++) {
-                let ua = sa + (sb - sa) * f32(j) / f32(mi);
-                let ub = select(sa + (sb - sa) * f32(j + 1u) / f32(mi), sb, j + 1u == mi);
-                if COUNTERS != 0u { count_lookups += 1.0; }
-                sum += scattering(l, o, d, ray.t0, ua, ub) * emission_at(l, o + 0.5 * (ua + ub) * d);
-            }
+            sum += directional_pieces(ray, l, sa, sb, m, budget);
         }
         return sum;
     }
     if l.kind == 2u {
-        // Directional: the closed form per sub-piece (scattering), no table.
-        var m = m_var;
-        if m > 1.0 {
-            let whole = max3(scattering(l, o, d, ray.t0, a, b) * l.power.xyz);
-            m = min(m, max(ceil(whole / budget), 1.0));
-        }
-        let mi = u32(clamp(m, 1.0, f32(iparams.cap)));
-        var sum = vec3<f32>(0.0);
-        for (var j = 0u; j < mi; j++) {
-            let sa = a + (b - a) * f32(j) / f32(mi);
-            let sb = select(a + (b - a) * f32(j + 1u) / f32(mi), b, j + 1u == mi);
-            if COUNTERS != 0u { count_lookups += 1.0; }
-            sum += scattering(l, o, d, ray.t0, sa, sb) * emission_at(l, o + 0.5 * (sa + sb) * d);
-        }
-        return sum;
+        return directional_pieces(ray, l, a, b, m_var, budget);
     }
     let lp = l.position.xyz;
     let t_f = dot(lp - o, d);

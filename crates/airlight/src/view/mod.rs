@@ -519,7 +519,7 @@ impl App {
         let Some(gfx) = &mut self.gfx else { return };
         let input = gfx.egui_state.take_egui_input(&gfx.window);
         let ctx = gfx.egui_ctx.clone();
-        let mut me = std::mem::replace(&mut self.gfx, None).expect("gfx");
+        let mut me = self.gfx.take().expect("gfx");
         let output = ctx.run_ui(input, |ui| self.panel(ui));
         me.egui_state.handle_platform_output(&me.window, output.platform_output.clone());
         let frame = match me.surface.get_current_texture() {
