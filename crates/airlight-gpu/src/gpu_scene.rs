@@ -168,7 +168,9 @@ impl GpuScene {
             .lights
             .iter()
             .filter_map(|l| match l {
-                Light::Spot { light_map: Some(t), .. } => Some((t.texels.len() + pyramid_len(t.width, t.height)) as u64),
+                Light::Spot { light_map: Some(t), .. } => {
+                    Some((t.texels.len() + pyramid_len(t.width, t.height)) as u64)
+                }
                 Light::Directional { light_map: Some(m), .. } => {
                     Some((m.texture.texels.len() + pyramid_len(m.texture.width, m.texture.height)) as u64)
                 }
