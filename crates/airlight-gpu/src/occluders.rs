@@ -93,7 +93,7 @@ pub fn records(geometry: &Geometry) -> (Vec<GpuNode>, Vec<GpuOccluder>) {
         .iter()
         .map(|n| {
             // The bvh crate leaves a leaf's box empty; give it its primitive's, which the
-            // lit-interval kernel's shadow cull reads (the ray walks ignore leaf boxes).
+            // lit-interval kernel's shadow cull and the ray walks read.
             let bounds =
                 if n.entry == u32::MAX { geometry.primitives[n.primitive as usize].shape.bounds() } else { n.bounds };
             // Widen the boxes by f32 rounding so a box test never misses what the exact one meets.

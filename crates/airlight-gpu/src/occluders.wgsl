@@ -114,7 +114,10 @@ fn walk(o: vec3<f32>, d: vec3<f32>, t_max: f32, skip: u32, any: bool, slack: f32
     for (var steps = 0u; steps < 2u * n + 2u && i < n; steps++) {
         let node = bvh_nodes[i];
         if node.entry == 0xffffffffu {
-            if node.primitive != skip && node.primitive < arrayLength(&occluders) {
+            // A leaf's box is its primitive's, padded past the slack (occluders.rs): cheaper to
+            // test first than the primitive.
+            if node.primitive != skip && node.primitive < arrayLength(&occluders)
+                && segment_meets_box(o, inv_d, node.lo, node.hi, t_best) {
                 let t = occluder_t(occluders[node.primitive], o, d, t_best, slack);
                 if t > 0.0 {
                     t_best = t;
