@@ -217,6 +217,11 @@ fn a_gltf_alone_is_a_scene_with_the_toml_beside_it_as_its_override() {
     assert_eq!(s.lights.len(), 2);
     assert_eq!(s.medium.sigma_t, glam::DVec3::splat(0.02));
     assert!(s.warnings.iter().any(|w| w.contains("no scene.toml beside it")), "{:?}", s.warnings);
+    // The scene text behind a glTF alone is made up: no message points at a line of it.
+    for w in &s.warnings {
+        let after = w.split_once("scene.gltf:").map_or("", |(_, rest)| rest);
+        assert!(!after.starts_with(|c: char| c.is_ascii_digit()), "a line number in {w:?}");
+    }
     assert_eq!(s.camera.width, airlight_core::scene::gltf::DEFAULT_WIDTH);
     // With scene.toml beside it: its medium, and one more light typed there.
     let toml =

@@ -184,18 +184,7 @@ pub fn load_alone_with(path: &Path, assets: &dyn crate::assets::AssetSource) -> 
         let text = if names_one { text } else { format!("{text}\n{source}") };
         return super::parse_with(&beside, &text, assets);
     }
-    let mut scene = super::parse_with(path, &format!("{source}{DEFAULT_MEDIUM}"), assets)?;
-    // Lines of the text made up here mean nothing to the reader: "file:N:field" becomes
-    // "file: field".
-    let prefix = format!("{}:", path.display());
-    for w in &mut scene.warnings {
-        if let Some(rest) = w.strip_prefix(&prefix) {
-            let digits = rest.chars().take_while(char::is_ascii_digit).count();
-            if digits > 0 && rest[digits..].starts_with(':') {
-                *w = format!("{prefix}{}", &rest[digits + 1..]);
-            }
-        }
-    }
+    let mut scene = super::validate::parse_generated(path, &format!("{source}{DEFAULT_MEDIUM}"), assets)?;
     scene.warnings.push(format!(
         "{}: no {} beside it, so the medium is airlight's default (sigma_t 0.02 1/m everywhere, albedo 0.9, Henyey-Greenstein g = 0.3); write that file with a [medium] table to change it",
         path.display(),

@@ -65,6 +65,12 @@ impl<'a> Locator<'a> {
     }
 
     /// The line of the value at `path`, or of its deepest ancestor present in the file.
+    /// A locator that places nothing: for text the program made up (a glTF given alone), whose
+    /// line numbers would mean nothing to the reader.
+    pub fn lineless(text: &'a str) -> Locator<'a> {
+        Locator { text, doc: None, line_starts: vec![0] }
+    }
+
     pub fn line_of_path(&self, path: &str) -> Option<usize> {
         let root = self.doc.as_ref()?.get_ref();
         let mut span = None;

@@ -40,6 +40,15 @@ pub fn parse_with(path: &Path, text: &str, assets: &dyn AssetSource) -> Result<S
     v.scene(raw)
 }
 
+/// [`parse_with`] for scene text the program made up (a glTF given alone): its messages name
+/// `path` and the field, without line numbers, which would point into text the reader never
+/// saw.
+pub(crate) fn parse_generated(path: &Path, text: &str, assets: &dyn AssetSource) -> Result<Scene, InputError> {
+    let raw: RawScene = toml::from_str(text).map_err(|e| InputError::new(path, "", e.message().trim()))?;
+    let mut v = Validator { path, locate: Locator::lineless(text), assets, warnings: Vec::new() };
+    v.scene(raw)
+}
+
 /// Turns a TOML or serde error into one line with the field path, the line and, for unknown
 /// keys, the nearest known key.
 fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> InputError {
