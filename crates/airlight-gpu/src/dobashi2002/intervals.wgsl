@@ -516,6 +516,17 @@ fn map_uniform(l: Light, c0: vec2<f32>, c1: vec2<f32>) -> bool {
 // Light-map texels a segment of a piece may cross before the map is read for uniformity.
 const SEGMENT_TEXELS: f32 = 8.0;
 
+// The sub-pieces a segment of a piece needs before the paper's rule, between texel coordinates
+// c0 and c1 of light l's map: one where the map is uniform, else `samples_per_texel` a texel
+// crossed, and at least its share `other` of the profile's and the outside path's count.
+fn segment_samples(l: Light, c0: vec2<f32>, c1: vec2<f32>, other: f32) -> f32 {
+    var m = ceil(other);
+    if !map_uniform(l, c0, c1) {
+        m = max(m, ceil(max3(vec3<f32>(abs(c1 - c0), 0.0)) * iparams.samples_per_texel));
+    }
+    return m;
+}
+
 // Up to m sub-pieces of the piece [a, b] of a directional light, as many as the paper's rule
 // allows: the closed form per sub-piece (scattering), no table, each weighted by I_l at its
 // middle.
@@ -614,10 +625,7 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
             let sa = a + (b - a) * f32(s) / f32(n_seg);
             let sb = select(a + (b - a) * f32(s + 1u) / f32(n_seg), b, s + 1u == n_seg);
             let c_next = select(map_texel_coords(l, o + sb * d), tb, s + 1u == n_seg);
-            var m = ceil(m_other / f32(n_seg));
-            if !map_uniform(l, c_prev, c_next) {
-                m = max(m, ceil(max3(vec3<f32>(abs(c_next - c_prev), 0.0)) * iparams.samples_per_texel));
-            }
+            let m = segment_samples(l, c_prev, c_next, m_other / f32(n_seg));
             c_prev = c_next;
             sum += directional_pieces(ray, l, sa, sb, m, budget);
         }
@@ -631,12 +639,6 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
     let v = length(lp - o - t_f * d);
     let ka = k_cumulative(a, ray.t0, t_f, v);
     let kb = k_cumulative(b, ray.t0, t_f, v);
-    var m = m_var;
-    if m > 1.0 {
-        var whole = (ka - kb) * l.power.xyz;
-        if outside { whole *= exp(medium.sigma_t.xyz * out_m); }
-        m = min(m, max(ceil(max3(whole) / budget), 1.0));
-    }
     if n_seg > 1u {
         var sum = vec3<f32>(0.0);
         var t_prev = a;
@@ -651,10 +653,7 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
                 k_next = k_cumulative(t_next, ray.t0, t_f, v);
                 c_next = map_texel_coords(l, o + t_next * d);
             }
-            var ms = ceil(m_other / f32(n_seg));
-            if !map_uniform(l, c_prev, c_next) {
-                ms = max(ms, ceil(max3(vec3<f32>(abs(c_next - c_prev), 0.0)) * iparams.samples_per_texel));
-            }
+            var ms = segment_samples(l, c_prev, c_next, m_other / f32(n_seg));
             if ms > 1.0 {
                 var whole = (k_prev - k_next) * l.power.xyz;
                 if outside { whole *= exp(medium.sigma_t.xyz * out_m); }
@@ -666,6 +665,12 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
             c_prev = c_next;
         }
         return sum;
+    }
+    var m = m_var;
+    if m > 1.0 {
+        var whole = (ka - kb) * l.power.xyz;
+        if outside { whole *= exp(medium.sigma_t.xyz * out_m); }
+        m = min(m, max(ceil(max3(whole) / budget), 1.0));
     }
     let mi = u32(clamp(m, 1.0, f32(iparams.cap)));
     if mi == 1u {
