@@ -10,8 +10,8 @@ pub fn read_buffer(gpu: &Gpu, source: &wgpu::Buffer) -> Vec<u8> {
 
 /// `size` bytes of `source` from `offset` (both multiples of 4), as [`read_buffer`].
 pub fn read_range(gpu: &Gpu, source: &wgpu::Buffer, offset: u64, size: u64) -> Vec<u8> {
-    if let Some(why) = gpu.lost() {
-        panic!("the GPU device was lost ({why}) before a read-back");
+    if gpu.lost().is_some() {
+        panic!("{}", gpu.failure("a read-back", "the device was lost"));
     }
     let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback staging"),
@@ -30,10 +30,8 @@ pub fn read_range(gpu: &Gpu, source: &wgpu::Buffer, offset: u64, size: u64) -> V
     if let Err(e) = gpu.device.poll(wgpu::PollType::wait_indefinitely()) {
         panic!("{}", gpu.failure("a read-back", e));
     }
-    match rx.recv() {
-        Ok(Ok(())) => {}
-        Ok(Err(e)) => panic!("{}", gpu.failure("a read-back", e)),
-        Err(e) => panic!("{}", gpu.failure("a read-back", e)),
+    if let Err(e) = rx.recv().map_err(|e| e.to_string()).and_then(|r| r.map_err(|e| e.to_string())) {
+        panic!("{}", gpu.failure("a read-back", e));
     }
     let bytes = staging.get_mapped_range(..).expect("mapped").to_vec();
     staging.unmap();
