@@ -432,9 +432,8 @@ impl App {
     }
 
     /// A device, the window's surface and the panel's painter for `window`.
-    fn open_gfx(&mut self, window: Arc<Window>) -> Result<Gfx, Failure> {
-        let (gpu, surface) =
-            airlight_gpu::Gpu::with_surface(window.clone()).map_err(|e| Failure::Other(e.to_string()))?;
+    fn open_gfx(&mut self, window: Arc<Window>) -> Result<Gfx, String> {
+        let (gpu, surface) = airlight_gpu::Gpu::with_surface(window.clone()).map_err(|e| e.to_string())?;
         // One device a window (another only after a device loss): it lives as long as the program.
         let gpu: &'static airlight_gpu::Gpu = Box::leak(Box::new(gpu));
         self.adapter = gpu.adapter_name();
@@ -495,14 +494,8 @@ impl App {
                 self.status = format!("the GPU device was lost ({why}); drawing on a new device");
             }
             Err(e) => {
-                self.error = Some(Failure::Other(format!(
-                    "the GPU device was lost ({why}) and no new one could be made: {}",
-                    match e {
-                        Failure::Other(m) | Failure::Usage(m) => m,
-                        Failure::Input(e) => e.to_string(),
-                        Failure::Cancelled => "cancelled".into(),
-                    }
-                )))
+                self.error =
+                    Some(Failure::Other(format!("the GPU device was lost ({why}) and no new one could be made: {e}")))
             }
         }
     }
@@ -708,7 +701,7 @@ impl ApplicationHandler for App {
                 window.request_redraw();
             }
             Err(e) => {
-                self.error = Some(e);
+                self.error = Some(Failure::Other(e));
                 event_loop.exit();
             }
         }
