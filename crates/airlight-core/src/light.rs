@@ -121,6 +121,24 @@ impl Light {
         }
     }
 
+    /// The light's power: the radiant intensity (W/sr; a spot's on its axis) of point and spot
+    /// lights, the irradiance (W/m²) of directional lights.
+    pub fn power(&self) -> Rgb {
+        match self {
+            Light::Point { intensity, .. } | Light::Spot { intensity, .. } => *intensity,
+            Light::Directional { irradiance, .. } => *irradiance,
+        }
+    }
+
+    /// The same light with its [`Light::power`] replaced.
+    pub fn with_power(mut self, power: Rgb) -> Light {
+        match &mut self {
+            Light::Point { intensity, .. } | Light::Spot { intensity, .. } => *intensity = power,
+            Light::Directional { irradiance, .. } => *irradiance = power,
+        }
+        self
+    }
+
     /// For point and spot lights: the radiant intensity (W/sr) leaving the light along the unit
     /// direction `w`, with the cone profile and the light map.
     /// For directional lights: the irradiance (W/m^2) before attenuation arriving at `x`, with

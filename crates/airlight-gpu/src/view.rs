@@ -17,7 +17,7 @@
 use airlight_core::camera::Camera;
 use airlight_core::geometry::shadow::LightOrigin;
 use airlight_core::scene::Scene;
-use glam::DVec3;
+use glam::{DVec3, Mat4};
 
 /// What the view's quantities need of the scene (kept by the renderer).
 #[derive(Debug, Clone, PartialEq)]
@@ -129,6 +129,46 @@ pub(crate) fn view_v_max(cam: &Camera, v: &ViewInputs) -> f64 {
     match v.bounds {
         Some(_) => 0.0,
         None => v.point_lights.iter().map(|&l| (cam.position - l).length()).fold(0.0, f64::max),
+    }
+}
+
+/// What a camera sets in the beams' uniforms: the camera pass's projection and the rays'
+/// frame (right and up scaled to the image plane at unit distance), the planes' depth range
+/// and the end of unbounded rays (m).
+pub(crate) struct ViewFields {
+    pub(crate) view_proj: [[f32; 4]; 4],
+    pub(crate) position: [f32; 4],
+    pub(crate) forward: [f32; 4],
+    pub(crate) right: [f32; 4],
+    pub(crate) up: [f32; 4],
+    pub(crate) z_near: f32,
+    pub(crate) z_far: f32,
+    pub(crate) t_far: f32,
+}
+
+pub(crate) fn view_fields(cam: &Camera, v: &ViewInputs) -> ViewFields {
+    let (z_near, z_far, t_far) = depth_range(cam, v);
+    let frame = cam.frame();
+    let aspect = cam.width as f64 / cam.height as f64;
+    let tan = cam.tan_half_fov();
+    let diagonal = v.diagonal();
+    let near = 1e-4 * diagonal.max(1e-3);
+    let proj = Mat4::perspective_rh(
+        cam.fov_y_deg.to_radians() as f32,
+        aspect as f32,
+        near as f32,
+        (t_far * 2.0 + diagonal) as f32,
+    );
+    let view = Mat4::look_at_rh(cam.position.as_vec3(), cam.look_at.as_vec3(), cam.up.as_vec3());
+    ViewFields {
+        view_proj: (proj * view).to_cols_array_2d(),
+        position: crate::beams::v4(cam.position),
+        forward: crate::beams::v4(frame.forward),
+        right: crate::beams::v4(frame.right * (tan * aspect)),
+        up: crate::beams::v4(frame.up * tan),
+        z_near: z_near as f32,
+        z_far: z_far as f32,
+        t_far: t_far as f32,
     }
 }
 

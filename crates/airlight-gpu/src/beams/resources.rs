@@ -1,0 +1,241 @@
+//! The per-scene state of the light beams: what every method's passes read and nothing a camera
+//! or a knob changes. Built once per scene ([`SceneResources::new`]): the raster vertices, the
+//! lights and their light-map texels (with min/max pyramids), the shadow faces, the medium, the
+//! BVH of occluders, the cumulative scattering table (sized for the scene, so that every camera
+//! inside it reuses the table; `view.rs`) and the air of aerial perspective.
+//!
+//! A light's power (intensity or irradiance) is the one scene quantity rewritten in place
+//! ([`SceneResources::set_light_power`]): nothing built from the scene depends on it. Any other
+//! change of the scene needs new resources.
+
+use crate::gpu_scene::{GpuLight, GpuScene};
+use crate::occluders::Occluders;
+use crate::q_table::{phase_model, GpuQTable};
+use crate::shadow_maps::ShadowMaps;
+use crate::view::ViewInputs;
+use crate::Gpu;
+use airlight_core::light::Light;
+use airlight_core::scene::Scene;
+use airlight_core::tables::q_table::{QDomain, QMedium};
+use airlight_core::Rgb;
+use glam::DVec3;
+use wgpu::util::DeviceExt;
+
+/// The medium as the kernels read it (`beams.wgsl`'s `MediumParams`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct MediumParams {
+    /// Extinction coefficient σ_t (1/m), RGB.
+    pub(crate) sigma_t: [f32; 4],
+    /// Scattering coefficient σ_s (1/m), RGB.
+    pub(crate) sigma_s: [f32; 4],
+    /// The medium's box (m); w of `bounds_min`: 1 where bounded, 0 for an unbounded medium.
+    pub(crate) bounds_min: [f32; 4],
+    pub(crate) bounds_max: [f32; 4],
+    /// Phase model (`q_table::phase_model`) and its asymmetry g.
+    pub(crate) model: u32,
+    pub(crate) g: f32,
+    pub(crate) _pad: [f32; 2],
+}
+
+/// The air for aerial perspective (see `beams.wgsl`'s `Air`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct AirParams {
+    pub(crate) sigma_t: [f32; 4],
+    pub(crate) rayleigh: [f32; 4],
+    pub(crate) mie: [f32; 4],
+    pub(crate) sun_dir: [f32; 4],
+    pub(crate) sun_e: [f32; 4],
+    pub(crate) ms: [f32; 4],
+}
+
+/// The air at the camera of an atmosphere scene with `aerial_perspective`, else all zero (off).
+fn air_params(scene: &Scene) -> AirParams {
+    let zero = AirParams {
+        sigma_t: [0.0; 4],
+        rayleigh: [0.0; 4],
+        mie: [0.0; 4],
+        sun_dir: [0.0; 4],
+        sun_e: [0.0; 4],
+        ms: [0.0; 4],
+    };
+    let (Some(atm), Some(sun)) = (&scene.atmosphere, &scene.sun) else { return zero };
+    if !atm.aerial_perspective {
+        return zero;
+    }
+    let x = scene.camera.position;
+    let h = atm.altitude(x);
+    let rayleigh = atm.rayleigh.scattering * atm.rayleigh_density(h);
+    let mie = atm.mie.scattering * atm.mie_density(h);
+    let ms = if atm.multiple_scattering {
+        let table = airlight_core::atmosphere::multiple::MultipleScattering::build(atm);
+        (rayleigh + mie) * table.psi(h, (x - atm.center()).normalize().dot(sun.direction)) * sun.irradiance
+    } else {
+        Rgb::ZERO
+    };
+    let c = |v: Rgb, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
+    AirParams {
+        sigma_t: c(atm.extinction(h), 1.0),
+        rayleigh: c(rayleigh, atm.mie.phase.g()),
+        mie: c(mie, phase_model(&atm.mie.phase) as f64),
+        sun_dir: c(sun.direction, 0.0),
+        sun_e: c(sun.irradiance * atm.transmittance_to_sun(x, sun.direction), 0.0),
+        ms: c(ms, 0.0),
+    }
+}
+
+pub(crate) fn v4(v: DVec3) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, 0.0]
+}
+
+/// One scene on the GPU, shared by every method's passes of a [`crate::beams::Renderer`].
+pub(crate) struct SceneResources {
+    /// What a camera needs of the scene (`view.rs`).
+    pub(crate) view_inputs: ViewInputs,
+    /// The farthest a view may reach from a light, and the largest v, that the table was built
+    /// for (m).
+    pub(crate) table_reach: f64,
+    pub(crate) table_v: f64,
+    pub(crate) domain: QDomain,
+    /// The scene's lights as given, and as uploaded (for [`SceneResources::set_light_power`]).
+    lights_given: Vec<Light>,
+    gpu_lights: Vec<GpuLight>,
+    pub(crate) n_lights: u32,
+    pub(crate) n_vertices: u32,
+    /// Texels along a side of each shadow face.
+    pub(crate) shadow_resolution: u32,
+    /// What rays that leave the scene see without a sky (W/(m² sr)), and the scene's exposure
+    /// (stops; dobashi2000's 8-bit white).
+    pub(crate) background: [f32; 4],
+    pub(crate) exposure: f64,
+    pub(crate) vertices: wgpu::Buffer,
+    pub(crate) lights: wgpu::Buffer,
+    pub(crate) maps: wgpu::Buffer,
+    pub(crate) faces: wgpu::Buffer,
+    pub(crate) medium: wgpu::Buffer,
+    pub(crate) air: wgpu::Buffer,
+    /// Bound where a kernel reads a sky image and there is none.
+    pub(crate) no_sky: wgpu::Buffer,
+    pub(crate) shadows: ShadowMaps,
+    pub(crate) occluders: Occluders,
+    pub(crate) table: GpuQTable,
+}
+
+impl SceneResources {
+    /// Uploads `scene`, renders its shadow faces at `shadow_resolution` texels a side and
+    /// builds its scattering table.
+    pub(crate) fn new(gpu: &Gpu, scene: &Scene, shadow_resolution: u32) -> SceneResources {
+        let d = &gpu.device;
+        let cam = &scene.camera;
+        let gs = GpuScene::new(scene);
+        let view_inputs = ViewInputs::of(scene, (gs.extent_min, gs.extent_max));
+        let init = |label, contents: &[u8], usage| {
+            d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
+        };
+        // Bindings may not be empty: a zero record stands in for no vertices, lights or faces.
+        let vertex_bytes: Vec<u8> = if gs.vertices.is_empty() {
+            vec![0u8; std::mem::size_of::<crate::gpu_scene::Vertex>()]
+        } else {
+            bytemuck::cast_slice(&gs.vertices).to_vec()
+        };
+        let vertices = init("scene vertices", &vertex_bytes, wgpu::BufferUsages::VERTEX);
+        let lights =
+            init("lights", &light_bytes(&gs.lights), wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST);
+        let maps = init("light map texels", bytemuck::cast_slice(&gs.map_texels), wgpu::BufferUsages::STORAGE);
+        let shadows = ShadowMaps::render(gpu, &gs, &vertices, shadow_resolution);
+        let face_bytes: Vec<u8> = if shadows.faces.is_empty() {
+            vec![0u8; std::mem::size_of::<crate::shadow_maps::GpuFace>()]
+        } else {
+            bytemuck::cast_slice(&shadows.faces).to_vec()
+        };
+        let faces = init("shadow faces", &face_bytes, wgpu::BufferUsages::STORAGE);
+        let m = &scene.medium;
+        let (bmin, bmax, bounded) = match &m.bounds {
+            Some(b) => (b.min, b.max, 1.0),
+            None => (DVec3::ZERO, DVec3::ZERO, 0.0),
+        };
+        let mut bounds_min = v4(bmin);
+        bounds_min[3] = bounded;
+        let medium_params = MediumParams {
+            sigma_t: v4(m.sigma_t),
+            sigma_s: v4(m.sigma_s()),
+            bounds_min,
+            bounds_max: v4(bmax),
+            model: phase_model(&m.phase),
+            g: m.phase.g() as f32,
+            _pad: [0.0; 2],
+        };
+        let medium = init("medium", bytemuck::bytes_of(&medium_params), wgpu::BufferUsages::UNIFORM);
+        let air = init("air", bytemuck::bytes_of(&air_params(scene)), wgpu::BufferUsages::UNIFORM);
+        let no_sky = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("no sky"),
+            size: 16,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let occluders = Occluders::new(d, scene, gs.diagonal());
+        // The scattering table, sized for the scene, so that cameras inside it reuse it (view.rs).
+        let table_reach = crate::view::table_reach(cam, &view_inputs);
+        let table_v = crate::view::table_v_max(cam, &view_inputs);
+        let domain = QDomain::recommended(1.5 * (table_reach + gs.diagonal()), table_v);
+        let table =
+            GpuQTable::build(gpu, domain, &QMedium { sigma_t: m.sigma_t, sigma_s: m.sigma_s(), phase: m.phase });
+        SceneResources {
+            view_inputs,
+            table_reach,
+            table_v,
+            domain,
+            lights_given: scene.lights.clone(),
+            n_lights: gs.lights.len() as u32,
+            gpu_lights: gs.lights,
+            n_vertices: gs.vertices.len() as u32,
+            shadow_resolution,
+            background: v4(scene.background),
+            exposure: scene.render.exposure,
+            vertices,
+            lights,
+            maps,
+            faces,
+            medium,
+            air,
+            no_sky,
+            shadows,
+            occluders,
+            table,
+        }
+    }
+
+    /// Rewrites the lights' power (intensity, W/sr, or irradiance, W/m²) from `lights`, which
+    /// must be the scene's lights with nothing but their power changed (nothing built from the
+    /// scene depends on it). Otherwise an error says which light changed, and nothing is written.
+    pub(crate) fn set_light_power(&mut self, gpu: &Gpu, lights: &[Light]) -> Result<(), String> {
+        if lights.len() != self.lights_given.len() {
+            return Err(format!(
+                "the scene has {} lights, not {}: build a new renderer",
+                lights.len(),
+                self.lights_given.len()
+            ));
+        }
+        for (i, (old, new)) in self.lights_given.iter().zip(lights).enumerate() {
+            if old.clone().with_power(new.power()) != *new {
+                return Err(format!("lights[{i}] changed in more than its power: build a new renderer"));
+            }
+        }
+        for (g, l) in self.gpu_lights.iter_mut().zip(lights) {
+            g.power = v4(l.power());
+        }
+        self.lights_given = lights.to_vec();
+        gpu.queue.write_buffer(&self.lights, 0, &light_bytes(&self.gpu_lights));
+        Ok(())
+    }
+}
+
+/// The lights' records, or one zero record for a scene without lights.
+fn light_bytes(lights: &[GpuLight]) -> Vec<u8> {
+    if lights.is_empty() {
+        vec![0u8; std::mem::size_of::<GpuLight>()]
+    } else {
+        bytemuck::cast_slice(lights).to_vec()
+    }
+}
