@@ -109,6 +109,27 @@ impl Frame {
         }
     }
 
+    /// Changes the beams' method or settings without touching the scene's resources (see
+    /// [`beams::Renderer::set_settings`]): no table or shadow face is built, and pipelines only
+    /// for settings not drawn before. An error, nothing changed, for a sky without lights,
+    /// whose settings are built in: build a new frame.
+    pub fn set_settings(&mut self, settings: &beams::Settings, kernel: Kernel) -> Result<(), String> {
+        match self {
+            Frame::Beams(r) | Frame::Shafts(_, r) => r.set_settings(settings, kernel),
+            Frame::Sky(_) => Err("a sky's settings are built in: build a new frame".into()),
+        }
+    }
+
+    /// Changes the lights' power to `lights`'s without building anything (see
+    /// [`beams::Renderer::set_light_power`]). An error, nothing changed, where more than the
+    /// power changed, and under an atmosphere, whose sky the sun's light also sets.
+    pub fn set_light_power(&mut self, lights: &[airlight_core::light::Light]) -> Result<(), String> {
+        match self {
+            Frame::Beams(r) => r.set_light_power(lights),
+            Frame::Sky(_) | Frame::Shafts(..) => Err("the sky follows the sun's light: build a new frame".into()),
+        }
+    }
+
     /// The fraction of the pixels the last frame computed by lit intervals (1 for the others).
     pub fn computed_fraction(&self) -> f64 {
         match self {

@@ -1,8 +1,11 @@
-//! A camera move (`Renderer::set_camera`) rewrites the view's uniforms and builds nothing: no
-//! pipeline, scattering table or shadow face (counted by `airlight_gpu::stats`), and the frame
-//! it draws is the image of a renderer built for the new view; the sky's
-//! (`SkyRenderer::set_camera`) alike. One test in this file, so that
-//! no other test's builds run beside it (the counts are process-wide).
+//! State by update frequency. A camera move (`Renderer::set_camera`) rewrites the view's
+//! uniforms and builds nothing: no pipeline, scattering table or shadow face (counted by
+//! `airlight_gpu::stats`), and the frame it draws is the image of a renderer built for the new
+//! view; the sky's (`SkyRenderer::set_camera`) alike. A knob that lives in a uniform
+//! (`Renderer::set_settings`: planes, ε, steps) and a light's power (`set_light_power`) build
+//! nothing either; another preset builds pipelines but no table or shadow face, and going back
+//! to a preset drawn before builds nothing. One test in this file, so that no other test's
+//! builds run beside it (the counts are process-wide).
 
 use airlight_core::camera::Camera;
 use airlight_core::image::HdrImage;
@@ -123,5 +126,83 @@ fn a_camera_move_builds_nothing_and_draws_the_new_view() {
             previous = image;
         }
     }
+    knob_changes(&gpu, &repo, &mut failures);
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// What a settings change builds, and that the frame after it is the image of a renderer built
+/// with the new settings.
+fn knob_changes(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
+    let mut stage = load(&repo.join("scenes/stage.toml")).unwrap();
+    stage.camera.width /= 4;
+    stage.camera.height /= 4;
+    let sub_planes = |planes, epsilon| Settings { planes, epsilon, ..Quality::Exact.settings() };
+    let marched = |steps| Kernel::Raymarch { steps, jitter: false, equiangular: true };
+    let d2002 = Kernel::Dobashi2002;
+    // (what, from, to, whether pipelines may be built)
+    let changes = [
+        ("planes and ε", (sub_planes(32, 0.02), d2002), (sub_planes(20, 0.05), d2002), false),
+        ("raymarch steps", (Settings::default(), marched(32)), (Settings::default(), marched(12)), false),
+        ("interactive to high", (Quality::Interactive.settings(), d2002), (Quality::High.settings(), d2002), true),
+        ("a method", (Quality::Interactive.settings(), d2002), (Settings::default(), marched(16)), true),
+    ];
+    for (what, (s0, k0), (s1, k1), compiles) in changes {
+        let mut r = Renderer::new(gpu, &stage, &s0, k0);
+        r.frame();
+        let first = r.image();
+        let before = builds();
+        r.set_settings(&s1, k1).unwrap_or_else(|e| panic!("{what}: {e}"));
+        r.frame();
+        let image = r.image();
+        let after = builds();
+        let fresh = Renderer::new(gpu, &stage, &s1, k1);
+        fresh.frame();
+        let same = largest_difference(&image, &fresh.image());
+        // And back: the passes drawn before are taken back, nothing is built.
+        let before_back = builds();
+        r.set_settings(&s0, k0).unwrap_or_else(|e| panic!("{what}, back: {e}"));
+        r.frame();
+        let back = largest_difference(&r.image(), &first);
+        let after_back = builds();
+        eprintln!(
+            "settings, {what}: builds {before:?} -> {after:?}; against a renderer built with them {same:.1e}; \
+             back {before_back:?} -> {after_back:?}, against the first image {back:.1e}"
+        );
+        let built = (after.pipelines - before.pipelines, after.tables - before.tables, after.shadow_faces - before.shadow_faces);
+        if built.1 + built.2 > 0 || (!compiles && built.0 > 0) || (compiles && built.0 == 0) {
+            failures.push(format!("settings, {what}: built {built:?} (pipelines, tables, faces)"));
+        }
+        if after_back != before_back {
+            failures.push(format!("settings, {what}: going back built {before_back:?} -> {after_back:?}"));
+        }
+        if same > 1e-6 || back > 1e-6 {
+            failures.push(format!("settings, {what}: {same:e} from a fresh renderer, {back:e} from the first image"));
+        }
+    }
+    // A light's power: rewritten in place; anything more about a light is refused.
+    let mut r = Renderer::new(gpu, &stage, &Quality::Interactive.settings(), d2002);
+    let mut brighter = stage.clone();
+    for l in &mut brighter.lights {
+        *l = l.clone().with_power(l.power() * 2.5);
+    }
+    let before = builds();
+    r.set_light_power(&brighter.lights).unwrap_or_else(|e| panic!("light power: {e}"));
+    r.frame();
+    let image = r.image();
+    let after = builds();
+    let fresh = Renderer::new(gpu, &brighter, &Quality::Interactive.settings(), d2002);
+    fresh.frame();
+    let same = largest_difference(&image, &fresh.image());
+    eprintln!("light power x2.5: builds {before:?} -> {after:?}; against a renderer built for it {same:.1e}");
+    if after != before || same > 1e-6 {
+        failures.push(format!("light power: built {before:?} -> {after:?}, {same:e} from a fresh renderer"));
+    }
+    let mut moved = brighter.lights.clone();
+    if let airlight_core::light::Light::Spot { position, .. } = &mut moved[0] {
+        *position += DVec3::X;
+    }
+    let e = r.set_light_power(&moved).unwrap_err();
+    assert!(e.contains("lights[0]"), "{e}");
+    let e = r.set_settings(&Settings { shadow_resolution: 512, ..Quality::Interactive.settings() }, d2002).unwrap_err();
+    assert!(e.contains("shadow resolution"), "{e}");
 }

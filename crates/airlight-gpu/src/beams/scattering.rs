@@ -331,7 +331,7 @@ impl Passes {
             d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("lit-interval knobs"),
                 contents: bytemuck::bytes_of(&i.params()),
-                usage: wgpu::BufferUsages::UNIFORM,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             })
         });
         let mut shared = shared.to_vec();
