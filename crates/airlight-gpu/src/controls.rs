@@ -71,12 +71,19 @@ impl Controls {
         self.position = target - self.forward() * self.distance;
     }
 
-    /// Whether `other` differs from these controls in the camera alone (position, yaw, pitch,
-    /// distance): a change the renderer takes without rebuilding anything.
-    pub fn same_but_camera(&self, other: &Controls) -> bool {
-        let mut moved = other.clone();
-        (moved.position, moved.yaw, moved.pitch, moved.distance) = (self.position, self.yaw, self.pitch, self.distance);
-        moved == *self
+    /// What changed from `before` to these controls, sorted by what it costs a renderer.
+    pub fn change_from(&self, before: &Controls) -> Change {
+        let mut b = before.clone();
+        let camera = (b.position, b.yaw, b.pitch, b.distance) != (self.position, self.yaw, self.pitch, self.distance);
+        (b.position, b.yaw, b.pitch, b.distance) = (self.position, self.yaw, self.pitch, self.distance);
+        let knobs = b.method != self.method || b.knobs() != self.knobs();
+        (b.method, b.quality, b.planes, b.epsilon, b.steps, b.per_slab) =
+            (self.method, self.quality, self.planes, self.epsilon, self.steps, self.per_slab);
+        let light_power = b.light_scale != self.light_scale;
+        b.light_scale = self.light_scale;
+        let display = b.exposure != self.exposure;
+        b.exposure = self.exposure;
+        Change { scene: b != *self, knobs, light_power, camera, display }
     }
 
     /// The controls of a scene file's table, with the method's knobs as given (`planes`: None
@@ -226,6 +233,27 @@ impl Controls {
     }
 }
 
+/// What an edit of the [`Controls`] changed, by what it costs a renderer
+/// (`crate::frame::Frame`): the exposure is the display's alone; the camera
+/// (`Frame::set_camera`), the method and its knobs (`Frame::set_settings`) and the lights'
+/// power (`Frame::set_light_power`) change uniforms or a method's passes; anything else
+/// (`scene`: the medium, a spot's cone, a light's place, the sun, the resolution) builds anew.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Change {
+    pub scene: bool,
+    pub knobs: bool,
+    pub light_power: bool,
+    pub camera: bool,
+    pub display: bool,
+}
+
+impl Change {
+    /// Whether a renderer must draw again (anything but the display changed).
+    pub fn redraws(&self) -> bool {
+        self.scene || self.knobs || self.light_power || self.camera
+    }
+}
+
 /// A method's main knobs: sampling planes (or spheres), dobashi2002's ε and per-slab rule,
 /// raymarch's steps.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -273,6 +301,24 @@ mod tests {
             "a horizontal drag moves the light sideways: {offset}"
         );
         let edited = c.apply(&table, &dir, (scene.camera.width, scene.camera.height));
+        // Each edit sorted by what it costs.
+        let start = Controls::new(&table, Method::Dobashi2002, Knobs::default(), 0.5);
+        let mut orbited = start.clone();
+        orbited.orbit(0.1, 0.0);
+        let mut brighter = start.clone();
+        (brighter.light_scale, brighter.exposure) = (2.0, 1.0);
+        let mut refined = start.clone();
+        refined.quality = crate::quality::Quality::High;
+        let mut hazier = orbited.clone();
+        hazier.sigma_scale = 2.0;
+        assert_eq!(orbited.change_from(&start), Change { camera: true, ..Default::default() });
+        assert_eq!(brighter.change_from(&start), Change { light_power: true, display: true, ..Default::default() });
+        assert_eq!(refined.change_from(&start), Change { knobs: true, ..Default::default() });
+        assert_eq!(hazier.change_from(&start), Change { scene: true, camera: true, ..Default::default() });
+        assert!(!start.change_from(&start).redraws());
+        let mut exposed = start.clone();
+        exposed.exposure = -2.0;
+        assert!(!exposed.change_from(&start).redraws() && exposed.change_from(&start).display);
         let text = toml::to_string(&edited).unwrap();
         // The edited text is a valid scene from anywhere (asset paths made absolute).
         let s = airlight_core::scene::parse(&std::env::temp_dir().join("saved.toml"), &text)

@@ -95,6 +95,16 @@ impl Quality {
         }
     }
 
+    /// The next preset up in accuracy (and in cost), None past the check: the order a still
+    /// view refines in.
+    pub fn finer(self) -> Option<Quality> {
+        match self {
+            Quality::Interactive => Some(Quality::High),
+            Quality::High => Some(Quality::Exact),
+            Quality::Exact => None,
+        }
+    }
+
     /// The preset of a name, or an error that names the choices.
     pub fn from_name(name: &str) -> Result<Quality, String> {
         Quality::ALL.into_iter().find(|q| q.name() == name).ok_or_else(|| {
@@ -167,5 +177,7 @@ mod tests {
         let (i, h) = (Quality::Interactive.intervals().unwrap(), Quality::High.intervals().unwrap());
         assert!(i.samples_per_texel < h.samples_per_texel && i.epsilon > h.epsilon && i.cap <= h.cap);
         assert!(Quality::Exact.settings().intervals.is_none());
+        assert_eq!(Quality::Interactive.finer().and_then(Quality::finer), Some(Quality::Exact));
+        assert_eq!(Quality::Exact.finer(), None);
     }
 }

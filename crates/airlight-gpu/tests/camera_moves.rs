@@ -168,7 +168,11 @@ fn knob_changes(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
             "settings, {what}: builds {before:?} -> {after:?}; against a renderer built with them {same:.1e}; \
              back {before_back:?} -> {after_back:?}, against the first image {back:.1e}"
         );
-        let built = (after.pipelines - before.pipelines, after.tables - before.tables, after.shadow_faces - before.shadow_faces);
+        let built = (
+            after.pipelines - before.pipelines,
+            after.tables - before.tables,
+            after.shadow_faces - before.shadow_faces,
+        );
         if built.1 + built.2 > 0 || (!compiles && built.0 > 0) || (compiles && built.0 == 0) {
             failures.push(format!("settings, {what}: built {built:?} (pipelines, tables, faces)"));
         }

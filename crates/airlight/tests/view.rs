@@ -55,6 +55,19 @@ fn view_frames(dir: &Path, scene: &Path, shot: &Path, frames: u32, extra: &[&str
     out
 }
 
+/// The mean and the largest difference of two pictures (of 255, per channel).
+fn difference(a: &image::RgbImage, b: &image::RgbImage) -> (f64, u8) {
+    let (mut sum, mut worst) = (0.0, 0u8);
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        for c in 0..3 {
+            let d = p[c].abs_diff(q[c]);
+            sum += d as f64;
+            worst = worst.max(d);
+        }
+    }
+    (sum / (3.0 * a.pixels().len() as f64), worst)
+}
+
 #[test]
 fn viewer_under_xvfb_matches_a_headless_render() {
     let required = std::env::var("AIRLIGHT_REQUIRE_GPU").as_deref() == Ok("1");
@@ -84,15 +97,7 @@ fn viewer_under_xvfb_matches_a_headless_render() {
     let a = image::open(&shot).unwrap().to_rgb8();
     let b = image::open(&headless).unwrap().to_rgb8();
     assert_eq!(a.dimensions(), b.dimensions(), "the window shows the image at 1:1");
-    let (mut sum, mut worst) = (0.0, 0u8);
-    for (p, q) in a.pixels().zip(b.pixels()) {
-        for c in 0..3 {
-            let d = p[c].abs_diff(q[c]);
-            sum += d as f64;
-            worst = worst.max(d);
-        }
-    }
-    let mean = sum / (3.0 * a.pixels().len() as f64);
+    let (mean, worst) = difference(&a, &b);
     eprintln!("viewer against headless render: mean {mean:.3} and worst {worst} of 255 per channel");
     assert!(mean < 0.5 && worst <= 3, "mean {mean}, worst {worst}");
     // The image is not blank.
@@ -138,5 +143,46 @@ fn viewer_under_xvfb_matches_a_headless_render() {
     );
     let moved = image::open(&shot).unwrap().to_rgb8();
     assert!(moved.pixels().zip(a.pixels()).any(|(p, q)| p != q), "the orbit moved the view");
+
+    // Still, the interactive picture refines to the high preset, and what shows is what a
+    // headless render at high shows.
+    let shot = dir.join("refined.png");
+    let out = view_frames(&dir, &scene, &shot, 2, &["--no-panel", "--refine", "high"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "the viewer failed refining");
+    assert!(text.contains("refined while still: interactive -> high; built "), "{text}");
+    let refined = image::open(&shot).unwrap().to_rgb8();
+    let high = dir.join("high.png");
+    let status = Command::new(env!("CARGO_BIN_EXE_airlight"))
+        .args(["render"])
+        .arg(&scene)
+        .args(["--method", "dobashi2002", "--quality", "high", "-o"])
+        .arg(&high)
+        .env("XDG_RUNTIME_DIR", &dir)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let (mean, worst) = difference(&refined, &image::open(&high).unwrap().to_rgb8());
+    eprintln!("refined viewer against a headless render at high: mean {mean:.3} and worst {worst} of 255");
+    assert!(mean < 0.5 && worst <= 3, "mean {mean}, worst {worst}");
+    assert!(refined != a, "the refined picture differs from the interactive one");
+
+    // The refinement built pipelines but no table and no shadow face; a move after it draws the
+    // interactive preset again, and the still view refines once more, building nothing.
+    let out = view_frames(&dir, &scene, &shot, 4, &["--no-panel", "--refine", "high", "--orbit", "5"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    eprintln!("{text}");
+    assert!(out.status.success(), "the viewer failed refining and orbiting");
+    let lines: Vec<&str> = text.lines().filter(|l| l.starts_with("refined while still")).collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    assert!(
+        !lines[0].contains("built 0 pipelines") && lines[0].ends_with("pipelines, 0 tables, 0 shadow faces"),
+        "{text}"
+    );
+    assert!(lines[1].ends_with("interactive -> high; built 0 pipelines, 0 tables, 0 shadow faces"), "{text}");
+    assert!(
+        text.contains("camera moves: 1 without a rebuild; built during them: 0 pipelines, 0 tables, 0 shadow faces"),
+        "{text}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -14,15 +14,25 @@
 //! Text is drawn with DejaVu Sans, shipped in `assets/fonts` (egui's own fonts are not used).
 //! A camera move (orbit, look, dolly, fly) rewrites the view's uniforms and draws one frame:
 //! no table, shadow face or pipeline is built (the sky and sun-shaft scenes excepted, whose
-//! sky follows the view). Any other change rebuilds the renderer. Limits: on a software
-//! rasteriser a frame takes seconds, so the render resolution defaults to half the scene's.
+//! sky follows the view). The exposure is the display's alone (no frame); the method's knobs
+//! and the lights' power are rewritten in uniforms (another preset or method builds its
+//! pipelines once, never the table or the shadow faces). Other changes (the medium, a light's
+//! place or cone, the sun, the resolution) rebuild the renderer.
+//!
+//! Progressive refinement: while the view is still (300 ms), dobashi2002's interactive picture
+//! is refined to the high preset and then to the check (`--refine`; on a software adapter to
+//! high only, as the check takes seconds a frame there), the panel saying which is on screen;
+//! a move draws the interactive preset again from the passes kept, building nothing.
+//! Limits: on a software rasteriser a frame takes seconds (the window does not answer while it
+//! draws), so the render resolution defaults to half the scene's.
 
-use crate::gpu_args::{gpu_frame, parse_method, GpuArgs};
+use crate::gpu_args::{gpu_frame, gpu_method, parse_method, GpuArgs};
 use crate::Failure;
 use airlight_core::image::{HdrImage, ToneMap};
 use airlight_core::method::Method;
 use airlight_gpu::controls::{Controls, Knobs};
 use airlight_gpu::display::{DisplayPass, DisplayUniform};
+use airlight_gpu::quality::Quality;
 use airlight_gpu::wgpu;
 use clap::Args;
 use glam::DVec3;
@@ -65,6 +75,12 @@ pub struct ViewArgs {
     /// rebuild) and the time from a move to its frame against a steady frame.
     #[arg(long, default_value_t = 0.0)]
     pub orbit: f64,
+    /// While the view is still, refine dobashi2002's interactive picture to this preset, one step
+    /// at a time (`off`, `high`, `exact`; default: `exact` on a hardware GPU, `high` on a software
+    /// one, `off` with --screenshot). A move draws the interactive preset again, building
+    /// nothing.
+    #[arg(long, value_parser = ["off", "high", "exact"])]
+    pub refine: Option<String>,
     /// Folder for saved views.
     #[arg(long, default_value = "out/views")]
     pub out: PathBuf,
@@ -117,6 +133,11 @@ struct App {
     builds_at_build: Option<airlight_gpu::stats::Builds>,
     move_ms: Vec<f64>,
     steady_ms: Vec<f64>,
+    /// dobashi2002's preset on screen (None for the other methods), when the picture last
+    /// changed, and the refinements drawn since the renderer was built, with their builds.
+    shown: Option<Quality>,
+    changed_at: Instant,
+    refined: Vec<(Quality, Quality, airlight_gpu::stats::Builds)>,
     status: String,
     reference: Option<wgpu::Buffer>,
     job: Option<ReferenceJob>,
@@ -152,7 +173,7 @@ pub fn run(args: ViewArgs) -> Result<(), Failure> {
     let dir = std::fs::canonicalize(&dir).unwrap_or(dir);
     let knobs = Knobs {
         planes: args.gpu.planes,
-        quality: args.gpu.quality.unwrap_or(airlight_gpu::quality::Quality::Interactive),
+        quality: args.gpu.quality.unwrap_or(Quality::Interactive),
         epsilon: args.gpu.epsilon.unwrap_or(airlight_gpu::beams::Settings::default().epsilon),
         steps: args.gpu.steps,
         per_slab: args.gpu.per_slab,
@@ -175,6 +196,9 @@ pub fn run(args: ViewArgs) -> Result<(), Failure> {
         builds_at_build: None,
         move_ms: Vec::new(),
         steady_ms: Vec::new(),
+        shown: None,
+        changed_at: Instant::now(),
+        refined: Vec::new(),
         status: String::new(),
         reference: None,
         job: None,
@@ -214,72 +238,194 @@ impl App {
         Ok((scene, text))
     }
 
-    /// Re-renders when the controls changed since the last render.
+    /// The command-line knobs of the current controls at dobashi2002's preset `quality`.
+    fn gpu_args(&self, quality: Quality) -> GpuArgs {
+        let k = self.controls.knobs();
+        GpuArgs {
+            quality: Some(quality),
+            planes: k.planes,
+            epsilon: (quality == Quality::Exact).then_some(k.epsilon),
+            steps: k.steps,
+            per_slab: k.per_slab && quality == Quality::Exact,
+            ..self.args.gpu.clone()
+        }
+    }
+
+    /// The preset a still view refines to (None: off).
+    fn refine_target(&self) -> Option<Quality> {
+        let software = self.gfx.as_ref().is_some_and(|g| g.gpu.info.device_type == wgpu::DeviceType::Cpu);
+        match self.args.refine.as_deref() {
+            Some("off") => None,
+            Some("high") => Some(Quality::High),
+            Some(_) => Some(Quality::Exact),
+            None if self.args.screenshot.is_some() => None,
+            None if software => Some(Quality::High),
+            None => Some(Quality::Exact),
+        }
+    }
+
+    /// How long the view must be still before it refines (none in a scripted run, so that its
+    /// frames are deterministic).
+    fn still_delay(&self) -> Duration {
+        if self.args.screenshot.is_some() {
+            Duration::ZERO
+        } else {
+            Duration::from_millis(300)
+        }
+    }
+
+    /// The next preset a still view refines to, if any.
+    fn next_refinement(&self) -> Option<Quality> {
+        let target = self.refine_target()?;
+        let next = self.shown?.finer()?;
+        let rank = |q: Quality| Quality::ALL.iter().position(|p| *p == q);
+        (self.renderer.is_some() && rank(next) <= rank(target)).then_some(next)
+    }
+
+    /// Re-renders when the controls changed since the last render, and refines a still view.
     fn render_if_needed(&mut self) {
         if self.rendered.as_ref() == Some(&self.controls) {
+            self.refine_if_still();
             return;
         }
-        let Some(gfx) = &self.gfx else { return };
-        // A camera move rewrites the view's uniforms and draws one frame; anything else (or a
-        // view the scene's table does not reach) builds the renderer anew.
-        let moved = self.rendered.as_ref().is_some_and(|r| r.same_but_camera(&self.controls));
-        if let (true, Ok((scene, _))) = (moved && self.renderer.is_some(), self.current_scene()) {
-            let r = self.renderer.as_mut().expect("checked");
-            let start = Instant::now();
-            if r.set_camera(&scene.camera).is_ok() {
-                let wait = || gfx.gpu.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ());
-                self.gpu_ms = r.frame();
-                let _ = wait();
-                self.move_ms.push(start.elapsed().as_secs_f64() * 1e3);
-                if self.args.orbit != 0.0 {
-                    let again = Instant::now();
-                    r.frame();
-                    let _ = wait();
-                    self.steady_ms.push(again.elapsed().as_secs_f64() * 1e3);
-                }
-                self.frame_times.push(Instant::now());
-                self.moves += 1;
-                if let Some(job) = self.job.take() {
-                    job.cancel.store(true, Ordering::Relaxed);
-                }
-                self.reference = None;
-                self.rendered = Some(self.controls.clone());
+        if self.gfx.is_none() {
+            return;
+        }
+        let change = self.rendered.as_ref().map(|r| self.controls.change_from(r));
+        if change.is_some_and(|c| !c.redraws()) {
+            // The exposure: the display pass applies it when it paints.
+            self.rendered = Some(self.controls.clone());
+            return;
+        }
+        // A camera move, a knob, the lights' power: uniforms rewritten (a method's passes built
+        // at most) and one frame drawn; anything else, or what the renderer refuses (a view the
+        // scene's table does not reach), builds the renderer anew.
+        if let Some(c) = change.filter(|c| !c.scene) {
+            if self.renderer.is_some() && self.update_in_place(c) {
                 return;
             }
         }
+        self.build();
+    }
+
+    /// Applies `c` to the renderer without building it again and draws; false (the renderer
+    /// possibly half changed, to be built anew) where it refuses.
+    fn update_in_place(&mut self, c: airlight_gpu::controls::Change) -> bool {
+        let Ok((scene, _)) = self.current_scene() else { return false };
+        let base = self.controls.quality;
+        // A move after a refinement draws the interactive preset again (its passes are kept).
+        let settings = if c.knobs || self.shown.is_some_and(|q| q != base) {
+            match gpu_method(self.controls.method, &self.gpu_args(base)) {
+                Ok(sk) => Some(sk),
+                Err(_) => return false,
+            }
+        } else {
+            None
+        };
+        let Some(gfx) = &self.gfx else { return false };
+        let r = self.renderer.as_mut().expect("checked by the caller");
+        let start = Instant::now();
+        let applied = (|| -> Result<(), String> {
+            if let Some((s, k)) = &settings {
+                r.set_settings(s, *k)?;
+            }
+            if c.light_power {
+                r.set_light_power(&scene.lights)?;
+            }
+            if c.camera {
+                r.set_camera(&scene.camera)?;
+            }
+            Ok(())
+        })();
+        if applied.is_err() {
+            return false;
+        }
+        let wait = || gfx.gpu.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ());
+        self.gpu_ms = r.frame();
+        let _ = wait();
+        if c.camera {
+            self.move_ms.push(start.elapsed().as_secs_f64() * 1e3);
+            if self.args.orbit != 0.0 {
+                let again = Instant::now();
+                r.frame();
+                let _ = wait();
+                self.steady_ms.push(again.elapsed().as_secs_f64() * 1e3);
+            }
+            self.moves += 1;
+        }
+        self.shown = (self.controls.method == Method::Dobashi2002).then_some(base);
+        self.drawn();
+        true
+    }
+
+    /// Draws the next preset where the view has been still long enough.
+    fn refine_if_still(&mut self) {
+        let Some(next) = self.next_refinement() else { return };
+        if self.changed_at.elapsed() < self.still_delay() {
+            return;
+        }
+        let Ok((s, k)) = gpu_method(self.controls.method, &self.gpu_args(next)) else {
+            self.shown = None;
+            return;
+        };
+        let r = self.renderer.as_mut().expect("checked by next_refinement");
+        let before = airlight_gpu::stats::builds();
+        if r.set_settings(&s, k).is_err() {
+            // A sky without lights: its settings are built in; nothing to refine.
+            self.shown = None;
+            return;
+        }
+        self.gpu_ms = r.frame();
+        let after = airlight_gpu::stats::builds();
+        let from = self.shown.unwrap_or(next);
+        self.refined.push((
+            from,
+            next,
+            airlight_gpu::stats::Builds {
+                pipelines: after.pipelines - before.pipelines,
+                tables: after.tables - before.tables,
+                shadow_faces: after.shadow_faces - before.shadow_faces,
+            },
+        ));
+        self.shown = Some(next);
+        self.frame_times.push(Instant::now());
+        self.changed_at = Instant::now();
+    }
+
+    /// Bookkeeping after the picture changed: a new view (a stale reference is dropped).
+    fn drawn(&mut self) {
+        self.frame_times.push(Instant::now());
+        self.changed_at = Instant::now();
+        if let Some(job) = self.job.take() {
+            job.cancel.store(true, Ordering::Relaxed);
+        }
+        self.reference = None;
+        self.rendered = Some(self.controls.clone());
+    }
+
+    /// Builds the renderer of the current controls and draws.
+    fn build(&mut self) {
+        let Some(gfx) = &self.gfx else { return };
         self.renderer = None;
+        self.refined.clear();
+        let base = self.controls.quality;
         match self.current_scene().and_then(|(scene, _)| {
-            let k = self.controls.knobs();
-            let exact = k.quality == airlight_gpu::quality::Quality::Exact;
-            let args = GpuArgs {
-                quality: Some(k.quality),
-                planes: k.planes,
-                epsilon: exact.then_some(k.epsilon),
-                steps: k.steps,
-                per_slab: k.per_slab,
-                ..self.args.gpu.clone()
-            };
-            let r = gpu_frame(gfx.gpu, &scene, self.controls.method, &args)?;
+            let r = gpu_frame(gfx.gpu, &scene, self.controls.method, &self.gpu_args(base))?;
             Ok((r, (scene.camera.width, scene.camera.height)))
         }) {
             Ok((r, size)) => {
                 self.builds_at_build = Some(airlight_gpu::stats::builds());
                 self.gpu_ms = r.frame();
-                self.frame_times.push(Instant::now());
                 self.image_size = size;
                 self.renderer = Some(r);
+                self.shown = (self.controls.method == Method::Dobashi2002).then_some(base);
                 self.status.clear();
             }
             Err(Failure::Input(e)) => self.status = e.to_string(),
             Err(Failure::Other(e) | Failure::Usage(e)) => self.status = e,
             Err(Failure::Cancelled) => {}
         }
-        // A reference of another view is stale.
-        if let Some(job) = self.job.take() {
-            job.cancel.store(true, Ordering::Relaxed);
-        }
-        self.reference = None;
-        self.rendered = Some(self.controls.clone());
+        self.drawn();
     }
 
     fn start_reference(&mut self) {
@@ -348,6 +494,12 @@ impl App {
                 Some(ms) => format!("GPU {ms:.1} ms per frame; {pace}"),
                 None => format!("{pace} (no GPU timestamps)"),
             });
+            if let Some(q) = self.shown {
+                ui.label(match (self.next_refinement(), self.refine_target()) {
+                    (Some(_), Some(t)) => format!("on screen: {q} (refines to {t} while still)"),
+                    _ => format!("on screen: {q}"),
+                });
+            }
             ui.separator();
             let c = &mut self.controls;
             // Only the methods that draw this scene (a sky without lights: the paper's).
@@ -533,11 +685,14 @@ impl App {
             me.window.request_redraw();
         }
         if let Some(path) = self.args.screenshot.clone() {
-            if self.args.orbit != 0.0 && self.frames < self.args.frames && self.renderer.is_some() {
+            // Orbits once any refinement of the view is drawn (so that a move after one is seen).
+            let refining = self.next_refinement().is_some();
+            if self.args.orbit != 0.0 && self.frames < self.args.frames && self.renderer.is_some() && !refining {
                 self.controls.orbit(self.args.orbit.to_radians(), 0.0);
             }
             if self.frames >= self.args.frames && self.renderer.is_some() {
                 self.report_moves();
+                self.report_refinements();
                 if let Err(e) = self.screenshot(&mut me, &path) {
                     self.error = Some(e);
                 }
@@ -633,15 +788,28 @@ impl App {
         let (Some(at), now) = (self.builds_at_build, airlight_gpu::stats::builds()) else { return };
         let median = |v: &[f64]| if v.is_empty() { f64::NAN } else { crate::median(v.to_vec()) };
         let (moved, steady) = (median(&self.move_ms), median(&self.steady_ms));
+        // What the refinements between the moves built is theirs (report_refinements).
+        let refined =
+            |f: fn(&airlight_gpu::stats::Builds) -> u64| self.refined.iter().map(|(_, _, b)| f(b)).sum::<u64>();
         println!(
             "camera moves: {} without a rebuild; built during them: {} pipelines, {} tables, {} shadow faces; \
              move to frame {moved:.1} ms, steady frame {steady:.1} ms (median, wall clock), ratio {:.2}",
             self.moves,
-            now.pipelines - at.pipelines,
-            now.tables - at.tables,
-            now.shadow_faces - at.shadow_faces,
+            now.pipelines - at.pipelines - refined(|b| b.pipelines),
+            now.tables - at.tables - refined(|b| b.tables),
+            now.shadow_faces - at.shadow_faces - refined(|b| b.shadow_faces),
             moved / steady
         );
+    }
+
+    /// Prints the presets a still view refined to and what each built.
+    fn report_refinements(&self) {
+        for (from, q, b) in &self.refined {
+            println!(
+                "refined while still: {from} -> {q}; built {} pipelines, {} tables, {} shadow faces",
+                b.pipelines, b.tables, b.shadow_faces
+            );
+        }
     }
 
     fn screenshot(&mut self, me: &mut Gfx, path: &std::path::Path) -> Result<(), Failure> {
@@ -828,6 +996,15 @@ impl ApplicationHandler for App {
                 Err(std::sync::mpsc::TryRecvError::Empty) => wake = Instant::now() + Duration::from_millis(200),
             }
             window.request_redraw();
+        }
+        // A still view refines once it has been still long enough.
+        if self.rendered.as_ref() == Some(&self.controls) && self.next_refinement().is_some() {
+            let due = self.changed_at + self.still_delay();
+            if Instant::now() >= due {
+                window.request_redraw();
+            } else {
+                wake = wake.min(due);
+            }
         }
         event_loop.set_control_flow(ControlFlow::WaitUntil(wake));
     }
