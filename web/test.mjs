@@ -38,7 +38,8 @@ try {
     const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
     page.on("console", (m) => console.log(`  [page] ${m.text()}`));
     const knobs = Object.entries(view.knobs);
-    await page.goto(`${base}?${view.query}${knobs.map(([k, v]) => `&${k}=${v}`).join("")}`);
+    // Refinement off: the picture compared is the chosen preset's (refinement is checked below).
+    await page.goto(`${base}?${view.query}${knobs.map(([k, v]) => `&${k}=${v}`).join("")}&refine=off`);
     await firstFrame(page, 300_000);
     const state = await page.evaluate(() => ({ ms: window.airlight.ms }));
     const adapter = await page.evaluate(() => document.getElementById("stats").textContent.split("\n")[0]);
@@ -96,7 +97,7 @@ try {
       // number of the scene text within 1e-9 of the moved page's).
       const moved = await page.evaluate(() => ({ search: location.search, text: document.getElementById("text").value }));
       const again = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-      await again.goto(`${base}${moved.search}`);
+      await again.goto(`${base}${moved.search}&refine=off`);
       await firstFrame(again, 300_000);
       const text = await again.evaluate(() => document.getElementById("text").value);
       const numbers = (t) => (t.match(/-?\d+(\.\d+)?(e-?\d+)?/g) || []).map(Number);
@@ -106,6 +107,35 @@ try {
       report.push({ view: `${view.name} permalink`, search: moved.search, ok: same });
       failed ||= !same;
       await again.close();
+
+      // The lights' power: rewritten in place, nothing built.
+      const lit = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), frames: window.airlight.frames }));
+      await page.evaluate(() => { window.airlight.app.set("light_scale", 1.5); window.airlight.redraw(); });
+      await page.waitForFunction((n) => window.airlight.frames > n || window.airlight.error, lit.frames, { timeout: 300_000 });
+      const brighter = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), updates: window.airlight.app.updates() }));
+      const power = brighter.updates === 1 && JSON.stringify(brighter.builds) === JSON.stringify(lit.builds);
+      console.log(`${view.name}, lights x1.5: builds ${JSON.stringify(lit.builds)} -> ${JSON.stringify(brighter.builds)}, ${brighter.updates} updates: ${power ? "ok" : "FAILED"}`);
+      report.push({ view: `${view.name} light power`, builds_before: lit.builds, builds_after: brighter.builds, ok: power });
+      failed ||= !power;
+
+      // Still, the page refines to the high preset (pipelines, no table or shadow face); a move
+      // draws the interactive preset again and the still view refines once more, building nothing.
+      const refining = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+      await refining.goto(`${base}?${view.query}&quality=interactive&refine=high`);
+      await firstFrame(refining, 300_000);
+      const first = await refining.evaluate(() => Array.from(window.airlight.app.builds()));
+      const shownHigh = () => window.airlight.app.shown() === "high";
+      await refining.waitForFunction(shownHigh, null, { timeout: 300_000 });
+      const high = await refining.evaluate(() => Array.from(window.airlight.app.builds()));
+      await refining.evaluate(() => { window.airlight.app.orbit(0.05, 0.0); window.airlight.redraw(); });
+      await refining.waitForFunction(() => window.airlight.app.moves() === 1, null, { timeout: 300_000 });
+      await refining.waitForFunction(shownHigh, null, { timeout: 300_000 });
+      const again2 = await refining.evaluate(() => Array.from(window.airlight.app.builds()));
+      const refined = high[0] > first[0] && high[1] === first[1] && high[2] === first[2] && JSON.stringify(again2) === JSON.stringify(high);
+      console.log(`${view.name}, refined while still: builds ${JSON.stringify(first)} -> ${JSON.stringify(high)}, after a move and a second refinement ${JSON.stringify(again2)}: ${refined ? "ok" : "FAILED"}`);
+      report.push({ view: `${view.name} refined`, builds_first: first, builds_high: high, builds_again: again2, ok: refined });
+      failed ||= !refined;
+      await refining.close();
     }
     await page.close();
   }

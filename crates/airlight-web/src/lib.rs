@@ -26,6 +26,7 @@ use airlight_gpu::beams::{Kernel, Settings};
 use airlight_gpu::controls::{Controls, Knobs};
 use airlight_gpu::display::{DisplayPass, DisplayUniform};
 use airlight_gpu::frame::Frame;
+use airlight_gpu::quality::Quality;
 use airlight_gpu::sky::SkySettings;
 use airlight_gpu::Gpu;
 use std::path::Path;
@@ -116,6 +117,12 @@ fn axis(name: &str) -> usize {
 }
 
 fn prepare(gpu: &'static Gpu, scene: &Scene, method: Method, k: Knobs) -> Result<Frame, String> {
+    let (s, kernel, sky) = page_settings(method, k)?;
+    Frame::new(gpu, scene, &s, kernel, &sky)
+}
+
+/// The beams' settings and kernel and the sky's settings of `method` at the page's knobs.
+fn page_settings(method: Method, k: Knobs) -> Result<(Settings, Kernel, SkySettings), String> {
     if !PAGE_METHODS.contains(&method) {
         return Err(format!("{method} is not offered on the web page (dobashi2002, raymarch)"));
     }
@@ -124,7 +131,7 @@ fn prepare(gpu: &'static Gpu, scene: &Scene, method: Method, k: Knobs) -> Result
     let s = Settings { planes: k.planes.unwrap_or(d.planes), epsilon: k.epsilon, per_slab: k.per_slab, ..d };
     let sky = SkySettings::default();
     let sky = SkySettings { planes: k.planes.unwrap_or(sky.planes), spheres: k.planes.unwrap_or(sky.spheres), ..sky };
-    Frame::new(gpu, scene, &s, kernel, &sky)
+    Ok((s, kernel, sky))
 }
 
 /// The page's renderer: a GPU, the canvas's surface, the scene and its controls.
@@ -144,6 +151,10 @@ pub struct App {
     status: String,
     /// Camera moves drawn without preparing the renderer again.
     moves: u32,
+    /// Knob and light-power changes taken without preparing the renderer again.
+    updates: u32,
+    /// dobashi2002's preset on screen (a still view refines past the chosen one; [`App::refine`]).
+    shown: Option<Quality>,
 }
 
 /// Finds a GPU that draws into `canvas` (WebGPU) and returns the page's renderer with the
@@ -170,6 +181,8 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<App, JsValue> {
         configured: (0, 0),
         status: String::new(),
         moves: 0,
+        updates: 0,
+        shown: None,
     };
     app.load(SCENES[0].0)?;
     Ok(app)
@@ -180,6 +193,13 @@ impl App {
     /// The adapter, as "NAME (BACKEND)".
     pub fn adapter(&self) -> String {
         self.gpu.adapter_name()
+    }
+
+    /// Whether the adapter is a CPU emulating a GPU (SwiftShader, llvmpipe), where the page
+    /// refines a still view to the high preset only: the check takes minutes a frame there.
+    pub fn software(&self) -> bool {
+        let name = self.gpu.adapter_name().to_lowercase();
+        self.gpu.info.device_type == wgpu::DeviceType::Cpu || ["swiftshader", "llvmpipe"].iter().any(|n| name.contains(n))
     }
 
     /// The last error (an invalid edit, a method that cannot run), or "".
@@ -318,6 +338,40 @@ impl App {
         self.moves
     }
 
+    /// Knob and light-power changes drawn without preparing the renderer again.
+    pub fn updates(&self) -> u32 {
+        self.updates
+    }
+
+    /// dobashi2002's preset on screen ("" for raymarch and skies).
+    pub fn shown(&self) -> String {
+        self.shown.map_or(String::new(), |q| q.name().into())
+    }
+
+    /// Refines a still view one preset further, up to `to` (`high` or `exact`), without
+    /// building the table or the shadow faces: true where the next [`App::draw`] shows a finer
+    /// picture; false where there is nothing to refine (another method, a sky, the view
+    /// changed since it was drawn, or `to` reached).
+    pub fn refine(&mut self, to: &str) -> bool {
+        let Ok(target) = Quality::from_name(to) else { return false };
+        let rank = |q: Quality| Quality::ALL.iter().position(|p| *p == q);
+        let Some(next) = self.shown.and_then(Quality::finer).filter(|n| rank(*n) <= rank(target)) else {
+            return false;
+        };
+        let Some((drawn, frame, _)) = self.prepared.as_mut() else { return false };
+        if *drawn != self.controls {
+            return false;
+        }
+        let knobs = Knobs { quality: next, ..self.controls.knobs() };
+        let Ok((s, kernel, _)) = page_settings(self.controls.method, knobs) else { return false };
+        if frame.set_settings(&s, kernel).is_err() {
+            self.shown = None;
+            return false;
+        }
+        self.shown = Some(next);
+        true
+    }
+
     /// What the GPU crate has built so far: [pipelines, scattering tables, shadow faces]
     /// (airlight_gpu::stats; a camera move adds none).
     pub fn builds(&self) -> Vec<f64> {
@@ -348,17 +402,9 @@ impl App {
     /// changed) and returns its size as [width, height]; the GPU work completes after the
     /// promise of [`App::done`] resolves.
     pub fn draw(&mut self, canvas: &web_sys::HtmlCanvasElement) -> Result<Vec<u32>, JsValue> {
-        // A camera move rewrites the beams' view uniforms; nothing is built.
-        if self.prepared.as_ref().is_some_and(|p| p.0 != self.controls && p.0.same_but_camera(&self.controls)) {
-            let moved = self
-                .parse(&self.scene, &self.scene_text())
-                .ok()
-                .and_then(|scene| self.prepared.as_mut()?.1.set_camera(&scene.camera).ok());
-            if moved.is_some() {
-                self.moves += 1;
-                self.prepared.as_mut().expect("checked").0 = self.controls.clone();
-            }
-        }
+        // A camera move, a knob, the lights' power: uniforms rewritten (another preset's passes
+        // built at most), never the table or the shadow faces; anything else prepares anew.
+        self.update_in_place();
         if self.prepared.as_ref().map(|p| &p.0) != Some(&self.controls) {
             self.prepared = None;
             let text = self.scene_text();
@@ -374,6 +420,7 @@ impl App {
                 })?;
             self.status.clear();
             self.prepared = Some((self.controls.clone(), prepared.0, prepared.1));
+            self.shown = (self.controls.method == Method::Dobashi2002).then_some(self.controls.quality);
         }
         let (w, h) = self.prepared.as_ref().expect("prepared above").2;
         let d = &self.gpu.device;
@@ -434,6 +481,49 @@ impl App {
 }
 
 impl App {
+    /// Takes the edit since the last draw into the prepared renderer where it can (see
+    /// [`App::draw`]); leaves it as drawn where it cannot.
+    fn update_in_place(&mut self) {
+        let Some((drawn, _, _)) = &self.prepared else { return };
+        if *drawn == self.controls {
+            return;
+        }
+        let c = self.controls.change_from(drawn);
+        if c.scene {
+            return;
+        }
+        let back = self.shown.is_some_and(|q| q != self.controls.quality);
+        let Ok(scene) = self.parse(&self.scene, &self.scene_text()) else { return };
+        let Ok((s, kernel, _)) = page_settings(self.controls.method, self.controls.knobs()) else { return };
+        let frame = &mut self.prepared.as_mut().expect("checked").1;
+        let applied = (|| -> Result<(), String> {
+            if c.knobs || back {
+                frame.set_settings(&s, kernel)?;
+            }
+            if c.light_power {
+                frame.set_light_power(&scene.lights)?;
+            }
+            if c.camera {
+                frame.set_camera(&scene.camera)?;
+            }
+            Ok(())
+        })();
+        match applied {
+            Ok(()) => {
+                if c.camera {
+                    self.moves += 1;
+                }
+                if c.knobs || c.light_power {
+                    self.updates += 1;
+                }
+                self.shown = (self.controls.method == Method::Dobashi2002).then_some(self.controls.quality);
+                self.prepared.as_mut().expect("checked").0 = self.controls.clone();
+            }
+            // Prepared anew by the caller.
+            Err(_) => self.prepared = None,
+        }
+    }
+
     fn parse(&self, name: &str, text: &str) -> Result<Scene, String> {
         parse_with(&Path::new("scenes").join(format!("{name}.toml")), text, &Bundled).map_err(|e| e.to_string())
     }
