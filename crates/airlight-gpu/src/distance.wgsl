@@ -26,7 +26,7 @@ fn fs(v: VOut) -> @location(0) vec4<f32> {
         // The ray from the light (or along it) through this fragment, against the true sphere.
         var o: vec3<f32>;
         var dir: vec3<f32>;
-        if face.kind == 0u {
+        if face.kind == FACE_RADIAL {
             o = face.origin.xyz;
             dir = normalize(v.world - o);
         } else {
@@ -38,7 +38,7 @@ fn fs(v: VOut) -> @location(0) vec4<f32> {
         x = o + t * dir;
     }
     var d: f32;
-    if face.kind == 0u {
+    if face.kind == FACE_RADIAL {
         d = length(x - face.origin.xyz);
     } else {
         d = dot(x - face.origin.xyz, face.forward.xyz);

@@ -1,6 +1,7 @@
 //! The scene as the GPU reads it: a triangle list with per-vertex shading data, the lights as
 //! records, the light maps as one texel buffer, and the extent that sizes tables and shadow maps.
 
+use crate::shader::{LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT};
 use airlight_core::geometry::Shape;
 use airlight_core::light::Light;
 use airlight_core::scene::{ObjectShape, Scene};
@@ -30,7 +31,7 @@ pub struct Vertex {
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct GpuLight {
-    /// 0 point, 1 spot, 2 directional.
+    /// `shader::LIGHT_POINT`, `LIGHT_SPOT` or `LIGHT_DIRECTIONAL`.
     pub kind: u32,
     /// First layer of its shadow faces (6 for point and spot, 1 for directional).
     pub first_face: u32,
@@ -235,7 +236,7 @@ impl GpuScene {
         let v4 = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
         for l in &scene.lights {
             let mut g = GpuLight {
-                kind: 0,
+                kind: LIGHT_POINT,
                 first_face: face,
                 map_offset: -1,
                 map_pyramid: 0,
@@ -261,7 +262,7 @@ impl GpuScene {
             };
             match l {
                 Light::Point { position, intensity } => {
-                    g.kind = 0;
+                    g.kind = LIGHT_POINT;
                     g.position = v4(*position);
                     g.power = v4(*intensity);
                     face += 6;
@@ -269,7 +270,7 @@ impl GpuScene {
                     hi = hi.max(*position);
                 }
                 Light::Spot { position, frame, intensity, cone, edge, light_map } => {
-                    g.kind = 1;
+                    g.kind = LIGHT_SPOT;
                     g.position = v4(*position);
                     g.forward = v4(frame.forward);
                     g.right = v4(frame.right);
@@ -285,7 +286,7 @@ impl GpuScene {
                     hi = hi.max(*position);
                 }
                 Light::Directional { frame, irradiance, light_map } => {
-                    g.kind = 2;
+                    g.kind = LIGHT_DIRECTIONAL;
                     g.forward = v4(frame.forward);
                     g.right = v4(frame.right);
                     g.up = v4(frame.up);
@@ -312,7 +313,7 @@ impl GpuScene {
 
     /// Number of shadow faces (layers) all lights need.
     pub fn face_count(&self) -> u32 {
-        self.lights.iter().map(|l| if l.kind == 2 { 1 } else { 6 }).sum()
+        self.lights.iter().map(|l| if l.kind == LIGHT_DIRECTIONAL { 1 } else { 6 }).sum()
     }
 
     /// Diagonal (m) of the extent.

@@ -65,7 +65,7 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
     use crate::sky::SkyParams;
     type QParams = crate::q_table::Params;
 
-    let lib = format!("{}\n{}", include_str!("physics.wgsl"), include_str!("lookups.wgsl"));
+    let lib = format!("{}\n{}", crate::shader::physics(), include_str!("lookups.wgsl"));
     let beams = wgsl_layouts(&format!(
         "{lib}\n{}\n{}\n{}\n{}\n{}",
         include_str!("beams.wgsl"),
@@ -76,7 +76,7 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
     ));
     let surfaces =
         wgsl_layouts(&format!("{lib}\n{}\n{}", include_str!("occluders.wgsl"), include_str!("surfaces.wgsl")));
-    let q_table = wgsl_layouts(&format!("{}\n{}", include_str!("physics.wgsl"), include_str!("q_table.wgsl")));
+    let q_table = wgsl_layouts(&format!("{}\n{}", crate::shader::physics(), include_str!("q_table.wgsl")));
     let sky = wgsl_layouts(&crate::sky::sky_source(wgpu::TextureFormat::Rgba32Float));
     let display = wgsl_layouts(include_str!("display.wgsl"));
 

@@ -50,9 +50,12 @@ pub mod passes;
 pub mod q_table;
 pub mod quality;
 pub mod readback;
+pub mod shader;
 pub mod shadow_maps;
 pub mod sky;
 pub mod stats;
+#[cfg(test)]
+mod twins;
 mod view;
 
 pub use device::{Gpu, GpuError};

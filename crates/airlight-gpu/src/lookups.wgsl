@@ -27,10 +27,10 @@ fn map_texel(l: Light, x: i32, y: i32, w: i32) -> vec3<f32> {
 // airlight_core::light::Light::emitted: intensity along the unit direction w from a point or
 // spot light, or the irradiance a directional light brings to x, before attenuation and shadows.
 fn emitted(l: Light, w: vec3<f32>, x: vec3<f32>) -> vec3<f32> {
-    if l.kind == 0u {
+    if l.kind == LIGHT_POINT {
         return l.power.xyz;
     }
-    if l.kind == 1u {
+    if l.kind == LIGHT_SPOT {
         let c = clamp(dot(w, l.forward.xyz), -1.0, 1.0);
         let profile = spot_profile(acos(c), l.cone, l.edge);
         if profile == 0.0 { return vec3<f32>(0.0); }
@@ -59,7 +59,7 @@ fn emitted(l: Light, w: vec3<f32>, x: vec3<f32>) -> vec3<f32> {
 // test by that many texel footprints (surfaces need more than points in the medium).
 fn visible(l: Light, x: vec3<f32>, bias_texels: f32) -> f32 {
     var face_index = l.first_face;
-    if l.kind != 2u {
+    if l.kind != LIGHT_DIRECTIONAL {
         let w = x - l.position.xyz;
         let a = abs(w);
         if a.x >= a.y && a.x >= a.z {
@@ -78,7 +78,7 @@ fn visible(l: Light, x: vec3<f32>, bias_texels: f32) -> f32 {
     }
     var dist: f32;
     var footprint: f32;
-    if f.kind == 0u {
+    if f.kind == FACE_RADIAL {
         dist = length(x - f.origin.xyz);
         footprint = dist * f.texel_angle;
     } else {

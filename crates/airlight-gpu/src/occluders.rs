@@ -77,15 +77,27 @@ pub fn records(geometry: &Geometry) -> (Vec<GpuNode>, Vec<GpuOccluder>) {
         .primitives
         .iter()
         .map(|p| match p.shape {
-            Shape::Sphere { center, radius } => {
-                GpuOccluder { kind: 0, _pad: [0; 3], a: f(center, radius), e1: [0.0; 4], e2: [0.0; 4] }
-            }
-            Shape::Parallelogram { corner, edge_u, edge_v } => {
-                GpuOccluder { kind: 1, _pad: [0; 3], a: f(corner, 0.0), e1: f(edge_u, 0.0), e2: f(edge_v, 0.0) }
-            }
-            Shape::Triangle { p0, p1, p2 } => {
-                GpuOccluder { kind: 2, _pad: [0; 3], a: f(p0, 0.0), e1: f(p1 - p0, 0.0), e2: f(p2 - p0, 0.0) }
-            }
+            Shape::Sphere { center, radius } => GpuOccluder {
+                kind: crate::shader::OCCLUDER_SPHERE,
+                _pad: [0; 3],
+                a: f(center, radius),
+                e1: [0.0; 4],
+                e2: [0.0; 4],
+            },
+            Shape::Parallelogram { corner, edge_u, edge_v } => GpuOccluder {
+                kind: crate::shader::OCCLUDER_PARALLELOGRAM,
+                _pad: [0; 3],
+                a: f(corner, 0.0),
+                e1: f(edge_u, 0.0),
+                e2: f(edge_v, 0.0),
+            },
+            Shape::Triangle { p0, p1, p2 } => GpuOccluder {
+                kind: crate::shader::OCCLUDER_TRIANGLE,
+                _pad: [0; 3],
+                a: f(p0, 0.0),
+                e1: f(p1 - p0, 0.0),
+                e2: f(p2 - p0, 0.0),
+            },
         })
         .collect();
     let nodes = geometry

@@ -37,7 +37,7 @@ fn segment_meets_box(o: vec3<f32>, inv_d: vec3<f32>, lo: vec3<f32>, hi: vec3<f32
 // airlight_core::geometry::Shape::intersect: the nearest t in (0, t_max) where the ray meets
 // p, or -1. `slack` widens parallelograms and triangles by that fraction of their edges.
 fn occluder_t(p: Occluder, o: vec3<f32>, d: vec3<f32>, t_max: f32, slack: f32) -> f32 {
-    if p.kind == 0u {
+    if p.kind == OCCLUDER_SPHERE {
         let q = o - p.a.xyz;
         let hb = dot(d, q);
         let c = dot(q, q) - p.a.w * p.a.w;
@@ -72,7 +72,7 @@ fn occluder_t(p: Occluder, o: vec3<f32>, d: vec3<f32>, t_max: f32, slack: f32) -
     let b = dot(d, qvec) * inv;
     let e = slack;
     var inside: bool;
-    if p.kind == 1u {
+    if p.kind == OCCLUDER_PARALLELOGRAM {
         inside = a >= -e && a <= 1.0 + e && b >= -e && b <= 1.0 + e;
     } else {
         inside = a >= -e && b >= -e && a + b <= 1.0 + e;
@@ -85,7 +85,7 @@ fn occluder_t(p: Occluder, o: vec3<f32>, d: vec3<f32>, t_max: f32, slack: f32) -
 // The geometric unit normal of p at x (outward for spheres, e1 x e2 for planar shapes), as
 // airlight_core::geometry::Shape::intersect gives it.
 fn occluder_normal(p: Occluder, x: vec3<f32>) -> vec3<f32> {
-    if p.kind == 0u {
+    if p.kind == OCCLUDER_SPHERE {
         return (x - p.a.xyz) / p.a.w;
     }
     return normalize(cross(p.e1.xyz, p.e2.xyz));

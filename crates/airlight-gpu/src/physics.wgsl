@@ -1,10 +1,10 @@
-// Shared by the GPU shaders: the records they read and the small pure functions of the
+// Shared by the GPU shaders (after the constants that shader.rs emits): the records they read and the small pure functions of the
 // physics, each the WGSL twin of a function in airlight-core (named beside it).
 
 const PI: f32 = 3.14159265358979;
 
 struct Light {
-    kind: u32,            // 0 point, 1 spot, 2 directional
+    kind: u32,            // LIGHT_POINT, LIGHT_SPOT or LIGHT_DIRECTIONAL (shader.rs)
     first_face: u32,      // first shadow face (6 for point and spot, 1 for directional)
     map_offset: i32,      // first texel of its light map in `map_texels`, -1 for none
     map_pyramid: u32,     // first entry of the map's min/max pyramid in `map_texels`
@@ -20,8 +20,8 @@ struct Light {
     map_extent: vec4<f32>,
 }
 
-// One shadow face: a distance map rendered from the light. `kind` 0: the map holds the
-// distance |x - L|; 1: the distance along `forward` from the plane through `origin`.
+// One shadow face: a distance map rendered from the light. `kind` FACE_RADIAL: the map holds
+// the distance |x - L|; FACE_PLANAR: the distance along `forward` from the plane through `origin`.
 struct Face {
     view_proj: mat4x4<f32>,
     origin: vec4<f32>,
@@ -45,22 +45,33 @@ struct MediumParams {
 // airlight_core::phase::Phase::eval
 fn phase_eval(model: u32, g: f32, c: f32) -> f32 {
     switch model {
-        case 0u: { return 1.0 / (4.0 * PI); }
-        case 1u: { return 3.0 / (16.0 * PI) * (1.0 + c * c); }
-        case 2u: {
+        case PHASE_ISOTROPIC: { return 1.0 / (4.0 * PI); }
+        case PHASE_RAYLEIGH: { return 3.0 / (16.0 * PI) * (1.0 + c * c); }
+        case PHASE_HENYEY_GREENSTEIN: {
             let d = 1.0 + g * g - 2.0 * g * c;
             return (1.0 - g * g) / (4.0 * PI * d * sqrt(d));
         }
-        case 3u: {
+        case PHASE_SCHLICK: {
             let k = clamp(1.55 * g - 0.55 * g * g * g, -0.999, 0.999);
             let d = 1.0 - k * c;
             return (1.0 - k * k) / (4.0 * PI * d * d);
         }
-        default: {
+        case PHASE_CORNETTE_SHANKS, default: {
             let d = 1.0 + g * g - 2.0 * g * c;
             return 3.0 / (8.0 * PI) * (1.0 - g * g) * (1.0 + c * c) / ((2.0 + g * g) * d * sqrt(d));
         }
     }
+}
+
+// (1 - e^{-x}) / x. In f32, 1 - e^{-x} loses the digits of x where x is small (a relative
+// error of about 6e-8 / x), so below |x| = 0.05 its series 1 - x/2 + x²/6 - x³/24 is used,
+// whose truncation error is below x⁴/120 < 6e-8 (found by the twin test of the directional
+// slab, twins.rs: 9e-4 at x = 5e-4 with the direct form).
+fn one_minus_exp_over(x: f32) -> f32 {
+    if abs(x) < 0.05 {
+        return 1.0 - x * (0.5 - x * (1.0 / 6.0 - x / 24.0));
+    }
+    return (1.0 - exp(-x)) / x;
 }
 
 // airlight_core::light::spot_profile

@@ -24,12 +24,13 @@ pub(crate) struct Params {
 
 /// The WGSL model number of a phase function (see `q_table.wgsl`).
 pub fn phase_model(p: &Phase) -> u32 {
+    use crate::shader::*;
     match p {
-        Phase::Isotropic => 0,
-        Phase::Rayleigh => 1,
-        Phase::HenyeyGreenstein { .. } => 2,
-        Phase::Schlick { .. } => 3,
-        Phase::CornetteShanks { .. } => 4,
+        Phase::Isotropic => PHASE_ISOTROPIC,
+        Phase::Rayleigh => PHASE_RAYLEIGH,
+        Phase::HenyeyGreenstein { .. } => PHASE_HENYEY_GREENSTEIN,
+        Phase::Schlick { .. } => PHASE_SCHLICK,
+        Phase::CornetteShanks { .. } => PHASE_CORNETTE_SHANKS,
     }
 }
 
@@ -69,7 +70,7 @@ impl GpuQTable {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        let source = format!("{}\n{}", include_str!("physics.wgsl"), include_str!("q_table.wgsl"));
+        let source = format!("{}\n{}", crate::shader::physics(), include_str!("q_table.wgsl"));
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("q_table.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.into()),

@@ -57,7 +57,7 @@ pub fn faces(scene: &GpuScene, resolution: u32) -> Vec<GpuFace> {
     let centre = (0.5 * (scene.extent_min + scene.extent_max)).as_vec3();
     let mut out = Vec::new();
     for l in &scene.lights {
-        if l.kind == 2 {
+        if l.kind == crate::shader::LIGHT_DIRECTIONAL {
             let fwd = Vec3::from_slice(&l.forward[..3]);
             let up = Vec3::from_slice(&l.up[..3]);
             // Depth: the scene's bounding sphere. Across: the scene, or, when the light has a
@@ -82,7 +82,7 @@ pub fn faces(scene: &GpuScene, resolution: u32) -> Vec<GpuFace> {
                 view_proj: (proj * view).to_cols_array_2d(),
                 origin: origin.extend(0.0).to_array(),
                 forward: fwd.extend(0.0).to_array(),
-                kind: 1,
+                kind: crate::shader::FACE_PLANAR,
                 resolution,
                 texel_angle: 2.0 * r / resolution as f32,
                 _pad: 0.0,
@@ -96,7 +96,7 @@ pub fn faces(scene: &GpuScene, resolution: u32) -> Vec<GpuFace> {
                     view_proj: (proj * view).to_cols_array_2d(),
                     origin: p.extend(0.0).to_array(),
                     forward: dir.extend(0.0).to_array(),
-                    kind: 0,
+                    kind: crate::shader::FACE_RADIAL,
                     resolution,
                     texel_angle: 2.0 / resolution as f32,
                     _pad: 0.0,
@@ -135,7 +135,7 @@ impl ShadowMaps {
             view_formats: &[],
         });
         let depth_view = depth.create_view(&Default::default());
-        let source = format!("{}\n{}", include_str!("physics.wgsl"), include_str!("distance.wgsl"));
+        let source = format!("{}\n{}", crate::shader::physics(), include_str!("distance.wgsl"));
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("distance.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.into()),

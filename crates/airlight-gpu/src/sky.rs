@@ -557,7 +557,7 @@ pub(crate) fn sky_source(view_format: wgpu::TextureFormat) -> String {
     let format_name = if view_format == wgpu::TextureFormat::Rgba32Float { "rgba32float" } else { "rgba16float" };
     format!(
         "{}\n{}\n{}",
-        include_str!("physics.wgsl"),
+        crate::shader::physics(),
         include_str!("sky/sky.wgsl"),
         include_str!("sky/view_table.wgsl").replace("VIEW_FORMAT", format_name)
     )

@@ -119,7 +119,7 @@ fn shade(x: vec3<f32>, normal: vec3<f32>, albedo: vec3<f32>, emission: vec3<f32>
     var irradiance = vec3<f32>(0.0);
     for (var i = 0u; i < cam.n_lights; i++) {
         let l = lights[i];
-        if l.kind == 2u {
+        if l.kind == LIGHT_DIRECTIONAL {
             let dir = -l.forward.xyz;
             let c = dot(n, dir);
             if c <= 0.0 { continue; }

@@ -199,7 +199,8 @@ impl App {
     /// refines a still view to the high preset only: the check takes minutes a frame there.
     pub fn software(&self) -> bool {
         let name = self.gpu.adapter_name().to_lowercase();
-        self.gpu.info.device_type == wgpu::DeviceType::Cpu || ["swiftshader", "llvmpipe"].iter().any(|n| name.contains(n))
+        self.gpu.info.device_type == wgpu::DeviceType::Cpu
+            || ["swiftshader", "llvmpipe"].iter().any(|n| name.contains(n))
     }
 
     /// The last error (an invalid edit, a method that cannot run), or "".

@@ -12,7 +12,7 @@
 //! the machine.
 
 use crate::render::render_reference;
-use crate::{load_scene, median, Failure};
+use crate::{load_scene, Failure};
 use airlight_core::image::HdrImage;
 use airlight_core::metrics::compare;
 use airlight_gpu::Gpu;
@@ -349,18 +349,13 @@ fn beams(
         }
         steps.next(&format!("{method} {knob}"));
         let r = Renderer::new(&gpu, &s, &settings, kernel);
-        r.frame();
-        let mut ms = Vec::new();
-        for _ in 0..frames.max(1) {
-            let start = std::time::Instant::now();
-            ms.push(r.frame().unwrap_or_else(|| start.elapsed().as_secs_f64() * 1e3));
-        }
+        let (ms, _) = crate::timing::time_frames(&gpu, 1, frames, || r.frame(), || {})?.median();
         let e = compare(&r.image(), &reference);
-        eprintln!("{method} {knob}: {:.1} ms, RMSE {:.2e}, p99 {:.2e}", median(ms.clone()), e.relative_rmse, e.p99);
-        points.push(Point { method, knob, ms: median(ms), rmse: e.relative_rmse, p99: e.p99 });
+        eprintln!("{method} {knob}: {ms:.1} ms, RMSE {:.2e}, p99 {:.2e}", e.relative_rmse, e.p99);
+        points.push(Point { method, knob, ms, rmse: e.relative_rmse, p99: e.p99 });
     }
     println!(
-        "equal-error study on {} ({}x{}) on {}; median GPU time of {frames} frames (timestamps around the camera and scattering passes; shadow maps and tables are built once and not counted)\n",
+        "equal-error study on {} ({}x{}) on {}; median frame time of {frames} frames (GPU timestamps around the camera and scattering passes where the adapter has them, else the wall clock; shadow maps and tables are built once and not counted)\n",
         scene.display(),
         s.camera.width,
         s.camera.height,
@@ -440,21 +435,15 @@ fn frame_times(
     }
     let args = Defaults::parse_from(["airlight"]).gpu;
     let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
-    println!("{method} at {width}x{height} on {}; median GPU time of {frames} frames after one\n", gpu.adapter_name());
-    println!("| scene | GPU time per frame (ms) | frames/s |\n|---|---|---|");
+    println!("{method} at {width}x{height} on {}; median frame time of {frames} frames after one (GPU timestamps where the adapter has them, else the wall clock, submit to done)\n", gpu.adapter_name());
+    println!("| scene | time per frame (ms) | frames/s | timer |\n|---|---|---|---|");
     for path in scenes {
         let mut s = load_scene(&path)?;
         s.camera.width = width;
         s.camera.height = height;
         let r = crate::gpu_args::gpu_frame(&gpu, &s, method, &args)?;
-        r.frame();
-        let mut ms = Vec::new();
-        for _ in 0..frames.max(1) {
-            let start = std::time::Instant::now();
-            ms.push(r.frame().unwrap_or_else(|| start.elapsed().as_secs_f64() * 1e3));
-        }
-        let m = median(ms);
-        println!("| {} | {m:.1} | {:.2} |", path.display(), 1e3 / m);
+        let (m, timer) = crate::timing::time_frames(&gpu, 1, frames, || r.frame(), || {})?.median();
+        println!("| {} | {m:.1} | {:.2} | {timer} |", path.display(), 1e3 / m);
     }
     Ok(())
 }
@@ -488,21 +477,16 @@ fn sky(
             steps.next(&format!("{name}, {n} planes"));
             let settings = SkySettings { planes: n, spheres: n, ..Default::default() };
             let r = SkyRenderer::new(&gpu, &s, &settings, pipeline).map_err(Failure::Other)?;
-            r.frame();
-            let mut ms = Vec::new();
-            for _ in 0..frames.max(1) {
-                let start = std::time::Instant::now();
-                ms.push(r.frame().unwrap_or_else(|| start.elapsed().as_secs_f64() * 1e3));
-            }
+            let (ms, _) = crate::timing::time_frames(&gpu, 1, frames, || r.frame(), || {})?.median();
             let e = compare(&r.image(), &reference);
-            eprintln!("{name} {n}: {:.2} ms, RMSE {:.2e}", median(ms.clone()), e.relative_rmse);
-            points.push((name, n, median(ms), e));
+            eprintln!("{name} {n}: {ms:.2} ms, RMSE {:.2e}", e.relative_rmse);
+            points.push((name, n, ms, e));
         }
     }
     let outside = s.camera.position.distance(s.atmosphere.unwrap().center()) > s.atmosphere.unwrap().top_radius;
     let layer = if outside { "spheres" } else { "planes" };
     println!(
-        "sky on {} ({}x{}) on {}; median GPU time of {frames} frames; layers: {layer}\n",
+        "sky on {} ({}x{}) on {}; median frame time of {frames} frames (wall, submit to done); layers: {layer}\n",
         scene.display(),
         s.camera.width,
         s.camera.height,

@@ -21,7 +21,6 @@ use airlight_core::metrics::compare;
 use airlight_gpu::frame::Frame;
 use airlight_gpu::quality::Quality;
 use std::path::PathBuf;
-use std::time::Instant;
 
 /// What to measure.
 pub struct Plan {
@@ -89,25 +88,6 @@ pub struct Record {
     pub counters: Option<Counters>,
     /// The fraction of the pixels computed by lit intervals (the rest interpolated).
     pub computed: Option<f64>,
-}
-
-/// Wall-clock milliseconds of `frames` frames after `warmup`, each from submit to done.
-fn time_frames(gpu: &airlight_gpu::Gpu, r: &Frame, warmup: usize, frames: usize) -> Vec<f64> {
-    let frame = || {
-        let start = Instant::now();
-        r.frame();
-        gpu.device.poll(airlight_gpu::wgpu::PollType::wait_indefinitely()).expect("the device answers");
-        start.elapsed().as_secs_f64() * 1e3
-    };
-    for _ in 0..warmup {
-        frame();
-    }
-    (0..frames.max(1)).map(|_| frame()).collect()
-}
-
-/// The minimum and the median of timings.
-pub(crate) fn min_median(v: Vec<f64>) -> (f64, f64) {
-    (v.iter().copied().fold(f64::INFINITY, f64::min), crate::median(v))
 }
 
 pub fn run(plan: Plan) -> Result<(), Failure> {
@@ -185,7 +165,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                         .map_err(Failure::Other)?
                 }
             };
-            let (ms_min, ms_median) = min_median(time_frames(&gpu, &r, plan.warmup, plan.frames));
+            let (ms_min, ms_median) =
+                crate::timing::time_frames(&gpu, plan.warmup, plan.frames, || r.frame(), || {})?.wall();
             if method.is_none() {
                 trivial_ms = ms_median;
             }

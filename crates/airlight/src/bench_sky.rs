@@ -71,7 +71,8 @@ struct Accuracy {
 /// Times `f` (ms, wall) `frames` times after one untimed call.
 fn times(frames: usize, f: impl Fn() -> Option<f64>) -> [f64; 2] {
     f();
-    let (min, median) = crate::bench_presets::min_median((0..frames.max(1)).map(|_| f().unwrap_or(f64::NAN)).collect());
+    let v: Vec<f64> = (0..frames.max(1)).map(|_| f().unwrap_or(f64::NAN)).collect();
+    let (min, median) = crate::timing::min_median(&v);
     [min, median]
 }
 

@@ -8,7 +8,7 @@
 
 use crate::gpu_args::{gpu_frame, parse_method, GpuArgs};
 use crate::render::render_reference;
-use crate::{load_scene, median, Failure};
+use crate::{load_scene, Failure};
 use airlight_core::image::{HdrImage, ToneMap};
 use airlight_core::method::Method;
 use airlight_core::metrics::{compare, heat_map, ErrorStats};
@@ -105,29 +105,11 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
             _ => {
                 let gpu = gpu.as_ref().expect("a GPU for GPU methods");
                 let r = gpu_frame(gpu, &scene, m, &a.gpu)?;
-                for _ in 0..2 {
-                    r.frame();
-                    steps.step();
-                }
-                let mut gpu_ms = Vec::new();
-                let mut wall_ms = Vec::new();
-                for _ in 0..a.frames.max(1) {
-                    if crate::CANCEL.load(std::sync::atomic::Ordering::Relaxed) {
-                        return Err(Failure::Cancelled);
-                    }
-                    let start = Instant::now();
-                    if let Some(t) = r.frame() {
-                        gpu_ms.push(t);
-                    }
-                    wall_ms.push(start.elapsed().as_secs_f64() * 1e3);
-                    steps.step();
-                }
-                let image = r.image();
-                if gpu_ms.is_empty() {
-                    (image, median(wall_ms), "wall (no timestamps)")
-                } else {
-                    (image, median(gpu_ms), r.timer())
-                }
+                let t = crate::timing::time_frames(gpu, 2, a.frames, || r.frame(), || steps.step())?;
+                let (ms, timer) = t.median();
+                // The sky's frames are timed by the wall clock (Frame::timer says which).
+                let timer = if timer == "GPU timestamps" { r.timer() } else { timer };
+                (r.image(), ms, timer)
             }
         };
         let stats = compare(&image, &reference);

@@ -14,6 +14,7 @@ mod output;
 mod plot;
 mod progress;
 mod render;
+mod timing;
 mod view;
 
 use clap::{Parser, Subcommand};

@@ -54,7 +54,7 @@ pub(crate) struct CameraPass {
 
 /// `physics.wgsl` and `lookups.wgsl`, which every beams module begins with.
 pub(crate) fn shader_library() -> String {
-    format!("{}\n{}", include_str!("../physics.wgsl"), include_str!("../lookups.wgsl"))
+    format!("{}\n{}", crate::shader::physics(), include_str!("../lookups.wgsl"))
 }
 
 impl CameraPass {

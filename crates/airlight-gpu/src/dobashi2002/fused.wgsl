@@ -47,12 +47,7 @@ fn directional_slab(t0: f32, ta: f32, dt: f32, s_a: f32, k: f32) -> vec3<f32> {
     let a = st * (1.0 + k);
     var out: vec3<f32>;
     for (var c = 0; c < 3; c++) {
-        let ad = a[c] * dt;
-        if abs(ad) < 1e-4 {
-            out[c] = front[c] * dt * (1.0 - 0.5 * ad);
-        } else {
-            out[c] = front[c] * (1.0 - exp(-ad)) / a[c];
-        }
+        out[c] = front[c] * dt * one_minus_exp_over(a[c] * dt);
     }
     return out;
 }
@@ -68,7 +63,7 @@ fn inside_cone(l: Light, x: vec3<f32>, angle: f32) -> bool {
 }
 
 fn cone_interval(l: Light, o: vec3<f32>, d: vec3<f32>, t0: f32, t1: f32, angle: f32) -> vec2<f32> {
-    if l.kind != 1u || angle >= 1.5707 {
+    if l.kind != LIGHT_SPOT || angle >= 1.5707 {
         return vec2<f32>(t0, t1);
     }
     let a = l.forward.xyz;
@@ -110,7 +105,7 @@ fn cone_interval(l: Light, o: vec3<f32>, d: vec3<f32>, t0: f32, t1: f32, angle: 
 // The scattering component of slab [ta, tb] for light l (per unit light power).
 fn scattering(l: Light, o: vec3<f32>, d: vec3<f32>, t0: f32, ta: f32, tb: f32) -> vec3<f32> {
     let dt = tb - ta;
-    if l.kind == 2u {
+    if l.kind == LIGHT_DIRECTIONAL {
         let s_a = directional_inside(medium, o + ta * d, l.forward.xyz);
         let s_b = directional_inside(medium, o + tb * d, l.forward.xyz);
         let p = phase_eval(medium.model, medium.g, dot(l.forward.xyz, -d));
@@ -136,7 +131,7 @@ fn scattering(l: Light, o: vec3<f32>, d: vec3<f32>, t0: f32, ta: f32, tb: f32) -
 
 // Whether x in the medium sees light l, by a shadow ray through the hierarchy.
 fn ray_visible(l: Light, x: vec3<f32>) -> f32 {
-    if l.kind == 2u {
+    if l.kind == LIGHT_DIRECTIONAL {
         return select(1.0, 0.0, occluded(x, -l.forward.xyz, 3.0e38, 0xffffffffu));
     }
     let to_light = l.position.xyz - x;
@@ -154,7 +149,7 @@ fn illumination(l: Light, x: vec3<f32>) -> vec3<f32> {
         vis = ray_visible(l, x);
     }
     if vis == 0.0 { return vec3<f32>(0.0); }
-    if l.kind == 2u {
+    if l.kind == LIGHT_DIRECTIONAL {
         return vis * emitted(l, l.forward.xyz, x);
     }
     return vis * emitted(l, normalize(x - l.position.xyz), x);
@@ -320,7 +315,7 @@ fn slab_contribution(ray: PixelRay, k: u32, budget: f32, only_j: i32) -> vec3<f3
         // Inside the inner cone (cone - edge) the profile is 1: split the slab there so the
         // sub-planes only have the soft edge, the light map and the shadows to resolve.
         var cuts = array<f32, 4>(ca, ca, cb, cb);
-        if l.kind == 1u && l.edge > 0.0 && l.edge < l.cone {
+        if l.kind == LIGHT_SPOT && l.edge > 0.0 && l.edge < l.cone {
             let inner = cone_interval(l, o, d, ca, cb, l.cone - l.edge);
             if inner.y > inner.x {
                 cuts[1] = inner.x;

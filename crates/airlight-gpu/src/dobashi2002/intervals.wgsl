@@ -137,7 +137,7 @@ fn polygon_shadow(l: Light, p: array<vec3<f32>, 4>, count: u32, o: vec3<f32>, d:
     if count == 4u { centroid += p[3]; }
     centroid /= f32(count);
     var r = iv;
-    if l.kind == 2u {
+    if l.kind == LIGHT_DIRECTIONAL {
         let w = l.forward.xyz;
         let side = dot(n, w);
         if abs(side) <= 1e-7 * length(n) { return vec2<f32>(1.0, 0.0); }
@@ -184,7 +184,7 @@ fn roots2(a: f32, b: f32, c: f32) -> vec3<f32> {
 
 // Whether the path from x to light l meets the sphere (airlight_core's sphere_blocks).
 fn sphere_blocks(l: Light, center: vec3<f32>, radius: f32, x: vec3<f32>) -> bool {
-    if l.kind == 2u {
+    if l.kind == LIGHT_DIRECTIONAL {
         let p = x - center;
         let r = roots2(1.0, -2.0 * dot(p, l.forward.xyz), dot(p, p) - radius * radius);
         return r.z == 2.0 && r.y >= 0.0;
@@ -215,7 +215,7 @@ fn sphere_shadow(l: Light, center: vec3<f32>, radius: f32, o: vec3<f32>, d: vec3
     var nk = 1u;
     let rs = roots2(dot(d, d), 2.0 * dot(d, p), dot(p, p) - radius * radius);
     var rc = vec3<f32>(0.0);
-    if l.kind == 2u {
+    if l.kind == LIGHT_DIRECTIONAL {
         let w = l.forward.xyz;
         let dp = d - dot(d, w) * w;
         let pp = p - dot(p, w) * w;
@@ -253,14 +253,14 @@ fn sphere_shadow(l: Light, center: vec3<f32>, radius: f32, o: vec3<f32>, d: vec3
 // The shadow of primitive q on [iv.x, iv.y], merged into the runs.
 fn primitive_shadow(l: Light, q: Occluder, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
     if COUNTERS != 0u { count_prims += 1.0; }
-    if q.kind == 0u {
+    if q.kind == OCCLUDER_SPHERE {
         sphere_shadow(l, q.a.xyz, q.a.w, o, d, iv);
         return;
     }
     let a = q.a.xyz;
     var p = array<vec3<f32>, 4>(a, a + q.e1.xyz, a + q.e2.xyz, a);
     var count = 3u;
-    if q.kind == 1u {
+    if q.kind == OCCLUDER_PARALLELOGRAM {
         p = array<vec3<f32>, 4>(a, a + q.e1.xyz, a + q.e1.xyz + q.e2.xyz, a + q.e2.xyz);
         count = 4u;
     }
@@ -278,7 +278,7 @@ fn box_may_shadow(l: Light, lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, d: vec3<
     var b1: f32;
     var c0: f32;
     var seg = iv;
-    if l.kind == 2u {
+    if l.kind == LIGHT_DIRECTIONAL {
         let w = l.forward.xyz;
         seg = clip_half(seg, w, c - r * w, o, d);
         if seg.y < seg.x { return false; }
@@ -413,7 +413,7 @@ fn inside_medium(x: vec3<f32>) -> bool {
 // directional: over its rectangle).
 fn map_texel_coords(l: Light, x: vec3<f32>) -> vec2<f32> {
     let size = vec2<f32>(l.map_size);
-    if l.kind == 2u {
+    if l.kind == LIGHT_DIRECTIONAL {
         let r = x - l.map_center.xyz;
         return vec2<f32>(0.5 + dot(r, l.right.xyz) / l.map_extent.x, 0.5 - dot(r, l.up.xyz) / l.map_extent.y) * size;
     }
@@ -425,7 +425,7 @@ fn map_texel_coords(l: Light, x: vec3<f32>) -> vec2<f32> {
 // I_l at x (the light's emission towards x, with its cone and light map; no visibility).
 fn emission_at(l: Light, x: vec3<f32>) -> vec3<f32> {
     if COUNTERS != 0u { count_samples += 1.0; }
-    if l.kind == 2u { return emitted(l, l.forward.xyz, x); }
+    if l.kind == LIGHT_DIRECTIONAL { return emitted(l, l.forward.xyz, x); }
     return emitted(l, normalize(x - l.position.xyz), x);
 }
 
@@ -441,8 +441,8 @@ fn spot_profile_at(l: Light, x: vec3<f32>) -> f32 {
 // plane, where the map and the profile vary (perspective-correct: λ = μ z_a / ((1 - μ) z_b +
 // μ z_a), z the depth along the spot's axis).
 fn piece_point(l: Light, o: vec3<f32>, d: vec3<f32>, a: f32, b: f32, mu: f32) -> f32 {
-    if l.kind == 2u { return a + mu * (b - a); }
-    if l.kind == 0u {
+    if l.kind == LIGHT_DIRECTIONAL { return a + mu * (b - a); }
+    if l.kind == LIGHT_POINT {
         let t_f = dot(l.position.xyz - o, d);
         let v = max(length(l.position.xyz - o - t_f * d), 1e-6);
         let ta = atan((a - t_f) / v);
@@ -618,7 +618,7 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
     // where it is uniform takes one sub-piece (its table difference or closed form is exact
     // there), the others the rule's count, and each its share of m_other.
     let n_seg = u32(clamp(ceil(texels / SEGMENT_TEXELS), 1.0, f32(iparams.cap)));
-    if l.kind == 2u && n_seg > 1u {
+    if l.kind == LIGHT_DIRECTIONAL && n_seg > 1u {
         var sum = vec3<f32>(0.0);
         var c_prev = ta;
         for (var s = 0u; s < n_seg; s++) {
@@ -631,7 +631,7 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
         }
         return sum;
     }
-    if l.kind == 2u {
+    if l.kind == LIGHT_DIRECTIONAL {
         return directional_pieces(ray, l, a, b, m_var, budget);
     }
     let lp = l.position.xyz;
@@ -719,7 +719,7 @@ fn run_radiance(ray: PixelRay, l: Light, a_in: f32, b_in: f32, outside: bool, bu
     var knots = array<f32, 6>(a, b, b, b, b, b);
     var soft = array<bool, 4>(false, false, false, false);
     var nk = 1u;
-    if l.kind == 1u {
+    if l.kind == LIGHT_SPOT {
         if l.edge > 0.0 {
             let inner = cone_interval(l, o, d, a, b, max(l.cone - l.edge, 0.0));
             if inner.y > inner.x && l.cone - l.edge > 0.0 {
@@ -730,7 +730,7 @@ fn run_radiance(ray: PixelRay, l: Light, a_in: f32, b_in: f32, outside: bool, bu
                 soft[0] = true;
             }
         }
-    } else if l.kind == 2u {
+    } else if l.kind == LIGHT_DIRECTIONAL {
         if l.map_offset >= 0 {
             // The map's rectangle: 0 <= s, t <= 1, each linear in t along the ray.
             var iv = vec2<f32>(a, b);
@@ -773,7 +773,7 @@ fn light_radiance(ray: PixelRay, l: Light, budget: f32) -> vec3<f32> {
     let cone = cone_interval(l, ray.o, ray.d, ray.t0, ray.t1, l.cone);
     if cone.y <= cone.x { return vec3<f32>(0.0); }
     find_shadows(l, ray.o, ray.d, cone);
-    let outside = l.kind != 2u && !inside_medium(l.position.xyz);
+    let outside = l.kind != LIGHT_DIRECTIONAL && !inside_medium(l.position.xyz);
     var sum = vec3<f32>(0.0);
     var cursor = cone.x;
     for (var i = 0u; i <= n_runs; i++) {

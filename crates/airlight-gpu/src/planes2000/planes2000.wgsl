@@ -36,7 +36,7 @@ fn smooth_part(l: Light, d: vec3<f32>, z: f32, t0: f32) -> vec3<f32> {
     let t = z / cos_f;
     let x = o + t * d;
     let st = medium.sigma_t.xyz;
-    if l.kind == 2u {
+    if l.kind == LIGHT_DIRECTIONAL {
         let a = exp(-st * ((t - t0) + directional_inside(medium, x, l.forward.xyz)));
         return medium.sigma_s.xyz * phase_eval(medium.model, medium.g, dot(l.forward.xyz, -d)) * a / cos_f;
     }
@@ -95,7 +95,7 @@ fn render(@builtin(global_invocation_id) id: vec3<u32>) {
                 let vis = visible(l, x, 1.5);
                 if vis == 0.0 { continue; }
                 var e: vec3<f32>;
-                if l.kind == 2u {
+                if l.kind == LIGHT_DIRECTIONAL {
                     e = emitted(l, l.forward.xyz, x);
                 } else {
                     e = emitted(l, normalize(x - l.position.xyz), x);

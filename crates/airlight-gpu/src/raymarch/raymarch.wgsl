@@ -31,7 +31,7 @@ fn hash(p: vec2<u32>) -> f32 {
 fn density(l: Light, x: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
     let vis = visible(l, x, 1.5);
     if vis == 0.0 { return vec3<f32>(0.0); }
-    if l.kind == 2u {
+    if l.kind == LIGHT_DIRECTIONAL {
         let e = vis * emitted(l, l.forward.xyz, x) * exp(-medium.sigma_t.xyz * directional_inside(medium, x, l.forward.xyz));
         return medium.sigma_s.xyz * phase_eval(medium.model, medium.g, dot(l.forward.xyz, -d)) * e;
     }
@@ -68,7 +68,7 @@ fn equiangular(l: Light, o: vec3<f32>, d: vec3<f32>, t0: f32, t1: f32, n: u32, o
 // Whether light l is marched equiangularly along a ray of length `span` from o in direction d.
 fn equiangular_for(l: Light, o: vec3<f32>, d: vec3<f32>, span: f32) -> bool {
     let to_l = l.position.xyz - o;
-    return EQUIANGULAR != 0u && l.kind != 2u && length(to_l - dot(to_l, d) * d) > 1e-6 * span;
+    return EQUIANGULAR != 0u && l.kind != LIGHT_DIRECTIONAL && length(to_l - dot(to_l, d) * d) > 1e-6 * span;
 }
 
 @compute @workgroup_size(8, 8)

@@ -331,7 +331,7 @@ fn slab_parts(ray: SkyRay, ta: f32, tb: f32) -> SlabParts {
     p.tau = optical(p.r);
     p.dg = exp(-p.tau);
     for (var c = 0; c < 3; c++) {
-        if p.tau[c] < 1e-4 { p.own[c] = 1.0 - 0.5 * p.tau[c]; } else { p.own[c] = (1.0 - p.dg[c]) / p.tau[c]; }
+        p.own[c] = one_minus_exp_over(p.tau[c]);
     }
     let mid = 0.5 * (ta + tb);
     p.g_l = sun_transmittance(ray, mid);

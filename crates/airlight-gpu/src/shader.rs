@@ -1,0 +1,103 @@
+//! The constants the host and the shaders share, defined here once and emitted into WGSL.
+//!
+//! Every module begins with [`physics`]: these constants as WGSL `const` declarations, then
+//! `physics.wgsl`. The records' codes (a light's kind, a shadow face's, an occluder's, the phase
+//! model) are written by the host with the Rust constants below and tested by the shaders with
+//! the same names, so that neither side types a number the other must match. (The records'
+//! layouts are checked by `layout.rs`.)
+
+/// `GpuLight::kind`: a point light.
+pub const LIGHT_POINT: u32 = 0;
+/// `GpuLight::kind`: a spot light.
+pub const LIGHT_SPOT: u32 = 1;
+/// `GpuLight::kind`: a directional light.
+pub const LIGHT_DIRECTIONAL: u32 = 2;
+
+/// `GpuFace::kind`: a cube face of a point or spot light, holding the distance |x - L|.
+pub const FACE_RADIAL: u32 = 0;
+/// `GpuFace::kind`: a directional light's face, holding the distance along its direction.
+pub const FACE_PLANAR: u32 = 1;
+
+/// `GpuOccluder::kind`: a sphere (`a` = centre and radius).
+pub const OCCLUDER_SPHERE: u32 = 0;
+/// `GpuOccluder::kind`: a parallelogram (`a` a corner, `e1` and `e2` its edges).
+pub const OCCLUDER_PARALLELOGRAM: u32 = 1;
+/// `GpuOccluder::kind`: a triangle (`a` a vertex, `e1` and `e2` the edges from it).
+pub const OCCLUDER_TRIANGLE: u32 = 2;
+
+/// `MediumParams::model` and the sky's Mie model (`q_table::phase_model`).
+pub const PHASE_ISOTROPIC: u32 = 0;
+pub const PHASE_RAYLEIGH: u32 = 1;
+pub const PHASE_HENYEY_GREENSTEIN: u32 = 2;
+pub const PHASE_SCHLICK: u32 = 3;
+pub const PHASE_CORNETTE_SHANKS: u32 = 4;
+
+/// The constants above, by their names in both languages.
+const SHARED: [(&str, u32); 13] = [
+    ("LIGHT_POINT", LIGHT_POINT),
+    ("LIGHT_SPOT", LIGHT_SPOT),
+    ("LIGHT_DIRECTIONAL", LIGHT_DIRECTIONAL),
+    ("FACE_RADIAL", FACE_RADIAL),
+    ("FACE_PLANAR", FACE_PLANAR),
+    ("OCCLUDER_SPHERE", OCCLUDER_SPHERE),
+    ("OCCLUDER_PARALLELOGRAM", OCCLUDER_PARALLELOGRAM),
+    ("OCCLUDER_TRIANGLE", OCCLUDER_TRIANGLE),
+    ("PHASE_ISOTROPIC", PHASE_ISOTROPIC),
+    ("PHASE_RAYLEIGH", PHASE_RAYLEIGH),
+    ("PHASE_HENYEY_GREENSTEIN", PHASE_HENYEY_GREENSTEIN),
+    ("PHASE_SCHLICK", PHASE_SCHLICK),
+    ("PHASE_CORNETTE_SHANKS", PHASE_CORNETTE_SHANKS),
+];
+
+/// The shared constants as WGSL.
+fn constants() -> String {
+    let mut out = String::from("// Emitted by crates/airlight-gpu/src/shader.rs: the host's constants.\n");
+    for (name, value) in SHARED {
+        out.push_str(&format!("const {name}: u32 = {value}u;\n"));
+    }
+    out
+}
+
+/// What every module begins with: the shared constants, then `physics.wgsl` (the records and
+/// the small pure functions of the physics).
+pub fn physics() -> String {
+    format!("{}\n{}", constants(), include_str!("physics.wgsl"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every constant is emitted once, with its value; and no shader tests a record's code by
+    /// number instead of by name.
+    #[test]
+    fn constants_are_emitted_and_the_shaders_use_their_names() {
+        let text = constants();
+        for (name, value) in SHARED {
+            assert_eq!(text.matches(&format!("const {name}: u32 = {value}u;")).count(), 1, "{name}");
+        }
+        let shaders: [(&str, &str); 11] = [
+            ("physics.wgsl", include_str!("physics.wgsl")),
+            ("lookups.wgsl", include_str!("lookups.wgsl")),
+            ("occluders.wgsl", include_str!("occluders.wgsl")),
+            ("surfaces.wgsl", include_str!("surfaces.wgsl")),
+            ("distance.wgsl", include_str!("distance.wgsl")),
+            ("beams.wgsl", include_str!("beams.wgsl")),
+            ("dobashi2002/fused.wgsl", include_str!("dobashi2002/fused.wgsl")),
+            ("dobashi2002/intervals.wgsl", include_str!("dobashi2002/intervals.wgsl")),
+            ("dobashi2002/planes.wgsl", include_str!("dobashi2002/planes.wgsl")),
+            ("raymarch/raymarch.wgsl", include_str!("raymarch/raymarch.wgsl")),
+            ("planes2000/planes2000.wgsl", include_str!("planes2000/planes2000.wgsl")),
+        ];
+        for (file, source) in shaders {
+            for (n, line) in source.lines().enumerate() {
+                let code = line.split("//").next().unwrap_or("");
+                let by_number = ["kind == ", "kind != ", "model == "]
+                    .iter()
+                    .any(|t| code.split(t).skip(1).any(|rest| rest.starts_with(|c: char| c.is_ascii_digit())))
+                    || (file == "physics.wgsl" && code.trim_start().starts_with("case ") && code.contains("u:"));
+                assert!(!by_number, "{file}:{}: a code by number: {line}", n + 1);
+            }
+        }
+    }
+}
