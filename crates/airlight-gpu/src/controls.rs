@@ -1,10 +1,17 @@
 //! What an interactive view changes (the viewer's panel and mouse, the web page's controls):
-//! the camera, the method and its knobs, the medium, the lights and the sun, as edits of the
-//! scene file's TOML. Every change is applied to the text and the scene is validated again (so
-//! a derived value, such as the sun's light in a sun-shaft scene, follows), and "save" writes
-//! exactly that text.
+//! the camera, the method and its knobs, the medium, the lights and the sun.
+//!
+//! The frequent edits are typed: a camera move ([`Controls::camera`]) and the lights' power
+//! ([`Controls::light_power`]) edit the renderer's `Camera` and `Light`s directly, and the
+//! knobs are the method's settings ([`Controls::knobs`]). The rest (the medium, a light's place
+//! or cone, the sun, the resolution), which build a renderer anew anyway, are applied to the
+//! scene file's TOML and the scene is validated again (so a derived value, such as the sun's
+//! light in a sun-shaft scene, follows); "save" writes exactly that text.
 
+use airlight_core::camera::Camera;
+use airlight_core::light::Light;
 use airlight_core::method::Method;
+use airlight_core::Rgb;
 use glam::DVec3;
 use std::path::Path;
 use toml::{Table, Value};
@@ -207,6 +214,21 @@ impl Controls {
         t
     }
 
+    /// The camera of these controls as a typed edit of `built` (the camera of a scene these
+    /// controls' [`Controls::apply`] gave, whose size, up and lens it keeps): what `apply` writes
+    /// into the scene file, without writing and parsing it.
+    pub fn camera(&self, built: &Camera) -> Camera {
+        Camera { position: self.position, look_at: self.position + self.forward() * self.distance, ..*built }
+    }
+
+    /// The lights of `built` (a scene these controls' [`Controls::apply`] gave) with the power
+    /// the controls give them: `file_power[i]` (the scene file's, before any control) times the
+    /// lights' scale. None where the counts differ.
+    pub fn light_power(&self, built: &[Light], file_power: &[Rgb]) -> Option<Vec<Light>> {
+        (built.len() == file_power.len())
+            .then(|| built.iter().zip(file_power).map(|(l, p)| l.clone().with_power(*p * self.light_scale)).collect())
+    }
+
     /// Drags what lights the scene by (dx, dy) (radians of the view, right and up): the sun
     /// (azimuth and elevation) where there is one, else the first point or spot light across
     /// the view, at its distance from the camera's look-at point.
@@ -316,6 +338,25 @@ mod tests {
         assert_eq!(refined.change_from(&start), Change { knobs: true, ..Default::default() });
         assert_eq!(hazier.change_from(&start), Change { scene: true, camera: true, ..Default::default() });
         assert!(!start.change_from(&start).redraws());
+        // The typed edits give what the scene file's edit gives.
+        let size = (scene.camera.width, scene.camera.height);
+        let parse = |c: &Controls| {
+            let text = toml::to_string(&c.apply(&table, &dir, size)).unwrap();
+            airlight_core::scene::parse(&std::env::temp_dir().join("typed.toml"), &text).unwrap()
+        };
+        let built = parse(&start);
+        let mut typed = orbited.clone();
+        typed.light_scale = 3.0;
+        let by_file = parse(&typed);
+        let file_power: Vec<Rgb> = scene.lights.iter().map(Light::power).collect();
+        let cam = typed.camera(&built.camera);
+        assert!((cam.position - by_file.camera.position).length() < 1e-12, "{cam:?}");
+        assert!((cam.look_at - by_file.camera.look_at).length() < 1e-12 && cam.up == by_file.camera.up);
+        assert_eq!(
+            (cam.width, cam.height, cam.fov_y_deg),
+            (by_file.camera.width, by_file.camera.height, by_file.camera.fov_y_deg)
+        );
+        assert_eq!(typed.light_power(&built.lights, &file_power), Some(by_file.lights.clone()));
         let mut exposed = start.clone();
         exposed.exposure = -2.0;
         assert!(!exposed.change_from(&start).redraws() && exposed.change_from(&start).display);

@@ -20,8 +20,11 @@
 
 #![cfg(target_arch = "wasm32")]
 
+use airlight_core::camera::Camera;
+use airlight_core::light::Light;
 use airlight_core::method::Method;
 use airlight_core::scene::{parse_with, AssetSource, Scene};
+use airlight_core::Rgb;
 use airlight_gpu::beams::{Kernel, Settings};
 use airlight_gpu::controls::{Controls, Knobs};
 use airlight_gpu::display::{DisplayPass, DisplayUniform};
@@ -155,6 +158,10 @@ pub struct App {
     updates: u32,
     /// dobashi2002's preset on screen (a still view refines past the chosen one; [`App::refine`]).
     shown: Option<Quality>,
+    /// The scene file's lights' power before any control, and the camera and lights of the
+    /// scene the renderer was prepared from (typed edits start there).
+    file_power: Vec<Rgb>,
+    built: Option<(Camera, Vec<Light>)>,
 }
 
 /// Finds a GPU that draws into `canvas` (WebGPU) and returns the page's renderer with the
@@ -183,6 +190,8 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<App, JsValue> {
         moves: 0,
         updates: 0,
         shown: None,
+        file_power: Vec::new(),
+        built: None,
     };
     app.load(SCENES[0].0)?;
     Ok(app)
@@ -217,6 +226,7 @@ impl App {
         let base: toml::Table = toml::from_str(text).map_err(|e| JsValue::from_str(&e.to_string()))?;
         let scene = self.parse(name, text).map_err(|e| JsValue::from_str(&e))?;
         self.scene_size = (scene.camera.width, scene.camera.height);
+        self.file_power = scene.lights.iter().map(Light::power).collect();
         let method = scene.render.method.on_gpu_or_default();
         self.controls = Controls::new(&base, method, Knobs::default(), 1.0);
         self.base = base;
@@ -413,12 +423,14 @@ impl App {
                 .parse(&self.scene, &text)
                 .and_then(|scene| {
                     let size = (scene.camera.width, scene.camera.height);
-                    prepare(self.gpu, &scene, self.controls.method, self.controls.knobs()).map(|p| (p, size))
+                    let frame = prepare(self.gpu, &scene, self.controls.method, self.controls.knobs())?;
+                    Ok((frame, size, (scene.camera, scene.lights)))
                 })
                 .map_err(|e| {
                     self.status = e.clone();
                     JsValue::from_str(&e)
                 })?;
+            self.built = Some(prepared.2);
             self.status.clear();
             self.prepared = Some((self.controls.clone(), prepared.0, prepared.1));
             self.shown = (self.controls.method == Method::Dobashi2002).then_some(self.controls.quality);
@@ -494,7 +506,10 @@ impl App {
             return;
         }
         let back = self.shown.is_some_and(|q| q != self.controls.quality);
-        let Ok(scene) = self.parse(&self.scene, &self.scene_text()) else { return };
+        // Typed edits of what the renderer was prepared from: no scene text written or parsed.
+        let Some((built_camera, built_lights)) = &self.built else { return };
+        let camera = self.controls.camera(built_camera);
+        let Some(lights) = self.controls.light_power(built_lights, &self.file_power) else { return };
         let Ok((s, kernel, _)) = page_settings(self.controls.method, self.controls.knobs()) else { return };
         let frame = &mut self.prepared.as_mut().expect("checked").1;
         let applied = (|| -> Result<(), String> {
@@ -502,10 +517,10 @@ impl App {
                 frame.set_settings(&s, kernel)?;
             }
             if c.light_power {
-                frame.set_light_power(&scene.lights)?;
+                frame.set_light_power(&lights)?;
             }
             if c.camera {
-                frame.set_camera(&scene.camera)?;
+                frame.set_camera(&camera)?;
             }
             Ok(())
         })();

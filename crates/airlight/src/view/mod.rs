@@ -28,8 +28,11 @@
 
 use crate::gpu_args::{gpu_frame, gpu_method, parse_method, GpuArgs};
 use crate::Failure;
+use airlight_core::camera::Camera;
 use airlight_core::image::{HdrImage, ToneMap};
+use airlight_core::light::Light;
 use airlight_core::method::Method;
+use airlight_core::Rgb;
 use airlight_gpu::controls::{Controls, Knobs};
 use airlight_gpu::display::{DisplayPass, DisplayUniform};
 use airlight_gpu::quality::Quality;
@@ -115,6 +118,10 @@ struct Gfx {
 struct App {
     args: ViewArgs,
     base: toml::Table,
+    /// The scene file's lights' power, before any control.
+    file_power: Vec<Rgb>,
+    /// The camera and lights of the scene the renderer was built from (typed edits start here).
+    built: Option<(Camera, Vec<Light>)>,
     dir: PathBuf,
     scene_size: (u32, u32),
     /// An atmosphere without lights: only the methods that draw skies are offered.
@@ -152,16 +159,18 @@ struct App {
     error: Option<Failure>,
 }
 
-fn read_table(path: &std::path::Path) -> Result<toml::Table, Failure> {
+/// The scene file's table, and its lights' power (W/sr or W/m²) before any control.
+fn read_table(path: &std::path::Path) -> Result<(toml::Table, Vec<Rgb>), Failure> {
     // Validate first, so that a bad file gives the usual FILE:LINE: FIELD: message.
-    crate::load_scene(path)?;
+    let scene = crate::load_scene(path)?;
     let text = std::fs::read_to_string(path).map_err(|e| Failure::Other(format!("{}: {e}", path.display())))?;
-    toml::from_str(&text).map_err(|e| Failure::Other(format!("{}: {e}", path.display())))
+    let table = toml::from_str(&text).map_err(|e| Failure::Other(format!("{}: {e}", path.display())))?;
+    Ok((table, scene.lights.iter().map(Light::power).collect()))
 }
 
 pub fn run(args: ViewArgs) -> Result<(), Failure> {
     let scene = crate::load_scene(&args.scene)?;
-    let base = read_table(&args.scene)?;
+    let (base, file_power) = read_table(&args.scene)?;
     let method = args.method.unwrap_or(scene.render.method.on_gpu_or_default());
     if !method.on_gpu() {
         return Err(Failure::Other(format!(
@@ -183,6 +192,8 @@ pub fn run(args: ViewArgs) -> Result<(), Failure> {
         mtime: std::fs::metadata(&args.scene).and_then(|m| m.modified()).ok(),
         args,
         base,
+        file_power,
+        built: None,
         dir,
         scene_size: (scene.camera.width, scene.camera.height),
         sky_only: scene.atmosphere.is_some() && scene.lights.is_empty(),
@@ -311,7 +322,16 @@ impl App {
     /// Applies `c` to the renderer without building it again and draws; false (the renderer
     /// possibly half changed, to be built anew) where it refuses.
     fn update_in_place(&mut self, c: airlight_gpu::controls::Change) -> bool {
-        let Ok((scene, _)) = self.current_scene() else { return false };
+        // Typed edits of what the renderer was built from: no scene file written or parsed.
+        let Some((built_camera, built_lights)) = &self.built else { return false };
+        let camera = self.controls.camera(built_camera);
+        let lights = match c.light_power {
+            true => match self.controls.light_power(built_lights, &self.file_power) {
+                Some(l) => Some(l),
+                None => return false,
+            },
+            false => None,
+        };
         let base = self.controls.quality;
         // A move after a refinement draws the interactive preset again (its passes are kept).
         let settings = if c.knobs || self.shown.is_some_and(|q| q != base) {
@@ -329,11 +349,11 @@ impl App {
             if let Some((s, k)) = &settings {
                 r.set_settings(s, *k)?;
             }
-            if c.light_power {
-                r.set_light_power(&scene.lights)?;
+            if let Some(lights) = &lights {
+                r.set_light_power(lights)?;
             }
             if c.camera {
-                r.set_camera(&scene.camera)?;
+                r.set_camera(&camera)?;
             }
             Ok(())
         })();
@@ -409,11 +429,14 @@ impl App {
         self.renderer = None;
         self.refined.clear();
         let base = self.controls.quality;
+        self.built = None;
         match self.current_scene().and_then(|(scene, _)| {
             let r = gpu_frame(gfx.gpu, &scene, self.controls.method, &self.gpu_args(base))?;
-            Ok((r, (scene.camera.width, scene.camera.height)))
+            Ok((r, scene))
         }) {
-            Ok((r, size)) => {
+            Ok((r, scene)) => {
+                let size = (scene.camera.width, scene.camera.height);
+                self.built = Some((scene.camera, scene.lights));
                 self.builds_at_build = Some(airlight_gpu::stats::builds());
                 self.gpu_ms = r.frame();
                 self.image_size = size;
@@ -965,8 +988,9 @@ impl ApplicationHandler for App {
         if mtime != self.mtime {
             self.mtime = mtime;
             match read_table(&self.args.scene) {
-                Ok(t) => {
+                Ok((t, power)) => {
                     self.base = t;
+                    self.file_power = power;
                     self.rendered = None;
                     self.status = "reloaded the scene file".into();
                 }
