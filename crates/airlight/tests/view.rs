@@ -55,6 +55,21 @@ fn view_frames(dir: &Path, scene: &Path, shot: &Path, frames: u32, extra: &[&str
     out
 }
 
+/// `airlight render` of `scene` with dobashi2002 at `quality`, as a picture.
+fn headless(dir: &Path, scene: &Path, quality: &str) -> image::RgbImage {
+    let out = dir.join(format!("headless-{quality}.png"));
+    let status = Command::new(env!("CARGO_BIN_EXE_airlight"))
+        .args(["render"])
+        .arg(scene)
+        .args(["--method", "dobashi2002", "--quality", quality, "-o"])
+        .arg(&out)
+        .env("XDG_RUNTIME_DIR", dir)
+        .status()
+        .unwrap();
+    assert!(status.success(), "airlight render --quality {quality} failed");
+    image::open(&out).unwrap().to_rgb8()
+}
+
 /// The mean and the largest difference of two pictures (of 255, per channel).
 fn difference(a: &image::RgbImage, b: &image::RgbImage) -> (f64, u8) {
     let (mut sum, mut worst) = (0.0, 0u8);
@@ -84,18 +99,8 @@ fn viewer_under_xvfb_matches_a_headless_render() {
     // Without the panel the window holds the image at 1:1.
     let shot = dir.join("shot.png");
     assert!(view(&dir, &scene, &shot, &["--no-panel"]), "the viewer failed");
-    let headless = dir.join("headless.png");
-    let status = Command::new(env!("CARGO_BIN_EXE_airlight"))
-        .args(["render"])
-        .arg(&scene)
-        .args(["--method", "dobashi2002", "--quality", "interactive", "-o"])
-        .arg(&headless)
-        .env("XDG_RUNTIME_DIR", &dir)
-        .status()
-        .unwrap();
-    assert!(status.success());
     let a = image::open(&shot).unwrap().to_rgb8();
-    let b = image::open(&headless).unwrap().to_rgb8();
+    let b = headless(&dir, &scene, "interactive");
     assert_eq!(a.dimensions(), b.dimensions(), "the window shows the image at 1:1");
     let (mean, worst) = difference(&a, &b);
     eprintln!("viewer against headless render: mean {mean:.3} and worst {worst} of 255 per channel");
@@ -152,17 +157,7 @@ fn viewer_under_xvfb_matches_a_headless_render() {
     assert!(out.status.success(), "the viewer failed refining");
     assert!(text.contains("refined while still: interactive -> high; built "), "{text}");
     let refined = image::open(&shot).unwrap().to_rgb8();
-    let high = dir.join("high.png");
-    let status = Command::new(env!("CARGO_BIN_EXE_airlight"))
-        .args(["render"])
-        .arg(&scene)
-        .args(["--method", "dobashi2002", "--quality", "high", "-o"])
-        .arg(&high)
-        .env("XDG_RUNTIME_DIR", &dir)
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let (mean, worst) = difference(&refined, &image::open(&high).unwrap().to_rgb8());
+    let (mean, worst) = difference(&refined, &headless(&dir, &scene, "high"));
     eprintln!("refined viewer against a headless render at high: mean {mean:.3} and worst {worst} of 255");
     assert!(mean < 0.5 && worst <= 3, "mean {mean}, worst {worst}");
     assert!(refined != a, "the refined picture differs from the interactive one");
