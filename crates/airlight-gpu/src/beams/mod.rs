@@ -27,9 +27,10 @@
 //!
 //! The renderer keeps its state by how often it changes, one file each: `resources.rs`, the
 //! scene (geometry, lights, shadow faces, BVH, scattering table), built once; `crate::view`,
-//! what a camera sets (two uniforms); `scattering.rs`, one method's passes at one group of
-//! settings, whose uniform knobs are rewritten in place and which are kept when the settings
-//! change, so that switching back builds nothing; `camera_pass.rs`, the surfaces.
+//! what a camera sets (two uniforms); `scattering.rs`, one method's frame at one group of
+//! settings, whose uniform knobs are rewritten in place and which is kept when the settings
+//! change, so that switching back builds nothing; `methods/`, each method's scattering pass
+//! behind one trait; `camera_pass.rs`, the surfaces.
 
 use crate::Gpu;
 use airlight_core::camera::Camera;
@@ -181,6 +182,7 @@ impl Default for Settings {
 }
 
 mod camera_pass;
+mod methods;
 mod resources;
 mod scattering;
 

@@ -1,8 +1,7 @@
-//! The scattering passes of one method at one group of settings, over a scene's
-//! [`SceneResources`]: the camera pass (its uniform carries the surface knobs), the scattering
-//! kernel and the passes it needs before it (dobashi2002's lattice of smooth terms and per-slab
-//! rule, the planes pipeline's pre-pass, the 2000-style baselines' interleaving filter), the
-//! image buffer and the frame's timestamps.
+//! The frame of one method at one group of settings, over a scene's [`SceneResources`]: the
+//! camera pass (its uniform carries the surface knobs), the scattering uniform, dobashi2002's
+//! lattice of smooth terms and per-slab rule, the method's own pass (`methods/`, one module per
+//! method behind `methods::Scattering`), the image buffer and the frame's timestamps.
 //!
 //! What the settings change is split in two (issue 11, "state by update frequency"): the knobs
 //! that live in uniforms — the planes or steps, ε, the lit-interval knobs but the lattice
@@ -11,9 +10,9 @@
 //! make new [`Passes`], which the renderer keeps so that coming back builds nothing.
 
 use super::camera_pass::{shader_library, CameraPass, CameraUniform};
+use super::methods::{self, Scattering};
 use super::resources::SceneResources;
 use super::{Kernel, Settings};
-use crate::readback::read_buffer;
 use crate::view::ViewFields;
 use crate::Gpu;
 use airlight_core::image::HdrImage;
@@ -77,9 +76,6 @@ impl Params {
     }
 }
 
-/// The bindings the lit-interval kernel reads (its layout is derived from them).
-const INTERVAL_BINDINGS: [u32; 13] = [0, 1, 2, 4, 5, 7, 8, 9, 15, 16, 17, 18, 19];
-
 /// The per-plane buffers (m_k per slab, the planes pipeline's largest m_k) are sized for at
 /// least this many planes, so that the planes knob moves within it without new buffers.
 const PLANE_CAPACITY: u32 = 1024;
@@ -127,31 +123,6 @@ fn without_uniform_knobs(s: &Settings, kernel: Kernel) -> (Settings, Kernel) {
     (s, kernel)
 }
 
-/// A scattering pass's pipelines and bindings.
-enum Scatter {
-    /// A compute kernel writing the image buffer, and for the 2000-style baselines a second
-    /// one (the interleaving filter) that adds their in-scattered light from a side buffer.
-    Compute {
-        pipeline: wgpu::ComputePipeline,
-        bind: wgpu::BindGroup,
-        resolve: Option<(wgpu::ComputePipeline, wgpu::BindGroup, wgpu::Buffer)>,
-    },
-    /// Blended full-screen draws into a float target, copied to the image buffer, after a
-    /// pre-pass whose per-slab draw counts are read back to issue only the draws needed.
-    Planes {
-        pipeline: wgpu::RenderPipeline,
-        bind: wgpu::BindGroup,
-        target: wgpu::Texture,
-        prepass: wgpu::ComputePipeline,
-        prepass_bind: wgpu::BindGroup,
-        /// Largest m_k per slab (atomic, cleared each frame; read back).
-        slab_draws: wgpu::Buffer,
-        _budgets: wgpu::Buffer,
-    },
-    /// The lit-interval path on an adaptive subset of the pixels (`adaptive.rs`).
-    Adaptive(crate::adaptive::AdaptivePasses),
-}
-
 /// One method's passes at one group of settings.
 pub(crate) struct Passes {
     /// What they were built for, with the uniform knobs as last set.
@@ -163,7 +134,8 @@ pub(crate) struct Passes {
     /// Most sub-planes per slab (the planes pipeline's draw index stride).
     cap: u32,
     camera: CameraPass,
-    scatter: Scatter,
+    /// The method's pass (`methods/`).
+    scatter: Box<dyn Scattering>,
     /// The image, as the last frame left it (rows padded to `padded_row` bytes).
     out: wgpu::Buffer,
     padded_row: u64,
@@ -255,38 +227,7 @@ impl Passes {
             mapped_at_creation: false,
         });
         let intervals = s.intervals.filter(|_| kernel == Kernel::Dobashi2002);
-        let (kernel_label, kernel_source) = match kernel {
-            Kernel::Dobashi2002 if intervals.is_some() => (
-                "dobashi2002/intervals.wgsl",
-                format!(
-                    "{}\n{}\n{}\n{}",
-                    include_str!("../occluders.wgsl"),
-                    include_str!("../dobashi2002/fused.wgsl"),
-                    include_str!("../dobashi2002/intervals.wgsl"),
-                    include_str!("../dobashi2002/adaptive.wgsl")
-                ),
-            ),
-            Kernel::Trivial => ("trivial.wgsl", include_str!("../trivial.wgsl").to_string()),
-            Kernel::Dobashi2002 => (
-                "dobashi2002/fused.wgsl",
-                format!("{}\n{}", include_str!("../occluders.wgsl"), include_str!("../dobashi2002/fused.wgsl")),
-            ),
-            Kernel::Dobashi2002Planes => (
-                "dobashi2002/planes.wgsl",
-                format!(
-                    "{}\n{}\n{}",
-                    include_str!("../occluders.wgsl"),
-                    include_str!("../dobashi2002/fused.wgsl"),
-                    include_str!("../dobashi2002/planes.wgsl")
-                ),
-            ),
-            Kernel::Raymarch { .. } => {
-                ("raymarch/raymarch.wgsl", include_str!("../raymarch/raymarch.wgsl").to_string())
-            }
-            Kernel::Dobashi2000 { .. } | Kernel::Interleaved { .. } => {
-                ("planes2000/planes2000.wgsl", include_str!("../planes2000/planes2000.wgsl").to_string())
-            }
-        };
+        let (kernel_label, kernel_source) = methods::source(kernel, s);
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(kernel_label),
             source: wgpu::ShaderSource::Wgsl(
@@ -383,161 +324,25 @@ impl Passes {
             });
             (p, bg)
         });
-        let scatter = if planes {
-            let target =
-                crate::passes::render_target(d, "planes accumulation", (w, h), wgpu::TextureFormat::Rgba32Float);
-            let add = wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::One,
-                dst_factor: wgpu::BlendFactor::One,
-                operation: wgpu::BlendOperation::Add,
-            };
-            let pipeline = crate::passes::fullscreen_pipeline(
-                d,
-                &module,
-                "dobashi2002 planes",
-                ("plane_vs", "plane_fs"),
-                wgpu::TextureFormat::Rgba32Float,
-                Some(wgpu::BlendState { color: add, alpha: add }),
-            );
-            let budgets = d.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("sub-plane budget per pixel"),
-                size: 4 * w as u64 * h as u64,
-                usage: wgpu::BufferUsages::STORAGE,
-                mapped_at_creation: false,
-            });
-            let slab_draws = d.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("largest m_k per slab"),
-                size: 4 * plane_capacity as u64,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let mut entries = shared.clone();
-            entries.push(wgpu::BindGroupEntry { binding: 13, resource: budgets.as_entire_binding() });
-            entries.push(wgpu::BindGroupEntry { binding: 14, resource: slab_draws.as_entire_binding() });
-            let layout = pipeline.get_bind_group_layout(0);
-            // The draws do not touch slab_draws: bind the entries their layout has.
-            let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("dobashi2002 planes"),
-                layout: &layout,
-                entries: &entries.iter().filter(|e| e.binding != 14).cloned().collect::<Vec<_>>(),
-            });
-            let prepass = crate::stats::compute_pipeline(
-                d,
-                &wgpu::ComputePipelineDescriptor {
-                    label: Some("dobashi2002 planes pre-pass"),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some("plane_prepass"),
-                    compilation_options: Default::default(),
-                    cache: None,
-                },
-            );
-            let prepass_bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("dobashi2002 planes pre-pass"),
-                layout: &prepass.get_bind_group_layout(0),
-                entries: &entries,
-            });
-            Scatter::Planes { pipeline, bind, target, prepass, prepass_bind, slab_draws, _budgets: budgets }
-        } else {
-            // The lit-interval kernel's counters are a pipeline-overridable constant, so the
-            // timed pipeline carries no counting code.
-            let constants = [("COUNTERS", if s.counters { 1.0 } else { 0.0 })];
-            let coarse = intervals.map_or(1, |i| i.coarse.max(1));
-            if coarse > 1 {
-                let mut entries = shared.clone();
-                entries.push(wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() });
-                entries.push(wgpu::BindGroupEntry {
-                    binding: 19,
-                    resource: interval_params.as_ref().expect("the lit-interval knobs").as_entire_binding(),
-                });
-                entries.retain(|e| INTERVAL_BINDINGS.contains(&e.binding));
-                Scatter::Adaptive(crate::adaptive::AdaptivePasses::new(
-                    d,
-                    &module,
-                    &entries,
-                    &constants,
-                    (w, h),
-                    coarse,
-                ))
-            } else {
-                let marched = [(
-                    "EQUIANGULAR",
-                    if matches!(kernel, Kernel::Raymarch { equiangular: true, .. }) { 1.0 } else { 0.0 },
-                )];
-                let pipeline = crate::stats::compute_pipeline(
-                    d,
-                    &wgpu::ComputePipelineDescriptor {
-                        label: Some(kernel.name()),
-                        layout: None,
-                        module: &module,
-                        entry_point: Some(if intervals.is_some() { "render_intervals" } else { "render" }),
-                        compilation_options: wgpu::PipelineCompilationOptions {
-                            constants: match kernel {
-                                _ if intervals.is_some() => &constants,
-                                Kernel::Raymarch { .. } => &marched,
-                                _ => &[],
-                            },
-                            ..Default::default()
-                        },
-                        cache: None,
-                    },
-                );
-                let side = matches!(kernel, Kernel::Dobashi2000 { .. } | Kernel::Interleaved { .. }).then(|| {
-                    d.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("in-scattered light"),
-                        size: (w as u64) * (h as u64) * 16,
-                        usage: wgpu::BufferUsages::STORAGE,
-                        mapped_at_creation: false,
-                    })
-                });
-                let mut entries = shared.clone();
-                entries.push(wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() });
-                if let Some(b) = &side {
-                    entries.push(wgpu::BindGroupEntry { binding: 10, resource: b.as_entire_binding() });
-                }
-                if let Some(b) = &interval_params {
-                    entries.push(wgpu::BindGroupEntry { binding: 19, resource: b.as_entire_binding() });
-                }
-                // The bindings each entry point reads (its layout is derived from them).
-                let used: &[u32] = if intervals.is_some() {
-                    &INTERVAL_BINDINGS
-                } else if kernel == Kernel::Trivial {
-                    &[0, 1, 7, 8, 9, 15, 16]
-                } else {
-                    &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 15, 16, 17, 18]
-                };
-                entries.retain(|e| used.contains(&e.binding));
-                let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(kernel.name()),
-                    layout: &pipeline.get_bind_group_layout(0),
-                    entries: &entries,
-                });
-                let resolve = side.map(|b| {
-                    let p = crate::stats::compute_pipeline(
-                        d,
-                        &wgpu::ComputePipelineDescriptor {
-                            label: Some("interleaving filter"),
-                            layout: None,
-                            module: &module,
-                            entry_point: Some("resolve"),
-                            compilation_options: Default::default(),
-                            cache: None,
-                        },
-                    );
-                    let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("interleaving filter"),
-                        layout: &p.get_bind_group_layout(0),
-                        entries: &[
-                            wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
-                            wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() },
-                            wgpu::BindGroupEntry { binding: 10, resource: b.as_entire_binding() },
-                        ],
-                    });
-                    (p, bg, b)
-                });
-                Scatter::Compute { pipeline, bind, resolve }
-            }
+        // What the method's pass may bind: the shared entries, the image, the lit-interval knobs.
+        let mut offered = shared.clone();
+        offered.push(wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() });
+        if let Some(b) = &interval_params {
+            offered.push(wgpu::BindGroupEntry { binding: 19, resource: b.as_entire_binding() });
+        }
+        let ctx = methods::Ctx {
+            gpu,
+            module: &module,
+            offered,
+            settings: s,
+            kernel,
+            size,
+            plane_capacity,
+            params: &params_buffer,
+            out: &out,
         };
+        let scatter = methods::build(&ctx);
+        drop(ctx);
         let timing = crate::passes::Timer::new(gpu, "dobashi2002 timestamps");
         Passes {
             settings: *s,
@@ -600,8 +405,10 @@ impl Passes {
         let d = &gpu.device;
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dobashi2002 frame") });
         self.camera.encode(&mut enc, res, self.timing.as_ref().map(|t| &t.set));
-        if let Scatter::Planes { .. } = &self.scatter {
-            enc = self.encode_planes(gpu, enc);
+        if let Some(planes) = self.scatter.planes() {
+            self.encode_before_scattering(&mut enc);
+            let stamp = self.timing.as_ref().map(|t| &t.set);
+            enc = planes.record(gpu, enc, (self.n_planes, self.cap), stamp, (&self.out, self.padded_row));
         } else {
             self.encode_scattering(&mut enc, true);
         }
@@ -644,77 +451,7 @@ impl Passes {
             beginning_of_pass_write_index: None,
             end_of_pass_write_index: Some(1),
         });
-        let (w, h) = self.size;
-        match &self.scatter {
-            Scatter::Compute { pipeline, bind, resolve } => {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("scattering"),
-                    timestamp_writes: stamp,
-                });
-                pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, bind, &[]);
-                pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
-                if let Some((p, bg, _)) = resolve {
-                    pass.set_pipeline(p);
-                    pass.set_bind_group(0, bg, &[]);
-                    pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
-                }
-                true
-            }
-            Scatter::Adaptive(passes) => {
-                passes.encode(enc, stamp);
-                true
-            }
-            Scatter::Planes { .. } => false,
-        }
-    }
-
-    /// The planes pipeline's scattering: the pre-pass, submitted with what `enc` holds, its
-    /// per-slab draw counts read back, then the draws in a new encoder (returned).
-    fn encode_planes(&self, gpu: &Gpu, mut enc: wgpu::CommandEncoder) -> wgpu::CommandEncoder {
-        let Scatter::Planes { pipeline, bind, target, prepass, prepass_bind, slab_draws, .. } = &self.scatter else {
-            return enc;
-        };
-        self.encode_before_scattering(&mut enc);
-        let (w, h) = self.size;
-        // The pre-pass, then read back how many sub-planes each slab needs.
-        enc.clear_buffer(slab_draws, 0, None);
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("planes pre-pass"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(prepass);
-            pass.set_bind_group(0, prepass_bind, &[]);
-            pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
-        }
-        gpu.queue.submit([enc.finish()]);
-        let bytes = read_buffer(gpu, slab_draws);
-        let m_k: Vec<u32> = bytemuck::cast_slice::<u8, u32>(&bytes).to_vec();
-        enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dobashi2002 planes") });
-        let cap = self.cap;
-        let view = target.create_view(&Default::default());
-        {
-            let timestamps = self.timing.as_ref().map(|t| wgpu::RenderPassTimestampWrites {
-                query_set: &t.set,
-                beginning_of_pass_write_index: None,
-                end_of_pass_write_index: Some(1),
-            });
-            let mut pass = crate::passes::clear_pass(&mut enc, &view, "sampling planes", timestamps);
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, bind, &[]);
-            // The surface first, then the planes back to front, each sub-plane a draw;
-            // only the sub-planes some pixel of the slab uses.
-            let surface = self.n_planes * cap;
-            pass.draw(0..3, surface..surface + 1);
-            for k in (0..self.n_planes).rev() {
-                for j in (0..m_k[k as usize].min(cap)).rev() {
-                    pass.draw(0..3, k * cap + j..k * cap + j + 1);
-                }
-            }
-        }
-        crate::passes::copy_to_buffer(&mut enc, target, &self.out, self.padded_row);
-        enc
+        self.scatter.encode(enc, stamp)
     }
 
     /// The camera pass's two targets (surface radiance, hit distance), for a pass that writes
@@ -725,10 +462,7 @@ impl Passes {
 
     /// The fraction of the pixels the last frame computed by lit intervals (read back).
     pub(crate) fn computed_fraction(&self, gpu: &Gpu) -> f64 {
-        match &self.scatter {
-            Scatter::Adaptive(p) => p.computed(gpu) as f64 / (self.size.0 as f64 * self.size.1 as f64),
-            _ => 1.0,
-        }
+        self.scatter.computed(gpu).map_or(1.0, |n| n as f64 / (self.size.0 as f64 * self.size.1 as f64))
     }
 
     /// The image buffer (`vec4<f32>` per pixel) and the bytes from one row to the next.

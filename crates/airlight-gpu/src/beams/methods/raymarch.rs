@@ -1,0 +1,13 @@
+//! The modern peer (`raymarch/raymarch.wgsl`): per pixel, N steps over the ray's extent in the
+//! medium through the shadow maps, equal in length or, with `equiangular`, equal in the angle
+//! seen from each point or spot light (Kulla and Fajardo 2012), a pipeline-overridable constant.
+
+use super::{ComputePass, Ctx, PER_PIXEL_BINDINGS};
+
+pub(super) fn source() -> (&'static str, String) {
+    ("raymarch/raymarch.wgsl", include_str!("../../raymarch/raymarch.wgsl").to_string())
+}
+
+pub(super) fn build(ctx: &Ctx, equiangular: bool) -> ComputePass {
+    ComputePass::new(ctx, "render", &[("EQUIANGULAR", if equiangular { 1.0 } else { 0.0 })], &PER_PIXEL_BINDINGS)
+}
