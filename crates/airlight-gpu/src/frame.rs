@@ -130,6 +130,16 @@ impl Frame {
         }
     }
 
+    /// Changes the lights to `scene`'s, rendering again only the shadow faces of the lights that
+    /// changed (see [`beams::Renderer::set_lights`]). An error, nothing changed, where a new
+    /// frame is needed, and under an atmosphere, whose sky the sun's light also sets.
+    pub fn set_lights(&mut self, scene: &Scene) -> Result<(usize, bool), String> {
+        match self {
+            Frame::Beams(r) => r.set_lights(scene),
+            Frame::Sky(_) | Frame::Shafts(..) => Err("the sky follows the sun's light: build a new frame".into()),
+        }
+    }
+
     /// The fraction of the pixels the last frame computed by lit intervals (1 for the others).
     pub fn computed_fraction(&self) -> f64 {
         match self {

@@ -182,6 +182,15 @@ impl GpuScene {
     }
 
     pub fn new(scene: &Scene) -> GpuScene {
+        let (vertices, geometry) = Self::geometry(scene);
+        let (lights, map_texels) = Self::lights_of(scene);
+        let (extent_min, extent_max) = Self::extent_with_lights(geometry, scene);
+        GpuScene { vertices, lights, map_texels, extent_min, extent_max }
+    }
+
+    /// The raster vertices of the scene's objects, and the box (m) holding them and the
+    /// medium's bounds (empty, min above max, where there are neither).
+    pub(crate) fn geometry(scene: &Scene) -> (Vec<Vertex>, (DVec3, DVec3)) {
         let mut vertices = Vec::new();
         // Not the camera: the extent is the scene's, so that a camera move changes nothing
         // built from it (the table's reach, the directional shadow faces; view.rs).
@@ -230,6 +239,12 @@ impl GpuScene {
             lo = lo.min(b.min);
             hi = hi.max(b.max);
         }
+        (vertices, (lo, hi))
+    }
+
+    /// The lights' records and their light maps' texels (each map followed by its min/max
+    /// pyramid), in the scene's order.
+    pub(crate) fn lights_of(scene: &Scene) -> (Vec<GpuLight>, Vec<[f32; 4]>) {
         let mut lights = Vec::new();
         let mut map_texels: Vec<[f32; 4]> = Vec::new();
         let mut face = 0u32;
@@ -266,8 +281,6 @@ impl GpuScene {
                     g.position = v4(*position);
                     g.power = v4(*intensity);
                     face += 6;
-                    lo = lo.min(*position);
-                    hi = hi.max(*position);
                 }
                 Light::Spot { position, frame, intensity, cone, edge, light_map } => {
                     g.kind = LIGHT_SPOT;
@@ -282,8 +295,6 @@ impl GpuScene {
                         add_map(&mut g, t);
                     }
                     face += 6;
-                    lo = lo.min(*position);
-                    hi = hi.max(*position);
                 }
                 Light::Directional { frame, irradiance, light_map } => {
                     g.kind = LIGHT_DIRECTIONAL;
@@ -304,11 +315,24 @@ impl GpuScene {
         if map_texels.is_empty() {
             map_texels.push([0.0; 4]);
         }
+        (lights, map_texels)
+    }
+
+    /// The scene's extent: the `geometry` box (from [`GpuScene::geometry`]) and the point and
+    /// spot lights' positions; not the camera, so that a camera move changes nothing built from
+    /// it (the table's reach, the directional shadow faces; view.rs).
+    pub(crate) fn extent_with_lights((mut lo, mut hi): (DVec3, DVec3), scene: &Scene) -> (DVec3, DVec3) {
+        for l in &scene.lights {
+            if let Light::Point { position, .. } | Light::Spot { position, .. } = l {
+                lo = lo.min(*position);
+                hi = hi.max(*position);
+            }
+        }
         if lo.cmpgt(hi).any() {
             // Nothing but a medium without bounds and directional lights: a point at the camera.
             (lo, hi) = (scene.camera.position, scene.camera.position);
         }
-        GpuScene { vertices, lights, map_texels, extent_min: lo, extent_max: hi }
+        (lo, hi)
     }
 
     /// Number of shadow faces (layers) all lights need.

@@ -39,6 +39,27 @@ pub fn phase_model(p: &Phase) -> u32 {
 pub struct GpuQTable {
     pub domain: QDomain,
     pub buffer: wgpu::Buffer,
+    /// What builds it again over another domain ([`GpuQTable::rebuild`]): the build pass, its
+    /// bindings and uniform.
+    pipeline: wgpu::ComputePipeline,
+    bind: wgpu::BindGroup,
+    uniform: wgpu::Buffer,
+}
+
+/// The build pass's uniform for `domain` and `medium`.
+fn params(domain: QDomain, medium: &QMedium) -> Params {
+    Params {
+        sigma_t: [medium.sigma_t.x as f32, medium.sigma_t.y as f32, medium.sigma_t.z as f32, 0.0],
+        sigma_s: [medium.sigma_s.x as f32, medium.sigma_s.y as f32, medium.sigma_s.z as f32, 0.0],
+        u_max: domain.u_max as f32,
+        v_max: domain.v_max as f32,
+        nu: domain.nu as u32,
+        nv: domain.nv as u32,
+        model: phase_model(&medium.phase),
+        g: medium.phase.g() as f32,
+        stretch: U_STRETCH as f32,
+        v_floor: V_FLOOR as f32,
+    }
 }
 
 impl GpuQTable {
@@ -47,22 +68,11 @@ impl GpuQTable {
         assert!(domain.nu >= 2 && domain.nv >= 2, "a table needs at least 2 x 2 texels");
         crate::stats::count_table();
         let d = &gpu.device;
-        let params = Params {
-            sigma_t: [medium.sigma_t.x as f32, medium.sigma_t.y as f32, medium.sigma_t.z as f32, 0.0],
-            sigma_s: [medium.sigma_s.x as f32, medium.sigma_s.y as f32, medium.sigma_s.z as f32, 0.0],
-            u_max: domain.u_max as f32,
-            v_max: domain.v_max as f32,
-            nu: domain.nu as u32,
-            nv: domain.nv as u32,
-            model: phase_model(&medium.phase),
-            g: medium.phase.g() as f32,
-            stretch: U_STRETCH as f32,
-            v_floor: V_FLOOR as f32,
-        };
+        let params = params(domain, medium);
         let uniform = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("q table params"),
             contents: bytemuck::bytes_of(&params),
-            usage: wgpu::BufferUsages::UNIFORM,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let buffer = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("q table"),
@@ -94,6 +104,25 @@ impl GpuQTable {
                 wgpu::BindGroupEntry { binding: 1, resource: buffer.as_entire_binding() },
             ],
         });
+        let table = GpuQTable { domain, buffer, pipeline, bind, uniform };
+        table.dispatch(gpu);
+        table
+    }
+
+    /// Builds the table again over `domain` (of the same size) into the same buffer, with the
+    /// same pass: for a light that moved, whose reach the table must now cover.
+    pub(crate) fn rebuild(&mut self, gpu: &Gpu, domain: QDomain, medium: &QMedium) {
+        assert_eq!((domain.nu, domain.nv), (self.domain.nu, self.domain.nv), "a table of the same size");
+        crate::stats::count_table();
+        gpu.queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&params(domain, medium)));
+        self.domain = domain;
+        self.dispatch(gpu);
+    }
+
+    /// Runs the build pass over the table's rows.
+    fn dispatch(&self, gpu: &Gpu) {
+        let d = &gpu.device;
+        let (pipeline, bind, domain) = (&self.pipeline, &self.bind, self.domain);
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("q table build") });
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -101,11 +130,10 @@ impl GpuQTable {
                 timestamp_writes: None,
             });
             pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &bind, &[]);
+            pass.set_bind_group(0, bind, &[]);
             pass.dispatch_workgroups((domain.nv as u32).div_ceil(64), 1, 1);
         }
         gpu.queue.submit([enc.finish()]);
-        GpuQTable { domain, buffer }
     }
 
     /// The texels, read back: `[r, g, b]` of `H` per texel, `u` fastest.

@@ -22,11 +22,14 @@ pub struct GpuFace {
     pub _pad: f32,
 }
 
-/// The faces of a scene's lights and the texture holding them.
+/// The faces of a scene's lights and the texture holding them, with what renders a face again
+/// (a light that moved: [`ShadowMaps::redraw`]).
 pub struct ShadowMaps {
     pub faces: Vec<GpuFace>,
     pub texture: wgpu::Texture,
     pub view: wgpu::TextureView,
+    pipeline: wgpu::RenderPipeline,
+    depth_view: wgpu::TextureView,
 }
 
 /// The depth test both scene passes (shadow faces, camera) use: Depth32Float, nearest first.
@@ -112,7 +115,6 @@ impl ShadowMaps {
     pub fn render(gpu: &Gpu, scene: &GpuScene, vertices: &wgpu::Buffer, resolution: u32) -> ShadowMaps {
         let d = &gpu.device;
         let faces = faces(scene, resolution);
-        crate::stats::count_shadow_faces(faces.len());
         let layers = (faces.len() as u32).max(1);
         let texture = d.create_texture(&wgpu::TextureDescriptor {
             label: Some("shadow distance maps"),
@@ -183,9 +185,36 @@ impl ShadowMaps {
                 cache: None,
             },
         );
-        let n_vertices = scene.vertices.len() as u32;
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("shadow distance maps"),
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        let all: Vec<usize> = (0..faces.len()).collect();
+        let maps = ShadowMaps { faces, texture, view, pipeline, depth_view };
+        maps.draw(gpu, &all, vertices, scene.vertices.len() as u32);
+        maps
+    }
+
+    /// Gives the faces `faces` (the same lights, some moved) and renders again the layers whose
+    /// face changed; returns how many.
+    pub(crate) fn redraw(&mut self, gpu: &Gpu, faces: Vec<GpuFace>, vertices: &wgpu::Buffer, n_vertices: u32) -> usize {
+        assert_eq!(faces.len(), self.faces.len(), "the same lights' faces");
+        let changed: Vec<usize> =
+            (0..faces.len()).filter(|&i| bytemuck::bytes_of(&faces[i]) != bytemuck::bytes_of(&self.faces[i])).collect();
+        self.faces = faces;
+        self.draw(gpu, &changed, vertices, n_vertices);
+        changed.len()
+    }
+
+    /// Renders the layers `which` from the scene's `n_vertices` raster vertices.
+    fn draw(&self, gpu: &Gpu, which: &[usize], vertices: &wgpu::Buffer, n_vertices: u32) {
+        crate::stats::count_shadow_faces(which.len());
+        let d = &gpu.device;
+        let (pipeline, texture, depth_view) = (&self.pipeline, &self.texture, &self.depth_view);
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("shadow maps") });
-        for (i, f) in faces.iter().enumerate() {
+        for &i in which {
+            let f = &self.faces[i];
             let uniform = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("shadow face"),
                 contents: bytemuck::bytes_of(f),
@@ -231,12 +260,6 @@ impl ShadowMaps {
             }
         }
         gpu.queue.submit([enc.finish()]);
-        let view = texture.create_view(&wgpu::TextureViewDescriptor {
-            label: Some("shadow distance maps"),
-            dimension: Some(wgpu::TextureViewDimension::D2Array),
-            ..Default::default()
-        });
-        ShadowMaps { faces, texture, view }
     }
 }
 

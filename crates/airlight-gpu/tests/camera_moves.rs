@@ -207,6 +207,59 @@ fn knob_changes(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
     }
     let e = r.set_light_power(&moved).unwrap_err();
     assert!(e.contains("lights[0]"), "{e}");
+
+    // A light moved and its cone widened (inside the medium's box): its six shadow faces are
+    // rendered again, no other, and the table over its new reach; no pipeline.
+    let mut dragged = brighter.clone();
+    if let airlight_core::light::Light::Spot { position, cone, .. } = &mut dragged.lights[0] {
+        *position += DVec3::new(0.4, -0.3, 0.2);
+        *cone *= 1.2;
+    }
+    let before = builds();
+    let (faces, rebuilt) = r.set_lights(&dragged).unwrap_or_else(|e| panic!("a light moved: {e}"));
+    r.frame();
+    let image = r.image();
+    let after = builds();
+    let fresh = Renderer::new(gpu, &dragged, &Quality::Interactive.settings(), d2002);
+    fresh.frame();
+    let same = largest_difference(&image, &fresh.image());
+    eprintln!(
+        "a light moved: {faces} shadow faces rendered, table built again: {rebuilt}; builds {before:?} -> {after:?}; \
+         against a renderer built for it {same:.1e}"
+    );
+    if faces != 6 || after.pipelines != before.pipelines || after.shadow_faces - before.shadow_faces != 6 {
+        failures.push(format!("a light moved: {faces} faces, builds {before:?} -> {after:?}"));
+    }
+    if after.tables - before.tables != u64::from(rebuilt) || same > 1e-6 {
+        failures.push(format!("a light moved: tables {before:?} -> {after:?}, {same:e} from a fresh renderer"));
+    }
+    // An unbounded medium's table reaches from the light: moving the lamp's light builds it again
+    // (the same pass, into the same buffer).
+    let mut lamp = load(&repo.join("scenes/lamp.toml")).unwrap();
+    (lamp.camera.width, lamp.camera.height) = (lamp.camera.width / 4, lamp.camera.height / 4);
+    let mut r2 = Renderer::new(gpu, &lamp, &Quality::Interactive.settings(), d2002);
+    let mut lowered = lamp.clone();
+    if let airlight_core::light::Light::Point { position, .. } = &mut lowered.lights[0] {
+        *position += DVec3::new(0.1, -0.3, 0.0);
+    }
+    let before = builds();
+    let (faces, rebuilt) = r2.set_lights(&lowered).unwrap_or_else(|e| panic!("the lamp moved: {e}"));
+    r2.frame();
+    let after = builds();
+    let fresh = Renderer::new(gpu, &lowered, &Quality::Interactive.settings(), d2002);
+    fresh.frame();
+    let same = largest_difference(&r2.image(), &fresh.image());
+    eprintln!("the lamp's light moved: {faces} faces, table built again: {rebuilt}; builds {before:?} -> {after:?}; against a fresh renderer {same:.1e}");
+    if !rebuilt || after.tables != before.tables + 1 || after.pipelines != before.pipelines || same > 1e-6 {
+        failures.push(format!("the lamp moved: rebuilt {rebuilt}, builds {before:?} -> {after:?}, {same:e}"));
+    }
+    // Out of the scene's extent: refused, nothing changed.
+    let mut far = dragged.clone();
+    if let airlight_core::light::Light::Spot { position, .. } = &mut far.lights[0] {
+        *position += DVec3::new(0.0, 50.0, 0.0);
+    }
+    let e = r.set_lights(&far).unwrap_err();
+    assert!(e.contains("extent"), "{e}");
     let e = r.set_settings(&Settings { shadow_resolution: 512, ..Quality::Interactive.settings() }, d2002).unwrap_err();
     assert!(e.contains("shadow resolution"), "{e}");
 }

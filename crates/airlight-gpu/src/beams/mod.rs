@@ -369,6 +369,26 @@ impl Renderer {
         self.res.set_light_power(&self.gpu, lights)
     }
 
+    /// Changes the lights to `scene`'s: the scene this renderer was built for in all but its
+    /// lights (moved, turned, another cone or power; the camera is the renderer's). Their
+    /// records are rewritten, the shadow faces of the lights that changed rendered again (no
+    /// other), and where the lights' reach changed the table is built again over the domain a new
+    /// renderer would have; no pipeline is built. Refused (nothing changed; build a new renderer)
+    /// where a light changed its kind or light map, or a point or spot light left the scene's
+    /// extent. Returns the shadow faces rendered and whether the table was built.
+    pub fn set_lights(&mut self, scene: &Scene) -> Result<(usize, bool), String> {
+        let (drawn, rebuilt) = self.res.set_lights(&self.gpu, scene, &self.camera)?;
+        let view = crate::view::view_fields(&self.camera, &self.res.view_inputs);
+        if rebuilt {
+            for p in std::iter::once(&mut self.active).chain(self.spare.iter_mut()) {
+                p.set_table(&self.gpu, &self.res.domain);
+            }
+        }
+        self.active.set_view(&self.gpu, &view);
+        self.z_range = (view.z_near as f64, view.z_far as f64);
+        Ok((drawn, rebuilt))
+    }
+
     /// The camera pass's two targets, surface radiance (rgba32float) and hit distance (r32float,
     /// m; negative where the ray leaves the scene), for a pass that writes them in its place
     /// (the embedding's host pass); None unless they take storage writes (traced camera rays).

@@ -4,8 +4,10 @@
 //! BVH of occluders, the cumulative scattering table (sized for the scene, so that every camera
 //! inside it reuses the table; `view.rs`) and the air of aerial perspective.
 //!
-//! A light's power (intensity or irradiance) is the one scene quantity rewritten in place
-//! ([`SceneResources::set_light_power`]): nothing built from the scene depends on it. Any other
+//! The lights change in place: their power (intensity or irradiance) by rewriting their records
+//! ([`SceneResources::set_light_power`]: nothing built from the scene depends on it), their
+//! place, direction or cone by rendering that light's shadow faces again and, where the lights'
+//! reach changed, the table over its new domain ([`SceneResources::set_lights`]). Any other
 //! change of the scene needs new resources.
 
 use crate::gpu_scene::{GpuLight, GpuScene};
@@ -98,9 +100,15 @@ pub(crate) struct SceneResources {
     pub(crate) table_reach: f64,
     pub(crate) table_v: f64,
     pub(crate) domain: QDomain,
-    /// The scene's lights as given, and as uploaded (for [`SceneResources::set_light_power`]).
+    /// The scene's lights as given, and as uploaded (for [`SceneResources::set_light_power`]
+    /// and [`SceneResources::set_lights`]), with their light maps' texels.
     lights_given: Vec<Light>,
     gpu_lights: Vec<GpuLight>,
+    map_texels: Vec<[f32; 4]>,
+    /// The box (m) of the objects and the medium's bounds, and with the lights (the extent).
+    geometry_extent: (DVec3, DVec3),
+    /// What the table integrates.
+    q_medium: QMedium,
     pub(crate) n_lights: u32,
     pub(crate) n_vertices: u32,
     /// Texels along a side of each shadow face.
@@ -128,7 +136,11 @@ impl SceneResources {
     pub(crate) fn new(gpu: &Gpu, scene: &Scene, shadow_resolution: u32) -> SceneResources {
         let d = &gpu.device;
         let cam = &scene.camera;
-        let gs = GpuScene::new(scene);
+        // GpuScene::new, keeping the objects' box apart for set_lights.
+        let (vertices, geometry_extent) = GpuScene::geometry(scene);
+        let (lights, map_texels) = GpuScene::lights_of(scene);
+        let (extent_min, extent_max) = GpuScene::extent_with_lights(geometry_extent, scene);
+        let gs = GpuScene { vertices, lights, map_texels, extent_min, extent_max };
         let view_inputs = ViewInputs::of(scene, (gs.extent_min, gs.extent_max));
         let init = |label, contents: &[u8], usage| {
             d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
@@ -149,7 +161,7 @@ impl SceneResources {
         } else {
             bytemuck::cast_slice(&shadows.faces).to_vec()
         };
-        let faces = init("shadow faces", &face_bytes, wgpu::BufferUsages::STORAGE);
+        let faces = init("shadow faces", &face_bytes, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST);
         let m = &scene.medium;
         let (bmin, bmax, bounded) = match &m.bounds {
             Some(b) => (b.min, b.max, 1.0),
@@ -179,14 +191,17 @@ impl SceneResources {
         let table_reach = crate::view::table_reach(cam, &view_inputs);
         let table_v = crate::view::table_v_max(cam, &view_inputs);
         let domain = QDomain::recommended(1.5 * (table_reach + gs.diagonal()), table_v);
-        let table =
-            GpuQTable::build(gpu, domain, &QMedium { sigma_t: m.sigma_t, sigma_s: m.sigma_s(), phase: m.phase });
+        let q_medium = QMedium { sigma_t: m.sigma_t, sigma_s: m.sigma_s(), phase: m.phase };
+        let table = GpuQTable::build(gpu, domain, &q_medium);
         SceneResources {
             view_inputs,
             table_reach,
             table_v,
             domain,
             lights_given: scene.lights.clone(),
+            map_texels: gs.map_texels,
+            geometry_extent,
+            q_medium,
             n_lights: gs.lights.len() as u32,
             gpu_lights: gs.lights,
             n_vertices: gs.vertices.len() as u32,
@@ -228,6 +243,61 @@ impl SceneResources {
         self.lights_given = lights.to_vec();
         gpu.queue.write_buffer(&self.lights, 0, &light_bytes(&self.gpu_lights));
         Ok(())
+    }
+}
+
+impl SceneResources {
+    /// Changes the lights to `scene`'s (the scene as built in all but its lights: moved, turned,
+    /// another cone or power), seen from `camera`: rewrites their records, renders again the
+    /// shadow faces of the lights that changed (no other), and builds the scattering table again
+    /// over the domain a new renderer would have (where the lights' reach changed). Refused,
+    /// nothing changed, where a light changed its kind or light map, or a point or spot light
+    /// left the scene's extent (which sizes the directional faces and ray offsets): build anew.
+    /// Returns the number of shadow faces rendered and whether the table was built.
+    pub(crate) fn set_lights(
+        &mut self,
+        gpu: &Gpu,
+        scene: &Scene,
+        camera: &airlight_core::camera::Camera,
+    ) -> Result<(usize, bool), String> {
+        let (lights, texels) = GpuScene::lights_of(scene);
+        if lights.len() != self.gpu_lights.len()
+            || lights.iter().zip(&self.gpu_lights).any(|(a, b)| (a.kind, a.first_face) != (b.kind, b.first_face))
+        {
+            return Err("the lights changed in number or kind: build a new renderer".into());
+        }
+        if texels != self.map_texels {
+            return Err("a light map changed: build a new renderer".into());
+        }
+        let extent = GpuScene::extent_with_lights(self.geometry_extent, scene);
+        if extent != self.view_inputs.extent {
+            return Err("a light left the scene's extent: build a new renderer".into());
+        }
+        let view_inputs = ViewInputs::of(scene, extent);
+        let table_reach = crate::view::table_reach(camera, &view_inputs);
+        let table_v = crate::view::table_v_max(camera, &view_inputs);
+        let diagonal = (extent.1 - extent.0).length();
+        let domain = QDomain::recommended(1.5 * (table_reach + diagonal), table_v);
+        let rebuilt = domain != self.domain;
+        if rebuilt {
+            self.table.rebuild(gpu, domain, &self.q_medium);
+        }
+        let probe = GpuScene {
+            vertices: Vec::new(),
+            lights,
+            map_texels: Vec::new(),
+            extent_min: extent.0,
+            extent_max: extent.1,
+        };
+        let faces = crate::shadow_maps::faces(&probe, self.shadow_resolution);
+        let drawn = self.shadows.redraw(gpu, faces, &self.vertices, self.n_vertices);
+        if drawn > 0 {
+            gpu.queue.write_buffer(&self.faces, 0, bytemuck::cast_slice(&self.shadows.faces));
+        }
+        gpu.queue.write_buffer(&self.lights, 0, &light_bytes(&probe.lights));
+        (self.gpu_lights, self.lights_given, self.view_inputs) = (probe.lights, scene.lights.clone(), view_inputs);
+        (self.domain, self.table_reach, self.table_v) = (domain, table_reach, table_v);
+        Ok((drawn, rebuilt))
     }
 }
 

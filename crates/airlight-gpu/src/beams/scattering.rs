@@ -391,6 +391,13 @@ impl Passes {
         (self.settings, self.kernel) = (*s, kernel);
     }
 
+    /// Rewrites the scattering uniform's table domain (after the table was built again).
+    pub(crate) fn set_table(&mut self, gpu: &Gpu, domain: &airlight_core::tables::q_table::QDomain) {
+        (self.params.u_max, self.params.v_max) = (domain.u_max as f32, domain.v_max as f32);
+        (self.params.nu, self.params.nv) = (domain.nu as u32, domain.nv as u32);
+        gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
+    }
+
     /// Rewrites the camera pass's and the scattering pass's view uniforms.
     pub(crate) fn set_view(&mut self, gpu: &Gpu, view: &ViewFields) {
         self.camera.uniform.set_view(view);
