@@ -118,6 +118,18 @@ try {
       report.push({ view: `${view.name} light power`, builds_before: lit.builds, builds_after: brighter.builds, ok: power });
       failed ||= !power;
 
+      // The light dragged: its six shadow faces rendered again (and the table over its new
+      // reach), no pipeline.
+      const dragFrames = await page.evaluate(() => window.airlight.frames);
+      await page.evaluate(() => { window.airlight.app.drag_light(0.03, 0.0); window.airlight.redraw(); });
+      await page.waitForFunction((n) => window.airlight.frames > n || window.airlight.error, dragFrames, { timeout: 300_000 });
+      const dragged = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), updates: window.airlight.app.updates() }));
+      const [b0, b1] = [brighter.builds, dragged.builds];
+      const drag = dragged.updates === 2 && b1[0] === b0[0] && b1[1] - b0[1] <= 1 && b1[2] - b0[2] === 6;
+      console.log(`${view.name}, light dragged: builds ${JSON.stringify(b0)} -> ${JSON.stringify(b1)}, ${dragged.updates} updates: ${drag ? "ok" : "FAILED"}`);
+      report.push({ view: `${view.name} light dragged`, builds_before: b0, builds_after: b1, ok: drag });
+      failed ||= !drag;
+
       // Still, the page refines to the high preset (pipelines, no table or shadow face); a move
       // draws the interactive preset again and the still view refines once more, building nothing.
       const refining = await browser.newPage({ viewport: { width: 1280, height: 800 } });

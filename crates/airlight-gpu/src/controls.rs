@@ -88,9 +88,11 @@ impl Controls {
             (self.method, self.quality, self.planes, self.epsilon, self.steps, self.per_slab);
         let light_power = b.light_scale != self.light_scale;
         b.light_scale = self.light_scale;
+        let lights = b.light_offset != self.light_offset || b.cone != self.cone;
+        (b.light_offset, b.cone) = (self.light_offset, self.cone);
         let display = b.exposure != self.exposure;
         b.exposure = self.exposure;
-        Change { scene: b != *self, knobs, light_power, camera, display }
+        Change { scene: b != *self, knobs, light_power, lights, camera, display }
     }
 
     /// The controls of a scene file's table, with the method's knobs as given (`planes`: None
@@ -258,13 +260,15 @@ impl Controls {
 /// What an edit of the [`Controls`] changed, by what it costs a renderer
 /// (`crate::frame::Frame`): the exposure is the display's alone; the camera
 /// (`Frame::set_camera`), the method and its knobs (`Frame::set_settings`) and the lights'
-/// power (`Frame::set_light_power`) change uniforms or a method's passes; anything else
-/// (`scene`: the medium, a spot's cone, a light's place, the sun, the resolution) builds anew.
+/// power (`Frame::set_light_power`) change uniforms or a method's passes; the dragged light's
+/// place or the spot's cone (`lights`, `Frame::set_lights`) render that light's shadow faces
+/// again; anything else (`scene`: the medium, the sun, the resolution) builds anew.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Change {
     pub scene: bool,
     pub knobs: bool,
     pub light_power: bool,
+    pub lights: bool,
     pub camera: bool,
     pub display: bool,
 }
@@ -272,7 +276,7 @@ pub struct Change {
 impl Change {
     /// Whether a renderer must draw again (anything but the display changed).
     pub fn redraws(&self) -> bool {
-        self.scene || self.knobs || self.light_power || self.camera
+        self.scene || self.knobs || self.light_power || self.lights || self.camera
     }
 }
 
@@ -337,6 +341,9 @@ mod tests {
         assert_eq!(brighter.change_from(&start), Change { light_power: true, display: true, ..Default::default() });
         assert_eq!(refined.change_from(&start), Change { knobs: true, ..Default::default() });
         assert_eq!(hazier.change_from(&start), Change { scene: true, camera: true, ..Default::default() });
+        let mut dragged = start.clone();
+        dragged.drag_light(0.1, 0.0);
+        assert_eq!(dragged.change_from(&start), Change { lights: true, ..Default::default() });
         assert!(!start.change_from(&start).redraws());
         // The typed edits give what the scene file's edit gives.
         let size = (scene.camera.width, scene.camera.height);

@@ -327,6 +327,53 @@ impl Embedded {
         Ok(())
     }
 
+    /// Changes the beams' preset without touching the scene's table, shadow faces or hierarchy
+    /// (pipelines are built once per preset and kept, so switching back builds nothing): what a
+    /// host refining a still view does. A sky without lights has no preset; nothing changes.
+    pub fn set_quality(&mut self, quality: crate::quality::Quality) -> Result<(), EmbedError> {
+        let mut settings = quality.settings();
+        settings.traced_camera_rays = true;
+        let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let changed = match &mut self.layers {
+            Layers::Beams(b) | Layers::Shafts(_, b) => b.set_settings(&settings, Kernel::Dobashi2002),
+            Layers::Sky(_) => Ok(()),
+        };
+        if let Some(e) = pop(scope) {
+            return Err(EmbedError::Device(e));
+        }
+        changed.map_err(EmbedError::Device)?;
+        self.options.quality = quality;
+        Ok(())
+    }
+
+    /// Changes the scene's lights (moved, turned, another cone or power): a light's power is
+    /// rewritten in place, a moved light's shadow faces rendered again (no other's) and the
+    /// table built again where the lights' reach changed. Where that cannot be done (another
+    /// number or kind of lights, a light map, a light outside the scene's extent, a sky) the
+    /// renderers are built again (the cost of [`Embedded::new`]). An error, nothing changed,
+    /// where no light and no atmosphere would be left, or the device refuses.
+    pub fn set_lights(&mut self, lights: &[airlight_core::light::Light]) -> Result<(), EmbedError> {
+        if lights.is_empty() && self.scene.atmosphere.is_none() {
+            return Err(EmbedError::Scene("no lights and no atmosphere: nothing to add to the host's frame".into()));
+        }
+        let mut scene = self.scene.clone();
+        scene.lights = lights.to_vec();
+        let in_place = match &mut self.layers {
+            Layers::Beams(b) => b.set_lights(&scene).map(|_| ()),
+            _ => Err(String::new()),
+        };
+        if in_place.is_err() {
+            let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let rebuilt = Self::build(&self.gpu, scene.clone(), &self.camera, &self.options);
+            if let Some(e) = pop(scope) {
+                return Err(EmbedError::Device(e));
+            }
+            *self = rebuilt?;
+        }
+        self.scene = scene;
+        Ok(())
+    }
+
     /// The camera the next frame is drawn from.
     pub fn camera(&self) -> &HostCamera {
         &self.camera

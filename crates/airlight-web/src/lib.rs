@@ -510,13 +510,23 @@ impl App {
         let Some((built_camera, built_lights)) = &self.built else { return };
         let camera = self.controls.camera(built_camera);
         let Some(lights) = self.controls.light_power(built_lights, &self.file_power) else { return };
+        // A light dragged or its cone changed: the scene's validation derives its frame.
+        let moved = match c.lights {
+            true => match self.parse(&self.scene, &self.scene_text()) {
+                Ok(scene) => Some(scene),
+                Err(_) => return,
+            },
+            false => None,
+        };
         let Ok((s, kernel, _)) = page_settings(self.controls.method, self.controls.knobs()) else { return };
         let frame = &mut self.prepared.as_mut().expect("checked").1;
         let applied = (|| -> Result<(), String> {
             if c.knobs || back {
                 frame.set_settings(&s, kernel)?;
             }
-            if c.light_power {
+            if let Some(scene) = &moved {
+                frame.set_lights(scene)?;
+            } else if c.light_power {
                 frame.set_light_power(&lights)?;
             }
             if c.camera {
@@ -529,8 +539,13 @@ impl App {
                 if c.camera {
                     self.moves += 1;
                 }
-                if c.knobs || c.light_power {
+                if c.knobs || c.light_power || c.lights {
                     self.updates += 1;
+                }
+                if let (Some(built), Some(scene)) = (&mut self.built, moved) {
+                    built.1 = scene.lights;
+                } else if let (Some(built), true) = (&mut self.built, c.light_power) {
+                    built.1 = lights;
                 }
                 self.shown = (self.controls.method == Method::Dobashi2002).then_some(self.controls.quality);
                 self.prepared.as_mut().expect("checked").0 = self.controls.clone();

@@ -163,4 +163,38 @@ fn camera_moves_build_nothing() {
     let fresh_sky = Embedded::new(&gpu, &sky_scene(&moved), &moved, &options).unwrap();
     let fresh = host_frame(&gpu, &moved, &[&fresh_sky, &fresh_beams]);
     assert_eq!(moved_image.pixels, fresh.pixels);
+
+    // Another preset and back: pipelines once, no table or shadow face, and going back builds
+    // nothing and draws the same frame.
+    let before = airlight_gpu::stats::builds();
+    beams.set_quality(airlight_gpu::quality::Quality::High).unwrap();
+    host.frame(&gpu.queue, &moved, &[&sky, &beams]).unwrap();
+    let high = airlight_gpu::stats::builds();
+    assert!(
+        high.pipelines > before.pipelines && (high.tables, high.shadow_faces) == (before.tables, before.shadow_faces)
+    );
+    beams.set_quality(airlight_gpu::quality::Quality::Interactive).unwrap();
+    host.frame(&gpu.queue, &moved, &[&sky, &beams]).unwrap();
+    assert_eq!(airlight_gpu::stats::builds(), high, "going back built something");
+    assert_eq!(host.read_color(&gpu).pixels, moved_image.pixels);
+
+    // A light moved: its shadow faces rendered again, no pipeline; the frame of a renderer
+    // built with it.
+    let mut lit = beams_scene(&demo_boxes(), &moved);
+    for l in &mut lit.lights {
+        if let airlight_core::light::Light::Spot { position, .. }
+        | airlight_core::light::Light::Point { position, .. } = l
+        {
+            *position += glam::DVec3::new(0.05, -0.05, 0.0);
+        }
+    }
+    let before = airlight_gpu::stats::builds();
+    beams.set_lights(&lit.lights).unwrap();
+    host.frame(&gpu.queue, &moved, &[&sky, &beams]).unwrap();
+    let after = airlight_gpu::stats::builds();
+    assert_eq!(after.pipelines, before.pipelines, "a light move built a pipeline");
+    assert!(after.shadow_faces > before.shadow_faces, "the moved light's faces were rendered again");
+    let lit_image = host.read_color(&gpu);
+    let fresh_beams = Embedded::new(&gpu, &lit, &moved, &options).unwrap();
+    assert_eq!(lit_image.pixels, host_frame(&gpu, &moved, &[&fresh_sky, &fresh_beams]).pixels);
 }

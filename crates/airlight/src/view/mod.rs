@@ -322,13 +322,21 @@ impl App {
     /// Applies `c` to the renderer without building it again and draws; false (the renderer
     /// possibly half changed, to be built anew) where it refuses.
     fn update_in_place(&mut self, c: airlight_gpu::controls::Change) -> bool {
-        // Typed edits of what the renderer was built from: no scene file written or parsed.
+        // Typed edits of what the renderer was built from: no scene file written or parsed, but
+        // for a light dragged or its cone changed (whose frame the scene's validation derives).
         let Some((built_camera, built_lights)) = &self.built else { return false };
         let camera = self.controls.camera(built_camera);
-        let lights = match c.light_power {
+        let lights = match c.light_power && !c.lights {
             true => match self.controls.light_power(built_lights, &self.file_power) {
                 Some(l) => Some(l),
                 None => return false,
+            },
+            false => None,
+        };
+        let moved_lights = match c.lights {
+            true => match self.current_scene() {
+                Ok((scene, _)) => Some(scene),
+                Err(_) => return false,
             },
             false => None,
         };
@@ -348,6 +356,9 @@ impl App {
         let applied = (|| -> Result<(), String> {
             if let Some((s, k)) = &settings {
                 r.set_settings(s, *k)?;
+            }
+            if let Some(scene) = &moved_lights {
+                r.set_lights(scene)?;
             }
             if let Some(lights) = &lights {
                 r.set_light_power(lights)?;
@@ -374,6 +385,12 @@ impl App {
             self.moves += 1;
         }
         self.shown = (self.controls.method == Method::Dobashi2002).then_some(base);
+        // The lights as the renderer now has them (typed power edits start there).
+        if let (Some(built), Some(scene)) = (&mut self.built, moved_lights) {
+            built.1 = scene.lights;
+        } else if let (Some(built), Some(l)) = (&mut self.built, lights) {
+            built.1 = l;
+        }
         self.drawn();
         true
     }
