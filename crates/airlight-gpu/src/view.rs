@@ -1,8 +1,9 @@
 //! The view: what a camera changes, and nothing else.
 //!
 //! A light-beam renderer keeps its state by how often it changes: the scene's geometry, BVH,
-//! shadow faces, scattering table and pipelines are built once ([`crate::beams::Renderer::new`]);
-//! a camera move rewrites two uniforms ([`crate::beams::Renderer::set_camera`]). What a camera
+//! shadow faces and scattering table are built once ([`crate::beams::Renderer::new`]), a
+//! method's pipelines once per group of settings; a camera move rewrites two uniforms
+//! ([`crate::beams::Renderer::set_camera`]). What a camera
 //! decides is here: the depth range the sampling planes span, where unbounded rays end, and
 //! the reach of the scattering table a view needs.
 //!

@@ -76,6 +76,11 @@ impl Params {
     }
 }
 
+/// The bindings dobashi2002's lattice pass reads and writes (12: f_l at the lattice vertices).
+pub(super) const LATTICE_BINDINGS: [u32; 5] = [0, 1, 2, 5, 12];
+/// The bindings the per-slab rule reads and writes (11: m_k per slab).
+pub(super) const SLAB_RULE_BINDINGS: [u32; 9] = [0, 1, 2, 5, 7, 8, 11, 15, 16];
+
 /// The per-plane buffers (m_k per slab, the planes pipeline's largest m_k) are sized for at
 /// least this many planes, so that the planes knob moves within it without new buffers.
 const PLANE_CAPACITY: u32 = 1024;
@@ -295,7 +300,7 @@ impl Passes {
                 },
             );
             let entries: Vec<wgpu::BindGroupEntry> =
-                shared.iter().filter(|e| [0, 1, 2, 5, 12].contains(&e.binding)).cloned().collect();
+                shared.iter().filter(|e| LATTICE_BINDINGS.contains(&e.binding)).cloned().collect();
             let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("dobashi2002 lattice"),
                 layout: &p.get_bind_group_layout(0),
@@ -316,7 +321,7 @@ impl Passes {
                 },
             );
             let entries: Vec<wgpu::BindGroupEntry> =
-                shared.iter().filter(|e| [0, 1, 2, 5, 7, 8, 11, 15, 16].contains(&e.binding)).cloned().collect();
+                shared.iter().filter(|e| SLAB_RULE_BINDINGS.contains(&e.binding)).cloned().collect();
             let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("per-slab sub-plane rule"),
                 layout: &p.get_bind_group_layout(0),

@@ -9,7 +9,7 @@ use super::{ComputePass, Ctx, Scattering};
 use crate::adaptive::AdaptivePasses;
 
 /// The bindings the lit-interval kernel reads (its layout is derived from them).
-const INTERVAL_BINDINGS: [u32; 13] = [0, 1, 2, 4, 5, 7, 8, 9, 15, 16, 17, 18, 19];
+pub(super) const INTERVAL_BINDINGS: [u32; 13] = [0, 1, 2, 4, 5, 7, 8, 9, 15, 16, 17, 18, 19];
 
 pub(super) fn source() -> (&'static str, String) {
     (

@@ -162,3 +162,99 @@ impl Scattering for ComputePass {
 /// What the paper's per-pixel kernels read (dobashi2002's fused path, raymarch, the baselines):
 /// every offered binding but the lit-interval knobs.
 pub(crate) const PER_PIXEL_BINDINGS: [u32; 17] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 15, 16, 17, 18];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeSet;
+
+    /// The bindings (`@binding` numbers) the entry point `entry` of `source` reads or writes,
+    /// from naga's analysis of the module (as wgpu derives a pipeline's layout from them).
+    fn used_bindings(source: &str, entry: &str) -> BTreeSet<u32> {
+        let module = naga::front::wgsl::parse_str(source).unwrap_or_else(|e| panic!("{}", e.emit_to_string(source)));
+        let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{entry}: {e:?}"));
+        let index = module.entry_points.iter().position(|e| e.name == entry).unwrap_or_else(|| panic!("no {entry}"));
+        let uses = info.get_entry_point(index);
+        module
+            .global_variables
+            .iter()
+            .filter(|(h, _)| !uses[*h].is_empty())
+            .filter_map(|(_, g)| g.binding.as_ref().map(|b| b.binding))
+            .collect()
+    }
+
+    fn module_of(kernel: Kernel, s: &Settings) -> String {
+        format!(
+            "{}\n{}\n{}",
+            super::super::camera_pass::shader_library(),
+            include_str!("../../beams.wgsl"),
+            source(kernel, s).1
+        )
+    }
+
+    /// The binding lists the methods bind by are the bindings their entry points use: a list
+    /// that named one the entry point does not use, or missed one it does, would fail wgpu's
+    /// validation when the pipeline is bound; this says which, before a GPU is asked.
+    #[test]
+    fn binding_lists_are_the_entry_points_bindings() {
+        let set = |l: &[u32]| l.iter().copied().collect::<BTreeSet<u32>>();
+        let d2002 = Settings::default();
+        let intervals = crate::quality::Quality::Interactive.settings();
+        let raymarch = Kernel::Raymarch { steps: 8, jitter: false, equiangular: false };
+        let baseline = Kernel::Dobashi2000 { planes: 8, lattice: [0, 0], eight_bit: false };
+        // Exact lists: every binding listed is used.
+        for (what, source, entry, list) in [
+            ("fused", module_of(Kernel::Dobashi2002, &d2002), "render", set(&PER_PIXEL_BINDINGS[..])),
+            (
+                "intervals",
+                module_of(Kernel::Dobashi2002, &intervals),
+                "render_intervals",
+                set(&intervals::INTERVAL_BINDINGS),
+            ),
+            ("trivial", module_of(Kernel::Trivial, &d2002), "render", set(&trivial::TRIVIAL_BINDINGS)),
+            ("planes draws", module_of(Kernel::Dobashi2002Planes, &d2002), "plane_fs", set(&planes::DRAW_BINDINGS)),
+            (
+                "lattice",
+                module_of(Kernel::Dobashi2002, &d2002),
+                "lattice_pass",
+                set(&super::super::scattering::LATTICE_BINDINGS),
+            ),
+            (
+                "per-slab rule",
+                module_of(Kernel::Dobashi2002, &d2002),
+                "slab_rule",
+                set(&super::super::scattering::SLAB_RULE_BINDINGS),
+            ),
+        ] {
+            let used = used_bindings(&source, entry);
+            // The fused kernel does not write the baselines' side buffer (10).
+            let list: BTreeSet<u32> = list.into_iter().filter(|b| !(what == "fused" && *b == 10)).collect();
+            let fragment_and_vertex = match what {
+                "planes draws" => used.union(&used_bindings(&source, "plane_vs")).copied().collect(),
+                _ => used,
+            };
+            assert_eq!(fragment_and_vertex, list, "{what}: the bindings {entry} uses against its list");
+        }
+        // Lists shared by kernels that bind what is offered of them: each uses no binding
+        // outside its list.
+        for (what, source, entry, list) in [
+            ("raymarch", module_of(raymarch, &d2002), "render", set(&PER_PIXEL_BINDINGS)),
+            ("baselines", module_of(baseline, &d2002), "render", set(&PER_PIXEL_BINDINGS)),
+            (
+                "planes pre-pass",
+                module_of(Kernel::Dobashi2002Planes, &d2002),
+                "plane_prepass",
+                set(&planes::DRAW_BINDINGS).into_iter().chain([14]).collect(),
+            ),
+        ] {
+            let used = used_bindings(&source, entry);
+            assert!(
+                used.is_subset(&list),
+                "{what}: {entry} uses {:?} outside its list",
+                used.difference(&list).collect::<Vec<_>>()
+            );
+        }
+    }
+}

@@ -9,7 +9,7 @@ use crate::Gpu;
 
 /// The bindings the draws read: the frame's, dobashi2002's and the per-pixel budgets (13); the
 /// pre-pass also writes the largest m_k per slab (14).
-const DRAW_BINDINGS: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 12, 13, 15, 16, 17, 18];
+pub(super) const DRAW_BINDINGS: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 12, 13, 15, 16, 17, 18];
 
 pub(super) fn source() -> (&'static str, String) {
     (

@@ -7,6 +7,9 @@ pub(super) fn source() -> (&'static str, String) {
     ("trivial.wgsl", include_str!("../../trivial.wgsl").to_string())
 }
 
+/// The bindings it reads: the uniforms, the camera targets, the image, the sky and the air.
+pub(super) const TRIVIAL_BINDINGS: [u32; 7] = [0, 1, 7, 8, 9, 15, 16];
+
 pub(super) fn build(ctx: &Ctx) -> ComputePass {
-    ComputePass::new(ctx, "render", &[], &[0, 1, 7, 8, 9, 15, 16])
+    ComputePass::new(ctx, "render", &[], &TRIVIAL_BINDINGS)
 }
