@@ -129,7 +129,7 @@ impl GpuQTable {
                 label: Some("q table build"),
                 timestamp_writes: None,
             });
-            pass.set_pipeline(&pipeline);
+            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, bind, &[]);
             pass.dispatch_workgroups((domain.nv as u32).div_ceil(64), 1, 1);
         }

@@ -244,7 +244,7 @@ impl ShadowMaps {
                     },
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth_view,
+                    view: depth_view,
                     depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
                     stencil_ops: None,
                 }),
@@ -253,7 +253,7 @@ impl ShadowMaps {
                 multiview_mask: None,
             });
             if n_vertices > 0 {
-                pass.set_pipeline(&pipeline);
+                pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &bind, &[]);
                 pass.set_vertex_buffer(0, vertices.slice(..));
                 pass.draw(0..n_vertices, 0..1);

@@ -70,7 +70,7 @@ pub(super) fn build(ctx: &Ctx) -> PlanesPass {
     let bind = ctx.bind(
         "dobashi2002 planes",
         &pipeline.get_bind_group_layout(0),
-        &ctx.entries(&DRAW_BINDINGS, &[budgets_entry.clone()]),
+        &ctx.entries(&DRAW_BINDINGS, std::slice::from_ref(&budgets_entry)),
     );
     let prepass = ctx.compute("dobashi2002 planes pre-pass", "plane_prepass", &[]);
     let prepass_bind = ctx.bind(
