@@ -94,10 +94,11 @@ try {
       failed ||= !still;
 
       // The address bar holds the moved view: opened anew, it shows the same scene (every
-      // number of the scene text within 1e-9 of the moved page's).
+      // number of the scene text within 1e-9 of the moved page's). This page refines while
+      // still (checked below).
       const moved = await page.evaluate(() => ({ search: location.search, text: document.getElementById("text").value }));
       const again = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-      await again.goto(`${base}${moved.search}&refine=off`);
+      await again.goto(`${base}${moved.search}&refine=high`);
       await firstFrame(again, 300_000);
       const text = await again.evaluate(() => document.getElementById("text").value);
       const numbers = (t) => (t.match(/-?\d+(\.\d+)?(e-?\d+)?/g) || []).map(Number);
@@ -106,6 +107,21 @@ try {
       console.log(`${view.name}, permalink ${moved.search}: ${same ? "ok" : "FAILED"} (${a.length} numbers)`);
       report.push({ view: `${view.name} permalink`, search: moved.search, ok: same });
       failed ||= !same;
+      // Still, the page refines to the high preset (pipelines, no table or shadow face); a move
+      // draws the interactive preset again and the still view refines once more, building
+      // nothing. Read from the page's record of each frame (what it showed, what was built).
+      const shownHigh = (moves) => window.airlight.history.some((h) => h.shown === "high" && h.moves === moves);
+      await again.waitForFunction(shownHigh, 0, { timeout: 300_000 });
+      await again.evaluate(() => { window.airlight.app.orbit(0.05, 0.0); window.airlight.redraw(); });
+      await again.waitForFunction(shownHigh, 1, { timeout: 300_000 });
+      const history = await again.evaluate(() => window.airlight.history);
+      const at = (shown, moves) => history.find((h) => h.shown === shown && h.moves === moves)?.builds;
+      const [first, high, back, high2] = [at("interactive", 0), at("high", 0), at("interactive", 1), at("high", 1)];
+      const eq = (x, y) => JSON.stringify(x) === JSON.stringify(y);
+      const refined = !!(first && high && back && high2) && high[0] > first[0] && high[1] === first[1] && high[2] === first[2] && eq(back, high) && eq(high2, high);
+      console.log(`${view.name}, refined while still: builds ${JSON.stringify(first)} -> ${JSON.stringify(high)}, after a move ${JSON.stringify(back)}, refined again ${JSON.stringify(high2)}: ${refined ? "ok" : "FAILED"}`);
+      report.push({ view: `${view.name} refined`, builds_first: first, builds_high: high, builds_moved: back, builds_again: high2, ok: refined });
+      failed ||= !refined;
       await again.close();
 
       // The lights' power: rewritten in place, nothing built.
@@ -129,25 +145,6 @@ try {
       console.log(`${view.name}, light dragged: builds ${JSON.stringify(b0)} -> ${JSON.stringify(b1)}, ${dragged.updates} updates: ${drag ? "ok" : "FAILED"}`);
       report.push({ view: `${view.name} light dragged`, builds_before: b0, builds_after: b1, ok: drag });
       failed ||= !drag;
-
-      // Still, the page refines to the high preset (pipelines, no table or shadow face); a move
-      // draws the interactive preset again and the still view refines once more, building nothing.
-      const refining = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-      await refining.goto(`${base}?${view.query}&quality=interactive&refine=high`);
-      await firstFrame(refining, 300_000);
-      const first = await refining.evaluate(() => Array.from(window.airlight.app.builds()));
-      const shownHigh = () => window.airlight.app.shown() === "high";
-      await refining.waitForFunction(shownHigh, null, { timeout: 300_000 });
-      const high = await refining.evaluate(() => Array.from(window.airlight.app.builds()));
-      await refining.evaluate(() => { window.airlight.app.orbit(0.05, 0.0); window.airlight.redraw(); });
-      await refining.waitForFunction(() => window.airlight.app.moves() === 1, null, { timeout: 300_000 });
-      await refining.waitForFunction(shownHigh, null, { timeout: 300_000 });
-      const again2 = await refining.evaluate(() => Array.from(window.airlight.app.builds()));
-      const refined = high[0] > first[0] && high[1] === first[1] && high[2] === first[2] && JSON.stringify(again2) === JSON.stringify(high);
-      console.log(`${view.name}, refined while still: builds ${JSON.stringify(first)} -> ${JSON.stringify(high)}, after a move and a second refinement ${JSON.stringify(again2)}: ${refined ? "ok" : "FAILED"}`);
-      report.push({ view: `${view.name} refined`, builds_first: first, builds_high: high, builds_again: again2, ok: refined });
-      failed ||= !refined;
-      await refining.close();
     }
     await page.close();
   }

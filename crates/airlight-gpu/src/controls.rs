@@ -78,6 +78,22 @@ impl Controls {
         self.position = target - self.forward() * self.distance;
     }
 
+    /// Dollies the camera towards (`factor` < 1) or away from the point it looks at, which
+    /// stays; the distance is kept above 1 mm.
+    pub fn dolly(&mut self, factor: f64) {
+        let target = self.position + self.forward() * self.distance;
+        self.distance = (self.distance * factor).max(1e-3);
+        self.position = target - self.forward() * self.distance;
+    }
+
+    /// Flies the camera (and the point it looks at) by `forward`, `right` and `up` times the
+    /// distance to that point, along the view's axes (right and up level with the ground).
+    pub fn fly(&mut self, forward: f64, right: f64, up: f64) {
+        let f = self.forward();
+        let r = f.cross(DVec3::Y).normalize_or(DVec3::X);
+        self.position += (f * forward + r * right + DVec3::Y * up) * self.distance;
+    }
+
     /// What changed from `before` to these controls, sorted by what it costs a renderer.
     pub fn change_from(&self, before: &Controls) -> Change {
         let mut b = before.clone();
@@ -345,6 +361,17 @@ mod tests {
         dragged.drag_light(0.1, 0.0);
         assert_eq!(dragged.change_from(&start), Change { lights: true, ..Default::default() });
         assert!(!start.change_from(&start).redraws());
+        // A dolly keeps the point looked at; a flight moves it with the camera.
+        let mut near = start.clone();
+        near.dolly(0.5);
+        let look = |c: &Controls| c.position + c.forward() * c.distance;
+        assert!((look(&near) - look(&start)).length() < 1e-9 && (near.distance - 0.5 * start.distance).abs() < 1e-12);
+        let mut flown = start.clone();
+        flown.fly(0.0, 0.1, 0.0);
+        let moved = look(&flown) - look(&start);
+        assert!((moved.length() - 0.1 * start.distance).abs() < 1e-9 && moved.y.abs() < 1e-12, "{moved}");
+        assert!(flown.change_from(&start) == Change { camera: true, ..Default::default() });
+
         // The typed edits give what the scene file's edit gives.
         let size = (scene.camera.width, scene.camera.height);
         let parse = |c: &Controls| {

@@ -397,10 +397,13 @@ impl App {
 
     /// Moves the camera towards (factor < 1) or away from the point it looks at.
     pub fn dolly(&mut self, factor: f64) {
-        let c = &mut self.controls;
-        let target = c.position + c.forward() * c.distance;
-        c.distance = (c.distance * factor).max(1e-3);
-        c.position = target - c.forward() * c.distance;
+        self.controls.dolly(factor);
+    }
+
+    /// Flies the camera and the point it looks at by (forward, right, up) times the distance
+    /// between them (the page's WASD/QE keys).
+    pub fn fly(&mut self, forward: f64, right: f64, up: f64) {
+        self.controls.fly(forward, right, up);
     }
 
     /// The scene text that renders the current view (for `airlight render`).

@@ -38,7 +38,6 @@ use airlight_gpu::display::{DisplayPass, DisplayUniform};
 use airlight_gpu::quality::Quality;
 use airlight_gpu::wgpu;
 use clap::Args;
-use glam::DVec3;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -964,28 +963,23 @@ impl ApplicationHandler for App {
                     MouseScrollDelta::LineDelta(_, y) => y as f64,
                     MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
                 };
-                let c = &mut self.controls;
-                let step = c.distance * 0.1 * lines;
-                c.position += c.forward() * step;
-                c.distance = (c.distance - step).max(1e-3);
+                self.controls.dolly((1.0 - 0.1 * lines).max(0.05));
                 window.request_redraw();
             }
             WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
-                let c = &mut self.controls;
-                let f = c.forward();
-                let right = f.cross(DVec3::Y).normalize_or(DVec3::X);
-                let step = 0.05 * c.distance;
-                let moved = match event.physical_key {
-                    PhysicalKey::Code(KeyCode::KeyW) => Some(f * step),
-                    PhysicalKey::Code(KeyCode::KeyS) => Some(-f * step),
-                    PhysicalKey::Code(KeyCode::KeyD) => Some(right * step),
-                    PhysicalKey::Code(KeyCode::KeyA) => Some(-right * step),
-                    PhysicalKey::Code(KeyCode::KeyE) => Some(DVec3::Y * step),
-                    PhysicalKey::Code(KeyCode::KeyQ) => Some(-DVec3::Y * step),
+                // A twentieth of the distance to the point looked at, per key press.
+                let step = 0.05;
+                let flight = match event.physical_key {
+                    PhysicalKey::Code(KeyCode::KeyW) => Some((step, 0.0, 0.0)),
+                    PhysicalKey::Code(KeyCode::KeyS) => Some((-step, 0.0, 0.0)),
+                    PhysicalKey::Code(KeyCode::KeyD) => Some((0.0, step, 0.0)),
+                    PhysicalKey::Code(KeyCode::KeyA) => Some((0.0, -step, 0.0)),
+                    PhysicalKey::Code(KeyCode::KeyE) => Some((0.0, 0.0, step)),
+                    PhysicalKey::Code(KeyCode::KeyQ) => Some((0.0, 0.0, -step)),
                     _ => None,
                 };
-                if let Some(m) = moved {
-                    c.position += m;
+                if let Some((f, r, u)) = flight {
+                    self.controls.fly(f, r, u);
                     window.request_redraw();
                 }
                 if event.physical_key == PhysicalKey::Code(KeyCode::F12) {
