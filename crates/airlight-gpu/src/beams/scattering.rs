@@ -134,10 +134,7 @@ pub(crate) struct Passes {
     settings: Settings,
     kernel: Kernel,
     size: (u32, u32),
-    n_planes: u32,
     plane_capacity: u32,
-    /// Most sub-planes per slab (the planes pipeline's draw index stride).
-    cap: u32,
     camera: CameraPass,
     /// The method's pass (`methods/`).
     scatter: Box<dyn Scattering>,
@@ -287,50 +284,8 @@ impl Passes {
             shared.push(wgpu::BindGroupEntry { binding: 17, resource: res.occluders.nodes.as_entire_binding() });
             shared.push(wgpu::BindGroupEntry { binding: 18, resource: res.occluders.primitives.as_entire_binding() });
         }
-        let lattice_pass = lattice_on.then(|| {
-            let p = crate::stats::compute_pipeline(
-                d,
-                &wgpu::ComputePipelineDescriptor {
-                    label: Some("dobashi2002 lattice"),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some("lattice_pass"),
-                    compilation_options: Default::default(),
-                    cache: None,
-                },
-            );
-            let entries: Vec<wgpu::BindGroupEntry> =
-                shared.iter().filter(|e| LATTICE_BINDINGS.contains(&e.binding)).cloned().collect();
-            let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("dobashi2002 lattice"),
-                layout: &p.get_bind_group_layout(0),
-                entries: &entries,
-            });
-            (p, bg, (lattice_vertices as u32).div_ceil(64))
-        });
-        let slab_rule = (is_2002 && s.per_slab).then(|| {
-            let p = crate::stats::compute_pipeline(
-                d,
-                &wgpu::ComputePipelineDescriptor {
-                    label: Some("per-slab sub-plane rule"),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some("slab_rule"),
-                    compilation_options: Default::default(),
-                    cache: None,
-                },
-            );
-            let entries: Vec<wgpu::BindGroupEntry> =
-                shared.iter().filter(|e| SLAB_RULE_BINDINGS.contains(&e.binding)).cloned().collect();
-            let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("per-slab sub-plane rule"),
-                layout: &p.get_bind_group_layout(0),
-                entries: &entries,
-            });
-            (p, bg)
-        });
         // What the method's pass may bind: the shared entries, the image, the lit-interval knobs.
-        let mut offered = shared.clone();
+        let mut offered = shared;
         offered.push(wgpu::BindGroupEntry { binding: 9, resource: out.as_entire_binding() });
         if let Some(b) = &interval_params {
             offered.push(wgpu::BindGroupEntry { binding: 19, resource: b.as_entire_binding() });
@@ -346,6 +301,18 @@ impl Passes {
             params: &params_buffer,
             out: &out,
         };
+        // dobashi2002's passes before the scattering, from the same module and bindings.
+        let before = |label: &str, entry: &str, used: &[u32]| {
+            let p = ctx.compute(label, entry, &[]);
+            let bg = ctx.bind(label, &p.get_bind_group_layout(0), &ctx.entries(used, &[]));
+            (p, bg)
+        };
+        let lattice_pass = lattice_on.then(|| {
+            let (p, bg) = before("dobashi2002 lattice", "lattice_pass", &LATTICE_BINDINGS);
+            (p, bg, (lattice_vertices as u32).div_ceil(64))
+        });
+        let slab_rule =
+            (is_2002 && s.per_slab).then(|| before("per-slab sub-plane rule", "slab_rule", &SLAB_RULE_BINDINGS));
         let scatter = methods::build(&ctx);
         drop(ctx);
         let timing = crate::passes::Timer::new(gpu, "dobashi2002 timestamps");
@@ -353,9 +320,7 @@ impl Passes {
             settings: *s,
             kernel,
             size,
-            n_planes: params.n_planes,
             plane_capacity,
-            cap: params.cap,
             camera,
             scatter,
             out,
@@ -378,14 +343,13 @@ impl Passes {
         without_uniform_knobs(s, kernel) == without_uniform_knobs(&self.settings, self.kernel)
             && n <= self.plane_capacity
             // The lattice of smooth terms holds a row per plane.
-            && (self.lattice_pass.is_none() || n == self.n_planes)
+            && (self.lattice_pass.is_none() || n == self.params.n_planes)
     }
 
     /// Rewrites the uniform knobs (see [`Passes::takes`], which must hold).
     pub(crate) fn set_knobs(&mut self, gpu: &Gpu, res: &SceneResources, s: &Settings, kernel: Kernel) {
         debug_assert!(self.takes(s, kernel));
-        self.n_planes = n_planes(kernel, s);
-        self.params.n_planes = self.n_planes;
+        self.params.n_planes = n_planes(kernel, s);
         self.params.epsilon = epsilon(kernel, s, res);
         self.params.edge_rays = u32::from(s.edge_rays);
         self.params.show_sub_planes = u32::from(s.show_sub_planes);
@@ -420,7 +384,7 @@ impl Passes {
         if let Some(planes) = self.scatter.planes() {
             self.encode_before_scattering(&mut enc);
             let stamp = self.timing.as_ref().map(|t| &t.set);
-            enc = planes.record(gpu, enc, (self.n_planes, self.cap), stamp, (&self.out, self.padded_row));
+            enc = planes.record(gpu, enc, (self.params.n_planes, self.params.cap), stamp, (&self.out, self.padded_row));
         } else {
             self.encode_scattering(&mut enc, true);
         }
@@ -439,7 +403,7 @@ impl Passes {
                 enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("lattice"), timestamp_writes: None });
             pass.set_pipeline(p);
             pass.set_bind_group(0, bg, &[]);
-            pass.dispatch_workgroups(*groups, self.n_planes, 1);
+            pass.dispatch_workgroups(*groups, self.params.n_planes, 1);
         }
         if let Some((p, bg)) = &self.slab_rule {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -448,7 +412,7 @@ impl Passes {
             });
             pass.set_pipeline(p);
             pass.set_bind_group(0, bg, &[]);
-            pass.dispatch_workgroups(self.n_planes.div_ceil(64), 1, 1);
+            pass.dispatch_workgroups(self.params.n_planes.div_ceil(64), 1, 1);
         }
     }
 
