@@ -182,10 +182,16 @@ impl GpuScene {
     }
 
     pub fn new(scene: &Scene) -> GpuScene {
+        Self::with_geometry_extent(scene).0
+    }
+
+    /// [`GpuScene::new`], and the box of the objects and the medium's bounds alone (without the
+    /// lights; see [`GpuScene::geometry`]).
+    pub(crate) fn with_geometry_extent(scene: &Scene) -> (GpuScene, (DVec3, DVec3)) {
         let (vertices, geometry) = Self::geometry(scene);
         let (lights, map_texels) = Self::lights_of(scene);
         let (extent_min, extent_max) = Self::extent_with_lights(geometry, scene);
-        GpuScene { vertices, lights, map_texels, extent_min, extent_max }
+        (GpuScene { vertices, lights, map_texels, extent_min, extent_max }, geometry)
     }
 
     /// The raster vertices of the scene's objects, and the box (m) holding them and the

@@ -136,32 +136,22 @@ impl SceneResources {
     pub(crate) fn new(gpu: &Gpu, scene: &Scene, shadow_resolution: u32) -> SceneResources {
         let d = &gpu.device;
         let cam = &scene.camera;
-        // GpuScene::new, keeping the objects' box apart for set_lights.
-        let (vertices, geometry_extent) = GpuScene::geometry(scene);
-        let (lights, map_texels) = GpuScene::lights_of(scene);
-        let (extent_min, extent_max) = GpuScene::extent_with_lights(geometry_extent, scene);
-        let gs = GpuScene { vertices, lights, map_texels, extent_min, extent_max };
+        // The objects' box is kept apart for set_lights.
+        let (gs, geometry_extent) = GpuScene::with_geometry_extent(scene);
         let view_inputs = ViewInputs::of(scene, (gs.extent_min, gs.extent_max));
         let init = |label, contents: &[u8], usage| {
             d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
         };
-        // Bindings may not be empty: a zero record stands in for no vertices, lights or faces.
-        let vertex_bytes: Vec<u8> = if gs.vertices.is_empty() {
-            vec![0u8; std::mem::size_of::<crate::gpu_scene::Vertex>()]
-        } else {
-            bytemuck::cast_slice(&gs.vertices).to_vec()
-        };
-        let vertices = init("scene vertices", &vertex_bytes, wgpu::BufferUsages::VERTEX);
+        let vertices = init("scene vertices", &bytes_or_zero(&gs.vertices), wgpu::BufferUsages::VERTEX);
         let lights =
-            init("lights", &light_bytes(&gs.lights), wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST);
+            init("lights", &bytes_or_zero(&gs.lights), wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST);
         let maps = init("light map texels", bytemuck::cast_slice(&gs.map_texels), wgpu::BufferUsages::STORAGE);
         let shadows = ShadowMaps::render(gpu, &gs, &vertices, shadow_resolution);
-        let face_bytes: Vec<u8> = if shadows.faces.is_empty() {
-            vec![0u8; std::mem::size_of::<crate::shadow_maps::GpuFace>()]
-        } else {
-            bytemuck::cast_slice(&shadows.faces).to_vec()
-        };
-        let faces = init("shadow faces", &face_bytes, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST);
+        let faces = init(
+            "shadow faces",
+            &bytes_or_zero(&shadows.faces),
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        );
         let m = &scene.medium;
         let (bmin, bmax, bounded) = match &m.bounds {
             Some(b) => (b.min, b.max, 1.0),
@@ -187,10 +177,7 @@ impl SceneResources {
             mapped_at_creation: false,
         });
         let occluders = Occluders::new(d, scene, gs.diagonal());
-        // The scattering table, sized for the scene, so that cameras inside it reuse it (view.rs).
-        let table_reach = crate::view::table_reach(cam, &view_inputs);
-        let table_v = crate::view::table_v_max(cam, &view_inputs);
-        let domain = QDomain::recommended(1.5 * (table_reach + gs.diagonal()), table_v);
+        let (table_reach, table_v, domain) = table_domain(cam, &view_inputs);
         let q_medium = QMedium { sigma_t: m.sigma_t, sigma_s: m.sigma_s(), phase: m.phase };
         let table = GpuQTable::build(gpu, domain, &q_medium);
         SceneResources {
@@ -241,12 +228,10 @@ impl SceneResources {
             g.power = v4(l.power());
         }
         self.lights_given = lights.to_vec();
-        gpu.queue.write_buffer(&self.lights, 0, &light_bytes(&self.gpu_lights));
+        gpu.queue.write_buffer(&self.lights, 0, &bytes_or_zero(&self.gpu_lights));
         Ok(())
     }
-}
 
-impl SceneResources {
     /// Changes the lights to `scene`'s (the scene as built in all but its lights: moved, turned,
     /// another cone or power), seen from `camera`: rewrites their records, renders again the
     /// shadow faces of the lights that changed (no other), and builds the scattering table again
@@ -274,10 +259,7 @@ impl SceneResources {
             return Err("a light left the scene's extent: build a new renderer".into());
         }
         let view_inputs = ViewInputs::of(scene, extent);
-        let table_reach = crate::view::table_reach(camera, &view_inputs);
-        let table_v = crate::view::table_v_max(camera, &view_inputs);
-        let diagonal = (extent.1 - extent.0).length();
-        let domain = QDomain::recommended(1.5 * (table_reach + diagonal), table_v);
+        let (table_reach, table_v, domain) = table_domain(camera, &view_inputs);
         let rebuilt = domain != self.domain;
         if rebuilt {
             self.table.rebuild(gpu, domain, &self.q_medium);
@@ -294,18 +276,28 @@ impl SceneResources {
         if drawn > 0 {
             gpu.queue.write_buffer(&self.faces, 0, bytemuck::cast_slice(&self.shadows.faces));
         }
-        gpu.queue.write_buffer(&self.lights, 0, &light_bytes(&probe.lights));
+        gpu.queue.write_buffer(&self.lights, 0, &bytes_or_zero(&probe.lights));
         (self.gpu_lights, self.lights_given, self.view_inputs) = (probe.lights, scene.lights.clone(), view_inputs);
         (self.domain, self.table_reach, self.table_v) = (domain, table_reach, table_v);
         Ok((drawn, rebuilt))
     }
 }
 
-/// The lights' records, or one zero record for a scene without lights.
-fn light_bytes(lights: &[GpuLight]) -> Vec<u8> {
-    if lights.is_empty() {
-        vec![0u8; std::mem::size_of::<GpuLight>()]
+/// The records as bytes, or one zero record where there are none: a binding may not be empty
+/// (a scene without objects, lights or shadow faces).
+fn bytes_or_zero<T: bytemuck::Pod>(records: &[T]) -> Vec<u8> {
+    if records.is_empty() {
+        vec![0u8; std::mem::size_of::<T>()]
     } else {
-        bytemuck::cast_slice(lights).to_vec()
+        bytemuck::cast_slice(records).to_vec()
     }
+}
+
+/// The scattering table a renderer builds for `camera`: the farthest a view reaches from a
+/// light and the largest v it covers (m), and the domain (`u_max` with room for the scene's
+/// diagonal). Sized for the scene, so that cameras inside it reuse it (view.rs).
+fn table_domain(camera: &airlight_core::camera::Camera, v: &ViewInputs) -> (f64, f64, QDomain) {
+    let reach = crate::view::table_reach(camera, v);
+    let v_max = crate::view::table_v_max(camera, v);
+    (reach, v_max, QDomain::recommended(1.5 * (reach + v.diagonal()), v_max))
 }
