@@ -12,6 +12,17 @@ use airlight_core::camera::Camera;
 use airlight_core::image::HdrImage;
 use airlight_core::scene::Scene;
 
+/// An edit a frame takes in place (the parts `controls::Controls::change_from` sorts out),
+/// applied in this order: the method's settings, the lights (moved, turned or re-coned: the
+/// scene with its new lights; otherwise their power alone), the camera.
+#[derive(Default)]
+pub struct Edit<'a> {
+    pub settings: Option<(beams::Settings, Kernel)>,
+    pub lights: Option<&'a Scene>,
+    pub power: Option<&'a [airlight_core::light::Light]>,
+    pub camera: Option<&'a Camera>,
+}
+
 /// A prepared GPU render of a scene.
 // One per view, moved rarely: the variants' sizes do not matter.
 #[allow(clippy::large_enum_variant)]
@@ -138,6 +149,24 @@ impl Frame {
             Frame::Beams(r) => r.set_lights(scene),
             Frame::Sky(_) | Frame::Shafts(..) => Err("the sky follows the sun's light: build a new frame".into()),
         }
+    }
+
+    /// Applies `edit` without building the frame again (see [`Frame::set_settings`],
+    /// [`Frame::set_lights`], [`Frame::set_light_power`], [`Frame::set_camera`]). An error where a
+    /// part is refused; the frame may then be partly changed, and a new one is needed.
+    pub fn apply(&mut self, edit: &Edit) -> Result<(), String> {
+        if let Some((s, k)) = &edit.settings {
+            self.set_settings(s, *k)?;
+        }
+        if let Some(scene) = edit.lights {
+            self.set_lights(scene)?;
+        } else if let Some(power) = edit.power {
+            self.set_light_power(power)?;
+        }
+        if let Some(camera) = edit.camera {
+            self.set_camera(camera)?;
+        }
+        Ok(())
     }
 
     /// The fraction of the pixels the last frame computed by lit intervals (1 for the others).

@@ -19,6 +19,17 @@ pub struct Builds {
     pub shadow_faces: u64,
 }
 
+impl Builds {
+    /// What was built since `before` (a snapshot taken earlier).
+    pub fn since(&self, before: &Builds) -> Builds {
+        Builds {
+            pipelines: self.pipelines - before.pipelines,
+            tables: self.tables - before.tables,
+            shadow_faces: self.shadow_faces - before.shadow_faces,
+        }
+    }
+}
+
 /// The counts so far.
 pub fn builds() -> Builds {
     Builds {

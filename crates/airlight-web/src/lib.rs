@@ -523,20 +523,12 @@ impl App {
         };
         let Ok((s, kernel, _)) = page_settings(self.controls.method, self.controls.knobs()) else { return };
         let frame = &mut self.prepared.as_mut().expect("checked").1;
-        let applied = (|| -> Result<(), String> {
-            if c.knobs || back {
-                frame.set_settings(&s, kernel)?;
-            }
-            if let Some(scene) = &moved {
-                frame.set_lights(scene)?;
-            } else if c.light_power {
-                frame.set_light_power(&lights)?;
-            }
-            if c.camera {
-                frame.set_camera(&camera)?;
-            }
-            Ok(())
-        })();
+        let applied = frame.apply(&airlight_gpu::frame::Edit {
+            settings: (c.knobs || back).then_some((s, kernel)),
+            lights: moved.as_ref(),
+            power: c.light_power.then_some(lights.as_slice()),
+            camera: c.camera.then_some(&camera),
+        });
         match applied {
             Ok(()) => {
                 if c.camera {

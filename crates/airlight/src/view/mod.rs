@@ -352,22 +352,13 @@ impl App {
         let Some(gfx) = &self.gfx else { return false };
         let r = self.renderer.as_mut().expect("checked by the caller");
         let start = Instant::now();
-        let applied = (|| -> Result<(), String> {
-            if let Some((s, k)) = &settings {
-                r.set_settings(s, *k)?;
-            }
-            if let Some(scene) = &moved_lights {
-                r.set_lights(scene)?;
-            }
-            if let Some(lights) = &lights {
-                r.set_light_power(lights)?;
-            }
-            if c.camera {
-                r.set_camera(&camera)?;
-            }
-            Ok(())
-        })();
-        if applied.is_err() {
+        let edit = airlight_gpu::frame::Edit {
+            settings,
+            lights: moved_lights.as_ref(),
+            power: lights.as_deref(),
+            camera: c.camera.then_some(&camera),
+        };
+        if r.apply(&edit).is_err() {
             return false;
         }
         let wait = || gfx.gpu.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ());
@@ -412,17 +403,8 @@ impl App {
             return;
         }
         self.gpu_ms = r.frame();
-        let after = airlight_gpu::stats::builds();
         let from = self.shown.unwrap_or(next);
-        self.refined.push((
-            from,
-            next,
-            airlight_gpu::stats::Builds {
-                pipelines: after.pipelines - before.pipelines,
-                tables: after.tables - before.tables,
-                shadow_faces: after.shadow_faces - before.shadow_faces,
-            },
-        ));
+        self.refined.push((from, next, airlight_gpu::stats::builds().since(&before)));
         self.shown = Some(next);
         self.frame_times.push(Instant::now());
         self.changed_at = Instant::now();
@@ -828,15 +810,14 @@ impl App {
         let median = |v: &[f64]| if v.is_empty() { f64::NAN } else { crate::median(v.to_vec()) };
         let (moved, steady) = (median(&self.move_ms), median(&self.steady_ms));
         // What the refinements between the moves built is theirs (report_refinements).
-        let refined =
-            |f: fn(&airlight_gpu::stats::Builds) -> u64| self.refined.iter().map(|(_, _, b)| f(b)).sum::<u64>();
+        let during = self.refined.iter().fold(now.since(&at), |left, (_, _, b)| left.since(b));
         println!(
             "camera moves: {} without a rebuild; built during them: {} pipelines, {} tables, {} shadow faces; \
              move to frame {moved:.1} ms, steady frame {steady:.1} ms (median, wall clock), ratio {:.2}",
             self.moves,
-            now.pipelines - at.pipelines - refined(|b| b.pipelines),
-            now.tables - at.tables - refined(|b| b.tables),
-            now.shadow_faces - at.shadow_faces - refined(|b| b.shadow_faces),
+            during.pipelines,
+            during.tables,
+            during.shadow_faces,
             moved / steady
         );
     }
