@@ -79,7 +79,7 @@ impl Default for SkySettings {
 
 /// The default table of view directions: azimuths over [0, π] from the sun's vertical plane,
 /// and rows on each side of the horizon.
-pub const VIEW_TABLE: [u32; 2] = [16, 512];
+pub const VIEW_TABLE: [u32; 2] = [32, 256];
 
 /// What cuts the view rays into slabs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

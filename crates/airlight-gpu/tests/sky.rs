@@ -68,11 +68,13 @@ fn column_table_gpu_equals_cpu() {
 
 /// The fused sky both ways, each pixel integrating its planes (the check) and through the
 /// table of view directions (the default), against the CPU reference: all pixels and the band
-/// within 2° of the horizon, in both metrics (per-pixel relative RMSE and energy-weighted).
+/// within 2° of the horizon within 0.3 % in both metrics (per-pixel relative RMSE and
+/// energy-weighted), from noon to twilight (the sun 4° below the horizon, where the sun's
+/// transmittance changes by orders of magnitude along one slab).
 #[test]
 fn fused_sky_against_the_reference() {
     let Some(gpu) = Gpu::for_tests() else { return };
-    for elevation in [90.0, 30.0, 5.0, -2.0] {
+    for elevation in [90.0, 30.0, 5.0, -2.0, -4.0] {
         let scene = sky_scene(elevation, 48, 32);
         let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
         let (r_band, r_rest) = split_horizon(&scene, &reference);
@@ -90,8 +92,8 @@ fn fused_sky_against_the_reference() {
             );
             assert!(all.pixels > 500 && band.pixels > 10, "{all:?} {band:?}");
             assert!(rest.relative_rmse < 1e-2, "sun {elevation}°, {path}: {rest:?}");
-            assert!(all.relative_rmse < 1e-2 && all.energy < 1e-2, "sun {elevation}°, {path}: {all:?}");
-            assert!(band.relative_rmse < 1e-2 && band.energy < 1e-2, "sun {elevation}°, {path}: {band:?}");
+            assert!(all.relative_rmse < 3e-3 && all.energy < 3e-3, "sun {elevation}°, {path}: {all:?}");
+            assert!(band.relative_rmse < 3e-3 && band.energy < 3e-3, "sun {elevation}°, {path}: {band:?}");
             errors.push((all, image));
         }
         // The table against the per-pixel path it stands for.

@@ -98,7 +98,7 @@ pub enum BenchWhat {
         #[arg(long, default_value_t = 3)]
         frames: usize,
         /// The table of view directions, `AxR`: azimuths, rows per half.
-        #[arg(long, default_value = "16x512", value_parser = crate::gpu_args::parse_view_table)]
+        #[arg(long, default_value = "32x256", value_parser = crate::gpu_args::parse_view_table)]
         view_table: [u32; 2],
         /// Write the records as JSON too.
         #[arg(long)]

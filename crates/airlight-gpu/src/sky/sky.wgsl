@@ -307,18 +307,28 @@ fn layer(ray: SkyRay, i: u32) -> vec2<f32> {
 
 // What the slab [ta, tb] of the ray holds before the phase functions: its column densities R
 // (Rayleigh, Mie, ozone), optical depth τ, attenuation dg_v = e^{-τ}, its own attenuation
-// (1 - dg_v) / τ (exact for a uniform slab), the sun's transmittance g_l at its middle and, with
-// multiple scattering, Ψ_ms there (else 0). Shared by the per-pixel slabs and the table of
-// view directions (sky/view_table.wgsl).
+// (1 - dg_v) / τ (exact for a uniform slab), the sun's transmittance g_l averaged over the slab
+// for each of Rayleigh and Mie (below) and, with multiple scattering, Ψ_ms at its middle (else
+// 0). Shared by the per-pixel slabs and the table of view directions (sky/view_table.wgsl).
 struct SlabParts {
     r: vec3<f32>,
     tau: vec3<f32>,
     dg: vec3<f32>,
     own: vec3<f32>,
-    g_l: vec3<f32>,
+    g_r: vec3<f32>,   // g_l seen by the slab's Rayleigh scattering
+    g_m: vec3<f32>,   // g_l seen by its Mie scattering
     psi: vec3<f32>,
 }
 
+// The slab scatters toward the eye
+//   S_i = E P_i β_i ∫ ρ_i(t) g_l(t) e^{-τ(ta, t)} dt
+// which the paper takes as E P_i β_i R_i g_l(P_mid) (one sample of the sun's transmittance per
+// slab). Ours: with R_i = ∫ ρ_i and own = (1 - e^{-τ})/τ, write S_i = E P_i β_i R_i own ḡ_i,
+//   ḡ_i = Σ_j ρ_i(t_j) e^{-τ s_j} g_l(t_j) / Σ_j ρ_i(t_j) e^{-τ s_j},
+// g_l averaged over the slab's 2-point Gauss-Legendre nodes t_j = ta + s_j (tb - ta),
+// s_j = 1/2 ∓ 1/(2√3), weighted by what each node scatters to the eye. A uniform g_l gives back
+// g_l exactly; a varying one (twilight: along a slab, the sun's ray grazing the ground changes
+// by orders of magnitude) keeps the rule's fourth order where the midpoint's is second.
 fn slab_parts(ray: SkyRay, ta: f32, tb: f32) -> SlabParts {
     var p: SlabParts;
     if sky.table_slabs != 0u {
@@ -333,8 +343,25 @@ fn slab_parts(ray: SkyRay, ta: f32, tb: f32) -> SlabParts {
     for (var c = 0; c < 3; c++) {
         p.own[c] = one_minus_exp_over(p.tau[c]);
     }
+    let s = array<f32, 2>(0.2113249, 0.7886751);
+    var g_r = vec3<f32>(0.0);
+    var g_m = vec3<f32>(0.0);
+    var n_r = vec3<f32>(0.0);
+    var n_m = vec3<f32>(0.0);
+    for (var j = 0; j < 2; j++) {
+        let t = ta + s[j] * (tb - ta);
+        let rho = densities(altitude(rho2_at(ray, t)));
+        let g = sun_transmittance(ray, t);
+        let a = exp(-p.tau * s[j]);
+        g_r += a * rho.x * g;
+        g_m += a * rho.y * g;
+        n_r += a * rho.x;
+        n_m += a * rho.y;
+    }
+    // Where the slab holds no air of a kind its ḡ is never used (R_i = 0).
+    p.g_r = select(vec3<f32>(0.0), g_r / n_r, n_r > vec3<f32>(0.0));
+    p.g_m = select(vec3<f32>(0.0), g_m / n_m, n_m > vec3<f32>(0.0));
     let mid = 0.5 * (ta + tb);
-    p.g_l = sun_transmittance(ray, mid);
     p.psi = vec3<f32>(0.0);
     if sky.multiple != 0u {
         let rho2 = rho2_at(ray, mid);
@@ -353,9 +380,8 @@ fn slab(ray: SkyRay, k: u32) -> Slab {
     let p = slab_parts(ray, ta, tb);
     out.dg = p.dg;
     let cos = dot(sky.sun.xyz, ray.d);
-    let phase = sky.rayleigh.xyz * (p.r.x * 3.0 / (16.0 * PI) * (1.0 + cos * cos))
-        + sky.mie_s.xyz * (p.r.y * phase_eval(sky.mie_model, sky.mie_t.w, cos));
-    var light = phase * p.g_l;
+    var light = sky.rayleigh.xyz * (p.r.x * 3.0 / (16.0 * PI) * (1.0 + cos * cos)) * p.g_r
+        + sky.mie_s.xyz * (p.r.y * phase_eval(sky.mie_model, sky.mie_t.w, cos)) * p.g_m;
     if sky.multiple != 0u {
         light += (sky.rayleigh.xyz * p.r.x + sky.mie_s.xyz * p.r.y) * p.psi;
     }

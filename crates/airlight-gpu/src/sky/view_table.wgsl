@@ -111,8 +111,8 @@ fn view_entry(d: vec3<f32>) -> array<vec3<f32>, 4> {
             if tb <= ta { continue; }
             let p = slab_parts(ray, ta, tb);
             let w = t * sky.sun_irradiance.xyz * p.own;
-            a_r += w * p.g_l * sky.rayleigh.xyz * p.r.x;
-            a_m += w * p.g_l * sky.mie_s.xyz * p.r.y;
+            a_r += w * p.g_r * sky.rayleigh.xyz * p.r.x;
+            a_m += w * p.g_m * sky.mie_s.xyz * p.r.y;
             if sky.multiple != 0u {
                 a_s += w * (sky.rayleigh.xyz * p.r.x + sky.mie_s.xyz * p.r.y) * p.psi;
             }
