@@ -5,8 +5,9 @@
 //! `airlight_core::atmosphere::column_table` is built on the GPU (the same quadrature; tested
 //! against the CPU build); each view ray is cut by `planes` view-aligned planes, exponentially
 //! spaced in depth (`z_k = z_max (e^{c k/n} - 1) / (e^c - 1)`: metres apart near the camera where
-//! the air is dense, kilometres at the far end); slab k scatters `S_k = E Σ_i β_i p_i R_i g_l (1 -
-//! dg_v) / Δτ` and passes `dg_v` of what lies behind. Two pipelines of the same mathematics:
+//! the air is dense, kilometres at the far end); slab k scatters `S_k = E Σ_i β_i p_i R_i ḡ_i (1 -
+//! dg_v) / Δτ` (ḡ_i: the sun's transmittance averaged over the slab at two Gauss-Legendre
+//! nodes, where the paper takes it at the middle) and passes `dg_v` of what lies behind. Two pipelines of the same mathematics:
 //! [`SkyPipeline::Planes`], one draw per plane composited with dual-source blending
 //! `FB = S + dg_v · FB` (the paper's hardware form; needs `DUAL_SOURCE_BLENDING`), and
 //! [`SkyPipeline::Fused`], one compute pass summing the slabs front to back (the fallback where

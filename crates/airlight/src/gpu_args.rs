@@ -21,7 +21,7 @@ pub fn parse_pair(s: &str, range: std::ops::RangeInclusive<u32>, example: &str) 
 
 /// Parses `AxR` (azimuths x rows per half, each in 2..=4096) for `--view-table`.
 pub fn parse_view_table(s: &str) -> Result<[u32; 2], String> {
-    parse_pair(s, 2..=4096, "16x512")
+    parse_pair(s, 2..=4096, "32x256")
 }
 
 /// Parses a method name on the command line (clap: an unknown name is a usage error, exit 2).
@@ -107,7 +107,7 @@ pub struct GpuArgs {
     #[arg(long)]
     pub sky_per_pixel: bool,
     /// The sky's table of view directions, `AxR`: azimuths, and rows on each side of the
-    /// horizon (default 16x512).
+    /// horizon (default 32x256).
     #[arg(long, value_parser = parse_view_table)]
     pub view_table: Option<[u32; 2]>,
     /// GPU methods: texels along a side of each shadow face.

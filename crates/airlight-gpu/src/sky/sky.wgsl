@@ -4,7 +4,8 @@
 // one cumulative table of column densities N_i(r, μ) (airlight_core::atmosphere::column_table):
 //   R_i  = N_i(P, ω) - N_i(Q, ω)   (read backwards, N_i(Q, -ω) - N_i(P, -ω), on rays that
 //                                   meet the ground)
-//   dg_v = exp(-Σ β_i R_i),  g_l = exp(-Σ β_i N_i(P_mid, sun)) (0 below P's horizon)
+//   dg_v = exp(-Σ β_i R_i),  g_l = exp(-Σ β_i N_i(P, sun)) (0 below P's horizon), averaged
+//   over the slab (slab_parts)
 // and (ours) the slab's own attenuation (1 - dg_v) / Δτ, exact for a uniform slab.
 // Geometry is written in ρ² = r² - r_bottom² (the camera's is given exactly from the CPU), so
 // that altitudes near the ground keep their precision in f32.
