@@ -6,7 +6,8 @@
 //! Each GPU object a frame creates whose size follows the scene is counted here with the size
 //! its renderer gives it: the image buffers (16 bytes a pixel: the image, the sky or the host's
 //! background), the camera pass's targets (the image's size), the shadow faces (a layer of a
-//! texture array each: six per point or spot light, one per directional light, of
+//! texture array each: six per point light, one per directional light, one per spot light (six
+//! for a spot wider than 45°), of
 //! `shadow_resolution`² 4-byte texels), the light maps' texels (16 bytes each), the scene's
 //! triangles for the raster passes and its primitives and hierarchy for the traced ones.
 
@@ -48,7 +49,10 @@ pub fn check(gpu: &Gpu, scene: &Scene, shadow_resolution: u32) -> Result<(), Str
         .iter()
         .map(|l| match l {
             Light::Directional { .. } => 1,
-            _ => 6,
+            Light::Spot { cone, edge, .. } => {
+                u64::from(crate::shadow_maps::face_count(crate::shader::LIGHT_SPOT, *cone as f32, *edge as f32))
+            }
+            Light::Point { .. } => 6,
         })
         .sum();
     let (vertices, texels) = GpuScene::sizes(scene);

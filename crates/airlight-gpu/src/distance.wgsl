@@ -1,5 +1,5 @@
 // A shadow face: the scene's triangles rasterised from a light into a distance map (R32Float):
-// |x - L| for point and spot lights, the distance along the light from the face's plane for a
+// |x - L| for point and spot lights (FACE_RADIAL, FACE_SPOT), the distance along the light from the face's plane for a
 // directional light. Concatenated after physics.wgsl.
 
 @group(0) @binding(0) var<uniform> face: Face;
@@ -26,7 +26,7 @@ fn fs(v: VOut) -> @location(0) vec4<f32> {
         // The ray from the light (or along it) through this fragment, against the true sphere.
         var o: vec3<f32>;
         var dir: vec3<f32>;
-        if face.kind == FACE_RADIAL {
+        if face.kind != FACE_PLANAR {
             o = face.origin.xyz;
             dir = normalize(v.world - o);
         } else {
@@ -38,7 +38,7 @@ fn fs(v: VOut) -> @location(0) vec4<f32> {
         x = o + t * dir;
     }
     var d: f32;
-    if face.kind == FACE_RADIAL {
+    if face.kind != FACE_PLANAR {
         d = length(x - face.origin.xyz);
     } else {
         d = dot(x - face.origin.xyz, face.forward.xyz);

@@ -286,7 +286,7 @@ impl GpuScene {
                     g.kind = LIGHT_POINT;
                     g.position = v4(*position);
                     g.power = v4(*intensity);
-                    face += 6;
+                    face += crate::shadow_maps::face_count(g.kind, g.cone, g.edge);
                 }
                 Light::Spot { position, frame, intensity, cone, edge, light_map } => {
                     g.kind = LIGHT_SPOT;
@@ -300,7 +300,7 @@ impl GpuScene {
                     if let Some(t) = light_map {
                         add_map(&mut g, t);
                     }
-                    face += 6;
+                    face += crate::shadow_maps::face_count(g.kind, g.cone, g.edge);
                 }
                 Light::Directional { frame, irradiance, light_map } => {
                     g.kind = LIGHT_DIRECTIONAL;
@@ -313,7 +313,7 @@ impl GpuScene {
                         g.map_center = v4(m.center);
                         g.map_extent = [m.size[0] as f32, m.size[1] as f32, 0.0, 0.0];
                     }
-                    face += 1;
+                    face += crate::shadow_maps::face_count(g.kind, g.cone, g.edge);
                 }
             }
             lights.push(g);
@@ -343,7 +343,7 @@ impl GpuScene {
 
     /// Number of shadow faces (layers) all lights need.
     pub fn face_count(&self) -> u32 {
-        self.lights.iter().map(|l| if l.kind == LIGHT_DIRECTIONAL { 1 } else { 6 }).sum()
+        self.lights.iter().map(|l| crate::shadow_maps::face_count(l.kind, l.cone, l.edge)).sum()
     }
 
     /// Diagonal (m) of the extent.

@@ -8,7 +8,8 @@
 //! - [`q_table`]: the pre-integrated scattering table of Dobashi et al. (2002), built on the GPU
 //!   by the same cumulative rule as `airlight_core::tables::q_table` and tested against it.
 //! - [`gpu_scene`], [`shadow_maps`]: the scene as triangles and light records; distance-map
-//!   shadows (cube faces for point and spot lights, an orthographic face for directional ones).
+//!   shadows (cube faces for point lights, one face fitted to a spot's cone, an orthographic face
+//!   for directional ones).
 //! - [`occluders`]: the primitives and a flat BVH for camera rays and exact shadow rays.
 //! - [`beams`]: light beams: the shared frame (shadow maps, the camera pass, the table) and the
 //!   per-pixel scattering kernels of `dobashi2002` (the paper's method, `fused` and `planes`

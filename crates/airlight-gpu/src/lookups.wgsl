@@ -59,7 +59,8 @@ fn emitted(l: Light, w: vec3<f32>, x: vec3<f32>) -> vec3<f32> {
 // test by that many texel footprints (surfaces need more than points in the medium).
 fn visible(l: Light, x: vec3<f32>, bias_texels: f32) -> f32 {
     var face_index = l.first_face;
-    if l.kind != LIGHT_DIRECTIONAL {
+    // A cube of six faces unless the light is directional or a spot with one face.
+    if l.kind != LIGHT_DIRECTIONAL && faces[face_index].kind == FACE_RADIAL {
         let w = x - l.position.xyz;
         let a = abs(w);
         if a.x >= a.y && a.x >= a.z {
@@ -73,12 +74,13 @@ fn visible(l: Light, x: vec3<f32>, bias_texels: f32) -> f32 {
     let f = faces[face_index];
     let clip = f.view_proj * vec4<f32>(x, 1.0);
     let ndc = clip.xyz / clip.w;
-    if ndc.x < -1.0 || ndc.x > 1.0 || ndc.y < -1.0 || ndc.y > 1.0 {
+    // Outside the face (for a spot's face: outside its cone, where it emits nothing).
+    if clip.w <= 0.0 || ndc.x < -1.0 || ndc.x > 1.0 || ndc.y < -1.0 || ndc.y > 1.0 {
         return 1.0;
     }
     var dist: f32;
     var footprint: f32;
-    if f.kind == FACE_RADIAL {
+    if f.kind != FACE_PLANAR {
         dist = length(x - f.origin.xyz);
         footprint = dist * f.texel_angle;
     } else {

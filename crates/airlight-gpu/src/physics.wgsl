@@ -5,7 +5,7 @@ const PI: f32 = 3.14159265358979;
 
 struct Light {
     kind: u32,            // LIGHT_POINT, LIGHT_SPOT or LIGHT_DIRECTIONAL (shader.rs)
-    first_face: u32,      // first shadow face (6 for point and spot, 1 for directional)
+    first_face: u32,      // first shadow face (6 for a point light, 1 for a directional light, 1 or 6 for a spot: shadow_maps.rs)
     map_offset: i32,      // first texel of its light map in `map_texels`, -1 for none
     map_pyramid: u32,     // first entry of the map's min/max pyramid in `map_texels`
     map_size: vec2<u32>,
@@ -20,8 +20,9 @@ struct Light {
     map_extent: vec4<f32>,
 }
 
-// One shadow face: a distance map rendered from the light. `kind` FACE_RADIAL: the map holds
-// the distance |x - L|; FACE_PLANAR: the distance along `forward` from the plane through `origin`.
+// One shadow face: a distance map rendered from the light. `kind` FACE_RADIAL (a cube face) or
+// FACE_SPOT (a spot's one face along its axis): the map holds the distance |x - L|;
+// FACE_PLANAR: the distance along `forward` from the plane through `origin`.
 struct Face {
     view_proj: mat4x4<f32>,
     origin: vec4<f32>,

@@ -13,10 +13,14 @@ pub const LIGHT_SPOT: u32 = 1;
 /// `GpuLight::kind`: a directional light.
 pub const LIGHT_DIRECTIONAL: u32 = 2;
 
-/// `GpuFace::kind`: a cube face of a point or spot light, holding the distance |x - L|.
+/// `GpuFace::kind`: a cube face of a point light (or a spot wider than 45°), holding the
+/// distance |x - L|.
 pub const FACE_RADIAL: u32 = 0;
 /// `GpuFace::kind`: a directional light's face, holding the distance along its direction.
 pub const FACE_PLANAR: u32 = 1;
+/// `GpuFace::kind`: a spot light's only face, a perspective view along its axis fitted to its
+/// cone, holding the distance |x - L|.
+pub const FACE_SPOT: u32 = 2;
 
 /// `GpuOccluder::kind`: a sphere (`a` = centre and radius).
 pub const OCCLUDER_SPHERE: u32 = 0;
@@ -33,12 +37,13 @@ pub const PHASE_SCHLICK: u32 = 3;
 pub const PHASE_CORNETTE_SHANKS: u32 = 4;
 
 /// The constants above, by their names in both languages.
-const SHARED: [(&str, u32); 13] = [
+const SHARED: [(&str, u32); 14] = [
     ("LIGHT_POINT", LIGHT_POINT),
     ("LIGHT_SPOT", LIGHT_SPOT),
     ("LIGHT_DIRECTIONAL", LIGHT_DIRECTIONAL),
     ("FACE_RADIAL", FACE_RADIAL),
     ("FACE_PLANAR", FACE_PLANAR),
+    ("FACE_SPOT", FACE_SPOT),
     ("OCCLUDER_SPHERE", OCCLUDER_SPHERE),
     ("OCCLUDER_PARALLELOGRAM", OCCLUDER_PARALLELOGRAM),
     ("OCCLUDER_TRIANGLE", OCCLUDER_TRIANGLE),

@@ -1,6 +1,7 @@
-//! Shadow maps as distance maps: for every point and spot light six cube faces, for every
-//! directional light one orthographic face fitted to the scene's extent (or to its light map),
-//! all layers of one R32Float texture array. A texel holds the distance from the light (or, for
+//! Shadow maps as distance maps: for every point light six cube faces, for a spot light one
+//! perspective face along its axis fitted to its cone (six cube faces for a spot wider than
+//! [`SPOT_ONE_FACE_MAX`]), for every directional light one orthographic face fitted to the
+//! scene's extent (or to its light map), all layers of one R32Float texture array. A texel holds the distance from the light (or, for
 //! a directional light, from the face's plane along the light) to the nearest surface, so a point
 //! is lit when its own distance is not beyond the stored one.
 
@@ -54,6 +55,27 @@ const CUBE: [(Vec3, Vec3); 6] = [
     (Vec3::NEG_Z, Vec3::Y),
 ];
 
+/// The widest spot, half angle (rad) of its cone with its soft edge and the face's margin, drawn
+/// in one face: up to 45° a face of `resolution` texels is at least as fine as a cube face (its
+/// texel's angle at the centre, 2 tan(half)/resolution, at most the cube's 2/resolution), and
+/// renders one layer where the cube renders six. Wider spots keep the cube.
+pub const SPOT_ONE_FACE_MAX: f32 = std::f32::consts::FRAC_PI_4;
+
+/// The half angle (rad) of a spot's one face: its cone and soft edge (outside which it emits
+/// nothing) with a margin of 2 %.
+fn spot_face_half_angle(cone: f32, edge: f32) -> f32 {
+    (cone + edge) * 1.02 + 1e-3
+}
+
+/// How many shadow faces a light of `kind` (with a spot's `cone` and `edge`, rad) has.
+pub(crate) fn face_count(kind: u32, cone: f32, edge: f32) -> u32 {
+    match kind {
+        crate::shader::LIGHT_DIRECTIONAL => 1,
+        crate::shader::LIGHT_SPOT if spot_face_half_angle(cone, edge) <= SPOT_ONE_FACE_MAX => 1,
+        _ => 6,
+    }
+}
+
 /// The faces of every light of `scene`, each `resolution` texels square.
 pub fn faces(scene: &GpuScene, resolution: u32) -> Vec<GpuFace> {
     let diag = scene.diagonal().max(1e-3) as f32;
@@ -88,6 +110,21 @@ pub fn faces(scene: &GpuScene, resolution: u32) -> Vec<GpuFace> {
                 kind: crate::shader::FACE_PLANAR,
                 resolution,
                 texel_angle: 2.0 * r / resolution as f32,
+                _pad: 0.0,
+            });
+        } else if face_count(l.kind, l.cone, l.edge) == 1 {
+            let p = Vec3::from_slice(&l.position[..3]);
+            let fwd = Vec3::from_slice(&l.forward[..3]);
+            let half = spot_face_half_angle(l.cone, l.edge);
+            let proj = Mat4::perspective_rh(2.0 * half, 1.0, 1e-4 * diag, 4.0 * diag);
+            let view = Mat4::look_at_rh(p, p + fwd, Vec3::from_slice(&l.up[..3]));
+            out.push(GpuFace {
+                view_proj: (proj * view).to_cols_array_2d(),
+                origin: p.extend(0.0).to_array(),
+                forward: fwd.extend(0.0).to_array(),
+                kind: crate::shader::FACE_SPOT,
+                resolution,
+                texel_angle: 2.0 * half.tan() / resolution as f32,
                 _pad: 0.0,
             });
         } else {
@@ -295,5 +332,52 @@ mod tests {
             let z = (m * p.as_vec3().extend(1.0)).z;
             assert!((0.0..=1.0).contains(&z), "{p}: depth {z}");
         }
+    }
+
+    /// A spot light gets one face along its axis that holds its whole cone and soft edge (every
+    /// direction up to cone + edge from the axis projects inside it, at any angle around the
+    /// axis), with texels no coarser than a cube face's; a spot wider than 45° keeps the cube.
+    #[test]
+    fn spot_face_fits_the_cone() {
+        let scene_of = |cone: f64, edge: f64| {
+            let toml = format!(
+                "[camera]\nposition = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\nfov_y_deg = 40.0\nwidth = 8\nheight = 8\n\
+                 [medium]\nsigma_t = [0.1, 0.1, 0.1]\nalbedo = [0.9, 0.9, 0.9]\n\
+                 [[lights]]\ntype = \"spot\"\nposition = [0.5, 2.0, -0.3]\ndirection = [0.3, -1.0, 0.2]\n\
+                 intensity = [1.0, 1.0, 1.0]\ncone_deg = {cone}\nedge_deg = {edge}\n\
+                 [[objects]]\nshape = \"box\"\nmin = [-3.0, -0.1, -3.0]\nmax = [3.0, 0.0, 3.0]\nalbedo = [0.5, 0.5, 0.5]\n"
+            );
+            GpuScene::new(&airlight_core::scene::parse(std::path::Path::new("spot.toml"), &toml).unwrap())
+        };
+        let gs = scene_of(25.0, 5.0);
+        let f = faces(&gs, 1024);
+        assert_eq!((f.len(), gs.face_count(), f[0].kind), (1, 1, crate::shader::FACE_SPOT));
+        assert!(f[0].texel_angle < 2.0 / 1024.0, "{}", f[0].texel_angle);
+        let l = &gs.lights[0];
+        let (p, fwd, right, up) = (
+            Vec3::from_slice(&l.position[..3]),
+            Vec3::from_slice(&l.forward[..3]),
+            Vec3::from_slice(&l.right[..3]),
+            Vec3::from_slice(&l.up[..3]),
+        );
+        let m = Mat4::from_cols_array_2d(&f[0].view_proj);
+        let outer = l.cone + l.edge;
+        for k in 0..64 {
+            let phi = k as f32 / 64.0 * std::f32::consts::TAU;
+            let w = fwd * outer.cos() + (right * phi.cos() + up * phi.sin()) * outer.sin();
+            let clip = m * (p + 1.5 * w).extend(1.0);
+            let ndc = clip.xyz() / clip.w;
+            assert!(
+                clip.w > 0.0 && ndc.x.abs() < 1.0 && ndc.y.abs() < 1.0 && (0.0..=1.0).contains(&ndc.z),
+                "{phi}: {ndc}"
+            );
+        }
+        // Past the face's margin a direction falls outside it: the face is fitted, not a cube's.
+        let w = fwd * (1.1 * outer).cos() + right * (1.1 * outer).sin();
+        let clip = m * (p + w).extend(1.0);
+        assert!((clip.x / clip.w).abs() > 1.0, "{clip}");
+        let wide = scene_of(40.0, 8.0);
+        assert_eq!((faces(&wide, 256).len(), wide.face_count()), (6, 6));
+        assert!(faces(&wide, 256).iter().all(|f| f.kind == crate::shader::FACE_RADIAL));
     }
 }

@@ -208,8 +208,8 @@ fn knob_changes(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
     let e = r.set_light_power(&moved).unwrap_err();
     assert!(e.contains("lights[0]"), "{e}");
 
-    // A light moved and its cone widened (inside the medium's box): its six shadow faces are
-    // rendered again, no other, and the table over its new reach; no pipeline.
+    // A light moved and its cone widened (inside the medium's box): its one shadow face (fitted
+    // to the cone) is rendered again, no other, and the table over its new reach; no pipeline.
     let mut dragged = brighter.clone();
     if let airlight_core::light::Light::Spot { position, cone, .. } = &mut dragged.lights[0] {
         *position += DVec3::new(0.4, -0.3, 0.2);
@@ -227,7 +227,7 @@ fn knob_changes(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
         "a light moved: {faces} shadow faces rendered, table built again: {rebuilt}; builds {before:?} -> {after:?}; \
          against a renderer built for it {same:.1e}"
     );
-    if faces != 6 || after.pipelines != before.pipelines || after.shadow_faces - before.shadow_faces != 6 {
+    if faces != 1 || after.pipelines != before.pipelines || after.shadow_faces - before.shadow_faces != 1 {
         failures.push(format!("a light moved: {faces} faces, builds {before:?} -> {after:?}"));
     }
     if after.tables - before.tables != u64::from(rebuilt) || same > 1e-6 {

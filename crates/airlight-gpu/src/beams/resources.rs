@@ -247,9 +247,12 @@ impl SceneResources {
     ) -> Result<(usize, bool), String> {
         let (lights, texels) = GpuScene::lights_of(scene);
         if lights.len() != self.gpu_lights.len()
-            || lights.iter().zip(&self.gpu_lights).any(|(a, b)| (a.kind, a.first_face) != (b.kind, b.first_face))
+            || lights.iter().zip(&self.gpu_lights).any(|(a, b)| {
+                let faces = |l: &GpuLight| crate::shadow_maps::face_count(l.kind, l.cone, l.edge);
+                (a.kind, a.first_face, faces(a)) != (b.kind, b.first_face, faces(b))
+            })
         {
-            return Err("the lights changed in number or kind: build a new renderer".into());
+            return Err("the lights changed in number, kind or shadow faces: build a new renderer".into());
         }
         if texels != self.map_texels {
             return Err("a light map changed: build a new renderer".into());
