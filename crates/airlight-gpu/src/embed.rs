@@ -8,10 +8,10 @@
 //! ```no_run
 //! # fn host(adapter: &wgpu::Adapter, device: &wgpu::Device, queue: &wgpu::Queue,
 //! #         color: &wgpu::TextureView, depth: &wgpu::TextureView) -> Result<(), airlight_gpu::embed::EmbedError> {
-//! use airlight_gpu::embed::{Embedded, HostCamera, HostImage, Options};
+//! use airlight_gpu::embed::{Embedded, HostCamera, HostDepth, HostImage, Options};
 //! let scene = airlight_core::scene::load("scenes/stage.toml".as_ref()).unwrap();
 //! let gpu = airlight_gpu::Gpu::from_host(adapter, device, queue);
-//! let camera = HostCamera { camera: scene.camera, near: 0.05, far: 100.0 };
+//! let camera = HostCamera { camera: scene.camera, near: 0.05, far: 100.0, depth: HostDepth::Standard };
 //! let mut airlight = Embedded::new(&gpu, &scene, &camera, &Options::new(wgpu::TextureFormat::Rgba16Float))?;
 //! // Each frame: the host draws its geometry with `camera.clip_from_world()` into `color` and
 //! // `depth`, then
@@ -40,8 +40,9 @@
 //!
 //! Limits: shadows in the medium come from the scene's own geometry (hand the host's geometry
 //! in as scene objects, or load it from a glTF: `airlight_core::scene`); the host's projection
-//! must be the perspective of [`HostCamera::clip_from_world`] (wgpu's 0..1 depth, cleared to 1;
-//! no reversed or infinite depth); a sky with no lights is drawn behind the host's geometry
+//! must be the perspective of [`HostCamera::clip_from_world`], in one of the depth conventions
+//! of [`HostDepth`] (wgpu's 0..1 depth cleared to 1, or reversed: near 1, cleared to 0, with a
+//! finite or an infinite far plane); a sky with no lights is drawn behind the host's geometry
 //! without aerial perspective over it (a scene with an atmosphere and lights, the sun shafts,
 //! attenuates the host's geometry through the air as well). The host's colour texture needs
 //! `TEXTURE_BINDING | RENDER_ATTACHMENT` usage, its depth `TEXTURE_BINDING`, both one sample
@@ -82,28 +83,65 @@ impl fmt::Display for EmbedError {
 impl std::error::Error for EmbedError {}
 
 /// The host's camera: airlight's camera (position, look-at point and up in m; vertical field of
-/// view in degrees; the image's width and height in pixels) and the depth range of the host's
-/// perspective projection.
+/// view in degrees; the image's width and height in pixels), the depth range of the host's
+/// perspective projection and its depth convention.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HostCamera {
     pub camera: Camera,
     /// Near plane (m, > 0).
     pub near: f32,
     /// Far plane (m, > near). Geometry past it is clipped by the host and shows the background.
+    /// Unused with [`HostDepth::ReversedInfinite`].
     pub far: f32,
+    /// How the host's depth buffer holds distance (default [`HostDepth::Standard`]).
+    pub depth: HostDepth,
+}
+
+/// The host's depth convention: what its depth buffer holds at the near plane and what it
+/// clears to (where it drew nothing, which airlight reads as the background).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum HostDepth {
+    /// wgpu's 0..1 depth: 0 at the near plane, 1 at the far one, cleared to 1, compare `Less`.
+    #[default]
+    Standard,
+    /// Reversed depth: 1 at the near plane, 0 at the far one, cleared to 0, compare `Greater`
+    /// (the f32 depth's precision then follows the distance's; most engines draw so).
+    Reversed,
+    /// Reversed depth with the far plane at infinity: 1 at the near plane, 0 at infinity.
+    ReversedInfinite,
+}
+
+impl HostDepth {
+    /// The depth the host clears to: what a pixel holds where the host drew nothing.
+    pub fn clear_value(self) -> f32 {
+        match self {
+            HostDepth::Standard => 1.0,
+            HostDepth::Reversed | HostDepth::ReversedInfinite => 0.0,
+        }
+    }
+
+    /// The depth test the host's geometry passes with: nearer wins.
+    pub fn compare(self) -> wgpu::CompareFunction {
+        match self {
+            HostDepth::Standard => wgpu::CompareFunction::Less,
+            HostDepth::Reversed | HostDepth::ReversedInfinite => wgpu::CompareFunction::Greater,
+        }
+    }
 }
 
 impl HostCamera {
-    /// The view-projection the host draws with: glam's right-handed perspective (wgpu's 0..1
-    /// depth) times the look-at view, so that its pixels are airlight's rays.
+    /// The view-projection the host draws with: glam's right-handed perspective in the
+    /// convention `depth` (wgpu's 0..1 depth, or reversed by swapping the planes, or reversed
+    /// with an infinite far plane) times the look-at view, so that its pixels are airlight's
+    /// rays.
     pub fn clip_from_world(&self) -> Mat4 {
         let c = &self.camera;
-        let proj = Mat4::perspective_rh(
-            (c.fov_y_deg as f32).to_radians(),
-            c.width as f32 / c.height as f32,
-            self.near,
-            self.far,
-        );
+        let (fov, aspect) = ((c.fov_y_deg as f32).to_radians(), c.width as f32 / c.height as f32);
+        let proj = match self.depth {
+            HostDepth::Standard => Mat4::perspective_rh(fov, aspect, self.near, self.far),
+            HostDepth::Reversed => Mat4::perspective_rh(fov, aspect, self.far, self.near),
+            HostDepth::ReversedInfinite => Mat4::perspective_infinite_reverse_rh(fov, aspect, self.near),
+        };
         proj * Mat4::look_at_rh(c.position.as_vec3(), c.look_at.as_vec3(), c.up.as_vec3())
     }
 }
@@ -167,9 +205,6 @@ struct CompositeUniform {
     far_depth: f32,
     _p: u32,
 }
-
-/// The depth the host clears to (wgpu's 0..1 depth, nearest first).
-const FAR_DEPTH: f32 = 1.0;
 
 /// airlight drawn into a host's frame: see the [module documentation](self).
 pub struct Embedded {
@@ -402,7 +437,7 @@ impl Embedded {
                 (b.image_buffer(), b.row_stride(), 0)
             }
         };
-        let u = CompositeUniform { stride, sky_only, far_depth: FAR_DEPTH, _p: 0 };
+        let u = CompositeUniform { stride, sky_only, far_depth: self.camera.depth.clear_value(), _p: 0 };
         self.gpu.queue.write_buffer(&self.composite_uniform, 0, bytemuck::bytes_of(&u));
         let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("embed: composite"),
@@ -449,7 +484,7 @@ impl Embedded {
             position: [c.position.x as f32, c.position.y as f32, c.position.z as f32, 0.0],
             width: c.width,
             height: c.height,
-            far_depth: FAR_DEPTH,
+            far_depth: self.camera.depth.clear_value(),
             _p: 0,
         };
         self.gpu.queue.write_buffer(&self.host_uniform, 0, bytemuck::bytes_of(&u));
@@ -552,8 +587,8 @@ fn check_camera(c: &HostCamera) -> Result<(), EmbedError> {
         && dir != glam::DVec3::ZERO
         && dir.cross(cam.up).length() > 1e-9
         && c.near > 0.0
-        && c.far > c.near
-        && c.far.is_finite();
+        && c.near.is_finite()
+        && (c.depth == HostDepth::ReversedInfinite || (c.far > c.near && c.far.is_finite()));
     if ok {
         Ok(())
     } else {

@@ -20,7 +20,7 @@
 use airlight_core::camera::Camera;
 use airlight_core::image::HdrImage;
 use airlight_core::scene::Scene;
-use airlight_gpu::embed::{EmbedError, Embedded, HostCamera, HostImage};
+use airlight_gpu::embed::{EmbedError, Embedded, HostCamera, HostDepth, HostImage};
 use airlight_gpu::{wgpu, Gpu};
 use glam::DVec3;
 
@@ -63,6 +63,7 @@ pub fn demo_camera(width: u32, height: u32, angle: f64) -> HostCamera {
         },
         near: 0.05,
         far: 500.0,
+        depth: HostDepth::Standard,
     }
 }
 
@@ -169,6 +170,8 @@ pub struct Host {
     pub depth: wgpu::Texture,
     pub color_view: wgpu::TextureView,
     pub depth_view: wgpu::TextureView,
+    /// The depth convention the host draws in (its depth test and clear value).
+    pub depth_convention: HostDepth,
 }
 
 const HOST_WGSL: &str = r#"
@@ -188,8 +191,20 @@ fn fs(v: V) -> @location(0) vec4<f32> {
 "#;
 
 impl Host {
-    /// The host's pipeline and targets of `width` x `height` for `boxes`.
+    /// The host's pipeline and targets of `width` x `height` for `boxes`, in wgpu's standard
+    /// 0..1 depth.
     pub fn new(device: &wgpu::Device, boxes: &[HostBox], width: u32, height: u32) -> Host {
+        Host::with_depth(device, boxes, width, height, HostDepth::Standard)
+    }
+
+    /// The same, drawing in the depth convention `depth` (a reversed-Z host).
+    pub fn with_depth(
+        device: &wgpu::Device,
+        boxes: &[HostBox],
+        width: u32,
+        height: u32,
+        convention: HostDepth,
+    ) -> Host {
         use wgpu::util::DeviceExt;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("host.wgsl"),
@@ -212,7 +227,7 @@ impl Host {
             depth_stencil: Some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
                 depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
+                depth_compare: Some(convention.compare()),
                 stencil: Default::default(),
                 bias: Default::default(),
             }),
@@ -284,11 +299,13 @@ impl Host {
             depth,
             color_view,
             depth_view,
+            depth_convention: convention,
         }
     }
 
     /// Records the host's own pass: clear, then the boxes seen by `camera`.
     pub fn draw(&self, queue: &wgpu::Queue, enc: &mut wgpu::CommandEncoder, camera: &HostCamera) {
+        assert_eq!(camera.depth, self.depth_convention, "the camera's depth convention is the host's");
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&camera.clip_from_world().to_cols_array()));
         let c = CLEAR.map(|v| v as f64);
         let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -304,7 +321,10 @@ impl Host {
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &self.depth_view,
-                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Store }),
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(self.depth_convention.clear_value()),
+                    store: wgpu::StoreOp::Store,
+                }),
                 stencil_ops: None,
             }),
             timestamp_writes: None,

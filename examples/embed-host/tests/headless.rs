@@ -4,7 +4,7 @@
 use airlight_core::image::HdrImage;
 use airlight_core::metrics;
 use airlight_gpu::beams::Kernel;
-use airlight_gpu::embed::{EmbedError, Embedded, HostCamera, Options};
+use airlight_gpu::embed::{EmbedError, Embedded, HostCamera, HostDepth, Options};
 use airlight_gpu::frame::Frame;
 use airlight_gpu::quality::Quality;
 use airlight_gpu::{wgpu, Gpu};
@@ -96,6 +96,43 @@ fn sky_layer_fills_only_the_background() {
     assert!(background > 1000 && geometry > 1000, "{background} background, {geometry} geometry pixels");
 }
 
+/// A reversed-Z host (1 at the near plane, cleared to 0, `Greater`), with a finite or an
+/// infinite far plane, gets the standard host's frame: the same beams over the same geometry
+/// under the same sky. Told the wrong convention, the frame is wrong (so the check can fail).
+#[test]
+fn reversed_depth_hosts_get_the_same_frame() {
+    let _one = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
+    let Some((gpu, _)) = host() else { return };
+    let standard = demo_camera(W, H, 0.35);
+    let scene = beams_scene(&demo_boxes(), &standard);
+    let options = Options::new(COLOR_FORMAT);
+    // The host draws in `drawn`'s convention; airlight is told `told`.
+    let frame = |drawn: HostDepth, told: HostDepth| {
+        let camera = HostCamera { depth: drawn, ..standard };
+        let told = HostCamera { depth: told, ..standard };
+        let beams = Embedded::new(&gpu, &scene, &told, &options).unwrap();
+        let sky = Embedded::new(&gpu, &sky_scene(&standard), &told, &options).unwrap();
+        let host = Host::with_depth(&gpu.device, &demo_boxes(), W, H, drawn);
+        host.frame(&gpu.queue, &camera, &[&sky, &beams]).unwrap();
+        host.read_color(&gpu)
+    };
+    let reference = frame(HostDepth::Standard, HostDepth::Standard);
+    for depth in [HostDepth::Reversed, HostDepth::ReversedInfinite] {
+        let s = metrics::compare(&frame(depth, depth), &reference);
+        eprintln!(
+            "{depth:?} against the standard host: rel. RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}",
+            s.relative_rmse, s.energy, s.p99, s.max
+        );
+        assert!(s.relative_rmse < 1e-4 && s.energy < 1e-4 && s.max < 1e-3, "{depth:?}: {s:?}");
+    }
+    let wrong = metrics::compare(&frame(HostDepth::Reversed, HostDepth::Standard), &reference);
+    eprintln!(
+        "a reversed host taken for a standard one: rel. RMSE {:.2e}, energy {:.2e}",
+        wrong.relative_rmse, wrong.energy
+    );
+    assert!(wrong.relative_rmse > 1e-2, "{wrong:?}");
+}
+
 #[test]
 fn errors_are_values() {
     let _one = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
@@ -120,6 +157,11 @@ fn errors_are_values() {
     let mut bad = camera;
     bad.near = 0.0;
     assert!(matches!(Embedded::new(&gpu, &scene, &bad, &options), Err(EmbedError::Scene(_))));
+    // An infinite far plane: only in the reversed-infinite convention, which ignores it.
+    let infinite = HostCamera { far: f32::INFINITY, ..camera };
+    assert!(matches!(Embedded::new(&gpu, &scene, &infinite, &options), Err(EmbedError::Scene(_))));
+    let infinite = HostCamera { depth: HostDepth::ReversedInfinite, ..infinite };
+    assert!(Embedded::new(&gpu, &scene, &infinite, &options).is_ok());
 
     // A target format that is not the one the embedding was built for.
     let other = Options::new(wgpu::TextureFormat::Rgba16Float);

@@ -12,7 +12,7 @@ struct Host {
     position: vec4<f32>,          // the camera (m)
     width: u32,
     height: u32,
-    far_depth: f32,               // the depth the host clears to (1 for wgpu's 0..1 depth)
+    far_depth: f32,               // the depth the host clears to (1 for wgpu's 0..1 depth, 0 reversed)
     _p: u32,
 }
 
