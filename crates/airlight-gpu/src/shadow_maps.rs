@@ -24,7 +24,7 @@ pub struct GpuFace {
 }
 
 /// The faces of a scene's lights and the texture holding them, with what renders a face again
-/// (a light that moved: [`ShadowMaps::redraw`]).
+/// (a light that moved: `ShadowMaps::redraw`, used by the beams' `set_lights`).
 pub struct ShadowMaps {
     pub faces: Vec<GpuFace>,
     pub texture: wgpu::Texture,

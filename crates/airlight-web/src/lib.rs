@@ -3,7 +3,7 @@
 //! The web page's renderer: airlight's GPU crate built for `wasm32-unknown-unknown`, drawing
 //! into a canvas through WebGPU. `web/index.html` loads it (through the JavaScript glue that
 //! `wasm-bindgen` writes into `web/pkg/`) and drives it with the same controls as the native
-//! viewer ([`airlight_gpu::controls::Controls`]): method and knobs, medium, light intensity,
+//! viewer (`airlight_gpu::controls::Controls`): method and knobs, medium, light intensity,
 //! spot cone, sun, exposure and an orbiting camera.
 //!
 //! What runs in a browser: the `fused` pipelines (one compute pass each) of `dobashi2002` for
@@ -13,8 +13,8 @@
 //! cannot run these passes at all; the page says so instead of drawing.
 //!
 //! The bundled scenes and their assets (light maps, meshes) are compiled in: a page has no
-//! file system, so scenes are parsed with [`airlight_core::scene::parse_with`] and an
-//! [`AssetSource`] that serves the bundled bytes.
+//! file system, so scenes are parsed with `airlight_core::scene::parse_with` and an
+//! `AssetSource` that serves the bundled bytes.
 //!
 //! Build: `web/build.sh` (see the README).
 

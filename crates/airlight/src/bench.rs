@@ -25,6 +25,9 @@ pub struct BenchArgs {
     pub what: BenchWhat,
 }
 
+// The doc comments are the command line's help, where `[atmosphere]` names a TOML table, not
+// a link.
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(Subcommand)]
 pub enum BenchWhat {
     /// The equal-error study of the light-beam methods: sweep dobashi2002's planes and
