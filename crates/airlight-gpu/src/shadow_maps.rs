@@ -67,6 +67,23 @@ fn spot_face_half_angle(cone: f32, edge: f32) -> f32 {
     (cone + edge) * 1.02 + 1e-3
 }
 
+/// A perspective face from `p` along `dir` (up `up`) of half angle `half` (rad) over distances
+/// `range` (m), holding |x - p|: a cube face (π/4) or a spot's face. Its texel angle is the one at
+/// its centre, 2 tan(half) / resolution.
+fn radial_face(p: Vec3, dir: Vec3, up: Vec3, half: f32, range: (f32, f32), kind: u32, resolution: u32) -> GpuFace {
+    let proj = Mat4::perspective_rh(2.0 * half, 1.0, range.0, range.1);
+    let view = Mat4::look_at_rh(p, p + dir, up);
+    GpuFace {
+        view_proj: (proj * view).to_cols_array_2d(),
+        origin: p.extend(0.0).to_array(),
+        forward: dir.extend(0.0).to_array(),
+        kind,
+        resolution,
+        texel_angle: 2.0 * half.tan() / resolution as f32,
+        _pad: 0.0,
+    }
+}
+
 /// How many shadow faces a light of `kind` (with a spot's `cone` and `edge`, rad) has.
 pub(crate) fn face_count(kind: u32, cone: f32, edge: f32) -> u32 {
     match kind {
@@ -112,35 +129,19 @@ pub fn faces(scene: &GpuScene, resolution: u32) -> Vec<GpuFace> {
                 texel_angle: 2.0 * r / resolution as f32,
                 _pad: 0.0,
             });
-        } else if face_count(l.kind, l.cone, l.edge) == 1 {
-            let p = Vec3::from_slice(&l.position[..3]);
-            let fwd = Vec3::from_slice(&l.forward[..3]);
-            let half = spot_face_half_angle(l.cone, l.edge);
-            let proj = Mat4::perspective_rh(2.0 * half, 1.0, 1e-4 * diag, 4.0 * diag);
-            let view = Mat4::look_at_rh(p, p + fwd, Vec3::from_slice(&l.up[..3]));
-            out.push(GpuFace {
-                view_proj: (proj * view).to_cols_array_2d(),
-                origin: p.extend(0.0).to_array(),
-                forward: fwd.extend(0.0).to_array(),
-                kind: crate::shader::FACE_SPOT,
-                resolution,
-                texel_angle: 2.0 * half.tan() / resolution as f32,
-                _pad: 0.0,
-            });
         } else {
             let p = Vec3::from_slice(&l.position[..3]);
-            let proj = Mat4::perspective_rh(std::f32::consts::FRAC_PI_2, 1.0, 1e-4 * diag, 4.0 * diag);
-            for (dir, up) in CUBE {
-                let view = Mat4::look_at_rh(p, p + dir, up);
-                out.push(GpuFace {
-                    view_proj: (proj * view).to_cols_array_2d(),
-                    origin: p.extend(0.0).to_array(),
-                    forward: dir.extend(0.0).to_array(),
-                    kind: crate::shader::FACE_RADIAL,
-                    resolution,
-                    texel_angle: 2.0 / resolution as f32,
-                    _pad: 0.0,
-                });
+            // The range of distances: the scene's, from any light inside its extent.
+            let (near, far) = (1e-4 * diag, 4.0 * diag);
+            if face_count(l.kind, l.cone, l.edge) == 1 {
+                let (fwd, up) = (Vec3::from_slice(&l.forward[..3]), Vec3::from_slice(&l.up[..3]));
+                let half = spot_face_half_angle(l.cone, l.edge);
+                out.push(radial_face(p, fwd, up, half, (near, far), crate::shader::FACE_SPOT, resolution));
+            } else {
+                for (dir, up) in CUBE {
+                    let half = std::f32::consts::FRAC_PI_4;
+                    out.push(radial_face(p, dir, up, half, (near, far), crate::shader::FACE_RADIAL, resolution));
+                }
             }
         }
     }
