@@ -13,7 +13,6 @@
 
 use crate::gpu_scene::GpuScene;
 use crate::Gpu;
-use airlight_core::light::Light;
 use airlight_core::scene::Scene;
 
 /// The most memory the shadow faces may take (bytes): wgpu does not say how much memory a
@@ -44,17 +43,7 @@ pub fn check(gpu: &Gpu, scene: &Scene, shadow_resolution: u32) -> Result<(), Str
     let limits = gpu.device.limits();
     let (w, h) = (scene.camera.width as u64, scene.camera.height as u64);
     let storage = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
-    let faces: u64 = scene
-        .lights
-        .iter()
-        .map(|l| match l {
-            Light::Directional { .. } => 1,
-            Light::Spot { cone, edge, .. } => {
-                u64::from(crate::shadow_maps::face_count(crate::shader::LIGHT_SPOT, *cone as f32, *edge as f32))
-            }
-            Light::Point { .. } => 6,
-        })
-        .sum();
+    let faces: u64 = scene.lights.iter().map(|l| u64::from(crate::shadow_maps::faces_of(l))).sum();
     let (vertices, texels) = GpuScene::sizes(scene);
     let vertex_bytes = vertices * std::mem::size_of::<crate::gpu_scene::Vertex>() as u64;
     let primitives = scene.primitive_count() as u64;

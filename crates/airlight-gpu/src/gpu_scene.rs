@@ -286,7 +286,6 @@ impl GpuScene {
                     g.kind = LIGHT_POINT;
                     g.position = v4(*position);
                     g.power = v4(*intensity);
-                    face += crate::shadow_maps::face_count(g.kind, g.cone, g.edge);
                 }
                 Light::Spot { position, frame, intensity, cone, edge, light_map } => {
                     g.kind = LIGHT_SPOT;
@@ -300,7 +299,6 @@ impl GpuScene {
                     if let Some(t) = light_map {
                         add_map(&mut g, t);
                     }
-                    face += crate::shadow_maps::face_count(g.kind, g.cone, g.edge);
                 }
                 Light::Directional { frame, irradiance, light_map } => {
                     g.kind = LIGHT_DIRECTIONAL;
@@ -313,9 +311,9 @@ impl GpuScene {
                         g.map_center = v4(m.center);
                         g.map_extent = [m.size[0] as f32, m.size[1] as f32, 0.0, 0.0];
                     }
-                    face += crate::shadow_maps::face_count(g.kind, g.cone, g.edge);
                 }
             }
+            face += crate::shadow_maps::face_count(g.kind, g.cone, g.edge);
             lights.push(g);
         }
         if map_texels.is_empty() {

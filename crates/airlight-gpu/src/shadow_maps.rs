@@ -93,6 +93,16 @@ pub(crate) fn face_count(kind: u32, cone: f32, edge: f32) -> u32 {
     }
 }
 
+/// How many shadow faces the scene's light `l` has ([`face_count`] of its record).
+pub(crate) fn faces_of(l: &airlight_core::light::Light) -> u32 {
+    use airlight_core::light::Light;
+    match l {
+        Light::Point { .. } => face_count(crate::shader::LIGHT_POINT, 0.0, 0.0),
+        Light::Spot { cone, edge, .. } => face_count(crate::shader::LIGHT_SPOT, *cone as f32, *edge as f32),
+        Light::Directional { .. } => face_count(crate::shader::LIGHT_DIRECTIONAL, 0.0, 0.0),
+    }
+}
+
 /// The faces of every light of `scene`, each `resolution` texels square.
 pub fn faces(scene: &GpuScene, resolution: u32) -> Vec<GpuFace> {
     let diag = scene.diagonal().max(1e-3) as f32;
