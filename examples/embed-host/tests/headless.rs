@@ -38,8 +38,9 @@ fn airlight_render(gpu: &Gpu, scene: &airlight_core::scene::Scene, q: Quality) -
     frame.image()
 }
 
+/// The example host's frame seen by `camera` (drawn in its depth convention) with `layers`.
 fn host_frame(gpu: &Gpu, camera: &HostCamera, layers: &[&Embedded]) -> HdrImage {
-    let host = Host::new(&gpu.device, &demo_boxes(), camera.camera.width, camera.camera.height);
+    let host = Host::with_depth(&gpu.device, &demo_boxes(), camera.camera.width, camera.camera.height, camera.depth);
     host.frame(&gpu.queue, camera, layers).unwrap();
     host.read_color(gpu)
 }
@@ -112,9 +113,7 @@ fn reversed_depth_hosts_get_the_same_frame() {
         let told = HostCamera { depth: told, ..standard };
         let beams = Embedded::new(&gpu, &scene, &told, &options).unwrap();
         let sky = Embedded::new(&gpu, &sky_scene(&standard), &told, &options).unwrap();
-        let host = Host::with_depth(&gpu.device, &demo_boxes(), W, H, drawn);
-        host.frame(&gpu.queue, &camera, &[&sky, &beams]).unwrap();
-        host.read_color(&gpu)
+        host_frame(&gpu, &camera, &[&sky, &beams])
     };
     let reference = frame(HostDepth::Standard, HostDepth::Standard);
     for depth in [HostDepth::Reversed, HostDepth::ReversedInfinite] {
