@@ -9,10 +9,20 @@
 #                               index.html and pkg/, the wasm optimised for size by wasm-opt
 #                               (Binaryen's npm package, `npm ci` in web/ first), the sizes
 #                               printed. Serve DIR as it is; the scenes are inside the wasm.
+#
+#   AIRLIGHT_WEB_PROFILE=dev web/build.sh   builds with the dev profile, as the web test does:
+#                               the page's work is in its shaders, and the host's build scripts
+#                               and proc-macros are the test build's own (a cold build of the
+#                               page takes half the time of a release one); --dist always builds
+#                               `release`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --locked --release --target wasm32-unknown-unknown -p airlight-web
-wasm-bindgen --target web --no-typescript --out-dir web/pkg target/wasm32-unknown-unknown/release/airlight_web.wasm
+profile="${AIRLIGHT_WEB_PROFILE:-release}"
+if [ "${1:-}" = "--dist" ]; then profile=release; fi
+cargo build --locked --profile "$profile" --target wasm32-unknown-unknown -p airlight-web
+out="$profile"
+if [ "$profile" = dev ]; then out=debug; fi
+wasm-bindgen --target web --no-typescript --out-dir web/pkg "target/wasm32-unknown-unknown/$out/airlight_web.wasm"
 ls -l web/pkg
 
 if [ "${1:-}" = "--dist" ]; then

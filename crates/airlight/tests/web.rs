@@ -44,7 +44,10 @@ fn web_page_in_headless_chromium_matches_the_native_render() {
         return;
     }
     let web = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../web");
-    let build = Command::new("bash").arg(web.join("build.sh")).status().expect("bash runs");
+    // The dev profile (web/build.sh): a cold CI run builds the page once, reusing the test
+    // build's host units.
+    let build =
+        Command::new("bash").arg(web.join("build.sh")).env("AIRLIGHT_WEB_PROFILE", "dev").status().expect("bash runs");
     assert!(build.success(), "web/build.sh failed");
     let test = Command::new("node")
         .arg(web.join("test.mjs"))
