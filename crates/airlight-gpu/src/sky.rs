@@ -61,6 +61,21 @@ pub struct SkySettings {
     /// (`sky/view_table.wgsl`); `None`: every pixel integrates its own planes (the check). From
     /// space the sampling spheres are per pixel either way.
     pub view_table: Option<[u32; 2]>,
+    /// How many slabs each direction of the table of view directions integrates (default
+    /// [`ViewSlabs::ByLength`]).
+    pub view_slabs: ViewSlabs,
+}
+
+/// The slabs of each direction of the table of view directions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ViewSlabs {
+    /// Every direction `planes` slabs (session 9's table).
+    Full,
+    /// As many as the ray's length through the air asks: `planes` on the longest ray the
+    /// camera sees, `planes sqrt(L / L_h)` on a shorter one (at least half of them on rays to
+    /// the sky, at least 8 on rays to the ground; `view_slabs` in `sky/view_table.wgsl`).
+    #[default]
+    ByLength,
 }
 
 impl Default for SkySettings {
@@ -74,6 +89,7 @@ impl Default for SkySettings {
             sphere_spacing: 6.0,
             layers: Layers::Auto,
             view_table: Some(VIEW_TABLE),
+            view_slabs: ViewSlabs::ByLength,
         }
     }
 }
@@ -127,6 +143,8 @@ pub(crate) struct SkyParams {
     pub(crate) multiple: u32,
     pub(crate) view_azimuths: u32,
     pub(crate) view_rows: u32,
+    pub(crate) view_by_length: u32,
+    pub(crate) _pad: [u32; 3],
 }
 
 fn v4(v: DVec3, w: f64) -> [f32; 4] {
@@ -270,7 +288,8 @@ impl SkyRenderer {
                         size: wgpu::Extent3d {
                             width: params.view_azimuths,
                             height: params.view_rows,
-                            depth_or_array_layers: 8,
+                            // A_R, A_M and A_S of each half, τ in their w (sky/view_table.wgsl).
+                            depth_or_array_layers: 6,
                         },
                         mip_level_count: 1,
                         sample_count: 1,
@@ -627,5 +646,7 @@ fn sky_params(cam: &Camera, atm: &Atmosphere, sun: &Sun, s: &SkySettings, pipeli
         multiple: u32::from(atm.multiple_scattering),
         view_azimuths: view_table.map_or(0, |t| t[0].max(2)),
         view_rows: view_table.map_or(0, |t| t[1].max(2)),
+        view_by_length: u32::from(s.view_slabs == ViewSlabs::ByLength),
+        _pad: [0; 3],
     }
 }

@@ -7,7 +7,7 @@ use airlight_core::image::HdrImage;
 use airlight_core::metrics::{compare, ErrorStats};
 use airlight_core::reference::Reference;
 use airlight_core::scene::{parse, Scene};
-use airlight_gpu::sky::{render, Layers, SkyPipeline, SkyRenderer, SkySettings};
+use airlight_gpu::sky::{render, Layers, SkyPipeline, SkyRenderer, SkySettings, ViewSlabs};
 use airlight_gpu::Gpu;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -79,8 +79,15 @@ fn fused_sky_against_the_reference() {
         let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
         let (r_band, r_rest) = split_horizon(&scene, &reference);
         let mut errors = Vec::new();
-        for (path, view_table) in [("per pixel", None), ("view table", Some(airlight_gpu::sky::VIEW_TABLE))] {
-            let s = SkySettings { view_table, ..Default::default() };
+        // The table's default (each direction's slabs by its length) and every direction at
+        // all the planes (ViewSlabs::Full, twice the build) meet the same bounds.
+        let table = Some(airlight_gpu::sky::VIEW_TABLE);
+        for (path, view_table, view_slabs) in [
+            ("per pixel", None, ViewSlabs::ByLength),
+            ("view table", table, ViewSlabs::ByLength),
+            ("view table, full slabs", table, ViewSlabs::Full),
+        ] {
+            let s = SkySettings { view_table, view_slabs, ..Default::default() };
             let image = render(&gpu, &scene, &s, SkyPipeline::Fused).unwrap();
             let all = stats(&format!("sun {elevation}°, {path}, all pixels"), &image, &reference);
             let (g_band, g_rest) = split_horizon(&scene, &image);

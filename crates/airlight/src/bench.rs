@@ -103,6 +103,10 @@ pub enum BenchWhat {
         /// The table of view directions, `AxR`: azimuths, rows per half.
         #[arg(long, default_value = "32x256", value_parser = crate::gpu_args::parse_view_table)]
         view_table: [u32; 2],
+        /// Only the table: skip the per-pixel frames (each takes seconds at 1280x720 on a
+        /// software rasteriser), e.g. to re-measure the table after a change.
+        #[arg(long)]
+        table_only: bool,
         /// Write the records as JSON too.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -213,7 +217,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
         BenchWhat::Sky { scene, reference, planes, frames, json, plot } => {
             sky(scene, reference, planes, frames, json, plot)
         }
-        BenchWhat::SkyTable { scenes, references, sizes, planes, frames, view_table, json, plot } => {
+        BenchWhat::SkyTable { scenes, references, sizes, planes, frames, view_table, table_only, json, plot } => {
             crate::bench_sky::run(crate::bench_sky::Plan {
                 scenes,
                 references,
@@ -221,6 +225,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
                 planes,
                 frames,
                 view_table,
+                table_only,
                 json,
                 plot,
             })

@@ -11,7 +11,7 @@ use crate::{load_scene, Failure};
 use airlight_core::image::HdrImage;
 use airlight_core::metrics::{compare, ErrorStats};
 use airlight_core::scene::Scene;
-use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings};
+use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings, ViewSlabs};
 use std::path::PathBuf;
 
 /// What to run.
@@ -25,6 +25,8 @@ pub struct Plan {
     pub frames: usize,
     /// The table of view directions: azimuths, rows per half.
     pub view_table: [u32; 2],
+    /// Skip the per-pixel path (its times are then NaN and its errors absent).
+    pub table_only: bool,
     pub json: Option<PathBuf>,
     pub plot: Option<PathBuf>,
 }
@@ -53,6 +55,8 @@ struct Timing {
     /// Build of the table of view directions (None from space, where there is none).
     table_build_ms: Option<[f64; 2]>,
     table_steady_ms: Option<[f64; 2]>,
+    /// The table's build with every direction at `planes` slabs (ViewSlabs::Full), beside it.
+    table_build_full_ms: Option<[f64; 2]>,
 }
 
 #[derive(serde::Serialize)]
@@ -101,7 +105,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
     let mut timings = Vec::new();
     let mut accuracy = Vec::new();
     let default_planes = SkySettings::default().planes;
-    let work = plan.scenes.len() * plan.sizes.len() + plan.references.len() * plan.planes.len() * 2;
+    let paths = if plan.table_only { 1 } else { 2 };
+    let work = plan.scenes.len() * plan.sizes.len() + plan.references.len() * plan.planes.len() * paths;
     let mut steps = crate::progress::Steps::new("bench sky-table", work as u64);
     for (k, path) in plan.scenes.iter().enumerate() {
         let base = load_scene(path)?;
@@ -119,10 +124,13 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             steps.next(&format!("{name} {w}x{h}"));
             let mut s = base.clone();
             (s.camera.width, s.camera.height) = (w, h);
-            let per_pixel = SkyRenderer::new(&gpu, &s, &settings(default_planes, None), SkyPipeline::Fused)
-                .map_err(Failure::Other)?;
-            let per_pixel_ms = times(plan.frames, || per_pixel.frame());
-            drop(per_pixel);
+            let per_pixel_ms = if plan.table_only {
+                [f64::NAN; 2]
+            } else {
+                let per_pixel = SkyRenderer::new(&gpu, &s, &settings(default_planes, None), SkyPipeline::Fused)
+                    .map_err(Failure::Other)?;
+                times(plan.frames, || per_pixel.frame())
+            };
             let table =
                 SkyRenderer::new(&gpu, &s, &settings(default_planes, Some(plan.view_table)), SkyPipeline::Fused)
                     .map_err(Failure::Other)?;
@@ -132,7 +140,17 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             } else {
                 (None, None)
             };
-            eprintln!("{name} {w}x{h}: per pixel {per_pixel_ms:?} ms, table build {build:?}, steady {steady:?}");
+            let full = SkySettings { view_slabs: ViewSlabs::Full, ..settings(default_planes, Some(plan.view_table)) };
+            let full = SkyRenderer::new(&gpu, &s, &full, SkyPipeline::Fused).map_err(Failure::Other)?;
+            let build_full = full.has_view_table().then(|| {
+                full.frame();
+                times(plan.frames, || full.build_view_table())
+            });
+            drop(full);
+            eprintln!(
+                "{name} {w}x{h}: per pixel {per_pixel_ms:?} ms, table build {build:?} ({build_full:?} with every \
+                 direction at {default_planes} slabs), steady {steady:?}"
+            );
             timings.push(Timing {
                 scene: name.clone(),
                 width: w,
@@ -141,6 +159,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 per_pixel_ms,
                 table_build_ms: build,
                 table_steady_ms: steady,
+                table_build_full_ms: build_full,
             });
         }
         let Some(reference_path) = plan.references.get(k) else { continue };
@@ -151,6 +170,9 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         let reference_band = horizon_band(&s, &reference);
         for &n in &plan.planes {
             for (label, table) in [("per pixel", None), ("view table", Some(plan.view_table))] {
+                if plan.table_only && table.is_none() {
+                    continue;
+                }
                 if cancelled() {
                     return Err(Failure::Cancelled);
                 }
@@ -200,19 +222,20 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
          table {}x{} per half\n",
         plan.frames, plan.view_table[0], plan.view_table[1]
     );
-    println!("| scene | size | per pixel (ms) | table build (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| scene | size | per pixel (ms) | table build (ms) | build, {default_planes} slabs each (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for t in &timings {
         let pair = |v: Option<[f64; 2]>| v.map_or("-".into(), |v| format!("{:.1} / {:.1}", v[0], v[1]));
         let total = t.table_build_ms.zip(t.table_steady_ms).map(|(b, s)| b[1] + s[1]);
         println!(
-            "| {} | {}x{} | {:.1} / {:.1} | {} | {} | {} | {} | {} |",
+            "| {} | {}x{} | {:.1} / {:.1} | {} | {} | {} | {} | {} | {} |",
             t.scene,
             t.width,
             t.height,
             t.per_pixel_ms[0],
             t.per_pixel_ms[1],
             pair(t.table_build_ms),
+            pair(t.table_build_full_ms),
             pair(t.table_steady_ms),
             total.map_or("-".into(), |v| format!("{v:.1}")),
             total.map_or("-".into(), |v| format!("{:.1}x", t.per_pixel_ms[1] / v)),

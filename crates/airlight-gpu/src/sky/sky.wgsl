@@ -40,6 +40,10 @@ struct SkyParams {
     multiple: u32,             // 1: add multiple scattering from `ms_table` (Hillaire 2020)
     view_azimuths: u32,        // the table of view directions (sky/view_table.wgsl): columns,
     view_rows: u32,            // and rows per half (sky, ground); 0: every pixel integrates
+    view_by_length: u32,       // 1: each table direction's slabs follow its length (view_slabs)
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> sky: SkyParams;

@@ -36,8 +36,9 @@
 // own spheres.
 // Concatenated after physics.wgsl and sky/sky.wgsl.
 
-// The table: eight layers of view_azimuths x view_rows texels, A_R, A_M, A_S and T of the sky
-// half, then of the ground half (apart, so that no filter reaches across the horizon); written
+// The table: six layers of view_azimuths x view_rows texels, A_R, A_M and A_S of the sky half,
+// then of the ground half (apart, so that no filter reaches across the horizon), with τ's red,
+// green and blue in their w (three filtered reads a pixel, not four); written
 // by build_view_table, read filtered (bilinear, clamped at the edges) by the pixels. The texel
 // format is rgba32float where the device filters it, else rgba16float (VIEW_FORMAT, replaced
 // by the host).
@@ -87,10 +88,34 @@ fn angle_row(f: ViewFrame, theta: f32, ground: bool) -> f32 {
     return sqrt(clamp((f.horizon - theta) / max(f.horizon, 1e-6), 0.0, 1.0));
 }
 
+// How many slabs a direction gets (ours): n_planes on the longest ray the camera sees (the
+// horizon's tangent, z_max = ρ_c + the tangent from the ground to the top), and on a shorter
+// ray of length L through the air
+//   n(L) = ceil(n_planes sqrt(L / z_max)),
+// at least n_planes / 2 on rays to the sky and VIEW_MIN_SLABS on rays to the ground. Each
+// slab's rules (3 Gauss-Legendre nodes for the densities, 2 for g_l) are exact to high order on
+// a slab short against the scale heights; what needs the slabs is the long grazing rays, where
+// the density and g_l change most along the ray, and, in twilight, every ray to the sky that the
+// Earth's shadow crosses (the floor of half: with sqrt alone the zenith's 30 slabs left 3.4e-3
+// relative RMSE at -4° against 2.0e-3). A ray down to the nearby ground is a tiny fraction of
+// z_max: from a camera near the ground the ground half of the table costs little but its rows
+// at the horizon. `view_by_length` 0: every direction n_planes (SkySettings::view_slabs).
+const VIEW_MIN_SLABS: u32 = 8u;
+
+fn view_slabs(ray: SkyRay) -> u32 {
+    if sky.view_by_length == 0u { return sky.n_planes; }
+    let frac = clamp((ray.t1 - ray.t0) / sky.z_max, 0.0, 1.0);
+    var share = sqrt(frac);
+    // The sun below the camera's horizon: the Earth's shadow crosses the rays to the sky.
+    if !ray.ground && dot(sky.sun.xyz, sky.cam_p.xyz) < 0.0 { share = max(share, 0.5); }
+    let n = u32(ceil(f32(sky.n_planes) * share));
+    return clamp(n, min(VIEW_MIN_SLABS, sky.n_planes), sky.n_planes);
+}
+
 // Layer k of n along the ray's own extent.
-fn own_layer(ray: SkyRay, k: u32) -> vec2<f32> {
+fn own_layer(ray: SkyRay, k: u32, n_slabs: u32) -> vec2<f32> {
     let c = sky.spacing;
-    let n = f32(sky.n_planes);
+    let n = f32(n_slabs);
     let scale = (ray.t1 - ray.t0) / (exp(c) - 1.0);
     return vec2<f32>(ray.t0 + scale * (exp(c * f32(k) / n) - 1.0), ray.t0 + scale * (exp(c * f32(k + 1u) / n) - 1.0));
 }
@@ -104,8 +129,9 @@ fn view_entry(d: vec3<f32>) -> array<vec3<f32>, 4> {
     var t = vec3<f32>(1.0);
     var tau_sum = vec3<f32>(0.0);
     if ray.t1 > ray.t0 {
-        for (var k = 0u; k < sky.n_planes; k++) {
-            let span = own_layer(ray, k);
+        let n = view_slabs(ray);
+        for (var k = 0u; k < n; k++) {
+            let span = own_layer(ray, k, n);
             let ta = span.x;
             let tb = span.y;
             if tb <= ta { continue; }
@@ -137,8 +163,8 @@ fn build_view_table(@builtin(global_invocation_id) id: vec3<u32>) {
     let f = view_frame();
     let d = node_direction(f, id.x, id.y, id.z == 1u);
     let a = view_entry(d);
-    for (var c = 0u; c < 4u; c++) {
-        textureStore(view_table_out, id.xy, 4u * id.z + c, vec4<f32>(a[c], 0.0));
+    for (var c = 0u; c < 3u; c++) {
+        textureStore(view_table_out, id.xy, 3u * id.z + c, vec4<f32>(a[c], a[3][c]));
     }
 }
 
@@ -159,13 +185,12 @@ fn sky_from_view_table(@builtin(global_invocation_id) id: vec3<u32>) {
         let fy = angle_row(f, theta, ray.ground) * f32(sky.view_rows - 1u);
         // Texel centres are the nodes.
         let uv = vec2<f32>((fx + 0.5) / f32(sky.view_azimuths), (fy + 0.5) / f32(sky.view_rows));
-        var a: array<vec3<f32>, 4>;
-        for (var c = 0u; c < 4u; c++) {
-            a[c] = textureSampleLevel(view_table, view_sampler, uv, 4u * half + c, 0.0).xyz;
-        }
+        let a_r = textureSampleLevel(view_table, view_sampler, uv, 3u * half, 0.0);
+        let a_m = textureSampleLevel(view_table, view_sampler, uv, 3u * half + 1u, 0.0);
+        let a_s = textureSampleLevel(view_table, view_sampler, uv, 3u * half + 2u, 0.0);
         let cos = dot(sky.sun.xyz, ray.d);
-        sum = a[0] * (3.0 / (16.0 * PI) * (1.0 + cos * cos)) + a[1] * phase_eval(sky.mie_model, sky.mie_t.w, cos) + a[2];
-        t = exp(-a[3]);
+        sum = a_r.xyz * (3.0 / (16.0 * PI) * (1.0 + cos * cos)) + a_m.xyz * phase_eval(sky.mie_model, sky.mie_t.w, cos) + a_s.xyz;
+        t = exp(-vec3<f32>(a_r.w, a_m.w, a_s.w));
     }
     sky_image[id.y * sky.width + id.x] = vec4<f32>(sum + t * background(ray), 1.0);
 }
