@@ -38,8 +38,9 @@
 //! scene in [`Embedded::new`]; [`Embedded::set_camera`] rewrites uniforms only, and rebuilds
 //! only when the camera leaves the reach the tables were built for or the size changes.
 //!
-//! Limits: shadows in the medium come from the scene's own geometry (hand the host's geometry
-//! in as scene objects, or load it from a glTF: `airlight_core::scene`); the host's projection
+//! Limits: shadows in the medium come from the scene's objects, not from the host's depth buffer
+//! (hand the host's geometry in with the scene or later with [`Embedded::set_objects`], or load
+//! it from a glTF: `airlight_core::scene`); the host's projection
 //! must be the perspective of [`HostCamera::clip_from_world`], in one of the depth conventions
 //! of [`HostDepth`] (wgpu's 0..1 depth cleared to 1, or reversed: near 1, cleared to 0, with a
 //! finite or an infinite far plane); a sky with no lights is drawn behind the host's geometry
@@ -404,6 +405,30 @@ impl Embedded {
                 return Err(EmbedError::Device(e));
             }
             *self = rebuilt?;
+        }
+        self.scene = scene;
+        Ok(())
+    }
+
+    /// Replaces the scene's objects, the geometry that casts the beams' shadows, with `objects`
+    /// (the host's geometry handed in: its meshes as [`ObjectShape::Mesh`] triangles in world
+    /// space, metres, or spheres, boxes and quads). Their surfaces are not drawn: what the camera
+    /// sees is the host's depth and colour; the objects only occlude the lights. The renderers
+    /// are built again (the shadow faces of every light, the tables where the scene's extent
+    /// changed: the cost of [`Embedded::new`]), so this is for geometry that moves now and then,
+    /// not every frame. A sky alone has no shadows of objects: there the objects are kept for a
+    /// later [`Embedded::set_lights`] and nothing is built. An error, nothing changed, where an
+    /// object is invalid (it names the object and the field) or the device refuses.
+    ///
+    /// [`ObjectShape::Mesh`]: airlight_core::scene::ObjectShape::Mesh
+    pub fn set_objects(&mut self, objects: &[airlight_core::scene::Object]) -> Result<(), EmbedError> {
+        for (i, o) in objects.iter().enumerate() {
+            o.check().map_err(|e| EmbedError::Scene(format!("objects[{i}]: {e}")))?;
+        }
+        let mut scene = self.scene.clone();
+        scene.objects = objects.to_vec();
+        if !matches!(self.layers, Layers::Sky(_)) {
+            *self = Embedded::new(&self.gpu, &scene, &self.camera, &self.options)?;
         }
         self.scene = scene;
         Ok(())

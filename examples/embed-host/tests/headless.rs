@@ -1,5 +1,6 @@
 //! The example host, headless: its frame against airlight's own render of the same scene, the
-//! sky layer against the sky's render, errors as values, and camera moves that build nothing.
+//! sky layer against the sky's render, errors as values, camera moves that build nothing, and
+//! the host's geometry handed in as the shadows' occluders.
 
 use airlight_core::image::HdrImage;
 use airlight_core::metrics;
@@ -238,4 +239,48 @@ fn camera_moves_build_nothing() {
     let lit_image = host.read_color(&gpu);
     let fresh_beams = Embedded::new(&gpu, &lit, &moved, &options).unwrap();
     assert_eq!(lit_image.pixels, host_frame(&gpu, &moved, &[&fresh_sky, &fresh_beams]).pixels);
+}
+
+#[test]
+fn host_geometry_handed_in_casts_shadows() {
+    let _one = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
+    let Some((gpu, _)) = host() else { return };
+    let camera = demo_camera(W, H, 0.35);
+    let options = Options::new(COLOR_FORMAT);
+    let with = beams_scene(&demo_boxes(), &camera);
+    let mut bare = with.clone();
+    bare.objects.clear();
+    // Without objects the beams pass through the host's pillar; handed in, it shadows them.
+    let mut beams = Embedded::new(&gpu, &bare, &camera, &options).unwrap();
+    let unshadowed = host_frame(&gpu, &camera, &[&beams]);
+    beams.set_objects(&with.objects).unwrap();
+    let shadowed = host_frame(&gpu, &camera, &[&beams]);
+    let fresh = Embedded::new(&gpu, &with, &camera, &options).unwrap();
+    assert_eq!(shadowed.pixels, host_frame(&gpu, &camera, &[&fresh]).pixels, "set_objects is not a fresh build");
+    let n = shadowed.pixels.len();
+    let darker =
+        (0..n).filter(|&i| shadowed.pixels[i].element_sum() < 0.95 * unshadowed.pixels[i].element_sum()).count();
+    // Occluders only take light away: no pixel brighter (beyond the quadrature's own 1e-2).
+    let brightest = (0..n)
+        .map(|i| shadowed.pixels[i].element_sum() / unshadowed.pixels[i].element_sum().max(1e-12))
+        .fold(0.0, f64::max);
+    eprintln!(
+        "{darker} of {n} pixels darker by 5 % with the host's geometry as occluders; at most {brightest:.4}x as bright"
+    );
+    // The pillar's shadow in the spot's cone: some 2 % of this frame.
+    assert!(darker * 100 > n, "only {darker} of {n} pixels in the objects' shadows");
+    assert!(brightest < 1.01, "a pixel {brightest}x as bright with occluders");
+    // An invalid object: an error that names it and its field, the embedding unchanged.
+    let mut bad = with.objects.clone();
+    bad.push(airlight_core::scene::Object {
+        shape: airlight_core::scene::ObjectShape::Sphere { center: glam::DVec3::ZERO, radius: -1.0 },
+        ..with.objects[0].clone()
+    });
+    match beams.set_objects(&bad) {
+        Err(EmbedError::Scene(m)) => {
+            assert!(m.contains(&format!("objects[{}]", bad.len() - 1)) && m.contains("radius"), "{m}")
+        }
+        other => panic!("{:?}", other.err()),
+    }
+    assert_eq!(host_frame(&gpu, &camera, &[&beams]).pixels, shadowed.pixels);
 }

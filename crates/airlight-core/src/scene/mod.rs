@@ -57,6 +57,61 @@ pub struct Object {
     pub emission: Rgb,
 }
 
+impl Object {
+    /// Checks an object built by a program rather than read from a file (a host's geometry
+    /// handed to the embedding): every coordinate finite, a sphere's radius and a box's extent
+    /// positive, a quad's edges not parallel, a mesh with triangles, the albedo in [0, 1] and the
+    /// emission >= 0. The error names the field, as the scene file's errors do.
+    pub fn check(&self) -> Result<(), String> {
+        let finite = |name: &str, v: DVec3| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("{name} must be finite, got {v:?}"))
+            }
+        };
+        match &self.shape {
+            ObjectShape::Sphere { center, radius } => {
+                finite("center", *center)?;
+                if !(radius.is_finite() && *radius > 0.0) {
+                    return Err(format!("radius must be a positive length (m), got {radius}"));
+                }
+            }
+            ObjectShape::Box { min, max } => {
+                finite("min", *min)?;
+                finite("max", *max)?;
+                if !min.cmplt(*max).all() {
+                    return Err(format!("min must be below max on every axis, got {min:?} and {max:?}"));
+                }
+            }
+            ObjectShape::Quad { corner, edge_u, edge_v } => {
+                finite("corner", *corner)?;
+                finite("edge_u", *edge_u)?;
+                finite("edge_v", *edge_v)?;
+                if edge_u.cross(*edge_v).length_squared() == 0.0 {
+                    return Err("edge_u and edge_v must span a parallelogram (they are parallel or zero)".into());
+                }
+            }
+            ObjectShape::Mesh { triangles, .. } => {
+                if triangles.is_empty() {
+                    return Err("triangles: the mesh has none".into());
+                }
+                if let Some(i) = triangles.iter().position(|t| !t.iter().all(|v| v.is_finite())) {
+                    return Err(format!("triangles[{i}] must have finite vertices, got {:?}", triangles[i]));
+                }
+            }
+        }
+        let (a, e) = (self.albedo, self.emission);
+        if !(a.is_finite() && a.min_element() >= 0.0 && a.max_element() <= 1.0) {
+            return Err(format!("albedo must be in [0, 1] (an albedo above 1 creates energy), got {a:?}"));
+        }
+        if !(e.is_finite() && e.min_element() >= 0.0) {
+            return Err(format!("emission must be >= 0 (W sr^-1 m^-2), got {e:?}"));
+        }
+        Ok(())
+    }
+}
+
 /// Defaults for rendering; command-line flags override them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RenderSettings {
@@ -191,6 +246,40 @@ mod tests {
         for (corner, u, v) in box_faces(min, max) {
             let face_centre = corner + 0.5 * (u + v);
             assert!(u.cross(v).dot(face_centre - c) > 0.0);
+        }
+    }
+
+    #[test]
+    fn objects_from_programs_are_checked_field_by_field() {
+        let object = |shape| Object { shape, albedo: Rgb::splat(0.5), emission: Rgb::ZERO };
+        let good = [
+            object(ObjectShape::Sphere { center: DVec3::ZERO, radius: 1.0 }),
+            object(ObjectShape::Box { min: DVec3::ZERO, max: DVec3::ONE }),
+            object(ObjectShape::Quad { corner: DVec3::ZERO, edge_u: DVec3::X, edge_v: DVec3::Z }),
+            object(ObjectShape::Mesh { file: PathBuf::new(), triangles: vec![[DVec3::ZERO, DVec3::X, DVec3::Y]] }),
+        ];
+        for o in &good {
+            assert_eq!(o.check(), Ok(()), "{o:?}");
+        }
+        let bad = [
+            (object(ObjectShape::Sphere { center: DVec3::ZERO, radius: -1.0 }), "radius"),
+            (object(ObjectShape::Sphere { center: DVec3::new(f64::NAN, 0.0, 0.0), radius: 1.0 }), "center"),
+            (object(ObjectShape::Box { min: DVec3::ONE, max: DVec3::new(2.0, 0.5, 2.0) }), "min must be below max"),
+            (object(ObjectShape::Quad { corner: DVec3::ZERO, edge_u: DVec3::X, edge_v: 2.0 * DVec3::X }), "parallel"),
+            (object(ObjectShape::Mesh { file: PathBuf::new(), triangles: vec![] }), "triangles"),
+            (
+                object(ObjectShape::Mesh {
+                    file: PathBuf::new(),
+                    triangles: vec![[DVec3::ZERO, DVec3::X, DVec3::Y], [DVec3::ZERO, DVec3::INFINITY, DVec3::Y]],
+                }),
+                "triangles[1]",
+            ),
+            (Object { albedo: Rgb::new(0.5, 1.5, 0.5), ..good[0].clone() }, "albedo"),
+            (Object { emission: Rgb::new(0.0, -1.0, 0.0), ..good[0].clone() }, "emission"),
+        ];
+        for (o, field) in bad {
+            let e = o.check().expect_err(field);
+            assert!(e.contains(field), "{e}");
         }
     }
 }
