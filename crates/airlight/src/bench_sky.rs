@@ -5,7 +5,9 @@
 //! steady frame (the pixels reading it), each timed by the wall clock from submit to done
 //! (minimum and median); at the reference's size, both paths' errors against the reference for
 //! each plane count (per-pixel relative RMSE, energy-weighted, p99, max, and the same within 2°
-//! of the horizon). From space both rows are the per-pixel sampling spheres.
+//! of the horizon), the table with its directions' slabs by length (the default) and with every
+//! direction at the plane count (`ViewSlabs::Full`), so that the two rules meet at equal error.
+//! From space every row is the per-pixel sampling spheres.
 
 use crate::{load_scene, Failure};
 use airlight_core::image::HdrImage;
@@ -105,7 +107,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
     let mut timings = Vec::new();
     let mut accuracy = Vec::new();
     let default_planes = SkySettings::default().planes;
-    let paths = if plan.table_only { 1 } else { 2 };
+    let paths = if plan.table_only { 2 } else { 3 };
     let work = plan.scenes.len() * plan.sizes.len() + plan.references.len() * plan.planes.len() * paths;
     let mut steps = crate::progress::Steps::new("bench sky-table", work as u64);
     for (k, path) in plan.scenes.iter().enumerate() {
@@ -169,7 +171,13 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         (s.camera.width, s.camera.height) = (reference.width as u32, reference.height as u32);
         let reference_band = horizon_band(&s, &reference);
         for &n in &plan.planes {
-            for (label, table) in [("per pixel", None), ("view table", Some(plan.view_table))] {
+            // The table's two slab rules side by side, so that they can be compared at equal
+            // error (fewer planes for every direction against more planes by length).
+            for (label, table, slabs) in [
+                ("per pixel", None, ViewSlabs::ByLength),
+                ("view table", Some(plan.view_table), ViewSlabs::ByLength),
+                ("view table, full slabs", Some(plan.view_table), ViewSlabs::Full),
+            ] {
                 if plan.table_only && table.is_none() {
                     continue;
                 }
@@ -177,7 +185,11 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                     return Err(Failure::Cancelled);
                 }
                 steps.next(&format!("{name}, {n} planes, {label}"));
-                let r = SkyRenderer::new(&gpu, &s, &settings(n, table), SkyPipeline::Fused).map_err(Failure::Other)?;
+                let knobs = SkySettings { view_slabs: slabs, ..settings(n, table) };
+                let r = SkyRenderer::new(&gpu, &s, &knobs, SkyPipeline::Fused).map_err(Failure::Other)?;
+                if slabs == ViewSlabs::Full && !r.has_view_table() {
+                    continue;
+                }
                 let ms = times(plan.frames, || {
                     let build = r.build_view_table().unwrap_or(0.0);
                     Some(build + r.frame()?)
@@ -287,7 +299,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                     .file_stem()
                     .map(|s| s.to_string_lossy().into_owned())
                     .unwrap_or_default();
-                ["per pixel", "view table"].into_iter().map({
+                ["per pixel", "view table", "view table, full slabs"].into_iter().map({
                     let accuracy = &accuracy;
                     move |path| crate::plot::Series {
                         name: format!("{short}, {path}"),
