@@ -425,12 +425,13 @@ impl Embedded {
         for (i, o) in objects.iter().enumerate() {
             o.check().map_err(|e| EmbedError::Scene(format!("objects[{i}]: {e}")))?;
         }
+        if let Layers::Sky(_) = self.layers {
+            self.scene.objects = objects.to_vec();
+            return Ok(());
+        }
         let mut scene = self.scene.clone();
         scene.objects = objects.to_vec();
-        if !matches!(self.layers, Layers::Sky(_)) {
-            *self = Embedded::new(&self.gpu, &scene, &self.camera, &self.options)?;
-        }
-        self.scene = scene;
+        *self = Embedded::new(&self.gpu, &scene, &self.camera, &self.options)?;
         Ok(())
     }
 

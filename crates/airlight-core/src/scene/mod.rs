@@ -57,49 +57,80 @@ pub struct Object {
     pub emission: Rgb,
 }
 
+/// What is wrong with a shape whose coordinates are finite, if anything: the field at fault
+/// and why. One rule for the scene file's objects (`validate.rs`, which also places the error
+/// on its line) and for the objects programs build ([`Object::check`]).
+pub(crate) fn shape_fault(shape: &ObjectShape) -> Option<(&'static str, String)> {
+    match shape {
+        ObjectShape::Sphere { radius, .. } if *radius <= 0.0 => {
+            Some(("radius", format!("must be positive, got {radius}")))
+        }
+        ObjectShape::Box { min, max } if !min.cmplt(*max).all() => {
+            Some(("max", format!("must be greater than min on every axis, got min {min:?} max {max:?}")))
+        }
+        ObjectShape::Quad { edge_u, edge_v, .. } => {
+            for (name, e) in [("edge_u", edge_u), ("edge_v", edge_v)] {
+                if e.length() < 1e-12 {
+                    return Some((name, "must not be a zero-length vector".into()));
+                }
+            }
+            (edge_u.normalize().cross(edge_v.normalize()).length() < 1e-6)
+                .then(|| ("edge_v", "must not be parallel to edge_u".into()))
+        }
+        _ => None,
+    }
+}
+
 impl Object {
     /// Checks an object built by a program rather than read from a file (a host's geometry
-    /// handed to the embedding): every coordinate finite, a sphere's radius and a box's extent
-    /// positive, a quad's edges not parallel, a mesh with triangles, the albedo in [0, 1] and the
-    /// emission >= 0. The error names the field, as the scene file's errors do.
+    /// handed to the embedding) by the scene file's rules: every coordinate finite and within
+    /// the coordinate limit, the shape's own rules ([`shape_fault`]), a mesh with triangles, the
+    /// albedo in [0, 1] and the emission >= 0. The error names the field, as the scene file's
+    /// errors do.
     pub fn check(&self) -> Result<(), String> {
-        let finite = |name: &str, v: DVec3| {
-            if v.is_finite() {
-                Ok(())
-            } else {
+        let coordinate = |name: &str, v: DVec3| {
+            if !v.is_finite() {
                 Err(format!("{name} must be finite, got {v:?}"))
+            } else if v.abs().max_element() > crate::limits::MAX_MAGNITUDE {
+                Err(format!(
+                    "{name}: {}",
+                    crate::limits::past(
+                        "a coordinate's magnitude",
+                        v.abs().max_element(),
+                        crate::limits::MAX_MAGNITUDE
+                    )
+                ))
+            } else {
+                Ok(())
             }
         };
         match &self.shape {
             ObjectShape::Sphere { center, radius } => {
-                finite("center", *center)?;
-                if !(radius.is_finite() && *radius > 0.0) {
-                    return Err(format!("radius must be a positive length (m), got {radius}"));
-                }
+                coordinate("center", *center)?;
+                coordinate("radius", DVec3::splat(*radius))?;
             }
             ObjectShape::Box { min, max } => {
-                finite("min", *min)?;
-                finite("max", *max)?;
-                if !min.cmplt(*max).all() {
-                    return Err(format!("min must be below max on every axis, got {min:?} and {max:?}"));
-                }
+                coordinate("min", *min)?;
+                coordinate("max", *max)?;
             }
             ObjectShape::Quad { corner, edge_u, edge_v } => {
-                finite("corner", *corner)?;
-                finite("edge_u", *edge_u)?;
-                finite("edge_v", *edge_v)?;
-                if edge_u.cross(*edge_v).length_squared() == 0.0 {
-                    return Err("edge_u and edge_v must span a parallelogram (they are parallel or zero)".into());
-                }
+                coordinate("corner", *corner)?;
+                coordinate("edge_u", *edge_u)?;
+                coordinate("edge_v", *edge_v)?;
             }
             ObjectShape::Mesh { triangles, .. } => {
                 if triangles.is_empty() {
                     return Err("triangles: the mesh has none".into());
                 }
-                if let Some(i) = triangles.iter().position(|t| !t.iter().all(|v| v.is_finite())) {
-                    return Err(format!("triangles[{i}] must have finite vertices, got {:?}", triangles[i]));
+                for (i, t) in triangles.iter().enumerate() {
+                    for v in t {
+                        coordinate(&format!("triangles[{i}]"), *v)?;
+                    }
                 }
             }
+        }
+        if let Some((field, why)) = shape_fault(&self.shape) {
+            return Err(format!("{field} {why}"));
         }
         let (a, e) = (self.albedo, self.emission);
         if !(a.is_finite() && a.min_element() >= 0.0 && a.max_element() <= 1.0) {
@@ -264,8 +295,16 @@ mod tests {
         let bad = [
             (object(ObjectShape::Sphere { center: DVec3::ZERO, radius: -1.0 }), "radius"),
             (object(ObjectShape::Sphere { center: DVec3::new(f64::NAN, 0.0, 0.0), radius: 1.0 }), "center"),
-            (object(ObjectShape::Box { min: DVec3::ONE, max: DVec3::new(2.0, 0.5, 2.0) }), "min must be below max"),
+            (
+                object(ObjectShape::Box { min: DVec3::ONE, max: DVec3::new(2.0, 0.5, 2.0) }),
+                "max must be greater than min",
+            ),
             (object(ObjectShape::Quad { corner: DVec3::ZERO, edge_u: DVec3::X, edge_v: 2.0 * DVec3::X }), "parallel"),
+            (
+                object(ObjectShape::Quad { corner: DVec3::ZERO, edge_u: DVec3::ZERO, edge_v: DVec3::X }),
+                "edge_u must not be a zero-length",
+            ),
+            (object(ObjectShape::Sphere { center: DVec3::splat(1e300), radius: 1.0 }), "center"),
             (object(ObjectShape::Mesh { file: PathBuf::new(), triangles: vec![] }), "triangles"),
             (
                 object(ObjectShape::Mesh {

@@ -747,34 +747,17 @@ impl Validator<'_> {
             "sphere" => {
                 let center = self.vec3(&f("center"), self.required(&f("center"), o.center, &what)?)?;
                 let radius = self.finite(&f("radius"), self.required(&f("radius"), o.radius, &what)?)?;
-                if radius <= 0.0 {
-                    return Err(self.err(&f("radius"), format!("must be positive, got {radius}")));
-                }
                 ObjectShape::Sphere { center, radius }
             }
             "box" => {
                 let min = self.vec3(&f("min"), self.required(&f("min"), o.min, &what)?)?;
                 let max = self.vec3(&f("max"), self.required(&f("max"), o.max, &what)?)?;
-                if !min.cmplt(max).all() {
-                    return Err(self.err(
-                        &f("max"),
-                        format!("must be greater than min on every axis, got min {min:?} max {max:?}"),
-                    ));
-                }
                 ObjectShape::Box { min, max }
             }
             "quad" => {
                 let corner = self.vec3(&f("corner"), self.required(&f("corner"), o.corner, &what)?)?;
                 let edge_u = self.vec3(&f("edge_u"), self.required(&f("edge_u"), o.edge_u, &what)?)?;
                 let edge_v = self.vec3(&f("edge_v"), self.required(&f("edge_v"), o.edge_v, &what)?)?;
-                for (name, e) in [("edge_u", edge_u), ("edge_v", edge_v)] {
-                    if e.length() < 1e-12 {
-                        return Err(self.err(&f(name), "must not be a zero-length vector"));
-                    }
-                }
-                if edge_u.normalize().cross(edge_v.normalize()).length() < 1e-6 {
-                    return Err(self.err(&f("edge_v"), "must not be parallel to edge_u"));
-                }
                 ObjectShape::Quad { corner, edge_u, edge_v }
             }
             _ => {
@@ -808,6 +791,9 @@ impl Validator<'_> {
                 ObjectShape::Mesh { file: path, triangles }
             }
         };
+        if let Some((field, why)) = super::shape_fault(&shape) {
+            return Err(self.err(&f(field), why));
+        }
         Ok(Object { shape, albedo, emission })
     }
 
