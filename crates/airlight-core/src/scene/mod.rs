@@ -84,7 +84,7 @@ pub(crate) fn shape_fault(shape: &ObjectShape) -> Option<(&'static str, String)>
 impl Object {
     /// Checks an object built by a program rather than read from a file (a host's geometry
     /// handed to the embedding) by the scene file's rules: every coordinate finite and within
-    /// the coordinate limit, the shape's own rules ([`shape_fault`]), a mesh with triangles, the
+    /// the coordinate limit, the shape's own rules (`shape_fault`), a mesh with triangles, the
     /// albedo in [0, 1] and the emission >= 0. The error names the field, as the scene file's
     /// errors do.
     pub fn check(&self) -> Result<(), String> {
