@@ -1,6 +1,6 @@
 // What the page's scripts share: a static server for web/ on a free local port, and headless
 // Chromium with WebGPU on SwiftShader (the flags of ../shared/reference/toolchain.md: WebGPU
-// shows in screenshots only with exactly these).
+// shows in screenshots only with exactly these) or without WebGPU.
 
 import { chromium } from "playwright-core";
 import { createServer } from "node:http";
@@ -30,10 +30,14 @@ export async function serve() {
   return { base: `http://127.0.0.1:${server.address().port}/`, close: () => server.close() };
 }
 
-export function launch() {
+/// Headless Chromium with WebGPU (on SwiftShader), or with `webgpu` false a browser without it
+/// (no adapter: the page falls back to WebGL2, which headless Chromium draws on SwiftShader).
+export function launch(webgpu = true) {
   return chromium.launch({
     executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
-    args: ["--enable-unsafe-webgpu", "--enable-features=Vulkan", "--use-vulkan=swiftshader", "--use-angle=swiftshader"],
+    args: webgpu
+      ? ["--enable-unsafe-webgpu", "--enable-features=Vulkan", "--use-vulkan=swiftshader", "--use-angle=swiftshader"]
+      : ["--use-angle=swiftshader"],
   });
 }
 

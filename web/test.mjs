@@ -1,5 +1,6 @@
 // The web page's test: serve web/ on a local port, open the page in headless Chromium (WebGPU on
-// SwiftShader, flags from ../shared/reference/toolchain.md) for each view below, wait for its
+// SwiftShader, flags from ../shared/reference/toolchain.md; or, for the WebGL2 views, a browser
+// without WebGPU, where the page falls back to WebGL2) for each view below, wait for its
 // first frame, screenshot the canvas, render the same view natively (`airlight render` of the
 // scene text the page reports, on whatever adapter this machine has), and compare the two PNGs
 // pixel by pixel in the page; then, where a view says `move`, orbit its camera and check that the
@@ -23,6 +24,10 @@ const airlight = process.argv[2] || join(web, "..", "target", "debug", "airlight
 const views = [
   { name: "sky-noon", query: "scene=sky-noon&scale=0.25", knobs: {} },
   { name: "lamp", query: "scene=lamp&scale=0.15", knobs: { quality: "interactive" }, move: true },
+  // A browser without WebGPU: the page falls back to WebGL2 by itself and draws the skies with
+  // fragment shaders (airlight_gpu::sky::fragment), compared with the same native render.
+  { name: "webgl2-sunset", query: "scene=sunset&scale=0.25", knobs: {}, webgl2: true, move: true },
+  { name: "webgl2-earth-from-space", query: "scene=earth-from-space&scale=0.2", knobs: {}, webgl2: true },
 ];
 // Per channel, 8-bit sRGB after the same tone map: mean and 99th-percentile absolute difference.
 const tolerance = { mean: 2.0, p99: 8.0 };
@@ -30,11 +35,13 @@ const tolerance = { mean: 2.0, p99: 8.0 };
 const server = await serve();
 const base = server.base;
 await mkdir(out, { recursive: true });
-const browser = await launch();
+const webgpu = await launch();
+const webgl2 = await launch(false);
 const report = [];
 let failed = false;
 try {
   for (const view of views) {
+    const browser = view.webgl2 ? webgl2 : webgpu;
     const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
     page.on("console", (m) => console.log(`  [page] ${m.text()}`));
     const knobs = Object.entries(view.knobs);
@@ -43,6 +50,13 @@ try {
     await firstFrame(page, 300_000);
     const state = await page.evaluate(() => ({ ms: window.airlight.ms }));
     const adapter = await page.evaluate(() => document.getElementById("stats").textContent.split("\n")[0]);
+    // The page says which back end draws, and it is the one this browser allows.
+    const backend = await page.evaluate(() => window.airlight.backend);
+    const expected = view.webgl2 ? "WebGL2" : "WebGPU";
+    if (!backend.startsWith(expected)) {
+      console.log(`${view.name}: drawn with ${backend}, expected ${expected}: FAILED`);
+      failed = true;
+    }
     const shot = await page.locator("#canvas").screenshot();
     await writeFile(join(out, `web-${view.name}.png`), shot);
     // The page names assets under scenes/; the native render reads them from the repository.
@@ -77,10 +91,30 @@ try {
       [`data:image/png;base64,${shot.toString("base64")}`, `${base}out/native-${view.name}.png`],
     );
     const ok = !stats.size && stats.mean <= tolerance.mean && stats.p99 <= tolerance.p99 && stats.brightest > 16;
-    report.push({ view: view.name, adapter, frame_ms: state.ms, ...stats, ok });
-    console.log(`${view.name}: ${JSON.stringify(stats)} on ${adapter}, ${state.ms.toFixed(0)} ms per frame: ${ok ? "ok" : "FAILED"}`);
+    report.push({ view: view.name, adapter, backend, frame_ms: state.ms, ...stats, ok });
+    console.log(`${view.name}: ${JSON.stringify(stats)} on ${adapter}, ${backend}, ${state.ms.toFixed(0)} ms per frame: ${ok ? "ok" : "FAILED"}`);
     failed ||= !ok;
-    if (view.move) {
+    if (view.move && view.webgl2) {
+      // On WebGL2 too a camera move draws one frame and builds nothing.
+      const before = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), frames: window.airlight.frames }));
+      await page.evaluate(() => { window.airlight.app.orbit(0.05, 0.02); window.airlight.redraw(); });
+      await page.waitForFunction((n) => window.airlight.frames > n || window.airlight.error, before.frames, { timeout: 300_000 });
+      const after = await page.evaluate(() => ({
+        builds: Array.from(window.airlight.app.builds()), moves: window.airlight.app.moves(), ms: window.airlight.ms, error: window.airlight.error,
+      }));
+      const still = !after.error && after.moves === 1 && JSON.stringify(after.builds) === JSON.stringify(before.builds);
+      console.log(`${view.name}, camera moved: ${after.ms.toFixed(0)} ms, builds ${JSON.stringify(before.builds)} -> ${JSON.stringify(after.builds)}, ${after.moves} moves: ${still ? "ok" : "FAILED"}`);
+      report.push({ view: `${view.name} moved`, frame_ms: after.ms, builds_before: before.builds, builds_after: after.builds, ok: still });
+      failed ||= !still;
+      // A scene of light beams: WebGL2 cannot run their passes, and the page says so.
+      await page.evaluate(() => { document.getElementById("scene").value = "lamp"; document.getElementById("scene").onchange(); });
+      await page.waitForFunction(() => window.airlight.error, null, { timeout: 60_000 });
+      const said = await page.evaluate(() => window.airlight.error);
+      const clear = /WebGL2/.test(said) && /WebGPU/.test(said);
+      console.log(`${view.name}, the lamp scene on WebGL2: "${said}": ${clear ? "ok" : "FAILED"}`);
+      report.push({ view: `${view.name} lamp`, error: said, ok: clear });
+      failed ||= !clear;
+    } else if (view.move) {
       // A camera move draws one frame and builds nothing: no pipeline, table or shadow face.
       const before = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), frames: window.airlight.frames }));
       await page.evaluate(() => { window.airlight.app.orbit(0.05, 0.02); window.airlight.redraw(); });
@@ -149,7 +183,8 @@ try {
     await page.close();
   }
 } finally {
-  await browser.close();
+  await webgpu.close();
+  await webgl2.close();
   server.close();
   await writeFile(join(out, "report.json"), JSON.stringify({ tolerance, report }, null, 2));
 }

@@ -182,7 +182,19 @@ impl Gpu {
     pub async fn with_surface_target(
         target: wgpu::SurfaceTarget<'static>,
     ) -> Result<(Gpu, wgpu::Surface<'static>), GpuError> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let backends = wgpu::InstanceDescriptor::new_without_display_handle_from_env().backends;
+        Self::with_surface_target_on(target, backends).await
+    }
+
+    /// [`Gpu::with_surface_target`] on `backends` only (the web page picks WebGPU, or WebGL2
+    /// where the browser has no WebGPU: a canvas takes one kind of context for its lifetime).
+    pub async fn with_surface_target_on(
+        target: wgpu::SurfaceTarget<'static>,
+        backends: wgpu::Backends,
+    ) -> Result<(Gpu, wgpu::Surface<'static>), GpuError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
         let surface =
             instance.create_surface(target).map_err(|e| GpuError(format!("cannot draw into the window: {e}")))?;
         let adapter = instance
@@ -196,6 +208,13 @@ impl Gpu {
             .map_err(|e| GpuError(format!("no GPU adapter can draw into the window: {e}")))?;
         let gpu = Self::from_adapter(adapter).await?;
         Ok((gpu, surface))
+    }
+
+    /// Whether the device runs compute shaders with storage buffers, which every renderer but
+    /// the sky's fragment passes ([`crate::sky::fragment`]) needs (WebGL2 has neither).
+    pub fn has_compute(&self) -> bool {
+        self.adapter.get_downlevel_capabilities().flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
+            && self.device.limits().max_storage_buffers_per_shader_stage > 0
     }
 
     /// "NAME (BACKEND)", for reports.

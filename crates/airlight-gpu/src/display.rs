@@ -25,7 +25,37 @@ pub struct DisplayPass {
     pipeline: wgpu::RenderPipeline,
     uniform: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
-    no_reference: wgpu::Buffer,
+    /// The stand-in for a missing reference (image buffers only; None for image textures).
+    no_reference: Option<wgpu::Buffer>,
+}
+
+fn uniform_buffer(device: &wgpu::Device) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("display"),
+        size: std::mem::size_of::<DisplayUniform>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+/// A render pass that clears `target` and draws one full-screen triangle.
+fn draw_into(enc: &mut wgpu::CommandEncoder, target: &wgpu::TextureView, p: &wgpu::RenderPipeline, bind: &wgpu::BindGroup) {
+    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("display"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: target,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(p);
+    pass.set_bind_group(0, bind, &[]);
+    pass.draw(0..3, 0..1);
 }
 
 impl DisplayPass {
@@ -35,19 +65,103 @@ impl DisplayPass {
             source: wgpu::ShaderSource::Wgsl(include_str!("display.wgsl").into()),
         });
         let pipeline = crate::passes::fullscreen_pipeline(device, &module, "display", ("vs", "fs"), format, None);
-        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("display"),
-            size: std::mem::size_of::<DisplayUniform>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let uniform = uniform_buffer(device);
         let no_reference = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("no reference"),
             contents: &[0u8; 16],
             usage: wgpu::BufferUsages::STORAGE,
         });
         let layout = pipeline.get_bind_group_layout(0);
-        DisplayPass { pipeline, uniform, layout, no_reference }
+        DisplayPass { pipeline, uniform, layout, no_reference: Some(no_reference) }
+    }
+
+    /// The display of an HDR image texture (rgba32float or rgba16float, read texel by texel)
+    /// rather than a buffer, for devices without storage buffers (WebGL2); no A/B split.
+    pub fn for_textures(device: &wgpu::Device, format: wgpu::TextureFormat) -> DisplayPass {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("display.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("display.wgsl").into()),
+        });
+        let fragment = wgpu::ShaderStages::FRAGMENT;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("display of a texture"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: fragment,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: fragment,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("display of a texture"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = crate::stats::render_pipeline(
+            device,
+            &wgpu::RenderPipelineDescriptor {
+                label: Some("display of a texture"),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: Default::default(),
+                depth_stencil: None,
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_texture"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            },
+        );
+        DisplayPass { pipeline, uniform: uniform_buffer(device), layout, no_reference: None }
+    }
+
+    /// Draws the image texture `image` into `target` with the settings of `u` (a pass made by
+    /// [`DisplayPass::for_textures`]; `u`'s stride and reference are not used).
+    pub fn draw_texture(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        enc: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        image: &wgpu::TextureView,
+        u: &DisplayUniform,
+    ) {
+        assert!(self.no_reference.is_none(), "DisplayPass::draw_texture needs DisplayPass::for_textures");
+        queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(u));
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("display of a texture"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: self.uniform.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(image) },
+            ],
+        });
+        draw_into(enc, target, &self.pipeline, &bind);
     }
 
     /// Draws `image` (and `reference`) into `target` with the settings of `u`.
@@ -61,6 +175,7 @@ impl DisplayPass {
         reference: Option<&wgpu::Buffer>,
         u: &DisplayUniform,
     ) {
+        let no_reference = self.no_reference.as_ref().expect("DisplayPass::draw needs DisplayPass::new");
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(u));
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("display"),
@@ -68,27 +183,9 @@ impl DisplayPass {
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: self.uniform.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 1, resource: image.as_entire_binding() },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: reference.unwrap_or(&self.no_reference).as_entire_binding(),
-                },
+                wgpu::BindGroupEntry { binding: 2, resource: reference.unwrap_or(no_reference).as_entire_binding() },
             ],
         });
-        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("display"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &bind, &[]);
-        pass.draw(0..3, 0..1);
+        draw_into(enc, target, &self.pipeline, &bind);
     }
 }

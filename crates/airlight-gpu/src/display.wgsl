@@ -1,6 +1,8 @@
 // The display pass (display.rs): the renderer's HDR image (a storage buffer of vec4 per pixel) on
 // the window, exposed, tone mapped like the PNG copies (Narkowicz's ACES fit) and encoded as
-// sRGB; with the A/B split, the CPU reference's image on the right of `split`.
+// sRGB; with the A/B split, the CPU reference's image on the right of `split`. `fs_texture`
+// shows an image texture instead (the fragment passes of devices without storage buffers,
+// WebGL2), without the A/B split; display.rs binds one or the other.
 
 struct Display {
     size: vec2<u32>,        // image size (pixels)
@@ -16,6 +18,7 @@ struct Display {
 @group(0) @binding(0) var<uniform> display: Display;
 @group(0) @binding(1) var<storage, read> image: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read> reference: array<vec4<f32>>;
+@group(0) @binding(3) var image_texture: texture_2d<f32>;
 
 struct V {
     @builtin(position) clip: vec4<f32>,
@@ -36,14 +39,37 @@ fn srgb(c: vec3<f32>) -> vec3<f32> {
     return select(1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055, 12.92 * c, c <= vec3<f32>(0.0031308));
 }
 
+// The image's pixel under window position `clip` (None outside the image: x = size.x).
+fn image_pixel(clip: vec2<f32>) -> vec2<u32> {
+    let p = (clip - display.view.xy) / display.view.zw;
+    if p.x < 0.0 || p.y < 0.0 || p.x >= 1.0 || p.y >= 1.0 {
+        return display.size;
+    }
+    return min(vec2<u32>(p * vec2<f32>(display.size)), display.size - 1u);
+}
+
+const OUTSIDE: vec4<f32> = vec4<f32>(0.05, 0.05, 0.06, 1.0);
+
+// Exposed, tone mapped and encoded for the target.
+fn shown(c: vec3<f32>) -> vec4<f32> {
+    var out = aces(c * display.exposure);
+    if display.srgb_target == 0u { out = srgb(out); }
+    return vec4<f32>(out, 1.0);
+}
+
+@fragment
+fn fs_texture(v: V) -> @location(0) vec4<f32> {
+    let q = image_pixel(v.clip.xy);
+    if q.x >= display.size.x { return OUTSIDE; }
+    return shown(textureLoad(image_texture, vec2<i32>(q), 0).xyz);
+}
+
 @fragment
 fn fs(v: V) -> @location(0) vec4<f32> {
-    let p = (v.clip.xy - display.view.xy) / display.view.zw;
-    if p.x < 0.0 || p.y < 0.0 || p.x >= 1.0 || p.y >= 1.0 {
-        return vec4<f32>(0.05, 0.05, 0.06, 1.0);
-    }
-    let px = min(u32(p.x * f32(display.size.x)), display.size.x - 1u);
-    let py = min(u32(p.y * f32(display.size.y)), display.size.y - 1u);
+    let q = image_pixel(v.clip.xy);
+    if q.x >= display.size.x { return OUTSIDE; }
+    let px = q.x;
+    let py = q.y;
     let a = image[py * display.stride + px].xyz;
     var c = a;
     if display.has_reference != 0u {

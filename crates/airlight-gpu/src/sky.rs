@@ -36,6 +36,8 @@ use airlight_core::Rgb;
 use glam::DVec3;
 use wgpu::util::DeviceExt;
 
+pub mod fragment;
+
 /// The knobs of the sky.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SkySettings {
@@ -571,15 +573,28 @@ fn view_table_format(gpu: &Gpu) -> wgpu::TextureFormat {
     }
 }
 
-/// The sky's WGSL: physics, the slabs and the table of view directions, whose texel format
-/// (`VIEW_FORMAT` there) is `view_format`, rgba32float or rgba16float.
+/// The sky's WGSL for the compute passes: physics, the slabs, the table of view directions and
+/// the passes (`sky/storage.wgsl`), whose table's texel format (`VIEW_FORMAT` there) is
+/// `view_format`, rgba32float or rgba16float.
 pub(crate) fn sky_source(view_format: wgpu::TextureFormat) -> String {
     let format_name = if view_format == wgpu::TextureFormat::Rgba32Float { "rgba32float" } else { "rgba16float" };
     format!(
-        "{}\n{}\n{}",
+        "{}\n{}\n{}\n{}",
         crate::shader::physics(),
         include_str!("sky/sky.wgsl"),
-        include_str!("sky/view_table.wgsl").replace("VIEW_FORMAT", format_name)
+        include_str!("sky/view_table.wgsl"),
+        include_str!("sky/storage.wgsl").replace("VIEW_FORMAT", format_name)
+    )
+}
+
+/// The same mathematics for the fragment passes of [`fragment`] (`sky/textures.wgsl`).
+pub(crate) fn sky_fragment_source() -> String {
+    format!(
+        "{}\n{}\n{}\n{}",
+        crate::shader::physics(),
+        include_str!("sky/sky.wgsl"),
+        include_str!("sky/view_table.wgsl"),
+        include_str!("sky/textures.wgsl")
     )
 }
 

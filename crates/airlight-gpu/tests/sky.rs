@@ -272,3 +272,77 @@ fn sky_after_beams_on_the_same_device() {
     assert!(e.max < 1e-6, "{e:?}");
     assert!(t_after.unwrap() > 0.1 * t_alone.unwrap(), "{t_after:?} against {t_alone:?}");
 }
+
+/// The sky drawn by fragment shaders (the web page's WebGL2 path, here on whatever adapter the
+/// tests have) against the compute path it restates and against the CPU reference: through the
+/// table of view directions from noon to twilight and with per-pixel sampling spheres from
+/// space, the same bounds as the compute path's; a turn of the camera draws without building
+/// the table again, a move rebuilds it and still matches a fresh renderer.
+#[test]
+fn fragment_sky_against_the_compute_path_and_the_reference() {
+    use airlight_gpu::sky::fragment::FragmentSky;
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let s = SkySettings::default();
+    for elevation in [30.0, 5.0, -4.0] {
+        let scene = sky_scene(elevation, 48, 32);
+        let reference = Reference::new(&scene, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
+        let compute = render(&gpu, &scene, &s, SkyPipeline::Fused).unwrap();
+        let f = FragmentSky::new(&gpu, &scene, &s).unwrap();
+        assert!(f.has_view_table());
+        f.submit();
+        let image = f.image();
+        let all = stats(&format!("sun {elevation}°, fragment passes against the reference"), &image, &reference);
+        let (g_band, _) = split_horizon(&scene, &image);
+        let (r_band, _) = split_horizon(&scene, &reference);
+        let band = stats(&format!("sun {elevation}°, fragment passes, within 2° of the horizon"), &g_band, &r_band);
+        let same = stats(&format!("sun {elevation}°, fragment passes against the compute passes"), &image, &compute);
+        eprintln!(
+            "sun {elevation}°: energy-weighted {:.2e} against the reference, {:.2e} (horizon band), {:.2e} against compute",
+            all.energy, band.energy, same.energy
+        );
+        assert!(all.pixels > 500 && band.pixels > 10, "{all:?} {band:?}");
+        assert!(all.relative_rmse < 3e-3 && all.energy < 3e-3, "sun {elevation}°: {all:?}");
+        assert!(band.relative_rmse < 3e-3 && band.energy < 3e-3, "sun {elevation}°: {band:?}");
+        assert!(same.relative_rmse < 2e-3 && same.energy < 2e-3, "sun {elevation}°: {same:?}");
+    }
+
+    // Camera moves: turned, the same table serves; moved up 1 km, the next frame draws the
+    // table again and equals a renderer built there.
+    let scene = sky_scene(5.0, 48, 32);
+    let mut f = FragmentSky::new(&gpu, &scene, &s).unwrap();
+    f.submit();
+    let mut turned = scene.camera;
+    turned.look_at = glam::DVec3::new(40.0, 30.0, -100.0);
+    let before = airlight_gpu::stats::builds();
+    f.set_camera(&turned).unwrap();
+    f.submit();
+    assert_eq!(f.view_table_draws(), 1, "a turn draws from the same table");
+    let mut moved = scene.clone();
+    moved.camera.position.y += 1000.0;
+    moved.camera.look_at.y += 1000.0;
+    f.set_camera(&moved.camera).unwrap();
+    f.submit();
+    assert_eq!(f.view_table_draws(), 2, "a move draws the table again");
+    assert_eq!(airlight_gpu::stats::builds(), before, "a camera move builds nothing");
+    let fresh = FragmentSky::new(&gpu, &moved, &s).unwrap();
+    fresh.submit();
+    let e = stats("moved 1 km up: against a fresh renderer", &f.image(), &fresh.image());
+    assert!(e.max < 1e-6, "{e:?}");
+
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
+    let space = parse(&path, SPACE).unwrap_or_else(|e| panic!("{e}"));
+    let reference = Reference::new(&space, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
+    let compute = render(&gpu, &space, &s, SkyPipeline::Fused).unwrap();
+    let f = FragmentSky::new(&gpu, &space, &s).unwrap();
+    assert!(!f.has_view_table());
+    f.submit();
+    let image = f.image();
+    let e = stats("earth from 12 000 km, fragment passes", &image, &reference);
+    let same = stats("earth from 12 000 km, fragment passes against compute", &image, &compute);
+    assert!(e.pixels > 300 && e.relative_rmse < 2e-2, "{e:?}");
+    // Per pixel both paths evaluate the same spheres: equal but for an f16 image's rounding
+    // (2^-11 at most) where the device cannot draw into rgba32float (GLES 3 without
+    // EXT_color_buffer_float).
+    let bound = if f.image_format() == wgpu::TextureFormat::Rgba32Float { 1e-5 } else { 1e-3 };
+    assert!(same.relative_rmse < bound && same.max < bound, "{same:?}");
+}

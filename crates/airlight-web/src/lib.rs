@@ -6,11 +6,17 @@
 //! viewer (`airlight_gpu::controls::Controls`): method and knobs, medium, light intensity,
 //! spot cone, sun, exposure and an orbiting camera.
 //!
-//! What runs in a browser: the `fused` pipelines (one compute pass each) of `dobashi2002` for
-//! light beams, sun shafts and the sky, and `raymarch`. The `planes` pipelines are left out: the
-//! sky's needs dual-source blending, which no browser exposes yet, and the beams' reads its
-//! per-slab counts back, which a page cannot wait for. WebGL2 has no compute shaders, so it
-//! cannot run these passes at all; the page says so instead of drawing.
+//! What runs in a browser with WebGPU: the `fused` pipelines (one compute pass each) of
+//! `dobashi2002` for light beams, sun shafts and the sky, and `raymarch`. The `planes`
+//! pipelines are left out: the sky's needs dual-source blending, which no browser exposes yet,
+//! and the beams' reads its per-slab counts back, which a page cannot wait for.
+//!
+//! Where the browser has no WebGPU (or the page is asked for it, `?backend=webgl2`), wgpu's
+//! WebGL2 back end draws the skies (`sky-noon`, `sunset`, `twilight`, `earth-from-space`)
+//! through fragment shaders, `airlight_gpu::sky::fragment`: the same mathematics as the fused
+//! compute pass, the tables in textures, the table of view directions drawn three layers at a
+//! time. The light beams' passes need storage buffers, which WebGL2 lacks: their scenes say so
+//! on the page instead of drawing. [`App::backend`] says which back end draws.
 //!
 //! The bundled scenes and their assets (light maps, meshes) are compiled in: a page has no
 //! file system, so scenes are parsed with `airlight_core::scene::parse_with` and an
@@ -30,6 +36,7 @@ use airlight_gpu::controls::{Controls, Knobs};
 use airlight_gpu::display::{DisplayPass, DisplayUniform};
 use airlight_gpu::frame::Frame;
 use airlight_gpu::quality::Quality;
+use airlight_gpu::sky::fragment::FragmentSky;
 use airlight_gpu::sky::SkySettings;
 use airlight_gpu::Gpu;
 use std::path::Path;
@@ -124,6 +131,18 @@ fn prepare(gpu: &'static Gpu, scene: &Scene, method: Method, k: Knobs) -> Result
     Frame::new(gpu, scene, &s, kernel, &sky)
 }
 
+/// Prepares the sky's fragment passes for `scene` (WebGL2): skies only, the page's planes and
+/// spheres; an error naming what needs WebGPU for a scene with lights.
+fn prepare_fragment(gpu: &Gpu, scene: &Scene, k: Knobs) -> Result<FragmentSky, String> {
+    if scene.atmosphere.is_none() || !scene.lights.is_empty() {
+        return Err("this browser draws with WebGL2, which has no compute shaders: the page draws the skies \
+             (sky-noon, sunset, twilight, earth-from-space) there, and the light beams need WebGPU"
+            .into());
+    }
+    let (_, _, sky) = page_settings(Method::Dobashi2002, k)?;
+    FragmentSky::new(gpu, scene, &sky)
+}
+
 /// The beams' settings and kernel and the sky's settings of `method` at the page's knobs.
 fn page_settings(method: Method, k: Knobs) -> Result<(Settings, Kernel, SkySettings), String> {
     if !PAGE_METHODS.contains(&method) {
@@ -137,6 +156,13 @@ fn page_settings(method: Method, k: Knobs) -> Result<(Settings, Kernel, SkySetti
     Ok((s, kernel, sky))
 }
 
+/// What draws the page's scene: the compute passes (WebGPU), or the sky's fragment passes
+/// (WebGL2).
+enum Renderer {
+    Compute(Frame),
+    Fragment(FragmentSky),
+}
+
 /// The page's renderer: a GPU, the canvas's surface, the scene and its controls.
 #[wasm_bindgen]
 pub struct App {
@@ -148,7 +174,7 @@ pub struct App {
     base: toml::Table,
     scene_size: (u32, u32),
     controls: Controls,
-    prepared: Option<(Controls, Frame, (u32, u32))>,
+    prepared: Option<(Controls, Renderer, (u32, u32))>,
     /// The size the canvas's surface is configured for ((0, 0) before the first frame).
     configured: (u32, u32),
     status: String,
@@ -164,17 +190,28 @@ pub struct App {
     built: Option<(Camera, Vec<Light>)>,
 }
 
-/// Finds a GPU that draws into `canvas` (WebGPU) and returns the page's renderer with the
-/// first bundled scene loaded.
+/// Finds a GPU that draws into `canvas` and returns the page's renderer with the first bundled
+/// scene loaded: WebGPU where the browser has it, else WebGL2 (`backend`: "" to choose so,
+/// "webgl2" or "webgpu" to insist).
 #[wasm_bindgen]
-pub async fn start(canvas: web_sys::HtmlCanvasElement) -> Result<App, JsValue> {
-    let (gpu, surface) =
-        Gpu::with_surface_target(wgpu::SurfaceTarget::Canvas(canvas)).await.map_err(|e| JsValue::from_str(&e.0))?;
+pub async fn start(canvas: web_sys::HtmlCanvasElement, backend: String) -> Result<App, JsValue> {
+    let backends = match backend.as_str() {
+        "webgl2" => wgpu::Backends::GL,
+        "webgpu" => wgpu::Backends::BROWSER_WEBGPU,
+        "" if wgpu::util::is_browser_webgpu_supported().await => wgpu::Backends::BROWSER_WEBGPU,
+        "" => wgpu::Backends::GL,
+        other => return Err(JsValue::from_str(&format!("unknown back end \"{other}\"; the page offers webgpu, webgl2"))),
+    };
+    let (gpu, surface) = Gpu::with_surface_target_on(wgpu::SurfaceTarget::Canvas(canvas), backends)
+        .await
+        .map_err(|e| JsValue::from_str(&e.0))?;
     // One GPU for the page's lifetime; the renderers borrow it.
     let gpu: &'static Gpu = Box::leak(Box::new(gpu));
     let caps = surface.get_capabilities(&gpu.adapter);
     let format = *caps.formats.first().ok_or_else(|| JsValue::from_str("the canvas offers no format"))?;
-    let display = DisplayPass::new(&gpu.device, format);
+    // Without compute shaders the sky's fragment passes draw an image texture.
+    let display =
+        if gpu.has_compute() { DisplayPass::new(&gpu.device, format) } else { DisplayPass::for_textures(&gpu.device, format) };
     let mut app = App {
         gpu,
         surface,
@@ -202,6 +239,11 @@ impl App {
     /// The adapter, as "NAME (BACKEND)".
     pub fn adapter(&self) -> String {
         self.gpu.adapter_name()
+    }
+
+    /// The back end drawing: "WebGPU (compute passes)" or "WebGL2 (fragment shaders)".
+    pub fn backend(&self) -> String {
+        if self.gpu.has_compute() { "WebGPU (compute passes)" } else { "WebGL2 (fragment shaders)" }.into()
     }
 
     /// Whether the adapter is a CPU emulating a GPU (SwiftShader, llvmpipe), where the page
@@ -369,7 +411,7 @@ impl App {
         let Some(next) = self.shown.and_then(Quality::finer).filter(|n| rank(*n) <= rank(target)) else {
             return false;
         };
-        let Some((drawn, frame, _)) = self.prepared.as_mut() else { return false };
+        let Some((drawn, Renderer::Compute(frame), _)) = self.prepared.as_mut() else { return false };
         if *drawn != self.controls {
             return false;
         }
@@ -426,8 +468,12 @@ impl App {
                 .parse(&self.scene, &text)
                 .and_then(|scene| {
                     let size = (scene.camera.width, scene.camera.height);
-                    let frame = prepare(self.gpu, &scene, self.controls.method, self.controls.knobs())?;
-                    Ok((frame, size, (scene.camera, scene.lights)))
+                    let renderer = if self.gpu.has_compute() {
+                        Renderer::Compute(prepare(self.gpu, &scene, self.controls.method, self.controls.knobs())?)
+                    } else {
+                        Renderer::Fragment(prepare_fragment(self.gpu, &scene, self.controls.knobs())?)
+                    };
+                    Ok((renderer, size, (scene.camera, scene.lights)))
                 })
                 .map_err(|e| {
                     self.status = e.clone();
@@ -436,7 +482,8 @@ impl App {
             self.built = Some(prepared.2);
             self.status.clear();
             self.prepared = Some((self.controls.clone(), prepared.0, prepared.1));
-            self.shown = (self.controls.method == Method::Dobashi2002).then_some(self.controls.quality);
+            let compute = matches!(self.prepared.as_ref().map(|p| &p.1), Some(Renderer::Compute(_)));
+            self.shown = (compute && self.controls.method == Method::Dobashi2002).then_some(self.controls.quality);
         }
         let (w, h) = self.prepared.as_ref().expect("prepared above").2;
         let d = &self.gpu.device;
@@ -461,16 +508,19 @@ impl App {
             self.configured = (w, h);
         }
         let prepared = &self.prepared.as_ref().expect("prepared above").1;
-        prepared.submit();
+        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("web frame") });
+        match prepared {
+            Renderer::Compute(frame) => frame.submit(),
+            Renderer::Fragment(sky) => sky.encode(&mut enc),
+        }
         let frame = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
             _ => return Err(JsValue::from_str("the canvas gave no texture to draw into")),
         };
         let view = frame.texture.create_view(&Default::default());
-        let (buffer, stride) = prepared.image_buffer();
         let u = DisplayUniform {
             size: [w, h],
-            stride,
+            stride: w,
             srgb_target: u32::from(self.format.is_srgb()),
             view: [0.0, 0.0, w as f32, h as f32],
             exposure: 2f32.powf(self.controls.exposure as f32),
@@ -478,8 +528,16 @@ impl App {
             has_reference: 0,
             difference: 0,
         };
-        let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("web frame") });
-        self.display.draw(d, &self.gpu.queue, &mut enc, &view, buffer, None, &u);
+        match prepared {
+            Renderer::Compute(frame) => {
+                let (buffer, stride) = frame.image_buffer();
+                let u = DisplayUniform { stride, ..u };
+                self.display.draw(d, &self.gpu.queue, &mut enc, &view, buffer, None, &u);
+            }
+            Renderer::Fragment(sky) => {
+                self.display.draw_texture(d, &self.gpu.queue, &mut enc, &view, sky.image_view(), &u)
+            }
+        }
         self.gpu.queue.submit([enc.finish()]);
         self.gpu.queue.present(frame);
         Ok(vec![w, h])
@@ -488,12 +546,36 @@ impl App {
     /// A promise that resolves when the GPU has finished the work submitted so far.
     pub fn done(&self) -> js_sys::Promise {
         let queue = self.gpu.queue.clone();
-        js_sys::Promise::new(&mut |resolve, _reject| {
+        let promise = js_sys::Promise::new(&mut |resolve, _reject| {
             queue.on_submitted_work_done(move || {
                 let _ = resolve.call0(&JsValue::NULL);
             });
-        })
+        });
+        if !self.gpu.has_compute() {
+            poll_until_idle(self.gpu.device.clone());
+        }
+        promise
     }
+}
+
+/// Polls `device` every few milliseconds until its queue is empty. On WebGPU the browser
+/// calls wgpu back when submitted work is done; wgpu's WebGL2 back end does so only from
+/// `Device::poll`, which nothing else on the page calls (and which must not block there).
+fn poll_until_idle(device: wgpu::Device) {
+    wasm_bindgen_futures::spawn_local(async move {
+        loop {
+            match device.poll(wgpu::PollType::Poll) {
+                Ok(status) if !status.is_queue_empty() => {}
+                _ => break,
+            }
+            let later = js_sys::Promise::new(&mut |resolve, _| {
+                if let Some(w) = web_sys::window() {
+                    let _ = w.set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, 4);
+                }
+            });
+            let _ = wasm_bindgen_futures::JsFuture::from(later).await;
+        }
+    });
 }
 
 impl App {
@@ -522,13 +604,17 @@ impl App {
             false => None,
         };
         let Ok((s, kernel, _)) = page_settings(self.controls.method, self.controls.knobs()) else { return };
-        let frame = &mut self.prepared.as_mut().expect("checked").1;
-        let applied = frame.apply(&airlight_gpu::frame::Edit {
-            settings: (c.knobs || back).then_some((s, kernel)),
-            lights: moved.as_ref(),
-            power: c.light_power.then_some(lights.as_slice()),
-            camera: c.camera.then_some(&camera),
-        });
+        let applied = match &mut self.prepared.as_mut().expect("checked").1 {
+            Renderer::Compute(frame) => frame.apply(&airlight_gpu::frame::Edit {
+                settings: (c.knobs || back).then_some((s, kernel)),
+                lights: moved.as_ref(),
+                power: c.light_power.then_some(lights.as_slice()),
+                camera: c.camera.then_some(&camera),
+            }),
+            // The fragment sky takes a camera move in place; anything else prepares it anew.
+            Renderer::Fragment(sky) if !(c.knobs || c.light_power || c.lights) => sky.set_camera(&camera),
+            Renderer::Fragment(_) => Err("prepared anew".into()),
+        };
         match applied {
             Ok(()) => {
                 if c.camera {
@@ -542,7 +628,8 @@ impl App {
                 } else if let (Some(built), true) = (&mut self.built, c.light_power) {
                     built.1 = lights;
                 }
-                self.shown = (self.controls.method == Method::Dobashi2002).then_some(self.controls.quality);
+                let compute = matches!(self.prepared.as_ref().map(|p| &p.1), Some(Renderer::Compute(_)));
+                self.shown = (compute && self.controls.method == Method::Dobashi2002).then_some(self.controls.quality);
                 self.prepared.as_mut().expect("checked").0 = self.controls.clone();
             }
             // Prepared anew by the caller.

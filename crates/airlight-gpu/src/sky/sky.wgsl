@@ -47,9 +47,12 @@ struct SkyParams {
 }
 
 @group(0) @binding(0) var<uniform> sky: SkyParams;
-@group(0) @binding(1) var<storage, read_write> columns: array<vec4<f32>>;
-// Ψ_ms per unit irradiance, 32 x 32, row-major in h (airlight_core::atmosphere::multiple).
-@group(0) @binding(3) var<storage, read> ms_table: array<vec4<f32>>;
+// The two tables this file reads, the column densities (nx_mu x nx_r texels, N_R, N_M, N_O) and
+// Ψ_ms per unit irradiance (32 x 32, in μ_s and h; airlight_core::atmosphere::multiple), are
+// bound by what follows it: storage buffers for the compute passes (sky/storage.wgsl) or
+// textures for the fragment passes (sky/textures.wgsl), each defining
+//   column_texel(i, j) -> vec3<f32>    (x_μ node i, x_r node j)
+//   ms_texel(i, j) -> vec3<f32>        (μ_s node i, h node j)
 
 // MultipleScattering::psi: bilinear, linear in μ_s over [-1, 1] and in h.
 fn ms_psi(h: f32, mu_s: f32) -> vec3<f32> {
@@ -60,8 +63,8 @@ fn ms_psi(h: f32, mu_s: f32) -> vec3<f32> {
     let j0 = min(u32(fy), n - 2u);
     let tx = fx - f32(i0);
     let ty = fy - f32(j0);
-    let a = mix(ms_table[j0 * n + i0].xyz, ms_table[j0 * n + i0 + 1u].xyz, tx);
-    let b = mix(ms_table[(j0 + 1u) * n + i0].xyz, ms_table[(j0 + 1u) * n + i0 + 1u].xyz, tx);
+    let a = mix(ms_texel(i0, j0), ms_texel(i0 + 1u, j0), tx);
+    let b = mix(ms_texel(i0, j0 + 1u), ms_texel(i0 + 1u, j0 + 1u), tx);
     return mix(a, b, ty);
 }
 
@@ -111,13 +114,8 @@ fn column(rho2: f32, rmu: f32) -> vec3<f32> {
     return out;
 }
 
-// column_table::r_mu_of, in ρ and r μ.
-@compute @workgroup_size(64)
-fn build_columns(@builtin(global_invocation_id) id: vec3<u32>) {
-    let n = sky.nx_mu * sky.nx_r;
-    if id.x >= n { return; }
-    let i = id.x % sky.nx_mu;
-    let j = id.x / sky.nx_mu;
+// Node (i, j) of the column table: column_table::r_mu_of, in ρ and r μ.
+fn column_node(i: u32, j: u32) -> vec3<f32> {
     let hh = h_span();
     let rho = hh * f32(j) / f32(sky.nx_r - 1u);
     let r = sqrt(rho * rho + sky.bottom * sky.bottom);
@@ -126,7 +124,7 @@ fn build_columns(@builtin(global_invocation_id) id: vec3<u32>) {
     let d = d_min + f32(i) / f32(sky.nx_mu - 1u) * (d_max - d_min);
     var rmu = 0.0;
     if d > 0.0 { rmu = (hh * hh - rho * rho - d * d) / (2.0 * d); }
-    columns[id.x] = vec4<f32>(column(rho * rho, rmu), 0.0);
+    return column(rho * rho, rmu);
 }
 
 // ColumnTable::lookup at (ρ², r μ).
@@ -148,10 +146,8 @@ fn lookup(rho2: f32, rmu: f32) -> vec3<f32> {
     let j0 = min(u32(fy), sky.nx_r - 2u);
     let tx = fx - f32(i0);
     let ty = fy - f32(j0);
-    let r0 = j0 * sky.nx_mu;
-    let r1 = r0 + sky.nx_mu;
-    let a = mix(columns[r0 + i0].xyz, columns[r0 + i0 + 1u].xyz, tx);
-    let b = mix(columns[r1 + i0].xyz, columns[r1 + i0 + 1u].xyz, tx);
+    let a = mix(column_texel(i0, j0), column_texel(i0 + 1u, j0), tx);
+    let b = mix(column_texel(i0, j0 + 1u), column_texel(i0 + 1u, j0 + 1u), tx);
     return mix(a, b, ty);
 }
 
@@ -414,14 +410,10 @@ fn background(ray: SkyRay) -> vec3<f32> {
     return vec3<f32>(0.0);
 }
 
-// The fused pipeline: one full-screen pass over the planes of each pixel, front to back
-// (the same sum as the blended planes, FB = FB * dg_v + S from the back).
-@group(0) @binding(2) var<storage, read_write> sky_image: array<vec4<f32>>;
-
-@compute @workgroup_size(8, 8)
-fn sky_fused(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= sky.width || id.y >= sky.height { return; }
-    let ray = sky_ray(id.xy);
+// A pixel of the fused pipeline: its planes summed front to back (the same sum as the blended
+// planes, FB = FB * dg_v + S from the back), then what the ray ends on.
+fn sky_pixel(pixel: vec2<u32>) -> vec3<f32> {
+    let ray = sky_ray(pixel);
     var sum = vec3<f32>(0.0);
     var t = vec3<f32>(1.0);
     if ray.t1 > ray.t0 {
@@ -431,5 +423,5 @@ fn sky_fused(@builtin(global_invocation_id) id: vec3<u32>) {
             t *= sl.dg;
         }
     }
-    sky_image[id.y * sky.width + id.x] = vec4<f32>(sum + t * background(ray), 1.0);
+    return sum + t * background(ray);
 }

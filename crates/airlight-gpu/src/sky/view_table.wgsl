@@ -38,11 +38,10 @@
 
 // The table: six layers of view_azimuths x view_rows texels, A_R, A_M and A_S of the sky half,
 // then of the ground half (apart, so that no filter reaches across the horizon), with τ's red,
-// green and blue in their w (three filtered reads a pixel, not four); written
-// by build_view_table, read filtered (bilinear, clamped at the edges) by the pixels. The texel
-// format is rgba32float where the device filters it, else rgba16float (VIEW_FORMAT, replaced
-// by the host).
-@group(0) @binding(4) var view_table_out: texture_storage_2d_array<VIEW_FORMAT, write>;
+// green and blue in their w (three filtered reads a pixel, not four); written by view_node's
+// callers (a compute pass storing texels, sky/storage.wgsl, or a fragment pass drawing three
+// layers at once, sky/textures.wgsl), read filtered (bilinear, clamped at the edges) by the
+// pixels.
 @group(0) @binding(5) var view_table: texture_2d_array<f32>;
 @group(0) @binding(6) var view_sampler: sampler;
 
@@ -156,24 +155,15 @@ fn node_direction(f: ViewFrame, i: u32, j: u32, ground: bool) -> vec3<f32> {
     return cos(theta) * f.up + sin(theta) * (cos(phi) * f.east + sin(phi) * f.north);
 }
 
-// Texel (i, j) of half id.z (0: sky, 1: ground).
-@compute @workgroup_size(8, 8)
-fn build_view_table(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= sky.view_azimuths || id.y >= sky.view_rows { return; }
-    let f = view_frame();
-    let d = node_direction(f, id.x, id.y, id.z == 1u);
-    let a = view_entry(d);
-    for (var c = 0u; c < 3u; c++) {
-        textureStore(view_table_out, id.xy, 3u * id.z + c, vec4<f32>(a[c], a[3][c]));
-    }
+// Node (i, j) of a half (ground: the ground half): A_R, A_M, A_S, τ.
+fn view_node(i: u32, j: u32, ground: bool) -> array<vec3<f32>, 4> {
+    return view_entry(node_direction(view_frame(), i, j, ground));
 }
 
-// The pixels: read the table (bilinear on the ray's half), the phase functions and what the
-// ray ends on exactly.
-@compute @workgroup_size(8, 8)
-fn sky_from_view_table(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= sky.width || id.y >= sky.height { return; }
-    let ray = sky_ray(id.xy);
+// A pixel through the table: read it (bilinear on the ray's half), then the phase functions and
+// what the ray ends on, exactly.
+fn sky_pixel_from_view_table(pixel: vec2<u32>) -> vec3<f32> {
+    let ray = sky_ray(pixel);
     var sum = vec3<f32>(0.0);
     var t = vec3<f32>(1.0);
     if ray.t1 > ray.t0 {
@@ -192,5 +182,5 @@ fn sky_from_view_table(@builtin(global_invocation_id) id: vec3<u32>) {
         sum = a_r.xyz * (3.0 / (16.0 * PI) * (1.0 + cos * cos)) + a_m.xyz * phase_eval(sky.mie_model, sky.mie_t.w, cos) + a_s.xyz;
         t = exp(-vec3<f32>(a_r.w, a_m.w, a_s.w));
     }
-    sky_image[id.y * sky.width + id.x] = vec4<f32>(sum + t * background(ray), 1.0);
+    return sum + t * background(ray);
 }

@@ -1,0 +1,497 @@
+//! The sky drawn by fragment shaders, for devices without compute shaders or storage buffers
+//! (WebGL2, where the web page falls back to it): the fused pipeline's mathematics
+//! (`sky/sky.wgsl`, `sky/view_table.wgsl`: the same slabs, planes, spheres and table of view
+//! directions) with every texel or pixel a fragment of a full-screen triangle
+//! (`sky/textures.wgsl`).
+//!
+//! Passes:
+//! - the column-density table, once per renderer: `nx_mu x nx_r` fragments into an rgba32float
+//!   texture, read back by the other passes with `textureLoad` (exact texels, bilinear in the
+//!   shader as on the compute path); on a device that cannot draw into rgba32float, the CPU's
+//!   build of the same table, uploaded;
+//! - multiple scattering's table (built on the CPU, as for the compute path) uploaded once into
+//!   a 32 x 32 rgba32float texture;
+//! - inside the atmosphere, the table of view directions, whenever the camera moved (not when
+//!   it only turned): two draws, one per half (sky, ground), each into three layers of a
+//!   rgba16float array texture at once (A_R, A_M, A_S with τ in w). Always f16 here: three
+//!   rgba32float targets would be 48 bytes a sample, past the 32 that WebGL2 and wgpu's default
+//!   limits allow, and the compute path's f16 fallback already holds the issue-13 bounds;
+//! - the pixels: one draw into an HDR image texture (rgba32float where the device can draw into
+//!   it, else rgba16float), which [`crate::display::DisplayPass::draw_texture`] tone maps onto a
+//!   canvas or window, or [`FragmentSky::image`] reads back.
+//!
+//! From space the pixels integrate their own sampling spheres, as on the compute path. Limits:
+//! no planes pipeline (dual-source blending), no light beams (their passes need storage
+//! buffers); the device must draw into rgba16float textures (WebGL2's `EXT_color_buffer_float`
+//! or `EXT_color_buffer_half_float`, which the browsers offer).
+//!
+//! Tested against the compute path and the CPU reference (`tests/sky.rs`,
+//! `fragment_sky_against_the_compute_path_and_the_reference`).
+
+use super::{sky_fragment_source, sky_params, SkyParams, SkyPipeline, SkySettings};
+use crate::Gpu;
+use airlight_core::atmosphere::{Atmosphere, Sun};
+use airlight_core::camera::Camera;
+use airlight_core::image::HdrImage;
+use airlight_core::scene::Scene;
+use airlight_core::Rgb;
+use std::cell::Cell;
+use wgpu::util::DeviceExt;
+
+/// The texel format of the table of view directions on this path (see the module's doc).
+const VIEW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The column table's texels, and the multiple-scattering table's.
+const TABLE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
+/// The table of view directions: its two draws (sky half, ground half), its six layers.
+struct ViewTable {
+    pipelines: [wgpu::RenderPipeline; 2],
+    bind: wgpu::BindGroup,
+    layers: Vec<wgpu::TextureView>,
+    size: [u32; 2],
+    built: Cell<bool>,
+    /// Times the table was drawn.
+    draws: Cell<u32>,
+}
+
+/// A prepared sky drawn by fragment shaders; [`FragmentSky::encode`] records a frame.
+pub struct FragmentSky {
+    gpu: Gpu,
+    width: u32,
+    height: u32,
+    params: SkyParams,
+    params_buffer: wgpu::Buffer,
+    inputs: (Atmosphere, Sun, SkySettings),
+    pixels: wgpu::RenderPipeline,
+    pixels_bind: wgpu::BindGroup,
+    view_table: Option<ViewTable>,
+    image: wgpu::Texture,
+    image_view: wgpu::TextureView,
+}
+
+/// Whether `gpu` can draw into `format` textures.
+fn renderable(gpu: &Gpu, format: wgpu::TextureFormat) -> bool {
+    gpu.adapter.get_texture_format_features(format).allowed_usages.contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
+}
+
+/// A bind group layout entry of the fragment stage.
+fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::FRAGMENT, ty, count: None }
+}
+
+fn texture_entry(binding: u32, dimension: wgpu::TextureViewDimension, filterable: bool) -> wgpu::BindGroupLayoutEntry {
+    entry(
+        binding,
+        wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable },
+            view_dimension: dimension,
+            multisampled: false,
+        },
+    )
+}
+
+/// A 2D texture of `size` that passes draw into (where the device can) and read.
+fn target(gpu: &Gpu, label: &str, size: [u32; 3], format: wgpu::TextureFormat) -> wgpu::Texture {
+    let drawn = if renderable(gpu, format) { wgpu::TextureUsages::RENDER_ATTACHMENT } else { wgpu::TextureUsages::COPY_DST };
+    gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: size[2] },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: drawn | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
+/// A pipeline of full-screen triangles drawing `fs` of `module` into `formats`.
+fn pipeline(
+    d: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    layout: &wgpu::BindGroupLayout,
+    fs: &str,
+    formats: &[wgpu::TextureFormat],
+) -> wgpu::RenderPipeline {
+    let pipeline_layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(fs),
+        bind_group_layouts: &[Some(layout)],
+        immediate_size: 0,
+    });
+    let targets: Vec<Option<wgpu::ColorTargetState>> = formats
+        .iter()
+        .map(|&format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL }))
+        .collect();
+    crate::stats::render_pipeline(
+        d,
+        &wgpu::RenderPipelineDescriptor {
+            label: Some(fs),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module,
+                entry_point: Some("full_screen_vs"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module,
+                entry_point: Some(fs),
+                compilation_options: Default::default(),
+                targets: &targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        },
+    )
+}
+
+/// One full-screen draw of `pipeline` into `views`.
+fn draw(enc: &mut wgpu::CommandEncoder, label: &str, views: &[&wgpu::TextureView], p: &wgpu::RenderPipeline, bind: &wgpu::BindGroup) {
+    let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = views
+        .iter()
+        .map(|view| {
+            Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+            })
+        })
+        .collect();
+    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &attachments,
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(p);
+    pass.set_bind_group(0, bind, &[]);
+    pass.draw(0..3, 0..1);
+}
+
+impl FragmentSky {
+    /// Builds the tables and prepares the passes; an error for a scene without an atmosphere,
+    /// or a device that cannot draw into rgba32float textures.
+    pub fn new(gpu: &Gpu, scene: &Scene, s: &SkySettings) -> Result<FragmentSky, String> {
+        let (Some(atm), Some(sun)) = (&scene.atmosphere, &scene.sun) else {
+            return Err("the scene has no [atmosphere] and [sun]".into());
+        };
+        if !renderable(gpu, VIEW_FORMAT) {
+            return Err(format!(
+                "{} cannot draw into {VIEW_FORMAT:?} textures, which the sky's fragment passes need \
+                 (on WebGL2: EXT_color_buffer_float or EXT_color_buffer_half_float)",
+                gpu.adapter_name()
+            ));
+        }
+        let d = &gpu.device;
+        let cam = &scene.camera;
+        let (w, h) = (cam.width, cam.height);
+        let params = sky_params(cam, atm, sun, s, SkyPipeline::Fused);
+        let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("fragment sky params"),
+            contents: bytemuck::bytes_of(&params),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("sky/textures.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(sky_fragment_source().into()),
+        });
+        let uniform = entry(
+            0,
+            wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+        );
+        let d2 = wgpu::TextureViewDimension::D2;
+        // What each pass binds: the parameters; and the tables; and the table of view directions.
+        let params_only = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("fragment sky: parameters"),
+            entries: &[uniform],
+        });
+        let with_tables = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("fragment sky: tables"),
+            entries: &[uniform, texture_entry(1, d2, false), texture_entry(3, d2, false)],
+        });
+        let with_view_table = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("fragment sky: pixels"),
+            entries: &[
+                uniform,
+                texture_entry(1, d2, false),
+                texture_entry(3, d2, false),
+                texture_entry(5, wgpu::TextureViewDimension::D2Array, true),
+                entry(6, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering)),
+            ],
+        });
+
+        // The column table, drawn once; built on the CPU (airlight_core's ColumnTable, the same
+        // quadrature, which the GPU's build is tested against) where the device cannot draw
+        // into rgba32float (a GLES 3 device without EXT_color_buffer_float).
+        let columns = target(gpu, "fragment sky: column densities", [params.nx_mu, params.nx_r, 1], TABLE_FORMAT);
+        let columns_view = columns.create_view(&Default::default());
+        if !renderable(gpu, TABLE_FORMAT) {
+            let cpu = airlight_core::atmosphere::column_table::ColumnTable::build(
+                atm,
+                params.nx_mu as usize,
+                params.nx_r as usize,
+            );
+            let texels: Vec<[f32; 4]> =
+                cpu.texels.iter().map(|t| [t[0] as f32, t[1] as f32, t[2] as f32, 0.0]).collect();
+            gpu.queue.write_texture(
+                columns.as_image_copy(),
+                bytemuck::cast_slice(&texels),
+                wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(params.nx_mu * 16), rows_per_image: None },
+                columns.size(),
+            );
+        } else {
+            let p = pipeline(d, &module, &params_only, "build_columns_fs", &[TABLE_FORMAT]);
+            let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("fragment sky: column densities"),
+                layout: &params_only,
+                entries: &[wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() }],
+            });
+            let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("column table") });
+            draw(&mut enc, "fragment sky: column densities", &[&columns_view], &p, &bind);
+            gpu.queue.submit([enc.finish()]);
+        }
+        // Multiple scattering's table (one zero texel when off).
+        let ms: Vec<[f32; 4]> = if atm.multiple_scattering {
+            airlight_core::atmosphere::multiple::MultipleScattering::build(atm)
+                .psi
+                .iter()
+                .map(|p| [p.x as f32, p.y as f32, p.z as f32, 0.0])
+                .collect()
+        } else {
+            vec![[0.0; 4]]
+        };
+        let ms_side = if ms.len() > 1 { 32 } else { 1 };
+        assert_eq!(ms.len(), ms_side * ms_side, "multiple scattering's table is 32 x 32");
+        let ms_texture = d.create_texture_with_data(
+            &gpu.queue,
+            &wgpu::TextureDescriptor {
+                label: Some("fragment sky: multiple scattering"),
+                size: wgpu::Extent3d { width: ms_side as u32, height: ms_side as u32, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: TABLE_FORMAT,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(&ms),
+        );
+        let ms_view = ms_texture.create_view(&Default::default());
+        let table_entries = [
+            wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&columns_view) },
+            wgpu::BindGroupEntry { binding: 3, resource: wgpu::BindingResource::TextureView(&ms_view) },
+        ];
+
+        let table = params.view_azimuths > 0;
+        // The table of view directions (a 2 x 2 stand-in the pixels never read where the sky
+        // has none: the pixels' layout binds one either way).
+        let size = if table { [params.view_azimuths, params.view_rows] } else { [2, 2] };
+        let view_texture = target(gpu, "fragment sky: view table", [size[0], size[1], 6], VIEW_FORMAT);
+        let view_array = view_texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        let sampler = d.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("fragment sky: view table"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let view_table = table.then(|| {
+            let layers = (0..6)
+                .map(|k| {
+                    view_texture.create_view(&wgpu::TextureViewDescriptor {
+                        dimension: Some(wgpu::TextureViewDimension::D2),
+                        base_array_layer: k,
+                        array_layer_count: Some(1),
+                        ..Default::default()
+                    })
+                })
+                .collect();
+            let three = [VIEW_FORMAT; 3];
+            ViewTable {
+                pipelines: [
+                    pipeline(d, &module, &with_tables, "build_view_sky_fs", &three),
+                    pipeline(d, &module, &with_tables, "build_view_ground_fs", &three),
+                ],
+                bind: d.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("fragment sky: view table"),
+                    layout: &with_tables,
+                    entries: &table_entries,
+                }),
+                layers,
+                size,
+                built: Cell::new(false),
+                draws: Cell::new(0),
+            }
+        });
+
+        let image_format =
+            if renderable(gpu, wgpu::TextureFormat::Rgba32Float) { wgpu::TextureFormat::Rgba32Float } else { VIEW_FORMAT };
+        let image = target(gpu, "fragment sky: image", [w, h, 1], image_format);
+        let image_view = image.create_view(&Default::default());
+        let fs = if table { "sky_from_view_table_fs" } else { "sky_fused_fs" };
+        let pixels = pipeline(d, &module, &with_view_table, fs, &[image_format]);
+        let mut entries = table_entries.to_vec();
+        entries.push(wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view_array) });
+        entries.push(wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::Sampler(&sampler) });
+        let pixels_bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("fragment sky: pixels"),
+            layout: &with_view_table,
+            entries: &entries,
+        });
+        Ok(FragmentSky {
+            gpu: gpu.clone(),
+            width: w,
+            height: h,
+            params,
+            params_buffer,
+            inputs: (*atm, *sun, *s),
+            pixels,
+            pixels_bind,
+            view_table,
+            image,
+            image_view,
+        })
+    }
+
+    /// Moves the camera, as [`super::SkyRenderer::set_camera`]: the parameters rewritten, the
+    /// table of view directions drawn again with the next frame if the camera moved (not if it
+    /// only turned); an error where the image size changed or the camera crossed the top of
+    /// the atmosphere, the renderer unchanged.
+    pub fn set_camera(&mut self, cam: &Camera) -> Result<(), String> {
+        if (cam.width, cam.height) != (self.width, self.height) {
+            return Err(format!(
+                "the image size changed ({}x{} to {}x{}): build a new renderer",
+                self.width, self.height, cam.width, cam.height
+            ));
+        }
+        let (atm, sun, s) = &self.inputs;
+        let params = sky_params(cam, atm, sun, s, SkyPipeline::Fused);
+        if params.spheres != self.params.spheres || (params.view_azimuths > 0) != self.view_table.is_some() {
+            return Err(
+                "the camera crossed the top of the atmosphere (planes and spheres): build a new renderer".into()
+            );
+        }
+        if params.cam_p != self.params.cam_p {
+            if let Some(v) = &self.view_table {
+                v.built.set(false);
+            }
+        }
+        self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
+        self.params = params;
+        Ok(())
+    }
+
+    /// Whether the pixels read a table of view directions (else each integrates its own).
+    pub fn has_view_table(&self) -> bool {
+        self.view_table.is_some()
+    }
+
+    /// The image's size (pixels).
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// Records a frame into `enc`: the table of view directions where the camera moved, then
+    /// the pixels into [`FragmentSky::image_view`].
+    pub fn encode(&self, enc: &mut wgpu::CommandEncoder) {
+        if let Some(v) = self.view_table.as_ref().filter(|v| !v.built.get()) {
+            let l = &v.layers;
+            draw(enc, "fragment sky: view table, sky half", &[&l[0], &l[1], &l[2]], &v.pipelines[0], &v.bind);
+            draw(enc, "fragment sky: view table, ground half", &[&l[3], &l[4], &l[5]], &v.pipelines[1], &v.bind);
+            v.built.set(true);
+            v.draws.set(v.draws.get() + 1);
+        }
+        draw(enc, "fragment sky: pixels", &[&self.image_view], &self.pixels, &self.pixels_bind);
+    }
+
+    /// Encodes and submits a frame without waiting for it.
+    pub fn submit(&self) {
+        let mut enc =
+            self.gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("fragment sky") });
+        self.encode(&mut enc);
+        self.gpu.queue.submit([enc.finish()]);
+    }
+
+    /// The HDR image the last frame drew (radiance in W m⁻² sr⁻¹ per channel, as the other
+    /// renderers'), for [`crate::display::DisplayPass::draw_texture`].
+    pub fn image_view(&self) -> &wgpu::TextureView {
+        &self.image_view
+    }
+
+    /// The image texture's format: rgba32float where the device draws into it, else
+    /// rgba16float (relative rounding up to 2^-11).
+    pub fn image_format(&self) -> wgpu::TextureFormat {
+        self.image.format()
+    }
+
+    /// How many times the table of view directions has been drawn (0 without one).
+    pub fn view_table_draws(&self) -> u32 {
+        self.view_table.as_ref().map_or(0, |v| v.draws.get())
+    }
+
+    /// Texels of the table of view directions (azimuths, rows per half); None without one.
+    pub fn view_table_size(&self) -> Option<[u32; 2]> {
+        self.view_table.as_ref().map(|v| v.size)
+    }
+
+    /// The last frame's image, read back (blocks; not on the web).
+    pub fn image(&self) -> HdrImage {
+        let (bytes, row) = crate::passes::read_texture(&self.gpu, &self.image);
+        let (w, h) = (self.width as usize, self.height as usize);
+        let mut image = HdrImage::new(w, h);
+        let f16 = self.image.format() == wgpu::TextureFormat::Rgba16Float;
+        for y in 0..h {
+            let line = &bytes[y * row as usize..];
+            for x in 0..w {
+                let c: [f32; 3] = if f16 {
+                    let t: &[u16] = bytemuck::cast_slice(&line[x * 8..x * 8 + 8]);
+                    [half_to_f32(t[0]), half_to_f32(t[1]), half_to_f32(t[2])]
+                } else {
+                    let t: &[f32] = bytemuck::cast_slice(&line[x * 16..x * 16 + 16]);
+                    [t[0], t[1], t[2]]
+                };
+                image.set(x, y, Rgb::new(c[0] as f64, c[1] as f64, c[2] as f64));
+            }
+        }
+        image
+    }
+}
+
+/// An IEEE half's value.
+fn half_to_f32(h: u16) -> f32 {
+    let sign = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let e = ((h >> 10) & 0x1f) as i32;
+    let m = (h & 0x3ff) as f32;
+    sign * match e {
+        0 => m * 2f32.powi(-24),
+        31 => f32::INFINITY,
+        _ => (1.0 + m / 1024.0) * 2f32.powi(e - 15),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn halves_decode() {
+        assert_eq!(half_to_f32(0x3c00), 1.0);
+        assert_eq!(half_to_f32(0xc000), -2.0);
+        assert_eq!(half_to_f32(0x7bff), 65504.0);
+        assert_eq!(half_to_f32(0x0001), 2f32.powi(-24));
+    }
+}

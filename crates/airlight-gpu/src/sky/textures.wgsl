@@ -1,0 +1,72 @@
+// The sky's passes drawn by fragment shaders (sky/fragment.rs), for devices without compute
+// shaders or storage buffers (WebGL2): the same mathematics as sky/storage.wgsl's compute
+// passes, each texel or pixel a fragment of a full-screen triangle, the tables read from
+// textures (textureLoad, their texels exact) and the table of view directions drawn three
+// layers at a time. Concatenated after sky/sky.wgsl and sky/view_table.wgsl.
+
+@group(0) @binding(1) var columns_texture: texture_2d<f32>;
+@group(0) @binding(3) var ms_texture: texture_2d<f32>;
+
+fn column_texel(i: u32, j: u32) -> vec3<f32> {
+    return textureLoad(columns_texture, vec2<i32>(i32(i), i32(j)), 0).xyz;
+}
+
+fn ms_texel(i: u32, j: u32) -> vec3<f32> {
+    return textureLoad(ms_texture, vec2<i32>(i32(i), i32(j)), 0).xyz;
+}
+
+struct FullScreen {
+    @builtin(position) clip: vec4<f32>,
+}
+
+@vertex
+fn full_screen_vs(@builtin(vertex_index) vi: u32) -> FullScreen {
+    let xy = vec2<f32>(f32((vi << 1u) & 2u), f32(vi & 2u)) * 2.0 - 1.0;
+    return FullScreen(vec4<f32>(xy, 0.0, 1.0));
+}
+
+// The fragment's texel or pixel (its centre is at half-integer window coordinates).
+fn texel_of(v: FullScreen) -> vec2<u32> {
+    return vec2<u32>(u32(v.clip.x), u32(v.clip.y));
+}
+
+// The column table, nx_mu x nx_r texels.
+@fragment
+fn build_columns_fs(v: FullScreen) -> @location(0) vec4<f32> {
+    let p = texel_of(v);
+    return vec4<f32>(column_node(p.x, p.y), 0.0);
+}
+
+// The three layers of one half of the table of view directions (A_R, A_M, A_S; τ in w).
+struct ViewTexels {
+    @location(0) a_r: vec4<f32>,
+    @location(1) a_m: vec4<f32>,
+    @location(2) a_s: vec4<f32>,
+}
+
+fn view_texels(v: FullScreen, ground: bool) -> ViewTexels {
+    let p = texel_of(v);
+    let a = view_node(p.x, p.y, ground);
+    return ViewTexels(vec4<f32>(a[0], a[3].x), vec4<f32>(a[1], a[3].y), vec4<f32>(a[2], a[3].z));
+}
+
+@fragment
+fn build_view_sky_fs(v: FullScreen) -> ViewTexels {
+    return view_texels(v, false);
+}
+
+@fragment
+fn build_view_ground_fs(v: FullScreen) -> ViewTexels {
+    return view_texels(v, true);
+}
+
+// The pixels: every pixel its own planes or spheres, or through the table.
+@fragment
+fn sky_fused_fs(v: FullScreen) -> @location(0) vec4<f32> {
+    return vec4<f32>(sky_pixel(texel_of(v)), 1.0);
+}
+
+@fragment
+fn sky_from_view_table_fs(v: FullScreen) -> @location(0) vec4<f32> {
+    return vec4<f32>(sky_pixel_from_view_table(texel_of(v)), 1.0);
+}
