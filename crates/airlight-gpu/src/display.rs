@@ -39,7 +39,12 @@ fn uniform_buffer(device: &wgpu::Device) -> wgpu::Buffer {
 }
 
 /// A render pass that clears `target` and draws one full-screen triangle.
-fn draw_into(enc: &mut wgpu::CommandEncoder, target: &wgpu::TextureView, p: &wgpu::RenderPipeline, bind: &wgpu::BindGroup) {
+fn draw_into(
+    enc: &mut wgpu::CommandEncoder,
+    target: &wgpu::TextureView,
+    p: &wgpu::RenderPipeline,
+    bind: &wgpu::BindGroup,
+) {
     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("display"),
         color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -131,7 +136,11 @@ impl DisplayPass {
                     module: &module,
                     entry_point: Some("fs_texture"),
                     compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })],
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
                 }),
                 multiview_mask: None,
                 cache: None,

@@ -200,7 +200,9 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement, backend: String) -> Resul
         "webgpu" => wgpu::Backends::BROWSER_WEBGPU,
         "" if wgpu::util::is_browser_webgpu_supported().await => wgpu::Backends::BROWSER_WEBGPU,
         "" => wgpu::Backends::GL,
-        other => return Err(JsValue::from_str(&format!("unknown back end \"{other}\"; the page offers webgpu, webgl2"))),
+        other => {
+            return Err(JsValue::from_str(&format!("unknown back end \"{other}\"; the page offers webgpu, webgl2")))
+        }
     };
     let (gpu, surface) = Gpu::with_surface_target_on(wgpu::SurfaceTarget::Canvas(canvas), backends)
         .await
@@ -210,8 +212,11 @@ pub async fn start(canvas: web_sys::HtmlCanvasElement, backend: String) -> Resul
     let caps = surface.get_capabilities(&gpu.adapter);
     let format = *caps.formats.first().ok_or_else(|| JsValue::from_str("the canvas offers no format"))?;
     // Without compute shaders the sky's fragment passes draw an image texture.
-    let display =
-        if gpu.has_compute() { DisplayPass::new(&gpu.device, format) } else { DisplayPass::for_textures(&gpu.device, format) };
+    let display = if gpu.has_compute() {
+        DisplayPass::new(&gpu.device, format)
+    } else {
+        DisplayPass::for_textures(&gpu.device, format)
+    };
     let mut app = App {
         gpu,
         surface,

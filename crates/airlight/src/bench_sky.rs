@@ -6,13 +6,16 @@
 //! (minimum and median); at the reference's size, both paths' errors against the reference for
 //! each plane count (per-pixel relative RMSE, energy-weighted, p99, max, and the same within 2°
 //! of the horizon), the table with its directions' slabs by length (the default) and with every
-//! direction at the plane count (`ViewSlabs::Full`), so that the two rules meet at equal error.
+//! direction at the plane count (`ViewSlabs::Full`), so that the two rules meet at equal error;
+//! and the same sky drawn by fragment shaders (`sky::fragment`, the web page's WebGL2 path):
+//! its table's build and a steady frame at each size.
 //! From space every row is the per-pixel sampling spheres.
 
 use crate::{load_scene, Failure};
 use airlight_core::image::HdrImage;
 use airlight_core::metrics::{compare, ErrorStats};
 use airlight_core::scene::Scene;
+use airlight_gpu::sky::fragment::FragmentSky;
 use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings, ViewSlabs};
 use std::path::PathBuf;
 
@@ -59,6 +62,11 @@ struct Timing {
     table_steady_ms: Option<[f64; 2]>,
     /// The table's build with every direction at `planes` slabs (ViewSlabs::Full), beside it.
     table_build_full_ms: Option<[f64; 2]>,
+    /// The same sky drawn by fragment shaders (the WebGL2 path, `sky::fragment`): the table's
+    /// build (f16 texels, two draws of three targets) and a steady frame, or from space the
+    /// per-pixel spheres.
+    fragment_build_ms: Option<[f64; 2]>,
+    fragment_steady_ms: [f64; 2],
 }
 
 #[derive(serde::Serialize)]
@@ -149,9 +157,16 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 times(plan.frames, || full.build_view_table())
             });
             drop(full);
+            let fragment =
+                FragmentSky::new(&gpu, &s, &settings(default_planes, Some(plan.view_table))).map_err(Failure::Other)?;
+            fragment.frame();
+            let fragment_build = fragment.has_view_table().then(|| times(plan.frames, || fragment.build_view_table()));
+            let fragment_steady = times(plan.frames, || fragment.frame());
+            drop(fragment);
             eprintln!(
                 "{name} {w}x{h}: per pixel {per_pixel_ms:?} ms, table build {build:?} ({build_full:?} with every \
-                 direction at {default_planes} slabs), steady {steady:?}"
+                 direction at {default_planes} slabs), steady {steady:?}; fragment passes: build \
+                 {fragment_build:?}, steady {fragment_steady:?}"
             );
             timings.push(Timing {
                 scene: name.clone(),
@@ -162,6 +177,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 table_build_ms: build,
                 table_steady_ms: steady,
                 table_build_full_ms: build_full,
+                fragment_build_ms: fragment_build,
+                fragment_steady_ms: fragment_steady,
             });
         }
         let Some(reference_path) = plan.references.get(k) else { continue };
@@ -234,13 +251,18 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
          table {}x{} per half\n",
         plan.frames, plan.view_table[0], plan.view_table[1]
     );
-    println!("| scene | size | per pixel (ms) | table build (ms) | build, {default_planes} slabs each (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| scene | size | per pixel (ms) | table build (ms) | build, {default_planes} slabs each (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) | fragment passes: build / steady (ms) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for t in &timings {
         let pair = |v: Option<[f64; 2]>| v.map_or("-".into(), |v| format!("{:.1} / {:.1}", v[0], v[1]));
         let total = t.table_build_ms.zip(t.table_steady_ms).map(|(b, s)| b[1] + s[1]);
+        let fragment = format!(
+            "{} / {:.1}",
+            t.fragment_build_ms.map_or("-".into(), |b| format!("{:.1}", b[1])),
+            t.fragment_steady_ms[1]
+        );
         println!(
-            "| {} | {}x{} | {:.1} / {:.1} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {}x{} | {:.1} / {:.1} | {} | {} | {} | {} | {} | {} | {fragment} |",
             t.scene,
             t.width,
             t.height,

@@ -92,7 +92,8 @@ fn texture_entry(binding: u32, dimension: wgpu::TextureViewDimension, filterable
 
 /// A 2D texture of `size` that passes draw into (where the device can) and read.
 fn target(gpu: &Gpu, label: &str, size: [u32; 3], format: wgpu::TextureFormat) -> wgpu::Texture {
-    let drawn = if renderable(gpu, format) { wgpu::TextureUsages::RENDER_ATTACHMENT } else { wgpu::TextureUsages::COPY_DST };
+    let drawn =
+        if renderable(gpu, format) { wgpu::TextureUsages::RENDER_ATTACHMENT } else { wgpu::TextureUsages::COPY_DST };
     gpu.device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: size[2] },
@@ -149,7 +150,13 @@ fn pipeline(
 }
 
 /// One full-screen draw of `pipeline` into `views`.
-fn draw(enc: &mut wgpu::CommandEncoder, label: &str, views: &[&wgpu::TextureView], p: &wgpu::RenderPipeline, bind: &wgpu::BindGroup) {
+fn draw(
+    enc: &mut wgpu::CommandEncoder,
+    label: &str,
+    views: &[&wgpu::TextureView],
+    p: &wgpu::RenderPipeline,
+    bind: &wgpu::BindGroup,
+) {
     let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = views
         .iter()
         .map(|view| {
@@ -157,7 +164,10 @@ fn draw(enc: &mut wgpu::CommandEncoder, label: &str, views: &[&wgpu::TextureView
                 view,
                 depth_slice: None,
                 resolve_target: None,
-                ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), store: wgpu::StoreOp::Store },
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
             })
         })
         .collect();
@@ -338,8 +348,11 @@ impl FragmentSky {
             }
         });
 
-        let image_format =
-            if renderable(gpu, wgpu::TextureFormat::Rgba32Float) { wgpu::TextureFormat::Rgba32Float } else { VIEW_FORMAT };
+        let image_format = if renderable(gpu, wgpu::TextureFormat::Rgba32Float) {
+            wgpu::TextureFormat::Rgba32Float
+        } else {
+            VIEW_FORMAT
+        };
         let image = target(gpu, "fragment sky: image", [w, h, 1], image_format);
         let image_view = image.create_view(&Default::default());
         let fs = if table { "sky_from_view_table_fs" } else { "sky_fused_fs" };
@@ -408,6 +421,38 @@ impl FragmentSky {
     /// Records a frame into `enc`: the table of view directions where the camera moved, then
     /// the pixels into [`FragmentSky::image_view`].
     pub fn encode(&self, enc: &mut wgpu::CommandEncoder) {
+        self.encode_view_table(enc);
+        draw(enc, "fragment sky: pixels", &[&self.image_view], &self.pixels, &self.pixels_bind);
+    }
+
+    /// Draws a frame and waits; its wall-clock time (ms) from submission to completion (the
+    /// table of view directions included where the camera moved). Native only: a page must
+    /// not block.
+    pub fn frame(&self) -> Option<f64> {
+        let start = std::time::Instant::now();
+        self.submit();
+        self.gpu.device.poll(wgpu::PollType::wait_indefinitely()).ok()?;
+        Some(start.elapsed().as_secs_f64() * 1e3)
+    }
+
+    /// Draws the table of view directions again and waits; its wall-clock time (ms). None
+    /// without a table (from space).
+    pub fn build_view_table(&self) -> Option<f64> {
+        let v = self.view_table.as_ref()?;
+        let start = std::time::Instant::now();
+        let mut enc = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("fragment sky: view table") });
+        v.built.set(false);
+        self.encode_view_table(&mut enc);
+        self.gpu.queue.submit([enc.finish()]);
+        self.gpu.device.poll(wgpu::PollType::wait_indefinitely()).ok()?;
+        Some(start.elapsed().as_secs_f64() * 1e3)
+    }
+
+    /// Records the table's two draws if the camera moved since they were last drawn.
+    fn encode_view_table(&self, enc: &mut wgpu::CommandEncoder) {
         if let Some(v) = self.view_table.as_ref().filter(|v| !v.built.get()) {
             let l = &v.layers;
             draw(enc, "fragment sky: view table, sky half", &[&l[0], &l[1], &l[2]], &v.pipelines[0], &v.bind);
@@ -415,7 +460,6 @@ impl FragmentSky {
             v.built.set(true);
             v.draws.set(v.draws.get() + 1);
         }
-        draw(enc, "fragment sky: pixels", &[&self.image_view], &self.pixels, &self.pixels_bind);
     }
 
     /// Encodes and submits a frame without waiting for it.
