@@ -392,3 +392,59 @@ fn a_lost_device_is_recorded_and_named_by_a_read_back() {
     let message = panic.downcast_ref::<String>().cloned().unwrap_or_default();
     assert!(message.contains("the GPU device was lost") && message.contains("Destroyed"), "{message}");
 }
+
+/// The light beams drawn by fragment shaders (the web page's WebGL2 path, here on whatever
+/// adapter the tests have) against the compute raymarch they restate, both with the rasterised
+/// camera pass and exact surface shadow rays: a spot light with a light map behind a sphere and
+/// a quad, a point light and a directional light over a floor; and the bundled lamp (a mesh
+/// shade around a point light). A camera move rewrites uniforms only and matches a fresh build.
+#[test]
+fn fragment_beams_match_the_compute_raymarch() {
+    use airlight_gpu::beams::fragment::FragmentBeams;
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let s = Settings { traced_camera_rays: false, shadow_resolution: 256, ..Settings::default() };
+    let steps = 48;
+    let kernel = Kernel::Raymarch { steps, jitter: false, equiangular: false };
+    let lights = format!(
+        "{CAMERA}{MEDIUM}\n[[lights]]\ntype = \"spot\"\nposition = [0.0, 3.0, 0.0]\ndirection = [0.0, -1.0, 0.0]\n\
+         cone_deg = 30.0\nedge_deg = 5.0\nintensity = [20.0, 18.0, 15.0]\nlight_map = \"textures/gobo.png\"\n\
+         [[lights]]\ntype = \"point\"\nposition = [1.5, 1.0, 1.0]\nintensity = [4.0, 4.0, 6.0]\n\
+         [[lights]]\ntype = \"directional\"\ndirection = [0.3, -1.0, -0.2]\nirradiance = [0.5, 0.5, 0.4]\n\
+         [[objects]]\nshape = \"sphere\"\ncenter = [0.0, 1.5, 0.0]\nradius = 0.4\nalbedo = [0.7, 0.7, 0.7]\n\
+         [[objects]]\nshape = \"quad\"\ncorner = [-3.0, 0.0, -3.0]\nedge_u = [0.0, 0.0, 6.0]\nedge_v = [6.0, 0.0, 0.0]\n\
+         albedo = [0.5, 0.5, 0.5]\n"
+    );
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let lamp_text = std::fs::read_to_string(root.join("lamp.toml")).unwrap();
+    let lamp = parse(&root.join("lamp.toml"), &lamp_text).unwrap_or_else(|e| panic!("{e}"));
+    let mut lamp = lamp;
+    (lamp.camera.width, lamp.camera.height) = (80, 60);
+    let shapes = parse(&root.join("test.toml"), &lights).unwrap_or_else(|e| panic!("{e}"));
+    for (name, scene) in [("spot, point and directional", shapes), ("lamp", lamp)] {
+        let compute = render(&gpu, &scene, &s, kernel).image;
+        let f = FragmentBeams::new(&gpu, &scene, &s, steps).unwrap_or_else(|e| panic!("{name}: {e}"));
+        f.submit();
+        let image = f.image();
+        let e = compare(&image, &compute);
+        eprintln!(
+            "{name}: fragment passes against the compute raymarch: relative RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e} over {} pixels",
+            e.relative_rmse, e.energy, e.p99, e.max, e.pixels
+        );
+        assert!(e.pixels > 1000, "{name}: the scene must light the image");
+        assert!(e.relative_rmse < 1e-4 && e.energy < 1e-4 && e.p99 < 1e-4, "{name}: {e:?}");
+
+        // A camera move: nothing built, and the frame of a renderer built there.
+        let mut moved = scene.clone();
+        moved.camera.position.x += 0.7;
+        moved.camera.look_at.y += 0.2;
+        let mut f = f;
+        let before = airlight_gpu::stats::builds();
+        f.set_camera(&moved.camera).unwrap();
+        f.submit();
+        assert_eq!(airlight_gpu::stats::builds(), before, "{name}: a camera move builds nothing");
+        let fresh = FragmentBeams::new(&gpu, &moved, &s, steps).unwrap();
+        fresh.submit();
+        let m = compare(&f.image(), &fresh.image());
+        assert!(m.max < 1e-6, "{name}, moved: {m:?}");
+    }
+}

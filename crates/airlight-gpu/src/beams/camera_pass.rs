@@ -219,7 +219,7 @@ impl CameraPass {
 }
 
 /// The rasterised camera pass: the scene's vertices (`gpu_scene::Vertex`) to the two targets.
-fn raster_pipeline(d: &wgpu::Device, module: &wgpu::ShaderModule) -> wgpu::RenderPipeline {
+pub(super) fn raster_pipeline(d: &wgpu::Device, module: &wgpu::ShaderModule) -> wgpu::RenderPipeline {
     let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x3, 3 => Float32x3, 4 => Float32x3, 5 => Float32x4, 6 => Uint32];
     let attributes = [
         wgpu::VertexAttribute { offset: 0, ..attrs[0] },

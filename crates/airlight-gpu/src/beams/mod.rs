@@ -182,6 +182,7 @@ impl Default for Settings {
 }
 
 mod camera_pass;
+pub mod fragment;
 mod methods;
 mod resources;
 mod scattering;

@@ -53,7 +53,27 @@ pub(crate) struct AirParams {
 }
 
 /// The air at the camera of an atmosphere scene with `aerial_perspective`, else all zero (off).
-fn air_params(scene: &Scene) -> AirParams {
+/// The medium's uniform (`physics.wgsl`'s `MediumParams`).
+pub(crate) fn medium_params(scene: &Scene) -> MediumParams {
+    let m = &scene.medium;
+    let (bmin, bmax, bounded) = match &m.bounds {
+        Some(b) => (b.min, b.max, 1.0),
+        None => (DVec3::ZERO, DVec3::ZERO, 0.0),
+    };
+    let mut bounds_min = v4(bmin);
+    bounds_min[3] = bounded;
+    MediumParams {
+        sigma_t: v4(m.sigma_t),
+        sigma_s: v4(m.sigma_s()),
+        bounds_min,
+        bounds_max: v4(bmax),
+        model: phase_model(&m.phase),
+        g: m.phase.g() as f32,
+        _pad: [0.0; 2],
+    }
+}
+
+pub(crate) fn air_params(scene: &Scene) -> AirParams {
     let zero = AirParams {
         sigma_t: [0.0; 4],
         rayleigh: [0.0; 4],
@@ -153,22 +173,7 @@ impl SceneResources {
             wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         );
         let m = &scene.medium;
-        let (bmin, bmax, bounded) = match &m.bounds {
-            Some(b) => (b.min, b.max, 1.0),
-            None => (DVec3::ZERO, DVec3::ZERO, 0.0),
-        };
-        let mut bounds_min = v4(bmin);
-        bounds_min[3] = bounded;
-        let medium_params = MediumParams {
-            sigma_t: v4(m.sigma_t),
-            sigma_s: v4(m.sigma_s()),
-            bounds_min,
-            bounds_max: v4(bmax),
-            model: phase_model(&m.phase),
-            g: m.phase.g() as f32,
-            _pad: [0.0; 2],
-        };
-        let medium = init("medium", bytemuck::bytes_of(&medium_params), wgpu::BufferUsages::UNIFORM);
+        let medium = init("medium", bytemuck::bytes_of(&medium_params(scene)), wgpu::BufferUsages::UNIFORM);
         let air = init("air", bytemuck::bytes_of(&air_params(scene)), wgpu::BufferUsages::UNIFORM);
         let no_sky = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("no sky"),

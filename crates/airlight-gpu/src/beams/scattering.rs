@@ -63,14 +63,14 @@ pub(crate) struct Params {
 }
 
 impl CameraUniform {
-    fn set_view(&mut self, f: &ViewFields) {
+    pub(crate) fn set_view(&mut self, f: &ViewFields) {
         (self.view_proj, self.position, self.forward, self.right, self.up) =
             (f.view_proj, f.position, f.forward, f.right, f.up);
     }
 }
 
 impl Params {
-    fn set_view(&mut self, f: &ViewFields) {
+    pub(crate) fn set_view(&mut self, f: &ViewFields) {
         (self.cam_position, self.cam_forward, self.cam_right, self.cam_up) = (f.position, f.forward, f.right, f.up);
         (self.z_near, self.z_far, self.t_far) = (f.z_near, f.z_far, f.t_far);
     }

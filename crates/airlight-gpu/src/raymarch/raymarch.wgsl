@@ -71,22 +71,21 @@ fn equiangular_for(l: Light, o: vec3<f32>, d: vec3<f32>, span: f32) -> bool {
     return EQUIANGULAR != 0u && l.kind != LIGHT_DIRECTIONAL && length(to_l - dot(to_l, d) * d) > 1e-6 * span;
 }
 
-@compute @workgroup_size(8, 8)
-fn render(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= params.width || id.y >= params.height { return; }
-    let ray = pixel_ray(id.xy);
+// The radiance reaching the eye through a pixel: the surface's (or background's), attenuated,
+// plus the in-scattered light marched along the ray.
+fn march(pixel: vec2<u32>) -> vec3<f32> {
+    let ray = pixel_ray(pixel);
     let o = ray.o;
     let d = ray.d;
     let t0 = ray.t0;
     // The same extent as dobashi2002's planes: up to the far plane.
     let t1 = min(ray.t1, params.z_far / dot(d, params.cam_forward.xyz));
     var radiance = ray.radiance;
-    _ = q_table[0];
     if t1 > t0 && max3(medium.sigma_s.xyz) > 0.0 {
         let n = params.n_planes;
         let dt = (t1 - t0) / f32(n);
         var offset = 0.5;
-        if params.cap != 0u { offset = hash(id.xy); }
+        if params.cap != 0u { offset = hash(pixel); }
         var sum = vec3<f32>(0.0);
         var uniform_lights = 0u;
         for (var k = 0u; k < params.n_lights; k++) {
@@ -110,5 +109,13 @@ fn render(@builtin(global_invocation_id) id: vec3<u32>) {
             }
         }
     }
-    out_image[id.y * params.width + id.x] = vec4<f32>(radiance, 1.0);
+    return radiance;
+}
+
+// The compute entry point (the fragment one: beams/fragment.rs).
+@compute @workgroup_size(8, 8)
+fn render(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= params.width || id.y >= params.height { return; }
+    _ = q_table[0];
+    out_image[id.y * params.width + id.x] = vec4<f32>(march(id.xy), 1.0);
 }
