@@ -28,6 +28,12 @@ const views = [
   // fragment shaders (airlight_gpu::sky::fragment), compared with the same native render.
   { name: "webgl2-sunset", query: "scene=sunset&scale=0.25", knobs: {}, webgl2: true, move: true },
   { name: "webgl2-earth-from-space", query: "scene=earth-from-space&scale=0.2", knobs: {}, webgl2: true },
+  // The light beams by raymarch (airlight_gpu::beams::fragment), against the native raymarch
+  // with the same rasterised camera pass (`native`: arguments for `airlight render` alone).
+  {
+    name: "webgl2-lamp", query: "scene=lamp&scale=0.5", knobs: { steps: 64 }, method: "raymarch",
+    native: ["--camera-rays", "raster"], webgl2: true, move: true,
+  },
 ];
 // Per channel, 8-bit sRGB after the same tone map: mean and 99th-percentile absolute difference.
 const tolerance = { mean: 2.0, p99: 8.0 };
@@ -66,7 +72,7 @@ try {
     await writeFile(toml, text);
     const native = join(out, `native-${view.name}.png`);
     const args = knobs.flatMap(([k, v]) => [`--${k}`, String(v)]);
-    execFileSync(airlight, ["render", toml, "--method", "dobashi2002", ...args, "-o", native], { stdio: "inherit" });
+    execFileSync(airlight, ["render", toml, "--method", view.method || "dobashi2002", ...args, ...(view.native || []), "-o", native], { stdio: "inherit" });
     const stats = await page.evaluate(
       async ([a, b]) => {
         const pixels = async (url) => {
@@ -86,7 +92,10 @@ try {
         d.sort((x, y) => x - y);
         const mean = d.reduce((s, x) => s + x, 0) / d.length;
         const brightest = Math.max(...q.data.filter((_, i) => i % 4 !== 3));
-        return { width: p.w, height: p.h, mean, p99: d[Math.floor(0.99 * (d.length - 1))], max: d[d.length - 1], brightest };
+        // How many channel values differ by more than 8 (isolated pixels on edges, where the
+        // rasterisers of two back ends may cover a pixel differently).
+        const beyond8 = d.filter((x) => x > 8).length;
+        return { width: p.w, height: p.h, mean, p99: d[Math.floor(0.99 * (d.length - 1))], max: d[d.length - 1], beyond8, brightest };
       },
       [`data:image/png;base64,${shot.toString("base64")}`, `${base}out/native-${view.name}.png`],
     );
@@ -106,14 +115,16 @@ try {
       console.log(`${view.name}, camera moved: ${after.ms.toFixed(0)} ms, builds ${JSON.stringify(before.builds)} -> ${JSON.stringify(after.builds)}, ${after.moves} moves: ${still ? "ok" : "FAILED"}`);
       report.push({ view: `${view.name} moved`, frame_ms: after.ms, builds_before: before.builds, builds_after: after.builds, ok: still });
       failed ||= !still;
-      // A scene of light beams: WebGL2 cannot run their passes, and the page says so.
-      await page.evaluate(() => { document.getElementById("scene").value = "lamp"; document.getElementById("scene").onchange(); });
-      await page.waitForFunction(() => window.airlight.error, null, { timeout: 60_000 });
-      const said = await page.evaluate(() => window.airlight.error);
-      const clear = /WebGL2/.test(said) && /WebGPU/.test(said);
-      console.log(`${view.name}, the lamp scene on WebGL2: "${said}": ${clear ? "ok" : "FAILED"}`);
-      report.push({ view: `${view.name} lamp`, error: said, ok: clear });
-      failed ||= !clear;
+      if (view.name === "webgl2-sunset") {
+        // A sky with light beams (sun shafts): WebGL2 cannot run it, and the page says so.
+        await page.evaluate(() => { document.getElementById("scene").value = "sky-shafts"; document.getElementById("scene").onchange(); });
+        await page.waitForFunction(() => window.airlight.error, null, { timeout: 60_000 });
+        const said = await page.evaluate(() => window.airlight.error);
+        const clear = /WebGL2/.test(said) && /WebGPU/.test(said);
+        console.log(`${view.name}, the sky-shafts scene on WebGL2: "${said}": ${clear ? "ok" : "FAILED"}`);
+        report.push({ view: `${view.name} sky-shafts`, error: said, ok: clear });
+        failed ||= !clear;
+      }
     } else if (view.move) {
       // A camera move draws one frame and builds nothing: no pipeline, table or shadow face.
       const before = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), frames: window.airlight.frames }));

@@ -163,7 +163,13 @@ impl ShadowMaps {
     pub fn render(gpu: &Gpu, scene: &GpuScene, vertices: &wgpu::Buffer, resolution: u32) -> ShadowMaps {
         let d = &gpu.device;
         let faces = faces(scene, resolution);
-        let layers = (faces.len() as u32).max(1);
+        // wgpu's GL back end makes a square texture of 6k layers a cube map (a heuristic of
+        // wgpu-hal's, since GL fixes the target at creation), which the shaders' 2D-array reads
+        // then see as empty: one spare layer keeps it an array there.
+        let mut layers = (faces.len() as u32).max(1);
+        if gpu.info.backend == wgpu::Backend::Gl && layers % 6 == 0 {
+            layers += 1;
+        }
         let texture = d.create_texture(&wgpu::TextureDescriptor {
             label: Some("shadow distance maps"),
             size: wgpu::Extent3d { width: resolution, height: resolution, depth_or_array_layers: layers },

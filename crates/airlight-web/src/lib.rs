@@ -12,11 +12,13 @@
 //! and the beams' reads its per-slab counts back, which a page cannot wait for.
 //!
 //! Where the browser has no WebGPU (or the page is asked for it, `?backend=webgl2`), wgpu's
-//! WebGL2 back end draws the skies (`sky-noon`, `sunset`, `twilight`, `earth-from-space`)
-//! through fragment shaders, `airlight_gpu::sky::fragment`: the same mathematics as the fused
-//! compute pass, the tables in textures, the table of view directions drawn three layers at a
-//! time. The light beams' passes need storage buffers, which WebGL2 lacks: their scenes say so
-//! on the page instead of drawing. [`App::backend`] says which back end draws.
+//! WebGL2 back end draws through fragment shaders: the skies (`sky-noon`, `sunset`,
+//! `twilight`, `earth-from-space`) with `airlight_gpu::sky::fragment`, the same mathematics as
+//! the fused compute pass with the tables in textures, and the light beams by raymarch with
+//! `airlight_gpu::beams::fragment`, the compute raymarch's WGSL with its storage buffers read
+//! from uniform arrays and textures and the camera pass rasterised. dobashi2002's passes and a
+//! sky with beams (sun shafts) need WebGPU, and such a scene says so on the page.
+//! [`App::backend`] says which back end draws.
 //!
 //! The bundled scenes and their assets (light maps, meshes) are compiled in: a page has no
 //! file system, so scenes are parsed with `airlight_core::scene::parse_with` and an
@@ -31,6 +33,7 @@ use airlight_core::light::Light;
 use airlight_core::method::Method;
 use airlight_core::scene::{parse_with, AssetSource, Scene};
 use airlight_core::Rgb;
+use airlight_gpu::beams::fragment::FragmentBeams;
 use airlight_gpu::beams::{Kernel, Settings};
 use airlight_gpu::controls::{Controls, Knobs};
 use airlight_gpu::display::{DisplayPass, DisplayUniform};
@@ -131,16 +134,24 @@ fn prepare(gpu: &'static Gpu, scene: &Scene, method: Method, k: Knobs) -> Result
     Frame::new(gpu, scene, &s, kernel, &sky)
 }
 
-/// Prepares the sky's fragment passes for `scene` (WebGL2): skies only, the page's planes and
-/// spheres; an error naming what needs WebGPU for a scene with lights.
-fn prepare_fragment(gpu: &Gpu, scene: &Scene, k: Knobs) -> Result<FragmentSky, String> {
-    if scene.atmosphere.is_none() || !scene.lights.is_empty() {
+/// Prepares the fragment passes for `scene` (WebGL2): a sky at the page's planes and spheres,
+/// or light beams by raymarch at the page's steps; an error naming what needs WebGPU for a sky
+/// with light beams (sun shafts).
+fn prepare_fragment(gpu: &Gpu, scene: &Scene, k: Knobs) -> Result<Renderer, String> {
+    if scene.atmosphere.is_some() && !scene.lights.is_empty() {
         return Err("this browser draws with WebGL2, which has no compute shaders: the page draws the skies \
-             (sky-noon, sunset, twilight, earth-from-space) there, and the light beams need WebGPU"
+             and the light beams (raymarch) there, and a sky with beams (sun shafts) needs WebGPU"
             .into());
     }
-    let (_, _, sky) = page_settings(Method::Dobashi2002, k)?;
-    FragmentSky::new(gpu, scene, &sky)
+    if scene.atmosphere.is_some() {
+        let (_, _, sky) = page_settings(Method::Dobashi2002, k)?;
+        return Ok(Renderer::Fragment(FragmentSky::new(gpu, scene, &sky)?));
+    }
+    // The camera pass rasterised (the fragment path has no traced one), surfaces' shadows by
+    // exact rays as in the reference.
+    let (s, _, _) = page_settings(Method::Raymarch, k)?;
+    let s = Settings { traced_camera_rays: false, ..s };
+    Ok(Renderer::FragmentBeams(FragmentBeams::new(gpu, scene, &s, k.steps)?))
 }
 
 /// The beams' settings and kernel and the sky's settings of `method` at the page's knobs.
@@ -161,6 +172,7 @@ fn page_settings(method: Method, k: Knobs) -> Result<(Settings, Kernel, SkySetti
 enum Renderer {
     Compute(Frame),
     Fragment(FragmentSky),
+    FragmentBeams(FragmentBeams),
 }
 
 /// The page's renderer: a GPU, the canvas's surface, the scene and its controls.
@@ -274,7 +286,11 @@ impl App {
         let scene = self.parse(name, text).map_err(|e| JsValue::from_str(&e))?;
         self.scene_size = (scene.camera.width, scene.camera.height);
         self.file_power = scene.lights.iter().map(Light::power).collect();
-        let method = scene.render.method.on_gpu_or_default();
+        // Without compute shaders (WebGL2) light beams are drawn by raymarch.
+        let method = match self.gpu.has_compute() || scene.atmosphere.is_some() {
+            true => scene.render.method.on_gpu_or_default(),
+            false => Method::Raymarch,
+        };
         self.controls = Controls::new(&base, method, Knobs::default(), 1.0);
         self.base = base;
         self.scene = name.to_string();
@@ -282,11 +298,14 @@ impl App {
         Ok(())
     }
 
-    /// The method (`dobashi2002` or `raymarch`); an error naming them for any other.
+    /// The method (`dobashi2002` or `raymarch`); an error naming them for any other. Without
+    /// compute shaders (WebGL2) the beams stay on raymarch, the one method drawn there.
     pub fn set_method(&mut self, method: &str) -> Result<(), JsValue> {
         match method.parse::<Method>() {
             Ok(m) if PAGE_METHODS.contains(&m) => {
-                self.controls.method = m;
+                if self.gpu.has_compute() {
+                    self.controls.method = m;
+                }
                 Ok(())
             }
             _ => Err(JsValue::from_str(&format!("unknown method \"{method}\"; the page offers dobashi2002, raymarch"))),
@@ -476,7 +495,7 @@ impl App {
                     let renderer = if self.gpu.has_compute() {
                         Renderer::Compute(prepare(self.gpu, &scene, self.controls.method, self.controls.knobs())?)
                     } else {
-                        Renderer::Fragment(prepare_fragment(self.gpu, &scene, self.controls.knobs())?)
+                        prepare_fragment(self.gpu, &scene, self.controls.knobs())?
                     };
                     Ok((renderer, size, (scene.camera, scene.lights)))
                 })
@@ -517,6 +536,7 @@ impl App {
         match prepared {
             Renderer::Compute(frame) => frame.submit(),
             Renderer::Fragment(sky) => sky.encode(&mut enc),
+            Renderer::FragmentBeams(beams) => beams.encode(&mut enc),
         }
         let frame = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
@@ -541,6 +561,9 @@ impl App {
             }
             Renderer::Fragment(sky) => {
                 self.display.draw_texture(d, &self.gpu.queue, &mut enc, &view, sky.image_view(), &u)
+            }
+            Renderer::FragmentBeams(beams) => {
+                self.display.draw_texture(d, &self.gpu.queue, &mut enc, &view, beams.image_view(), &u)
             }
         }
         self.gpu.queue.submit([enc.finish()]);
@@ -616,9 +639,10 @@ impl App {
                 power: c.light_power.then_some(lights.as_slice()),
                 camera: c.camera.then_some(&camera),
             }),
-            // The fragment sky takes a camera move in place; anything else prepares it anew.
+            // The fragment passes take a camera move in place; anything else prepares anew.
             Renderer::Fragment(sky) if !(c.knobs || c.light_power || c.lights) => sky.set_camera(&camera),
-            Renderer::Fragment(_) => Err("prepared anew".into()),
+            Renderer::FragmentBeams(beams) if !(c.knobs || c.light_power || c.lights) => beams.set_camera(&camera),
+            Renderer::Fragment(_) | Renderer::FragmentBeams(_) => Err("prepared anew".into()),
         };
         match applied {
             Ok(()) => {
