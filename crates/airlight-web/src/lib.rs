@@ -357,6 +357,8 @@ impl App {
     pub fn get(&self, name: &str) -> f64 {
         let c = &self.controls;
         match name {
+            // raymarch's beams have steps, not planes (a sky's planes stay).
+            "planes" if c.method == Method::Raymarch && c.sun.is_none() => f64::NAN,
             "planes" => c.planes as f64,
             "epsilon" if c.quality == airlight_gpu::quality::Quality::Exact => c.epsilon as f64,
             "epsilon" => f64::NAN,
