@@ -6,9 +6,12 @@
 # http://localhost:8000/ in a browser with WebGPU.
 #
 #   web/build.sh --dist [DIR]   also writes a self-contained folder to host (default web/dist):
-#                               index.html and pkg/, the wasm optimised for size by wasm-opt
-#                               (Binaryen's npm package, `npm ci` in web/ first), the sizes
-#                               printed. Serve DIR as it is; the scenes are inside the wasm.
+#                               index.html, pkg/ (the page for WebGPU alone) and pkg-webgl2/
+#                               (the page with wgpu's WebGL2 back end too, which the page loads
+#                               only where the browser has no WebGPU: it is 2.5x larger), the
+#                               wasm optimised for size by wasm-opt (Binaryen's npm package,
+#                               `npm ci` in web/ first), the sizes printed. Serve DIR as it is;
+#                               the scenes are inside the wasm.
 #
 #   AIRLIGHT_WEB_PROFILE=dev web/build.sh   builds with the dev profile, as the web test does:
 #                               the page's work is in its shaders, and the host's build scripts
@@ -34,20 +37,30 @@ if [ "${1:-}" = "--dist" ]; then
     fi
     tmp="$(mktemp -d)"
     trap 'rm -rf "$tmp"' EXIT
-    mkdir -p "$tmp/pkg"
     cp web/index.html "$tmp/"
-    cp web/pkg/airlight_web.js "$tmp/pkg/"
-    # -Oz: size first; the features are those rustc's wasm32 target emits by default.
-    node "$opt" -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
-        --enable-mutable-globals --enable-reference-types --enable-multivalue \
-        web/pkg/airlight_web_bg.wasm -o "$tmp/pkg/airlight_web_bg.wasm"
+    size() { wc -c < "$1" | tr -d ' '; }
+    gz() { gzip -9 -c "$1" | wc -c | tr -d ' '; }
+    # pkg-webgl2/: the build above (WebGPU and WebGL2); pkg/: WebGPU alone.
+    bindgen_out="$tmp/bindgen"
+    place() {
+        mkdir -p "$tmp/$1"
+        cp "$bindgen_out/airlight_web.js" "$tmp/$1/"
+        # -Oz: size first; the features are those rustc's wasm32 target emits by default.
+        node "$opt" -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+            --enable-mutable-globals --enable-reference-types --enable-multivalue \
+            "$bindgen_out/airlight_web_bg.wasm" -o "$tmp/$1/airlight_web_bg.wasm"
+        echo "$1: wasm $(size "$bindgen_out/airlight_web_bg.wasm") bytes ($(gz "$bindgen_out/airlight_web_bg.wasm") gzipped) -> $(size "$tmp/$1/airlight_web_bg.wasm") bytes ($(gz "$tmp/$1/airlight_web_bg.wasm") gzipped) after wasm-opt -Oz"
+        rm -rf "$bindgen_out"
+    }
+    wasm-bindgen --target web --no-typescript --out-dir "$bindgen_out" "target/wasm32-unknown-unknown/release/airlight_web.wasm"
+    place pkg-webgl2
+    cargo build --locked --release --target wasm32-unknown-unknown -p airlight-web --no-default-features
+    wasm-bindgen --target web --no-typescript --out-dir "$bindgen_out" "target/wasm32-unknown-unknown/release/airlight_web.wasm"
+    place pkg
     rm -rf "$dist"
     mkdir -p "$(dirname "$dist")"
     chmod 755 "$tmp"
     mv "$tmp" "$dist"
     trap - EXIT
-    size() { wc -c < "$1" | tr -d ' '; }
-    gz() { gzip -9 -c "$1" | wc -c | tr -d ' '; }
-    echo "wasm: $(size web/pkg/airlight_web_bg.wasm) bytes ($(gz web/pkg/airlight_web_bg.wasm) gzipped) -> $(size "$dist/pkg/airlight_web_bg.wasm") bytes ($(gz "$dist/pkg/airlight_web_bg.wasm") gzipped) after wasm-opt -Oz"
     echo "wrote $dist: serve it as it is (python3 -m http.server -d $dist 8000)"
 fi
