@@ -103,8 +103,9 @@ try {
     report.push({ view: view.name, adapter, backend, frame_ms: state.ms, ...stats, ok });
     console.log(`${view.name}: ${JSON.stringify(stats)} on ${adapter}, ${backend}, ${state.ms.toFixed(0)} ms per frame: ${ok ? "ok" : "FAILED"}`);
     failed ||= !ok;
-    if (view.move && view.webgl2) {
-      // On WebGL2 too a camera move draws one frame and builds nothing.
+    if (view.move) {
+      // A camera move draws one frame and builds nothing: no pipeline, table or shadow face
+      // (on WebGL2 too).
       const before = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), frames: window.airlight.frames }));
       await page.evaluate(() => { window.airlight.app.orbit(0.05, 0.02); window.airlight.redraw(); });
       await page.waitForFunction((n) => window.airlight.frames > n || window.airlight.error, before.frames, { timeout: 300_000 });
@@ -112,7 +113,7 @@ try {
         builds: Array.from(window.airlight.app.builds()), moves: window.airlight.app.moves(), ms: window.airlight.ms, error: window.airlight.error,
       }));
       const still = !after.error && after.moves === 1 && JSON.stringify(after.builds) === JSON.stringify(before.builds);
-      console.log(`${view.name}, camera moved: ${after.ms.toFixed(0)} ms, builds ${JSON.stringify(before.builds)} -> ${JSON.stringify(after.builds)}, ${after.moves} moves: ${still ? "ok" : "FAILED"}`);
+      console.log(`${view.name}, camera moved: ${after.ms.toFixed(0)} ms, builds ${JSON.stringify(before.builds)} -> ${JSON.stringify(after.builds)} (pipelines, tables, shadow faces), ${after.moves} moves: ${still ? "ok" : "FAILED"}`);
       report.push({ view: `${view.name} moved`, frame_ms: after.ms, builds_before: before.builds, builds_after: after.builds, ok: still });
       failed ||= !still;
       if (view.name === "webgl2-sunset") {
@@ -125,19 +126,8 @@ try {
         report.push({ view: `${view.name} sky-shafts`, error: said, ok: clear });
         failed ||= !clear;
       }
-    } else if (view.move) {
-      // A camera move draws one frame and builds nothing: no pipeline, table or shadow face.
-      const before = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), frames: window.airlight.frames }));
-      await page.evaluate(() => { window.airlight.app.orbit(0.05, 0.02); window.airlight.redraw(); });
-      await page.waitForFunction((n) => window.airlight.frames > n || window.airlight.error, before.frames, { timeout: 300_000 });
-      const after = await page.evaluate(() => ({
-        builds: Array.from(window.airlight.app.builds()), moves: window.airlight.app.moves(), ms: window.airlight.ms, error: window.airlight.error,
-      }));
-      const still = !after.error && after.moves === 1 && JSON.stringify(after.builds) === JSON.stringify(before.builds);
-      console.log(`${view.name}, camera moved: ${after.ms.toFixed(0)} ms, builds ${JSON.stringify(before.builds)} -> ${JSON.stringify(after.builds)} (pipelines, tables, shadow faces), ${after.moves} moves: ${still ? "ok" : "FAILED"}`);
-      report.push({ view: `${view.name} moved`, frame_ms: after.ms, builds_before: before.builds, builds_after: after.builds, ok: still });
-      failed ||= !still;
-
+    }
+    if (view.move && !view.webgl2) {
       // The address bar holds the moved view: opened anew, it shows the same scene (every
       // number of the scene text within 1e-9 of the moved page's). This page refines while
       // still (checked below).

@@ -1,5 +1,5 @@
-//! Pieces every pass set shares: full-screen draw pipelines, GPU timers, and reading an image
-//! buffer back.
+//! Pieces every pass set shares: full-screen draw pipelines and the layout entries of those
+//! with layouts of their own, GPU timers, and reading an image buffer or texture back.
 
 use crate::readback::read_buffer;
 use crate::Gpu;
@@ -16,11 +16,32 @@ pub fn fullscreen_pipeline(
     format: wgpu::TextureFormat,
     blend: Option<wgpu::BlendState>,
 ) -> wgpu::RenderPipeline {
+    let target = wgpu::ColorTargetState { format, blend, write_mask: wgpu::ColorWrites::ALL };
+    fullscreen_pipeline_into(device, module, label, (vs, fs), None, &[Some(target)])
+}
+
+/// [`fullscreen_pipeline`] with a bind group `layout` of its own (None: derived from the
+/// shaders) and any `targets` (several for a fragment shader that writes several).
+pub fn fullscreen_pipeline_into(
+    device: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    label: &str,
+    (vs, fs): (&str, &str),
+    layout: Option<&wgpu::BindGroupLayout>,
+    targets: &[Option<wgpu::ColorTargetState>],
+) -> wgpu::RenderPipeline {
+    let pipeline_layout = layout.map(|l| {
+        device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &[Some(l)],
+            immediate_size: 0,
+        })
+    });
     crate::stats::render_pipeline(
         device,
         &wgpu::RenderPipelineDescriptor {
             label: Some(label),
-            layout: None,
+            layout: pipeline_layout.as_ref(),
             vertex: wgpu::VertexState {
                 module,
                 entry_point: Some(vs),
@@ -34,12 +55,81 @@ pub fn fullscreen_pipeline(
                 module,
                 entry_point: Some(fs),
                 compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState { format, blend, write_mask: wgpu::ColorWrites::ALL })],
+                targets,
             }),
             multiview_mask: None,
             cache: None,
         },
     )
+}
+
+/// Bind group layout entries of the fragment stage (the passes with layouts of their own).
+pub fn fragment_entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::FRAGMENT, ty, count: None }
+}
+
+/// A uniform buffer's entry.
+pub fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    fragment_entry(
+        binding,
+        wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+    )
+}
+
+/// A float texture's entry (`filterable` false for one read by `textureLoad` alone, such as
+/// rgba32float on a device without float32 filtering).
+pub fn texture_entry(
+    binding: u32,
+    dimension: wgpu::TextureViewDimension,
+    filterable: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    fragment_entry(
+        binding,
+        wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable },
+            view_dimension: dimension,
+            multisampled: false,
+        },
+    )
+}
+
+/// The image of an rgba32float or rgba16float texture, read back (blocks; not on the web).
+pub fn texture_image(gpu: &Gpu, texture: &wgpu::Texture) -> HdrImage {
+    let (bytes, row) = read_texture(gpu, texture);
+    let size = texture.size();
+    let (w, h) = (size.width as usize, size.height as usize);
+    let f16 = texture.format() == wgpu::TextureFormat::Rgba16Float;
+    let mut image = HdrImage::new(w, h);
+    for y in 0..h {
+        let line = &bytes[y * row as usize..];
+        for x in 0..w {
+            let c: [f32; 3] = if f16 {
+                let t: &[u16] = bytemuck::cast_slice(&line[x * 8..x * 8 + 8]);
+                [half_to_f32(t[0]), half_to_f32(t[1]), half_to_f32(t[2])]
+            } else {
+                let t: &[f32] = bytemuck::cast_slice(&line[x * 16..x * 16 + 16]);
+                [t[0], t[1], t[2]]
+            };
+            image.set(x, y, Rgb::new(c[0] as f64, c[1] as f64, c[2] as f64));
+        }
+    }
+    image
+}
+
+/// An IEEE half's value.
+fn half_to_f32(h: u16) -> f32 {
+    let sign = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let e = ((h >> 10) & 0x1f) as i32;
+    let m = (h & 0x3ff) as f32;
+    sign * match e {
+        0 => m * 2f32.powi(-24),
+        31 => f32::INFINITY,
+        _ => (1.0 + m / 1024.0) * 2f32.powi(e - 15),
+    }
 }
 
 /// A `format` texture of `width` x `height` to draw into and copy out of.
@@ -169,4 +259,17 @@ pub fn read_image(gpu: &Gpu, buffer: &wgpu::Buffer, width: u32, height: u32, pad
         }
     }
     image
+}
+
+#[cfg(test)]
+mod tests {
+    use super::half_to_f32;
+
+    #[test]
+    fn halves_decode() {
+        assert_eq!(half_to_f32(0x3c00), 1.0);
+        assert_eq!(half_to_f32(0xc000), -2.0);
+        assert_eq!(half_to_f32(0x7bff), 65504.0);
+        assert_eq!(half_to_f32(0x0001), 2f32.powi(-24));
+    }
 }

@@ -462,12 +462,7 @@ impl SkyRenderer {
     /// size must stay, and the camera must stay on its side of the top of the atmosphere (planes
     /// inside, spheres above); otherwise an error, the renderer unchanged.
     pub fn set_camera(&mut self, cam: &Camera) -> Result<(), String> {
-        if (cam.width, cam.height) != (self.width, self.height) {
-            return Err(format!(
-                "the image size changed ({}x{} to {}x{}): build a new renderer",
-                self.width, self.height, cam.width, cam.height
-            ));
-        }
+        crate::view::same_size(cam, (self.width, self.height))?;
         let (atm, sun, s, pipeline) = &self.inputs;
         let params = sky_params(cam, atm, sun, s, *pipeline);
         if params.spheres != self.params.spheres {
@@ -590,10 +585,11 @@ pub(crate) fn sky_source(view_format: wgpu::TextureFormat) -> String {
 /// The same mathematics for the fragment passes of [`fragment`] (`sky/textures.wgsl`).
 pub(crate) fn sky_fragment_source() -> String {
     format!(
-        "{}\n{}\n{}\n{}",
+        "{}\n{}\n{}\n{}\n{}",
         crate::shader::physics(),
         include_str!("sky/sky.wgsl"),
         include_str!("sky/view_table.wgsl"),
+        include_str!("full_screen.wgsl"),
         include_str!("sky/textures.wgsl")
     )
 }

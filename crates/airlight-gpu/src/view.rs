@@ -66,6 +66,15 @@ fn corners((lo, hi): (DVec3, DVec3)) -> impl Iterator<Item = DVec3> {
     })
 }
 
+/// An error where a camera move changes the image's size (`(w, h)`, pixels), which every
+/// renderer's targets are sized for: a new renderer is needed.
+pub(crate) fn same_size(cam: &Camera, (w, h): (u32, u32)) -> Result<(), String> {
+    if (cam.width, cam.height) != (w, h) {
+        return Err(format!("the image size changed ({w}x{h} to {}x{}): build a new renderer", cam.width, cam.height));
+    }
+    Ok(())
+}
+
 /// The view-depth range (m, along the camera's forward axis) the planes must cover, and the
 /// end of unbounded rays (m from the camera): (z_near, z_far, t_far).
 pub(crate) fn depth_range(cam: &Camera, v: &ViewInputs) -> (f64, f64, f64) {

@@ -397,7 +397,7 @@ fn a_lost_device_is_recorded_and_named_by_a_read_back() {
 /// adapter the tests have) against the compute raymarch they restate, both with the rasterised
 /// camera pass and exact surface shadow rays: a spot light with a light map behind a sphere and
 /// a quad, a point light and a directional light over a floor; and the bundled lamp (a mesh
-/// shade around a point light). A camera move rewrites uniforms only and matches a fresh build.
+/// shade around a point light). A camera move matches a fresh build.
 #[test]
 fn fragment_beams_match_the_compute_raymarch() {
     use airlight_gpu::beams::fragment::FragmentBeams;
@@ -433,15 +433,15 @@ fn fragment_beams_match_the_compute_raymarch() {
         assert!(e.pixels > 1000, "{name}: the scene must light the image");
         assert!(e.relative_rmse < 1e-4 && e.energy < 1e-4 && e.p99 < 1e-4, "{name}: {e:?}");
 
-        // A camera move: nothing built, and the frame of a renderer built there.
+        // A camera move: the frame of a renderer built there. (That it builds nothing is held
+        // by the web page's test: the build counts are process-wide, and these tests run in
+        // parallel.)
         let mut moved = scene.clone();
         moved.camera.position.x += 0.7;
         moved.camera.look_at.y += 0.2;
         let mut f = f;
-        let before = airlight_gpu::stats::builds();
         f.set_camera(&moved.camera).unwrap();
         f.submit();
-        assert_eq!(airlight_gpu::stats::builds(), before, "{name}: a camera move builds nothing");
         let fresh = FragmentBeams::new(&gpu, &moved, &s, steps).unwrap();
         fresh.submit();
         let m = compare(&f.image(), &fresh.image());

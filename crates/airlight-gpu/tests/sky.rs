@@ -276,8 +276,10 @@ fn sky_after_beams_on_the_same_device() {
 /// The sky drawn by fragment shaders (the web page's WebGL2 path, here on whatever adapter the
 /// tests have) against the compute path it restates and against the CPU reference: through the
 /// table of view directions from noon to twilight and with per-pixel sampling spheres from
-/// space, the same bounds as the compute path's; a turn of the camera draws without building
-/// the table again, a move rebuilds it and still matches a fresh renderer.
+/// space, the same bounds as the compute path's; a turn of the camera draws without drawing
+/// the table again, a move draws it again and matches a fresh renderer. (That a move builds
+/// no pipeline is held by the web page's test: the build counts are process-wide, and the
+/// tests here run in parallel.)
 #[test]
 fn fragment_sky_against_the_compute_path_and_the_reference() {
     use airlight_gpu::sky::fragment::FragmentSky;
@@ -313,7 +315,6 @@ fn fragment_sky_against_the_compute_path_and_the_reference() {
     f.submit();
     let mut turned = scene.camera;
     turned.look_at = glam::DVec3::new(40.0, 30.0, -100.0);
-    let before = airlight_gpu::stats::builds();
     f.set_camera(&turned).unwrap();
     f.submit();
     assert_eq!(f.view_table_draws(), 1, "a turn draws from the same table");
@@ -323,7 +324,6 @@ fn fragment_sky_against_the_compute_path_and_the_reference() {
     f.set_camera(&moved.camera).unwrap();
     f.submit();
     assert_eq!(f.view_table_draws(), 2, "a move draws the table again");
-    assert_eq!(airlight_gpu::stats::builds(), before, "a camera move builds nothing");
     let fresh = FragmentSky::new(&gpu, &moved, &s).unwrap();
     fresh.submit();
     let e = stats("moved 1 km up: against a fresh renderer", &f.image(), &fresh.image());

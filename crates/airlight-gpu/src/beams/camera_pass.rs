@@ -187,28 +187,12 @@ impl CameraPass {
             pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
             return;
         }
-        let clear = |c: f64| wgpu::Operations {
-            load: wgpu::LoadOp::Clear(wgpu::Color { r: c, g: 0.0, b: 0.0, a: 0.0 }),
-            store: wgpu::StoreOp::Store,
-        };
-        let attachment =
-            |view, ops| Some(wgpu::RenderPassColorAttachment { view, depth_slice: None, resolve_target: None, ops });
-        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("camera pass"),
-            color_attachments: &[attachment(&self.surface, clear(0.0)), attachment(&self.hit, clear(-1.0))],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &self.depth,
-                depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: first_stamp.map(|set| wgpu::RenderPassTimestampWrites {
-                query_set: set,
-                beginning_of_pass_write_index: Some(0),
-                end_of_pass_write_index: None,
-            }),
-            occlusion_query_set: None,
-            multiview_mask: None,
+        let timestamps = first_stamp.map(|set| wgpu::RenderPassTimestampWrites {
+            query_set: set,
+            beginning_of_pass_write_index: Some(0),
+            end_of_pass_write_index: None,
         });
+        let mut pass = raster_pass(enc, "camera pass", (&self.surface, &self.hit, &self.depth), timestamps);
         if res.n_vertices > 0 {
             pass.set_pipeline(&self.raster.0);
             pass.set_bind_group(0, &self.raster.1, &[]);
@@ -216,6 +200,34 @@ impl CameraPass {
             pass.draw(0..res.n_vertices, 0..1);
         }
     }
+}
+
+/// The rasterised camera pass's render pass: the surface radiance cleared to 0, the hit
+/// distance to -1 (no surface), the depth to the far plane.
+pub(super) fn raster_pass<'e>(
+    enc: &'e mut wgpu::CommandEncoder,
+    label: &str,
+    (surface, hit, depth): (&wgpu::TextureView, &wgpu::TextureView, &wgpu::TextureView),
+    timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
+) -> wgpu::RenderPass<'e> {
+    let clear = |c: f64| wgpu::Operations {
+        load: wgpu::LoadOp::Clear(wgpu::Color { r: c, g: 0.0, b: 0.0, a: 0.0 }),
+        store: wgpu::StoreOp::Store,
+    };
+    let attachment =
+        |view, ops| Some(wgpu::RenderPassColorAttachment { view, depth_slice: None, resolve_target: None, ops });
+    enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[attachment(surface, clear(0.0)), attachment(hit, clear(-1.0))],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: depth,
+            depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
+            stencil_ops: None,
+        }),
+        timestamp_writes,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
 }
 
 /// The rasterised camera pass: the scene's vertices (`gpu_scene::Vertex`) to the two targets.

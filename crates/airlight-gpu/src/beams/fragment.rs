@@ -33,7 +33,6 @@ use crate::Gpu;
 use airlight_core::camera::Camera;
 use airlight_core::image::HdrImage;
 use airlight_core::scene::Scene;
-use airlight_core::Rgb;
 use wgpu::util::DeviceExt;
 
 /// Most lights a scene may have here (the lights' uniform array).
@@ -267,26 +266,25 @@ impl FragmentBeams {
         let image_texture = target(gpu, "fragment beams: image", size, wgpu::TextureFormat::Rgba32Float);
         let image = view_of(image_texture.clone());
 
-        let data = include_str!("fragment_data.wgsl");
         let entry = |binding, resource| wgpu::BindGroupEntry { binding, resource };
         let tex = wgpu::BindingResource::TextureView;
+        // A module of the fragment passes: `parts` after the shared library, rewritten
+        // (fragment_source), then the data bindings and `tail`.
+        let module = |label: &str, parts: [&str; 2], tail: &str| {
+            let body = fragment_source(&format!("{}\n{}\n{}", shader_library(), parts[0], parts[1]));
+            d.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(
+                    format!("{body}\n{}\n{tail}", include_str!("fragment_data.wgsl")).into(),
+                ),
+            })
+        };
         // The camera pass: surfaces.wgsl's raster entry points.
-        let camera_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("surfaces.wgsl (fragment passes)"),
-            source: wgpu::ShaderSource::Wgsl(
-                format!(
-                    "{}\n{data}\n{}",
-                    fragment_source(&format!(
-                        "{}\n{}\n{}",
-                        shader_library(),
-                        include_str!("../occluders.wgsl"),
-                        include_str!("../surfaces.wgsl")
-                    )),
-                    include_str!("fragment_occluders.wgsl")
-                )
-                .into(),
-            ),
-        });
+        let camera_module = module(
+            "surfaces.wgsl (fragment passes)",
+            [include_str!("../occluders.wgsl"), include_str!("../surfaces.wgsl")],
+            include_str!("fragment_occluders.wgsl"),
+        );
         let camera_pipeline = super::camera_pass::raster_pipeline(d, &camera_module);
         let camera_bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("fragment beams: camera pass"),
@@ -310,22 +308,11 @@ impl FragmentBeams {
             ],
         });
         // The march, a full-screen fragment shader.
-        let kernel_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("raymarch.wgsl (fragment passes)"),
-            source: wgpu::ShaderSource::Wgsl(
-                format!(
-                    "{}\n{data}\n{}",
-                    fragment_source(&format!(
-                        "{}\n{}\n{}",
-                        shader_library(),
-                        include_str!("../beams.wgsl"),
-                        include_str!("../raymarch/raymarch.wgsl")
-                    )),
-                    include_str!("fragment_kernel.wgsl")
-                )
-                .into(),
-            ),
-        });
+        let kernel_module = module(
+            "raymarch.wgsl (fragment passes)",
+            [include_str!("../beams.wgsl"), include_str!("../raymarch/raymarch.wgsl")],
+            &format!("{}\n{}", include_str!("../full_screen.wgsl"), include_str!("fragment_kernel.wgsl")),
+        );
         let kernel_pipeline = crate::passes::fullscreen_pipeline(
             d,
             &kernel_module,
@@ -377,12 +364,7 @@ impl FragmentBeams {
 
     /// Moves the camera: two uniforms rewritten, nothing built. The image size must stay.
     pub fn set_camera(&mut self, cam: &Camera) -> Result<(), String> {
-        if (cam.width, cam.height) != (self.camera.width, self.camera.height) {
-            return Err(format!(
-                "the image size changed ({}x{} to {}x{}): build a new renderer",
-                self.camera.width, self.camera.height, cam.width, cam.height
-            ));
-        }
+        crate::view::same_size(cam, (self.camera.width, self.camera.height))?;
         let view = view_fields(cam, &self.view_inputs);
         self.camera_uniform.set_view(&view);
         self.params.set_view(&view);
@@ -400,25 +382,9 @@ impl FragmentBeams {
     /// Records a frame into `enc`: the camera pass, then the march into
     /// [`FragmentBeams::image_view`].
     pub fn encode(&self, enc: &mut wgpu::CommandEncoder) {
-        let clear = |c: f64| wgpu::Operations {
-            load: wgpu::LoadOp::Clear(wgpu::Color { r: c, g: 0.0, b: 0.0, a: 0.0 }),
-            store: wgpu::StoreOp::Store,
-        };
-        let attachment =
-            |view, ops| Some(wgpu::RenderPassColorAttachment { view, depth_slice: None, resolve_target: None, ops });
         {
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("fragment beams: camera pass"),
-                color_attachments: &[attachment(&self.surface, clear(0.0)), attachment(&self.hit, clear(-1.0))],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.depth,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let targets = (&self.surface, &self.hit, &self.depth);
+            let mut pass = super::camera_pass::raster_pass(enc, "fragment beams: camera pass", targets, None);
             if self.n_vertices > 0 {
                 let (pipeline, bind, data) = &self.camera_pass;
                 pass.set_pipeline(pipeline);
@@ -428,14 +394,7 @@ impl FragmentBeams {
                 pass.draw(0..self.n_vertices, 0..1);
             }
         }
-        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("fragment beams: raymarch"),
-            color_attachments: &[attachment(&self.image, clear(0.0))],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = crate::passes::clear_pass(enc, &self.image, "fragment beams: raymarch", None);
         let (pipeline, bind, data) = &self.kernel;
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, bind, &[]);
@@ -458,16 +417,7 @@ impl FragmentBeams {
 
     /// The last frame's image, read back (blocks; not on the web).
     pub fn image(&self) -> HdrImage {
-        let (bytes, row) = crate::passes::read_texture(&self.gpu, &self.image_texture);
-        let (w, h) = (self.camera.width as usize, self.camera.height as usize);
-        let mut image = HdrImage::new(w, h);
-        for y in 0..h {
-            let px: &[[f32; 4]] = bytemuck::cast_slice(&bytes[y * row as usize..][..w * 16]);
-            for (x, p) in px.iter().enumerate() {
-                image.set(x, y, Rgb::new(p[0] as f64, p[1] as f64, p[2] as f64));
-            }
-        }
-        image
+        crate::passes::texture_image(&self.gpu, &self.image_texture)
     }
 }
 
@@ -499,9 +449,8 @@ mod tests {
             include_str!("../beams.wgsl"),
             include_str!("../raymarch/raymarch.wgsl")
         );
-        for (src, tail) in
-            [(camera, include_str!("fragment_occluders.wgsl")), (kernel, include_str!("fragment_kernel.wgsl"))]
-        {
+        let kernel_tail = format!("{}\n{}", include_str!("../full_screen.wgsl"), include_str!("fragment_kernel.wgsl"));
+        for (src, tail) in [(camera, include_str!("fragment_occluders.wgsl")), (kernel, kernel_tail.as_str())] {
             let out = format!("{}\n{}\n{tail}", fragment_source(&src), include_str!("fragment_data.wgsl"));
             assert!(!out.contains("var<storage") && !out.contains("@compute"), "{out}");
             let module = naga::front::wgsl::parse_str(&out).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&out)));

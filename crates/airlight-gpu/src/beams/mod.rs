@@ -298,13 +298,7 @@ impl Renderer {
     /// or no farther from the lights than the table was built for). Otherwise an error says
     /// why, the renderer is unchanged, and a new one is needed.
     pub fn set_camera(&mut self, cam: &Camera) -> Result<(), String> {
-        let (w, h) = (self.camera.width, self.camera.height);
-        if (cam.width, cam.height) != (w, h) {
-            return Err(format!(
-                "the image size changed ({w}x{h} to {}x{}): build a new renderer",
-                cam.width, cam.height
-            ));
-        }
+        crate::view::same_size(cam, (self.camera.width, self.camera.height))?;
         let v = &self.res.view_inputs;
         let reach = crate::view::view_reach(cam, v);
         if reach > self.res.table_reach || crate::view::view_v_max(cam, v) > self.res.table_v {

@@ -29,12 +29,12 @@
 //! `fragment_sky_against_the_compute_path_and_the_reference`).
 
 use super::{sky_fragment_source, sky_params, SkyParams, SkyPipeline, SkySettings};
+use crate::passes::{fragment_entry, texture_entry, uniform_entry};
 use crate::Gpu;
 use airlight_core::atmosphere::{Atmosphere, Sun};
 use airlight_core::camera::Camera;
 use airlight_core::image::HdrImage;
 use airlight_core::scene::Scene;
-use airlight_core::Rgb;
 use std::cell::Cell;
 use wgpu::util::DeviceExt;
 
@@ -74,22 +74,6 @@ fn renderable(gpu: &Gpu, format: wgpu::TextureFormat) -> bool {
     gpu.adapter.get_texture_format_features(format).allowed_usages.contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
 }
 
-/// A bind group layout entry of the fragment stage.
-fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry { binding, visibility: wgpu::ShaderStages::FRAGMENT, ty, count: None }
-}
-
-fn texture_entry(binding: u32, dimension: wgpu::TextureViewDimension, filterable: bool) -> wgpu::BindGroupLayoutEntry {
-    entry(
-        binding,
-        wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable },
-            view_dimension: dimension,
-            multisampled: false,
-        },
-    )
-}
-
 /// A 2D texture of `size` that passes draw into (where the device can) and read.
 fn target(gpu: &Gpu, label: &str, size: [u32; 3], format: wgpu::TextureFormat) -> wgpu::Texture {
     let drawn =
@@ -114,39 +98,11 @@ fn pipeline(
     fs: &str,
     formats: &[wgpu::TextureFormat],
 ) -> wgpu::RenderPipeline {
-    let pipeline_layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some(fs),
-        bind_group_layouts: &[Some(layout)],
-        immediate_size: 0,
-    });
     let targets: Vec<Option<wgpu::ColorTargetState>> = formats
         .iter()
         .map(|&format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL }))
         .collect();
-    crate::stats::render_pipeline(
-        d,
-        &wgpu::RenderPipelineDescriptor {
-            label: Some(fs),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module,
-                entry_point: Some("full_screen_vs"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: Default::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module,
-                entry_point: Some(fs),
-                compilation_options: Default::default(),
-                targets: &targets,
-            }),
-            multiview_mask: None,
-            cache: None,
-        },
-    )
+    crate::passes::fullscreen_pipeline_into(d, module, fs, ("full_screen_vs", fs), Some(layout), &targets)
 }
 
 /// One full-screen draw of `pipeline` into `views`.
@@ -211,14 +167,7 @@ impl FragmentSky {
             label: Some("sky/textures.wgsl"),
             source: wgpu::ShaderSource::Wgsl(sky_fragment_source().into()),
         });
-        let uniform = entry(
-            0,
-            wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-        );
+        let uniform = uniform_entry(0);
         let d2 = wgpu::TextureViewDimension::D2;
         // What each pass binds: the parameters; and the tables; and the table of view directions.
         let params_only = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -236,7 +185,7 @@ impl FragmentSky {
                 texture_entry(1, d2, false),
                 texture_entry(3, d2, false),
                 texture_entry(5, wgpu::TextureViewDimension::D2Array, true),
-                entry(6, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering)),
+                fragment_entry(6, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering)),
             ],
         });
 
@@ -385,12 +334,7 @@ impl FragmentSky {
     /// only turned); an error where the image size changed or the camera crossed the top of
     /// the atmosphere, the renderer unchanged.
     pub fn set_camera(&mut self, cam: &Camera) -> Result<(), String> {
-        if (cam.width, cam.height) != (self.width, self.height) {
-            return Err(format!(
-                "the image size changed ({}x{} to {}x{}): build a new renderer",
-                self.width, self.height, cam.width, cam.height
-            ));
-        }
+        crate::view::same_size(cam, (self.width, self.height))?;
         let (atm, sun, s) = &self.inputs;
         let params = sky_params(cam, atm, sun, s, SkyPipeline::Fused);
         if params.spheres != self.params.spheres || (params.view_azimuths > 0) != self.view_table.is_some() {
@@ -494,48 +438,6 @@ impl FragmentSky {
 
     /// The last frame's image, read back (blocks; not on the web).
     pub fn image(&self) -> HdrImage {
-        let (bytes, row) = crate::passes::read_texture(&self.gpu, &self.image);
-        let (w, h) = (self.width as usize, self.height as usize);
-        let mut image = HdrImage::new(w, h);
-        let f16 = self.image.format() == wgpu::TextureFormat::Rgba16Float;
-        for y in 0..h {
-            let line = &bytes[y * row as usize..];
-            for x in 0..w {
-                let c: [f32; 3] = if f16 {
-                    let t: &[u16] = bytemuck::cast_slice(&line[x * 8..x * 8 + 8]);
-                    [half_to_f32(t[0]), half_to_f32(t[1]), half_to_f32(t[2])]
-                } else {
-                    let t: &[f32] = bytemuck::cast_slice(&line[x * 16..x * 16 + 16]);
-                    [t[0], t[1], t[2]]
-                };
-                image.set(x, y, Rgb::new(c[0] as f64, c[1] as f64, c[2] as f64));
-            }
-        }
-        image
-    }
-}
-
-/// An IEEE half's value.
-fn half_to_f32(h: u16) -> f32 {
-    let sign = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
-    let e = ((h >> 10) & 0x1f) as i32;
-    let m = (h & 0x3ff) as f32;
-    sign * match e {
-        0 => m * 2f32.powi(-24),
-        31 => f32::INFINITY,
-        _ => (1.0 + m / 1024.0) * 2f32.powi(e - 15),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn halves_decode() {
-        assert_eq!(half_to_f32(0x3c00), 1.0);
-        assert_eq!(half_to_f32(0xc000), -2.0);
-        assert_eq!(half_to_f32(0x7bff), 65504.0);
-        assert_eq!(half_to_f32(0x0001), 2f32.powi(-24));
+        crate::passes::texture_image(&self.gpu, &self.image)
     }
 }

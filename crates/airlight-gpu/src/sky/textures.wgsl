@@ -2,7 +2,7 @@
 // shaders or storage buffers (WebGL2): the same mathematics as sky/storage.wgsl's compute
 // passes, each texel or pixel a fragment of a full-screen triangle, the tables read from
 // textures (textureLoad, their texels exact) and the table of view directions drawn three
-// layers at a time. Concatenated after sky/sky.wgsl and sky/view_table.wgsl.
+// layers at a time. Concatenated after sky/sky.wgsl, sky/view_table.wgsl and full_screen.wgsl.
 
 @group(0) @binding(1) var columns_texture: texture_2d<f32>;
 @group(0) @binding(3) var ms_texture: texture_2d<f32>;
@@ -13,21 +13,6 @@ fn column_texel(i: u32, j: u32) -> vec3<f32> {
 
 fn ms_texel(i: u32, j: u32) -> vec3<f32> {
     return textureLoad(ms_texture, vec2<i32>(i32(i), i32(j)), 0).xyz;
-}
-
-struct FullScreen {
-    @builtin(position) clip: vec4<f32>,
-}
-
-@vertex
-fn full_screen_vs(@builtin(vertex_index) vi: u32) -> FullScreen {
-    let xy = vec2<f32>(f32((vi << 1u) & 2u), f32(vi & 2u)) * 2.0 - 1.0;
-    return FullScreen(vec4<f32>(xy, 0.0, 1.0));
-}
-
-// The fragment's texel or pixel (its centre is at half-integer window coordinates).
-fn texel_of(v: FullScreen) -> vec2<u32> {
-    return vec2<u32>(u32(v.clip.x), u32(v.clip.y));
 }
 
 // The column table, nx_mu x nx_r texels.

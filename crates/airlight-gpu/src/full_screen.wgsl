@@ -1,0 +1,17 @@
+// One triangle that covers the target, from the vertex index alone (no vertex buffer), for the
+// passes whose fragments are texels or pixels (sky/textures.wgsl, beams/fragment_kernel.wgsl).
+
+struct FullScreen {
+    @builtin(position) clip: vec4<f32>,
+}
+
+@vertex
+fn full_screen_vs(@builtin(vertex_index) vi: u32) -> FullScreen {
+    let xy = vec2<f32>(f32((vi << 1u) & 2u), f32(vi & 2u)) * 2.0 - 1.0;
+    return FullScreen(vec4<f32>(xy, 0.0, 1.0));
+}
+
+// The fragment's texel or pixel (its centre is at half-integer window coordinates).
+fn texel_of(v: FullScreen) -> vec2<u32> {
+    return vec2<u32>(u32(v.clip.x), u32(v.clip.y));
+}
