@@ -4,7 +4,7 @@
 //! `occluders.wgsl`) with what the compute passes read from storage buffers read from uniform
 //! arrays and textures instead.
 //!
-//! How the WGSL is turned ([`fragment_source`]): the lights and shadow faces become uniform
+//! How the WGSL is turned (`fragment_source`): the lights and shadow faces become uniform
 //! arrays of at most [`MAX_LIGHTS`] and [`MAX_FACES`] records, indexed as before; the light
 //! maps' texels, the BVH's nodes and its primitives become `u32` textures read through
 //! accessors (`beams/fragment_data.wgsl`, `beams/fragment_occluders.wgsl`: the records' bytes
