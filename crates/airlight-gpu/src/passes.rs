@@ -273,3 +273,16 @@ mod tests {
         assert_eq!(half_to_f32(0x0001), 2f32.powi(-24));
     }
 }
+
+/// Records `encode` into one command buffer, submits it and waits: the wall-clock time (ms)
+/// from recording to completion, or None where the device was lost. On lavapipe the wall time
+/// of a submitted frame is its GPU time (timestamp queries there read far too little once
+/// another renderer has run on the device). Native only: a page must not block.
+pub fn timed(gpu: &Gpu, label: &str, encode: impl FnOnce(&mut wgpu::CommandEncoder)) -> Option<f64> {
+    let start = std::time::Instant::now();
+    let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(label) });
+    encode(&mut enc);
+    gpu.queue.submit([enc.finish()]);
+    gpu.device.poll(wgpu::PollType::wait_indefinitely()).ok()?;
+    Some(start.elapsed().as_secs_f64() * 1e3)
+}

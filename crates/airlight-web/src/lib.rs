@@ -427,6 +427,13 @@ impl App {
         self.shown.map_or(String::new(), |q| q.name().into())
     }
 
+    /// The preset a prepared renderer draws at the current controls: dobashi2002's on compute
+    /// devices, none for raymarch, the skies' fragment passes or nothing prepared.
+    fn preset_prepared(&self) -> Option<Quality> {
+        let compute = matches!(self.prepared.as_ref().map(|p| &p.1), Some(Renderer::Compute(_)));
+        (compute && self.controls.method == Method::Dobashi2002).then_some(self.controls.quality)
+    }
+
     /// Refines a still view one preset further, up to `to` (`high` or `exact`), without
     /// building the table or the shadow faces: true where the next [`App::draw`] shows a finer
     /// picture; false where there is nothing to refine (another method, a sky, the view
@@ -508,8 +515,7 @@ impl App {
             self.built = Some(prepared.2);
             self.status.clear();
             self.prepared = Some((self.controls.clone(), prepared.0, prepared.1));
-            let compute = matches!(self.prepared.as_ref().map(|p| &p.1), Some(Renderer::Compute(_)));
-            self.shown = (compute && self.controls.method == Method::Dobashi2002).then_some(self.controls.quality);
+            self.shown = self.preset_prepared();
         }
         let (w, h) = self.prepared.as_ref().expect("prepared above").2;
         let d = &self.gpu.device;
@@ -659,8 +665,7 @@ impl App {
                 } else if let (Some(built), true) = (&mut self.built, c.light_power) {
                     built.1 = lights;
                 }
-                let compute = matches!(self.prepared.as_ref().map(|p| &p.1), Some(Renderer::Compute(_)));
-                self.shown = (compute && self.controls.method == Method::Dobashi2002).then_some(self.controls.quality);
+                self.shown = self.preset_prepared();
                 self.prepared.as_mut().expect("checked").0 = self.controls.clone();
             }
             // Prepared anew by the caller.

@@ -23,7 +23,7 @@
 //! Tested against the compute path (`tests/beams.rs`, `fragment_beams_match_the_compute_raymarch`).
 
 use super::camera_pass::{shader_library, CameraUniform};
-use super::resources::{air_params, medium_params, v4};
+use super::resources::{air_params, medium_params, padded, v4};
 use super::scattering::Params;
 use super::Settings;
 use crate::gpu_scene::GpuScene;
@@ -136,13 +136,6 @@ fn data_texture(gpu: &Gpu, label: &str, records: &[u8]) -> wgpu::Texture {
     )
 }
 
-/// `records`' bytes padded with zeros to `capacity` records (a uniform array's size).
-fn padded<T: bytemuck::Pod>(records: &[T], capacity: usize) -> Vec<u8> {
-    let mut bytes = bytemuck::cast_slice(records).to_vec();
-    bytes.resize(capacity * std::mem::size_of::<T>(), 0);
-    bytes
-}
-
 /// A 2D texture of `size` that a pass draws into and the next reads.
 fn target(gpu: &Gpu, label: &str, (w, h): (u32, u32), format: wgpu::TextureFormat) -> wgpu::Texture {
     gpu.device.create_texture(&wgpu::TextureDescriptor {
@@ -186,6 +179,11 @@ impl FragmentBeams {
     /// `steps` steps (at the steps' middles) at the knobs of `s` that apply (shadow resolution,
     /// the surface's shadow test). An error for a scene with a sky (sun shafts), more lights or
     /// faces than the uniform arrays hold, or a device that cannot draw into float textures.
+    ///
+    /// The camera pass is always rasterised: `s.traced_camera_rays` is not read (tracing the
+    /// camera's rays through the BVH is a compute pass), so `Settings::default()`'s `true` draws
+    /// as `false` would. Its surfaces then differ from the reference's at silhouette edges, as
+    /// the compute path's rasterised pass does (`traced_camera_rays: false`).
     pub fn new(gpu: &Gpu, scene: &Scene, s: &Settings, steps: u32) -> Result<FragmentBeams, String> {
         if scene.atmosphere.is_some() {
             return Err("the fragment passes draw light beams without a sky (sun shafts need compute)".into());

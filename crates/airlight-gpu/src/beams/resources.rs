@@ -291,14 +291,18 @@ impl SceneResources {
     }
 }
 
-/// The records as bytes, or one zero record where there are none: a binding may not be empty
-/// (a scene without objects, lights or shadow faces).
+/// The records as bytes, padded with zero records to at least `at_least` of them: a binding may
+/// not be empty (a scene without objects, lights or shadow faces: `at_least` 1), and a uniform
+/// array has a fixed length (the fragment path's lights and faces).
+pub(super) fn padded<T: bytemuck::Pod>(records: &[T], at_least: usize) -> Vec<u8> {
+    let mut bytes = bytemuck::cast_slice(records).to_vec();
+    bytes.resize(records.len().max(at_least) * std::mem::size_of::<T>(), 0);
+    bytes
+}
+
+/// The records as bytes, or one zero record where there are none.
 fn bytes_or_zero<T: bytemuck::Pod>(records: &[T]) -> Vec<u8> {
-    if records.is_empty() {
-        vec![0u8; std::mem::size_of::<T>()]
-    } else {
-        bytemuck::cast_slice(records).to_vec()
-    }
+    padded(records, 1)
 }
 
 /// The scattering table a renderer builds for `camera`: the farthest a view reaches from a

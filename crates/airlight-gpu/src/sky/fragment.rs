@@ -373,26 +373,15 @@ impl FragmentSky {
     /// table of view directions included where the camera moved). Native only: a page must
     /// not block.
     pub fn frame(&self) -> Option<f64> {
-        let start = std::time::Instant::now();
-        self.submit();
-        self.gpu.device.poll(wgpu::PollType::wait_indefinitely()).ok()?;
-        Some(start.elapsed().as_secs_f64() * 1e3)
+        crate::passes::timed(&self.gpu, "fragment sky", |enc| self.encode(enc))
     }
 
     /// Draws the table of view directions again and waits; its wall-clock time (ms). None
     /// without a table (from space).
     pub fn build_view_table(&self) -> Option<f64> {
         let v = self.view_table.as_ref()?;
-        let start = std::time::Instant::now();
-        let mut enc = self
-            .gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("fragment sky: view table") });
         v.built.set(false);
-        self.encode_view_table(&mut enc);
-        self.gpu.queue.submit([enc.finish()]);
-        self.gpu.device.poll(wgpu::PollType::wait_indefinitely()).ok()?;
-        Some(start.elapsed().as_secs_f64() * 1e3)
+        crate::passes::timed(&self.gpu, "fragment sky: view table", |enc| self.encode_view_table(enc))
     }
 
     /// Records the table's two draws if the camera moved since they were last drawn.
