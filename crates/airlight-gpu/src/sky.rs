@@ -66,6 +66,12 @@ pub struct SkySettings {
     /// How many slabs each direction of the table of view directions integrates (default
     /// [`ViewSlabs::ByLength`]).
     pub view_slabs: ViewSlabs,
+    /// From space (sampling spheres, the fused pipeline, `view_table` set): the spheres are
+    /// integrated at every `space_cell`-th pixel in each direction and a pixel is interpolated
+    /// between its cell's four where they agree, else integrated itself (`sky/storage.wgsl`,
+    /// "From space"); default 4. 0 or 1, or `view_table` `None`: every pixel integrates its
+    /// spheres (the check).
+    pub space_cell: u32,
 }
 
 /// The slabs of each direction of the table of view directions.
@@ -92,6 +98,7 @@ impl Default for SkySettings {
             layers: Layers::Auto,
             view_table: Some(VIEW_TABLE),
             view_slabs: ViewSlabs::ByLength,
+            space_cell: SPACE_CELL,
         }
     }
 }
@@ -99,6 +106,9 @@ impl Default for SkySettings {
 /// The default table of view directions: azimuths over [0, π] from the sun's vertical plane,
 /// and rows on each side of the horizon.
 pub const VIEW_TABLE: [u32; 2] = [32, 256];
+
+/// The default cell of the nodes from space, in pixels a side.
+pub const SPACE_CELL: u32 = 4;
 
 /// What cuts the view rays into slabs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -146,7 +156,8 @@ pub(crate) struct SkyParams {
     pub(crate) view_azimuths: u32,
     pub(crate) view_rows: u32,
     pub(crate) view_by_length: u32,
-    pub(crate) _pad: [u32; 3],
+    pub(crate) space_cell: u32,
+    pub(crate) _pad: [u32; 2],
 }
 
 fn v4(v: DVec3, w: f64) -> [f32; 4] {
@@ -167,9 +178,28 @@ struct ViewTablePass {
     _texture: wgpu::Texture,
 }
 
+/// From space, every frame before the pixels: the spheres integrated at the nodes, then which
+/// cells interpolate (`sky/storage.wgsl`, "From space").
+struct SpaceNodesPass {
+    nodes: (wgpu::ComputePipeline, wgpu::BindGroup),
+    cells: (wgpu::ComputePipeline, wgpu::BindGroup),
+    /// Nodes: columns, rows.
+    size: [u32; 2],
+    _buffers: [wgpu::Buffer; 2],
+}
+
 enum Pass {
-    Fused { pipeline: wgpu::ComputePipeline, bind: wgpu::BindGroup, view_table: Option<ViewTablePass> },
-    Planes { pipeline: wgpu::RenderPipeline, bind: wgpu::BindGroup, target: wgpu::Texture },
+    Fused {
+        pipeline: wgpu::ComputePipeline,
+        bind: wgpu::BindGroup,
+        view_table: Option<ViewTablePass>,
+        space_nodes: Option<SpaceNodesPass>,
+    },
+    Planes {
+        pipeline: wgpu::RenderPipeline,
+        bind: wgpu::BindGroup,
+        target: wgpu::Texture,
+    },
 }
 
 /// A prepared sky: the table, the pipeline and the image; [`SkyRenderer::frame`] draws a frame.
@@ -313,17 +343,37 @@ impl SkyRenderer {
                     min_filter: wgpu::FilterMode::Linear,
                     ..Default::default()
                 });
+                let nodes = params.space_cell > 0;
+                let (label, entry) = match (table, nodes) {
+                    (true, _) => ("sky from the view table", "sky_from_view_table"),
+                    (false, true) => ("sky from the space nodes", "sky_from_space_nodes"),
+                    (false, false) => ("sky fused", "sky_fused"),
+                };
                 let p = crate::stats::compute_pipeline(
                     d,
                     &wgpu::ComputePipelineDescriptor {
-                        label: Some(if table { "sky from the view table" } else { "sky fused" }),
+                        label: Some(label),
                         layout: None,
                         module: &module,
-                        entry_point: Some(if table { "sky_from_view_table" } else { "sky_fused" }),
+                        entry_point: Some(entry),
                         compilation_options: Default::default(),
                         cache: None,
                     },
                 );
+                // From space: the nodes' buffer, three vec4 a node, and a u32 a cell (sky/storage.wgsl).
+                let node_size = [(w - 1) / params.space_cell.max(1) + 2, (h - 1) / params.space_cell.max(1) + 2];
+                let node_buffer = nodes.then(|| {
+                    let storage = |label, size| {
+                        d.create_buffer(&wgpu::BufferDescriptor {
+                            label: Some(label),
+                            size,
+                            usage: wgpu::BufferUsages::STORAGE,
+                            mapped_at_creation: false,
+                        })
+                    };
+                    let [nx, ny] = node_size.map(u64::from);
+                    [storage("sky space nodes", 48 * nx * ny), storage("sky space cells", 4 * (nx - 1) * (ny - 1))]
+                });
                 let mut entries_of = vec![
                     wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
                     wgpu::BindGroupEntry { binding: 1, resource: columns.as_entire_binding() },
@@ -344,6 +394,10 @@ impl SkyRenderer {
                     None => {
                         entries_of.push(wgpu::BindGroupEntry { binding: 3, resource: ms_table.as_entire_binding() })
                     }
+                }
+                if let Some([nodes, cells]) = &node_buffer {
+                    entries_of.push(wgpu::BindGroupEntry { binding: 7, resource: nodes.as_entire_binding() });
+                    entries_of.push(wgpu::BindGroupEntry { binding: 8, resource: cells.as_entire_binding() });
                 }
                 let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("sky fused"),
@@ -379,7 +433,38 @@ impl SkyRenderer {
                     let size = [params.view_azimuths, params.view_rows];
                     ViewTablePass { pipeline, bind, size, built: std::cell::Cell::new(false), _texture: texture }
                 });
-                Pass::Fused { pipeline: p, bind, view_table }
+                let space_nodes = node_buffer.map(|[nodes, cells]| {
+                    let stage = |entry: &str, entries: &[wgpu::BindGroupEntry]| {
+                        let pipeline = crate::stats::compute_pipeline(
+                            d,
+                            &wgpu::ComputePipelineDescriptor {
+                                label: Some(entry),
+                                layout: None,
+                                module: &module,
+                                entry_point: Some(entry),
+                                compilation_options: Default::default(),
+                                cache: None,
+                            },
+                        );
+                        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                            label: Some(entry),
+                            layout: &pipeline.get_bind_group_layout(0),
+                            entries,
+                        });
+                        (pipeline, bind)
+                    };
+                    fn entry(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+                        wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() }
+                    }
+                    let node_stage = stage(
+                        "sky_space_nodes",
+                        &[entry(0, &params_buffer), entry(1, &columns), entry(3, &ms_table), entry(7, &nodes)],
+                    );
+                    let cell_stage =
+                        stage("sky_space_cells", &[entry(0, &params_buffer), entry(7, &nodes), entry(8, &cells)]);
+                    SpaceNodesPass { nodes: node_stage, cells: cell_stage, size: node_size, _buffers: [nodes, cells] }
+                });
+                Pass::Fused { pipeline: p, bind, view_table, space_nodes }
             }
             SkyPipeline::Planes => {
                 let planes_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -436,10 +521,7 @@ impl SkyRenderer {
     /// another renderer had run on the device, so the sky is timed by the clock; on lavapipe
     /// the wall time of a submitted frame is its GPU time.)
     pub fn frame(&self) -> Option<f64> {
-        let start = std::time::Instant::now();
-        self.submit();
-        self.gpu.device.poll(wgpu::PollType::wait_indefinitely()).ok()?;
-        Some(start.elapsed().as_secs_f64() * 1e3)
+        crate::passes::timed(&self.gpu, "sky frame", |enc| self.encode(enc))
     }
 
     /// Builds the table of view directions again and waits; its wall-clock time (ms). None
@@ -447,13 +529,7 @@ impl SkyRenderer {
     /// first frame builds it; a new sun, camera altitude or atmosphere is a new renderer.
     pub fn build_view_table(&self) -> Option<f64> {
         let Pass::Fused { view_table: Some(v), .. } = &self.pass else { return None };
-        let start = std::time::Instant::now();
-        let mut enc =
-            self.gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sky view table") });
-        v.encode(&mut enc);
-        self.gpu.queue.submit([enc.finish()]);
-        self.gpu.device.poll(wgpu::PollType::wait_indefinitely()).ok()?;
-        Some(start.elapsed().as_secs_f64() * 1e3)
+        crate::passes::timed(&self.gpu, "sky view table", |enc| v.encode(enc))
     }
 
     /// Moves the camera: rewrites the sky's parameters and nothing else is built. The table of
@@ -480,6 +556,12 @@ impl SkyRenderer {
         Ok(())
     }
 
+    /// Whether the pixels interpolate between the nodes integrated from space
+    /// ([`SkySettings::space_cell`]): a pass every frame, nothing kept between frames.
+    pub fn has_space_nodes(&self) -> bool {
+        matches!(&self.pass, Pass::Fused { space_nodes: Some(_), .. })
+    }
+
     /// Whether the frames read a table of view directions (else every pixel integrates).
     pub fn has_view_table(&self) -> bool {
         matches!(&self.pass, Pass::Fused { view_table: Some(_), .. })
@@ -496,9 +578,22 @@ impl SkyRenderer {
     /// Records a frame into `enc` (the table of view directions first where the view needs it).
     pub(crate) fn encode(&self, enc: &mut wgpu::CommandEncoder) {
         match &self.pass {
-            Pass::Fused { pipeline, bind, view_table } => {
+            Pass::Fused { pipeline, bind, view_table, space_nodes } => {
                 if let Some(v) = view_table.as_ref().filter(|v| !v.built.get()) {
                     v.encode(enc);
+                }
+                if let Some(space) = space_nodes {
+                    for ((pipeline, bind), label) in
+                        [(&space.nodes, "sky space nodes"), (&space.cells, "sky space cells")]
+                    {
+                        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                            label: Some(label),
+                            timestamp_writes: None,
+                        });
+                        pass.set_pipeline(pipeline);
+                        pass.set_bind_group(0, bind, &[]);
+                        pass.dispatch_workgroups(space.size[0].div_ceil(8), space.size[1].div_ceil(8), 1);
+                    }
                 }
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("sky fused"),
@@ -658,6 +753,11 @@ fn sky_params(cam: &Camera, atm: &Atmosphere, sun: &Sun, s: &SkySettings, pipeli
         view_azimuths: view_table.map_or(0, |t| t[0].max(2)),
         view_rows: view_table.map_or(0, |t| t[1].max(2)),
         view_by_length: u32::from(s.view_slabs == ViewSlabs::ByLength),
-        _pad: [0; 3],
+        space_cell: if pipeline == SkyPipeline::Fused && spheres && s.view_table.is_some() && s.space_cell > 1 {
+            s.space_cell
+        } else {
+            0
+        },
+        _pad: [0; 2],
     }
 }

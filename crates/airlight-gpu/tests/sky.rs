@@ -133,6 +133,32 @@ fn earth_from_space_against_the_reference() {
     assert!(e.pixels > 300 && e.relative_rmse < 2e-2, "{e:?}");
 }
 
+/// From space the default interpolates the spheres between nodes every 4 pixels where that is
+/// accurate (`SkySettings::space_cell`): against every pixel integrating its spheres, at 160 x
+/// 160 (the disc's limb and terminator crossing many cells), within 3e-3 in both metrics; and
+/// the two differ (the nodes are read), while a cell of 1 is the per-pixel path exactly.
+#[test]
+fn space_nodes_against_the_per_pixel_spheres() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
+    let mut scene = parse(&path, SPACE).unwrap_or_else(|e| panic!("{e}"));
+    (scene.camera.width, scene.camera.height) = (160, 160);
+    let per_pixel =
+        render(&gpu, &scene, &SkySettings { view_table: None, ..Default::default() }, SkyPipeline::Fused).unwrap();
+    let nodes = SkyRenderer::new(&gpu, &scene, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+    assert!(nodes.has_space_nodes());
+    nodes.frame();
+    let image = nodes.image();
+    let e = stats("space nodes against the per-pixel spheres", &image, &per_pixel);
+    assert!(e.pixels > 10_000 && e.relative_rmse < 3e-3 && e.energy < 3e-3, "{e:?}");
+    assert!(e.max > 0.0, "the nodes were never interpolated: {e:?}");
+    let one = SkySettings { space_cell: 1, ..Default::default() };
+    let cell_one = SkyRenderer::new(&gpu, &scene, &one, SkyPipeline::Fused).unwrap();
+    assert!(!cell_one.has_space_nodes());
+    cell_one.frame();
+    assert_eq!(cell_one.image().pixels, per_pixel.pixels);
+}
+
 #[test]
 fn planes_and_fused_skies_agree() {
     let Some(gpu) = Gpu::for_tests() else { return };

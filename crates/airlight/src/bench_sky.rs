@@ -9,7 +9,9 @@
 //! direction at the plane count (`ViewSlabs::Full`), so that the two rules meet at equal error;
 //! and the same sky drawn by fragment shaders (`sky::fragment`, the web page's WebGL2 path):
 //! its table's build and a steady frame at each size.
-//! From space every row is the per-pixel sampling spheres.
+//! From space the "table" rows are the spheres integrated at nodes every few pixels and
+//! interpolated where they agree ([`SkySettings::space_cell`]), a pass of every frame: no build,
+//! the steady frame its whole cost.
 
 use crate::{load_scene, Failure};
 use airlight_core::image::HdrImage;
@@ -147,6 +149,9 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             let (build, steady) = if table.has_view_table() {
                 table.frame();
                 (Some(times(plan.frames, || table.build_view_table())), Some(times(plan.frames, || table.frame())))
+            } else if table.has_space_nodes() {
+                // From space: the nodes are integrated in every frame, nothing is built.
+                (None, Some(times(plan.frames, || table.frame())))
             } else {
                 (None, None)
             };
@@ -214,7 +219,13 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 let image = r.image();
                 let all = compare(&image, &reference);
                 let horizon = compare(&horizon_band(&s, &image), &reference_band);
-                let path_name = if r.has_view_table() || table.is_none() { label } else { "per pixel (spheres)" };
+                let path_name = if r.has_space_nodes() {
+                    "space nodes"
+                } else if r.has_view_table() || table.is_none() {
+                    label
+                } else {
+                    "per pixel (spheres)"
+                };
                 let worst = airlight_core::metrics::relative_errors(&image, &reference)
                     .into_iter()
                     .enumerate()
@@ -237,7 +248,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                     width: s.camera.width,
                     height: s.camera.height,
                     planes: n,
-                    path: label,
+                    path: path_name,
                     ms,
                     all: all.into(),
                     horizon: horizon.into(),
@@ -255,7 +266,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for t in &timings {
         let pair = |v: Option<[f64; 2]>| v.map_or("-".into(), |v| format!("{:.1} / {:.1}", v[0], v[1]));
-        let total = t.table_build_ms.zip(t.table_steady_ms).map(|(b, s)| b[1] + s[1]);
+        // A frame whose table is built anew (from space: every frame, no table).
+        let total = t.table_steady_ms.map(|s| s[1] + t.table_build_ms.map_or(0.0, |b| b[1]));
         let fragment = format!(
             "{} / {:.1}",
             t.fragment_build_ms.map_or("-".into(), |b| format!("{:.1}", b[1])),

@@ -41,9 +41,10 @@ struct SkyParams {
     view_azimuths: u32,        // the table of view directions (sky/view_table.wgsl): columns,
     view_rows: u32,            // and rows per half (sky, ground); 0: every pixel integrates
     view_by_length: u32,       // 1: each table direction's slabs follow its length (view_slabs)
+    space_cell: u32,           // from space: spheres integrated at every space_cell-th pixel and
+                               // interpolated where the nodes agree (sky/storage.wgsl); 0: per pixel
     _pad0: u32,
     _pad1: u32,
-    _pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> sky: SkyParams;
@@ -175,8 +176,20 @@ fn sky_ray(pixel: vec2<u32>) -> SkyRay {
 
 // The unit view direction through a pixel's centre.
 fn pixel_direction(pixel: vec2<u32>) -> vec3<f32> {
-    let ndc = vec2<f32>((f32(pixel.x) + 0.5) / f32(sky.width) * 2.0 - 1.0, 1.0 - (f32(pixel.y) + 0.5) / f32(sky.height) * 2.0);
+    return direction_at(vec2<f32>(pixel) + 0.5);
+}
+
+// The unit view direction through image point xy (pixels from the top left corner; any point,
+// inside the image or not).
+fn direction_at(xy: vec2<f32>) -> vec3<f32> {
+    let ndc = vec2<f32>(xy.x / f32(sky.width) * 2.0 - 1.0, 1.0 - xy.y / f32(sky.height) * 2.0);
     return normalize(sky.cam_forward.xyz + ndc.x * sky.cam_right.xyz + ndc.y * sky.cam_up.xyz);
+}
+
+// What a ray is: 0 misses the air, 1 crosses the air only, 2 ends on the ground.
+fn ray_kind(ray: SkyRay) -> u32 {
+    if ray.t1 <= ray.t0 { return 0u; }
+    return select(1u, 2u, ray.ground);
 }
 
 // The ray from the camera along unit direction d: its extent in the atmosphere, and whether
@@ -410,18 +423,47 @@ fn background(ray: SkyRay) -> vec3<f32> {
     return vec3<f32>(0.0);
 }
 
-// A pixel of the fused pipeline: its planes summed front to back (the same sum as the blended
-// planes, FB = FB * dg_v + S from the back), then what the ray ends on.
+// What a ray's slabs hold together: the radiance they scatter toward the eye and their
+// transmittance.
+struct SlabSum {
+    s: vec3<f32>,
+    t: vec3<f32>,
+}
+
+fn add_slab(acc: ptr<function, SlabSum>, ray: SkyRay, k: u32) {
+    let sl = slab(ray, k);
+    (*acc).s += (*acc).t * sl.s;
+    (*acc).t *= sl.dg;
+}
+
+// The ray's slabs summed front to back (the same sum as the blended planes, FB = FB * dg_v + S
+// from the back). Through sampling spheres only the layers the ray meets are visited: the way
+// down ends at the dip (the first layer whose inner sphere the ray misses; on a ray to the
+// ground, at the ground), and the way up starts from the deepest sphere met (none on a ray to
+// the ground, which ends before its dip). The layers skipped are empty (slab gives S = 0,
+// dg_v = 1), so the sum is the same as over every layer, in half the steps or fewer.
+fn slabs_along(ray: SkyRay) -> SlabSum {
+    var acc = SlabSum(vec3<f32>(0.0), vec3<f32>(1.0));
+    if ray.t1 <= ray.t0 { return acc; }
+    if sky.spheres == 0u {
+        for (var k = 0u; k < layer_count(); k++) { add_slab(&acc, ray, k); }
+        return acc;
+    }
+    let n = sky.n_planes;
+    var deepest = 0u;   // the deepest sphere the ray meets
+    for (var i = 0u; i < n; i++) {
+        add_slab(&acc, ray, i);
+        let inner = sphere_roots(ray, n - i - 1u);
+        if inner.x > inner.y { deepest = n - i; break; }
+    }
+    if ray.ground { return acc; }
+    for (var j = deepest; j < n; j++) { add_slab(&acc, ray, n + j); }
+    return acc;
+}
+
+// A pixel of the fused pipeline: its slabs, then what the ray ends on.
 fn sky_pixel(pixel: vec2<u32>) -> vec3<f32> {
     let ray = sky_ray(pixel);
-    var sum = vec3<f32>(0.0);
-    var t = vec3<f32>(1.0);
-    if ray.t1 > ray.t0 {
-        for (var k = 0u; k < layer_count(); k++) {
-            let sl = slab(ray, k);
-            sum += t * sl.s;
-            t *= sl.dg;
-        }
-    }
-    return sum + t * background(ray);
+    let acc = slabs_along(ray);
+    return acc.s + acc.t * background(ray);
 }
