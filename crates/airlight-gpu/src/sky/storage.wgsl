@@ -52,22 +52,27 @@ fn sky_from_view_table(@builtin(global_invocation_id) id: vec3<u32>) {
 // pixel in each direction (node (i, j) at the centre of pixel (i c, j c), the last row and
 // column past the image's edge), and each pixel interpolated bilinearly between its cell's four
 // nodes where that is accurate, else integrated itself. Seen from space the planet's image is
-// fits but along two curves, the limb (a ring of air a few pixels wide around the disc) and
+// smooth but along two curves, the limb (a ring of air a few pixels wide around the disc) and
 // the terminator, so most cells interpolate and a frame costs about 1 / c² of the per-pixel
-// one plus the cells along those curves.
+// one plus the cells along those curves (c = 4: at 720x480 11 % of the pixels integrate; c = 8
+// left more cells along the curves integrating and was slower).
 //
 // When a cell interpolates: bilinear interpolation reproduces 1, x, y and xy exactly, so its
 // error inside a cell of h pixels is about (h² / 8)(|f_xx| + |f_yy|), and h² f_xx is the nodes'
-// second difference D_xx = f(i-1) - 2 f(i) + f(i+1). What is interpolated is the in-scattered
-// radiance S and the optical depth τ, and the pixel is L = S + e^{-τ} B with B what the ray ends
-// on, so an error δS, δτ makes an error δS + e^{-τ} B δτ in L. A cell interpolates when at each
-// of its four corners (|D_xx S| + |D_yy S| + e^{-τ} B (|D_xx τ| + |D_yy τ|)) / 8 is at most
-// SPACE_TOLERANCE of the corner's L (per channel), and its four nodes' rays are of one kind,
-// through the air only or to the ground (a cell that the ring or the disc's edge crosses never
-// does). A pixel whose own ray
-// is of another kind than its nodes' (a sliver of the ring between them) integrates itself.
-// Interpolated: S and τ, never what the ray ends on (the sun's disc, the lit ground:
-// background(), per pixel). Rays that miss the air are not integrated at all.
+// second difference D_xx = f(i-1) - 2 f(i) + f(i+1). What is interpolated is ln S, the log of
+// the in-scattered radiance (past the terminator S falls off nearly exponentially, which ln S
+// follows with a line: interpolating S itself left 16 % of the pixels integrating, ln S 11 %),
+// and the optical depth τ; the pixel is L = S + e^{-τ} B with B what the ray ends on, so errors
+// δ ln S, δτ make an error S δ ln S + e^{-τ} B δτ in L. A cell interpolates when its four
+// nodes' rays are of one kind, through the air only or to the ground (a cell that the ring or
+// the disc's edge crosses never does), and at each of its four corners, per channel,
+//   (S (|D_xx ln S| + |D_yy ln S|) + e^{-τ} B (|D_xx τ| + |D_yy τ|)) / 8 <= SPACE_TOLERANCE L.
+// SPACE_TOLERANCE 4e-3: at 720x480 the image's error against the reference went from 5.8e-4
+// (per pixel, relative RMSE) to 7.1e-4, energy-weighted from 4.9e-5 to 1.9e-4; 1e-2 saved 2 %
+// of the pixels more for 9.7e-4 / 3.2e-4. A pixel whose own ray is of another kind than its
+// nodes' (a sliver of the ring between them) integrates itself. Never interpolated: what the
+// ray ends on (the sun's disc, the lit ground: background(), per pixel). Rays that miss the air
+// are not integrated at all.
 //
 // Cost on SIMD devices: a pixel that integrates makes its neighbours in the same SIMD group wait
 // (lavapipe runs eight a row), so the exact pixels should cluster, as they do along the curves.
@@ -80,7 +85,7 @@ fn space_node_count() -> vec2<u32> {
     return vec2<u32>((sky.width - 1u) / sky.space_cell + 2u, (sky.height - 1u) / sky.space_cell + 2u);
 }
 
-// Node (i, j): (S, kind) at 3 (j n_x + i), then (τ, 0), then (e^{-τ} B, 0).
+// Node (i, j): (ln S, kind) at 3 (j n_x + i), then (τ, 0), then (e^{-τ} B, 0).
 @compute @workgroup_size(8, 8)
 fn sky_space_nodes(@builtin(global_invocation_id) id: vec3<u32>) {
     let n = space_node_count();
@@ -88,7 +93,7 @@ fn sky_space_nodes(@builtin(global_invocation_id) id: vec3<u32>) {
     let ray = ray_toward(direction_at(vec2<f32>(id.xy * sky.space_cell) + 0.5));
     let acc = slabs_along(ray);
     let k = 3u * (id.y * n.x + id.x);
-    space_nodes[k] = vec4<f32>(acc.s, f32(ray_kind(ray)));
+    space_nodes[k] = vec4<f32>(log(max(acc.s, vec3<f32>(1e-30))), f32(ray_kind(ray)));
     space_nodes[k + 1u] = vec4<f32>(-log(max(acc.t, vec3<f32>(1e-30))), 0.0);
     space_nodes[k + 2u] = vec4<f32>(acc.t * background(ray), 0.0);
 }
@@ -115,12 +120,13 @@ fn sky_space_cells(@builtin(global_invocation_id) id: vec3<u32>) {
         let d = space_node(i, j + 1u, n);
         let s = space_nodes[k];
         let t = space_nodes[k + 1u].xyz;
+        let lit = exp(s.xyz);
         let ds = abs(space_nodes[l].xyz + space_nodes[r].xyz - 2.0 * s.xyz)
             + abs(space_nodes[u].xyz + space_nodes[d].xyz - 2.0 * s.xyz);
         let dt = abs(space_nodes[l + 1u].xyz + space_nodes[r + 1u].xyz - 2.0 * t)
             + abs(space_nodes[u + 1u].xyz + space_nodes[d + 1u].xyz - 2.0 * t);
         let tb = space_nodes[k + 2u].xyz;
-        fits = fits && s.w == kind && all(ds + tb * dt <= 8.0 * SPACE_TOLERANCE * (s.xyz + tb));
+        fits = fits && s.w == kind && all(lit * ds + tb * dt <= 8.0 * SPACE_TOLERANCE * (lit + tb));
     }
     space_cells[id.y * (n.x - 1u) + id.x] = u32(fits);
 }
@@ -136,7 +142,7 @@ fn sky_pixel_from_space_nodes(pixel: vec2<u32>) -> vec3<f32> {
     let s00 = space_nodes[k00];
     if space_cells[g.y * (n.x - 1u) + g.x] == 1u && s00.w == f32(kind) {
         let f = vec2<f32>(pixel % sky.space_cell) / f32(sky.space_cell);
-        let s = mix(mix(s00.xyz, space_nodes[k00 + 3u].xyz, f.x), mix(space_nodes[k01].xyz, space_nodes[k01 + 3u].xyz, f.x), f.y);
+        let s = exp(mix(mix(s00.xyz, space_nodes[k00 + 3u].xyz, f.x), mix(space_nodes[k01].xyz, space_nodes[k01 + 3u].xyz, f.x), f.y));
         let tau = mix(mix(space_nodes[k00 + 1u].xyz, space_nodes[k00 + 4u].xyz, f.x),
             mix(space_nodes[k01 + 1u].xyz, space_nodes[k01 + 4u].xyz, f.x), f.y);
         return s + exp(-tau) * background(ray);
