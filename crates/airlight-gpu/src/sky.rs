@@ -60,8 +60,8 @@ pub struct SkySettings {
     pub sphere_spacing: f32,
     /// The fused pipeline inside the atmosphere: integrate the slabs for a table of view
     /// directions, `[azimuths, rows per half]`, and have each pixel read it
-    /// (`sky/view_table.wgsl`); `None`: every pixel integrates its own planes (the check). From
-    /// space the sampling spheres are per pixel either way.
+    /// (`sky/view_table.wgsl`); `None`: every pixel integrates its own planes (the check), and
+    /// from space its own spheres (no nodes, [`SkySettings::space_cell`]).
     pub view_table: Option<[u32; 2]>,
     /// How many slabs each direction of the table of view directions integrates (default
     /// [`ViewSlabs::ByLength`]).
@@ -722,7 +722,7 @@ fn sky_params(cam: &Camera, atm: &Atmosphere, sun: &Sun, s: &SkySettings, pipeli
     let spacing = if spheres { s.sphere_spacing } else { s.spacing };
     let omega = 2.0 * std::f64::consts::PI * (1.0 - sun.angular_radius.cos());
     // The table of view directions: the fused pipeline, with planes (inside the atmosphere;
-    // from above it the spheres are per pixel, see sky/view_table.wgsl).
+    // from above it the spheres are per pixel or at nodes, see sky/storage.wgsl).
     let view_table = s.view_table.filter(|_| pipeline == SkyPipeline::Fused && !spheres);
     SkyParams {
         cam_forward: v4(frame.forward, 0.0),

@@ -103,7 +103,8 @@ pub struct GpuArgs {
     #[arg(long, default_value = "rays", value_parser = ["rays", "maps"])]
     pub medium_edges: String,
     /// The sky (dobashi2002, fused): every pixel integrates its own planes (the check) instead
-    /// of reading the table of view directions integrated once per frame.
+    /// of reading the table of view directions integrated once per frame, and from space its
+    /// own sampling spheres instead of interpolating between nodes every 4 pixels.
     #[arg(long)]
     pub sky_per_pixel: bool,
     /// The sky's table of view directions, `AxR`: azimuths, and rows on each side of the
@@ -218,6 +219,7 @@ pub fn gpu_frame(
     let sky = airlight_gpu::sky::SkySettings {
         planes: a.planes.unwrap_or(d.planes),
         spheres: a.planes.unwrap_or(d.spheres),
+        view_table: if a.sky_per_pixel { None } else { a.view_table.or(d.view_table) },
         ..d
     };
     let (settings, kernel) = gpu_method(method, a)?;

@@ -118,3 +118,34 @@ fn ctrl_c_stops_a_gpu_render_and_writes_nothing() {
     let left: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert!(left.is_empty(), "nothing may be written: {left:?}");
 }
+
+/// `--sky-per-pixel` reaches the sky: from space the default interpolates the sampling spheres
+/// between nodes, the flag has every pixel integrate them (the check), so the two images differ
+/// a little; both are within 1 % of each other.
+#[test]
+fn sky_per_pixel_flag_selects_the_check_path() {
+    let dir = temp("sky-per-pixel");
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.join(format!("{name}.exr"));
+        let scene = scenes().join("earth-from-space.toml");
+        let mut args: Vec<&str> = vec!["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap()];
+        args.extend(["--method", "dobashi2002", "--width", "96", "--height", "64"]);
+        args.extend(extra);
+        let o = Command::new(env!("CARGO_BIN_EXE_airlight")).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        if !o.status.success() && err.contains("no GPU adapter") && std::env::var("AIRLIGHT_REQUIRE_GPU").as_deref() != Ok("1")
+        {
+            return None;
+        }
+        assert!(o.status.success(), "{err}");
+        Some(HdrImage::read_exr(&out).unwrap())
+    };
+    let Some(nodes) = render("nodes", &[]) else {
+        eprintln!("skipped: no GPU adapter");
+        return;
+    };
+    let per_pixel = render("per-pixel", &["--sky-per-pixel"]).expect("the adapter was there a moment ago");
+    let e = airlight_core::metrics::compare(&nodes, &per_pixel);
+    assert!(e.max > 0.0, "--sky-per-pixel drew the same image as the default: {e:?}");
+    assert!(e.relative_rmse < 1e-2 && e.energy < 1e-2, "{e:?}");
+}
