@@ -178,14 +178,56 @@ struct ViewTablePass {
     _texture: wgpu::Texture,
 }
 
-/// From space, every frame before the pixels: the spheres integrated at the nodes, then which
-/// cells interpolate (`sky/storage.wgsl`, "From space").
+/// From space, every frame: before the pixels, the list emptied, the spheres integrated at the
+/// nodes and which cells interpolate; after them, the listed pixels integrated by an indirect
+/// dispatch (`sky/storage.wgsl`, "From space").
 struct SpaceNodesPass {
+    reset: (wgpu::ComputePipeline, wgpu::BindGroup),
     nodes: (wgpu::ComputePipeline, wgpu::BindGroup),
     cells: (wgpu::ComputePipeline, wgpu::BindGroup),
+    groups: (wgpu::ComputePipeline, wgpu::BindGroup),
+    exact: (wgpu::ComputePipeline, wgpu::BindGroup),
     /// Nodes: columns, rows.
     size: [u32; 2],
-    _buffers: [wgpu::Buffer; 2],
+    /// The nodes, the cells, the list's header (the exact pass's workgroups, then the count)
+    /// and the listed pixels.
+    buffers: [wgpu::Buffer; 4],
+}
+
+impl SpaceNodesPass {
+    fn before(&self, enc: &mut wgpu::CommandEncoder) {
+        let groups = [self.size[0].div_ceil(8), self.size[1].div_ceil(8), 1];
+        for (stage, label, groups) in [
+            (&self.reset, "sky space list", [1, 1, 1]),
+            (&self.nodes, "sky space nodes", groups),
+            (&self.cells, "sky space cells", groups),
+        ] {
+            let mut pass =
+                enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(label), timestamp_writes: None });
+            pass.set_pipeline(&stage.0);
+            pass.set_bind_group(0, &stage.1, &[]);
+            pass.dispatch_workgroups(groups[0], groups[1], groups[2]);
+        }
+    }
+
+    fn after(&self, enc: &mut wgpu::CommandEncoder) {
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("sky space groups"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.groups.0);
+            pass.set_bind_group(0, &self.groups.1, &[]);
+            pass.dispatch_workgroups(1, 1, 1);
+        }
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("sky space exact"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&self.exact.0);
+        pass.set_bind_group(0, &self.exact.1, &[]);
+        pass.dispatch_workgroups_indirect(&self.buffers[2], 0);
+    }
 }
 
 enum Pass {
@@ -363,16 +405,23 @@ impl SkyRenderer {
                 // From space: the nodes' buffer, three vec4 a node, and a u32 a cell (sky/storage.wgsl).
                 let node_size = [(w - 1) / params.space_cell.max(1) + 2, (h - 1) / params.space_cell.max(1) + 2];
                 let node_buffer = nodes.then(|| {
-                    let storage = |label, size| {
+                    let storage = |label, size, extra| {
                         d.create_buffer(&wgpu::BufferDescriptor {
                             label: Some(label),
                             size,
-                            usage: wgpu::BufferUsages::STORAGE,
+                            usage: wgpu::BufferUsages::STORAGE | extra,
                             mapped_at_creation: false,
                         })
                     };
                     let [nx, ny] = node_size.map(u64::from);
-                    [storage("sky space nodes", 48 * nx * ny), storage("sky space cells", 4 * (nx - 1) * (ny - 1))]
+                    let none = wgpu::BufferUsages::empty();
+                    [
+                        storage("sky space nodes", 48 * nx * ny, none),
+                        storage("sky space cells", 4 * (nx - 1) * (ny - 1), none),
+                        storage("sky space list", 16, wgpu::BufferUsages::INDIRECT),
+                        // Every pixel, and room to pad the last workgroup.
+                        storage("sky space pixels", 4 * (w as u64 * h as u64 + 64), none),
+                    ]
                 });
                 let mut entries_of = vec![
                     wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
@@ -391,13 +440,16 @@ impl SkyRenderer {
                             resource: wgpu::BindingResource::Sampler(&sampler),
                         });
                     }
+                    // The pixels from space integrate in a pass of their own (no Ψ_ms here).
+                    None if nodes => {}
                     None => {
                         entries_of.push(wgpu::BindGroupEntry { binding: 3, resource: ms_table.as_entire_binding() })
                     }
                 }
-                if let Some([nodes, cells]) = &node_buffer {
-                    entries_of.push(wgpu::BindGroupEntry { binding: 7, resource: nodes.as_entire_binding() });
-                    entries_of.push(wgpu::BindGroupEntry { binding: 8, resource: cells.as_entire_binding() });
+                if let Some(buffers) = &node_buffer {
+                    for (binding, b) in [7, 8, 9, 10].into_iter().zip(buffers) {
+                        entries_of.push(wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() });
+                    }
                 }
                 let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("sky fused"),
@@ -433,7 +485,7 @@ impl SkyRenderer {
                     let size = [params.view_azimuths, params.view_rows];
                     ViewTablePass { pipeline, bind, size, built: std::cell::Cell::new(false), _texture: texture }
                 });
-                let space_nodes = node_buffer.map(|[nodes, cells]| {
+                let space_nodes = node_buffer.map(|[nodes, cells, list, pixels]| {
                     let stage = |entry: &str, entries: &[wgpu::BindGroupEntry]| {
                         let pipeline = crate::stats::compute_pipeline(
                             d,
@@ -460,9 +512,27 @@ impl SkyRenderer {
                         "sky_space_nodes",
                         &[entry(0, &params_buffer), entry(1, &columns), entry(3, &ms_table), entry(7, &nodes)],
                     );
-                    let cell_stage =
+                    let cells_stage =
                         stage("sky_space_cells", &[entry(0, &params_buffer), entry(7, &nodes), entry(8, &cells)]);
-                    SpaceNodesPass { nodes: node_stage, cells: cell_stage, size: node_size, _buffers: [nodes, cells] }
+                    let exact = stage(
+                        "sky_space_exact",
+                        &[
+                            entry(0, &params_buffer),
+                            entry(1, &columns),
+                            entry(2, &out),
+                            entry(3, &ms_table),
+                            entry(10, &pixels),
+                        ],
+                    );
+                    SpaceNodesPass {
+                        reset: stage("sky_space_reset", &[entry(9, &list)]),
+                        nodes: node_stage,
+                        cells: cells_stage,
+                        groups: stage("sky_space_groups", &[entry(9, &list), entry(10, &pixels)]),
+                        exact,
+                        size: node_size,
+                        buffers: [nodes, cells, list, pixels],
+                    }
                 });
                 Pass::Fused { pipeline: p, bind, view_table, space_nodes }
             }
@@ -583,25 +653,20 @@ impl SkyRenderer {
                     v.encode(enc);
                 }
                 if let Some(space) = space_nodes {
-                    for ((pipeline, bind), label) in
-                        [(&space.nodes, "sky space nodes"), (&space.cells, "sky space cells")]
-                    {
-                        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                            label: Some(label),
-                            timestamp_writes: None,
-                        });
-                        pass.set_pipeline(pipeline);
-                        pass.set_bind_group(0, bind, &[]);
-                        pass.dispatch_workgroups(space.size[0].div_ceil(8), space.size[1].div_ceil(8), 1);
-                    }
+                    space.before(enc);
                 }
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("sky fused"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, bind, &[]);
-                pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+                {
+                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some("sky fused"),
+                        timestamp_writes: None,
+                    });
+                    pass.set_pipeline(pipeline);
+                    pass.set_bind_group(0, bind, &[]);
+                    pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
+                }
+                if let Some(space) = space_nodes {
+                    space.after(enc);
+                }
             }
             Pass::Planes { pipeline, bind, target } => {
                 let view = target.create_view(&Default::default());

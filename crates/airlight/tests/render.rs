@@ -133,7 +133,9 @@ fn sky_per_pixel_flag_selects_the_check_path() {
         args.extend(extra);
         let o = Command::new(env!("CARGO_BIN_EXE_airlight")).args(&args).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr).to_string();
-        if !o.status.success() && err.contains("no GPU adapter") && std::env::var("AIRLIGHT_REQUIRE_GPU").as_deref() != Ok("1")
+        if !o.status.success()
+            && err.contains("no GPU adapter")
+            && std::env::var("AIRLIGHT_REQUIRE_GPU").as_deref() != Ok("1")
         {
             return None;
         }

@@ -73,9 +73,6 @@ fn sky_from_view_table(@builtin(global_invocation_id) id: vec3<u32>) {
 // nodes' (a sliver of the ring between them) integrates itself. Never interpolated: what the
 // ray ends on (the sun's disc, the lit ground: background(), per pixel). Rays that miss the air
 // are not integrated at all.
-//
-// Cost on SIMD devices: a pixel that integrates makes its neighbours in the same SIMD group wait
-// (lavapipe runs eight a row), so the exact pixels should cluster, as they do along the curves.
 @group(0) @binding(7) var<storage, read_write> space_nodes: array<vec4<f32>>;
 @group(0) @binding(8) var<storage, read_write> space_cells: array<u32>;
 
@@ -131,10 +128,38 @@ fn sky_space_cells(@builtin(global_invocation_id) id: vec3<u32>) {
     space_cells[id.y * (n.x - 1u) + id.x] = u32(fits);
 }
 
-fn sky_pixel_from_space_nodes(pixel: vec2<u32>) -> vec3<f32> {
+// The pixels that integrate their own spheres are listed, and integrated by a dispatch of their
+// own (sky_space_exact, indirect, 64 to a workgroup), so that the interpolating pass stays a
+// small kernel and the integrating invocations are packed (lavapipe, earth-from-space at
+// 720x480: with the integration inline, 182 ms a frame at 8 spheres and 391-507 ms at 64; listed,
+// 124 and 392 ms). What is left is mostly the integrating pixels themselves: the 11 % of the
+// image that integrates is about 30 % of the planet's disc, at the limb where the rays are long.
+struct SpaceList {
+    groups: vec3<u32>,         // the exact pass's workgroups (an indirect dispatch's x, y, z)
+    count: atomic<u32>,        // pixels listed this frame
+}
+@group(0) @binding(9) var<storage, read_write> space_list: SpaceList;
+@group(0) @binding(10) var<storage, read_write> space_pixels: array<u32>;
+
+@compute @workgroup_size(1)
+fn sky_space_reset() {
+    space_list.groups = vec3<u32>(0u, 1u, 1u);
+    atomicStore(&space_list.count, 0u);
+}
+
+// Each pixel: what the ray ends on where it misses the air, its cell's interpolation where the
+// cell interpolates, else listed for sky_space_exact.
+@compute @workgroup_size(8, 8)
+fn sky_from_space_nodes(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= sky.width || id.y >= sky.height { return; }
+    let pixel = id.xy;
     let ray = sky_ray(pixel);
     let kind = ray_kind(ray);
-    if kind == 0u { return background(ray); }
+    let at = id.y * sky.width + id.x;
+    if kind == 0u {
+        sky_image[at] = vec4<f32>(background(ray), 1.0);
+        return;
+    }
     let n = space_node_count();
     let g = pixel / sky.space_cell;
     let k00 = 3u * (g.y * n.x + g.x);
@@ -145,14 +170,29 @@ fn sky_pixel_from_space_nodes(pixel: vec2<u32>) -> vec3<f32> {
         let s = exp(mix(mix(s00.xyz, space_nodes[k00 + 3u].xyz, f.x), mix(space_nodes[k01].xyz, space_nodes[k01 + 3u].xyz, f.x), f.y));
         let tau = mix(mix(space_nodes[k00 + 1u].xyz, space_nodes[k00 + 4u].xyz, f.x),
             mix(space_nodes[k01 + 1u].xyz, space_nodes[k01 + 4u].xyz, f.x), f.y);
-        return s + exp(-tau) * background(ray);
+        sky_image[at] = vec4<f32>(s + exp(-tau) * background(ray), 1.0);
+        return;
     }
-    let acc = slabs_along(ray);
-    return acc.s + acc.t * background(ray);
+    space_pixels[atomicAdd(&space_list.count, 1u)] = at;
 }
 
-@compute @workgroup_size(8, 8)
-fn sky_from_space_nodes(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= sky.width || id.y >= sky.height { return; }
-    sky_image[id.y * sky.width + id.x] = vec4<f32>(sky_pixel_from_space_nodes(id.xy), 1.0);
+// The exact pass's workgroups, and the list padded to a whole last workgroup with NO_PIXEL (the
+// exact pass cannot read the count: its header is the dispatch's indirect buffer then).
+const NO_PIXEL: u32 = 0xffffffffu;
+
+@compute @workgroup_size(64)
+fn sky_space_groups(@builtin(local_invocation_index) i: u32) {
+    let count = atomicLoad(&space_list.count);
+    let groups = (count + 63u) / 64u;
+    if count + i < groups * 64u { space_pixels[count + i] = NO_PIXEL; }
+    if i == 0u { space_list.groups = vec3<u32>(groups, 1u, 1u); }
+}
+
+@compute @workgroup_size(64)
+fn sky_space_exact(@builtin(global_invocation_id) id: vec3<u32>) {
+    let at = space_pixels[id.x];
+    if at == NO_PIXEL { return; }
+    let ray = sky_ray(vec2<u32>(at % sky.width, at / sky.width));
+    let acc = slabs_along(ray);
+    sky_image[at] = vec4<f32>(acc.s + acc.t * background(ray), 1.0);
 }
