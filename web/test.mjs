@@ -24,6 +24,8 @@ const airlight = process.argv[2] || join(web, "..", "target", "debug", "airlight
 const views = [
   { name: "sky-noon", query: "scene=sky-noon&scale=0.25", knobs: {} },
   { name: "lamp", query: "scene=lamp&scale=0.15", knobs: { quality: "interactive" }, move: true },
+  // From space on WebGPU: the sampling spheres at nodes, the rest listed for an indirect dispatch.
+  { name: "earth-from-space", query: "scene=earth-from-space&scale=0.2", knobs: {} },
   // A browser without WebGPU: the page falls back to WebGL2 by itself and draws the skies with
   // fragment shaders (airlight_gpu::sky::fragment), compared with the same native render.
   { name: "webgl2-sunset", query: "scene=sunset&scale=0.25", knobs: {}, webgl2: true, move: true },
