@@ -107,8 +107,14 @@ fn horizon_band(scene: &Scene, img: &HdrImage) -> HdrImage {
     out
 }
 
+/// The error sweep's knobs: `planes` planes, or as many sampling spheres from space.
 fn settings(planes: u32, table: Option<[u32; 2]>) -> SkySettings {
     SkySettings { planes, spheres: planes, view_table: table, ..Default::default() }
+}
+
+/// The timings' knobs: the defaults (100 planes, 64 spheres from space).
+fn default_settings(table: Option<[u32; 2]>) -> SkySettings {
+    SkySettings { view_table: table, ..Default::default() }
 }
 
 pub fn run(plan: Plan) -> Result<(), Failure> {
@@ -139,12 +145,12 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             let per_pixel_ms = if plan.table_only {
                 [f64::NAN; 2]
             } else {
-                let per_pixel = SkyRenderer::new(&gpu, &s, &settings(default_planes, None), SkyPipeline::Fused)
+                let per_pixel = SkyRenderer::new(&gpu, &s, &default_settings(None), SkyPipeline::Fused)
                     .map_err(Failure::Other)?;
                 times(plan.frames, || per_pixel.frame())
             };
             let table =
-                SkyRenderer::new(&gpu, &s, &settings(default_planes, Some(plan.view_table)), SkyPipeline::Fused)
+                SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table)), SkyPipeline::Fused)
                     .map_err(Failure::Other)?;
             let (build, steady) = if table.has_view_table() {
                 table.frame();
@@ -155,7 +161,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             } else {
                 (None, None)
             };
-            let full = SkySettings { view_slabs: ViewSlabs::Full, ..settings(default_planes, Some(plan.view_table)) };
+            let full = SkySettings { view_slabs: ViewSlabs::Full, ..default_settings(Some(plan.view_table)) };
             let full = SkyRenderer::new(&gpu, &s, &full, SkyPipeline::Fused).map_err(Failure::Other)?;
             let build_full = full.has_view_table().then(|| {
                 full.frame();
@@ -163,7 +169,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             });
             drop(full);
             let fragment =
-                FragmentSky::new(&gpu, &s, &settings(default_planes, Some(plan.view_table))).map_err(Failure::Other)?;
+                FragmentSky::new(&gpu, &s, &default_settings(Some(plan.view_table))).map_err(Failure::Other)?;
             fragment.frame();
             let fragment_build = fragment.has_view_table().then(|| times(plan.frames, || fragment.build_view_table()));
             let fragment_steady = times(plan.frames, || fragment.frame());
@@ -177,7 +183,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 scene: name.clone(),
                 width: w,
                 height: h,
-                planes: default_planes,
+                // Sampling spheres from space.
+                planes: if table.has_space_nodes() { SkySettings::default().spheres } else { default_planes },
                 per_pixel_ms,
                 table_build_ms: build,
                 table_steady_ms: steady,
@@ -258,9 +265,12 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
     }
     let adapter = gpu.adapter_name();
     println!(
-        "sky on {adapter}; wall clock from submit to done, min / median of {} frames; {default_planes} planes; \
-         table {}x{} per half\n",
-        plan.frames, plan.view_table[0], plan.view_table[1]
+        "sky on {adapter}; wall clock from submit to done, min / median of {} frames; {default_planes} planes \
+         ({} sampling spheres from space); table {}x{} per half\n",
+        plan.frames,
+        SkySettings::default().spheres,
+        plan.view_table[0],
+        plan.view_table[1]
     );
     println!("| scene | size | per pixel (ms) | table build (ms) | build, {default_planes} slabs each (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) | fragment passes: build / steady (ms) |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
@@ -333,7 +343,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                     .file_stem()
                     .map(|s| s.to_string_lossy().into_owned())
                     .unwrap_or_default();
-                ["per pixel", "view table", "view table, full slabs"].into_iter().map({
+                ["per pixel", "view table", "view table, full slabs", "space nodes"].into_iter().map({
                     let accuracy = &accuracy;
                     move |path| crate::plot::Series {
                         name: format!("{short}, {path}"),
@@ -348,7 +358,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             .filter(|s| !s.points.is_empty())
             .collect();
         if !series.is_empty() {
-            let title = format!("sky, per pixel and through the table, on {adapter}");
+            let title = format!("sky, per pixel, through the table and at nodes from space, on {adapter}");
             crate::plot::error_vs_time(
                 p,
                 &title,

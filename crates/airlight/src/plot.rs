@@ -43,6 +43,8 @@ pub fn error_vs_time(path: &Path, title: &str, x_label: &str, y_label: &str, ser
             .configure_mesh()
             .x_labels(6)
             .x_label_formatter(&|x| format!("{x:.3}").trim_end_matches('0').trim_end_matches('.').to_string())
+            // Errors as 3e-4, not 0.00030000000000000003.
+            .y_label_formatter(&|y| format!("{y:.0e}"))
             .x_desc(x_label)
             .y_desc(y_label)
             .label_style(("sans-serif", 14))
