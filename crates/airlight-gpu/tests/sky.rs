@@ -180,7 +180,7 @@ fn planes_and_fused_skies_agree() {
 }
 
 /// A camera rising from the ground to 40 000 km, looking at the horizon: every frame within
-/// 1 % (inside the air) or 2 % (above it) of the reference, none black, and planes and spheres
+/// 1 % of the reference in both metrics, none black, and planes and spheres
 /// agree where the renderer switches from one to the other (the top of the atmosphere), so the
 /// switch cannot pop by more than that.
 #[test]
@@ -205,8 +205,9 @@ fn rising_camera_has_no_black_frames_or_pops() {
         let image = render(&gpu, &scene, &SkySettings::default(), SkyPipeline::Fused).unwrap();
         let e = stats(&format!("rising camera at {altitude} m"), &image, &reference);
         assert!(image.pixels.iter().any(|p| p.max_element() > 0.0), "a black frame at {altitude} m");
-        let limit = if altitude < 60_000.0 { 1e-2 } else { 2e-2 };
-        assert!(e.relative_rmse < limit, "{altitude} m: {e:?}");
+        // Issue 13: within 1 % at every altitude (above the air too, through the nodes).
+        eprintln!("  energy-weighted {:.2e}", e.energy);
+        assert!(e.relative_rmse < 1e-2 && e.energy < 1e-2, "{altitude} m: {e:?}");
     }
     // Just below the top: planes (what the renderer uses) against spheres.
     let scene = scene_at(59_000.0);
