@@ -126,6 +126,39 @@ fn a_camera_move_builds_nothing_and_draws_the_new_view() {
             previous = image;
         }
     }
+    // From space: the nodes and the list of integrating pixels are of each frame; a turn and a
+    // move (staying above the air) build nothing and draw what a new renderer draws.
+    let mut space = load(&repo.join("scenes/earth-from-space.toml")).unwrap();
+    (space.camera.width, space.camera.height) = (96, 64);
+    let turned = Camera { look_at: space.camera.look_at + DVec3::new(2.0e6, 0.0, 0.5e6), ..space.camera };
+    let moved = Camera { position: turned.position + DVec3::new(1.0e6, -2.0e6, 0.0), ..turned };
+    let mut r = SkyRenderer::new(&gpu, &space, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+    assert!(r.has_space_nodes());
+    r.frame();
+    let mut previous = r.image();
+    for (step, cam) in [("turned", turned), ("moved", moved)] {
+        let before = builds();
+        r.set_camera(&cam).unwrap_or_else(|e| panic!("sky from space {step}: {e}"));
+        r.frame();
+        let image = r.image();
+        let after = builds();
+        let mut at = space.clone();
+        at.camera = cam;
+        let fresh = SkyRenderer::new(&gpu, &at, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+        fresh.frame();
+        let (same, changed) = (largest_difference(&image, &fresh.image()), largest_difference(&previous, &image));
+        eprintln!("sky from space {step}: builds {before:?} -> {after:?}; against a fresh renderer {same:.1e}; changed {changed:.2}");
+        if after != before {
+            failures.push(format!("sky from space {step}: the move built {before:?} -> {after:?}"));
+        }
+        if same > 1e-6 {
+            failures.push(format!("sky from space {step}: {same:e} from a renderer built for the new view"));
+        }
+        if changed < 1e-3 {
+            failures.push(format!("sky from space {step}: the image did not change ({changed:e})"));
+        }
+        previous = image;
+    }
     knob_changes(&gpu, &repo, &mut failures);
     assert!(failures.is_empty(), "{failures:#?}");
 }
