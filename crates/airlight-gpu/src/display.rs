@@ -63,13 +63,23 @@ fn draw_into(
     pass.draw(0..3, 0..1);
 }
 
+/// `display.wgsl` after the full-screen triangle (`full_screen.wgsl`).
+pub(crate) fn display_source() -> String {
+    format!("{}\n{}", include_str!("full_screen.wgsl"), include_str!("display.wgsl"))
+}
+
+fn display_module(device: &wgpu::Device) -> wgpu::ShaderModule {
+    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("display.wgsl"),
+        source: wgpu::ShaderSource::Wgsl(display_source().into()),
+    })
+}
+
 impl DisplayPass {
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> DisplayPass {
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("display.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("display.wgsl").into()),
-        });
-        let pipeline = crate::passes::fullscreen_pipeline(device, &module, "display", ("vs", "fs"), format, None);
+        let module = display_module(device);
+        let pipeline =
+            crate::passes::fullscreen_pipeline(device, &module, "display", ("full_screen_vs", "fs"), format, None);
         let uniform = uniform_buffer(device);
         let no_reference = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("no reference"),
@@ -83,10 +93,7 @@ impl DisplayPass {
     /// The display of an HDR image texture (rgba32float or rgba16float, read texel by texel)
     /// rather than a buffer, for devices without storage buffers (WebGL2); no A/B split.
     pub fn for_textures(device: &wgpu::Device, format: wgpu::TextureFormat) -> DisplayPass {
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("display.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("display.wgsl").into()),
-        });
+        let module = display_module(device);
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("display of a texture"),
             entries: &[
@@ -99,7 +106,7 @@ impl DisplayPass {
             device,
             &module,
             "display of a texture",
-            ("vs", "fs_texture"),
+            ("full_screen_vs", "fs_texture"),
             Some(&layout),
             &[Some(target)],
         );

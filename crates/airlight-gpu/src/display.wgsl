@@ -20,16 +20,6 @@ struct Display {
 @group(0) @binding(2) var<storage, read> reference: array<vec4<f32>>;
 @group(0) @binding(3) var image_texture: texture_2d<f32>;
 
-struct V {
-    @builtin(position) clip: vec4<f32>,
-}
-
-@vertex
-fn vs(@builtin(vertex_index) vi: u32) -> V {
-    let xy = vec2<f32>(f32((vi << 1u) & 2u), f32(vi & 2u)) * 2.0 - 1.0;
-    return V(vec4<f32>(xy, 0.0, 1.0));
-}
-
 fn aces(x: vec3<f32>) -> vec3<f32> {
     let v = max(x, vec3<f32>(0.0));
     return clamp(v * (2.51 * v + 0.03) / (v * (2.43 * v + 0.59) + 0.14), vec3<f32>(0.0), vec3<f32>(1.0));
@@ -58,14 +48,14 @@ fn shown(c: vec3<f32>) -> vec4<f32> {
 }
 
 @fragment
-fn fs_texture(v: V) -> @location(0) vec4<f32> {
+fn fs_texture(v: FullScreen) -> @location(0) vec4<f32> {
     let q = image_pixel(v.clip.xy);
     if q.x >= display.size.x { return OUTSIDE; }
     return shown(textureLoad(image_texture, vec2<i32>(q), 0).xyz);
 }
 
 @fragment
-fn fs(v: V) -> @location(0) vec4<f32> {
+fn fs(v: FullScreen) -> @location(0) vec4<f32> {
     let q = image_pixel(v.clip.xy);
     if q.x >= display.size.x { return OUTSIDE; }
     let px = q.x;

@@ -291,13 +291,15 @@ impl Embedded {
         );
         let composite_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("embed/composite.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("embed/composite.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(
+                format!("{}\n{}", include_str!("full_screen.wgsl"), include_str!("embed/composite.wgsl")).into(),
+            ),
         });
         let composite_pipeline = crate::passes::fullscreen_pipeline(
             d,
             &composite_module,
             "embed: composite",
-            ("vs", "fs"),
+            ("full_screen_vs", "fs"),
             options.target_format,
             None,
         );

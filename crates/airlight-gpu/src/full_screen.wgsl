@@ -1,5 +1,6 @@
 // One triangle that covers the target, from the vertex index alone (no vertex buffer), for the
-// passes whose fragments are texels or pixels (sky/textures.wgsl, beams/fragment_kernel.wgsl).
+// passes whose fragments are texels or pixels (sky/textures.wgsl, beams/fragment_kernel.wgsl,
+// display.wgsl, embed/composite.wgsl).
 
 struct FullScreen {
     @builtin(position) clip: vec4<f32>,

@@ -78,7 +78,7 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
         wgsl_layouts(&format!("{lib}\n{}\n{}", include_str!("occluders.wgsl"), include_str!("surfaces.wgsl")));
     let q_table = wgsl_layouts(&format!("{}\n{}", crate::shader::physics(), include_str!("q_table.wgsl")));
     let sky = wgsl_layouts(&crate::sky::sky_source(wgpu::TextureFormat::Rgba32Float));
-    let display = wgsl_layouts(include_str!("display.wgsl"));
+    let display = wgsl_layouts(&crate::display::display_source());
 
     let pairs: Vec<(&str, &HashMap<String, Layout>, &str, Layout)> = vec![
         (

@@ -14,12 +14,6 @@ struct Composite {
 @group(0) @binding(1) var<storage, read> image: array<vec4<f32>>;
 @group(0) @binding(2) var host_depth: texture_depth_2d;
 
-@vertex
-fn vs(@builtin(vertex_index) vi: u32) -> @builtin(position) vec4<f32> {
-    let xy = vec2<f32>(f32((vi << 1u) & 2u), f32(vi & 2u)) * 2.0 - 1.0;
-    return vec4<f32>(xy, 0.0, 1.0);
-}
-
 @fragment
 fn fs(@builtin(position) clip: vec4<f32>) -> @location(0) vec4<f32> {
     let p = vec2<u32>(clip.xy);
