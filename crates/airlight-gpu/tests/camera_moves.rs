@@ -9,7 +9,7 @@
 
 use airlight_core::camera::Camera;
 use airlight_core::image::HdrImage;
-use airlight_core::scene::load;
+use airlight_core::scene::{load, Scene};
 use airlight_gpu::beams::{Kernel, Renderer, Settings};
 use airlight_gpu::quality::Quality;
 use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings, VIEW_TABLE};
@@ -99,32 +99,14 @@ fn a_camera_move_builds_nothing_and_draws_the_new_view() {
     let climbed = Camera { position: turned.position + DVec3::new(0.0, 1500.0, 0.0), ..turned };
     for (label, view_table) in [("view table", Some(VIEW_TABLE)), ("per pixel", None)] {
         let s = SkySettings { view_table, ..Default::default() };
-        let mut r = SkyRenderer::new(&gpu, &sunset, &s, SkyPipeline::Fused).unwrap();
-        r.frame();
-        let mut previous = r.image();
-        for (step, cam) in [("turned", turned), ("climbed", climbed)] {
-            let before = builds();
-            r.set_camera(&cam).unwrap_or_else(|e| panic!("sky {label} {step}: {e}"));
-            r.frame();
-            let image = r.image();
-            let after = builds();
-            let mut at = sunset.clone();
-            at.camera = cam;
-            let fresh = SkyRenderer::new(&gpu, &at, &s, SkyPipeline::Fused).unwrap();
-            fresh.frame();
-            let (same, changed) = (largest_difference(&image, &fresh.image()), largest_difference(&previous, &image));
-            eprintln!("sky {label} {step}: builds {before:?} -> {after:?}; against a fresh renderer {same:.1e}; changed {changed:.2}");
-            if after != before {
-                failures.push(format!("sky {label} {step}: the move built {before:?} -> {after:?}"));
-            }
-            if same > 1e-6 {
-                failures.push(format!("sky {label} {step}: {same:e} from a renderer built for the new view"));
-            }
-            if changed < 1e-3 {
-                failures.push(format!("sky {label} {step}: the image did not change ({changed:e})"));
-            }
-            previous = image;
-        }
+        sky_moves(
+            &gpu,
+            &format!("sky {label}"),
+            &sunset,
+            &s,
+            &[("turned", turned), ("climbed", climbed)],
+            &mut failures,
+        );
     }
     // From space: the nodes and the list of integrating pixels are of each frame; a turn and a
     // move (staying above the air) build nothing and draw what a new renderer draws.
@@ -132,35 +114,51 @@ fn a_camera_move_builds_nothing_and_draws_the_new_view() {
     (space.camera.width, space.camera.height) = (96, 64);
     let turned = Camera { look_at: space.camera.look_at + DVec3::new(2.0e6, 0.0, 0.5e6), ..space.camera };
     let moved = Camera { position: turned.position + DVec3::new(1.0e6, -2.0e6, 0.0), ..turned };
-    let mut r = SkyRenderer::new(&gpu, &space, &SkySettings::default(), SkyPipeline::Fused).unwrap();
-    assert!(r.has_space_nodes());
+    assert!(SkyRenderer::new(&gpu, &space, &SkySettings::default(), SkyPipeline::Fused).unwrap().has_space_nodes());
+    let steps = [("turned", turned), ("moved", moved)];
+    sky_moves(&gpu, "sky from space", &space, &SkySettings::default(), &steps, &mut failures);
+    knob_changes(&gpu, &repo, &mut failures);
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// The sky of `scene` moved through `steps` in place: each move builds nothing, changes the image
+/// and draws what a renderer built for the new view draws.
+fn sky_moves(
+    gpu: &Gpu,
+    label: &str,
+    scene: &Scene,
+    s: &SkySettings,
+    steps: &[(&str, Camera)],
+    failures: &mut Vec<String>,
+) {
+    let mut r = SkyRenderer::new(gpu, scene, s, SkyPipeline::Fused).unwrap();
     r.frame();
     let mut previous = r.image();
-    for (step, cam) in [("turned", turned), ("moved", moved)] {
+    for (step, cam) in steps {
         let before = builds();
-        r.set_camera(&cam).unwrap_or_else(|e| panic!("sky from space {step}: {e}"));
+        r.set_camera(cam).unwrap_or_else(|e| panic!("{label} {step}: {e}"));
         r.frame();
         let image = r.image();
         let after = builds();
-        let mut at = space.clone();
-        at.camera = cam;
-        let fresh = SkyRenderer::new(&gpu, &at, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+        let mut at = scene.clone();
+        at.camera = *cam;
+        let fresh = SkyRenderer::new(gpu, &at, s, SkyPipeline::Fused).unwrap();
         fresh.frame();
         let (same, changed) = (largest_difference(&image, &fresh.image()), largest_difference(&previous, &image));
-        eprintln!("sky from space {step}: builds {before:?} -> {after:?}; against a fresh renderer {same:.1e}; changed {changed:.2}");
+        eprintln!(
+            "{label} {step}: builds {before:?} -> {after:?}; against a fresh renderer {same:.1e}; changed {changed:.2}"
+        );
         if after != before {
-            failures.push(format!("sky from space {step}: the move built {before:?} -> {after:?}"));
+            failures.push(format!("{label} {step}: the move built {before:?} -> {after:?}"));
         }
         if same > 1e-6 {
-            failures.push(format!("sky from space {step}: {same:e} from a renderer built for the new view"));
+            failures.push(format!("{label} {step}: {same:e} from a renderer built for the new view"));
         }
         if changed < 1e-3 {
-            failures.push(format!("sky from space {step}: the image did not change ({changed:e})"));
+            failures.push(format!("{label} {step}: the image did not change ({changed:e})"));
         }
         previous = image;
     }
-    knob_changes(&gpu, &repo, &mut failures);
-    assert!(failures.is_empty(), "{failures:#?}");
 }
 
 /// What a settings change builds, and that the frame after it is the image of a renderer built
