@@ -145,13 +145,12 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             let per_pixel_ms = if plan.table_only {
                 [f64::NAN; 2]
             } else {
-                let per_pixel = SkyRenderer::new(&gpu, &s, &default_settings(None), SkyPipeline::Fused)
-                    .map_err(Failure::Other)?;
+                let per_pixel =
+                    SkyRenderer::new(&gpu, &s, &default_settings(None), SkyPipeline::Fused).map_err(Failure::Other)?;
                 times(plan.frames, || per_pixel.frame())
             };
-            let table =
-                SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table)), SkyPipeline::Fused)
-                    .map_err(Failure::Other)?;
+            let table = SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table)), SkyPipeline::Fused)
+                .map_err(Failure::Other)?;
             let (build, steady) = if table.has_view_table() {
                 table.frame();
                 (Some(times(plan.frames, || table.build_view_table())), Some(times(plan.frames, || table.frame())))
