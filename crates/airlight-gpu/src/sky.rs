@@ -168,10 +168,61 @@ fn c4(v: Rgb, w: f64) -> [f32; 4] {
     v4(v, w)
 }
 
-/// The build of the table of view directions, and whether this view's table is built.
-struct ViewTablePass {
+/// One compute entry point of the sky's module, with its bind group (labelled by the entry).
+struct Stage {
     pipeline: wgpu::ComputePipeline,
     bind: wgpu::BindGroup,
+    entry: &'static str,
+}
+
+impl Stage {
+    fn new(
+        d: &wgpu::Device,
+        module: &wgpu::ShaderModule,
+        entry: &'static str,
+        entries: &[wgpu::BindGroupEntry],
+    ) -> Stage {
+        let pipeline = crate::stats::compute_pipeline(
+            d,
+            &wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: None,
+                module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            },
+        );
+        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(entry),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries,
+        });
+        Stage { pipeline, bind, entry }
+    }
+
+    /// A compute pass of its own dispatching `groups` workgroups.
+    fn dispatch(&self, enc: &mut wgpu::CommandEncoder, groups: [u32; 3]) {
+        let mut pass = self.pass(enc);
+        pass.dispatch_workgroups(groups[0], groups[1], groups[2]);
+    }
+
+    fn pass<'e>(&self, enc: &'e mut wgpu::CommandEncoder) -> wgpu::ComputePass<'e> {
+        let mut pass =
+            enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(self.entry), timestamp_writes: None });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind, &[]);
+        pass
+    }
+}
+
+fn entry(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+    wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() }
+}
+
+/// The build of the table of view directions, and whether this view's table is built.
+struct ViewTablePass {
+    stage: Stage,
     /// Texels per layer: azimuths, rows per half.
     size: [u32; 2],
     built: std::cell::Cell<bool>,
@@ -182,11 +233,11 @@ struct ViewTablePass {
 /// nodes and which cells interpolate; after them, the listed pixels integrated by an indirect
 /// dispatch (`sky/storage.wgsl`, "From space").
 struct SpaceNodesPass {
-    reset: (wgpu::ComputePipeline, wgpu::BindGroup),
-    nodes: (wgpu::ComputePipeline, wgpu::BindGroup),
-    cells: (wgpu::ComputePipeline, wgpu::BindGroup),
-    groups: (wgpu::ComputePipeline, wgpu::BindGroup),
-    exact: (wgpu::ComputePipeline, wgpu::BindGroup),
+    reset: Stage,
+    nodes: Stage,
+    cells: Stage,
+    groups: Stage,
+    exact: Stage,
     /// Nodes: columns, rows.
     size: [u32; 2],
     /// The nodes, the cells, the list's header (the exact pass's workgroups, then the count)
@@ -197,51 +248,20 @@ struct SpaceNodesPass {
 impl SpaceNodesPass {
     fn before(&self, enc: &mut wgpu::CommandEncoder) {
         let groups = [self.size[0].div_ceil(8), self.size[1].div_ceil(8), 1];
-        for (stage, label, groups) in [
-            (&self.reset, "sky space list", [1, 1, 1]),
-            (&self.nodes, "sky space nodes", groups),
-            (&self.cells, "sky space cells", groups),
-        ] {
-            let mut pass =
-                enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(label), timestamp_writes: None });
-            pass.set_pipeline(&stage.0);
-            pass.set_bind_group(0, &stage.1, &[]);
-            pass.dispatch_workgroups(groups[0], groups[1], groups[2]);
-        }
+        self.reset.dispatch(enc, [1, 1, 1]);
+        self.nodes.dispatch(enc, groups);
+        self.cells.dispatch(enc, groups);
     }
 
     fn after(&self, enc: &mut wgpu::CommandEncoder) {
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("sky space groups"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(&self.groups.0);
-            pass.set_bind_group(0, &self.groups.1, &[]);
-            pass.dispatch_workgroups(1, 1, 1);
-        }
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("sky space exact"),
-            timestamp_writes: None,
-        });
-        pass.set_pipeline(&self.exact.0);
-        pass.set_bind_group(0, &self.exact.1, &[]);
-        pass.dispatch_workgroups_indirect(&self.buffers[2], 0);
+        self.groups.dispatch(enc, [1, 1, 1]);
+        self.exact.pass(enc).dispatch_workgroups_indirect(&self.buffers[2], 0);
     }
 }
 
 enum Pass {
-    Fused {
-        pipeline: wgpu::ComputePipeline,
-        bind: wgpu::BindGroup,
-        view_table: Option<ViewTablePass>,
-        space_nodes: Option<SpaceNodesPass>,
-    },
-    Planes {
-        pipeline: wgpu::RenderPipeline,
-        bind: wgpu::BindGroup,
-        target: wgpu::Texture,
-    },
+    Fused { pixels: Stage, view_table: Option<ViewTablePass>, space_nodes: Option<SpaceNodesPass> },
+    Planes { pipeline: wgpu::RenderPipeline, bind: wgpu::BindGroup, target: wgpu::Texture },
 }
 
 /// A prepared sky: the table, the pipeline and the image; [`SkyRenderer::frame`] draws a frame.
@@ -322,35 +342,9 @@ impl SkyRenderer {
         });
         // The table, once.
         {
-            let build = crate::stats::compute_pipeline(
-                d,
-                &wgpu::ComputePipelineDescriptor {
-                    label: Some("column table"),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some("build_columns"),
-                    compilation_options: Default::default(),
-                    cache: None,
-                },
-            );
-            let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("column table"),
-                layout: &build.get_bind_group_layout(0),
-                entries: &[
-                    wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: columns.as_entire_binding() },
-                ],
-            });
+            let build = Stage::new(d, &module, "build_columns", &[entry(0, &params_buffer), entry(1, &columns)]);
             let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("column table") });
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("column table"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&build);
-                pass.set_bind_group(0, &bg, &[]);
-                pass.dispatch_workgroups((texels as u32).div_ceil(64), 1, 1);
-            }
+            build.dispatch(&mut enc, [(texels as u32).div_ceil(64), 1, 1]);
             gpu.queue.submit([enc.finish()]);
         }
         let pass = match pipeline {
@@ -386,22 +380,11 @@ impl SkyRenderer {
                     ..Default::default()
                 });
                 let nodes = params.space_cell > 0;
-                let (label, entry) = match (table, nodes) {
-                    (true, _) => ("sky from the view table", "sky_from_view_table"),
-                    (false, true) => ("sky from the space nodes", "sky_from_space_nodes"),
-                    (false, false) => ("sky fused", "sky_fused"),
+                let entry_point = match (table, nodes) {
+                    (true, _) => "sky_from_view_table",
+                    (false, true) => "sky_from_space_nodes",
+                    (false, false) => "sky_fused",
                 };
-                let p = crate::stats::compute_pipeline(
-                    d,
-                    &wgpu::ComputePipelineDescriptor {
-                        label: Some(label),
-                        layout: None,
-                        module: &module,
-                        entry_point: Some(entry),
-                        compilation_options: Default::default(),
-                        cache: None,
-                    },
-                );
                 // From space: the nodes' buffer, three vec4 a node, and a u32 a cell (sky/storage.wgsl).
                 let node_size = [(w - 1) / params.space_cell.max(1) + 2, (h - 1) / params.space_cell.max(1) + 2];
                 let node_buffer = nodes.then(|| {
@@ -423,11 +406,7 @@ impl SkyRenderer {
                         storage("sky space pixels", 4 * (w as u64 * h as u64 + 64), none),
                     ]
                 });
-                let mut entries_of = vec![
-                    wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 1, resource: columns.as_entire_binding() },
-                    wgpu::BindGroupEntry { binding: 2, resource: out.as_entire_binding() },
-                ];
+                let mut entries_of = vec![entry(0, &params_buffer), entry(1, &columns), entry(2, &out)];
                 // The per-pixel kernel reads multiple scattering's table; the table's pixels
                 // read the table of view directions instead.
                 let read_view = view_texture.as_ref().map(array_view);
@@ -442,99 +421,60 @@ impl SkyRenderer {
                     }
                     // The pixels from space integrate in a pass of their own (no Ψ_ms here).
                     None if nodes => {}
-                    None => {
-                        entries_of.push(wgpu::BindGroupEntry { binding: 3, resource: ms_table.as_entire_binding() })
-                    }
+                    None => entries_of.push(entry(3, &ms_table)),
                 }
                 if let Some(buffers) = &node_buffer {
-                    for (binding, b) in [7, 8, 9, 10].into_iter().zip(buffers) {
-                        entries_of.push(wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() });
-                    }
+                    entries_of.extend([7, 8, 9, 10].into_iter().zip(buffers).map(|(binding, b)| entry(binding, b)));
                 }
-                let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("sky fused"),
-                    layout: &p.get_bind_group_layout(0),
-                    entries: &entries_of,
-                });
+                let pixels = Stage::new(d, &module, entry_point, &entries_of);
                 let view_table = view_texture.map(|texture| {
                     let write_view = array_view(&texture);
-                    let pipeline = crate::stats::compute_pipeline(
+                    let stage = Stage::new(
                         d,
-                        &wgpu::ComputePipelineDescriptor {
-                            label: Some("sky view table"),
-                            layout: None,
-                            module: &module,
-                            entry_point: Some("build_view_table"),
-                            compilation_options: Default::default(),
-                            cache: None,
-                        },
-                    );
-                    let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("sky view table"),
-                        layout: &pipeline.get_bind_group_layout(0),
-                        entries: &[
-                            wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() },
-                            wgpu::BindGroupEntry { binding: 1, resource: columns.as_entire_binding() },
-                            wgpu::BindGroupEntry { binding: 3, resource: ms_table.as_entire_binding() },
+                        &module,
+                        "build_view_table",
+                        &[
+                            entry(0, &params_buffer),
+                            entry(1, &columns),
+                            entry(3, &ms_table),
                             wgpu::BindGroupEntry {
                                 binding: 4,
                                 resource: wgpu::BindingResource::TextureView(&write_view),
                             },
                         ],
-                    });
+                    );
                     let size = [params.view_azimuths, params.view_rows];
-                    ViewTablePass { pipeline, bind, size, built: std::cell::Cell::new(false), _texture: texture }
+                    ViewTablePass { stage, size, built: std::cell::Cell::new(false), _texture: texture }
                 });
-                let space_nodes = node_buffer.map(|[nodes, cells, list, pixels]| {
-                    let stage = |entry: &str, entries: &[wgpu::BindGroupEntry]| {
-                        let pipeline = crate::stats::compute_pipeline(
-                            d,
-                            &wgpu::ComputePipelineDescriptor {
-                                label: Some(entry),
-                                layout: None,
-                                module: &module,
-                                entry_point: Some(entry),
-                                compilation_options: Default::default(),
-                                cache: None,
-                            },
-                        );
-                        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-                            label: Some(entry),
-                            layout: &pipeline.get_bind_group_layout(0),
-                            entries,
-                        });
-                        (pipeline, bind)
-                    };
-                    fn entry(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
-                        wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() }
-                    }
-                    let node_stage = stage(
-                        "sky_space_nodes",
-                        &[entry(0, &params_buffer), entry(1, &columns), entry(3, &ms_table), entry(7, &nodes)],
-                    );
-                    let cells_stage =
-                        stage("sky_space_cells", &[entry(0, &params_buffer), entry(7, &nodes), entry(8, &cells)]);
-                    let exact = stage(
-                        "sky_space_exact",
-                        &[
-                            entry(0, &params_buffer),
-                            entry(1, &columns),
-                            entry(2, &out),
-                            entry(3, &ms_table),
-                            entry(10, &pixels),
-                        ],
-                    );
+                let space_nodes = node_buffer.map(|[nodes, cells, list, listed]| {
+                    let stage =
+                        |entry_point, entries: &[wgpu::BindGroupEntry]| Stage::new(d, &module, entry_point, entries);
                     SpaceNodesPass {
                         reset: stage("sky_space_reset", &[entry(9, &list)]),
-                        nodes: node_stage,
-                        cells: cells_stage,
-                        groups: stage("sky_space_groups", &[entry(9, &list), entry(10, &pixels)]),
-                        exact,
+                        nodes: stage(
+                            "sky_space_nodes",
+                            &[entry(0, &params_buffer), entry(1, &columns), entry(3, &ms_table), entry(7, &nodes)],
+                        ),
+                        cells: stage(
+                            "sky_space_cells",
+                            &[entry(0, &params_buffer), entry(7, &nodes), entry(8, &cells)],
+                        ),
+                        groups: stage("sky_space_groups", &[entry(9, &list), entry(10, &listed)]),
+                        exact: stage(
+                            "sky_space_exact",
+                            &[
+                                entry(0, &params_buffer),
+                                entry(1, &columns),
+                                entry(2, &out),
+                                entry(3, &ms_table),
+                                entry(10, &listed),
+                            ],
+                        ),
                         size: node_size,
-                        buffers: [nodes, cells, list, pixels],
+                        buffers: [nodes, cells, list, listed],
                     }
                 });
-                Pass::Fused { pipeline: p, bind, view_table, space_nodes }
+                Pass::Fused { pixels, view_table, space_nodes }
             }
             SkyPipeline::Planes => {
                 let planes_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -648,22 +588,14 @@ impl SkyRenderer {
     /// Records a frame into `enc` (the table of view directions first where the view needs it).
     pub(crate) fn encode(&self, enc: &mut wgpu::CommandEncoder) {
         match &self.pass {
-            Pass::Fused { pipeline, bind, view_table, space_nodes } => {
+            Pass::Fused { pixels, view_table, space_nodes } => {
                 if let Some(v) = view_table.as_ref().filter(|v| !v.built.get()) {
                     v.encode(enc);
                 }
                 if let Some(space) = space_nodes {
                     space.before(enc);
                 }
-                {
-                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                        label: Some("sky fused"),
-                        timestamp_writes: None,
-                    });
-                    pass.set_pipeline(pipeline);
-                    pass.set_bind_group(0, bind, &[]);
-                    pass.dispatch_workgroups(self.width.div_ceil(8), self.height.div_ceil(8), 1);
-                }
+                pixels.dispatch(enc, [self.width.div_ceil(8), self.height.div_ceil(8), 1]);
                 if let Some(space) = space_nodes {
                     space.after(enc);
                 }
@@ -709,11 +641,7 @@ impl SkyRenderer {
 
 impl ViewTablePass {
     fn encode(&self, enc: &mut wgpu::CommandEncoder) {
-        let mut pass = enc
-            .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("sky view table"), timestamp_writes: None });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &self.bind, &[]);
-        pass.dispatch_workgroups(self.size[0].div_ceil(8), self.size[1].div_ceil(8), 2);
+        self.stage.dispatch(enc, [self.size[0].div_ceil(8), self.size[1].div_ceil(8), 2]);
         self.built.set(true);
     }
 }
