@@ -260,7 +260,7 @@ impl SpaceNodesPass {
 }
 
 enum Pass {
-    Fused { pixels: Stage, view_table: Option<ViewTablePass>, space_nodes: Option<SpaceNodesPass> },
+    Fused { pixels: Stage, view_table: Option<ViewTablePass>, space_nodes: Option<Box<SpaceNodesPass>> },
     Planes { pipeline: wgpu::RenderPipeline, bind: wgpu::BindGroup, target: wgpu::Texture },
 }
 
@@ -449,7 +449,7 @@ impl SkyRenderer {
                 let space_nodes = node_buffer.map(|[nodes, cells, list, listed]| {
                     let stage =
                         |entry_point, entries: &[wgpu::BindGroupEntry]| Stage::new(d, &module, entry_point, entries);
-                    SpaceNodesPass {
+                    Box::new(SpaceNodesPass {
                         reset: stage("sky_space_reset", &[entry(9, &list)]),
                         nodes: stage(
                             "sky_space_nodes",
@@ -472,7 +472,7 @@ impl SkyRenderer {
                         ),
                         size: node_size,
                         buffers: [nodes, cells, list, listed],
-                    }
+                    })
                 });
                 Pass::Fused { pixels, view_table, space_nodes }
             }
