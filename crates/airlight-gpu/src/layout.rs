@@ -67,11 +67,12 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
 
     let lib = format!("{}\n{}", crate::shader::physics(), include_str!("lookups.wgsl"));
     let beams = wgsl_layouts(&format!(
-        "{lib}\n{}\n{}\n{}\n{}\n{}",
+        "{lib}\n{}\n{}\n{}\n{}\n{}\n{}",
         include_str!("beams.wgsl"),
         include_str!("occluders.wgsl"),
         include_str!("dobashi2002/fused.wgsl"),
         include_str!("dobashi2002/intervals.wgsl"),
+        include_str!("dobashi2002/map_walk.wgsl"),
         include_str!("dobashi2002/adaptive.wgsl")
     ));
     let surfaces =
@@ -116,7 +117,7 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
             &beams,
             "IntervalParams",
             host_layout!(IntervalParams; samples_per_texel, edge_samples, outside_samples, cap, epsilon, coarse,
-                tolerance, depth_tolerance),
+                tolerance, depth_tolerance, boundary_samples),
         ),
         (
             "surfaces",

@@ -9,7 +9,8 @@
 //!   by the same cumulative rule as `airlight_core::tables::q_table` and tested against it.
 //! - [`gpu_scene`], [`shadow_maps`]: the scene as triangles and light records; distance-map
 //!   shadows (cube faces for point lights, one face fitted to a spot's cone, an orthographic face
-//!   for directional ones).
+//!   for directional ones), and their min/max pyramid (`shadow_pyramid`), which the lit-interval
+//!   path walks for visibility in the medium.
 //! - [`occluders`]: the primitives and a flat BVH for camera rays and exact shadow rays.
 //! - [`beams`]: light beams: the shared frame (shadow maps, the camera pass, the table) and the
 //!   per-pixel scattering kernels of `dobashi2002` (the paper's method, `fused` and `planes`
@@ -53,6 +54,7 @@ pub mod quality;
 pub mod readback;
 pub mod shader;
 pub mod shadow_maps;
+mod shadow_pyramid;
 pub mod sky;
 pub mod stats;
 #[cfg(test)]

@@ -1,10 +1,11 @@
 //! Quality presets of `dobashi2002` and the knobs of its lit-interval path.
 //!
 //! - [`Quality::Interactive`] and [`Quality::High`] use the lit-interval path
-//!   (`dobashi2002/intervals.wgsl`, ours): exact shadowed runs from the scene's primitives, each
-//!   lit run integrated by the cumulative table with one lookup per boundary, and sub-pieces only
-//!   where the illumination varies inside a run (light maps, a spot's soft edge, a light outside a
-//!   bounded medium). Both compute a lattice of pixels first (every 4th in x and y at
+//!   (`dobashi2002/intervals.wgsl`, ours): lit runs from a walk of the shadow maps' min/max
+//!   pyramid along each ray ([`Visibility::ShadowMaps`], at a cost that does not grow with the
+//!   triangles), each lit run integrated by the cumulative table with one lookup per boundary,
+//!   and sub-pieces only where the illumination varies inside a run (light maps, a spot's soft
+//!   edge, a light outside a bounded medium) or a shadow edge crosses a block of the map. Both compute a lattice of pixels first (every 4th in x and y at
 //!   interactive, every 2nd at high) and interpolate the others where the lattice says that is
 //!   accurate, computing the rest (`adaptive.rs`).
 //! - [`Quality::Exact`] is the paper's path at the settings that were its defaults before the
@@ -15,9 +16,28 @@
 
 use crate::beams::Settings;
 
+/// Where the lit-interval path's lit runs come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Visibility {
+    /// The shadow maps (`dobashi2002/map_walk.wgsl`): a walk of each face's min/max pyramid
+    /// along the ray's projection, boundary blocks sampled with the medium's filtered lookup.
+    /// Its cost is bounded by the blocks the ray crosses, whatever the triangle count.
+    ShadowMaps,
+    /// The primitives' shadow volumes through the BVH (`dobashi2002/shadow_volumes.wgsl`):
+    /// exact to f32 on small scenes, the check of the maps; its cost grows with the primitives
+    /// whose shadow the ray meets, and past 32 shadow runs on a ray it joins runs (darkening).
+    ShadowVolumes,
+}
+
 /// The knobs of the lit-interval path (`intervals.wgsl`'s `IntervalParams`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IntervalSettings {
+    /// Where the lit runs come from (the presets: the shadow maps).
+    pub visibility: Visibility,
+    /// Shadow maps: sub-pieces per shadow-map texel that a ray crosses inside a boundary block
+    /// (2 x 2 texels where a shadow edge or an occluder's surface lies), each weighted by the
+    /// filtered shadow lookup at its middle.
+    pub boundary_samples: f32,
     /// Sub-pieces per light-map texel a lit piece crosses (per axis, the larger count).
     pub samples_per_texel: f32,
     /// Sub-pieces per unit change of a spot's cone profile (0 to 1) over a piece of its soft edge.
@@ -55,6 +75,8 @@ pub(crate) struct IntervalParams {
     pub(crate) coarse: u32,
     pub(crate) tolerance: f32,
     pub(crate) depth_tolerance: f32,
+    pub(crate) boundary_samples: f32,
+    pub(crate) _pad: [f32; 3],
 }
 
 impl IntervalSettings {
@@ -68,6 +90,8 @@ impl IntervalSettings {
             coarse: self.coarse.max(1),
             tolerance: self.tolerance,
             depth_tolerance: self.depth_tolerance,
+            boundary_samples: self.boundary_samples.max(0.0),
+            _pad: [0.0; 3],
         }
     }
 }
@@ -117,6 +141,8 @@ impl Quality {
     pub fn intervals(self) -> Option<IntervalSettings> {
         match self {
             Quality::Interactive => Some(IntervalSettings {
+                visibility: Visibility::ShadowMaps,
+                boundary_samples: 1.0,
                 samples_per_texel: 2.0,
                 edge_samples: 16.0,
                 outside_samples: 16.0,
@@ -127,6 +153,8 @@ impl Quality {
                 depth_tolerance: 0.01,
             }),
             Quality::High => Some(IntervalSettings {
+                visibility: Visibility::ShadowMaps,
+                boundary_samples: 2.0,
                 samples_per_texel: 4.0,
                 edge_samples: 48.0,
                 outside_samples: 48.0,

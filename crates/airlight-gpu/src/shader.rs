@@ -81,7 +81,7 @@ mod tests {
         for (name, value) in SHARED {
             assert_eq!(text.matches(&format!("const {name}: u32 = {value}u;")).count(), 1, "{name}");
         }
-        let shaders: [(&str, &str); 11] = [
+        let shaders: [(&str, &str); 14] = [
             ("physics.wgsl", include_str!("physics.wgsl")),
             ("lookups.wgsl", include_str!("lookups.wgsl")),
             ("occluders.wgsl", include_str!("occluders.wgsl")),
@@ -90,6 +90,9 @@ mod tests {
             ("beams.wgsl", include_str!("beams.wgsl")),
             ("dobashi2002/fused.wgsl", include_str!("dobashi2002/fused.wgsl")),
             ("dobashi2002/intervals.wgsl", include_str!("dobashi2002/intervals.wgsl")),
+            ("dobashi2002/map_walk.wgsl", include_str!("dobashi2002/map_walk.wgsl")),
+            ("dobashi2002/shadow_volumes.wgsl", include_str!("dobashi2002/shadow_volumes.wgsl")),
+            ("shadow_pyramid.wgsl", include_str!("shadow_pyramid.wgsl")),
             ("dobashi2002/planes.wgsl", include_str!("dobashi2002/planes.wgsl")),
             ("raymarch/raymarch.wgsl", include_str!("raymarch/raymarch.wgsl")),
             ("planes2000/planes2000.wgsl", include_str!("planes2000/planes2000.wgsl")),

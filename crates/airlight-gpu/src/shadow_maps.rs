@@ -6,6 +6,7 @@
 //! is lit when its own distance is not beyond the stored one.
 
 use crate::gpu_scene::{GpuScene, Vertex};
+use crate::shadow_pyramid::ShadowPyramid;
 use crate::Gpu;
 use glam::{Mat4, Vec3};
 use wgpu::util::DeviceExt;
@@ -31,6 +32,9 @@ pub struct ShadowMaps {
     pub view: wgpu::TextureView,
     pipeline: wgpu::RenderPipeline,
     depth_view: wgpu::TextureView,
+    /// The faces' min/max pyramid (the lit-interval path's visibility in the medium), rebuilt
+    /// with each face drawn; None without compute shaders (WebGL2).
+    pub(crate) pyramid: Option<ShadowPyramid>,
 }
 
 /// The depth test both scene passes (shadow faces, camera) use: Depth32Float, nearest first.
@@ -177,7 +181,9 @@ impl ShadowMaps {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: wgpu::TextureFormat::R32Float,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
         let depth = d.create_texture(&wgpu::TextureDescriptor {
@@ -245,7 +251,8 @@ impl ShadowMaps {
             ..Default::default()
         });
         let all: Vec<usize> = (0..faces.len()).collect();
-        let maps = ShadowMaps { faces, texture, view, pipeline, depth_view };
+        let pyramid = gpu.has_compute().then(|| ShadowPyramid::new(gpu, layers, resolution));
+        let maps = ShadowMaps { faces, texture, view, pipeline, depth_view, pyramid };
         maps.draw(gpu, &all, vertices, scene.vertices.len() as u32);
         maps
     }
@@ -312,6 +319,9 @@ impl ShadowMaps {
                 pass.set_vertex_buffer(0, vertices.slice(..));
                 pass.draw(0..n_vertices, 0..1);
             }
+        }
+        if let Some(p) = &self.pyramid {
+            p.build(d, &mut enc, texture, which);
         }
         gpu.queue.submit([enc.finish()]);
     }

@@ -173,6 +173,14 @@ pub enum BenchWhat {
         /// adaptive subset saves.
         #[arg(long)]
         every_pixel: bool,
+        /// Also time each lit-interval preset at these shadow-map resolutions (texels a side),
+        /// comma separated (default: the preset's alone).
+        #[arg(long, value_delimiter = ',')]
+        shadow_resolutions: Vec<u32>,
+        /// Also time each lit-interval preset with its lit runs from the primitives' shadow
+        /// volumes (`--visibility volumes`, the check whose cost grows with the triangles).
+        #[arg(long)]
+        volumes: bool,
         /// Plot the energy-weighted error against the median time into this PNG (one per scene,
         /// named after it, when there are several).
         #[arg(long)]
@@ -244,6 +252,8 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
             qualities,
             steps,
             every_pixel,
+            shadow_resolutions,
+            volumes,
             plot,
             warmup,
             frames,
@@ -256,6 +266,8 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
             qualities,
             steps,
             every_pixel,
+            shadow_resolutions,
+            volumes,
             plot,
             warmup,
             frames,

@@ -30,6 +30,8 @@ pub struct Plan {
     pub qualities: Vec<Quality>,
     pub steps: Vec<u32>,
     pub every_pixel: bool,
+    pub shadow_resolutions: Vec<u32>,
+    pub volumes: bool,
     pub plot: Option<PathBuf>,
     pub warmup: usize,
     pub frames: usize,
@@ -40,32 +42,57 @@ pub struct Plan {
 /// Work per pixel of a lit-interval render, mean and max over the pixels.
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
 pub struct Counters {
+    /// Illumination samples (emission: light map, cone profile).
     pub samples_mean: f64,
     pub samples_max: f64,
+    /// Table lookups (each a bilinear read of the cumulative table), light-map range reads and
+    /// directional closed forms.
     pub lookups_mean: f64,
     pub lookups_max: f64,
+    /// Hierarchy records read: with visibility from the shadow maps, blocks of the min/max
+    /// pyramid visited (each a step of the walk, descending or not); from the shadow volumes,
+    /// BVH nodes visited plus primitives clipped.
     pub records_mean: f64,
     pub records_max: f64,
+    /// Shadow maps: boundary blocks (2 x 2 texels, mixed) sampled with filtered lookups;
+    /// shadow volumes: shadow runs joined for want of room (light lost).
+    pub boundaries_mean: f64,
+    pub boundaries_max: f64,
     /// An upper bound on the loads: 4 per bilinear table lookup, 4 per illumination sample
     /// (a bilinear light-map lookup), 1 per hierarchy record.
     pub loads_mean: f64,
 }
 
 impl Counters {
-    /// From a counters image (R samples, G lookups, B records per pixel).
-    pub fn of(image: &HdrImage) -> Counters {
-        let n = image.pixels.len().max(1) as f64;
+    /// From a counters image (R samples, G lookups, B records, A boundaries per pixel).
+    pub fn of(pixels: &[[f32; 4]]) -> Counters {
+        let n = pixels.len().max(1) as f64;
         let mut c = Counters::default();
-        for p in &image.pixels {
-            c.samples_mean += p.x / n;
-            c.lookups_mean += p.y / n;
-            c.records_mean += p.z / n;
-            c.samples_max = c.samples_max.max(p.x);
-            c.lookups_max = c.lookups_max.max(p.y);
-            c.records_max = c.records_max.max(p.z);
+        for p in pixels {
+            let p = p.map(f64::from);
+            c.samples_mean += p[0] / n;
+            c.lookups_mean += p[1] / n;
+            c.records_mean += p[2] / n;
+            c.boundaries_mean += p[3] / n;
+            c.samples_max = c.samples_max.max(p[0]);
+            c.lookups_max = c.lookups_max.max(p[1]);
+            c.records_max = c.records_max.max(p[2]);
+            c.boundaries_max = c.boundaries_max.max(p[3]);
         }
         c.loads_mean = 4.0 * c.lookups_mean + 4.0 * c.samples_mean + c.records_mean;
         c
+    }
+
+    /// From the last frame of a counters render (all four channels of its image buffer).
+    pub fn of_frame(gpu: &airlight_gpu::Gpu, frame: &Frame, width: u32, height: u32) -> Counters {
+        let (buffer, stride) = frame.image_buffer();
+        let bytes = airlight_gpu::readback::read_buffer(gpu, buffer);
+        let all: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+        let mut pixels = Vec::with_capacity((width * height) as usize);
+        for y in 0..height as usize {
+            pixels.extend_from_slice(&all[y * stride as usize..][..width as usize]);
+        }
+        Counters::of(&pixels)
     }
 }
 
@@ -141,6 +168,20 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 q.name().into(),
                 GpuArgs { quality: Some(q), ..defaults.clone() },
             ));
+            for &r in plan.shadow_resolutions.iter().filter(|_| q != Quality::Exact) {
+                configs.push((
+                    Some(Method::Dobashi2002),
+                    format!("{q}, {r} texels"),
+                    GpuArgs { quality: Some(q), shadow_resolution: r, ..defaults.clone() },
+                ));
+            }
+            if plan.volumes && q != Quality::Exact {
+                configs.push((
+                    Some(Method::Dobashi2002),
+                    format!("{q}, shadow volumes"),
+                    GpuArgs { quality: Some(q), visibility: "volumes".into(), ..defaults.clone() },
+                ));
+            }
             if plan.every_pixel && q != Quality::Exact {
                 configs.push((
                     Some(Method::Dobashi2002),
@@ -175,7 +216,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             let counters = if lit_intervals {
                 let c = gpu_frame(&gpu, &s, Method::Dobashi2002, &GpuArgs { show_counters: true, ..args.clone() })?;
                 c.frame();
-                Some((Counters::of(&c.image()), c.computed_fraction()))
+                Some((Counters::of_frame(&gpu, &c, s.camera.width, s.camera.height), c.computed_fraction()))
             } else {
                 None
             };
@@ -218,13 +259,23 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         plan.warmup
     );
     println!(
-        "| scene | size | method | setting | ms min | ms median | x trivial | rel. RMSE | energy | p99 | max | samples / lookups / records per pixel (mean) |"
+        "| scene | size | method | setting | ms min | ms median | x trivial | rel. RMSE | energy | p99 | max | samples / lookups / records / boundaries per pixel (mean; max) |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2e}"));
     for r in &records {
         let c = r.counters.map_or("-".to_string(), |c| {
-            format!("{:.1} / {:.1} / {:.1}", c.samples_mean, c.lookups_mean, c.records_mean)
+            format!(
+                "{:.1} / {:.1} / {:.1} / {:.1}; {:.0} / {:.0} / {:.0} / {:.0}",
+                c.samples_mean,
+                c.lookups_mean,
+                c.records_mean,
+                c.boundaries_mean,
+                c.samples_max,
+                c.lookups_max,
+                c.records_max,
+                c.boundaries_max
+            )
         }) + &r.computed.map_or(String::new(), |f| format!(" ({:.0} % of pixels computed)", 100.0 * f));
         println!(
             "| {} | {}x{} | {} | {} | {:.1} | {:.1} | {:.1} | {} | {} | {} | {} | {} |",

@@ -38,9 +38,20 @@ pub struct GpuArgs {
     #[arg(long)]
     pub quality: Option<airlight_gpu::quality::Quality>,
     /// dobashi2002, a diagnostic of the interactive and high presets: write each pixel's work
-    /// (R: illumination samples, G: table lookups, B: hierarchy records read).
+    /// (R: illumination samples, G: table lookups, B: hierarchy records read, A: boundary
+    /// blocks of the shadow maps sampled, or with `--visibility volumes` shadow runs joined).
     #[arg(long)]
     pub show_counters: bool,
+    /// dobashi2002 interactive and high: where the lit runs come from: `maps`, a walk of the
+    /// shadow maps' min/max pyramid (the presets; its cost does not grow with the triangles),
+    /// or `volumes`, every primitive's exact shadow volume through the BVH (the check; slow on
+    /// meshes, and past 32 shadow runs on a ray it joins them).
+    #[arg(long, default_value = "maps", value_parser = ["maps", "volumes"])]
+    pub visibility: String,
+    /// dobashi2002 interactive and high, `--visibility maps`: sub-pieces per shadow-map texel a
+    /// ray crosses where a shadow edge lies (default: the preset's).
+    #[arg(long)]
+    pub boundary_samples: Option<f32>,
     /// Sampling planes (default: dobashi2002 32, dobashi2000 40, interleaved 160, as in the
     /// paper's comparison).
     #[arg(long)]
@@ -152,9 +163,13 @@ pub fn gpu_method(
             )));
         }
     }
-    if quality == Quality::Exact && (a.coarse.is_some() || a.fill_tolerance.is_some()) {
+    if quality == Quality::Exact
+        && (a.coarse.is_some() || a.fill_tolerance.is_some() || a.boundary_samples.is_some() || a.visibility != "maps")
+    {
         return Err(Failure::Usage(
-            "--coarse and --fill-tolerance are knobs of the lit-interval path: --quality interactive or high".into(),
+            "--coarse, --fill-tolerance, --visibility and --boundary-samples are knobs of the lit-interval path: \
+             --quality interactive or high"
+                .into(),
         ));
     }
     if a.coarse == Some(0) {
@@ -173,6 +188,11 @@ pub fn gpu_method(
         cap: a.cap.unwrap_or(i.cap),
         coarse: a.coarse.unwrap_or(i.coarse),
         tolerance: a.fill_tolerance.unwrap_or(i.tolerance),
+        boundary_samples: a.boundary_samples.unwrap_or(i.boundary_samples),
+        visibility: match a.visibility.as_str() {
+            "volumes" => airlight_gpu::quality::Visibility::ShadowVolumes,
+            _ => airlight_gpu::quality::Visibility::ShadowMaps,
+        },
         ..i
     });
     let settings = Settings {

@@ -115,8 +115,10 @@ fn without_uniform_knobs(s: &Settings, kernel: Kernel) -> (Settings, Kernel) {
         epsilon: 0.0,
         tolerance: 0.0,
         depth_tolerance: 0.0,
-        // The lattice spacing decides which passes exist.
+        boundary_samples: 0.0,
+        // The lattice spacing decides which passes exist, the visibility which shader.
         coarse: i.coarse.max(1),
+        visibility: i.visibility,
     });
     let s = Settings { planes: 0, epsilon: 0.0, edge_rays: false, show_sub_planes: false, intervals, ..*s };
     let kernel = match kernel {
@@ -283,6 +285,9 @@ impl Passes {
             shared.push(wgpu::BindGroupEntry { binding: 12, resource: lattice_fl.as_entire_binding() });
             shared.push(wgpu::BindGroupEntry { binding: 17, resource: res.occluders.nodes.as_entire_binding() });
             shared.push(wgpu::BindGroupEntry { binding: 18, resource: res.occluders.primitives.as_entire_binding() });
+            if let Some(p) = &res.shadows.pyramid {
+                shared.push(wgpu::BindGroupEntry { binding: 21, resource: wgpu::BindingResource::TextureView(&p.view) });
+            }
         }
         // What the method's pass may bind: the shared entries, the image, the lit-interval knobs.
         let mut offered = shared;

@@ -57,8 +57,7 @@ fn same_bindings() {
     _ = lights[0];
     _ = map_texels[0];
     _ = q_table[0];
-    _ = bvh_nodes[0];
-    _ = occluders[0];
+    touch_visibility();
     _ = iparams.cap;
     _ = params.width;
     _ = medium.sigma_t;

@@ -55,10 +55,17 @@ fn directional_slab(t0: f32, ta: f32, dt: f32, s_a: f32, k: f32) -> vec3<f32> {
 // The part of the ray inside a spot light's outer cone (ours: the cone is the sharpest feature
 // of I_l, so slabs are clipped to it exactly rather than left to the sub-planes). A line meets a
 // single-nappe cone of half angle below 90° in one interval; its ends are among the roots of
-// ((w + t d)·a)² = cos²(cone) |w + t d|², w = o - L, and each piece between them is classified
-// at its middle. Returns (1, 0) when the ray misses the cone.
+// ((p + τ d)·a)² = cos²(cone) |p + τ d|², and each piece between them is classified at its
+// middle. The quadratic is written about the foot of the perpendicular from the light,
+// t = t_c + τ with p = o + t_c d - L (|p| = v, the ray's distance from the light): written about
+// o instead, its coefficients are of the order of |o - L|² and cancel to v² (a ray passing 4 mm
+// from a spot 5 m away lost its whole cone in f32). Returns (1, 0) when the ray misses the cone.
 fn inside_cone(l: Light, x: vec3<f32>, angle: f32) -> bool {
-    let w = x - l.position.xyz;
+    return in_cone(l, x - l.position.xyz, angle);
+}
+
+// Whether the offset w from a spot's position lies inside its cone of half angle `angle`.
+fn in_cone(l: Light, w: vec3<f32>, angle: f32) -> bool {
     return dot(w, l.forward.xyz) >= cos(angle) * length(w);
 }
 
@@ -67,24 +74,25 @@ fn cone_interval(l: Light, o: vec3<f32>, d: vec3<f32>, t0: f32, t1: f32, angle: 
         return vec2<f32>(t0, t1);
     }
     let a = l.forward.xyz;
-    let w = o - l.position.xyz;
+    let t_c = dot(l.position.xyz - o, d);
+    let p = (o - l.position.xyz) + t_c * d;
     let c2 = cos(angle) * cos(angle);
     let da = dot(d, a);
-    let wa = dot(w, a);
+    let pa = dot(p, a);
     let qa = da * da - c2;
-    let qb = 2.0 * (da * wa - c2 * dot(d, w));
-    let qc = wa * wa - c2 * dot(w, w);
-    var knots = array<f32, 4>(t0, t0, t1, t1);
+    let qb = 2.0 * (da * pa - c2 * dot(d, p));
+    let qc = pa * pa - c2 * dot(p, p);
+    var knots = array<f32, 4>(t0 - t_c, t0 - t_c, t1 - t_c, t1 - t_c);
     let disc = qb * qb - 4.0 * qa * qc;
     if abs(qa) > 1e-12 && disc >= 0.0 {
         let q = -0.5 * (qb + select(-1.0, 1.0, qb >= 0.0) * sqrt(disc));
         let r1 = q / qa;
         var r2 = r1;
         if q != 0.0 { r2 = qc / q; }
-        knots[1] = clamp(min(r1, r2), t0, t1);
-        knots[2] = clamp(max(r1, r2), t0, t1);
+        knots[1] = clamp(min(r1, r2), knots[0], knots[3]);
+        knots[2] = clamp(max(r1, r2), knots[0], knots[3]);
     } else if abs(qa) <= 1e-12 && qb != 0.0 {
-        let r = clamp(-qc / qb, t0, t1);
+        let r = clamp(-qc / qb, knots[0], knots[3]);
         knots[1] = r;
         knots[2] = r;
     }
@@ -94,12 +102,13 @@ fn cone_interval(l: Light, o: vec3<f32>, d: vec3<f32>, t0: f32, t1: f32, angle: 
         let a0 = knots[i];
         let b0 = knots[i + 1];
         if b0 <= a0 { continue; }
-        if inside_cone(l, o + 0.5 * (a0 + b0) * d, angle) {
+        if in_cone(l, p + 0.5 * (a0 + b0) * d, angle) {
             if lo > hi { lo = a0; }
             hi = b0;
         }
     }
-    return vec2<f32>(lo, hi);
+    if lo > hi { return vec2<f32>(1.0, 0.0); }
+    return vec2<f32>(max(t_c + lo, t0), min(t_c + hi, t1));
 }
 
 // The scattering component of slab [ta, tb] for light l (per unit light power).

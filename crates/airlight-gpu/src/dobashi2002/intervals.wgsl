@@ -1,20 +1,26 @@
 // dobashi2002, lit intervals (ours, beyond the paper): the fast path of the `interactive` and
 // `high` presets. Concatenated after occluders.wgsl and fused.wgsl, whose scattering table
-// lookups (`q_h`, `scattering`) and cone clipping (`cone_interval`) it reuses.
+// lookups (`q_h`, `scattering`) and cone clipping (`cone_interval`) it reuses, and with
+// map_walk.wgsl.
 //
 // The paper samples the illumination f_h = I_l H on m_k sub-planes per slab because a shadow
 // map only answers point queries. Here, per pixel and light:
 //
 // 1. The ray is clipped analytically to the medium, the surface (camera pass) and a spot's cone.
-// 2. Its shadowed runs are found exactly, as the CPU reference does
-//    (airlight_core::geometry::shadow): the shadow of a convex polygon from a point light is
-//    the intersection of the half-space beyond its plane with the planes through the light and
-//    each edge, so along the ray it is one interval, found by clipping; a sphere's shadow is cut
-//    into pieces by the ray's crossings of the sphere and of its tangent cone (cylinder) and
-//    each piece is classified at its middle. The scene's BVH is walked with a conservative
-//    cull: a node can shadow the ray only where the ray enters the cone (point light) or
-//    cylinder (directional) tangent to the node's bounding sphere, beyond its near side.
-//    The runs are merged as they are found (sorted, disjoint, at most MAX_RUNS).
+// 2. Its lit runs are found, by one of two rules (quality.rs's `Visibility`, one file each):
+//    - map_walk.wgsl, the presets: from the shadow maps, by a walk of their min/max pyramid along the ray's
+//      projection (map_walk.wgsl), at a cost bounded by the map's blocks the ray crosses,
+//      whatever the geometry that drew them; visibility is the filtered shadow lookup's.
+//    - shadow_volumes.wgsl, the check: exactly, as the CPU reference does (airlight_core::geometry::shadow): the
+//      shadow of a convex polygon from a point light is the intersection of the half-space
+//      beyond its plane with the planes through the light and each edge, so along the ray it is
+//      one interval, found by clipping; a sphere's shadow is cut into pieces by the ray's
+//      crossings of the sphere and of its tangent cone (cylinder) and each piece is classified
+//      at its middle. The scene's BVH is walked with a conservative cull (a node can shadow the
+//      ray only where the ray enters the cone or cylinder tangent to the node's bounding sphere,
+//      beyond its near side), and the runs are merged as they are found (sorted, disjoint, at
+//      most MAX_RUNS; more are joined to a neighbour, which darkens the gap, and the cost grows
+//      with the primitives whose shadow cone the ray meets).
 // 3. Each lit run is integrated with the cumulative table: with
 //        K(t) = e^{-σ_t (t - t0)} H(t - t_f, v) / v,
 //    f_l over [t_a, t_b] is K(t_a) - K(t_b) (fused.wgsl's q_slab times c_k), one lookup per
@@ -28,14 +34,10 @@
 //    of the spot profile x `edge_samples`), m_out likewise for the outside path, and the
 //    paper's rule m_rule = ceil(I_piece / (ε I_pixel)) so that dim pieces get few. The
 //    sub-pieces are spaced so that they carry alike (piece_point).
-//
-// Limits: MAX_RUNS merged shadow runs per ray and light (more are joined to a neighbour,
-// which darkens the gap between them; the counters report it); the cost of step 2 grows with
-// the primitives whose shadow cone the ray meets.
 
-// Pipeline-overridable: 1 writes, instead of radiance, the work of each pixel (R: illumination
-// samples, G: table lookups, B: hierarchy records read, nodes visited plus primitives
-// clipped); the timed pipeline is compiled with 0, so it carries no counting code.
+// Pipeline-overridable: 1 writes, instead of radiance, the work of each pixel (`work_counts`
+// of the visibility's file: R illumination samples, G table lookups, B hierarchy records read,
+// A boundary work); the timed pipeline is compiled with 0, so it carries no counting code.
 override COUNTERS: u32 = 0u;
 
 // The knobs of the lit-interval path (Settings::intervals), per knob change.
@@ -48,71 +50,15 @@ struct IntervalParams {
     coarse: u32,              // adaptive.wgsl: the lattice's spacing (pixels; 1: every pixel)
     tolerance: f32,           // adaptive.wgsl: largest spread of a cell's corners, relative
     depth_tolerance: f32,     // adaptive.wgsl: largest relative difference of ray ends
+    boundary_samples: f32,    // map_walk.wgsl: sub-pieces per texel crossed in a boundary block
+    _p0: f32,
+    _p1: f32,
+    _p2: f32,
 }
 @group(0) @binding(19) var<uniform> iparams: IntervalParams;
 
-const MAX_RUNS: u32 = 32u;
-var<private> run_a: array<f32, 32>;
-var<private> run_b: array<f32, 32>;
-var<private> n_runs: u32 = 0u;
-
 var<private> count_samples: f32 = 0.0;
 var<private> count_lookups: f32 = 0.0;
-var<private> count_nodes: f32 = 0.0;
-var<private> count_prims: f32 = 0.0;
-
-// Adds the shadowed run [a, b] to the sorted, disjoint runs, merging it with those it meets
-// (or comes within f32 rounding of: the shadows of two mesh faces meet at their shared edge).
-fn add_shadow(a_in: f32, b_in: f32) {
-    var a = a_in;
-    var b = b_in;
-    if b <= a { return; }
-    let tol = 2e-6 * (1.0 + abs(b));
-    var i = 0u;
-    while i < n_runs && run_b[i] < a - tol { i++; }
-    var j = i;
-    while j < n_runs && run_a[j] <= b + tol {
-        a = min(a, run_a[j]);
-        b = max(b, run_b[j]);
-        j++;
-    }
-    let removed = j - i;
-    if removed == 0u {
-        if n_runs == MAX_RUNS {
-            // Full: join the run to its nearer neighbour.
-            if i == 0u {
-                run_a[0] = a;
-            } else if i == n_runs {
-                run_b[n_runs - 1u] = b;
-            } else if a - run_b[i - 1u] < run_a[i] - b {
-                run_b[i - 1u] = b;
-            } else {
-                run_a[i] = a;
-            }
-            return;
-        }
-        var k = n_runs;
-        while k > i {
-            run_a[k] = run_a[k - 1u];
-            run_b[k] = run_b[k - 1u];
-            k--;
-        }
-        run_a[i] = a;
-        run_b[i] = b;
-        n_runs++;
-        return;
-    }
-    run_a[i] = a;
-    run_b[i] = b;
-    let shift = removed - 1u;
-    if shift > 0u {
-        for (var k = j; k < n_runs; k++) {
-            run_a[k - shift] = run_a[k];
-            run_b[k - shift] = run_b[k];
-        }
-        n_runs -= shift;
-    }
-}
 
 // [lo, hi] clipped by the half-space n·(x - p) >= 0 along o + t d (empty when hi <= lo).
 fn clip_half(iv: vec2<f32>, n: vec3<f32>, p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
@@ -129,73 +75,6 @@ fn clip_half(iv: vec2<f32>, n: vec3<f32>, p: vec3<f32>, o: vec3<f32>, d: vec3<f3
     return r;
 }
 
-// The shadow of a convex polygon (3 or 4 corners) on [iv.x, iv.y], from light l
-// (airlight_core::geometry::shadow's volume_of and clip).
-fn polygon_shadow(l: Light, p: array<vec3<f32>, 4>, count: u32, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) -> vec2<f32> {
-    let n = cross(p[1] - p[0], p[count - 1u] - p[0]);
-    var centroid = p[0] + p[1] + p[2];
-    if count == 4u { centroid += p[3]; }
-    centroid /= f32(count);
-    var r = iv;
-    if l.kind == LIGHT_DIRECTIONAL {
-        let w = l.forward.xyz;
-        let side = dot(n, w);
-        if abs(side) <= 1e-7 * length(n) { return vec2<f32>(1.0, 0.0); }
-        // Beyond the plane along the direction of travel.
-        r = clip_half(r, select(-n, n, side > 0.0), p[0], o, d);
-        for (var i = 0u; i < count; i++) {
-            let a = p[i];
-            let b = p[(i + 1u) % count];
-            var m = cross(b - a, w);
-            if dot(m, centroid - a) < 0.0 { m = -m; }
-            r = clip_half(r, m, a, o, d);
-        }
-        return r;
-    }
-    let lp = l.position.xyz;
-    let side = dot(n, lp - p[0]);
-    if abs(side) <= 1e-7 * length(n) * length(lp - p[0]) { return vec2<f32>(1.0, 0.0); }
-    // Beyond the plane, seen from the light: the side away from it.
-    r = clip_half(r, select(n, -n, side > 0.0), p[0], o, d);
-    for (var i = 0u; i < count; i++) {
-        var m = cross(p[i] - lp, p[(i + 1u) % count] - lp);
-        if dot(m, centroid - lp) < 0.0 { m = -m; }
-        r = clip_half(r, m, lp, o, d);
-    }
-    return r;
-}
-
-// Roots of a t² + b t + c = 0 as (r0, r1, count), ascending, robust to a ~ 0.
-fn roots2(a: f32, b: f32, c: f32) -> vec3<f32> {
-    let scale = max(abs(a), max(abs(b), abs(c)));
-    if scale == 0.0 { return vec3<f32>(0.0, 0.0, 0.0); }
-    if abs(a) <= 1e-7 * scale {
-        if b != 0.0 { return vec3<f32>(-c / b, -c / b, 1.0); }
-        return vec3<f32>(0.0, 0.0, 0.0);
-    }
-    let disc = b * b - 4.0 * a * c;
-    if disc < 0.0 { return vec3<f32>(0.0, 0.0, 0.0); }
-    let q = -0.5 * (b + select(-1.0, 1.0, b >= 0.0) * sqrt(disc));
-    var r0 = q / a;
-    var r1 = r0;
-    if q != 0.0 { r1 = c / q; }
-    return vec3<f32>(min(r0, r1), max(r0, r1), 2.0);
-}
-
-// Whether the path from x to light l meets the sphere (airlight_core's sphere_blocks).
-fn sphere_blocks(l: Light, center: vec3<f32>, radius: f32, x: vec3<f32>) -> bool {
-    if l.kind == LIGHT_DIRECTIONAL {
-        let p = x - center;
-        let r = roots2(1.0, -2.0 * dot(p, l.forward.xyz), dot(p, p) - radius * radius);
-        return r.z == 2.0 && r.y >= 0.0;
-    }
-    let lp = l.position.xyz;
-    let e = x - lp;
-    let p = lp - center;
-    let r = roots2(dot(e, e), 2.0 * dot(e, p), dot(p, p) - radius * radius);
-    return r.z == 2.0 && r.y >= 0.0 && r.x <= 1.0;
-}
-
 // Inserts t into knots[1..nk] (sorted, knots[0] the smallest) and counts it.
 fn insert_knot(knots: ptr<function, array<f32, 6>>, nk: ptr<function, u32>, t: f32) {
     var k = *nk;
@@ -205,136 +84,6 @@ fn insert_knot(knots: ptr<function, array<f32, 6>>, nk: ptr<function, u32>, t: f
     }
     (*knots)[k] = t;
     *nk += 1u;
-}
-
-// The shadow of a sphere on [iv.x, iv.y]: the pieces between the ray's crossings of the sphere
-// and of its tangent cone (cylinder), each classified at its middle.
-fn sphere_shadow(l: Light, center: vec3<f32>, radius: f32, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
-    let p = o - center;
-    var knots = array<f32, 6>(iv.x, iv.y, iv.y, iv.y, iv.y, iv.y);
-    var nk = 1u;
-    let rs = roots2(dot(d, d), 2.0 * dot(d, p), dot(p, p) - radius * radius);
-    var rc = vec3<f32>(0.0);
-    if l.kind == LIGHT_DIRECTIONAL {
-        let w = l.forward.xyz;
-        let dp = d - dot(d, w) * w;
-        let pp = p - dot(p, w) * w;
-        rc = roots2(dot(dp, dp), 2.0 * dot(dp, pp), dot(pp, pp) - radius * radius);
-    } else {
-        let axis = center - l.position.xyz;
-        let dist2 = dot(axis, axis);
-        if dist2 > radius * radius {
-            let a = axis / sqrt(dist2);
-            let cos2 = 1.0 - radius * radius / dist2;
-            let w = o - l.position.xyz;
-            let da = dot(d, a);
-            let wa = dot(w, a);
-            rc = roots2(da * da - cos2, 2.0 * (da * wa - cos2 * dot(d, w)), wa * wa - cos2 * dot(w, w));
-        }
-    }
-    var cand = array<f32, 4>(rs.x, rs.y, rc.x, rc.y);
-    var valid = array<bool, 4>(rs.z >= 1.0, rs.z >= 2.0, rc.z >= 1.0, rc.z >= 2.0);
-    for (var i = 0u; i < 4u; i++) {
-        let t = cand[i];
-        if valid[i] && t > iv.x && t < iv.y {
-            insert_knot(&knots, &nk, t);
-        }
-    }
-    knots[nk] = iv.y;
-    for (var i = 0u; i < nk; i++) {
-        let a = knots[i];
-        let b = knots[i + 1u];
-        if b > a && sphere_blocks(l, center, radius, o + 0.5 * (a + b) * d) {
-            add_shadow(a, b);
-        }
-    }
-}
-
-// The shadow of primitive q on [iv.x, iv.y], merged into the runs.
-fn primitive_shadow(l: Light, q: Occluder, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
-    if COUNTERS != 0u { count_prims += 1.0; }
-    if q.kind == OCCLUDER_SPHERE {
-        sphere_shadow(l, q.a.xyz, q.a.w, o, d, iv);
-        return;
-    }
-    let a = q.a.xyz;
-    var p = array<vec3<f32>, 4>(a, a + q.e1.xyz, a + q.e2.xyz, a);
-    var count = 3u;
-    if q.kind == OCCLUDER_PARALLELOGRAM {
-        p = array<vec3<f32>, 4>(a, a + q.e1.xyz, a + q.e1.xyz + q.e2.xyz, a + q.e2.xyz);
-        count = 4u;
-    }
-    let r = polygon_shadow(l, p, count, o, d, iv);
-    if r.y > r.x { add_shadow(r.x, r.y); }
-}
-
-// Conservative cull: can a box (lo, hi) shadow the ray on [iv.x, iv.y]? Its shadow lies inside
-// the cone from a point light tangent to the box's bounding sphere (the cylinder along a
-// directional light's travel), beyond the sphere's near side.
-fn box_may_shadow(l: Light, lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) -> bool {
-    let c = 0.5 * (lo + hi);
-    let r = 0.5 * length(hi - lo) * (1.0 + 1e-5) + 1e-6;
-    var a2: f32;
-    var b1: f32;
-    var c0: f32;
-    var seg = iv;
-    if l.kind == LIGHT_DIRECTIONAL {
-        let w = l.forward.xyz;
-        seg = clip_half(seg, w, c - r * w, o, d);
-        if seg.y < seg.x { return false; }
-        let p = o - c;
-        let dp = d - dot(d, w) * w;
-        let pp = p - dot(p, w) * w;
-        a2 = -dot(dp, dp);
-        b1 = -2.0 * dot(dp, pp);
-        c0 = r * r - dot(pp, pp);
-    } else {
-        let lp = l.position.xyz;
-        let axis = c - lp;
-        let dist2 = dot(axis, axis);
-        if dist2 <= r * r { return true; }
-        let dist = sqrt(dist2);
-        let a = axis / dist;
-        seg = clip_half(seg, a, lp + (dist - r) * a, o, d);
-        if seg.y < seg.x { return false; }
-        let cos2 = 1.0 - r * r / dist2;
-        let w = o - lp;
-        let da = dot(d, a);
-        let wa = dot(w, a);
-        a2 = da * da - cos2;
-        b1 = 2.0 * (da * wa - cos2 * dot(d, w));
-        c0 = wa * wa - cos2 * dot(w, w);
-    }
-    let fa = (a2 * seg.x + b1) * seg.x + c0;
-    let fb = (a2 * seg.y + b1) * seg.y + c0;
-    if fa >= 0.0 || fb >= 0.0 { return true; }
-    if a2 < 0.0 {
-        let tv = -b1 / (2.0 * a2);
-        return tv > seg.x && tv < seg.y && (a2 * tv + b1) * tv + c0 >= 0.0;
-    }
-    return false;
-}
-
-// The shadowed runs of light l on [iv.x, iv.y] of the ray, into run_a/run_b (n_runs of them):
-// the walk of the flat hierarchy, entering a node only where its box may shadow the ray.
-fn find_shadows(l: Light, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
-    n_runs = 0u;
-    let n = arrayLength(&bvh_nodes);
-    var i = 0u;
-    for (var steps = 0u; steps < 2u * n + 2u && i < n; steps++) {
-        let node = bvh_nodes[i];
-        if COUNTERS != 0u { count_nodes += 1.0; }
-        if !box_may_shadow(l, node.lo, node.hi, o, d, iv) {
-            i = node.exit;
-        } else if node.entry == 0xffffffffu {
-            if node.primitive < arrayLength(&occluders) {
-                primitive_shadow(l, occluders[node.primitive], o, d, iv);
-            }
-            i = node.exit;
-        } else {
-            i = node.entry;
-        }
-    }
 }
 
 // K(t) = e^{-σ_t (t - t0)} H(t - t_f, v) / v for a point or spot light: f_l over [t_a, t_b]
@@ -767,24 +516,13 @@ fn run_radiance(ray: PixelRay, l: Light, a_in: f32, b_in: f32, outside: bool, bu
     return sum;
 }
 
-// The in-scattering of light l along the pixel's ray: its cone, its shadowed runs, and the
-// lit runs between them.
+// The in-scattering of light l along the pixel's ray: its cone, and the lit runs inside it
+// (`lit_light`: map_walk.wgsl or shadow_volumes.wgsl).
 fn light_radiance(ray: PixelRay, l: Light, budget: f32) -> vec3<f32> {
     let cone = cone_interval(l, ray.o, ray.d, ray.t0, ray.t1, l.cone);
     if cone.y <= cone.x { return vec3<f32>(0.0); }
-    find_shadows(l, ray.o, ray.d, cone);
     let outside = l.kind != LIGHT_DIRECTIONAL && !inside_medium(l.position.xyz);
-    var sum = vec3<f32>(0.0);
-    var cursor = cone.x;
-    for (var i = 0u; i <= n_runs; i++) {
-        var end = cone.y;
-        if i < n_runs { end = min(run_a[i], cone.y); }
-        if end > cursor {
-            sum += run_radiance(ray, l, cursor, end, outside, budget);
-        }
-        if i < n_runs { cursor = max(cursor, run_b[i]); }
-    }
-    return sum;
+    return lit_light(ray, l, cone, outside, budget);
 }
 
 // The pixel's unshadowed in-scattering, one table difference per light over its cone: what
@@ -811,12 +549,6 @@ fn interval_scattering(ray: PixelRay) -> vec3<f32> {
         }
     }
     return sum;
-}
-
-// The counters' image (COUNTERS = 1): illumination samples, table lookups, and hierarchy
-// records read (nodes visited plus primitives clipped, one load each).
-fn work_counts() -> vec4<f32> {
-    return vec4<f32>(count_samples, count_lookups, count_nodes + count_prims, 1.0);
 }
 
 // Every pixel by lit intervals (the presets with `coarse` = 1).

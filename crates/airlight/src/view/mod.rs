@@ -257,6 +257,9 @@ impl App {
             epsilon: (quality == Quality::Exact).then_some(k.epsilon),
             steps: k.steps,
             per_slab: k.per_slab && quality == Quality::Exact,
+            // The lit-interval knobs do not reach the check.
+            visibility: if quality == Quality::Exact { "maps".into() } else { self.args.gpu.visibility.clone() },
+            boundary_samples: self.args.gpu.boundary_samples.filter(|_| quality != Quality::Exact),
             ..self.args.gpu.clone()
         }
     }

@@ -1,24 +1,38 @@
-//! dobashi2002's lit-interval path (ours; `dobashi2002/intervals.wgsl`): exact shadowed runs
-//! from the primitives' shadow volumes through the BVH, each lit run integrated by the
-//! cumulative table with one lookup per boundary, sub-pieces only where the illumination
-//! varies. On every pixel (`coarse` 1), or on an adaptive subset of them (`crate::adaptive`,
+//! dobashi2002's lit-interval path (ours; `dobashi2002/intervals.wgsl`): lit runs from the
+//! shadow maps' min/max pyramid (`map_walk.wgsl`) or, as a check, from the primitives' shadow
+//! volumes through the BVH (`shadow_volumes.wgsl`), each lit run integrated by the cumulative
+//! table with one lookup per boundary, sub-pieces only where the illumination varies. On every pixel (`coarse` 1), or on an adaptive subset of them (`crate::adaptive`,
 //! `dobashi2002/adaptive.wgsl`). Its counters are a pipeline-overridable constant, so the timed
 //! pipeline carries no counting code.
 
 use super::{ComputePass, Ctx, Scattering};
 use crate::adaptive::AdaptivePasses;
+use crate::beams::Settings;
+use crate::quality::Visibility;
 
-/// The bindings the lit-interval kernel reads (its layout is derived from them).
-pub(super) const INTERVAL_BINDINGS: [u32; 13] = [0, 1, 2, 4, 5, 7, 8, 9, 15, 16, 17, 18, 19];
+/// The bindings the lit-interval kernel reads with visibility from the shadow maps (the faces,
+/// their distance maps and pyramid: 3, 6, 21); its layout is derived from them.
+pub(super) const MAP_BINDINGS: [u32; 14] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 15, 16, 19, 21];
+/// ... and from the shadow volumes (the BVH and primitives: 17, 18).
+pub(super) const VOLUME_BINDINGS: [u32; 13] = [0, 1, 2, 4, 5, 7, 8, 9, 15, 16, 17, 18, 19];
 
-pub(super) fn source() -> (&'static str, String) {
+fn visibility(s: &Settings) -> Visibility {
+    s.intervals.map_or(Visibility::ShadowMaps, |i| i.visibility)
+}
+
+pub(super) fn source(s: &Settings) -> (&'static str, String) {
+    let lit = match visibility(s) {
+        Visibility::ShadowMaps => include_str!("../../dobashi2002/map_walk.wgsl"),
+        Visibility::ShadowVolumes => include_str!("../../dobashi2002/shadow_volumes.wgsl"),
+    };
     (
         "dobashi2002/intervals.wgsl",
         format!(
-            "{}\n{}\n{}\n{}",
+            "{}\n{}\n{}\n{}\n{}",
             include_str!("../../occluders.wgsl"),
             include_str!("../../dobashi2002/fused.wgsl"),
             include_str!("../../dobashi2002/intervals.wgsl"),
+            lit,
             include_str!("../../dobashi2002/adaptive.wgsl")
         ),
     )
@@ -27,11 +41,15 @@ pub(super) fn source() -> (&'static str, String) {
 pub(super) fn build(ctx: &Ctx) -> Box<dyn Scattering> {
     let constants = [("COUNTERS", if ctx.settings.counters { 1.0 } else { 0.0 })];
     let coarse = ctx.settings.intervals.map_or(1, |i| i.coarse.max(1));
+    let bindings: &[u32] = match visibility(ctx.settings) {
+        Visibility::ShadowMaps => &MAP_BINDINGS,
+        Visibility::ShadowVolumes => &VOLUME_BINDINGS,
+    };
     if coarse > 1 {
-        let entries = ctx.entries(&INTERVAL_BINDINGS, &[]);
+        let entries = ctx.entries(bindings, &[]);
         Box::new(AdaptivePasses::new(&ctx.gpu.device, ctx.module, &entries, &constants, ctx.size, coarse))
     } else {
-        Box::new(ComputePass::new(ctx, "render_intervals", &constants, &INTERVAL_BINDINGS))
+        Box::new(ComputePass::new(ctx, "render_intervals", &constants, bindings))
     }
 }
 

@@ -31,7 +31,8 @@ pub(crate) struct Ctx<'a> {
     pub(crate) module: &'a wgpu::ShaderModule,
     /// The bindings the frame offers (`beams.wgsl`'s numbers): the uniforms, the scene's
     /// buffers, the camera targets, the image (9), and where they exist dobashi2002's per-slab
-    /// m_k and lattice (11, 12), the occluders (17, 18) and the lit-interval knobs (19).
+    /// m_k and lattice (11, 12), the occluders (17, 18), the lit-interval knobs (19) and the shadow
+    /// faces' min/max pyramid (21).
     pub(crate) offered: Vec<wgpu::BindGroupEntry<'a>>,
     pub(crate) settings: &'a Settings,
     pub(crate) kernel: Kernel,
@@ -101,7 +102,7 @@ pub(crate) trait Scattering {
 /// The kernel's WGSL (after the shader library and `beams.wgsl`) and its label.
 pub(crate) fn source(kernel: Kernel, s: &Settings) -> (&'static str, String) {
     match kernel {
-        Kernel::Dobashi2002 if s.intervals.is_some() => intervals::source(),
+        Kernel::Dobashi2002 if s.intervals.is_some() => intervals::source(s),
         Kernel::Dobashi2002 => fused::source(),
         Kernel::Dobashi2002Planes => planes::source(),
         Kernel::Raymarch { .. } => raymarch::source(),
@@ -202,6 +203,13 @@ mod tests {
         let set = |l: &[u32]| l.iter().copied().collect::<BTreeSet<u32>>();
         let d2002 = Settings::default();
         let intervals = crate::quality::Quality::Interactive.settings();
+        let volumes = Settings {
+            intervals: intervals.intervals.map(|i| crate::quality::IntervalSettings {
+                visibility: crate::quality::Visibility::ShadowVolumes,
+                ..i
+            }),
+            ..intervals
+        };
         let raymarch = Kernel::Raymarch { steps: 8, jitter: false, equiangular: false };
         let baseline = Kernel::Dobashi2000 { planes: 8, lattice: [0, 0], eight_bit: false };
         // Exact lists: every binding listed is used.
@@ -211,7 +219,13 @@ mod tests {
                 "intervals",
                 module_of(Kernel::Dobashi2002, &intervals),
                 "render_intervals",
-                set(&intervals::INTERVAL_BINDINGS),
+                set(&intervals::MAP_BINDINGS),
+            ),
+            (
+                "intervals, shadow volumes",
+                module_of(Kernel::Dobashi2002, &volumes),
+                "render_intervals",
+                set(&intervals::VOLUME_BINDINGS),
             ),
             ("trivial", module_of(Kernel::Trivial, &d2002), "render", set(&trivial::TRIVIAL_BINDINGS)),
             ("planes draws", module_of(Kernel::Dobashi2002Planes, &d2002), "plane_fs", set(&planes::DRAW_BINDINGS)),

@@ -1,0 +1,439 @@
+// dobashi2002, lit intervals: visibility in the medium from the shadow maps (ours), at a cost
+// that does not depend on the scene's geometry. Concatenated with intervals.wgsl, whose
+// `run_radiance` integrates each lit run with the cumulative table.
+//
+// A ray segment inside one shadow face projects onto a straight line of the face: its texel
+// coordinates are projective in t, e_x(t) = X(t) / W(t), e_y(t) = Y(t) / W(t) with X, Y, W
+// linear in t (the face's view-projection times o + t d), so the t where the line crosses a
+// block's edge solves a linear equation. Along the segment the distance from the light (from
+// the face's plane, directional) s(t) has at most one minimum (at the foot of the perpendicular).
+//
+// The walk goes along the line through the blocks of the faces' min/max pyramid
+// (shadow_pyramid.rs: each block holds the range of distances that the medium's filtered shadow
+// lookup `visible` may read in it), top-down: a block whose least distance is beyond the
+// threshold of the segment's largest s inside it is wholly lit (every lookup there reads 1),
+// one whose largest distance is short of the threshold of its smallest s is wholly shadowed;
+// only mixed blocks descend. A mixed block of level 0 (2 x 2 texels) is a boundary: `visible` is
+// sampled `boundary_samples` times per texel the ray crosses in it (what a ray marcher's samples
+// there read); where every sample reads 1 (0) the block is lit (shadowed), else its piece is
+// integrated with its mean visibility. After a decided block the walk climbs a level (the
+// maximum-mipmap walk of Tevs, Ihrke and Seidel 2008). It starts at the level whose blocks are
+// about the size of the segment's projection.
+//
+// The walk is resumable (`next_segment`): it stops at each lit run it closes (consecutive lit
+// blocks join) and at each boundary block, and `lit_light` integrates what it returns, so the
+// table's integration runs once per run, outside the walk's loop (on a SIMD machine a body
+// inside the loop would run at every step of the slowest lane). No list, no cap on the runs. The work is bounded by the blocks the line crosses, and for
+// coherent shadows grows with the log of the map's size, not with the triangles that drew it.
+// Against the exact shadow volumes (shadow_volumes.wgsl) the result differs by what the filtered
+// maps differ by: a shadow edge is a ramp one texel wide, whose integral along a ray is right to
+// second order in the texel size.
+
+// The faces (binding 3) and their distance maps (6) are beams.wgsl's.
+@group(0) @binding(21) var shadow_pyramid: texture_2d_array<f32>;
+
+// Most blocks one face's walk visits; past it the rest of the face's part is returned as one
+// boundary, sampled (never seen on the bundled scenes: a line crosses at most about 2 x the
+// pyramid's side of level-0 blocks, each visited a few times).
+const MAX_WALK: u32 = 8192u;
+
+// What `next_segment` returns.
+const SEG_DONE: u32 = 0u;
+const SEG_LIT: u32 = 1u;
+const SEG_BOUNDARY: u32 = 2u;
+
+var<private> count_blocks: f32 = 0.0;
+var<private> count_boundaries: f32 = 0.0;
+
+// The walk's state between calls of `next_segment` (one ray and light at a time).
+// The faces' parts of the segment, in order along it.
+var<private> wk_start: array<f32, 6>;
+var<private> wk_end: array<f32, 6>;
+var<private> wk_face: array<u32, 6>;
+var<private> wk_n: u32 = 0u;
+var<private> wk_k: u32 = 0u;         // the next face to enter
+var<private> wk_cursor: f32 = 0.0;   // t walked up to, between faces
+var<private> wk_cone_end: f32 = 0.0;
+var<private> wk_tail: bool = false;  // the part after the last face is added
+// The face being walked (wk_in_face): its line X, Y, W = (x0 + x1 τ, ...) in τ = t - t_ref.
+var<private> wk_in_face: bool = false;
+var<private> fc_index: u32 = 0u;
+var<private> fc_radial: bool = false;   // the face holds |x - L| (else a depth along the light)
+var<private> fc_origin: vec3<f32>;
+var<private> fc_forward: vec3<f32>;
+var<private> fc_keep: f32 = 0.0;        // `visible`'s threshold: s (1 - keep) or s - keep
+var<private> fc_top: i32 = 0;           // the pyramid's top level
+var<private> fc_side: i32 = 0;          // the side of its level 0
+var<private> fc_o: vec3<f32>;
+var<private> fc_t_ref: f32 = 0.0;
+var<private> fc_line: array<f32, 6>;  // x0, x1, y0, y1, w0, w1
+var<private> fc_sign: vec2<f32>;
+var<private> fc_t_f: f32 = 0.0;
+var<private> fc_t: f32 = 0.0;
+var<private> fc_end: f32 = 0.0;
+var<private> fc_level: i32 = 0;
+var<private> fc_steps: u32 = 0u;
+// The open lit run, and the segment returned.
+var<private> lit_open: bool = false;
+var<private> lit_a: f32 = 0.0;
+var<private> lit_b: f32 = 0.0;
+var<private> seg_a: f32 = 0.0;
+var<private> seg_b: f32 = 0.0;
+// A boundary returned: [bd_a, bd_b] (τ of the walked face; then t), and bd_vis its mean
+// visibility once sampled.
+var<private> bd_a: f32 = 0.0;
+var<private> bd_b: f32 = 0.0;
+var<private> bd_vis: f32 = 0.0;
+
+// [iv.x, iv.y] clipped to f0 + f1 t >= 0.
+fn clip_linear(iv: vec2<f32>, f0: f32, f1: f32) -> vec2<f32> {
+    var r = iv;
+    if f1 > 0.0 {
+        r.x = max(r.x, -f0 / f1);
+    } else if f1 < 0.0 {
+        r.y = min(r.y, -f0 / f1);
+    } else if f0 < 0.0 {
+        r = vec2<f32>(1.0, 0.0);
+    }
+    return r;
+}
+
+// The part of [iv.x, iv.y] of the ray o + t d that face f sees: in front of it (W > 0) and
+// inside its square (|x| <= W, |y| <= W in clip space), as `visible` tests it.
+fn face_interval(f: Face, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) -> vec2<f32> {
+    let c0 = f.view_proj * vec4<f32>(o, 1.0);
+    let c1 = f.view_proj * vec4<f32>(d, 0.0);
+    var r = clip_linear(iv, c0.w, c1.w);
+    r = clip_linear(r, c0.w + c0.x, c1.w + c1.x);
+    r = clip_linear(r, c0.w - c0.x, c1.w - c1.x);
+    r = clip_linear(r, c0.w + c0.y, c1.w + c1.y);
+    r = clip_linear(r, c0.w - c0.y, c1.w - c1.y);
+    return r;
+}
+
+// The distance that `visible` compares with the walked face's map at fc_o + τ d: |x - L|
+// (radial) or the depth along the light (planar).
+fn face_distance(d: vec3<f32>, t: f32) -> f32 {
+    let x = fc_o + t * d - fc_origin;
+    if fc_radial { return length(x); }
+    return dot(x, fc_forward);
+}
+
+// `visible`'s threshold: a stored distance at least this lights the point at distance s.
+fn face_threshold(s: f32) -> f32 {
+    if fc_radial { return s * (1.0 - fc_keep); }
+    return s - fc_keep;
+}
+
+// Adds the lit run [a, b] (after every run before it): true when it did not join the open run,
+// which is then closed into [seg_a, seg_b] to be returned.
+fn lit_extend(a: f32, b: f32) -> bool {
+    if b <= a { return false; }
+    if lit_open && a <= lit_b + 1e-6 * (1.0 + abs(lit_b)) {
+        lit_b = max(lit_b, b);
+        return false;
+    }
+    let closed = lit_open;
+    seg_a = lit_a;
+    seg_b = lit_b;
+    lit_a = a;
+    lit_b = b;
+    lit_open = true;
+    return closed;
+}
+
+// Closes the open run into [seg_a, seg_b]; false when none was open.
+fn lit_close() -> bool {
+    let closed = lit_open && lit_b > lit_a;
+    seg_a = lit_a;
+    seg_b = lit_b;
+    lit_open = false;
+    return closed;
+}
+
+// The texel coordinates of the walked face's line at τ, and its depth W.
+fn fc_at(t: f32) -> vec3<f32> {
+    let w = fc_line[4] + fc_line[5] * t;
+    return vec3<f32>(vec2<f32>(fc_line[0] + fc_line[1] * t, fc_line[2] + fc_line[3] * t) / w, w);
+}
+
+// Starts the walk of face `fi` over [ta, tb] of the ray (o, d). It runs in τ = t - t_ref from
+// o_ref = o + t_ref d, the point of the part nearest the light (radial faces), so that a ray
+// passing microns from the light, whose projection sweeps the whole face within microns of
+// t_ref, is walked at the precision of τ rather than of t.
+fn enter_face(fi: u32, o: vec3<f32>, d: vec3<f32>, ta: f32, tb: f32) {
+    let f = faces[fi];
+    var t_ref = ta;
+    if f.kind != FACE_PLANAR { t_ref = clamp(dot(f.origin.xyz - o, d), ta, tb); }
+    let or = o + t_ref * d;
+    let c0 = f.view_proj * vec4<f32>(or, 1.0);
+    let c1 = f.view_proj * vec4<f32>(d, 0.0);
+    let res = f32(f.resolution);
+    // Texel-edge coordinates e = (X, Y) / W, each of X, Y, W linear in τ.
+    let x0 = 0.5 * res * (c0.w + c0.x);
+    let x1 = 0.5 * res * (c1.w + c1.x);
+    let y0 = 0.5 * res * (c0.w - c0.y);
+    let y1 = 0.5 * res * (c1.w - c1.y);
+    fc_line = array<f32, 6>(x0, x1, y0, y1, c0.w, c1.w);
+    // The direction e moves in as τ grows (constant where W > 0).
+    fc_sign = vec2<f32>(sign(x1 * c0.w - x0 * c1.w), sign(y1 * c0.w - y0 * c1.w));
+    fc_index = fi;
+    fc_radial = f.kind != FACE_PLANAR;
+    fc_origin = f.origin.xyz;
+    fc_forward = f.forward.xyz;
+    fc_keep = 1.5 * f.texel_angle;
+    fc_top = i32(textureNumLevels(shadow_pyramid)) - 1;
+    fc_side = i32(textureDimensions(shadow_pyramid, 0).x);
+    fc_o = or;
+    fc_t_ref = t_ref;
+    // The foot of the perpendicular from the light (radial faces: where s is least).
+    fc_t_f = dot(f.origin.xyz - or, d);
+    fc_t = ta - t_ref;
+    fc_end = tb - t_ref;
+    // Start at the level whose blocks are about as large as the part's projection (texels),
+    // not at the top: the walk would only descend to it.
+    let ea = fc_at(fc_t).xy;
+    let eb = fc_at(fc_end).xy;
+    let extent = max(max(abs(eb.x - ea.x), abs(eb.y - ea.y)), 1.0);
+    fc_level = clamp(i32(ceil(log2(extent))) - 1, 0, fc_top);
+    fc_steps = 0u;
+    wk_in_face = true;
+}
+
+// The boundary block [bd_a, bd_b] (τ) just returned by the walked face: `boundary_samples`
+// filtered lookups a texel it crosses (at most `cap`), at the middles of sub-pieces uniform in
+// the face's plane (perspective-correct in τ, W the depth); their mean visibility into bd_vis
+// and the block's range of the ray (t) into [bd_a, bd_b].
+fn sample_boundary(l: Light, d: vec3<f32>) {
+    if COUNTERS != 0u { count_boundaries += 1.0; }
+    let a = bd_a;
+    let b = bd_b;
+    let ea = fc_at(a);
+    let eb = fc_at(b);
+    let texels = abs(eb.x - ea.x) + abs(eb.y - ea.y);
+    let n = u32(clamp(ceil(texels * iparams.boundary_samples), 1.0, f32(iparams.cap)));
+    var vis = 0.0;
+    for (var j = 0u; j < n; j++) {
+        let mu = (f32(j) + 0.5) / f32(n);
+        let tm = a + (b - a) * mu * ea.z / max((1.0 - mu) * eb.z + mu * ea.z, 1e-30);
+        vis += visible(l, fc_o + tm * d, 1.5);
+    }
+    bd_a = fc_t_ref + a;
+    bd_b = fc_t_ref + b;
+    bd_vis = vis / f32(n);
+}
+
+// One step of the walked face: SEG_LIT or SEG_BOUNDARY when it returns a segment, SEG_DONE when
+// it only moved on (or left the face).
+fn face_step(d: vec3<f32>) -> u32 {
+    if fc_t >= fc_end || fc_steps >= MAX_WALK {
+        if fc_t < fc_end {
+            // Past MAX_WALK: the rest as one boundary, after the open run.
+            if lit_close() { return SEG_LIT; }
+            bd_a = fc_t;
+            bd_b = fc_end;
+            fc_t = fc_end;
+            wk_in_face = false;
+            return SEG_BOUNDARY;
+        }
+        wk_in_face = false;
+        return SEG_DONE;
+    }
+    fc_steps++;
+    if COUNTERS != 0u { count_blocks += 1.0; }
+    let t = fc_t;
+    let level = fc_level;
+    let e = fc_at(t).xy;
+    // Blocks of level k are 2^(k+1) texels a side.
+    let size = f32(2 << u32(level));
+    let g = e / size;
+    var c = floor(g);
+    // On an edge, the block the line enters.
+    let sx = fc_sign.x;
+    let sy = fc_sign.y;
+    if sx > 0.0 && g.x - c.x > 1.0 - 1e-4 { c.x += 1.0; }
+    if sx < 0.0 && g.x - c.x < 1e-4 { c.x -= 1.0; }
+    if sy > 0.0 && g.y - c.y > 1.0 - 1e-4 { c.y += 1.0; }
+    if sy < 0.0 && g.y - c.y < 1e-4 { c.y -= 1.0; }
+    // Where the line leaves the block: the first edge ahead in x or y. The point lies at least
+    // 1e-4 of a block inside the edge it moves towards, so a crossing is strictly ahead; none
+    // (the line nears the edge only at infinity: its vanishing point lies on it) is no exit.
+    var te = fc_end;
+    if sx != 0.0 {
+        let edge = (c.x + select(0.0, 1.0, sx > 0.0)) * size;
+        let tx = (edge * fc_line[4] - fc_line[0]) / (fc_line[1] - edge * fc_line[5]);
+        if tx > t { te = min(te, tx); }
+    }
+    if sy != 0.0 {
+        let edge = (c.y + select(0.0, 1.0, sy > 0.0)) * size;
+        let ty = (edge * fc_line[4] - fc_line[2]) / (fc_line[3] - edge * fc_line[5]);
+        if ty > t { te = min(te, ty); }
+    }
+    let n_side = max(fc_side >> u32(level), 1);
+    let cell = clamp(vec2<i32>(c), vec2<i32>(0), vec2<i32>(n_side - 1));
+    let range = textureLoad(shadow_pyramid, cell, fc_index, level).xy;
+    // The segment's distances inside the block.
+    let sa = face_distance(d, t);
+    let sb = face_distance(d, te);
+    var s_lo = min(sa, sb);
+    let s_hi = max(sa, sb);
+    if fc_radial && fc_t_f > t && fc_t_f < te {
+        s_lo = face_distance(d, fc_t_f);
+    }
+    var out = SEG_DONE;
+    if range.x >= face_threshold(s_hi) {
+        if lit_extend(fc_t_ref + t, fc_t_ref + te) { out = SEG_LIT; }
+    } else if range.y < face_threshold(s_lo) {
+        // Wholly shadowed.
+    } else if level > 0 {
+        fc_level = level - 1;
+        return SEG_DONE;
+    } else {
+        // A boundary block, returned after the open run (the block is then walked again next
+        // time, the same way, with no run open) for the caller to sample (`sample_boundary`):
+        // the filtered lookups stay out of the walk's loop.
+        if lit_close() {
+            fc_steps--;
+            return SEG_LIT;
+        }
+        bd_a = t;
+        bd_b = te;
+        out = SEG_BOUNDARY;
+    }
+    fc_t = te;
+    fc_level = min(level + 1, fc_top);
+    return out;
+}
+
+// The next segment of the walk of the ray (o, d): SEG_LIT ([seg_a, seg_b], to integrate),
+// SEG_BOUNDARY (bd_*, to sample) or SEG_DONE at the end of the cone.
+fn next_segment(o: vec3<f32>, d: vec3<f32>) -> u32 {
+    loop {
+        if wk_in_face {
+            let r = face_step(d);
+            if r != SEG_DONE { return r; }
+            continue;
+        }
+        if wk_k < wk_n {
+            // The gap before the next face (no face sees it: lit), then the face.
+            let k = wk_k;
+            wk_k++;
+            let a = max(wk_start[k], wk_cursor);
+            let gap = lit_extend(wk_cursor, a);
+            if wk_end[k] > a { enter_face(wk_face[k], o, d, a, wk_end[k]); }
+            wk_cursor = max(wk_cursor, wk_end[k]);
+            if gap { return SEG_LIT; }
+            continue;
+        }
+        if !wk_tail {
+            wk_tail = true;
+            if lit_extend(wk_cursor, wk_cone_end) { return SEG_LIT; }
+        }
+        if lit_close() { return SEG_LIT; }
+        return SEG_DONE;
+    }
+    return SEG_DONE;
+}
+
+// Starts the walk of light l over [cone.x, cone.y] of the ray (o, d): the parts of it that its
+// faces see, sorted along the ray.
+fn begin_walk(l: Light, o: vec3<f32>, d: vec3<f32>, cone: vec2<f32>) {
+    var n_faces = 1u;
+    if l.kind != LIGHT_DIRECTIONAL && faces[l.first_face].kind == FACE_RADIAL { n_faces = 6u; }
+    wk_n = 0u;
+    for (var k = 0u; k < n_faces; k++) {
+        let fi = l.first_face + k;
+        let iv = face_interval(faces[fi], o, d, cone);
+        if iv.y <= iv.x { continue; }
+        var j = wk_n;
+        while j > 0u && wk_start[j - 1u] > iv.x {
+            wk_start[j] = wk_start[j - 1u];
+            wk_end[j] = wk_end[j - 1u];
+            wk_face[j] = wk_face[j - 1u];
+            j--;
+        }
+        wk_start[j] = iv.x;
+        wk_end[j] = iv.y;
+        wk_face[j] = fi;
+        wk_n++;
+    }
+    wk_k = 0u;
+    wk_cursor = cone.x;
+    wk_cone_end = cone.y;
+    wk_tail = false;
+    wk_in_face = false;
+    lit_open = false;
+}
+
+// The in-scattering of the boundary just returned: its f_l and I_l at its middle times its mean
+// visibility (the block is at most 2 x 2 texels, over which f_l and I_l barely vary).
+fn boundary_radiance(ray: PixelRay, l: Light, outside: bool) -> vec3<f32> {
+    let d = ray.d;
+    let a = bd_a;
+    let b = bd_b;
+    let x = ray.o + 0.5 * (a + b) * d;
+    var f: vec3<f32>;
+    if l.kind == LIGHT_DIRECTIONAL {
+        if COUNTERS != 0u { count_lookups += 1.0; }
+        f = scattering(l, ray.o, d, ray.t0, a, b);
+    } else {
+        let lp = l.position.xyz;
+        let t_f = dot(lp - ray.o, d);
+        let v = length(lp - ray.o - t_f * d);
+        f = point_f(a, b, k_cumulative(a, ray.t0, t_f, v), k_cumulative(b, ray.t0, t_f, v), ray.t0, t_f, v);
+        if outside { f *= exp(medium.sigma_t.xyz * outside_length(lp, x)); }
+    }
+    return bd_vis * f * emission_at(l, x);
+}
+
+// The in-scattering of light l over its cone [cone.x, cone.y] of the ray, with visibility from
+// its shadow faces: the lit runs and the boundaries of the walk, each integrated as it comes.
+// Boundaries that every lookup finds lit join the lit runs around them.
+fn lit_light(ray: PixelRay, l: Light, cone: vec2<f32>, outside: bool, budget: f32) -> vec3<f32> {
+    begin_walk(l, ray.o, ray.d, cone);
+    var sum = vec3<f32>(0.0);
+    // The lit run not yet integrated.
+    var open = false;
+    var pa = 0.0;
+    var pb = 0.0;
+    loop {
+        let kind = next_segment(ray.o, ray.d);
+        if kind == SEG_DONE { break; }
+        var a = seg_a;
+        var b = seg_b;
+        var vis = 1.0;
+        if kind == SEG_BOUNDARY {
+            sample_boundary(l, ray.d);
+            a = bd_a;
+            b = bd_b;
+            vis = bd_vis;
+        }
+        if vis >= 1.0 {
+            if open && a <= pb + 1e-6 * (1.0 + abs(pb)) {
+                pb = max(pb, b);
+                continue;
+            }
+            if open { sum += run_radiance(ray, l, pa, pb, outside, budget); }
+            open = true;
+            pa = a;
+            pb = b;
+        } else if vis > 0.0 {
+            sum += boundary_radiance(ray, l, outside);
+        }
+    }
+    if open { sum += run_radiance(ray, l, pa, pb, outside, budget); }
+    return sum;
+}
+
+// The counters' image (COUNTERS = 1): illumination samples, table lookups, pyramid blocks
+// visited, boundary blocks sampled.
+fn work_counts() -> vec4<f32> {
+    return vec4<f32>(count_samples, count_lookups, count_blocks, count_boundaries);
+}
+
+// What this visibility binds, touched for adaptive.wgsl's `same_bindings`.
+fn touch_visibility() {
+    _ = faces[0];
+    _ = textureLoad(distance_maps, vec2<i32>(0), 0, 0);
+    _ = textureLoad(shadow_pyramid, vec2<i32>(0), 0, 0);
+}

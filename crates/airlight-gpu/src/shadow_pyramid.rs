@@ -1,0 +1,257 @@
+//! The min/max pyramid of the shadow faces' distance maps: what lets the lit-interval path read
+//! visibility in the medium from the shadow maps at a cost that does not depend on the scene's
+//! geometry (`dobashi2002/map_walk.wgsl`).
+//!
+//! One RG32Float texture array, a layer per face, whose mip level 0 holds for each 2 x 2 block
+//! of a face's texels the least and the largest distance that the medium's filtered shadow
+//! lookup (`lookups.wgsl`'s `visible`) may read anywhere in the block (its 4 x 4 texel window),
+//! and each further level the min and max of four blocks: the maximum mipmaps of height fields
+//! (Tevs, Ihrke and Seidel 2008) and the min/max trees of epipolar shadow walks (Chen et al.
+//! 2011; Yusov 2013), here over the face itself. The side of level 0 is the face's resolution
+//! rounded up to a power of two, halved, so each level halves exactly down to one block.
+//!
+//! Built on the GPU right after the faces are drawn, for the faces drawn only (a moved light
+//! rebuilds its own faces): `shadow_pyramid.wgsl`, one dispatch a level. Devices without compute
+//! shaders (WebGL2) have no pyramid; the fragment path does not read it.
+
+/// The pyramid's texture and the two pipelines that build it.
+pub(crate) struct ShadowPyramid {
+    texture: wgpu::Texture,
+    /// Every level of every face, as the beams' kernels read it (binding 21).
+    pub(crate) view: wgpu::TextureView,
+    from_map: wgpu::ComputePipeline,
+    reduce: wgpu::ComputePipeline,
+    step: wgpu::Buffer,
+    resolution: u32,
+}
+
+/// The side of the pyramid's level 0 (blocks of 2 x 2 texels) for faces of `resolution`
+/// texels: `resolution` rounded up to a power of two, halved, at least 1.
+pub(crate) fn base_side(resolution: u32) -> u32 {
+    (resolution.max(1).next_power_of_two() / 2).max(1)
+}
+
+/// The pyramid's levels for faces of `resolution` texels (level `levels - 1` is one block).
+pub(crate) fn levels(resolution: u32) -> u32 {
+    base_side(resolution).trailing_zeros() + 1
+}
+
+impl ShadowPyramid {
+    /// An empty pyramid for `layers` faces of `resolution` texels (built by [`Self::build`]).
+    pub(crate) fn new(gpu: &crate::Gpu, layers: u32, resolution: u32) -> ShadowPyramid {
+        let d = &gpu.device;
+        let side = base_side(resolution);
+        let texture = d.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shadow min/max pyramid"),
+            size: wgpu::Extent3d { width: side, height: side, depth_or_array_layers: layers },
+            mip_level_count: levels(resolution),
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rg32Float,
+            usage: wgpu::TextureUsages::STORAGE_BINDING
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("shadow min/max pyramid"),
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("shadow_pyramid.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shadow_pyramid.wgsl").into()),
+        });
+        let pipeline = |entry: &str| {
+            crate::stats::compute_pipeline(
+                d,
+                &wgpu::ComputePipelineDescriptor {
+                    label: Some(entry),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                },
+            )
+        };
+        let step = wgpu::util::DeviceExt::create_buffer_init(
+            d,
+            &wgpu::util::BufferInitDescriptor {
+                label: Some("shadow pyramid step"),
+                contents: bytemuck::cast_slice(&[resolution, 0, 0, 0]),
+                usage: wgpu::BufferUsages::UNIFORM,
+            },
+        );
+        ShadowPyramid { texture, view, from_map: pipeline("from_map"), reduce: pipeline("reduce"), step, resolution }
+    }
+
+    /// Records the pyramid's levels of the faces `which` from the distance maps `maps` (a face
+    /// a layer), after the faces' draws in `enc`.
+    pub(crate) fn build(&self, d: &wgpu::Device, enc: &mut wgpu::CommandEncoder, maps: &wgpu::Texture, which: &[usize]) {
+        let layer = |t: &wgpu::Texture, face: usize, mip: u32| {
+            t.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("shadow pyramid level"),
+                dimension: Some(wgpu::TextureViewDimension::D2),
+                base_array_layer: face as u32,
+                array_layer_count: Some(1),
+                base_mip_level: mip,
+                mip_level_count: Some(1),
+                ..Default::default()
+            })
+        };
+        let n_levels = levels(self.resolution);
+        for &face in which {
+            for level in 0..n_levels {
+                let (pipeline, source) =
+                    if level == 0 { (&self.from_map, layer(maps, face, 0)) } else { (&self.reduce, layer(&self.texture, face, level - 1)) };
+                let target = layer(&self.texture, face, level);
+                let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("shadow pyramid level"),
+                    layout: &pipeline.get_bind_group_layout(0),
+                    entries: &[
+                        wgpu::BindGroupEntry { binding: 0, resource: self.step.as_entire_binding() },
+                        wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&source) },
+                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&target) },
+                    ],
+                });
+                let side = (base_side(self.resolution) >> level).max(1);
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("shadow pyramid level"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(pipeline);
+                pass.set_bind_group(0, &bind, &[]);
+                pass.dispatch_workgroups(side.div_ceil(8), side.div_ceil(8), 1);
+            }
+        }
+    }
+}
+
+/// For tests: the f32 channels of layer `layer`, mip `mip` of `texture` (R32Float or
+/// RG32Float), row by row, and the mip's side.
+#[cfg(test)]
+pub(crate) fn read_level(gpu: &crate::Gpu, texture: &wgpu::Texture, layer: u32, mip: u32) -> (Vec<f32>, u32) {
+    let side = (texture.width() >> mip).max(1);
+    let texel = texture.format().block_copy_size(None).unwrap() as u64;
+    let row = (side as u64 * texel).div_ceil(256) * 256;
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("pyramid readback"),
+        size: row * side as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let mut enc = gpu.device.create_command_encoder(&Default::default());
+    enc.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: mip,
+            origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout { offset: 0, bytes_per_row: Some(row as u32), rows_per_image: None },
+        },
+        wgpu::Extent3d { width: side, height: side, depth_or_array_layers: 1 },
+    );
+    gpu.queue.submit([enc.finish()]);
+    let bytes = crate::readback::read_buffer(gpu, &buffer);
+    let mut out = Vec::new();
+    for y in 0..side as u64 {
+        let r = &bytes[(y * row) as usize..(y * row + side as u64 * texel) as usize];
+        out.extend(bytemuck::cast_slice::<u8, f32>(r));
+    }
+    (out, side)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every level of every face against the brute-force min and max over the texels it stands
+    /// for: level 0's block (x, y) the 4 x 4 texels from (2x - 1, 2y - 1), clamped, and each
+    /// level above its four children; on a scene whose faces see a floor, an occluder and
+    /// nothing (texels at the clear value), at a resolution that is not a power of two.
+    #[test]
+    fn pyramid_against_brute_force() {
+        let Some(gpu) = crate::Gpu::for_tests() else { return };
+        let toml = "[camera]\nposition = [0.0, 1.6, 6.0]\nlook_at = [0.0, 1.2, 0.0]\nfov_y_deg = 50.0\nwidth = 8\nheight = 8\n\
+            [medium]\nsigma_t = [0.1, 0.1, 0.1]\nalbedo = [0.9, 0.9, 0.9]\n\
+            [[lights]]\ntype = \"point\"\nposition = [0.0, 2.0, 0.0]\nintensity = [1.0, 1.0, 1.0]\n\
+            [[lights]]\ntype = \"directional\"\ndirection = [-0.3, -1.0, 0.2]\nirradiance = [1.0, 1.0, 1.0]\n\
+            [[objects]]\nshape = \"box\"\nmin = [-5.0, -0.1, -5.0]\nmax = [5.0, 0.0, 5.0]\nalbedo = [0.5, 0.5, 0.5]\n\
+            [[objects]]\nshape = \"sphere\"\ncenter = [0.3, 1.2, 0.1]\nradius = 0.3\nalbedo = [0.5, 0.5, 0.5]\n";
+        let scene = airlight_core::scene::parse(std::path::Path::new("pyramid.toml"), toml).unwrap();
+        let gs = crate::gpu_scene::GpuScene::new(&scene);
+        let vertices = wgpu::util::DeviceExt::create_buffer_init(
+            &gpu.device,
+            &wgpu::util::BufferInitDescriptor {
+                label: None,
+                contents: bytemuck::cast_slice(&gs.vertices),
+                usage: wgpu::BufferUsages::VERTEX,
+            },
+        );
+        let res = 100;
+        let maps = crate::shadow_maps::ShadowMaps::render(&gpu, &gs, &vertices, res);
+        let pyramid = maps.pyramid.as_ref().unwrap();
+        assert_eq!(maps.faces.len(), 7);
+        for face in 0..maps.faces.len() as u32 {
+            let (map, side) = read_level(&gpu, &maps.texture, face, 0);
+            assert_eq!(side, res);
+            let texel = |x: i64, y: i64| map[(y.clamp(0, res as i64 - 1) * res as i64 + x.clamp(0, res as i64 - 1)) as usize];
+            let (mut finer, mut finer_side) = (Vec::new(), 0);
+            let (mut lit, mut shadowing) = (0, 0);
+            for level in 0..levels(res) {
+                let (got, side) = read_level(&gpu, &pyramid.texture, face, level);
+                assert_eq!(side, base_side(res) >> level);
+                let mut want = vec![0.0f32; got.len()];
+                for y in 0..side as i64 {
+                    for x in 0..side as i64 {
+                        let (mut lo, mut hi) = (f32::MAX, f32::MIN);
+                        if level == 0 {
+                            for j in -1..3 {
+                                for i in -1..3 {
+                                    lo = lo.min(texel(2 * x + i, 2 * y + j));
+                                    hi = hi.max(texel(2 * x + i, 2 * y + j));
+                                }
+                            }
+                        } else {
+                            for (i, j) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                                let k = 2 * ((2 * y + j) * finer_side + 2 * x + i) as usize;
+                                lo = lo.min(finer[k]);
+                                hi = hi.max(finer[k + 1]);
+                            }
+                        }
+                        let k = 2 * (y * side as i64 + x) as usize;
+                        want[k] = lo;
+                        want[k + 1] = hi;
+                        if level == 0 && lo > 1e29 {
+                            lit += 1;
+                        } else if level == 0 {
+                            shadowing += 1;
+                        }
+                    }
+                }
+                assert_eq!(got, want, "face {face}, level {level}");
+                (finer, finer_side) = (got, side as i64);
+            }
+            // The directional face and the point light's lower faces see the floor.
+            if face >= 3 {
+                assert!(shadowing > 0, "face {face}: {lit} empty blocks, {shadowing} with surfaces");
+            }
+        }
+    }
+
+    #[test]
+    fn levels_halve_down_to_one_block() {
+        assert_eq!((base_side(1024), levels(1024)), (512, 10));
+        assert_eq!((base_side(1000), levels(1000)), (512, 10));
+        assert_eq!((base_side(2), levels(2)), (1, 1));
+        assert_eq!((base_side(1), levels(1)), (1, 1));
+        // Level 0's blocks cover the map: 2 x side >= resolution.
+        for r in [1, 2, 3, 5, 100, 513, 1024, 4096] {
+            assert!(2 * base_side(r) >= r && base_side(r) >> (levels(r) - 1) == 1, "{r}");
+        }
+    }
+}
