@@ -142,6 +142,9 @@ fn mutated_scenes_give_a_scene_or_one_line_of_error() {
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        // lamp-mesh is lamp's text with a 211 k-triangle shade: loading it thousands of times
+        // would take minutes and mutate nothing lamp's text does not.
+        .filter(|p| !p.to_string_lossy().ends_with("-mesh.toml"))
         .map(|p| {
             let text = std::fs::read_to_string(&p).unwrap();
             (p, text)

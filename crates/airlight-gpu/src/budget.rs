@@ -84,6 +84,10 @@ pub fn check(gpu: &Gpu, scene: &Scene, shadow_resolution: u32) -> Result<(), Str
             limit: limits.max_texture_dimension_2d as u64,
             limit_name: "max_texture_dimension_2d",
         },
+        bytes(
+            &format!("the min/max pyramid of the {faces} shadow faces"),
+            crate::shadow_pyramid::bytes(faces as u32, shadow_resolution),
+        ),
         bytes("the light maps' texels", texels * 16),
         Need {
             what: format!("the scene's {vertices} raster vertices ({})", mib(vertex_bytes)),

@@ -38,6 +38,11 @@ pub struct IntervalSettings {
     /// (2 x 2 texels where a shadow edge or an occluder's surface lies), each weighted by the
     /// filtered shadow lookup at its middle.
     pub boundary_samples: f32,
+    /// Shadow maps: the boundary samples are exact shadow rays through the BVH (the maps know
+    /// an edge's place only to a texel, shifted by their bias; the high preset); off, filtered
+    /// shadow lookups (the interactive preset: what a ray marcher reads, at no cost that grows
+    /// with the geometry).
+    pub boundary_rays: bool,
     /// Sub-pieces per light-map texel a lit piece crosses (per axis, the larger count).
     pub samples_per_texel: f32,
     /// Sub-pieces per unit change of a spot's cone profile (0 to 1) over a piece of its soft edge.
@@ -76,7 +81,8 @@ pub(crate) struct IntervalParams {
     pub(crate) tolerance: f32,
     pub(crate) depth_tolerance: f32,
     pub(crate) boundary_samples: f32,
-    pub(crate) _pad: [f32; 3],
+    pub(crate) boundary_rays: u32,
+    pub(crate) _pad: [f32; 2],
 }
 
 impl IntervalSettings {
@@ -91,7 +97,8 @@ impl IntervalSettings {
             tolerance: self.tolerance,
             depth_tolerance: self.depth_tolerance,
             boundary_samples: self.boundary_samples.max(0.0),
-            _pad: [0.0; 3],
+            boundary_rays: self.boundary_rays as u32,
+            _pad: [0.0; 2],
         }
     }
 }
@@ -143,6 +150,7 @@ impl Quality {
             Quality::Interactive => Some(IntervalSettings {
                 visibility: Visibility::ShadowMaps,
                 boundary_samples: 1.0,
+                boundary_rays: false,
                 samples_per_texel: 2.0,
                 edge_samples: 16.0,
                 outside_samples: 16.0,
@@ -155,6 +163,7 @@ impl Quality {
             Quality::High => Some(IntervalSettings {
                 visibility: Visibility::ShadowMaps,
                 boundary_samples: 2.0,
+                boundary_rays: true,
                 samples_per_texel: 4.0,
                 edge_samples: 48.0,
                 outside_samples: 48.0,

@@ -251,7 +251,7 @@ impl ShadowMaps {
             ..Default::default()
         });
         let all: Vec<usize> = (0..faces.len()).collect();
-        let pyramid = gpu.has_compute().then(|| ShadowPyramid::new(gpu, layers, resolution));
+        let pyramid = gpu.has_compute().then(|| ShadowPyramid::new(gpu, faces.len() as u32, resolution));
         let maps = ShadowMaps { faces, texture, view, pipeline, depth_view, pyramid };
         maps.draw(gpu, &all, vertices, scene.vertices.len() as u32);
         maps

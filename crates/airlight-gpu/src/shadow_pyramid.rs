@@ -14,14 +14,13 @@
 //! rebuilds its own faces): `shadow_pyramid.wgsl`, one dispatch a level. Devices without compute
 //! shaders (WebGL2) have no pyramid; the fragment path does not read it.
 
-/// The pyramid's texture and the two pipelines that build it.
+/// The pyramid's buffer and the two pipelines that build it.
 pub(crate) struct ShadowPyramid {
-    texture: wgpu::Texture,
-    /// Every level of every face, as the beams' kernels read it (binding 21).
-    pub(crate) view: wgpu::TextureView,
+    /// Every level of every face, as the beams' kernels read it (binding 21): `[min, max]`
+    /// (m) per block, at [`offset`].
+    pub(crate) buffer: wgpu::Buffer,
     from_map: wgpu::ComputePipeline,
     reduce: wgpu::ComputePipeline,
-    step: wgpu::Buffer,
     resolution: u32,
 }
 
@@ -36,27 +35,35 @@ pub(crate) fn levels(resolution: u32) -> u32 {
     base_side(resolution).trailing_zeros() + 1
 }
 
+/// Blocks per face: Σ_k (side >> k)² = (4 side² - 1) / 3.
+pub(crate) fn blocks_per_face(resolution: u32) -> u64 {
+    let side = base_side(resolution) as u64;
+    (4 * side * side - 1) / 3
+}
+
+/// The index of the first block of `level` of `face` (`map_walk.wgsl`'s `pyramid_offset`,
+/// `shadow_pyramid.wgsl`'s `level_offset`): the levels below it hold 4 (side² - (side >> k)²) / 3.
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) fn offset(resolution: u32, face: u32, level: u32) -> u64 {
+    let side = base_side(resolution) as u64;
+    let s = side >> level;
+    face as u64 * blocks_per_face(resolution) + 4 * (side * side - s * s) / 3
+}
+
+/// The bytes of the pyramid of `faces` faces of `resolution` texels (8 a block).
+pub(crate) fn bytes(faces: u32, resolution: u32) -> u64 {
+    8 * faces.max(1) as u64 * blocks_per_face(resolution)
+}
+
 impl ShadowPyramid {
-    /// An empty pyramid for `layers` faces of `resolution` texels (built by [`Self::build`]).
-    pub(crate) fn new(gpu: &crate::Gpu, layers: u32, resolution: u32) -> ShadowPyramid {
+    /// An empty pyramid for `faces` faces of `resolution` texels (built by [`Self::build`]).
+    pub(crate) fn new(gpu: &crate::Gpu, faces: u32, resolution: u32) -> ShadowPyramid {
         let d = &gpu.device;
-        let side = base_side(resolution);
-        let texture = d.create_texture(&wgpu::TextureDescriptor {
+        let buffer = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shadow min/max pyramid"),
-            size: wgpu::Extent3d { width: side, height: side, depth_or_array_layers: layers },
-            mip_level_count: levels(resolution),
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rg32Float,
-            usage: wgpu::TextureUsages::STORAGE_BINDING
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let view = texture.create_view(&wgpu::TextureViewDescriptor {
-            label: Some("shadow min/max pyramid"),
-            dimension: Some(wgpu::TextureViewDimension::D2Array),
-            ..Default::default()
+            size: bytes(faces, resolution),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
         });
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("shadow_pyramid.wgsl"),
@@ -75,61 +82,58 @@ impl ShadowPyramid {
                 },
             )
         };
-        let step = wgpu::util::DeviceExt::create_buffer_init(
-            d,
-            &wgpu::util::BufferInitDescriptor {
-                label: Some("shadow pyramid step"),
-                contents: bytemuck::cast_slice(&[resolution, 0, 0, 0]),
-                usage: wgpu::BufferUsages::UNIFORM,
-            },
-        );
-        ShadowPyramid { texture, view, from_map: pipeline("from_map"), reduce: pipeline("reduce"), step, resolution }
+        ShadowPyramid { buffer, from_map: pipeline("from_map"), reduce: pipeline("reduce"), resolution }
     }
 
     /// Records the pyramid's levels of the faces `which` from the distance maps `maps` (a face
     /// a layer), after the faces' draws in `enc`.
     pub(crate) fn build(&self, d: &wgpu::Device, enc: &mut wgpu::CommandEncoder, maps: &wgpu::Texture, which: &[usize]) {
-        let layer = |t: &wgpu::Texture, face: usize, mip: u32| {
-            t.create_view(&wgpu::TextureViewDescriptor {
-                label: Some("shadow pyramid level"),
+        let side = base_side(self.resolution);
+        for &face in which {
+            let layer = maps.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("shadow pyramid source"),
                 dimension: Some(wgpu::TextureViewDimension::D2),
                 base_array_layer: face as u32,
                 array_layer_count: Some(1),
-                base_mip_level: mip,
-                mip_level_count: Some(1),
                 ..Default::default()
-            })
-        };
-        let n_levels = levels(self.resolution);
-        for &face in which {
-            for level in 0..n_levels {
-                let (pipeline, source) =
-                    if level == 0 { (&self.from_map, layer(maps, face, 0)) } else { (&self.reduce, layer(&self.texture, face, level - 1)) };
-                let target = layer(&self.texture, face, level);
+            });
+            for level in 0..levels(self.resolution) {
+                let step = wgpu::util::DeviceExt::create_buffer_init(
+                    d,
+                    &wgpu::util::BufferInitDescriptor {
+                        label: Some("shadow pyramid step"),
+                        contents: bytemuck::cast_slice(&[self.resolution, side, level, face as u32]),
+                        usage: wgpu::BufferUsages::UNIFORM,
+                    },
+                );
+                let pipeline = if level == 0 { &self.from_map } else { &self.reduce };
+                let mut entries = vec![
+                    wgpu::BindGroupEntry { binding: 0, resource: step.as_entire_binding() },
+                    wgpu::BindGroupEntry { binding: 2, resource: self.buffer.as_entire_binding() },
+                ];
+                if level == 0 {
+                    entries.push(wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&layer) });
+                }
                 let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("shadow pyramid level"),
                     layout: &pipeline.get_bind_group_layout(0),
-                    entries: &[
-                        wgpu::BindGroupEntry { binding: 0, resource: self.step.as_entire_binding() },
-                        wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&source) },
-                        wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&target) },
-                    ],
+                    entries: &entries,
                 });
-                let side = (base_side(self.resolution) >> level).max(1);
+                let n = (side >> level).max(1);
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("shadow pyramid level"),
                     timestamp_writes: None,
                 });
                 pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &bind, &[]);
-                pass.dispatch_workgroups(side.div_ceil(8), side.div_ceil(8), 1);
+                pass.dispatch_workgroups(n.div_ceil(8), n.div_ceil(8), 1);
             }
         }
     }
 }
 
-/// For tests: the f32 channels of layer `layer`, mip `mip` of `texture` (R32Float or
-/// RG32Float), row by row, and the mip's side.
+/// For tests: the f32 texels of layer `layer`, mip `mip` of `texture` (R32Float), row by row,
+/// and the mip's side.
 #[cfg(test)]
 pub(crate) fn read_level(gpu: &crate::Gpu, texture: &wgpu::Texture, layer: u32, mip: u32) -> (Vec<f32>, u32) {
     let side = (texture.width() >> mip).max(1);
@@ -203,8 +207,10 @@ mod tests {
             let (mut finer, mut finer_side) = (Vec::new(), 0);
             let (mut lit, mut shadowing) = (0, 0);
             for level in 0..levels(res) {
-                let (got, side) = read_level(&gpu, &pyramid.texture, face, level);
-                assert_eq!(side, base_side(res) >> level);
+                let side = base_side(res) >> level;
+                let at = 8 * offset(res, face, level);
+                let bytes = crate::readback::read_range(&gpu, &pyramid.buffer, at, 8 * (side * side) as u64);
+                let got: Vec<f32> = bytemuck::cast_slice(&bytes).to_vec();
                 let mut want = vec![0.0f32; got.len()];
                 for y in 0..side as i64 {
                     for x in 0..side as i64 {
@@ -240,6 +246,20 @@ mod tests {
             if face >= 3 {
                 assert!(shadowing > 0, "face {face}: {lit} empty blocks, {shadowing} with surfaces");
             }
+        }
+    }
+
+    #[test]
+    fn offsets_pack_the_levels_and_faces() {
+        for r in [1, 2, 100, 1024] {
+            let mut at = 0;
+            for face in 0..3 {
+                for level in 0..levels(r) {
+                    assert_eq!(offset(r, face, level), at, "resolution {r}, face {face}, level {level}");
+                    at += ((base_side(r) >> level) as u64).pow(2);
+                }
+            }
+            assert_eq!(bytes(3, r), 8 * at);
         }
     }
 

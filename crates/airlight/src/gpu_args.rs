@@ -110,9 +110,11 @@ pub struct GpuArgs {
     #[arg(long, default_value = "traced", value_parser = ["traced", "raster"])]
     pub camera_rays: String,
     /// dobashi2002: in the medium, answer points within a shadow-map texel of a shadow edge by
-    /// an exact shadow ray (`rays`, default) or by the filtered map alone (`maps`, the paper's).
-    #[arg(long, default_value = "rays", value_parser = ["rays", "maps"])]
-    pub medium_edges: String,
+    /// an exact shadow ray (`rays`) or by the filtered map alone (`maps`, the paper's); at
+    /// interactive and high, the samples of the shadow maps' boundary blocks likewise (default:
+    /// rays at exact and high, maps at interactive).
+    #[arg(long, value_parser = ["rays", "maps"])]
+    pub medium_edges: Option<String>,
     /// The sky (dobashi2002, fused): every pixel integrates its own planes (the check) instead
     /// of reading the table of view directions integrated once per frame, and from space its
     /// own sampling spheres instead of interpolating between nodes every 4 pixels.
@@ -154,7 +156,6 @@ pub fn gpu_method(
             ("--per-slab", a.per_slab),
             ("--lattice", a.lattice.is_some()),
             ("--show-sub-planes", a.show_sub_planes),
-            ("--medium-edges", a.medium_edges != "rays"),
         ];
         if let Some((flag, _)) = given.iter().find(|(_, on)| *on) {
             return Err(Failure::Usage(format!(
@@ -189,6 +190,10 @@ pub fn gpu_method(
         coarse: a.coarse.unwrap_or(i.coarse),
         tolerance: a.fill_tolerance.unwrap_or(i.tolerance),
         boundary_samples: a.boundary_samples.unwrap_or(i.boundary_samples),
+        boundary_rays: match a.medium_edges.as_deref() {
+            Some(e) => e == "rays",
+            None => i.boundary_rays,
+        },
         visibility: match a.visibility.as_str() {
             "volumes" => airlight_gpu::quality::Visibility::ShadowVolumes,
             _ => airlight_gpu::quality::Visibility::ShadowMaps,
@@ -206,7 +211,7 @@ pub fn gpu_method(
         shadow_resolution: a.shadow_resolution,
         traced_surface_shadows: a.surface_shadows == "traced",
         traced_camera_rays: a.camera_rays == "traced",
-        edge_rays: a.medium_edges == "rays",
+        edge_rays: a.medium_edges.as_deref() != Some("maps"),
         lattice: lattice(Settings::default().lattice)?,
         ..Default::default()
     };

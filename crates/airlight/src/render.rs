@@ -136,11 +136,19 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
             if cancelled() {
                 return Err(Failure::Cancelled);
             }
+            let set_up = start.elapsed().as_secs_f64();
             crate::progress::waiting(&format!("drawing {method} on the GPU"), || r.frame());
             if cancelled() {
                 return Err(Failure::Cancelled);
             }
-            eprintln!("{} on {}", scene.render.method, gpu.adapter_name());
+            // The set-up (tables, shadow maps and their pyramids, pipelines) apart from the frame.
+            eprintln!(
+                "{} on {}: set-up {:.2} s, frame {:.2} s",
+                scene.render.method,
+                gpu.adapter_name(),
+                set_up,
+                start.elapsed().as_secs_f64() - set_up
+            );
             RenderOutput {
                 image: r.image(),
                 unconverged_pixels: 0,

@@ -116,6 +116,7 @@ fn without_uniform_knobs(s: &Settings, kernel: Kernel) -> (Settings, Kernel) {
         tolerance: 0.0,
         depth_tolerance: 0.0,
         boundary_samples: 0.0,
+        boundary_rays: false,
         // The lattice spacing decides which passes exist, the visibility which shader.
         coarse: i.coarse.max(1),
         visibility: i.visibility,
@@ -286,7 +287,8 @@ impl Passes {
             shared.push(wgpu::BindGroupEntry { binding: 17, resource: res.occluders.nodes.as_entire_binding() });
             shared.push(wgpu::BindGroupEntry { binding: 18, resource: res.occluders.primitives.as_entire_binding() });
             if let Some(p) = &res.shadows.pyramid {
-                shared.push(wgpu::BindGroupEntry { binding: 21, resource: wgpu::BindingResource::TextureView(&p.view) });
+                // (the lit-interval path's, with visibility from the maps)
+                shared.push(wgpu::BindGroupEntry { binding: 21, resource: p.buffer.as_entire_binding() });
             }
         }
         // What the method's pass may bind: the shared entries, the image, the lit-interval knobs.

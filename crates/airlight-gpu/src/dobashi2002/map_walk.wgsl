@@ -13,10 +13,11 @@
 // lookup `visible` may read in it), top-down: a block whose least distance is beyond the
 // threshold of the segment's largest s inside it is wholly lit (every lookup there reads 1),
 // one whose largest distance is short of the threshold of its smallest s is wholly shadowed;
-// only mixed blocks descend. A mixed block of level 0 (2 x 2 texels) is a boundary: `visible` is
-// sampled `boundary_samples` times per texel the ray crosses in it (what a ray marcher's samples
-// there read); where every sample reads 1 (0) the block is lit (shadowed), else its piece is
-// integrated with its mean visibility. After a decided block the walk climbs a level (the
+// only mixed blocks descend. A mixed block of level 0 (2 x 2 texels) is a boundary: visibility
+// is sampled `boundary_samples` times per texel the ray crosses in it, by exact shadow rays
+// through the BVH (`boundary_rays`: the maps serve as a cache of shadow rays away from edges) or
+// by `visible` (what a ray marcher's samples there read); where every sample is lit (shadowed)
+// the block is lit (shadowed), else its piece is integrated with its mean visibility. After a decided block the walk climbs a level (the
 // maximum-mipmap walk of Tevs, Ihrke and Seidel 2008). It starts at the level whose blocks are
 // about the size of the segment's projection.
 //
@@ -30,7 +31,21 @@
 // second order in the texel size.
 
 // The faces (binding 3) and their distance maps (6) are beams.wgsl's.
-@group(0) @binding(21) var shadow_pyramid: texture_2d_array<f32>;
+// The faces' min/max pyramids (shadow_pyramid.rs): per face, its levels from 0 (2 x 2 texel
+// blocks, `pyramid_side` a side) to one block, each level's blocks row by row, (min, max) each.
+@group(0) @binding(21) var<storage, read> shadow_pyramid: array<vec2<f32>>;
+
+// The pyramid's level-0 side for faces of `resolution` texels: the resolution rounded up to a
+// power of two, halved (shadow_pyramid.rs's base_side).
+fn pyramid_side(resolution: u32) -> u32 {
+    return max((1u << (32u - countLeadingZeros(max(resolution, 1u) - 1u))) / 2u, 1u);
+}
+
+// The first block of `level` of face `face` (shadow_pyramid.rs's `offset`).
+fn pyramid_offset(side: u32, face: u32, level: u32) -> u32 {
+    let s = side >> level;
+    return face * ((4u * side * side - 1u) / 3u) + 4u * (side * side - s * s) / 3u;
+}
 
 // Most blocks one face's walk visits; past it the rest of the face's part is returned as one
 // boundary, sampled (never seen on the bundled scenes: a line crosses at most about 2 x the
@@ -182,8 +197,9 @@ fn enter_face(fi: u32, o: vec3<f32>, d: vec3<f32>, ta: f32, tb: f32) {
     fc_origin = f.origin.xyz;
     fc_forward = f.forward.xyz;
     fc_keep = 1.5 * f.texel_angle;
-    fc_top = i32(textureNumLevels(shadow_pyramid)) - 1;
-    fc_side = i32(textureDimensions(shadow_pyramid, 0).x);
+    let side = pyramid_side(f.resolution);
+    fc_top = i32(firstTrailingBit(side));
+    fc_side = i32(side);
     fc_o = or;
     fc_t_ref = t_ref;
     // The foot of the perpendicular from the light (radial faces: where s is least).
@@ -201,7 +217,9 @@ fn enter_face(fi: u32, o: vec3<f32>, d: vec3<f32>, ta: f32, tb: f32) {
 }
 
 // The boundary block [bd_a, bd_b] (τ) just returned by the walked face: `boundary_samples`
-// filtered lookups a texel it crosses (at most `cap`), at the middles of sub-pieces uniform in
+// samples a texel it crosses (at most `cap`), exact shadow rays through the BVH
+// (`boundary_rays`, the presets: the map knows an edge's place only to a texel and its bias) or
+// filtered lookups, at the middles of sub-pieces uniform in
 // the face's plane (perspective-correct in τ, W the depth); their mean visibility into bd_vis
 // and the block's range of the ray (t) into [bd_a, bd_b].
 fn sample_boundary(l: Light, d: vec3<f32>) {
@@ -216,7 +234,12 @@ fn sample_boundary(l: Light, d: vec3<f32>) {
     for (var j = 0u; j < n; j++) {
         let mu = (f32(j) + 0.5) / f32(n);
         let tm = a + (b - a) * mu * ea.z / max((1.0 - mu) * eb.z + mu * ea.z, 1e-30);
-        vis += visible(l, fc_o + tm * d, 1.5);
+        let x = fc_o + tm * d;
+        if iparams.boundary_rays != 0u {
+            vis += ray_visible(l, x);
+        } else {
+            vis += visible(l, x, 1.5);
+        }
     }
     bd_a = fc_t_ref + a;
     bd_b = fc_t_ref + b;
@@ -259,19 +282,27 @@ fn face_step(d: vec3<f32>) -> u32 {
     // 1e-4 of a block inside the edge it moves towards, so a crossing is strictly ahead; none
     // (the line nears the edge only at infinity: its vanishing point lies on it) is no exit.
     var te = fc_end;
+    // The block the line enters there.
+    var next = c;
     if sx != 0.0 {
         let edge = (c.x + select(0.0, 1.0, sx > 0.0)) * size;
         let tx = (edge * fc_line[4] - fc_line[0]) / (fc_line[1] - edge * fc_line[5]);
-        if tx > t { te = min(te, tx); }
+        if tx > t && tx < te {
+            te = tx;
+            next = c + vec2<f32>(sx, 0.0);
+        }
     }
     if sy != 0.0 {
         let edge = (c.y + select(0.0, 1.0, sy > 0.0)) * size;
         let ty = (edge * fc_line[4] - fc_line[2]) / (fc_line[3] - edge * fc_line[5]);
-        if ty > t { te = min(te, ty); }
+        if ty > t && ty < te {
+            te = ty;
+            next = c + vec2<f32>(0.0, sy);
+        }
     }
     let n_side = max(fc_side >> u32(level), 1);
     let cell = clamp(vec2<i32>(c), vec2<i32>(0), vec2<i32>(n_side - 1));
-    let range = textureLoad(shadow_pyramid, cell, fc_index, level).xy;
+    let range = shadow_pyramid[pyramid_offset(u32(fc_side), fc_index, u32(level)) + u32(cell.y * n_side + cell.x)];
     // The segment's distances inside the block.
     let sa = face_distance(d, t);
     let sb = face_distance(d, te);
@@ -300,8 +331,22 @@ fn face_step(d: vec3<f32>) -> u32 {
         bd_b = te;
         out = SEG_BOUNDARY;
     }
+    // Climb to the highest level at which the block entered is not the one left (below it the
+    // two share a parent, which was found mixed: climbing there would only descend again).
     fc_t = te;
-    fc_level = min(level + 1, fc_top);
+    var up = level;
+    var left = c;
+    var entered = next;
+    loop {
+        if up >= fc_top { break; }
+        let pf = floor(0.5 * left);
+        let pt = floor(0.5 * entered);
+        if all(pf == pt) { break; }
+        left = pf;
+        entered = pt;
+        up++;
+    }
+    fc_level = up;
     return out;
 }
 
@@ -435,5 +480,7 @@ fn work_counts() -> vec4<f32> {
 fn touch_visibility() {
     _ = faces[0];
     _ = textureLoad(distance_maps, vec2<i32>(0), 0, 0);
-    _ = textureLoad(shadow_pyramid, vec2<i32>(0), 0, 0);
+    _ = shadow_pyramid[0];
+    _ = bvh_nodes[0];
+    _ = occluders[0];
 }

@@ -11,8 +11,9 @@ use crate::beams::Settings;
 use crate::quality::Visibility;
 
 /// The bindings the lit-interval kernel reads with visibility from the shadow maps (the faces,
-/// their distance maps and pyramid: 3, 6, 21); its layout is derived from them.
-pub(super) const MAP_BINDINGS: [u32; 14] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 15, 16, 19, 21];
+/// their distance maps and pyramid: 3, 6, 21; the BVH and primitives for the boundaries' exact
+/// shadow rays: 17, 18); its layout is derived from them.
+pub(super) const MAP_BINDINGS: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 15, 16, 17, 18, 19, 21];
 /// ... and from the shadow volumes (the BVH and primitives: 17, 18).
 pub(super) const VOLUME_BINDINGS: [u32; 13] = [0, 1, 2, 4, 5, 7, 8, 9, 15, 16, 17, 18, 19];
 
