@@ -87,7 +87,13 @@ impl ShadowPyramid {
 
     /// Records the pyramid's levels of the faces `which` from the distance maps `maps` (a face
     /// a layer), after the faces' draws in `enc`.
-    pub(crate) fn build(&self, d: &wgpu::Device, enc: &mut wgpu::CommandEncoder, maps: &wgpu::Texture, which: &[usize]) {
+    pub(crate) fn build(
+        &self,
+        d: &wgpu::Device,
+        enc: &mut wgpu::CommandEncoder,
+        maps: &wgpu::Texture,
+        which: &[usize],
+    ) {
         let side = base_side(self.resolution);
         for &face in which {
             let layer = maps.create_view(&wgpu::TextureViewDescriptor {
@@ -112,7 +118,10 @@ impl ShadowPyramid {
                     wgpu::BindGroupEntry { binding: 2, resource: self.buffer.as_entire_binding() },
                 ];
                 if level == 0 {
-                    entries.push(wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&layer) });
+                    entries.push(wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(&layer),
+                    });
                 }
                 let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("shadow pyramid level"),
@@ -203,7 +212,8 @@ mod tests {
         for face in 0..maps.faces.len() as u32 {
             let (map, side) = read_level(&gpu, &maps.texture, face, 0);
             assert_eq!(side, res);
-            let texel = |x: i64, y: i64| map[(y.clamp(0, res as i64 - 1) * res as i64 + x.clamp(0, res as i64 - 1)) as usize];
+            let texel =
+                |x: i64, y: i64| map[(y.clamp(0, res as i64 - 1) * res as i64 + x.clamp(0, res as i64 - 1)) as usize];
             let (mut finer, mut finer_side) = (Vec::new(), 0);
             let (mut lit, mut shadowing) = (0, 0);
             for level in 0..levels(res) {

@@ -81,7 +81,11 @@ fn lamp(n: usize, width: u32, height: u32) -> Scene {
 }
 
 fn triangles(scene: &Scene) -> usize {
-    scene.objects.iter().map(|o| if let ObjectShape::Mesh { triangles, .. } = &o.shape { triangles.len() } else { 0 }).sum()
+    scene
+        .objects
+        .iter()
+        .map(|o| if let ObjectShape::Mesh { triangles, .. } = &o.shape { triangles.len() } else { 0 })
+        .sum()
 }
 
 /// Per-pixel work of a counters render: (samples, lookups, blocks) means over the pixels.
@@ -106,7 +110,10 @@ fn a_million_triangles_cost_what_three_hundred_do() {
     for (name, scene) in [("312 triangles", &coarse), ("1.28 M triangles", &fine)] {
         let image = render(&gpu, scene, &Quality::Interactive.settings(), Kernel::Dobashi2002).image;
         let e = compare(&image, &reference);
-        eprintln!("lamp, {name} (interactive): relative RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}", e.relative_rmse, e.energy, e.p99, e.max);
+        eprintln!(
+            "lamp, {name} (interactive): relative RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}",
+            e.relative_rmse, e.energy, e.p99, e.max
+        );
         // The preset's bound is 1 % in both metrics, with lamp's exception of the rims of the
         // shade's holes in the per-pixel figure (tests/intervals.rs): held at the bound here
         // too, at this size.
@@ -115,7 +122,10 @@ fn a_million_triangles_cost_what_three_hundred_do() {
         }
     }
     let (a, b) = (work(&gpu, &coarse, Quality::Interactive), work(&gpu, &fine, Quality::Interactive));
-    eprintln!("per pixel at 312 / 1.28 M triangles: samples {:.1} / {:.1}, lookups {:.1} / {:.1}, blocks {:.1} / {:.1}", a[0], b[0], a[1], b[1], a[2], b[2]);
+    eprintln!(
+        "per pixel at 312 / 1.28 M triangles: samples {:.1} / {:.1}, lookups {:.1} / {:.1}, blocks {:.1} / {:.1}",
+        a[0], b[0], a[1], b[1], a[2], b[2]
+    );
     // The work is the shadow maps', which the tessellation does not change (up to the
     // rasteriser's rounding on shared edges): within 5 % on every counter.
     for c in 0..3 {
@@ -142,7 +152,10 @@ fn the_walk_against_exact_shadow_runs_on_a_mesh() {
     let maps = render(&gpu, &scene, &every(Visibility::ShadowMaps), Kernel::Dobashi2002).image;
     let volumes = render(&gpu, &scene, &every(Visibility::ShadowVolumes), Kernel::Dobashi2002).image;
     let e = compare(&maps, &volumes);
-    eprintln!("lamp, 80 k triangles, maps against volumes: relative RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}", e.relative_rmse, e.energy, e.p99, e.max);
+    eprintln!(
+        "lamp, 80 k triangles, maps against volumes: relative RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}",
+        e.relative_rmse, e.energy, e.p99, e.max
+    );
     assert!(e.energy < 3e-3 && e.relative_rmse < 1e-2 && e.p99 < 3e-2, "{e:?}");
 }
 
@@ -155,7 +168,8 @@ fn the_walk_against_exact_shadow_runs_on_a_mesh() {
 fn apex_rays_from_ten_microns_to_ten_centimetres() {
     let Some(gpu) = Gpu::for_tests() else { return };
     let medium = "[medium]\nsigma_t = [0.1, 0.15, 0.2]\nalbedo = [0.9, 0.9, 0.9]\nphase = { model = \"henyey-greenstein\", g = 0.3 }\n";
-    let camera = "[camera]\nposition = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\nfov_y_deg = 1.0\nwidth = 1\nheight = 1\n";
+    let camera =
+        "[camera]\nposition = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\nfov_y_deg = 1.0\nwidth = 1\nheight = 1\n";
     let mut failures = Vec::new();
     for v in [1e-5, 1e-4, 1e-3, 1e-2, 1e-1] {
         let (cone, past) = (20.0f64, 20.5f64.to_radians());

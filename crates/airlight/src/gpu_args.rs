@@ -152,11 +152,8 @@ pub fn gpu_method(
     use airlight_gpu::quality::Quality;
     let quality = a.quality.unwrap_or(Quality::High);
     if quality != Quality::Exact && method == Method::Dobashi2002 {
-        let given = [
-            ("--per-slab", a.per_slab),
-            ("--lattice", a.lattice.is_some()),
-            ("--show-sub-planes", a.show_sub_planes),
-        ];
+        let given =
+            [("--per-slab", a.per_slab), ("--lattice", a.lattice.is_some()), ("--show-sub-planes", a.show_sub_planes)];
         if let Some((flag, _)) = given.iter().find(|(_, on)| *on) {
             return Err(Failure::Usage(format!(
                 "{flag} is a knob of the sub-plane path: add --quality exact (now {})",
