@@ -19,10 +19,11 @@
 //! like the reference.
 //!
 //! With [`Settings::intervals`] (the `interactive` and `high` presets, `quality.rs`),
-//! dobashi2002 runs its lit-interval path instead (`dobashi2002/intervals.wgsl`, ours): exact
-//! shadowed runs from the primitives' shadow volumes through the BVH, each lit run integrated
-//! by the cumulative table with one lookup per boundary, sub-pieces only where the light map,
-//! a soft edge or an outside path varies; no shadow map is read in the medium.
+//! dobashi2002 runs its lit-interval path instead (`dobashi2002/intervals.wgsl`, ours): lit runs
+//! from a walk of the shadow maps' min/max pyramid along each ray (`map_walk.wgsl`, a cost that
+//! does not grow with the triangles; or, as a check, the primitives' exact shadow volumes
+//! through the BVH), each lit run integrated by the cumulative table with one lookup per
+//! boundary, sub-pieces only where the light map, a soft edge or an outside path varies.
 //! [`Kernel::Trivial`] runs the frame alone, the benchmarks' yardstick.
 //!
 //! The renderer keeps its state by how often it changes, one file each: `resources.rs`, the
@@ -148,8 +149,9 @@ pub struct Settings {
     pub intervals: Option<crate::quality::IntervalSettings>,
     /// dobashi2002 with `intervals`, a diagnostic: compile the kernel with its `COUNTERS`
     /// constant on, so that each pixel holds its work instead of radiance (R: illumination
-    /// samples, G: table lookups, B: hierarchy records read, nodes visited plus primitives
-    /// clipped).
+    /// samples, G: table lookups, B: hierarchy records read: shadow-pyramid blocks visited, or
+    /// with the shadow volumes BVH nodes visited plus primitives clipped; A: boundary blocks
+    /// sampled, or shadow runs joined for want of room).
     pub counters: bool,
     /// Surfaces (shadow maps): the shadow test accepts a stored distance this many texel footprints short of
     /// the point's own (against self-shadowing).
