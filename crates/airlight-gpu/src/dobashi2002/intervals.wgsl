@@ -60,19 +60,22 @@ struct IntervalParams {
 var<private> count_samples: f32 = 0.0;
 var<private> count_lookups: f32 = 0.0;
 
-// [lo, hi] clipped by the half-space n·(x - p) >= 0 along o + t d (empty when hi <= lo).
-fn clip_half(iv: vec2<f32>, n: vec3<f32>, p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
-    let a = dot(n, o - p);
-    let b = dot(n, d);
+// [iv.x, iv.y] clipped to f0 + f1 t >= 0.
+fn clip_linear(iv: vec2<f32>, f0: f32, f1: f32) -> vec2<f32> {
     var r = iv;
-    if b > 0.0 {
-        r.x = max(r.x, -a / b);
-    } else if b < 0.0 {
-        r.y = min(r.y, -a / b);
-    } else if a < 0.0 {
+    if f1 > 0.0 {
+        r.x = max(r.x, -f0 / f1);
+    } else if f1 < 0.0 {
+        r.y = min(r.y, -f0 / f1);
+    } else if f0 < 0.0 {
         r = vec2<f32>(1.0, 0.0);
     }
     return r;
+}
+
+// [lo, hi] clipped by the half-space n·(x - p) >= 0 along o + t d (empty when hi <= lo).
+fn clip_half(iv: vec2<f32>, n: vec3<f32>, p: vec3<f32>, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
+    return clip_linear(iv, dot(n, o - p), dot(n, d));
 }
 
 // Inserts t into knots[1..nk] (sorted, knots[0] the smallest) and counts it.

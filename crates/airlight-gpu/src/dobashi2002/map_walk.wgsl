@@ -100,19 +100,6 @@ var<private> bd_a: f32 = 0.0;
 var<private> bd_b: f32 = 0.0;
 var<private> bd_vis: f32 = 0.0;
 
-// [iv.x, iv.y] clipped to f0 + f1 t >= 0.
-fn clip_linear(iv: vec2<f32>, f0: f32, f1: f32) -> vec2<f32> {
-    var r = iv;
-    if f1 > 0.0 {
-        r.x = max(r.x, -f0 / f1);
-    } else if f1 < 0.0 {
-        r.y = min(r.y, -f0 / f1);
-    } else if f0 < 0.0 {
-        r = vec2<f32>(1.0, 0.0);
-    }
-    return r;
-}
-
 // The part of [iv.x, iv.y] of the ray o + t d that face f sees: in front of it (W > 0) and
 // inside its square (|x| <= W, |y| <= W in clip space), as `visible` tests it.
 fn face_interval(f: Face, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) -> vec2<f32> {
