@@ -5,8 +5,8 @@
 //!   pyramid along each ray ([`Visibility::ShadowMaps`], at a cost that does not grow with the
 //!   triangles), each lit run integrated by the cumulative table with one lookup per boundary,
 //!   and sub-pieces only where the illumination varies inside a run (light maps, a spot's soft
-//!   edge, a light outside a bounded medium) or a shadow edge crosses a block of the map. Both compute a lattice of pixels first (every 4th in x and y at
-//!   interactive, every 2nd at high) and interpolate the others where the lattice says that is
+//!   edge, a light outside a bounded medium) or a shadow edge crosses a block of the map. Both
+//!   compute a lattice of pixels first (every 4th in x and y at interactive, every 2nd at high) and interpolate the others where the lattice says that is
 //!   accurate, computing the rest (`adaptive.rs`).
 //! - [`Quality::Exact`] is the paper's path at the settings that were its defaults before the
 //!   presets (32 planes, ε = 0.001, cap 256, edge rays): the check the fast path is measured
@@ -20,8 +20,9 @@ use crate::beams::Settings;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Visibility {
     /// The shadow maps (`dobashi2002/map_walk.wgsl`): a walk of each face's min/max pyramid
-    /// along the ray's projection, boundary blocks sampled with the medium's filtered lookup.
-    /// Its cost is bounded by the blocks the ray crosses, whatever the triangle count.
+    /// along the ray's projection, boundary blocks sampled (`boundary_samples`,
+    /// `boundary_rays`). Its cost is bounded by the blocks the ray crosses, whatever the
+    /// triangle count.
     ShadowMaps,
     /// The primitives' shadow volumes through the BVH (`dobashi2002/shadow_volumes.wgsl`):
     /// exact to f32 on small scenes, the check of the maps; its cost grows with the primitives
@@ -34,9 +35,9 @@ pub enum Visibility {
 pub struct IntervalSettings {
     /// Where the lit runs come from (the presets: the shadow maps).
     pub visibility: Visibility,
-    /// Shadow maps: sub-pieces per shadow-map texel that a ray crosses inside a boundary block
-    /// (2 x 2 texels where a shadow edge or an occluder's surface lies), each weighted by the
-    /// filtered shadow lookup at its middle.
+    /// Shadow maps: visibility samples per shadow-map texel that a ray crosses inside a
+    /// boundary block (2 x 2 texels where a shadow edge or an occluder's surface lies); the
+    /// block is integrated with their mean.
     pub boundary_samples: f32,
     /// Shadow maps: the boundary samples are exact shadow rays through the BVH (the maps know
     /// an edge's place only to a texel, shifted by their bias; the high preset); off, filtered

@@ -2,10 +2,11 @@
 //! visibility in the medium from the shadow maps at a cost that does not depend on the scene's
 //! geometry (`dobashi2002/map_walk.wgsl`).
 //!
-//! One RG32Float texture array, a layer per face, whose mip level 0 holds for each 2 x 2 block
-//! of a face's texels the least and the largest distance that the medium's filtered shadow
-//! lookup (`lookups.wgsl`'s `visible`) may read anywhere in the block (its 4 x 4 texel window),
-//! and each further level the min and max of four blocks: the maximum mipmaps of height fields
+//! One storage buffer (a storage buffer load is one plain load where a texel fetch of a texture
+//! array's mip is many on lavapipe): per face, level 0 holds for each 2 x 2 block of its texels
+//! the least and the largest distance that the medium's filtered shadow lookup
+//! (`lookups.wgsl`'s `visible`) may read anywhere in the block (its 4 x 4 texel window), and each
+//! further level the min and max of four blocks ([`offset`] places them): the maximum mipmaps of height fields
 //! (Tevs, Ihrke and Seidel 2008) and the min/max trees of epipolar shadow walks (Chen et al.
 //! 2011; Yusov 2013), here over the face itself. The side of level 0 is the face's resolution
 //! rounded up to a power of two, halved, so each level halves exactly down to one block.
@@ -141,11 +142,10 @@ impl ShadowPyramid {
     }
 }
 
-/// For tests: the f32 texels of layer `layer`, mip `mip` of `texture` (R32Float), row by row,
-/// and the mip's side.
+/// For tests: the f32 texels of layer `layer` of `texture` (R32Float), row by row, and its side.
 #[cfg(test)]
-pub(crate) fn read_level(gpu: &crate::Gpu, texture: &wgpu::Texture, layer: u32, mip: u32) -> (Vec<f32>, u32) {
-    let side = (texture.width() >> mip).max(1);
+pub(crate) fn read_layer(gpu: &crate::Gpu, texture: &wgpu::Texture, layer: u32) -> (Vec<f32>, u32) {
+    let side = texture.width();
     let texel = texture.format().block_copy_size(None).unwrap() as u64;
     let row = (side as u64 * texel).div_ceil(256) * 256;
     let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
@@ -158,7 +158,7 @@ pub(crate) fn read_level(gpu: &crate::Gpu, texture: &wgpu::Texture, layer: u32, 
     enc.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {
             texture,
-            mip_level: mip,
+            mip_level: 0,
             origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
             aspect: wgpu::TextureAspect::All,
         },
@@ -210,7 +210,7 @@ mod tests {
         let pyramid = maps.pyramid.as_ref().unwrap();
         assert_eq!(maps.faces.len(), 7);
         for face in 0..maps.faces.len() as u32 {
-            let (map, side) = read_level(&gpu, &maps.texture, face, 0);
+            let (map, side) = read_layer(&gpu, &maps.texture, face);
             assert_eq!(side, res);
             let texel =
                 |x: i64, y: i64| map[(y.clamp(0, res as i64 - 1) * res as i64 + x.clamp(0, res as i64 - 1)) as usize];

@@ -1,26 +1,19 @@
 // dobashi2002, lit intervals (ours, beyond the paper): the fast path of the `interactive` and
 // `high` presets. Concatenated after occluders.wgsl and fused.wgsl, whose scattering table
-// lookups (`q_h`, `scattering`) and cone clipping (`cone_interval`) it reuses, and with
-// map_walk.wgsl.
+// lookups (`q_h`, `scattering`) and cone clipping (`cone_interval`) it reuses.
 //
 // The paper samples the illumination f_h = I_l H on m_k sub-planes per slab because a shadow
 // map only answers point queries. Here, per pixel and light:
 //
 // 1. The ray is clipped analytically to the medium, the surface (camera pass) and a spot's cone.
-// 2. Its lit runs are found, by one of two rules (quality.rs's `Visibility`, one file each):
-//    - map_walk.wgsl, the presets: from the shadow maps, by a walk of their min/max pyramid along the ray's
-//      projection (map_walk.wgsl), at a cost bounded by the map's blocks the ray crosses,
-//      whatever the geometry that drew them; visibility is the filtered shadow lookup's.
-//    - shadow_volumes.wgsl, the check: exactly, as the CPU reference does (airlight_core::geometry::shadow): the
-//      shadow of a convex polygon from a point light is the intersection of the half-space
-//      beyond its plane with the planes through the light and each edge, so along the ray it is
-//      one interval, found by clipping; a sphere's shadow is cut into pieces by the ray's
-//      crossings of the sphere and of its tangent cone (cylinder) and each piece is classified
-//      at its middle. The scene's BVH is walked with a conservative cull (a node can shadow the
-//      ray only where the ray enters the cone or cylinder tangent to the node's bounding sphere,
-//      beyond its near side), and the runs are merged as they are found (sorted, disjoint, at
-//      most MAX_RUNS; more are joined to a neighbour, which darkens the gap, and the cost grows
-//      with the primitives whose shadow cone the ray meets).
+// 2. Its lit runs are found by one of two rules (quality.rs's `Visibility`; `lit_light`, one
+//    file each, concatenated after this one):
+//    - map_walk.wgsl, the presets: a walk of the shadow maps' min/max pyramid along the ray's
+//      projection, at a cost bounded by the map's blocks the ray crosses, whatever the geometry
+//      that drew them;
+//    - shadow_volumes.wgsl, the check: each primitive's exact shadow volume through the BVH, as
+//      the CPU reference finds them (airlight_core::geometry::shadow), at a cost that grows with
+//      the primitives whose shadow the ray meets.
 // 3. Each lit run is integrated with the cumulative table: with
 //        K(t) = e^{-σ_t (t - t0)} H(t - t_f, v) / v,
 //    f_l over [t_a, t_b] is K(t_a) - K(t_b) (fused.wgsl's q_slab times c_k), one lookup per
@@ -71,6 +64,12 @@ fn clip_linear(iv: vec2<f32>, f0: f32, f1: f32) -> vec2<f32> {
         r = vec2<f32>(1.0, 0.0);
     }
     return r;
+}
+
+// Whether a lit run starting at `a` continues one ending at `b` (they meet, to f32 rounding): the
+// walk's runs and the runs around a boundary found lit join by this one rule.
+fn continues(a: f32, b: f32) -> bool {
+    return a <= b + 1e-6 * (1.0 + abs(b));
 }
 
 // [lo, hi] clipped by the half-space n·(x - p) >= 0 along o + t d (empty when hi <= lo).

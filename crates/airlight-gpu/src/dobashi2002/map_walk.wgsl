@@ -13,22 +13,26 @@
 // lookup `visible` may read in it), top-down: a block whose least distance is beyond the
 // threshold of the segment's largest s inside it is wholly lit (every lookup there reads 1),
 // one whose largest distance is short of the threshold of its smallest s is wholly shadowed;
-// only mixed blocks descend. A mixed block of level 0 (2 x 2 texels) is a boundary: visibility
-// is sampled `boundary_samples` times per texel the ray crosses in it, by exact shadow rays
-// through the BVH (`boundary_rays`: the maps serve as a cache of shadow rays away from edges) or
-// by `visible` (what a ray marcher's samples there read); where every sample is lit (shadowed)
-// the block is lit (shadowed), else its piece is integrated with its mean visibility. After a decided block the walk climbs a level (the
-// maximum-mipmap walk of Tevs, Ihrke and Seidel 2008). It starts at the level whose blocks are
-// about the size of the segment's projection.
+// only mixed blocks descend. It starts at the level whose blocks are about the size of the
+// segment's projection, and after a decided block climbs to the highest level at which the
+// block it enters differs from the one it left (below that the two share a parent, found
+// mixed): the maximum-mipmap walk of Tevs, Ihrke and Seidel 2008.
+//
+// A mixed block of level 0 (2 x 2 texels) is a boundary: visibility is sampled
+// `boundary_samples` times per texel the ray crosses in it, by exact shadow rays through the BVH
+// (`boundary_rays`: the maps serve as a cache of shadow rays away from edges) or by `visible`
+// (what a ray marcher's samples there read); where every sample is lit (shadowed) the block is
+// lit (shadowed), else its piece is integrated with its mean visibility.
 //
 // The walk is resumable (`next_segment`): it stops at each lit run it closes (consecutive lit
-// blocks join) and at each boundary block, and `lit_light` integrates what it returns, so the
-// table's integration runs once per run, outside the walk's loop (on a SIMD machine a body
-// inside the loop would run at every step of the slowest lane). No list, no cap on the runs. The work is bounded by the blocks the line crosses, and for
-// coherent shadows grows with the log of the map's size, not with the triangles that drew it.
-// Against the exact shadow volumes (shadow_volumes.wgsl) the result differs by what the filtered
-// maps differ by: a shadow edge is a ramp one texel wide, whose integral along a ray is right to
-// second order in the texel size.
+// blocks join) and at each boundary block, and `lit_light` samples and integrates what it
+// returns, so the table's integration and the boundary samples run once per segment, outside
+// the walk's loop (on a SIMD machine a body inside the loop runs at every step of the slowest
+// lane). No list, no cap on the runs. The work is bounded by the blocks the line crosses, and
+// for coherent shadows grows with the log of the map's size, not with the triangles that drew
+// it. Against the exact shadow volumes (shadow_volumes.wgsl) the filtered maps' shadow edge is a
+// ramp a texel wide, shifted by the bias, whose integral along a ray is right to second order
+// in the texel size.
 
 // The faces (binding 3) and their distance maps (6) are beams.wgsl's.
 // The faces' min/max pyramids (shadow_pyramid.rs): per face, its levels from 0 (2 x 2 texel
@@ -46,6 +50,11 @@ fn pyramid_offset(side: u32, face: u32, level: u32) -> u32 {
     let s = side >> level;
     return face * ((4u * side * side - 1u) / 3u) + 4u * (side * side - s * s) / 3u;
 }
+
+// The bias of the medium's filtered lookup, in texel footprints: the pyramid's thresholds
+// (`face_threshold`) and the boundaries' lookups must use the same (raymarch and fused.wgsl
+// pass `visible` the same 1.5).
+const MEDIUM_BIAS: f32 = 1.5;
 
 // Most blocks one face's walk visits; past it the rest of the face's part is returned as one
 // boundary, sampled (never seen on the bundled scenes: a line crosses at most about 2 x the
@@ -131,7 +140,7 @@ fn face_threshold(s: f32) -> f32 {
 // which is then closed into [seg_a, seg_b] to be returned.
 fn lit_extend(a: f32, b: f32) -> bool {
     if b <= a { return false; }
-    if lit_open && a <= lit_b + 1e-6 * (1.0 + abs(lit_b)) {
+    if lit_open && continues(a, lit_b) {
         lit_b = max(lit_b, b);
         return false;
     }
@@ -183,7 +192,7 @@ fn enter_face(fi: u32, o: vec3<f32>, d: vec3<f32>, ta: f32, tb: f32) {
     fc_radial = f.kind != FACE_PLANAR;
     fc_origin = f.origin.xyz;
     fc_forward = f.forward.xyz;
-    fc_keep = 1.5 * f.texel_angle;
+    fc_keep = MEDIUM_BIAS * f.texel_angle;
     let side = pyramid_side(f.resolution);
     fc_top = i32(firstTrailingBit(side));
     fc_side = i32(side);
@@ -205,10 +214,10 @@ fn enter_face(fi: u32, o: vec3<f32>, d: vec3<f32>, ta: f32, tb: f32) {
 
 // The boundary block [bd_a, bd_b] (τ) just returned by the walked face: `boundary_samples`
 // samples a texel it crosses (at most `cap`), exact shadow rays through the BVH
-// (`boundary_rays`, the presets: the map knows an edge's place only to a texel and its bias) or
-// filtered lookups, at the middles of sub-pieces uniform in
-// the face's plane (perspective-correct in τ, W the depth); their mean visibility into bd_vis
-// and the block's range of the ray (t) into [bd_a, bd_b].
+// (`boundary_rays`, high: the map knows an edge's place only to a texel and its bias) or
+// filtered lookups (interactive), at the middles of sub-pieces uniform in the face's plane
+// (perspective-correct in τ, W the depth); their mean visibility into bd_vis and the block's
+// range of the ray (t) into [bd_a, bd_b].
 fn sample_boundary(l: Light, d: vec3<f32>) {
     if COUNTERS != 0u { count_boundaries += 1.0; }
     let a = bd_a;
@@ -225,7 +234,7 @@ fn sample_boundary(l: Light, d: vec3<f32>) {
         if iparams.boundary_rays != 0u {
             vis += ray_visible(l, x);
         } else {
-            vis += visible(l, x, 1.5);
+            vis += visible(l, x, MEDIUM_BIAS);
         }
     }
     bd_a = fc_t_ref + a;
@@ -441,7 +450,7 @@ fn lit_light(ray: PixelRay, l: Light, cone: vec2<f32>, outside: bool, budget: f3
             vis = bd_vis;
         }
         if vis >= 1.0 {
-            if open && a <= pb + 1e-6 * (1.0 + abs(pb)) {
+            if open && continues(a, pb) {
                 pb = max(pb, b);
                 continue;
             }

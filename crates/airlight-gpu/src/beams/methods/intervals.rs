@@ -1,7 +1,8 @@
 //! dobashi2002's lit-interval path (ours; `dobashi2002/intervals.wgsl`): lit runs from the
 //! shadow maps' min/max pyramid (`map_walk.wgsl`) or, as a check, from the primitives' shadow
 //! volumes through the BVH (`shadow_volumes.wgsl`), each lit run integrated by the cumulative
-//! table with one lookup per boundary, sub-pieces only where the illumination varies. On every pixel (`coarse` 1), or on an adaptive subset of them (`crate::adaptive`,
+//! table with one lookup per boundary, sub-pieces only where the illumination varies. On every
+//! pixel (`coarse` 1), or on an adaptive subset of them (`crate::adaptive`,
 //! `dobashi2002/adaptive.wgsl`). Its counters are a pipeline-overridable constant, so the timed
 //! pipeline carries no counting code.
 
