@@ -64,6 +64,15 @@ pub fn one_line(s: &str, max: usize) -> String {
     out
 }
 
+/// "unknown X; did you mean Y?" or the list of known names.
+pub fn unknown_name(name: &str, known: &[&str]) -> String {
+    let best = known.iter().map(|k| (strsim::jaro_winkler(name, k), *k)).max_by(|a, b| a.0.total_cmp(&b.0));
+    match best {
+        Some((score, k)) if score > 0.7 => format!("unknown value \"{name}\"; did you mean \"{k}\"?"),
+        _ => format!("unknown value \"{name}\"; expected one of {}", known.join(", ")),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -96,7 +96,7 @@ impl FromStr for Method {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Method, String> {
-        Method::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| crate::scene::unknown_name(s, &Method::names()))
+        Method::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| crate::error::unknown_name(s, &Method::names()))
     }
 }
 

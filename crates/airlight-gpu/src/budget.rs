@@ -43,7 +43,7 @@ pub fn check(gpu: &Gpu, scene: &Scene, shadow_resolution: u32) -> Result<(), Str
     let limits = gpu.device.limits();
     let (w, h) = (scene.camera.width as u64, scene.camera.height as u64);
     let storage = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
-    let faces: u64 = scene.lights.iter().map(|l| u64::from(crate::shadow_maps::faces_of(l))).sum();
+    let faces: u64 = scene.lights.iter().map(|l| u64::from(crate::gpu_scene::light_faces::faces_of(l))).sum();
     let (vertices, texels) = GpuScene::sizes(scene);
     let vertex_bytes = vertices * std::mem::size_of::<crate::gpu_scene::Vertex>() as u64;
     let primitives = scene.primitive_count() as u64;
@@ -86,7 +86,7 @@ pub fn check(gpu: &Gpu, scene: &Scene, shadow_resolution: u32) -> Result<(), Str
         },
         bytes(
             &format!("the min/max pyramid of the {faces} shadow faces"),
-            crate::shadow_pyramid::bytes(faces as u32, shadow_resolution),
+            crate::shadow_maps::pyramid::bytes(faces as u32, shadow_resolution),
         ),
         bytes("the light maps' texels", texels * 16),
         Need {
@@ -97,12 +97,12 @@ pub fn check(gpu: &Gpu, scene: &Scene, shadow_resolution: u32) -> Result<(), Str
         },
         bytes(
             &format!("the {primitives} primitives' records"),
-            primitives * std::mem::size_of::<crate::occluders::GpuOccluder>() as u64,
+            primitives * std::mem::size_of::<crate::gpu_scene::occluders::GpuOccluder>() as u64,
         ),
         // The flat hierarchy has 2n - 1 nodes for n primitives (Geometry::flatten).
         bytes(
             &format!("the hierarchy of {primitives} primitives"),
-            2 * primitives * std::mem::size_of::<crate::occluders::GpuNode>() as u64,
+            2 * primitives * std::mem::size_of::<crate::gpu_scene::occluders::GpuNode>() as u64,
         ),
     ];
     match needs.iter().find(|n| n.need > n.limit) {

@@ -21,7 +21,7 @@ use toml::{Table, Value};
 pub struct Controls {
     pub method: Method,
     /// dobashi2002's preset (the viewer's and the page's default: interactive).
-    pub quality: crate::quality::Quality,
+    pub quality: crate::beams::methods::dobashi2002::quality::Quality,
     pub planes: u32,
     pub epsilon: f32,
     pub steps: u32,
@@ -301,7 +301,7 @@ impl Change {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Knobs {
     /// dobashi2002's preset; `epsilon` and `per_slab` apply to `Quality::Exact` only.
-    pub quality: crate::quality::Quality,
+    pub quality: crate::beams::methods::dobashi2002::quality::Quality,
     pub planes: Option<u32>,
     pub epsilon: f32,
     pub steps: u32,
@@ -311,7 +311,7 @@ pub struct Knobs {
 impl Default for Knobs {
     fn default() -> Knobs {
         Knobs {
-            quality: crate::quality::Quality::Interactive,
+            quality: crate::beams::methods::dobashi2002::quality::Quality::Interactive,
             planes: None,
             epsilon: crate::beams::Settings::default().epsilon,
             steps: 64,
@@ -350,7 +350,7 @@ mod tests {
         let mut brighter = start.clone();
         (brighter.light_scale, brighter.exposure) = (2.0, 1.0);
         let mut refined = start.clone();
-        refined.quality = crate::quality::Quality::High;
+        refined.quality = crate::beams::methods::dobashi2002::quality::Quality::High;
         let mut hazier = orbited.clone();
         hazier.sigma_scale = 2.0;
         assert_eq!(orbited.change_from(&start), Change { camera: true, ..Default::default() });

@@ -56,29 +56,29 @@ fn differences(name: &str, host: &Layout, shader: &Layout) -> Vec<String> {
 
 #[test]
 fn every_uploaded_record_has_its_shader_structs_layout() {
+    use crate::beams::methods::dobashi2002::quality::IntervalParams;
     use crate::beams::{AirParams, CameraUniform, MediumParams, Params};
     use crate::display::DisplayUniform;
+    use crate::gpu_scene::occluders::{GpuMaterial, GpuNode, GpuOccluder};
     use crate::gpu_scene::GpuLight;
-    use crate::occluders::{GpuMaterial, GpuNode, GpuOccluder};
-    use crate::quality::IntervalParams;
     use crate::shadow_maps::GpuFace;
-    use crate::sky::SkyParams;
+    use crate::sky::params::SkyParams;
     type QParams = crate::q_table::Params;
 
-    let lib = format!("{}\n{}", crate::shader::physics(), include_str!("lookups.wgsl"));
+    let lib = format!("{}\n{}", crate::shader::physics(), crate::shader::LOOKUPS);
     let beams = wgsl_layouts(&format!(
         "{lib}\n{}\n{}\n{}\n{}\n{}\n{}",
-        include_str!("beams.wgsl"),
-        include_str!("occluders.wgsl"),
-        include_str!("dobashi2002/fused.wgsl"),
-        include_str!("dobashi2002/intervals.wgsl"),
-        include_str!("dobashi2002/map_walk.wgsl"),
-        include_str!("dobashi2002/adaptive.wgsl")
+        include_str!("beams/beams.wgsl"),
+        crate::shader::OCCLUDERS,
+        include_str!("beams/methods/dobashi2002/fused.wgsl"),
+        include_str!("beams/methods/dobashi2002/intervals.wgsl"),
+        include_str!("beams/methods/dobashi2002/map_walk.wgsl"),
+        include_str!("beams/methods/dobashi2002/adaptive.wgsl")
     ));
     let surfaces =
-        wgsl_layouts(&format!("{lib}\n{}\n{}", include_str!("occluders.wgsl"), include_str!("surfaces.wgsl")));
-    let q_table = wgsl_layouts(&format!("{}\n{}", crate::shader::physics(), include_str!("q_table.wgsl")));
-    let sky = wgsl_layouts(&crate::sky::sky_source(wgpu::TextureFormat::Rgba32Float));
+        wgsl_layouts(&format!("{lib}\n{}\n{}", crate::shader::OCCLUDERS, include_str!("beams/surfaces.wgsl")));
+    let q_table = wgsl_layouts(&format!("{}\n{}", crate::shader::physics(), include_str!("q_table/q_table.wgsl")));
+    let sky = wgsl_layouts(&crate::sky::stages::sky_source(wgpu::TextureFormat::Rgba32Float));
     let display = wgsl_layouts(&crate::display::display_source());
 
     let pairs: Vec<(&str, &HashMap<String, Layout>, &str, Layout)> = vec![

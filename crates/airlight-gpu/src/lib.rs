@@ -36,7 +36,6 @@
 //! Shaders: `physics.wgsl` (records and pure functions, twins of airlight-core's),
 //! `lookups.wgsl` (light maps, emission, shadows), then each pass's own file.
 
-mod adaptive;
 pub mod beams;
 pub mod budget;
 pub mod controls;
@@ -47,14 +46,11 @@ pub mod frame;
 pub mod gpu_scene;
 #[cfg(test)]
 mod layout;
-pub mod occluders;
 pub mod passes;
 pub mod q_table;
-pub mod quality;
 pub mod readback;
 pub mod shader;
 pub mod shadow_maps;
-mod shadow_pyramid;
 pub mod sky;
 pub mod stats;
 #[cfg(test)]

@@ -99,10 +99,10 @@ fn source() -> String {
     format!(
         "{}\n{}\n{}\n{}\n{}\n{KERNELS}",
         crate::shader::physics(),
-        include_str!("lookups.wgsl"),
-        include_str!("beams.wgsl"),
-        include_str!("occluders.wgsl"),
-        include_str!("dobashi2002/fused.wgsl"),
+        crate::shader::LOOKUPS,
+        include_str!("beams/beams.wgsl"),
+        crate::shader::OCCLUDERS,
+        include_str!("beams/methods/dobashi2002/fused.wgsl"),
     )
 }
 

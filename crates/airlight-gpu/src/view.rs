@@ -172,10 +172,10 @@ pub(crate) fn view_fields(cam: &Camera, v: &ViewInputs) -> ViewFields {
     let view = Mat4::look_at_rh(cam.position.as_vec3(), cam.look_at.as_vec3(), cam.up.as_vec3());
     ViewFields {
         view_proj: (proj * view).to_cols_array_2d(),
-        position: crate::beams::v4(cam.position),
-        forward: crate::beams::v4(frame.forward),
-        right: crate::beams::v4(frame.right * (tan * aspect)),
-        up: crate::beams::v4(frame.up * tan),
+        position: crate::shader::v4(cam.position),
+        forward: crate::shader::v4(frame.forward),
+        right: crate::shader::v4(frame.right * (tan * aspect)),
+        up: crate::shader::v4(frame.up * tan),
         z_near: z_near as f32,
         z_far: z_far as f32,
         t_far: t_far as f32,

@@ -10,8 +10,8 @@
 use airlight_core::camera::Camera;
 use airlight_core::image::HdrImage;
 use airlight_core::scene::{load, Scene};
+use airlight_gpu::beams::quality::Quality;
 use airlight_gpu::beams::{Kernel, Renderer, Settings};
-use airlight_gpu::quality::Quality;
 use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings, VIEW_TABLE};
 use airlight_gpu::stats::builds;
 use airlight_gpu::Gpu;

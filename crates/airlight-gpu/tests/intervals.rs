@@ -16,8 +16,8 @@ use airlight_core::image::HdrImage;
 use airlight_core::metrics::{compare, ErrorStats};
 use airlight_core::reference::Reference;
 use airlight_core::scene::{load, parse, Scene};
+use airlight_gpu::beams::quality::Quality;
 use airlight_gpu::beams::{render, Kernel, Settings};
-use airlight_gpu::quality::Quality;
 use airlight_gpu::Gpu;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -215,7 +215,7 @@ fn against_every_pixel(
     let mut failures = Vec::new();
     let i = q.intervals().unwrap();
     let every =
-        Settings { intervals: Some(airlight_gpu::quality::IntervalSettings { coarse: 1, ..i }), ..q.settings() };
+        Settings { intervals: Some(airlight_gpu::beams::quality::IntervalSettings { coarse: 1, ..i }), ..q.settings() };
     let full = render(gpu, scene, &every, Kernel::Dobashi2002).image;
     let e = report(gpu, &format!("{name} ({q}) against every pixel"), adaptive, &full);
     eprintln!("  {:.1} % of the pixels computed", 100.0 * fraction);

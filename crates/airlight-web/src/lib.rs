@@ -31,149 +31,19 @@
 use airlight_core::camera::Camera;
 use airlight_core::light::Light;
 use airlight_core::method::Method;
-use airlight_core::scene::{parse_with, AssetSource, Scene};
 use airlight_core::Rgb;
-use airlight_gpu::beams::fragment::FragmentBeams;
-use airlight_gpu::beams::{Kernel, Settings};
+use airlight_gpu::beams::quality::Quality;
 use airlight_gpu::controls::{Controls, Knobs};
 use airlight_gpu::display::{DisplayPass, DisplayUniform};
-use airlight_gpu::frame::Frame;
-use airlight_gpu::quality::Quality;
-use airlight_gpu::sky::fragment::FragmentSky;
-use airlight_gpu::sky::SkySettings;
 use airlight_gpu::Gpu;
 use std::path::Path;
 use wasm_bindgen::prelude::*;
 
-/// The bundled scenes, by name, with their text.
-const SCENES: &[(&str, &str)] = &[
-    ("sky-noon", include_str!("../../../scenes/sky-noon.toml")),
-    ("sunset", include_str!("../../../scenes/sunset.toml")),
-    ("twilight", include_str!("../../../scenes/twilight.toml")),
-    ("earth-from-space", include_str!("../../../scenes/earth-from-space.toml")),
-    ("sky-shafts", include_str!("../../../scenes/sky-shafts.toml")),
-    ("stage", include_str!("../../../scenes/stage.toml")),
-    ("example", include_str!("../../../scenes/example.toml")),
-    ("window", include_str!("../../../scenes/window.toml")),
-    ("lamp", include_str!("../../../scenes/lamp.toml")),
-];
+mod prepare;
+mod scenes;
 
-/// The assets the bundled scenes name, by their path under `scenes/`.
-const ASSETS: &[(&str, &[u8])] = &[
-    ("textures/gobo.png", include_bytes!("../../../scenes/textures/gobo.png")),
-    ("textures/lamp_pattern.png", include_bytes!("../../../scenes/textures/lamp_pattern.png")),
-    ("textures/stained_glass.png", include_bytes!("../../../scenes/textures/stained_glass.png")),
-    ("textures/orientation.png", include_bytes!("../../../scenes/textures/orientation.png")),
-    ("models/shade.obj", include_bytes!("../../../scenes/models/shade.obj")),
-    ("models/column.obj", include_bytes!("../../../scenes/models/column.obj")),
-    ("models/column.glb", include_bytes!("../../../scenes/models/column.glb")),
-];
-
-/// Serves [`ASSETS`] to the scene parser: a path matches the asset whose name it ends with.
-struct Bundled;
-
-impl AssetSource for Bundled {
-    fn read(&self, path: &Path) -> std::io::Result<Vec<u8>> {
-        ASSETS
-            .iter()
-            .find(|(name, _)| path.ends_with(name))
-            .map(|(_, bytes)| bytes.to_vec())
-            .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::NotFound, "not bundled with the web page"))
-    }
-}
-
-/// The names of the bundled scenes, for the page's menu.
-#[wasm_bindgen]
-pub fn scene_names() -> Vec<String> {
-    SCENES.iter().map(|(n, _)| n.to_string()).collect()
-}
-
-/// The methods the page offers.
-const PAGE_METHODS: [Method; 2] = [Method::Dobashi2002, Method::Raymarch];
-
-/// Prepares `method` for `scene` at the page's knobs: the frame of the command line, with the
-/// preset's settings (the sub-plane knobs are those of the exact path).
-/// The controls a permalink carries (named as in [`App::set`]).
-const PERMALINK_CONTROLS: [&str; 23] = [
-    "planes",
-    "epsilon",
-    "steps",
-    "per_slab",
-    "exposure",
-    "sigma_scale",
-    "albedo",
-    "g",
-    "light_scale",
-    "cone",
-    "edge",
-    "sun_elevation",
-    "sun_azimuth",
-    "x",
-    "y",
-    "z",
-    "yaw",
-    "pitch",
-    "distance",
-    "scale",
-    "light_x",
-    "light_y",
-    "light_z",
-];
-
-/// The axis a control's name ends with (x, y, z).
-fn axis(name: &str) -> usize {
-    match name.as_bytes().last() {
-        Some(b'y') => 1,
-        Some(b'z') => 2,
-        _ => 0,
-    }
-}
-
-fn prepare(gpu: &'static Gpu, scene: &Scene, method: Method, k: Knobs) -> Result<Frame, String> {
-    let (s, kernel, sky) = page_settings(method, k)?;
-    Frame::new(gpu, scene, &s, kernel, &sky)
-}
-
-/// Prepares the fragment passes for `scene` (WebGL2): a sky at the page's planes and spheres,
-/// or light beams by raymarch at the page's steps; an error naming what needs WebGPU for a sky
-/// with light beams (sun shafts).
-fn prepare_fragment(gpu: &Gpu, scene: &Scene, k: Knobs) -> Result<Renderer, String> {
-    if scene.atmosphere.is_some() && !scene.lights.is_empty() {
-        return Err("this browser draws with WebGL2, which has no compute shaders: the page draws the skies \
-             and the light beams (raymarch) there, and a sky with beams (sun shafts) needs WebGPU"
-            .into());
-    }
-    if scene.atmosphere.is_some() {
-        let (_, _, sky) = page_settings(Method::Dobashi2002, k)?;
-        return Ok(Renderer::Fragment(FragmentSky::new(gpu, scene, &sky)?));
-    }
-    // The camera pass rasterised (the fragment path has no traced one), surfaces' shadows by
-    // exact rays as in the reference.
-    let (s, _, _) = page_settings(Method::Raymarch, k)?;
-    let s = Settings { traced_camera_rays: false, ..s };
-    Ok(Renderer::FragmentBeams(FragmentBeams::new(gpu, scene, &s, k.steps)?))
-}
-
-/// The beams' settings and kernel and the sky's settings of `method` at the page's knobs.
-fn page_settings(method: Method, k: Knobs) -> Result<(Settings, Kernel, SkySettings), String> {
-    if !PAGE_METHODS.contains(&method) {
-        return Err(format!("{method} is not offered on the web page (dobashi2002, raymarch)"));
-    }
-    let kernel = Kernel::of(method, k.steps).expect("a GPU method");
-    let d = k.quality.settings();
-    let s = Settings { planes: k.planes.unwrap_or(d.planes), epsilon: k.epsilon, per_slab: k.per_slab, ..d };
-    let sky = SkySettings::default();
-    let sky = SkySettings { planes: k.planes.unwrap_or(sky.planes), spheres: k.planes.unwrap_or(sky.spheres), ..sky };
-    Ok((s, kernel, sky))
-}
-
-/// What draws the page's scene: the compute passes (WebGPU), or the sky's fragment passes
-/// (WebGL2).
-enum Renderer {
-    Compute(Frame),
-    Fragment(FragmentSky),
-    FragmentBeams(FragmentBeams),
-}
+use prepare::*;
+use scenes::*;
 
 /// The page's renderer: a GPU, the canvas's surface, the scene and its controls.
 #[wasm_bindgen]
@@ -315,7 +185,8 @@ impl App {
     /// dobashi2002's preset: `interactive` (the page's default), `high` or `exact` (the paper's
     /// sub-planes, where `planes`, `epsilon` and `per_slab` apply).
     pub fn set_quality(&mut self, name: &str) -> Result<(), JsValue> {
-        self.controls.quality = airlight_gpu::quality::Quality::from_name(name).map_err(|e| JsValue::from_str(&e))?;
+        self.controls.quality =
+            airlight_gpu::beams::quality::Quality::from_name(name).map_err(|e| JsValue::from_str(&e))?;
         Ok(())
     }
 
@@ -360,7 +231,7 @@ impl App {
             // raymarch's beams have steps, not planes (a sky's planes stay).
             "planes" if c.method == Method::Raymarch && c.sun.is_none() => f64::NAN,
             "planes" => c.planes as f64,
-            "epsilon" if c.quality == airlight_gpu::quality::Quality::Exact => c.epsilon as f64,
+            "epsilon" if c.quality == airlight_gpu::beams::quality::Quality::Exact => c.epsilon as f64,
             "epsilon" => f64::NAN,
             "steps" => c.steps as f64,
             "per_slab" => f64::from(u8::from(c.per_slab)),
@@ -591,89 +462,5 @@ impl App {
             poll_until_idle(self.gpu.device.clone());
         }
         promise
-    }
-}
-
-/// Polls `device` every few milliseconds until its queue is empty. On WebGPU the browser
-/// calls wgpu back when submitted work is done; wgpu's WebGL2 back end does so only from
-/// `Device::poll`, which nothing else on the page calls (and which must not block there).
-fn poll_until_idle(device: wgpu::Device) {
-    wasm_bindgen_futures::spawn_local(async move {
-        loop {
-            match device.poll(wgpu::PollType::Poll) {
-                Ok(status) if !status.is_queue_empty() => {}
-                _ => break,
-            }
-            let later = js_sys::Promise::new(&mut |resolve, _| {
-                if let Some(w) = web_sys::window() {
-                    let _ = w.set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, 4);
-                }
-            });
-            let _ = wasm_bindgen_futures::JsFuture::from(later).await;
-        }
-    });
-}
-
-impl App {
-    /// Takes the edit since the last draw into the prepared renderer where it can (see
-    /// [`App::draw`]); leaves it as drawn where it cannot.
-    fn update_in_place(&mut self) {
-        let Some((drawn, _, _)) = &self.prepared else { return };
-        if *drawn == self.controls {
-            return;
-        }
-        let c = self.controls.change_from(drawn);
-        if c.scene {
-            return;
-        }
-        let back = self.shown.is_some_and(|q| q != self.controls.quality);
-        // Typed edits of what the renderer was prepared from: no scene text written or parsed.
-        let Some((built_camera, built_lights)) = &self.built else { return };
-        let camera = self.controls.camera(built_camera);
-        let Some(lights) = self.controls.light_power(built_lights, &self.file_power) else { return };
-        // A light dragged or its cone changed: the scene's validation derives its frame.
-        let moved = match c.lights {
-            true => match self.parse(&self.scene, &self.scene_text()) {
-                Ok(scene) => Some(scene),
-                Err(_) => return,
-            },
-            false => None,
-        };
-        let Ok((s, kernel, _)) = page_settings(self.controls.method, self.controls.knobs()) else { return };
-        let applied = match &mut self.prepared.as_mut().expect("checked").1 {
-            Renderer::Compute(frame) => frame.apply(&airlight_gpu::frame::Edit {
-                settings: (c.knobs || back).then_some((s, kernel)),
-                lights: moved.as_ref(),
-                power: c.light_power.then_some(lights.as_slice()),
-                camera: c.camera.then_some(&camera),
-            }),
-            // The fragment passes take a camera move in place; anything else prepares anew.
-            Renderer::Fragment(sky) if !(c.knobs || c.light_power || c.lights) => sky.set_camera(&camera),
-            Renderer::FragmentBeams(beams) if !(c.knobs || c.light_power || c.lights) => beams.set_camera(&camera),
-            Renderer::Fragment(_) | Renderer::FragmentBeams(_) => Err("prepared anew".into()),
-        };
-        match applied {
-            Ok(()) => {
-                if c.camera {
-                    self.moves += 1;
-                }
-                if c.knobs || c.light_power || c.lights {
-                    self.updates += 1;
-                }
-                if let (Some(built), Some(scene)) = (&mut self.built, moved) {
-                    built.1 = scene.lights;
-                } else if let (Some(built), true) = (&mut self.built, c.light_power) {
-                    built.1 = lights;
-                }
-                self.shown = self.preset_prepared();
-                self.prepared.as_mut().expect("checked").0 = self.controls.clone();
-            }
-            // Prepared anew by the caller.
-            Err(_) => self.prepared = None,
-        }
-    }
-
-    fn parse(&self, name: &str, text: &str) -> Result<Scene, String> {
-        parse_with(&Path::new("scenes").join(format!("{name}.toml")), text, &Bundled).map_err(|e| e.to_string())
     }
 }

@@ -36,7 +36,7 @@ pub struct GpuArgs {
     /// knobs (--per-slab, --lattice, --show-sub-planes, --medium-edges) need `exact`.
     /// (default: high for render and compare, interactive for view)
     #[arg(long)]
-    pub quality: Option<airlight_gpu::quality::Quality>,
+    pub quality: Option<airlight_gpu::beams::quality::Quality>,
     /// dobashi2002, a diagnostic of the interactive and high presets: write each pixel's work
     /// (R: illumination samples, G: table lookups, B: hierarchy records read, A: boundary
     /// blocks of the shadow maps sampled, or with `--visibility volumes` shadow runs joined).
@@ -149,7 +149,7 @@ pub fn gpu_method(
             }
         }
     };
-    use airlight_gpu::quality::Quality;
+    use airlight_gpu::beams::quality::Quality;
     let quality = a.quality.unwrap_or(Quality::High);
     if quality != Quality::Exact && method == Method::Dobashi2002 {
         let given =
@@ -181,7 +181,7 @@ pub fn gpu_method(
         ));
     }
     let preset = quality.settings();
-    let intervals = preset.intervals.map(|i| airlight_gpu::quality::IntervalSettings {
+    let intervals = preset.intervals.map(|i| airlight_gpu::beams::quality::IntervalSettings {
         epsilon: a.epsilon.unwrap_or(i.epsilon),
         cap: a.cap.unwrap_or(i.cap),
         coarse: a.coarse.unwrap_or(i.coarse),
@@ -192,8 +192,8 @@ pub fn gpu_method(
             None => i.boundary_rays,
         },
         visibility: match a.visibility.as_str() {
-            "volumes" => airlight_gpu::quality::Visibility::ShadowVolumes,
-            _ => airlight_gpu::quality::Visibility::ShadowMaps,
+            "volumes" => airlight_gpu::beams::quality::Visibility::ShadowVolumes,
+            _ => airlight_gpu::beams::quality::Visibility::ShadowMaps,
         },
         ..i
     });

@@ -5,9 +5,6 @@
 //! written), 130 when stopped with Ctrl-C (no output file is written).
 
 mod bench;
-mod bench_presets;
-mod bench_sky;
-mod bench_soak;
 mod compare;
 mod gpu_args;
 mod output;

@@ -396,7 +396,7 @@ pub fn render_headless(
     height: u32,
     angle: f64,
     sky: bool,
-    quality: airlight_gpu::quality::Quality,
+    quality: airlight_gpu::beams::quality::Quality,
 ) -> Result<HdrImage, String> {
     let (adapter, device, queue) = host_device(None)?;
     let gpu = Gpu::from_host(&adapter, &device, &queue);

@@ -3,8 +3,8 @@
 //! `out.exr` and `out.png`). See the library's documentation for what it shows.
 
 use airlight_core::image::ToneMap;
+use airlight_gpu::beams::quality::Quality;
 use airlight_gpu::embed::{Embedded, Options};
-use airlight_gpu::quality::Quality;
 use airlight_gpu::{wgpu, Gpu};
 use embed_host::{beams_scene, demo_boxes, demo_camera, sky_scene, Host, COLOR_FORMAT};
 use std::sync::Arc;

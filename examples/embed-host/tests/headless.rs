@@ -4,10 +4,10 @@
 
 use airlight_core::image::HdrImage;
 use airlight_core::metrics;
+use airlight_gpu::beams::quality::Quality;
 use airlight_gpu::beams::Kernel;
 use airlight_gpu::embed::{EmbedError, Embedded, HostCamera, HostDepth, Options};
 use airlight_gpu::frame::Frame;
-use airlight_gpu::quality::Quality;
 use airlight_gpu::{wgpu, Gpu};
 use embed_host::{beams_scene, demo_boxes, demo_camera, sky_scene, Host, COLOR_FORMAT};
 use std::sync::Mutex;
@@ -209,13 +209,13 @@ fn camera_moves_build_nothing() {
     // Another preset and back: pipelines once, no table or shadow face, and going back builds
     // nothing and draws the same frame.
     let before = airlight_gpu::stats::builds();
-    beams.set_quality(airlight_gpu::quality::Quality::High).unwrap();
+    beams.set_quality(airlight_gpu::beams::quality::Quality::High).unwrap();
     host.frame(&gpu.queue, &moved, &[&sky, &beams]).unwrap();
     let high = airlight_gpu::stats::builds();
     assert!(
         high.pipelines > before.pipelines && (high.tables, high.shadow_faces) == (before.tables, before.shadow_faces)
     );
-    beams.set_quality(airlight_gpu::quality::Quality::Interactive).unwrap();
+    beams.set_quality(airlight_gpu::beams::quality::Quality::Interactive).unwrap();
     host.frame(&gpu.queue, &moved, &[&sky, &beams]).unwrap();
     assert_eq!(airlight_gpu::stats::builds(), high, "going back built something");
     assert_eq!(host.read_color(&gpu).pixels, moved_image.pixels);

@@ -13,11 +13,20 @@
 //! - **No source file over [`MAX_LINES`] lines** (Rust or WGSL), its `#[cfg(test)]` items aside;
 //!   files under `tests/` are not counted.
 //!
-//! Test-only modules (`#[cfg(test)] mod x;`) are outside all three rules.
+//! - **Every module says what it is.** A Rust module's file begins with a `//!` comment: what
+//!   it holds, and a `Uses: …; used by: …` line that names the modules of the crate it names by
+//!   path (its own children and the crate root's re-exports aside) and the modules that name it (its parent, which declares it,
+//!   always among them), exactly as the code has them. Methods called on a type defined
+//!   elsewhere, and users in other crates, are not seen.
+//!   `layout-check --write-docs` writes that line from the code; a change of what a module
+//!   uses then shows in the diff of its doc.
+//!
+//! Test-only modules (`#[cfg(test)] mod x;`) are outside these rules.
 //!
 //! Run by `.ci/run` (`cargo run -p layout-check`) and by this crate's test of the workspace.
 
 pub mod cycles;
+pub mod docs;
 pub mod paths;
 pub mod source;
 
@@ -76,8 +85,64 @@ fn module_named<'a>(modules: &'a BTreeSet<ModulePath>, path: &[String]) -> &'a [
     best
 }
 
+/// The edges between sibling modules of one crate: by scope (the parent module's path, joined
+/// by `::`, empty for the root), each module to the siblings it names.
+pub fn sibling_edges(crate_dir: &Path) -> io::Result<BTreeMap<String, BTreeMap<String, Vec<String>>>> {
+    let edges = analyse(crate_dir)?.edges;
+    Ok(edges.into_iter().map(|(scope, g)| (scope.join("::"), g)).collect())
+}
+
 /// What the rules found wrong in one crate, one line each (empty when it keeps them).
 pub fn check_crate(crate_dir: &Path) -> io::Result<Vec<String>> {
+    let Analysis { mut problems, edges, witness, files, uses } = analyse(crate_dir)?;
+    for (module, file) in &files {
+        let Some(expected) = docs::uses_line(module, &uses) else { continue };
+        let text = fs::read_to_string(file)?;
+        if !text.starts_with("//!") {
+            continue; // reported as a module without a doc
+        }
+        let found = docs::written_uses(&text);
+        if found.as_deref() != Some(expected.as_str()) {
+            let shown = file.strip_prefix(crate_dir).unwrap_or(file).display();
+            problems.push(match found {
+                None => format!("{shown}: its doc has no `{expected}`"),
+                Some(found) => format!("{shown}: its doc says `{found}`, the code `{expected}`"),
+            });
+        }
+    }
+    for (scope, graph) in &edges {
+        for cycle in cycles::cycles(graph) {
+            let at = if scope.is_empty() { "the crate root".to_string() } else { scope.join("::") };
+            let mut why = Vec::new();
+            for a in &cycle {
+                for b in &graph[a] {
+                    if cycle.contains(b) {
+                        why.push(format!("{a} -> {b} ({})", witness[&(scope.clone(), a.clone(), b.clone())]));
+                    }
+                }
+            }
+            problems.push(format!("module cycle in {at}: {}; {}", cycle.join(", "), why.join("; ")));
+        }
+    }
+    Ok(problems)
+}
+
+type Edges = BTreeMap<ModulePath, BTreeMap<String, Vec<String>>>;
+type Witness = BTreeMap<(ModulePath, String, String), String>;
+
+/// What one crate's analysis gives besides its problems: each module's file and the modules it
+/// names that are neither its ancestors nor inside it (the `Uses:` of its doc).
+struct Analysis {
+    problems: Vec<String>,
+    edges: Edges,
+    witness: Witness,
+    files: BTreeMap<ModulePath, PathBuf>,
+    uses: BTreeMap<ModulePath, BTreeSet<ModulePath>>,
+}
+
+/// The per-file problems (sizes, shader folders and includes), the sibling edges, and for
+/// each edge the first place that draws it.
+fn analyse(crate_dir: &Path) -> io::Result<Analysis> {
     let src = crate_dir.join("src");
     let mut all = Vec::new();
     files(&src, &mut all)?;
@@ -120,6 +185,9 @@ pub fn check_crate(crate_dir: &Path) -> io::Result<Vec<String>> {
         if lines > MAX_LINES {
             problems.push(format!("{}: {lines} lines, more than {MAX_LINES}", shown(f)));
         }
+        if ext == "rs" && !text.starts_with("//!") {
+            problems.push(format!("{}: no module doc (a first line of `//!`)", shown(f)));
+        }
         if ext == "rs" {
             let tests = source::test_lines(&text);
             for (n, line) in text.lines().enumerate() {
@@ -151,14 +219,20 @@ pub fn check_crate(crate_dir: &Path) -> io::Result<Vec<String>> {
 
     // Edges between siblings, each with the first place that draws it.
     let names: BTreeSet<ModulePath> = modules.keys().cloned().collect();
-    let mut edges: BTreeMap<ModulePath, BTreeMap<String, Vec<String>>> = BTreeMap::new();
-    let mut witness: BTreeMap<(ModulePath, String, String), String> = BTreeMap::new();
+    let mut edges = Edges::new();
+    let mut witness = Witness::new();
+    let mut uses: BTreeMap<ModulePath, BTreeSet<ModulePath>> = BTreeMap::new();
     for (module, file) in &modules {
+        uses.entry(module.clone()).or_default();
         let text = fs::read_to_string(file)?;
         let t = source::without_test_items(&source::tokens(&source::blank_comments_and_literals(&text)));
         for named in paths::named(module, &t) {
             let target = module_named(&names, &named.path);
             let common = module.iter().zip(target).take_while(|(a, b)| a == b).count();
+            // Outside the module (its own children aside), the crate root's re-exports aside.
+            if common < module.len() && !target.is_empty() {
+                uses.entry(module.clone()).or_default().insert(target.to_vec());
+            }
             if common >= module.len() || common >= target.len() {
                 continue; // an ancestor and its descendant: not siblings
             }
@@ -175,21 +249,24 @@ pub fn check_crate(crate_dir: &Path) -> io::Result<Vec<String>> {
                 .or_insert_with(|| format!("{}:{} names {}", shown(file), named.line, named.path.join("::")));
         }
     }
-    for (scope, graph) in &edges {
-        for cycle in cycles::cycles(graph) {
-            let at = if scope.is_empty() { "the crate root".to_string() } else { scope.join("::") };
-            let mut why = Vec::new();
-            for a in &cycle {
-                for b in &graph[a] {
-                    if cycle.contains(b) {
-                        why.push(format!("{a} -> {b} ({})", witness[&(scope.clone(), a.clone(), b.clone())]));
-                    }
-                }
-            }
-            problems.push(format!("module cycle in {at}: {}; {}", cycle.join(", "), why.join("; ")));
+    Ok(Analysis { problems, edges, witness, files: modules, uses })
+}
+
+/// Writes each module's `Uses: …; used by: …` line into its doc, from its code; returns the
+/// files it changed.
+pub fn write_docs(crate_dir: &Path) -> io::Result<Vec<PathBuf>> {
+    let Analysis { files, uses, .. } = analyse(crate_dir)?;
+    let mut changed = Vec::new();
+    for (module, file) in &files {
+        let Some(line) = docs::uses_line(module, &uses) else { continue };
+        let text = fs::read_to_string(file)?;
+        let new = docs::with_uses(&text, &line);
+        if new != text {
+            fs::write(file, new)?;
+            changed.push(file.clone());
         }
     }
-    Ok(problems)
+    Ok(changed)
 }
 
 /// The crates of the workspace at `root`: every folder under `crates/`, `examples/` and

@@ -20,9 +20,8 @@
 //! - Materials. The base colour factor (linear) is the albedo, clamped into [0, 1]; glTF's
 //!   default material is white. Textures are not read.
 
-use super::{Object, ObjectShape, Scene};
+use super::{Object, ObjectShape};
 use crate::camera::Camera;
-use crate::error::InputError;
 use crate::geometry::mesh::{GltfContents, GltfLightKind};
 use crate::light::{default_up, Light, LightFrame};
 use crate::Rgb;
@@ -150,45 +149,4 @@ pub(super) fn convert(
         }
     };
     Ok(GltfParts { objects, lights, camera, warnings })
-}
-
-/// The medium of a glTF given alone, without a TOML file beside it.
-pub const DEFAULT_MEDIUM: &str =
-    "[medium]\nsigma_t = [0.02, 0.02, 0.02]\nalbedo = [0.9, 0.9, 0.9]\nphase = { model = \"henyey-greenstein\", g = 0.3 }\n";
-
-/// Whether `path` names a glTF file (by its extension).
-pub fn is_gltf(path: &Path) -> bool {
-    matches!(path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref(), Some("gltf" | "glb"))
-}
-
-/// A glTF file as a whole scene: with the TOML file of the same name beside it where there is
-/// one (its `[gltf] file` defaulting to this glTF: the TOML adds the medium, more lights or
-/// objects, or a camera), else the file alone in [`DEFAULT_MEDIUM`] (said in a warning). The
-/// glTF must then hold a perspective camera.
-pub fn load_alone(path: &Path) -> Result<Scene, InputError> {
-    load_alone_with(path, &crate::assets::FileSystem)
-}
-
-/// [`load_alone`] with the glTF and its buffers read from `assets` (the TOML beside it, a
-/// scene file, from the file system).
-pub fn load_alone_with(path: &Path, assets: &dyn crate::assets::AssetSource) -> Result<Scene, InputError> {
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
-    let source = format!("[gltf]\nfile = {}\n", toml::Value::String(name.to_string()));
-    let beside = path.with_extension("toml");
-    if beside.is_file() {
-        let text = std::fs::read_to_string(&beside)
-            .map_err(|e| InputError::new(&beside, "", format!("cannot read scene file: {e}")))?;
-        // The TOML's own [gltf] wins; otherwise the glTF given joins it (a table appended at the
-        // end keeps the TOML's line numbers for its messages).
-        let names_one = text.parse::<toml::Table>().map(|t| t.contains_key("gltf")).unwrap_or(false);
-        let text = if names_one { text } else { format!("{text}\n{source}") };
-        return super::parse_with(&beside, &text, assets);
-    }
-    let mut scene = super::validate::parse_generated(path, &format!("{source}{DEFAULT_MEDIUM}"), assets)?;
-    scene.warnings.push(format!(
-        "{}: no {} beside it, so the medium is airlight's default (sigma_t 0.02 1/m everywhere, albedo 0.9, Henyey-Greenstein g = 0.3); write that file with a [medium] table to change it",
-        path.display(),
-        beside.file_name().and_then(|n| n.to_str()).unwrap_or_default()
-    ));
-    Ok(scene)
 }

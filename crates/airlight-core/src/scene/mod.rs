@@ -5,21 +5,22 @@
 //! [`InputError`] that names the file, the field and the line.
 
 pub mod gltf;
+pub mod load;
 mod locate;
 mod raw;
 mod validate;
 
 use crate::camera::Camera;
-use crate::error::InputError;
 use crate::geometry::{Geometry, Primitive, Shape};
 use crate::light::Light;
 use crate::medium::Medium;
 use crate::Rgb;
 use glam::DVec3;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 pub use crate::assets::{AssetSource, Confined, FileSystem};
-pub use validate::{parse, parse_with, unknown_name, MAX_SIZE, TONEMAPS};
+pub use load::{load, load_with};
+pub use validate::{parse, parse_with, MAX_SIZE, TONEMAPS};
 
 /// The shape of a scene object, in world space.
 #[derive(Debug, Clone, PartialEq)]
@@ -185,23 +186,6 @@ pub struct Scene {
     pub sun: Option<crate::atmosphere::Sun>,
     /// Valid but suspicious things (no lights, camera inside an object), one line each.
     pub warnings: Vec<String>,
-}
-
-/// Reads and validates a scene file; asset paths are relative to the scene file's folder. A
-/// glTF file (`.gltf`, `.glb`) is a scene too: see [`gltf::load_alone`].
-pub fn load(path: &Path) -> Result<Scene, InputError> {
-    load_with(path, &FileSystem)
-}
-
-/// [`load`] with the assets read from `assets` (e.g. [`Confined`] to one tree; the scene file
-/// itself is read from `path` as given).
-pub fn load_with(path: &Path, assets: &dyn AssetSource) -> Result<Scene, InputError> {
-    if gltf::is_gltf(path) {
-        return gltf::load_alone_with(path, assets);
-    }
-    let text =
-        std::fs::read_to_string(path).map_err(|e| InputError::new(path, "", format!("cannot read scene file: {e}")))?;
-    parse_with(path, &text, assets)
 }
 
 impl Scene {

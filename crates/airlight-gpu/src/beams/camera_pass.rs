@@ -54,7 +54,7 @@ pub(crate) struct CameraPass {
 
 /// `physics.wgsl` and `lookups.wgsl`, which every beams module begins with.
 pub(crate) fn shader_library() -> String {
-    format!("{}\n{}", crate::shader::physics(), include_str!("../lookups.wgsl"))
+    format!("{}\n{}", crate::shader::physics(), crate::shader::LOOKUPS)
 }
 
 impl CameraPass {
@@ -101,13 +101,7 @@ impl CameraPass {
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("surfaces.wgsl"),
             source: wgpu::ShaderSource::Wgsl(
-                format!(
-                    "{}\n{}\n{}",
-                    shader_library(),
-                    include_str!("../occluders.wgsl"),
-                    include_str!("../surfaces.wgsl")
-                )
-                .into(),
+                format!("{}\n{}\n{}", shader_library(), crate::shader::OCCLUDERS, include_str!("surfaces.wgsl")).into(),
             ),
         });
         let pipeline = raster_pipeline(d, &module);

@@ -23,10 +23,11 @@
 //! Tested against the compute path (`tests/beams.rs`, `fragment_beams_match_the_compute_raymarch`).
 
 use super::camera_pass::{shader_library, CameraUniform};
-use super::resources::{air_params, medium_params, padded, v4};
+use super::resources::{air_params, medium_params, padded};
 use super::scattering::Params;
 use super::Settings;
 use crate::gpu_scene::GpuScene;
+use crate::shader::v4;
 use crate::shadow_maps::ShadowMaps;
 use crate::view::{view_fields, ViewInputs};
 use crate::Gpu;
@@ -221,7 +222,7 @@ impl FragmentBeams {
         let faces = init("fragment beams: shadow faces", &padded(&shadows.faces, MAX_FACES), uniform);
         let medium = init("fragment beams: medium", bytemuck::bytes_of(&medium_params(scene)), uniform);
         let air = init("fragment beams: air", bytemuck::bytes_of(&air_params(scene)), uniform);
-        let (nodes, prims) = crate::occluders::records(&scene.geometry());
+        let (nodes, prims) = crate::gpu_scene::occluders::records(&scene.geometry());
         let lengths = init(
             "fragment beams: data lengths",
             bytemuck::cast_slice(&[nodes.len() as u32, prims.len() as u32, 0, 0]),
@@ -280,7 +281,7 @@ impl FragmentBeams {
         // The camera pass: surfaces.wgsl's raster entry points.
         let camera_module = module(
             "surfaces.wgsl (fragment passes)",
-            [include_str!("../occluders.wgsl"), include_str!("../surfaces.wgsl")],
+            [crate::shader::OCCLUDERS, include_str!("surfaces.wgsl")],
             include_str!("fragment_occluders.wgsl"),
         );
         let camera_pipeline = super::camera_pass::raster_pipeline(d, &camera_module);
@@ -308,8 +309,8 @@ impl FragmentBeams {
         // The march, a full-screen fragment shader.
         let kernel_module = module(
             "raymarch.wgsl (fragment passes)",
-            [include_str!("../beams.wgsl"), include_str!("../raymarch/raymarch.wgsl")],
-            &format!("{}\n{}", include_str!("../full_screen.wgsl"), include_str!("fragment_kernel.wgsl")),
+            [super::scattering::KERNEL_LIBRARY, super::methods::raymarch::SHADER],
+            &format!("{}\n{}", crate::shader::FULL_SCREEN, include_str!("fragment_kernel.wgsl")),
         );
         let kernel_pipeline = crate::passes::fullscreen_pipeline(
             d,
@@ -435,19 +436,14 @@ mod tests {
     /// The rewritten modules hold no storage binding and no compute entry point, and they parse.
     #[test]
     fn the_fragment_source_has_no_storage_and_parses() {
-        let camera = format!(
-            "{}\n{}\n{}",
-            shader_library(),
-            include_str!("../occluders.wgsl"),
-            include_str!("../surfaces.wgsl")
-        );
+        let camera = format!("{}\n{}\n{}", shader_library(), crate::shader::OCCLUDERS, include_str!("surfaces.wgsl"));
         let kernel = format!(
             "{}\n{}\n{}",
             shader_library(),
-            include_str!("../beams.wgsl"),
-            include_str!("../raymarch/raymarch.wgsl")
+            crate::beams::scattering::KERNEL_LIBRARY,
+            crate::beams::methods::raymarch::SHADER
         );
-        let kernel_tail = format!("{}\n{}", include_str!("../full_screen.wgsl"), include_str!("fragment_kernel.wgsl"));
+        let kernel_tail = format!("{}\n{}", crate::shader::FULL_SCREEN, include_str!("fragment_kernel.wgsl"));
         for (src, tail) in [(camera, include_str!("fragment_occluders.wgsl")), (kernel, kernel_tail.as_str())] {
             let out = format!("{}\n{}\n{tail}", fragment_source(&src), include_str!("fragment_data.wgsl"));
             assert!(!out.contains("var<storage") && !out.contains("@compute"), "{out}");

@@ -146,7 +146,7 @@ pub struct Settings {
     /// dobashi2002: the lit-interval path (ours, `quality.rs`) with these knobs, in place of the
     /// paper's sub-planes over shadow maps (None, the default: `planes`, `epsilon`, `cap`,
     /// `per_slab`, `lattice`, `edge_rays` and `show_sub_planes` apply).
-    pub intervals: Option<crate::quality::IntervalSettings>,
+    pub intervals: Option<crate::beams::methods::dobashi2002::quality::IntervalSettings>,
     /// dobashi2002 with `intervals`, a diagnostic: compile the kernel with its `COUNTERS`
     /// constant on, so that each pixel holds its work instead of radiance (R: illumination
     /// samples, G: table lookups, B: hierarchy records read: shadow-pyramid blocks visited, or
@@ -185,19 +185,21 @@ impl Default for Settings {
 
 mod camera_pass;
 pub mod fragment;
-mod methods;
+pub mod methods;
 mod resources;
 mod scattering;
 
 #[cfg(test)]
 pub(crate) use camera_pass::CameraUniform;
-pub(crate) use resources::v4;
 use resources::SceneResources;
 #[cfg(test)]
 pub(crate) use resources::{AirParams, MediumParams};
 #[cfg(test)]
 pub(crate) use scattering::Params;
 use scattering::Passes;
+
+/// dobashi2002's presets, where every front end reaches them.
+pub use methods::dobashi2002::quality;
 
 /// What a render produced.
 pub struct Output {

@@ -10,9 +10,10 @@
 //! reach changed, the table over its new domain ([`SceneResources::set_lights`]). Any other
 //! change of the scene needs new resources.
 
+use crate::gpu_scene::occluders::Occluders;
 use crate::gpu_scene::{GpuLight, GpuScene};
-use crate::occluders::Occluders;
 use crate::q_table::{phase_model, GpuQTable};
+use crate::shader::v4;
 use crate::shadow_maps::ShadowMaps;
 use crate::view::ViewInputs;
 use crate::Gpu;
@@ -105,10 +106,6 @@ pub(crate) fn air_params(scene: &Scene) -> AirParams {
         sun_e: c(sun.irradiance * atm.transmittance_to_sun(x, sun.direction), 0.0),
         ms: c(ms, 0.0),
     }
-}
-
-pub(crate) fn v4(v: DVec3) -> [f32; 4] {
-    [v.x as f32, v.y as f32, v.z as f32, 0.0]
 }
 
 /// One scene on the GPU, shared by every method's passes of a [`crate::beams::Renderer`].
@@ -253,7 +250,7 @@ impl SceneResources {
         let (lights, texels) = GpuScene::lights_of(scene);
         if lights.len() != self.gpu_lights.len()
             || lights.iter().zip(&self.gpu_lights).any(|(a, b)| {
-                let faces = |l: &GpuLight| crate::shadow_maps::face_count(l.kind, l.cone, l.edge);
+                let faces = |l: &GpuLight| crate::gpu_scene::light_faces::face_count(l.kind, l.cone, l.edge);
                 (a.kind, a.first_face, faces(a)) != (b.kind, b.first_face, faces(b))
             })
         {

@@ -19,6 +19,10 @@ use airlight_core::image::HdrImage;
 use airlight_core::tables::q_table::{U_STRETCH, V_FLOOR};
 use wgpu::util::DeviceExt;
 
+/// `beams.wgsl`: the frame's bindings and the pieces every scattering kernel shares, compiled
+/// after the shader library and before the method's own WGSL.
+pub(crate) const KERNEL_LIBRARY: &str = include_str!("beams.wgsl");
+
 /// The scattering kernels' uniform (`beams.wgsl`'s `Params`).
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -107,7 +111,7 @@ fn epsilon(kernel: Kernel, s: &Settings, res: &SceneResources) -> f32 {
 /// The settings and kernel with the knobs that live in uniforms cleared: two pairs equal here
 /// differ only in what [`Passes::set_knobs`] rewrites.
 fn without_uniform_knobs(s: &Settings, kernel: Kernel) -> (Settings, Kernel) {
-    let intervals = s.intervals.map(|i| crate::quality::IntervalSettings {
+    let intervals = s.intervals.map(|i| crate::beams::methods::dobashi2002::quality::IntervalSettings {
         samples_per_texel: 0.0,
         edge_samples: 0.0,
         outside_samples: 0.0,
@@ -236,7 +240,7 @@ impl Passes {
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(kernel_label),
             source: wgpu::ShaderSource::Wgsl(
-                format!("{}\n{}\n{kernel_source}", shader_library(), include_str!("../beams.wgsl")).into(),
+                format!("{}\n{}\n{kernel_source}", shader_library(), KERNEL_LIBRARY).into(),
             ),
         });
         let shared = [

@@ -28,7 +28,9 @@
 //! Tested against the compute path and the CPU reference (`tests/sky.rs`,
 //! `fragment_sky_against_the_compute_path_and_the_reference`).
 
-use super::{sky_fragment_source, sky_params, SkyParams, SkyPipeline, SkySettings};
+use super::params::{sky_params, SkyParams};
+use super::stages::sky_fragment_source;
+use super::{SkyPipeline, SkySettings};
 use crate::passes::{fragment_entry, texture_entry, uniform_entry};
 use crate::Gpu;
 use airlight_core::atmosphere::{Atmosphere, Sun};

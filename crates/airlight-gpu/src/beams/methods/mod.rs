@@ -14,12 +14,12 @@
 //! offers ([`Ctx`]); `scattering.rs` owns the rest of the frame (the camera pass, the uniforms,
 //! dobashi2002's lattice and per-slab passes, the image, the timestamps).
 
-mod baselines;
-mod fused;
-mod intervals;
-pub(crate) mod planes;
-mod raymarch;
+mod dobashi2000;
+pub mod dobashi2002;
+pub(crate) mod raymarch;
 mod trivial;
+
+use dobashi2002::{fused, intervals, planes};
 
 use super::{Kernel, Settings};
 use crate::Gpu;
@@ -106,7 +106,7 @@ pub(crate) fn source(kernel: Kernel, s: &Settings) -> (&'static str, String) {
         Kernel::Dobashi2002 => fused::source(),
         Kernel::Dobashi2002Planes => planes::source(),
         Kernel::Raymarch { .. } => raymarch::source(),
-        Kernel::Dobashi2000 { .. } | Kernel::Interleaved { .. } => baselines::source(),
+        Kernel::Dobashi2000 { .. } | Kernel::Interleaved { .. } => dobashi2000::source(),
         Kernel::Trivial => trivial::source(),
     }
 }
@@ -118,7 +118,7 @@ pub(crate) fn build(ctx: &Ctx) -> Box<dyn Scattering> {
         Kernel::Dobashi2002 => Box::new(fused::build(ctx)),
         Kernel::Dobashi2002Planes => Box::new(planes::build(ctx)),
         Kernel::Raymarch { equiangular, .. } => Box::new(raymarch::build(ctx, equiangular)),
-        Kernel::Dobashi2000 { .. } | Kernel::Interleaved { .. } => Box::new(baselines::build(ctx)),
+        Kernel::Dobashi2000 { .. } | Kernel::Interleaved { .. } => Box::new(dobashi2000::build(ctx)),
         Kernel::Trivial => Box::new(trivial::build(ctx)),
     }
 }
@@ -190,7 +190,7 @@ mod tests {
         format!(
             "{}\n{}\n{}",
             super::super::camera_pass::shader_library(),
-            include_str!("../../beams.wgsl"),
+            super::super::scattering::KERNEL_LIBRARY,
             source(kernel, s).1
         )
     }
@@ -202,10 +202,10 @@ mod tests {
     fn binding_lists_are_the_entry_points_bindings() {
         let set = |l: &[u32]| l.iter().copied().collect::<BTreeSet<u32>>();
         let d2002 = Settings::default();
-        let intervals = crate::quality::Quality::Interactive.settings();
+        let intervals = dobashi2002::quality::Quality::Interactive.settings();
         let volumes = Settings {
-            intervals: intervals.intervals.map(|i| crate::quality::IntervalSettings {
-                visibility: crate::quality::Visibility::ShadowVolumes,
+            intervals: intervals.intervals.map(|i| dobashi2002::quality::IntervalSettings {
+                visibility: dobashi2002::quality::Visibility::ShadowVolumes,
                 ..i
             }),
             ..intervals

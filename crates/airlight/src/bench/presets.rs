@@ -18,8 +18,8 @@ use crate::{load_scene, Failure};
 use airlight_core::image::HdrImage;
 use airlight_core::method::Method;
 use airlight_core::metrics::compare;
+use airlight_gpu::beams::quality::Quality;
 use airlight_gpu::frame::Frame;
-use airlight_gpu::quality::Quality;
 use std::path::PathBuf;
 
 /// What to measure.
@@ -248,7 +248,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             equal_error(&here);
             if let Some(p) = &plan.plot {
                 let out = if plan.scenes.len() == 1 { p.clone() } else { per_scene(p, path) };
-                plot(&out, &here, &crate::bench::plot_title(path, &s, &gpu))?;
+                plot(&out, &here, &super::plot_title(path, &s, &gpu))?;
             }
         }
     }

@@ -67,8 +67,8 @@ impl ShadowPyramid {
             mapped_at_creation: false,
         });
         let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("shadow_pyramid.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("shadow_pyramid.wgsl").into()),
+            label: Some("shadow_maps/pyramid.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("pyramid.wgsl").into()),
         });
         let pipeline = |entry: &str| {
             crate::stats::compute_pipeline(

@@ -7,6 +7,9 @@ use airlight_core::light::Light;
 use airlight_core::scene::{ObjectShape, Scene};
 use glam::DVec3;
 
+pub(crate) mod light_faces;
+pub mod occluders;
+
 /// One vertex of the triangle list (every triangle has its own three vertices): position (m),
 /// the triangle's geometric normal, the object's albedo and emission, whether it is one-sided
 /// (quads), and for spheres the true sphere (centre, radius; radius 0 otherwise): spheres are
@@ -313,7 +316,7 @@ impl GpuScene {
                     }
                 }
             }
-            face += crate::shadow_maps::face_count(g.kind, g.cone, g.edge);
+            face += crate::gpu_scene::light_faces::face_count(g.kind, g.cone, g.edge);
             lights.push(g);
         }
         if map_texels.is_empty() {
@@ -341,7 +344,7 @@ impl GpuScene {
 
     /// Number of shadow faces (layers) all lights need.
     pub fn face_count(&self) -> u32 {
-        self.lights.iter().map(|l| crate::shadow_maps::face_count(l.kind, l.cone, l.edge)).sum()
+        self.lights.iter().map(|l| crate::gpu_scene::light_faces::face_count(l.kind, l.cone, l.edge)).sum()
     }
 
     /// Diagonal (m) of the extent.

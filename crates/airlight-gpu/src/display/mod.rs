@@ -65,7 +65,7 @@ fn draw_into(
 
 /// `display.wgsl` after the full-screen triangle (`full_screen.wgsl`).
 pub(crate) fn display_source() -> String {
-    format!("{}\n{}", include_str!("full_screen.wgsl"), include_str!("display.wgsl"))
+    format!("{}\n{}", crate::shader::FULL_SCREEN, include_str!("display.wgsl"))
 }
 
 fn display_module(device: &wgpu::Device) -> wgpu::ShaderModule {

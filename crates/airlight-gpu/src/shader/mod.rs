@@ -56,11 +56,27 @@ const SHARED: [(&str, u32); 14] = [
 
 /// The shared constants as WGSL.
 fn constants() -> String {
-    let mut out = String::from("// Emitted by crates/airlight-gpu/src/shader.rs: the host's constants.\n");
+    let mut out = String::from("// Emitted by crates/airlight-gpu/src/shader/mod.rs: the host's constants.\n");
     for (name, value) in SHARED {
         out.push_str(&format!("const {name}: u32 = {value}u;\n"));
     }
     out
+}
+
+/// `lookups.wgsl`: light maps, emission and the shadow maps' lookups, which every beams module
+/// reads after [`physics`].
+pub const LOOKUPS: &str = include_str!("lookups.wgsl");
+
+/// `occluders.wgsl`: the primitives' records and their exact intersections (camera rays, exact
+/// shadow rays), for the kernels that bind the BVH.
+pub const OCCLUDERS: &str = include_str!("occluders.wgsl");
+
+/// `full_screen.wgsl`: the vertex stage of one triangle covering the target.
+pub const FULL_SCREEN: &str = include_str!("full_screen.wgsl");
+
+/// A vector as a record's `vec4<f32>` (w = 0), the layout every `vec3` field of the records has.
+pub(crate) fn v4(v: glam::DVec3) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, 0.0]
 }
 
 /// What every module begins with: the shared constants, then `physics.wgsl` (the records and
@@ -83,19 +99,19 @@ mod tests {
         }
         let shaders: [(&str, &str); 14] = [
             ("physics.wgsl", include_str!("physics.wgsl")),
-            ("lookups.wgsl", include_str!("lookups.wgsl")),
-            ("occluders.wgsl", include_str!("occluders.wgsl")),
-            ("surfaces.wgsl", include_str!("surfaces.wgsl")),
-            ("distance.wgsl", include_str!("distance.wgsl")),
-            ("beams.wgsl", include_str!("beams.wgsl")),
-            ("dobashi2002/fused.wgsl", include_str!("dobashi2002/fused.wgsl")),
-            ("dobashi2002/intervals.wgsl", include_str!("dobashi2002/intervals.wgsl")),
-            ("dobashi2002/map_walk.wgsl", include_str!("dobashi2002/map_walk.wgsl")),
-            ("dobashi2002/shadow_volumes.wgsl", include_str!("dobashi2002/shadow_volumes.wgsl")),
-            ("shadow_pyramid.wgsl", include_str!("shadow_pyramid.wgsl")),
-            ("dobashi2002/planes.wgsl", include_str!("dobashi2002/planes.wgsl")),
-            ("raymarch/raymarch.wgsl", include_str!("raymarch/raymarch.wgsl")),
-            ("planes2000/planes2000.wgsl", include_str!("planes2000/planes2000.wgsl")),
+            ("lookups.wgsl", LOOKUPS),
+            ("occluders.wgsl", OCCLUDERS),
+            ("surfaces.wgsl", include_str!("../beams/surfaces.wgsl")),
+            ("distance.wgsl", include_str!("../shadow_maps/distance.wgsl")),
+            ("beams.wgsl", include_str!("../beams/beams.wgsl")),
+            ("dobashi2002/fused.wgsl", include_str!("../beams/methods/dobashi2002/fused.wgsl")),
+            ("dobashi2002/intervals.wgsl", include_str!("../beams/methods/dobashi2002/intervals.wgsl")),
+            ("dobashi2002/map_walk.wgsl", include_str!("../beams/methods/dobashi2002/map_walk.wgsl")),
+            ("dobashi2002/shadow_volumes.wgsl", include_str!("../beams/methods/dobashi2002/shadow_volumes.wgsl")),
+            ("shadow_pyramid.wgsl", include_str!("../shadow_maps/pyramid.wgsl")),
+            ("dobashi2002/planes.wgsl", include_str!("../beams/methods/dobashi2002/planes.wgsl")),
+            ("raymarch/raymarch.wgsl", include_str!("../beams/methods/raymarch/raymarch.wgsl")),
+            ("planes2000/planes2000.wgsl", include_str!("../beams/methods/dobashi2000/planes2000.wgsl")),
         ];
         for (file, source) in shaders {
             for (n, line) in source.lines().enumerate() {

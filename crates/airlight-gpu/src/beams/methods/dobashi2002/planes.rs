@@ -3,23 +3,18 @@
 //! and sub-plane into a float target (needs float32 blending), copied to the image. A pre-pass
 //! finds each slab's largest m_k, read back so that only the draws some pixel needs are issued.
 
-use super::{Ctx, Scattering};
+use crate::beams::methods::{Ctx, Scattering};
 use crate::readback::read_buffer;
 use crate::Gpu;
 
 /// The bindings the draws read: the frame's, dobashi2002's and the per-pixel budgets (13); the
 /// pre-pass also writes the largest m_k per slab (14).
-pub(super) const DRAW_BINDINGS: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 12, 13, 15, 16, 17, 18];
+pub(in crate::beams::methods) const DRAW_BINDINGS: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 12, 13, 15, 16, 17, 18];
 
-pub(super) fn source() -> (&'static str, String) {
+pub(in crate::beams::methods) fn source() -> (&'static str, String) {
     (
         "dobashi2002/planes.wgsl",
-        format!(
-            "{}\n{}\n{}",
-            include_str!("../../occluders.wgsl"),
-            include_str!("../../dobashi2002/fused.wgsl"),
-            include_str!("../../dobashi2002/planes.wgsl")
-        ),
+        format!("{}\n{}\n{}", crate::shader::OCCLUDERS, include_str!("fused.wgsl"), include_str!("planes.wgsl")),
     )
 }
 
@@ -36,7 +31,7 @@ pub(crate) struct PlanesPass {
     size: (u32, u32),
 }
 
-pub(super) fn build(ctx: &Ctx) -> PlanesPass {
+pub(in crate::beams::methods) fn build(ctx: &Ctx) -> PlanesPass {
     let d = &ctx.gpu.device;
     let (w, h) = ctx.size;
     let target = crate::passes::render_target(d, "planes accumulation", (w, h), wgpu::TextureFormat::Rgba32Float);

@@ -6,41 +6,41 @@
 //! `dobashi2002/adaptive.wgsl`). Its counters are a pipeline-overridable constant, so the timed
 //! pipeline carries no counting code.
 
-use super::{ComputePass, Ctx, Scattering};
-use crate::adaptive::AdaptivePasses;
+use super::adaptive::AdaptivePasses;
+use super::quality::Visibility;
+use crate::beams::methods::{ComputePass, Ctx, Scattering};
 use crate::beams::Settings;
-use crate::quality::Visibility;
 
 /// The bindings the lit-interval kernel reads with visibility from the shadow maps (the faces,
 /// their distance maps and pyramid: 3, 6, 21; the BVH and primitives for the boundaries' exact
 /// shadow rays: 17, 18); its layout is derived from them.
-pub(super) const MAP_BINDINGS: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 15, 16, 17, 18, 19, 21];
+pub(in crate::beams::methods) const MAP_BINDINGS: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 15, 16, 17, 18, 19, 21];
 /// ... and from the shadow volumes (the BVH and primitives: 17, 18).
-pub(super) const VOLUME_BINDINGS: [u32; 13] = [0, 1, 2, 4, 5, 7, 8, 9, 15, 16, 17, 18, 19];
+pub(in crate::beams::methods) const VOLUME_BINDINGS: [u32; 13] = [0, 1, 2, 4, 5, 7, 8, 9, 15, 16, 17, 18, 19];
 
 fn visibility(s: &Settings) -> Visibility {
     s.intervals.map_or(Visibility::ShadowMaps, |i| i.visibility)
 }
 
-pub(super) fn source(s: &Settings) -> (&'static str, String) {
+pub(in crate::beams::methods) fn source(s: &Settings) -> (&'static str, String) {
     let lit = match visibility(s) {
-        Visibility::ShadowMaps => include_str!("../../dobashi2002/map_walk.wgsl"),
-        Visibility::ShadowVolumes => include_str!("../../dobashi2002/shadow_volumes.wgsl"),
+        Visibility::ShadowMaps => include_str!("map_walk.wgsl"),
+        Visibility::ShadowVolumes => include_str!("shadow_volumes.wgsl"),
     };
     (
         "dobashi2002/intervals.wgsl",
         format!(
             "{}\n{}\n{}\n{}\n{}",
-            include_str!("../../occluders.wgsl"),
-            include_str!("../../dobashi2002/fused.wgsl"),
-            include_str!("../../dobashi2002/intervals.wgsl"),
+            crate::shader::OCCLUDERS,
+            include_str!("fused.wgsl"),
+            include_str!("intervals.wgsl"),
             lit,
-            include_str!("../../dobashi2002/adaptive.wgsl")
+            include_str!("adaptive.wgsl")
         ),
     )
 }
 
-pub(super) fn build(ctx: &Ctx) -> Box<dyn Scattering> {
+pub(in crate::beams::methods) fn build(ctx: &Ctx) -> Box<dyn Scattering> {
     let constants = [("COUNTERS", if ctx.settings.counters { 1.0 } else { 0.0 })];
     let coarse = ctx.settings.intervals.map_or(1, |i| i.coarse.max(1));
     let bindings: &[u32] = match visibility(ctx.settings) {

@@ -1,4 +1,4 @@
-//! The paper's baselines (`planes2000/planes2000.wgsl`): its predecessor (Dobashi et al. 2000:
+//! The paper's baselines (`planes2000.wgsl`): its predecessor (Dobashi et al. 2000:
 //! uniform planes, the smooth part on an M x N lattice, optionally in 8 bits) and interleaved
 //! sampling (Keller and Heidrich 2001: the planes' offsets interleaved over a k x k pixel
 //! pattern). The kernel writes its in-scattered light to a side buffer; a second one (the
@@ -7,7 +7,7 @@
 use super::{ComputePass, Ctx, PER_PIXEL_BINDINGS};
 
 pub(super) fn source() -> (&'static str, String) {
-    ("planes2000/planes2000.wgsl", include_str!("../../planes2000/planes2000.wgsl").to_string())
+    ("dobashi2000/planes2000.wgsl", include_str!("planes2000.wgsl").to_string())
 }
 
 pub(super) fn build(ctx: &Ctx) -> ComputePass {

@@ -4,7 +4,7 @@
 use super::{ComputePass, Ctx};
 
 pub(super) fn source() -> (&'static str, String) {
-    ("trivial.wgsl", include_str!("../../trivial.wgsl").to_string())
+    ("trivial/trivial.wgsl", include_str!("trivial.wgsl").to_string())
 }
 
 /// The bindings it reads: the uniforms, the camera targets, the image, the sky and the air.

@@ -3,7 +3,7 @@
 //!
 //! Every `coarse`-th pixel in x and y is computed exactly; each other pixel is interpolated
 //! bilinearly from the four around it where their in-scattered radiance and ray ends agree
-//! (within [`IntervalSettings::tolerance`](crate::quality::IntervalSettings::tolerance) and
+//! (within [`IntervalSettings::tolerance`](crate::beams::methods::dobashi2002::quality::IntervalSettings::tolerance) and
 //! `depth_tolerance`), and appended to a list otherwise; the listed pixels are then computed
 //! exactly by an indirect dispatch. Four dispatches a frame, one buffer of state (the lattice and
 //! the list), and a 12-byte indirect buffer the list's length is copied into.

@@ -5,11 +5,14 @@
 //! a directional light, from the face's plane along the light) to the nearest surface, so a point
 //! is lit when its own distance is not beyond the stored one.
 
+use crate::gpu_scene::light_faces::{face_count, spot_face_half_angle};
 use crate::gpu_scene::{GpuScene, Vertex};
-use crate::shadow_pyramid::ShadowPyramid;
 use crate::Gpu;
 use glam::{Mat4, Vec3};
+use pyramid::ShadowPyramid;
 use wgpu::util::DeviceExt;
+
+pub(crate) mod pyramid;
 
 /// One face as the shaders read it (`physics.wgsl`'s `Face`).
 #[repr(C)]
@@ -59,18 +62,6 @@ const CUBE: [(Vec3, Vec3); 6] = [
     (Vec3::NEG_Z, Vec3::Y),
 ];
 
-/// The widest spot, half angle (rad) of its cone with its soft edge and the face's margin, drawn
-/// in one face: up to 45° a face of `resolution` texels is at least as fine as a cube face (its
-/// texel's angle at the centre, 2 tan(half)/resolution, at most the cube's 2/resolution), and
-/// renders one layer where the cube renders six. Wider spots keep the cube.
-pub const SPOT_ONE_FACE_MAX: f32 = std::f32::consts::FRAC_PI_4;
-
-/// The half angle (rad) of a spot's one face: its cone and soft edge (outside which it emits
-/// nothing) with a margin of 2 %.
-fn spot_face_half_angle(cone: f32, edge: f32) -> f32 {
-    (cone + edge) * 1.02 + 1e-3
-}
-
 /// A perspective face from `p` along `dir` (up `up`) of half angle `half` (rad) over distances
 /// `range` (m), holding |x - p|: a cube face (π/4) or a spot's face. Its texel angle is the one at
 /// its centre, 2 tan(half) / resolution.
@@ -85,25 +76,6 @@ fn radial_face(p: Vec3, dir: Vec3, up: Vec3, half: f32, range: (f32, f32), kind:
         resolution,
         texel_angle: 2.0 * half.tan() / resolution as f32,
         _pad: 0.0,
-    }
-}
-
-/// How many shadow faces a light of `kind` (with a spot's `cone` and `edge`, rad) has.
-pub(crate) fn face_count(kind: u32, cone: f32, edge: f32) -> u32 {
-    match kind {
-        crate::shader::LIGHT_DIRECTIONAL => 1,
-        crate::shader::LIGHT_SPOT if spot_face_half_angle(cone, edge) <= SPOT_ONE_FACE_MAX => 1,
-        _ => 6,
-    }
-}
-
-/// How many shadow faces the scene's light `l` has ([`face_count`] of its record).
-pub(crate) fn faces_of(l: &airlight_core::light::Light) -> u32 {
-    use airlight_core::light::Light;
-    match l {
-        Light::Point { .. } => face_count(crate::shader::LIGHT_POINT, 0.0, 0.0),
-        Light::Spot { cone, edge, .. } => face_count(crate::shader::LIGHT_SPOT, *cone as f32, *edge as f32),
-        Light::Directional { .. } => face_count(crate::shader::LIGHT_DIRECTIONAL, 0.0, 0.0),
     }
 }
 

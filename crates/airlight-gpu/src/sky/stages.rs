@@ -1,0 +1,147 @@
+//! The sky's compute stages (one entry point of its module with its bind group), the passes
+//! built of them (the table of view directions; the nodes from space), and the sky's WGSL
+//! (`sky.wgsl`, `view_table.wgsl`, `storage.wgsl`, `textures.wgsl`).
+//!
+//! Uses the shared shader pieces (`crate::shader`) and the pipeline counters (`crate::stats`);
+//! used by the renderer (`renderer.rs`) and the fragment passes (`fragment.rs`).
+
+use crate::Gpu;
+
+/// One compute entry point of the sky's module, with its bind group (labelled by the entry).
+pub(super) struct Stage {
+    pub(super) pipeline: wgpu::ComputePipeline,
+    pub(super) bind: wgpu::BindGroup,
+    pub(super) entry: &'static str,
+}
+
+impl Stage {
+    pub(super) fn new(
+        d: &wgpu::Device,
+        module: &wgpu::ShaderModule,
+        entry: &'static str,
+        entries: &[wgpu::BindGroupEntry],
+    ) -> Stage {
+        let pipeline = crate::stats::compute_pipeline(
+            d,
+            &wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: None,
+                module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            },
+        );
+        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(entry),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries,
+        });
+        Stage { pipeline, bind, entry }
+    }
+
+    /// A compute pass of its own dispatching `groups` workgroups.
+    pub(super) fn dispatch(&self, enc: &mut wgpu::CommandEncoder, groups: [u32; 3]) {
+        let mut pass = self.pass(enc);
+        pass.dispatch_workgroups(groups[0], groups[1], groups[2]);
+    }
+
+    pub(super) fn pass<'e>(&self, enc: &'e mut wgpu::CommandEncoder) -> wgpu::ComputePass<'e> {
+        let mut pass =
+            enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some(self.entry), timestamp_writes: None });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind, &[]);
+        pass
+    }
+}
+
+pub(super) fn entry(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+    wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() }
+}
+
+/// The build of the table of view directions, and whether this view's table is built.
+pub(super) struct ViewTablePass {
+    pub(super) stage: Stage,
+    /// Texels per layer: azimuths, rows per half.
+    pub(super) size: [u32; 2],
+    pub(super) built: std::cell::Cell<bool>,
+    pub(super) _texture: wgpu::Texture,
+}
+
+/// From space, every frame: before the pixels, the list emptied, the spheres integrated at the
+/// nodes and which cells interpolate; after them, the listed pixels integrated by an indirect
+/// dispatch (`sky/storage.wgsl`, "From space").
+pub(super) struct SpaceNodesPass {
+    pub(super) reset: Stage,
+    pub(super) nodes: Stage,
+    pub(super) cells: Stage,
+    pub(super) groups: Stage,
+    pub(super) exact: Stage,
+    /// Nodes: columns, rows.
+    pub(super) size: [u32; 2],
+    /// The nodes, the cells, the list's header (the exact pass's workgroups, then the count)
+    /// and the listed pixels.
+    pub(super) buffers: [wgpu::Buffer; 4],
+}
+
+impl SpaceNodesPass {
+    pub(super) fn before(&self, enc: &mut wgpu::CommandEncoder) {
+        let groups = [self.size[0].div_ceil(8), self.size[1].div_ceil(8), 1];
+        self.reset.dispatch(enc, [1, 1, 1]);
+        self.nodes.dispatch(enc, groups);
+        self.cells.dispatch(enc, groups);
+    }
+
+    pub(super) fn after(&self, enc: &mut wgpu::CommandEncoder) {
+        self.groups.dispatch(enc, [1, 1, 1]);
+        self.exact.pass(enc).dispatch_workgroups_indirect(&self.buffers[2], 0);
+    }
+}
+
+pub(super) enum Pass {
+    Fused { pixels: Stage, view_table: Option<ViewTablePass>, space_nodes: Option<Box<SpaceNodesPass>> },
+    Planes { pipeline: wgpu::RenderPipeline, bind: wgpu::BindGroup, target: wgpu::Texture },
+}
+
+impl ViewTablePass {
+    pub(super) fn encode(&self, enc: &mut wgpu::CommandEncoder) {
+        self.stage.dispatch(enc, [self.size[0].div_ceil(8), self.size[1].div_ceil(8), 2]);
+        self.built.set(true);
+    }
+}
+
+/// The texel format of the table of view directions: f32 where the device filters it, else f16
+/// (relative precision 2^-11, against the table's own error of some 1e-4).
+pub(super) fn view_table_format(gpu: &Gpu) -> wgpu::TextureFormat {
+    if gpu.features.contains(wgpu::Features::FLOAT32_FILTERABLE) {
+        wgpu::TextureFormat::Rgba32Float
+    } else {
+        wgpu::TextureFormat::Rgba16Float
+    }
+}
+
+/// The sky's WGSL for the compute passes: physics, the slabs, the table of view directions and
+/// the passes (`sky/storage.wgsl`), whose table's texel format (`VIEW_FORMAT` there) is
+/// `view_format`, rgba32float or rgba16float.
+pub(crate) fn sky_source(view_format: wgpu::TextureFormat) -> String {
+    let format_name = if view_format == wgpu::TextureFormat::Rgba32Float { "rgba32float" } else { "rgba16float" };
+    format!(
+        "{}\n{}\n{}\n{}",
+        crate::shader::physics(),
+        include_str!("sky.wgsl"),
+        include_str!("view_table.wgsl"),
+        include_str!("storage.wgsl").replace("VIEW_FORMAT", format_name)
+    )
+}
+
+/// The same mathematics for the fragment passes of [`fragment`] (`sky/textures.wgsl`).
+pub(super) fn sky_fragment_source() -> String {
+    format!(
+        "{}\n{}\n{}\n{}\n{}",
+        crate::shader::physics(),
+        include_str!("sky.wgsl"),
+        include_str!("view_table.wgsl"),
+        crate::shader::FULL_SCREEN,
+        include_str!("textures.wgsl")
+    )
+}
