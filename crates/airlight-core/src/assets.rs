@@ -7,6 +7,9 @@
 //! tree with [`Confined`] (`airlight --assets-root DIR`): every asset, glTF buffers included,
 //! must resolve (symbolic links followed) to a regular file inside it. Every read is also
 //! bounded by [`crate::limits`] (regular files only, [`crate::limits::MAX_ASSET_BYTES`]).
+//!
+//! Uses: `error`, `limits`; used by: `crate`, `geometry::mesh`, `scene`, `scene::load`,
+//! `scene::validate`.
 
 use crate::limits;
 use std::io;

@@ -1,4 +1,6 @@
 //! The pinhole camera shared by every renderer (method.md §1).
+//!
+//! Uses: nothing; used by: `crate`, `scene`, `scene::gltf`, `scene::validate::contents`.
 
 use glam::DVec3;
 

@@ -1,4 +1,7 @@
 //! Errors a user sees: each names the file, the field and, where known, the line.
+//!
+//! Uses: nothing; used by: `crate`, `assets`, `geometry::mesh`, `method`, `scene::load`,
+//! `scene::validate`, `scene::validate::air`, `scene::validate::contents`, `texture`.
 
 use std::fmt;
 use std::path::{Path, PathBuf};

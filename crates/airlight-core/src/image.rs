@@ -1,6 +1,8 @@
 //! HDR images and their files: float32 OpenEXR of linear radiance (the reference format) and a
 //! tone-mapped sRGB PNG display copy. Every file is written atomically: to a temporary file in
 //! the same folder, then renamed over the target, so a crash or Ctrl-C never leaves half a file.
+//!
+//! Uses: nothing; used by: `crate`, `metrics`, `reference`.
 
 use crate::Rgb;
 use std::path::{Path, PathBuf};

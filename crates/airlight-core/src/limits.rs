@@ -6,6 +6,9 @@
 //! the derived bounds (and cannot be represented in the GPU's f32 at all). Each limit below is
 //! checked where the value is first known, and its message gives the limit and the value.
 //! They are documented in `docs/scene-format.md` ("Limits").
+//!
+//! Uses: nothing; used by: `crate`, `assets`, `geometry::mesh`, `scene`, `scene::validate`,
+//! `scene::validate::contents`, `texture`.
 
 use std::path::Path;
 

@@ -3,6 +3,8 @@
 //! Inside the bounds (everywhere when there are none) light is attenuated by
 //! `exp(-sigma_t * length)` and scattered with `sigma_s = albedo * sigma_t`; outside it travels
 //! through vacuum.
+//!
+//! Uses: `geometry`, `phase`; used by: `crate`, `scene`, `scene::validate`, `scene::validate::air`.
 
 use crate::geometry::Aabb;
 use crate::phase::Phase;

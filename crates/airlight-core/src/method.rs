@@ -6,6 +6,8 @@
 //! is an error that names the choices. Which GPU pass draws a method is the GPU crate's
 //! business (`airlight_gpu::beams::Kernel::of`); this type says only what exists and where it
 //! runs.
+//!
+//! Uses: `error`; used by: `crate`, `scene`.
 
 use std::fmt;
 use std::str::FromStr;

@@ -4,6 +4,8 @@
 //! the pixel's brightest reference channel). Pixels whose reference is negligible, below
 //! `1e-3` of the reference's 99th-percentile brightness, are left out: their relative error
 //! says nothing a viewer could see.
+//!
+//! Uses: `image`; used by: `crate`.
 
 use crate::image::HdrImage;
 

@@ -4,6 +4,9 @@
 //! towards the viewer, so `cos = 1` is forward scattering (method.md §1). Every model can be
 //! evaluated and sampled; sampling returns a cosine distributed with density `2π p(cos)` on
 //! [-1, 1] (the azimuth is uniform and left to the caller).
+//!
+//! Uses: nothing; used by: `crate`, `atmosphere::profile`, `medium`, `scene::validate`,
+//! `scene::validate::air`, `tables::q_table`.
 
 use std::f64::consts::PI;
 

@@ -1,6 +1,9 @@
 //! Deterministic quadrature: composite Gauss-Legendre for tests and tables, and a globally
 //! adaptive Gauss-Kronrod (7, 15) integrator of RGB-valued functions for the reference
 //! renderer, plus Sun et al.'s dimensionless airlight function `F(a, b)`.
+//!
+//! Uses: nothing; used by: `crate`, `atmosphere::optics`, `atmosphere::sky`, `reference`,
+//! `reference::pixel`, `tables::q_table`.
 
 use crate::Rgb;
 use std::collections::BinaryHeap;

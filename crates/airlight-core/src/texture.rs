@@ -4,6 +4,8 @@
 //! in [0, 1], which multiply a light's intensity per channel. Sampling is bilinear between
 //! texel centres with clamp-to-edge, the same filtering a GPU sampler applies, so the CPU
 //! reference and the GPU methods see the same function.
+//!
+//! Uses: `error`, `limits`; used by: `crate`, `light`, `scene::validate::contents`.
 
 use crate::error::InputError;
 use crate::Rgb;

@@ -10,6 +10,9 @@
 //! for a spot wider than 45°), of
 //! `shadow_resolution`² 4-byte texels), the light maps' texels (16 bytes each), the scene's
 //! triangles for the raster passes and its primitives and hierarchy for the traced ones.
+//!
+//! Uses: `gpu_scene`, `gpu_scene::light_faces`, `gpu_scene::occluders`, `shadow_maps::pyramid`;
+//! used by: `crate`, `embed::embedded`, `frame`.
 
 use crate::gpu_scene::GpuScene;
 use crate::Gpu;

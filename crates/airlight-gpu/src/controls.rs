@@ -7,6 +7,8 @@
 //! or cone, the sun, the resolution), which build a renderer anew anyway, are applied to the
 //! scene file's TOML and the scene is validated again (so a derived value, such as the sun's
 //! light in a sun-shaft scene, follows); "save" writes exactly that text.
+//!
+//! Uses: `beams`, `beams::methods::dobashi2002::quality`, `sky`; used by: `crate`.
 
 use airlight_core::camera::Camera;
 use airlight_core::light::Light;

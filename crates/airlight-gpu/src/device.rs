@@ -5,6 +5,8 @@
 //! [`Gpu::with_surface`]) record why ([`Gpu::lost`], and [`lost_device`] for the process), so
 //! that a read-back that fails says so and the command line can report it instead of a panic;
 //! a host's device ([`Gpu::from_host`]) keeps the host's own callback.
+//!
+//! Uses: nothing; used by: `crate`.
 
 use std::fmt;
 use std::sync::{Arc, Mutex};

@@ -4,6 +4,8 @@
 //! lights by the sky alone ([`sky::SkyRenderer`]); an atmosphere with lights (sun shafts) by
 //! the fused sky first, whose image the beams then show where rays leave the scene. This is the
 //! one dispatcher the command line, the benchmarks, the viewer and the page share.
+//!
+//! Uses: `beams`, `budget`, `sky`; used by: `crate`.
 
 use crate::beams::{self, Kernel};
 use crate::sky::{self, SkyPipeline, SkySettings};

@@ -7,18 +7,16 @@
 //!   there is none (the CPU reference is the way out).
 //! - [`q_table`]: the pre-integrated scattering table of Dobashi et al. (2002), built on the GPU
 //!   by the same cumulative rule as `airlight_core::tables::q_table` and tested against it.
-//! - [`gpu_scene`], [`shadow_maps`]: the scene as triangles and light records; distance-map
-//!   shadows (cube faces for point lights, one face fitted to a spot's cone, an orthographic face
-//!   for directional ones), and their min/max pyramid (`shadow_pyramid`), which the lit-interval
-//!   path walks for visibility in the medium.
-//! - [`occluders`]: the primitives and a flat BVH for camera rays and exact shadow rays.
-//! - [`beams`]: light beams: the shared frame (shadow maps, the camera pass, the table) and the
-//!   per-pixel scattering kernels of `dobashi2002` (the paper's method, `fused` and `planes`
-//!   pipelines, and ours, the lit-interval path), `dobashi2000`, `interleaved`, `raymarch` (the
-//!   modern peer) and `trivial` (the yardstick of the benchmarks).
-//! - [`quality`]: dobashi2002's presets (`interactive`, `high`, `exact`); `adaptive`: the
-//!   presets' adaptive subset of the pixels (a lattice, interpolation where it is smooth, an
-//!   indirect dispatch for the rest).
+//! - [`gpu_scene`], [`shadow_maps`]: the scene as triangles and light records (with
+//!   [`gpu_scene::occluders`], the primitives and a flat BVH for camera rays and exact shadow
+//!   rays); distance-map shadows (cube faces for point lights, one face fitted to a spot's cone,
+//!   an orthographic face for directional ones), and their min/max pyramid
+//!   (`shadow_maps/pyramid.rs`), which the lit-interval path walks for visibility in the medium.
+//! - [`beams`]: light beams: the shared frame (shadow maps, the camera pass, the table) and,
+//!   one room each under [`beams::methods`], the scattering pass of `dobashi2002` (the paper's
+//!   method, `fused` and `planes` pipelines, and ours, the lit-interval path, with the presets
+//!   [`beams::quality`] and their adaptive subset of the pixels), `dobashi2000`, `interleaved`,
+//!   `raymarch` (the modern peer) and `trivial` (the yardstick of the benchmarks).
 //! - `view`: what a camera changes (the depth range, the table's reach), so that
 //!   `beams::Renderer::set_camera` rewrites two uniforms and builds nothing; [`stats`]: counts of
 //!   the pipelines, tables and shadow faces built (what the tests of camera moves read).
@@ -33,8 +31,10 @@
 //! - [`display`]: an HDR image tone mapped into a window, canvas or offscreen target;
 //!   [`controls`]: what an interactive view edits in the scene.
 //!
-//! Shaders: `physics.wgsl` (records and pure functions, twins of airlight-core's),
-//! `lookups.wgsl` (light maps, emission, shadows), then each pass's own file.
+//! Shaders: [`shader`] holds the pieces every module shares (the host's constants emitted as
+//! WGSL, `physics.wgsl`: records and pure functions, twins of airlight-core's; `lookups.wgsl`:
+//! light maps, emission, shadows; `occluders.wgsl`; `full_screen.wgsl`); each pass's own WGSL
+//! sits beside its Rust. The map of the crate: `ARCHITECTURE.md`.
 
 pub mod beams;
 pub mod budget;

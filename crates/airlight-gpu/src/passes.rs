@@ -1,5 +1,9 @@
 //! Pieces every pass set shares: full-screen draw pipelines and the layout entries of those
 //! with layouts of their own, GPU timers, and reading an image buffer or texture back.
+//!
+//! Uses: `readback`, `stats`; used by: `crate`, `beams::fragment`,
+//! `beams::methods::dobashi2002::planes`, `beams::scattering`, `display`, `embed::embedded`,
+//! `sky::fragment`, `sky::renderer`.
 
 use crate::readback::read_buffer;
 use crate::Gpu;

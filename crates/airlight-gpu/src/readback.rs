@@ -1,4 +1,7 @@
 //! Reading a buffer back to the CPU.
+//!
+//! Uses: nothing; used by: `crate`, `beams::methods::dobashi2002::adaptive`,
+//! `beams::methods::dobashi2002::planes`, `passes`, `q_table`, `sky::renderer`.
 
 use crate::Gpu;
 

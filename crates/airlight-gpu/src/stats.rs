@@ -1,6 +1,10 @@
 //! Counts of the expensive things this crate builds: pipelines, scattering tables, shadow faces
 //! (process-wide, monotonic). A frame builds none of them; the tests read them to show that a
 //! camera move does not either ([`crate::beams::Renderer::set_camera`]).
+//!
+//! Uses: nothing; used by: `crate`, `beams::camera_pass`, `beams::methods`,
+//! `beams::methods::dobashi2002::adaptive`, `embed::embedded`, `passes`, `q_table`, `shadow_maps`,
+//! `shadow_maps::pyramid`, `sky::stages`.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 

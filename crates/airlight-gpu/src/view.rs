@@ -14,6 +14,9 @@
 //! rays run to `t_far` past the camera, and the table covers every camera inside the scene's
 //! extent. A camera beyond that needs a larger table (`set_camera` says so, and the caller
 //! builds anew).
+//!
+//! Uses: `shader`; used by: `crate`, `beams`, `beams::fragment`, `beams::resources`,
+//! `beams::scattering`, `sky::fragment`, `sky::renderer`.
 
 use airlight_core::camera::Camera;
 use airlight_core::geometry::shadow::LightOrigin;

@@ -1,6 +1,8 @@
 //! What the page draws with: the methods and knobs it offers, the renderer a scene and its knobs
 //! prepare (compute on WebGPU, fragment passes on WebGL2), edits taken into it in place, and the
 //! device polled on WebGL2. Used by the page's [`App`](crate::App).
+//!
+//! Uses: `scenes`; used by: `crate`.
 
 use crate::scenes::Bundled;
 use crate::App;

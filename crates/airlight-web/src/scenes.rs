@@ -1,6 +1,8 @@
 //! The bundled scenes and their assets (light maps, meshes), compiled into the module: a page has
 //! no file system, so scenes are parsed with an [`AssetSource`] that serves these bytes. Used by
 //! the page's [`App`](crate::App).
+//!
+//! Uses: nothing; used by: `crate`, `prepare`.
 
 use airlight_core::scene::AssetSource;
 use std::path::Path;

@@ -5,6 +5,8 @@
 //! reference (relative RMSE over pixels with non-negligible radiance, 99th percentile, maximum;
 //! see `airlight_core::metrics`), and writes a markdown table, a JSON file, the images and error
 //! heat maps. The reference is rendered and cached beside the outputs when not given.
+//!
+//! Uses: `gpu_args`, `progress`, `render`, `timing`; used by: `crate`.
 
 use crate::gpu_args::{gpu_frame, parse_method, GpuArgs};
 use crate::render::render_reference;

@@ -1,4 +1,6 @@
 //! Writing a rendered image: the EXR (reference format) and the PNG display copy, side by side.
+//!
+//! Uses: nothing; used by: `crate`, `render`, `view::state`.
 
 use crate::Failure;
 use airlight_core::image::{HdrImage, ToneMap};

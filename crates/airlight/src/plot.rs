@@ -1,5 +1,7 @@
 //! Error-against-time plots (PNG, with the `plotters` crate; text in DejaVu Sans, shipped in
 //! `assets/fonts` so that no system font library is needed).
+//!
+//! Uses: nothing; used by: `crate`, `bench::presets`, `bench::sky_table`, `bench::sweeps`.
 
 use plotters::prelude::*;
 use std::path::Path;

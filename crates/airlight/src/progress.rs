@@ -2,6 +2,9 @@
 //! benchmarks and comparisons, a spinner for one long GPU frame. Either appears only once the
 //! work has taken a second (short runs print nothing) and goes to stderr, so the tables on
 //! stdout stay clean. Ctrl-C is honoured by the callers between frames (`crate::CANCEL`).
+//!
+//! Uses: nothing; used by: `crate`, `bench::presets`, `bench::sky_table`, `bench::soak`,
+//! `bench::sweeps`, `compare`, `render`.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::time::{Duration, Instant};

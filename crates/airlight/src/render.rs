@@ -1,4 +1,7 @@
 //! `airlight render`.
+//!
+//! Uses: `gpu_args`, `output`, `progress`; used by: `crate`, `bench`, `bench::presets`,
+//! `bench::sweeps`, `compare`.
 
 use crate::gpu_args::{gpu_frame, parse_method, GpuArgs};
 use crate::{load_scene, output, Failure, CANCEL};

@@ -5,6 +5,9 @@
 //! The wall clock is what a user waits; timestamps leave out submission and, on a software
 //! adapter, can mislead (lavapipe's read 4.2 s for a frame whose run took 8.3 s), so tables say
 //! which timer they report.
+//!
+//! Uses: nothing; used by: `crate`, `bench::presets`, `bench::sky_table`, `bench::sweeps`,
+//! `compare`.
 
 use crate::Failure;
 use std::time::Instant;

@@ -1,5 +1,7 @@
 //! Cycles in a directed graph: its strongly connected components of more than one node
 //! (Tarjan, 1972), in a stable order. Used by `lib` on each set of sibling modules.
+//!
+//! Uses: nothing; used by: `crate`.
 
 use std::collections::BTreeMap;
 

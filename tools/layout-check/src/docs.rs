@@ -1,6 +1,8 @@
 //! The `Uses: …; used by: …` line of a module's doc: what the code says it should be, what the
 //! doc says, and the doc rewritten with it.
 //!
+//!
+//! Uses: nothing; used by: `crate`.
 
 use std::collections::{BTreeMap, BTreeSet};
 

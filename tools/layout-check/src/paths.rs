@@ -5,6 +5,8 @@
 //! `super::` are resolved against the naming module. Paths that start with an external crate
 //! or a name brought in by `use` are not module paths of this crate and are left out (the `use`
 //! that brought the name in is itself counted). Used by `lib`, which reads them as edges.
+//!
+//! Uses: `source`; used by: `crate`.
 
 use crate::source::Token;
 

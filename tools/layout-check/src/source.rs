@@ -3,6 +3,8 @@
 //! the layout rules are about the code that ships), as tokens with their line numbers.
 //!
 //! Used by `paths` (the module paths a file names) and `lib` (the lines a file counts).
+//!
+//! Uses: nothing; used by: `crate`, `paths`.
 
 /// One token of Rust code: an identifier or keyword, or one punctuation character (`::` is one
 /// token), and the 1-based line it starts on.

@@ -22,6 +22,8 @@
 //! Quadrature (the same rule on the GPU, `sky.wgsl`): the path is cut at its lowest point, and
 //! each piece is integrated by 4-point Gauss-Legendre on 48 panels in `u`, with `s = s_end ∓
 //! length · u²` clustering the nodes at the low (dense) end.
+//!
+//! Uses: `atmosphere`; used by: `atmosphere`, `atmosphere::multiple`.
 
 use super::Atmosphere;
 use glam::DVec3;

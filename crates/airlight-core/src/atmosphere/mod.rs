@@ -10,6 +10,9 @@
 //! - [`multiple`]: multiple scattering (off by default), Hillaire (2020)'s small table.
 //! - [`sky`]: the CPU reference: single-scattered radiance along a view ray, the lit ground
 //!   seen through the air, and the sun's disc.
+//!
+//! Uses: nothing; used by: `crate`, `atmosphere::column_table`, `atmosphere::multiple`,
+//! `atmosphere::optics`, `atmosphere::sky`, `scene`, `scene::validate::air`.
 
 pub mod column_table;
 pub mod multiple;

@@ -16,6 +16,9 @@
 //! the CPU (128 directions, 32 midpoint steps along each, the sun's transmittance from the
 //! column table) and read by the CPU reference and the GPU sky alike, so the two compare the
 //! same model.
+//!
+//! Uses: `atmosphere`, `atmosphere::column_table`; used by: `atmosphere`, `atmosphere::sky`,
+//! `reference`.
 
 use super::column_table::{r_mu, ColumnTable};
 use super::Atmosphere;

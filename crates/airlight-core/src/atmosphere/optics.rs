@@ -1,4 +1,6 @@
 //! Ray geometry in the atmosphere's shell, and optical depths along rays.
+//!
+//! Uses: `atmosphere`, `quadrature`; used by: `atmosphere`.
 
 use super::Atmosphere;
 use crate::quadrature::{integrate_sum, Tolerance};

@@ -1,4 +1,6 @@
 //! The atmosphere's constants and its coefficients at an altitude.
+//!
+//! Uses: `phase`; used by: `atmosphere`.
 
 use crate::phase::Phase;
 use crate::Rgb;

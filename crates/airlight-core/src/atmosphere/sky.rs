@@ -15,6 +15,9 @@
 //! adaptive Gauss-Kronrod to a relative tolerance over pieces cut at the ray's lowest point,
 //! the ozone tent's corners and the planet's shadow boundary; the inner optical depths are
 //! adaptive too (1e-7). Single scattering only: no light scattered more than once.
+//!
+//! Uses: `atmosphere`, `atmosphere::multiple`, `quadrature`; used by: `atmosphere`, `reference`,
+//! `reference::pixel`.
 
 use super::multiple::MultipleScattering;
 use super::{Atmosphere, Sun};

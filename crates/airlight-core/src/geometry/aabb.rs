@@ -1,4 +1,6 @@
 //! Axis-aligned boxes.
+//!
+//! Uses: nothing; used by: `geometry`.
 
 use glam::DVec3;
 

@@ -1,4 +1,6 @@
 //! Ray casting through a bounding volume hierarchy (the `bvh` crate, SAH build).
+//!
+//! Uses: `geometry`; used by: `geometry`.
 
 use super::{Aabb, Primitive};
 use bvh::aabb::{Aabb as BAabb, Bounded};

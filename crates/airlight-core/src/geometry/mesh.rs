@@ -5,6 +5,9 @@
 //! the materials' base colour and emission, the `KHR_lights_punctual` lights and the
 //! perspective cameras, for scenes drawn from a glTF (`scene::gltf`). OBJ: all faces,
 //! triangulated; materials are ignored. Units are the file's (glTF specifies metres).
+//!
+//! Uses: `assets`, `error`, `limits`; used by: `geometry`, `scene::gltf`,
+//! `scene::validate::contents`.
 
 use crate::assets::{buffer_file, AssetSource, FileSystem};
 use crate::error::InputError;

@@ -1,5 +1,7 @@
 //! Surface primitives: spheres, parallelograms (quads and box faces) and triangles, and their
 //! ray intersections.
+//!
+//! Uses: `geometry`; used by: `geometry`.
 
 use super::Aabb;
 use glam::DVec3;

@@ -17,6 +17,8 @@
 //!
 //! Groups of faces (one scene object) are culled first by the cone or cylinder around the
 //! object's bounding sphere.
+//!
+//! Uses: `geometry`; used by: `geometry`, `light`, `reference`.
 
 use super::{Primitive, Shape};
 use glam::DVec3;

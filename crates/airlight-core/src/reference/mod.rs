@@ -21,6 +21,9 @@
 //! a smooth integrand on a finite θ interval, even for an unbounded ray (θ -> π/2).
 //! Limits: a ray passing closer than [`MIN_LIGHT_DISTANCE`] to a point light sees an infinite
 //! peak; `v` is clamped there. Light maps are sampled bilinearly, as a GPU does.
+//!
+//! Uses: `atmosphere::multiple`, `atmosphere::sky`, `geometry`, `geometry::shadow`, `image`,
+//! `quadrature`, `scene`; used by: `crate`, `reference::pixel`.
 
 mod pixel;
 

@@ -1,5 +1,7 @@
 //! The radiance along one ray: the surface (or background) term and the in-scattering
 //! integrals of every light.
+//!
+//! Uses: `atmosphere::sky`, `light`, `quadrature`, `reference`; used by: `reference`.
 
 use super::Reference;
 use crate::light::{ortho_map_coords, Light};

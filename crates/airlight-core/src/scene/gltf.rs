@@ -19,6 +19,9 @@
 //!   camera's aspect ratio (16:9 where the file gives none) makes it, unless `height` is given.
 //! - Materials. The base colour factor (linear) is the albedo, clamped into [0, 1]; glTF's
 //!   default material is white. Textures are not read.
+//!
+//! Uses: `camera`, `geometry::mesh`, `light`, `scene`; used by: `scene`,
+//! `scene::validate::contents`.
 
 use super::{Object, ObjectShape};
 use crate::camera::Camera;

@@ -2,6 +2,8 @@
 //! name beside it where there is one, else in a default medium).
 //!
 //! Uses the validator (`scene::validate`); used by the front ends through [`crate::scene::load`].
+//!
+//! Uses: `assets`, `error`, `scene`, `scene::validate`; used by: `scene`.
 
 use super::validate::{parse_generated, parse_with};
 use super::Scene;

@@ -1,5 +1,7 @@
 //! Finding where a field sits in the TOML text, for error messages: a dotted path such as
 //! `lights[1].cone_deg` to its line, and a byte span (from the parser) back to the path.
+//!
+//! Uses: nothing; used by: `scene`, `scene::validate`.
 
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;

@@ -3,6 +3,10 @@
 //!
 //! Loading never half-succeeds: [`load`] returns a complete, checked [`Scene`] or one
 //! [`InputError`] that names the file, the field and the line.
+//!
+//! Uses: `assets`, `atmosphere`, `camera`, `geometry`, `light`, `limits`, `medium`, `method`; used
+//! by: `crate`, `reference`, `scene::gltf`, `scene::load`, `scene::validate`,
+//! `scene::validate::contents`.
 
 pub mod gltf;
 pub mod load;

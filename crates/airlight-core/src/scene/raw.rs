@@ -1,5 +1,8 @@
 //! The scene file as written: serde structures that mirror the TOML one to one. Unknown keys
 //! are refused here; values are checked in `validate`.
+//!
+//! Uses: nothing; used by: `scene`, `scene::validate`, `scene::validate::air`,
+//! `scene::validate::contents`.
 
 use serde::Deserialize;
 

@@ -6,6 +6,8 @@
 //!
 //! `∫ σ_s p E e^{-σ_t (t + s0 + k t)} dt = σ_s p E e^{-σ_t s0} (e^{-a t_a} - e^{-a t_b}) / a`,
 //! `a = σ_t (1 + k)`, and `σ_s p E e^{-σ_t s0} (t_b - t_a)` when `a = 0`.
+//!
+//! Uses: nothing; used by: `tables`.
 
 /// The slab integral above per unit `σ_s p E`: `e^{-σ_t s0} ∫_{t_a}^{t_b} e^{-σ_t (1 + k) t} dt`.
 pub fn slab(sigma_t: f64, s0: f64, k: f64, t_a: f64, t_b: f64) -> f64 {

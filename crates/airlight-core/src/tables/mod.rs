@@ -6,6 +6,8 @@
 //!   cumulatively so that one table serves every slab width and sub-plane.
 //! - [`directional`]: the closed-form scattering of a slab lit by a directional light.
 //! - [`sub_planes`]: the paper's adaptive rule for the number of sub-planes `m_k`.
+//!
+//! Uses: nothing; used by: `crate`.
 
 pub mod directional;
 pub mod q_table;

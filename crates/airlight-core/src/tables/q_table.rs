@@ -25,6 +25,8 @@
 //! The table is built the way it is read: cumulatively from `U` down, one texel step at a time,
 //! `H(u_i) = exp(-σ_t (u_{i+1} - u_i)) H(u_{i+1}) + v ∫_{u_i}^{u_{i+1}} (...)`, each step by
 //! Gauss-Legendre in θ, so the table is exact to the quadrature at every texel.
+//!
+//! Uses: `phase`, `quadrature`; used by: `tables`.
 
 use crate::phase::Phase;
 use crate::quadrature::gauss_legendre;

@@ -2,6 +2,8 @@
 //! illumination component on `m_k` sub-planes so that each contributes about the same amount,
 //! `intensity_k / m_k <= ε`, with `intensity_k` the slab's scattered intensity estimated from
 //! the scattering table.
+//!
+//! Uses: nothing; used by: `tables`.
 
 /// `m_k = clamp(ceil(intensity / epsilon), 1, cap)`: the fewest sub-planes with
 /// `intensity / m_k <= epsilon`, at least one, at most `cap`.

@@ -6,6 +6,9 @@
 //! scene's triangles rasterised (the paper's way; pixels within the rasteriser's sub-pixel step
 //! of an edge may see the other face). Surface shadows come from exact shadow rays through the
 //! same BVH or from the shadow maps ([`Settings::traced_surface_shadows`]).
+//!
+//! Uses: `beams`, `beams::resources`, `gpu_scene`, `shader`, `shadow_maps`, `stats`; used by:
+//! `beams`, `beams::fragment`, `beams::scattering`.
 
 use super::resources::SceneResources;
 use super::Settings;

@@ -21,6 +21,10 @@
 //! and r32float (WebGL2's `EXT_color_buffer_float`).
 //!
 //! Tested against the compute path (`tests/beams.rs`, `fragment_beams_match_the_compute_raymarch`).
+//!
+//! Uses: `beams`, `beams::camera_pass`, `beams::methods::raymarch`, `beams::resources`,
+//! `beams::scattering`, `gpu_scene`, `gpu_scene::occluders`, `passes`, `shader`, `shadow_maps`,
+//! `view`; used by: `beams`.
 
 use super::camera_pass::{shader_library, CameraUniform};
 use super::resources::{air_params, medium_params, padded};

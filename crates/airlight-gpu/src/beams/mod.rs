@@ -32,6 +32,11 @@
 //! settings, whose uniform knobs are rewritten in place and which is kept when the settings
 //! change, so that switching back builds nothing; `methods/`, each method's scattering pass
 //! behind one trait; `camera_pass.rs`, the surfaces.
+//!
+//! Uses: `sky`, `view`; used by: `crate`, `beams::camera_pass`, `beams::fragment`,
+//! `beams::methods`, `beams::methods::dobashi2002::intervals`,
+//! `beams::methods::dobashi2002::quality`, `beams::scattering`, `controls`, `embed`,
+//! `embed::embedded`, `frame`.
 
 use crate::Gpu;
 use airlight_core::camera::Camera;

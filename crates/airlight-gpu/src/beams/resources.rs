@@ -9,6 +9,10 @@
 //! place, direction or cone by rendering that light's shadow faces again and, where the lights'
 //! reach changed, the table over its new domain ([`SceneResources::set_lights`]). Any other
 //! change of the scene needs new resources.
+//!
+//! Uses: `gpu_scene`, `gpu_scene::light_faces`, `gpu_scene::occluders`, `q_table`, `shader`,
+//! `shadow_maps`, `view`; used by: `beams`, `beams::camera_pass`, `beams::fragment`,
+//! `beams::scattering`.
 
 use crate::gpu_scene::occluders::Occluders;
 use crate::gpu_scene::{GpuLight, GpuScene};

@@ -8,6 +8,9 @@
 //! spacing, `edge_rays`, `show_sub_planes` — are rewritten in place ([`Passes::set_knobs`]); the
 //! rest (the kernel's source and constants, the passes that exist, the buffers sized by them)
 //! make new [`Passes`], which the renderer keeps so that coming back builds nothing.
+//!
+//! Uses: `beams`, `beams::camera_pass`, `beams::methods`, `beams::methods::dobashi2002::quality`,
+//! `beams::resources`, `passes`, `view`; used by: `beams`, `beams::fragment`.
 
 use super::camera_pass::{shader_library, CameraPass, CameraUniform};
 use super::methods::{self, Scattering};

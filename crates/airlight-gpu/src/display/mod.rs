@@ -2,6 +2,8 @@
 //! an offscreen target (screenshots), exposed and tone mapped like the PNG copies; optionally
 //! the CPU reference beside it (A/B split) or their difference as a heat map. Shared by the
 //! viewer and the web page.
+//!
+//! Uses: `passes`, `shader`; used by: `crate`.
 
 use wgpu::util::DeviceExt;
 

@@ -3,6 +3,9 @@
 //!
 //! Uses the beams and the sky (`crate::beams`, `crate::sky`), the budget and the frame's pass
 //! helpers; used by hosts through `crate::embed`.
+//!
+//! Uses: `beams`, `beams::methods::dobashi2002::quality`, `budget`, `embed`, `passes`, `shader`,
+//! `sky`, `stats`; used by: `embed`.
 
 use super::{check_camera, EmbedError, HostCamera, HostImage, Options};
 use crate::beams::{Kernel, Renderer};

@@ -48,6 +48,8 @@
 //! attenuates the host's geometry through the air as well). The host's colour texture needs
 //! `TEXTURE_BINDING | RENDER_ATTACHMENT` usage, its depth `TEXTURE_BINDING`, both one sample
 //! per pixel and of the camera's size.
+//!
+//! Uses: `beams`, `sky`; used by: `crate`, `embed::embedded`.
 
 use crate::beams::quality::Quality;
 use crate::sky::SkySettings;

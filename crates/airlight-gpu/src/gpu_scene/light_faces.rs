@@ -5,6 +5,8 @@
 //!
 //! Uses the records' codes (`crate::shader`); used by `gpu_scene`, `shadow_maps`, `budget` and
 //! the beams' resources.
+//!
+//! Uses: `shader`; used by: `beams::resources`, `budget`, `gpu_scene`, `shadow_maps`.
 
 /// The widest spot, half angle (rad) of its cone with its soft edge and the face's margin, drawn
 /// in one face: up to 45° a face of `resolution` texels is at least as fine as a cube face (its

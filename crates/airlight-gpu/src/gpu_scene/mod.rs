@@ -1,5 +1,8 @@
 //! The scene as the GPU reads it: a triangle list with per-vertex shading data, the lights as
 //! records, the light maps as one texel buffer, and the extent that sizes tables and shadow maps.
+//!
+//! Uses: `shader`; used by: `crate`, `beams::camera_pass`, `beams::fragment`, `beams::resources`,
+//! `budget`, `shadow_maps`.
 
 use crate::shader::{LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_SPOT};
 use airlight_core::geometry::Shape;

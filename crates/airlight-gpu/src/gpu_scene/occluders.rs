@@ -7,6 +7,8 @@
 //! wrong side of a shadow edge is wrong by the whole light (relative error of order 1 or more),
 //! which a relative RMSE cannot forgive. The medium keeps the paper's shadow maps: there the
 //! error is averaged along the ray.
+//!
+//! Uses: `shader`; used by: `beams::fragment`, `beams::resources`, `budget`, `gpu_scene`.
 
 use airlight_core::geometry::{Geometry, Shape};
 use airlight_core::scene::Scene;

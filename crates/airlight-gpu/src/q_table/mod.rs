@@ -1,5 +1,7 @@
 //! The pre-integrated scattering table built on the GPU: the same cumulative rule, axes and
 //! quadrature as [`airlight_core::tables::q_table`], in f32, one compute invocation per row.
+//!
+//! Uses: `readback`, `shader`, `stats`; used by: `crate`, `beams::resources`, `sky::params`.
 
 use crate::readback::read_buffer;
 use crate::Gpu;

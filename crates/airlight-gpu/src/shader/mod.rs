@@ -5,6 +5,12 @@
 //! model) are written by the host with the Rust constants below and tested by the shaders with
 //! the same names, so that neither side types a number the other must match. (The records'
 //! layouts are checked by `layout.rs`.)
+//!
+//! Uses: nothing; used by: `crate`, `beams::camera_pass`, `beams::fragment`,
+//! `beams::methods::dobashi2002::fused`, `beams::methods::dobashi2002::intervals`,
+//! `beams::methods::dobashi2002::planes`, `beams::resources`, `display`, `embed::embedded`,
+//! `gpu_scene`, `gpu_scene::light_faces`, `gpu_scene::occluders`, `q_table`, `shadow_maps`,
+//! `sky::stages`, `view`.
 
 /// `GpuLight::kind`: a point light.
 pub const LIGHT_POINT: u32 = 0;

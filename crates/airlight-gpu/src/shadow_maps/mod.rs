@@ -4,6 +4,9 @@
 //! scene's extent (or to its light map), all layers of one R32Float texture array. A texel holds the distance from the light (or, for
 //! a directional light, from the face's plane along the light) to the nearest surface, so a point
 //! is lit when its own distance is not beyond the stored one.
+//!
+//! Uses: `gpu_scene`, `gpu_scene::light_faces`, `shader`, `stats`; used by: `crate`,
+//! `beams::camera_pass`, `beams::fragment`, `beams::resources`.
 
 use crate::gpu_scene::light_faces::{face_count, spot_face_half_angle};
 use crate::gpu_scene::{GpuScene, Vertex};

@@ -12,8 +12,10 @@
 //! rounded up to a power of two, halved, so each level halves exactly down to one block.
 //!
 //! Built on the GPU right after the faces are drawn, for the faces drawn only (a moved light
-//! rebuilds its own faces): `shadow_pyramid.wgsl`, one dispatch a level. Devices without compute
+//! rebuilds its own faces): `shadow_maps/pyramid.wgsl`, one dispatch a level. Devices without compute
 //! shaders (WebGL2) have no pyramid; the fragment path does not read it.
+//!
+//! Uses: `stats`; used by: `budget`, `shadow_maps`.
 
 /// The pyramid's buffer and the two pipelines that build it.
 pub(crate) struct ShadowPyramid {
@@ -43,7 +45,7 @@ pub(crate) fn blocks_per_face(resolution: u32) -> u64 {
 }
 
 /// The index of the first block of `level` of `face` (`map_walk.wgsl`'s `pyramid_offset`,
-/// `shadow_pyramid.wgsl`'s `level_offset`): the levels below it hold 4 (side² - (side >> k)²) / 3.
+/// `shadow_maps/pyramid.wgsl`'s `level_offset`): the levels below it hold 4 (side² - (side >> k)²) / 3.
 #[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn offset(resolution: u32, face: u32, level: u32) -> u64 {
     let side = base_side(resolution) as u64;

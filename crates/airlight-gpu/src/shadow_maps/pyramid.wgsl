@@ -1,4 +1,4 @@
-// The min/max pyramid of one shadow face's distance map (shadow_pyramid.rs), into a storage
+// The min/max pyramid of one shadow face's distance map (shadow_maps/pyramid.rs), into a storage
 // buffer: level 0 holds for each 2 x 2 block of texels (block (x, y): texels 2x, 2x + 1 by 2y,
 // 2y + 1) the least and the largest distance that a filtered shadow lookup (lookups.wgsl's
 // `visible`, 2 x 2 texels around the point) at any point of the block may read: the 4 x 4
@@ -8,7 +8,7 @@
 // So where a ray's distance from the light stays below (above) a block's range, every filtered
 // lookup along it inside the block reads 1 (0).
 //
-// Layout (shadow_pyramid.rs's `offset`, map_walk.wgsl's `pyramid_offset`): the faces one after
+// Layout (shadow_maps/pyramid.rs's `offset`, map_walk.wgsl's `pyramid_offset`): the faces one after
 // another, each its levels from 0, each level's blocks row by row, a vec2 (min, max) each.
 
 struct PyramidStep {

@@ -27,6 +27,8 @@
 //!
 //! Tested against the compute path and the CPU reference (`tests/sky.rs`,
 //! `fragment_sky_against_the_compute_path_and_the_reference`).
+//!
+//! Uses: `passes`, `sky`, `sky::params`, `sky::stages`, `view`; used by: `sky`.
 
 use super::params::{sky_params, SkyParams};
 use super::stages::sky_fragment_source;

@@ -25,6 +25,9 @@
 //! Limits: the switch from planes to spheres happens at the top of the
 //! atmosphere (both are within 1 % of the reference there, so a rising camera sees at most that
 //! step); no objects or sun shafts.
+//!
+//! Uses: nothing; used by: `crate`, `beams`, `controls`, `embed`, `embed::embedded`, `frame`,
+//! `sky::fragment`, `sky::params`, `sky::renderer`.
 
 use crate::Gpu;
 use airlight_core::image::HdrImage;

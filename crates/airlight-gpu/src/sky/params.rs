@@ -3,6 +3,8 @@
 //!
 //! Uses the atmosphere and camera of `airlight_core`; used by the renderer (`renderer.rs`) and
 //! the fragment passes (`fragment.rs`).
+//!
+//! Uses: `q_table`, `sky`; used by: `sky`, `sky::fragment`, `sky::renderer`.
 
 use super::{Layers, SkyPipeline, SkySettings, ViewSlabs};
 use airlight_core::atmosphere::{Atmosphere, Sun};

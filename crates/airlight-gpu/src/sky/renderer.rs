@@ -4,6 +4,8 @@
 //! Uses the stages and sources (`stages.rs`), the uniform record (`params.rs`) and the frame's
 //! pass helpers (`crate::passes`); used by the front ends through `crate::frame` and by the
 //! beams under an atmosphere (`crate::beams::Renderer::under_sky`).
+//!
+//! Uses: `passes`, `readback`, `sky`, `sky::params`, `sky::stages`, `view`; used by: `sky`.
 
 use super::params::{sky_params, SkyParams};
 use super::stages::{entry, sky_source, view_table_format, Pass, SpaceNodesPass, Stage, ViewTablePass};

@@ -4,6 +4,8 @@
 //!
 //! Uses the shared shader pieces (`crate::shader`) and the pipeline counters (`crate::stats`);
 //! used by the renderer (`renderer.rs`) and the fragment passes (`fragment.rs`).
+//!
+//! Uses: `shader`, `stats`; used by: `sky`, `sky::fragment`, `sky::renderer`.
 
 use crate::Gpu;
 

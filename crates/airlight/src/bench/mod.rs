@@ -10,6 +10,8 @@
 //! the wall time and the per-pixel relative error against the truth (maximum, 99th percentile,
 //! RMSE). This is a benchmark, never a test: times depend on
 //! the machine.
+//!
+//! Uses: `gpu_args`, `render`; used by: `crate`, `bench::presets`, `bench::sweeps`.
 
 use crate::render::render_reference;
 use crate::Failure;

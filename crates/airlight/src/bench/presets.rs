@@ -12,6 +12,8 @@
 //! the fraction of the pixels they computed. With errors, each scene ends with the equal-error
 //! comparison: the time of each ray marcher at 1 % energy-weighted error (interpolated along its
 //! steps in log-log) against the fastest lit-interval setting within 1 %.
+//!
+//! Uses: `bench`, `gpu_args`, `plot`, `progress`, `render`, `timing`; used by: `bench`.
 
 use crate::gpu_args::{gpu_frame, GpuArgs};
 use crate::{load_scene, Failure};

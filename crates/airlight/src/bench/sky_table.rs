@@ -12,6 +12,8 @@
 //! From space the "table" rows are the spheres integrated at nodes every few pixels and
 //! interpolated where they agree ([`SkySettings::space_cell`]), a pass of every frame: no build,
 //! the steady frame its whole cost.
+//!
+//! Uses: `plot`, `progress`, `timing`; used by: `bench`.
 
 use crate::{load_scene, Failure};
 use airlight_core::image::HdrImage;

@@ -3,6 +3,8 @@
 //! memory (`VmRSS` of /proc/self/status, Linux) is sampled. A leak per frame (a buffer, a bind
 //! group, a pipeline rebuilt on a move) shows as memory that grows with the frames; the builds
 //! counted by `airlight_gpu::stats` must not change after the first frame.
+//!
+//! Uses: `gpu_args`, `progress`; used by: `bench`.
 
 use crate::{load_scene, Failure, CANCEL};
 use airlight_core::camera::Camera;

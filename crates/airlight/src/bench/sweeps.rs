@@ -4,6 +4,8 @@
 //!
 //! Uses the shared helpers of `bench` (`super`), the timing, progress and plot modules; used by
 //! `bench::run`.
+//!
+//! Uses: `bench`, `gpu_args`, `plot`, `progress`, `render`, `timing`; used by: `bench`.
 
 use super::{plot_title, reference_image, write_sweep};
 use crate::render::render_reference;

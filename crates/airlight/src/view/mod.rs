@@ -25,6 +25,8 @@
 //! a move draws the interactive preset again from the passes kept, building nothing.
 //! Limits: on a software rasteriser a frame takes seconds (the window does not answer while it
 //! draws), so the render resolution defaults to half the scene's.
+//!
+//! Uses: `gpu_args`; used by: `crate`, `view::panel`, `view::state`, `view::window`.
 
 use crate::gpu_args::{gpu_frame, gpu_method, parse_method, GpuArgs};
 use crate::Failure;

@@ -1,6 +1,8 @@
 //! The viewer's side panel (egui): the scene's knobs, the method and preset, the lights, the
 //! medium and the camera, each edit handed to the state (`state.rs`). A method of
 //! [`App`](super::App).
+//!
+//! Uses: `view`; used by: `view`.
 
 use super::*;
 

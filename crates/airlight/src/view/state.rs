@@ -1,6 +1,8 @@
 //! The viewer's state over time: what to render and when (a change rebuilds only what it
 //! touches; a still view refines to a better preset), the CPU reference on demand, and saving
 //! the view as a scene file. Methods of [`App`](super::App).
+//!
+//! Uses: `output`, `view`; used by: `view`.
 
 use super::*;
 

@@ -1,6 +1,8 @@
 //! The viewer's window and GPU side: the surface and its device (and recovery when the device is
 //! lost), drawing a frame with the panel over the tone-mapped image, the progress reports on
 //! standard error, and screenshots. Methods of [`App`](super::App).
+//!
+//! Uses: `view`; used by: `view`.
 
 use super::*;
 

@@ -1,6 +1,9 @@
 //! The air of a scene file: `[medium]` (with its phase function), `[atmosphere]` and `[sun]`,
 //! each checked field by field into `airlight_core`'s media. Methods of the scene's validator
 //! (`super`); uses the raw tables (`scene::raw`) and the physics modules.
+//!
+//! Uses: `atmosphere`, `error`, `geometry`, `medium`, `phase`, `scene::raw`, `scene::validate`;
+//! used by: `scene::validate`.
 
 use super::{Validator, R};
 use crate::atmosphere::{Atmosphere, Mie, Ozone, Rayleigh, Sun};

@@ -1,6 +1,9 @@
 //! What a scene file holds besides the air: the `[camera]`, a `[gltf]` file's objects, lights
 //! and camera (read by `scene/gltf.rs`), the `[[lights]]` with their light maps, the
 //! `[[objects]]`, and `[render]`. Methods of the scene's validator (`super`).
+//!
+//! Uses: `camera`, `error`, `geometry::mesh`, `light`, `limits`, `scene`, `scene::gltf`,
+//! `scene::raw`, `scene::validate`, `texture`; used by: `scene::validate`.
 
 use super::{Validator, MAX_SIZE, R, TONEMAPS};
 use crate::camera::Camera;

@@ -5,6 +5,10 @@
 //! The validator and the scene as a whole are here; the air (`air.rs`: medium, phase,
 //! atmosphere, sun) and the contents (`contents.rs`: camera, glTF, lights, objects, render)
 //! are checked by its methods in the files beside it.
+//!
+//! Uses: `assets`, `error`, `light`, `limits`, `medium`, `phase`, `scene`, `scene::locate`,
+//! `scene::raw`; used by: `scene`, `scene::load`, `scene::validate::air`,
+//! `scene::validate::contents`.
 
 use super::locate::{line_of, path_at, Locator};
 use super::raw::*;

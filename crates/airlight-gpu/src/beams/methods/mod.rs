@@ -5,7 +5,7 @@
 //! - `planes.rs`: the same mathematics as the paper's hardware pipeline, blended full-screen
 //!   draws (`dobashi2002/planes.wgsl`);
 //! - `intervals.rs`: dobashi2002's lit-interval path (ours; the interactive and high presets),
-//!   on every pixel or on an adaptive subset (`crate::adaptive`);
+//!   on every pixel or on an adaptive subset (`dobashi2002/adaptive.rs`);
 //! - `raymarch.rs`: the modern peer, uniform or equiangular steps;
 //! - `baselines.rs`: the paper's predecessor (Dobashi et al. 2000) and interleaved sampling;
 //! - `trivial.rs`: no scattering, the benchmarks' yardstick.
@@ -13,6 +13,11 @@
 //! A module says which WGSL its kernel needs (`source`) and builds its pass from what the frame
 //! offers ([`Ctx`]); `scattering.rs` owns the rest of the frame (the camera pass, the uniforms,
 //! dobashi2002's lattice and per-slab passes, the image, the timestamps).
+//!
+//! Uses: `beams`, `stats`; used by: `beams`, `beams::methods::dobashi2000`,
+//! `beams::methods::dobashi2002`, `beams::methods::dobashi2002::fused`,
+//! `beams::methods::dobashi2002::intervals`, `beams::methods::dobashi2002::planes`,
+//! `beams::methods::raymarch`, `beams::methods::trivial`, `beams::scattering`.
 
 mod dobashi2000;
 pub mod dobashi2002;

@@ -3,6 +3,8 @@
 //! sampling (Keller and Heidrich 2001: the planes' offsets interleaved over a k x k pixel
 //! pattern). The kernel writes its in-scattered light to a side buffer; a second one (the
 //! interleaving filter, k x k) adds it to the image.
+//!
+//! Uses: `beams::methods`; used by: `beams::methods`.
 
 use super::{ComputePass, Ctx, PER_PIXEL_BINDINGS};
 

@@ -11,6 +11,9 @@
 //! In the spirit of epipolar sampling with refinement at depth and radiance breaks (Engelhardt
 //! and Dachsbacher 2010; Yusov 2013) and of reduced-resolution volumetrics with exact
 //! recomputation of flagged pixels, but on the screen's own lattice, so nothing is resampled.
+//!
+//! Uses: `readback`, `stats`; used by: `beams::methods::dobashi2002`,
+//! `beams::methods::dobashi2002::intervals`.
 
 /// The four pipelines, their bind group and buffers.
 pub(crate) struct AdaptivePasses {

@@ -1,6 +1,8 @@
 //! dobashi2002, the paper's path as one compute pass (`dobashi2002/fused.wgsl`): per pixel,
 //! the sampling planes back to front, each slab's smooth part from the cumulative table and its
 //! sharp part averaged over the sub-planes the rule gives.
+//!
+//! Uses: `beams::methods`, `shader`; used by: `beams::methods::dobashi2002`.
 
 use crate::beams::methods::{ComputePass, Ctx, PER_PIXEL_BINDINGS};
 

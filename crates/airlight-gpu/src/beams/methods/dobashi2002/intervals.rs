@@ -2,9 +2,12 @@
 //! shadow maps' min/max pyramid (`map_walk.wgsl`) or, as a check, from the primitives' shadow
 //! volumes through the BVH (`shadow_volumes.wgsl`), each lit run integrated by the cumulative
 //! table with one lookup per boundary, sub-pieces only where the illumination varies. On every
-//! pixel (`coarse` 1), or on an adaptive subset of them (`crate::adaptive`,
-//! `dobashi2002/adaptive.wgsl`). Its counters are a pipeline-overridable constant, so the timed
+//! pixel (`coarse` 1), or on an adaptive subset of them (`adaptive.rs`,
+//! `adaptive.wgsl`). Its counters are a pipeline-overridable constant, so the timed
 //! pipeline carries no counting code.
+//!
+//! Uses: `beams`, `beams::methods`, `beams::methods::dobashi2002::adaptive`,
+//! `beams::methods::dobashi2002::quality`, `shader`; used by: `beams::methods::dobashi2002`.
 
 use super::adaptive::AdaptivePasses;
 use super::quality::Visibility;

@@ -9,7 +9,7 @@
 // the face's plane, directional) s(t) has at most one minimum (at the foot of the perpendicular).
 //
 // The walk goes along the line through the blocks of the faces' min/max pyramid
-// (shadow_pyramid.rs: each block holds the range of distances that the medium's filtered shadow
+// (shadow_maps/pyramid.rs: each block holds the range of distances that the medium's filtered shadow
 // lookup `visible` may read in it), top-down: a block whose least distance is beyond the
 // threshold of the segment's largest s inside it is wholly lit (every lookup there reads 1),
 // one whose largest distance is short of the threshold of its smallest s is wholly shadowed;
@@ -35,17 +35,17 @@
 // in the texel size.
 
 // The faces (binding 3) and their distance maps (6) are beams.wgsl's.
-// The faces' min/max pyramids (shadow_pyramid.rs): per face, its levels from 0 (2 x 2 texel
+// The faces' min/max pyramids (shadow_maps/pyramid.rs): per face, its levels from 0 (2 x 2 texel
 // blocks, `pyramid_side` a side) to one block, each level's blocks row by row, (min, max) each.
 @group(0) @binding(21) var<storage, read> shadow_pyramid: array<vec2<f32>>;
 
 // The pyramid's level-0 side for faces of `resolution` texels: the resolution rounded up to a
-// power of two, halved (shadow_pyramid.rs's base_side).
+// power of two, halved (shadow_maps/pyramid.rs's base_side).
 fn pyramid_side(resolution: u32) -> u32 {
     return max((1u << (32u - countLeadingZeros(max(resolution, 1u) - 1u))) / 2u, 1u);
 }
 
-// The first block of `level` of face `face` (shadow_pyramid.rs's `offset`).
+// The first block of `level` of face `face` (shadow_maps/pyramid.rs's `offset`).
 fn pyramid_offset(side: u32, face: u32, level: u32) -> u32 {
     let s = side >> level;
     return face * ((4u * side * side - 1u) / 3u) + 4u * (side * side - s * s) / 3u;

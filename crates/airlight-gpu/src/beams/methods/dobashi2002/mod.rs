@@ -14,6 +14,8 @@
 //! Uses the frame's method plumbing (`beams::methods`: `Ctx`, `ComputePass`, `Scattering`), the
 //! shared shader pieces (`crate::shader`) and the frame's passes helpers; used by
 //! `beams::methods` (which pass a kernel builds) and, for the presets, by every front end.
+//!
+//! Uses: `beams::methods`; used by: `beams::methods`.
 
 pub(crate) mod adaptive;
 pub(in crate::beams::methods) mod fused;

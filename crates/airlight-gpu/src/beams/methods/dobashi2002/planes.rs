@@ -2,6 +2,8 @@
 //! mathematics as the fused pass, drawn as one additively blended full-screen triangle per plane
 //! and sub-plane into a float target (needs float32 blending), copied to the image. A pre-pass
 //! finds each slab's largest m_k, read back so that only the draws some pixel needs are issued.
+//!
+//! Uses: `beams::methods`, `passes`, `readback`, `shader`; used by: `beams::methods::dobashi2002`.
 
 use crate::beams::methods::{Ctx, Scattering};
 use crate::readback::read_buffer;

@@ -13,6 +13,9 @@
 //!   against besides the CPU reference.
 //!
 //! The error and time of each preset on the bundled scenes are in `docs/results.md`.
+//!
+//! Uses: `beams`; used by: `beams::methods::dobashi2002`, `beams::methods::dobashi2002::intervals`,
+//! `beams::scattering`, `controls`, `embed::embedded`.
 
 use crate::beams::Settings;
 

@@ -1,6 +1,8 @@
 //! The modern peer (`raymarch.wgsl`): per pixel, N steps over the ray's extent in the
 //! medium through the shadow maps, equal in length or, with `equiangular`, equal in the angle
 //! seen from each point or spot light (Kulla and Fajardo 2012), a pipeline-overridable constant.
+//!
+//! Uses: `beams::methods`; used by: `beams::fragment`, `beams::methods`.
 
 use super::{ComputePass, Ctx, PER_PIXEL_BINDINGS};
 

@@ -1,5 +1,7 @@
 //! No scattering (`trivial.wgsl`): the same camera pass, bindings and dispatch, writing each
 //! pixel's attenuated surface radiance. The yardstick the benchmarks divide by.
+//!
+//! Uses: `beams::methods`; used by: `beams::methods`.
 
 use super::{ComputePass, Ctx};
 
