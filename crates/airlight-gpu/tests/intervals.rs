@@ -307,3 +307,30 @@ fn close_ups_of_the_lights() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// The adaptive subset gives the same image and the same computed pixels on every frame of a
+/// scene (lamp at high: exact shadow rays at the lit runs' boundaries): a pixel the lattice
+/// lists is computed the same, whatever the order the list is filled in.
+///
+/// Fails on lavapipe (Mesa 22.3): the same count of pixels is listed each frame, but 181 to 460
+/// of them differ, about 10 % darker in one frame than in another, while the every-pixel render
+/// is the same on every run. With the exact pass at one invocation a workgroup it passes, so a
+/// listed pixel's result depends on which pixels share its SIMD group (the list's order comes
+/// from atomics). Open in issue 26; run with `--ignored`.
+#[test]
+#[ignore = "lavapipe: the exact pass's results depend on which listed pixels share a SIMD group (issue 26)"]
+fn the_adaptive_subset_is_the_same_on_every_frame() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let scene = load(&repo().join("scenes/lamp.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let r = airlight_gpu::beams::Renderer::new(&gpu, &scene, &Quality::High.settings(), Kernel::Dobashi2002);
+    let mut frames = Vec::new();
+    for _ in 0..3 {
+        r.frame();
+        frames.push((r.image(), r.computed_fraction()));
+    }
+    for (k, (image, fraction)) in frames.iter().enumerate().skip(1) {
+        let differ = image.pixels.iter().zip(&frames[0].0.pixels).filter(|(a, b)| a != b).count();
+        eprintln!("frame {k}: {differ} pixels differ from frame 0; computed {fraction} against {}", frames[0].1);
+        assert_eq!((differ, *fraction), (0, frames[0].1), "frame {k} against frame 0");
+    }
+}
