@@ -13,7 +13,7 @@
 //!   an orthographic face for directional ones), and their min/max pyramid
 //!   (`shadow_maps/pyramid.rs`), which the lit-interval path walks for visibility in the medium.
 //! - [`beams`]: light beams: the shared frame (shadow maps, the camera pass, the table) and,
-//!   one room each under [`beams::methods`], the scattering pass of `dobashi2002` (the paper's
+//!   one room each under `beams/methods/`, the scattering pass of `dobashi2002` (the paper's
 //!   method, `fused` and `planes` pipelines, and ours, the lit-interval path, with the presets
 //!   [`beams::quality`] and their adaptive subset of the pixels), `dobashi2000`, `interleaved`,
 //!   `raymarch` (the modern peer) and `trivial` (the yardstick of the benchmarks).

@@ -1,7 +1,7 @@
 //! Reading a scene file: a TOML scene, or a glTF file given alone (with the TOML of the same
 //! name beside it where there is one, else in a default medium).
 //!
-//! Uses the validator (`scene::validate`); used by the front ends through [`crate::scene::load`].
+//! Uses the validator (`scene::validate`); used by the front ends through [`crate::scene::load()`].
 //!
 //! Uses: `assets`, `error`, `scene`, `scene::validate`; used by: `scene`.
 
@@ -17,7 +17,7 @@ pub fn load(path: &Path) -> Result<Scene, InputError> {
     load_with(path, &FileSystem)
 }
 
-/// [`load`] with the assets read from `assets` (e.g. [`Confined`] to one tree; the scene file
+/// [`load`] with the assets read from `assets` (e.g. [`Confined`](crate::assets::Confined) to one tree; the scene file
 /// itself is read from `path` as given).
 pub fn load_with(path: &Path, assets: &dyn AssetSource) -> Result<Scene, InputError> {
     if is_gltf(path) {

@@ -1,8 +1,8 @@
 //! The scene: what every renderer reads. Parsed from TOML (`docs/scene-format.md` documents
 //! every field with its unit), validated, with asset files loaded.
 //!
-//! Loading never half-succeeds: [`load`] returns a complete, checked [`Scene`] or one
-//! [`InputError`] that names the file, the field and the line.
+//! Loading never half-succeeds: [`load()`] returns a complete, checked [`Scene`] or one
+//! [`InputError`](crate::error::InputError) that names the file, the field and the line.
 //!
 //! Uses: `assets`, `atmosphere`, `camera`, `geometry`, `light`, `limits`, `medium`, `method`; used
 //! by: `crate`, `reference`, `scene::gltf`, `scene::load`, `scene::validate`,

@@ -190,7 +190,7 @@ impl Default for Settings {
 
 mod camera_pass;
 pub mod fragment;
-pub mod methods;
+pub(crate) mod methods;
 mod resources;
 mod scattering;
 

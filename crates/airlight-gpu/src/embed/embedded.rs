@@ -47,7 +47,7 @@ struct CompositeUniform {
     _p: u32,
 }
 
-/// airlight drawn into a host's frame: see the [module documentation](self).
+/// airlight drawn into a host's frame: see the [module documentation](crate::embed).
 pub struct Embedded {
     gpu: Gpu,
     /// The scene as given, with the host's camera, for the rebuilds a camera may need.

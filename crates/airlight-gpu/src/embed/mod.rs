@@ -65,7 +65,7 @@ pub use embedded::Embedded;
 /// host's behalf: each error leaves the host's device and frame as they were.
 #[derive(Debug, Clone, PartialEq)]
 pub enum EmbedError {
-    /// The host's device lacks a limit or feature airlight needs (see [`Gpu::required_limits`]),
+    /// The host's device lacks a limit or feature airlight needs (see [`Gpu::required_limits`](crate::Gpu::required_limits)),
     /// or wgpu refused an object (its validation message).
     Device(String),
     /// The scene cannot be drawn this way (no lights and no atmosphere, for example).

@@ -1,6 +1,6 @@
 //! Shadow maps as distance maps: for every point light six cube faces, for a spot light one
 //! perspective face along its axis fitted to its cone (six cube faces for a spot wider than
-//! [`SPOT_ONE_FACE_MAX`]), for every directional light one orthographic face fitted to the
+//! `gpu_scene::light_faces::SPOT_ONE_FACE_MAX`), for every directional light one orthographic face fitted to the
 //! scene's extent (or to its light map), all layers of one R32Float texture array. A texel holds the distance from the light (or, for
 //! a directional light, from the face's plane along the light) to the nearest surface, so a point
 //! is lit when its own distance is not beyond the stored one.
