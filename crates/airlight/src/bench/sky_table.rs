@@ -60,7 +60,9 @@ struct Timing {
     width: u32,
     height: u32,
     planes: u32,
-    per_pixel_ms: [f64; 2],
+    /// Min and median of a frame with every pixel integrating its own slabs (None with
+    /// `--table-only`).
+    per_pixel_ms: Option<[f64; 2]>,
     /// Build of the table of view directions (None from space, where there is none).
     table_build_ms: Option<[f64; 2]>,
     table_steady_ms: Option<[f64; 2]>,
@@ -145,11 +147,11 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             let mut s = base.clone();
             (s.camera.width, s.camera.height) = (w, h);
             let per_pixel_ms = if plan.table_only {
-                [f64::NAN; 2]
+                None
             } else {
                 let per_pixel =
                     SkyRenderer::new(&gpu, &s, &default_settings(None), SkyPipeline::Fused).map_err(Failure::Other)?;
-                times(plan.frames, || per_pixel.frame())
+                Some(times(plan.frames, || per_pixel.frame()))
             };
             let table = SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table)), SkyPipeline::Fused)
                 .map_err(Failure::Other)?;
@@ -176,9 +178,14 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             let fragment_steady = times(plan.frames, || fragment.frame());
             drop(fragment);
             eprintln!(
-                "{name} {w}x{h}: per pixel {per_pixel_ms:?} ms, table build {build:?} ({build_full:?} with every \
-                 direction at {default_planes} slabs), steady {steady:?}; fragment passes: build \
-                 {fragment_build:?}, steady {fragment_steady:?}"
+                "{name} {w}x{h} (min / median, ms): per pixel {}, table build {} ({} with every direction at \
+                 {default_planes} slabs), steady {}; fragment passes: build {}, steady {}",
+                pair(per_pixel_ms),
+                pair(build),
+                pair(build_full),
+                pair(steady),
+                pair(fragment_build),
+                pair(Some(fragment_steady))
             );
             timings.push(Timing {
                 scene: name.clone(),
@@ -276,28 +283,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
     println!("| scene | size | per pixel (ms) | table build (ms) | build, {default_planes} slabs each (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) | fragment passes: build / steady (ms) |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for t in &timings {
-        let pair = |v: Option<[f64; 2]>| v.map_or("-".into(), |v| format!("{:.1} / {:.1}", v[0], v[1]));
-        // A frame whose table is built anew (from space: every frame, no table).
-        let total = t.table_steady_ms.map(|s| s[1] + t.table_build_ms.map_or(0.0, |b| b[1]));
-        let fragment = format!(
-            "{} / {:.1}",
-            t.fragment_build_ms.map_or("-".into(), |b| format!("{:.1}", b[1])),
-            t.fragment_steady_ms[1]
-        );
-        println!(
-            "| {} | {}x{} | {:.1} / {:.1} | {} | {} | {} | {} | {} | {} | {fragment} |",
-            t.scene,
-            t.width,
-            t.height,
-            t.per_pixel_ms[0],
-            t.per_pixel_ms[1],
-            pair(t.table_build_ms),
-            pair(t.table_build_full_ms),
-            pair(t.table_steady_ms),
-            total.map_or("-".into(), |v| format!("{v:.1}")),
-            total.map_or("-".into(), |v| format!("{:.1}x", t.per_pixel_ms[1] / v)),
-            total.map_or("-".into(), |v| format!("{:.2}", (t.width * t.height) as f64 / (v * 1e3))),
-        );
+        println!("{}", timing_row(t));
     }
     if !accuracy.is_empty() {
         println!(
@@ -306,19 +292,19 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         println!("|---|---|---|---|---|---|---|---|---|---|---|");
         for a in &accuracy {
             println!(
-                "| {} | {}x{} | {} | {} | {:.1} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |",
+                "| {} | {}x{} | {} | {} | {:.1} | {} | {} | {} | {} | {} | {} |",
                 a.scene,
                 a.width,
                 a.height,
                 a.planes,
                 a.path,
                 a.ms,
-                a.all.relative_rmse,
-                a.all.energy,
-                a.all.p99,
-                a.all.max,
-                a.horizon.relative_rmse,
-                a.horizon.energy
+                sci(a.all.relative_rmse),
+                sci(a.all.energy),
+                sci(a.all.p99),
+                sci(a.all.max),
+                sci(a.horizon.relative_rmse),
+                sci(a.horizon.energy)
             );
         }
     }
@@ -371,4 +357,79 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// A min / median pair of times (ms) as a table cell, `-` where the column does not apply.
+fn pair(v: Option<[f64; 2]>) -> String {
+    v.map_or("-".into(), |v| format!("{:.1} / {:.1}", v[0], v[1]))
+}
+
+/// An error as a table cell, `-` where there is none (no pixel near the horizon, say).
+fn sci(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.2e}")
+    } else {
+        "-".into()
+    }
+}
+
+/// One row of the timing table: min / median times in ms, the table's total (its build and a
+/// steady frame, medians), the speed-up over the per-pixel path and the pixel rate.
+fn timing_row(t: &Timing) -> String {
+    // A frame whose table is built anew (from space: every frame, no table).
+    let total = t.table_steady_ms.map(|s| s[1] + t.table_build_ms.map_or(0.0, |b| b[1]));
+    let fragment = format!(
+        "{} / {:.1}",
+        t.fragment_build_ms.map_or("-".into(), |b| format!("{:.1}", b[1])),
+        t.fragment_steady_ms[1]
+    );
+    let speed_up = match (total, t.per_pixel_ms) {
+        (Some(v), Some(p)) => format!("{:.1}x", p[1] / v),
+        _ => "-".into(),
+    };
+    format!(
+        "| {} | {}x{} | {} | {} | {} | {} | {} | {speed_up} | {} | {fragment} |",
+        t.scene,
+        t.width,
+        t.height,
+        pair(t.per_pixel_ms),
+        pair(t.table_build_ms),
+        pair(t.table_build_full_ms),
+        pair(t.table_steady_ms),
+        total.map_or("-".into(), |v| format!("{v:.1}")),
+        total.map_or("-".into(), |v| format!("{:.2}", (t.width * t.height) as f64 / (v * 1e3))),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A row with every optional column absent (from space, `--table-only`) reads `-` there, and
+    /// one with them all reads numbers: never Rust's `Some(..)`, `None` or `NaN`.
+    #[test]
+    fn rows_print_numbers_or_a_dash() {
+        let mut t = Timing {
+            scene: "earth-from-space".into(),
+            width: 64,
+            height: 36,
+            planes: 64,
+            per_pixel_ms: None,
+            table_build_ms: None,
+            table_steady_ms: Some([2.0, 2.5]),
+            table_build_full_ms: None,
+            fragment_build_ms: None,
+            fragment_steady_ms: [3.0, 3.5],
+        };
+        let row = timing_row(&t);
+        assert_eq!(row, "| earth-from-space | 64x36 | - | - | - | 2.0 / 2.5 | 2.5 | - | 0.92 | - / 3.5 |");
+        t.per_pixel_ms = Some([10.0, 12.5]);
+        t.table_build_ms = Some([1.0, 2.5]);
+        let row = timing_row(&t);
+        assert_eq!(
+            row,
+            "| earth-from-space | 64x36 | 10.0 / 12.5 | 1.0 / 2.5 | - | 2.0 / 2.5 | 5.0 | 2.5x | 0.46 | - / 3.5 |"
+        );
+        assert_eq!((sci(f64::NAN), sci(1.5e-3)), ("-".to_string(), "1.50e-3".to_string()));
+    }
 }
