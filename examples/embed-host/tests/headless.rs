@@ -284,3 +284,50 @@ fn host_geometry_handed_in_casts_shadows() {
     }
     assert_eq!(host_frame(&gpu, &camera, &[&beams]).pixels, shadowed.pixels);
 }
+
+/// A host's geometry that moves (the small box carried 0.6 m, inside the scene's extent) is
+/// updated in place: no pipeline built, only the shadow faces that see where it was or is
+/// rendered again (2 of the lights' 7), and the frame equals a fresh build's.
+#[test]
+fn moved_geometry_updates_in_place() {
+    let _one = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
+    let Some((gpu, _)) = host() else { return };
+    let camera = demo_camera(W, H, 0.35);
+    let options = Options::new(COLOR_FORMAT);
+    let mut scene = beams_scene(&demo_boxes(), &camera);
+    // A point light above the pillar as well: of its six faces only the one looking down sees
+    // the pillar, where it was and where it goes.
+    scene.lights.push(airlight_core::light::Light::Point {
+        position: glam::DVec3::new(0.0, 5.5, 0.0),
+        intensity: airlight_core::Rgb::splat(40.0),
+    });
+    // One face for the spot (its cone is under 45°), six for the point light.
+    let faces_total = 7;
+    let mut beams = Embedded::new(&gpu, &scene, &camera, &options).unwrap();
+    let before_image = host_frame(&gpu, &camera, &[&beams]);
+    let mut moved = scene.objects.clone();
+    let pillar = moved.iter().position(|o| matches!(o.shape, airlight_core::scene::ObjectShape::Box { max, .. } if max.y > 2.0)).unwrap();
+    if let airlight_core::scene::ObjectShape::Box { min, max } = &mut moved[pillar].shape {
+        *min += glam::DVec3::new(0.6, 0.0, 0.0);
+        *max += glam::DVec3::new(0.6, 0.0, 0.0);
+    }
+    let before = airlight_gpu::stats::builds();
+    let drawn = beams.set_objects(&moved).unwrap().expect("updated in place, not built again");
+    let after = airlight_gpu::stats::builds();
+    assert_eq!(after.pipelines, before.pipelines, "a moved object built a pipeline");
+    assert_eq!(after.tables, before.tables, "a moved object built the table");
+    // The spot's face and the point light's downward one.
+    assert_eq!(drawn, 2, "{drawn} of {faces_total} faces rendered");
+    assert_eq!(after.shadow_faces - before.shadow_faces, drawn as u64);
+    let image = host_frame(&gpu, &camera, &[&beams]);
+    assert_ne!(image.pixels, before_image.pixels, "the pillar's shadow did not move");
+    let mut fresh_scene = scene.clone();
+    fresh_scene.objects = moved.clone();
+    let fresh = Embedded::new(&gpu, &fresh_scene, &camera, &options).unwrap();
+    let s = metrics::compare(&image, &host_frame(&gpu, &camera, &[&fresh]));
+    eprintln!("moved in place against a fresh build: {drawn} of {faces_total} faces, rel. RMSE {:.2e}, energy {:.2e}, max {:.2e}", s.relative_rmse, s.energy, s.max);
+    // The BVH is built by the same code from the same objects: the same image to rounding.
+    assert!(s.max < 1e-5, "max {:.2e}", s.max);
+    // Nothing moved: nothing rendered.
+    assert_eq!(beams.set_objects(&moved).unwrap(), Some(0));
+}

@@ -87,6 +87,22 @@ pub(crate) fn shape_fault(shape: &ObjectShape) -> Option<(&'static str, String)>
 }
 
 impl Object {
+    /// The smallest axis-aligned box (m) that holds the object: its lowest and highest corner.
+    pub fn bounds(&self) -> (DVec3, DVec3) {
+        match &self.shape {
+            ObjectShape::Sphere { center, radius } => (*center - *radius, *center + *radius),
+            ObjectShape::Box { min, max } => (*min, *max),
+            ObjectShape::Quad { corner, edge_u, edge_v } => {
+                let corners = [*corner, *corner + *edge_u, *corner + *edge_v, *corner + *edge_u + *edge_v];
+                corners.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(l, h), p| (l.min(*p), h.max(*p)))
+            }
+            ObjectShape::Mesh { triangles, .. } => triangles
+                .iter()
+                .flatten()
+                .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(l, h), p| (l.min(*p), h.max(*p))),
+        }
+    }
+
     /// Checks an object built by a program rather than read from a file (a host's geometry
     /// handed to the embedding) by the scene file's rules: every coordinate finite and within
     /// the coordinate limit, the shape's own rules (`shape_fault`), a mesh with triangles, the

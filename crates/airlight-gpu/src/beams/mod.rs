@@ -393,6 +393,22 @@ impl Renderer {
         Ok((drawn, rebuilt))
     }
 
+    /// Changes the objects to `scene`'s (the scene as built in all but its objects; `moved`, the
+    /// box in m holding every changed object where it was and where it is now) without building
+    /// anything: the raster vertices and the BVH's records are rewritten and only the shadow
+    /// faces that see `moved` are rendered again (`SceneResources::set_objects`). Refused,
+    /// nothing changed, where the triangles changed in number, the objects left the scene's
+    /// extent, or a kept pass holds its own copy of the objects (the fragment pipelines of
+    /// dobashi2002's planes, dobashi2000 and interleaved sampling): build a new renderer.
+    /// Returns the number of shadow faces rendered.
+    pub fn set_objects(&mut self, scene: &Scene, moved: (glam::DVec3, glam::DVec3)) -> Result<usize, String> {
+        let reads_buffers = |k: Kernel| matches!(k, Kernel::Dobashi2002 | Kernel::Raymarch { .. } | Kernel::Trivial);
+        if let Some(p) = std::iter::once(&self.active).chain(&self.spare).find(|p| !reads_buffers(p.kernel())) {
+            return Err(format!("{:?} keeps its own copy of the objects: build a new renderer", p.kernel()));
+        }
+        self.res.set_objects(&self.gpu, scene, moved)
+    }
+
     /// The camera pass's two targets, surface radiance (rgba32float) and hit distance (r32float,
     /// m; negative where the ray leaves the scene), for a pass that writes them in its place
     /// (the embedding's host pass); None unless they take storage writes (traced camera rays).

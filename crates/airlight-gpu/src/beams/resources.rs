@@ -7,8 +7,11 @@
 //! The lights change in place: their power (intensity or irradiance) by rewriting their records
 //! ([`SceneResources::set_light_power`]: nothing built from the scene depends on it), their
 //! place, direction or cone by rendering that light's shadow faces again and, where the lights'
-//! reach changed, the table over its new domain ([`SceneResources::set_lights`]). Any other
-//! change of the scene needs new resources.
+//! reach changed, the table over its new domain ([`SceneResources::set_lights`]). The objects
+//! move in place too, while their triangles stay as many and inside the scene's extent: their
+//! vertices and BVH records are rewritten and only the shadow faces that see where they moved
+//! are rendered again ([`SceneResources::set_objects`]). Any other change of the scene needs
+//! new resources.
 //!
 //! Uses: `gpu_scene`, `gpu_scene::light_faces`, `gpu_scene::occluders`, `q_table`, `shader`,
 //! `shadow_maps`, `view`; used by: `beams`, `beams::camera_pass`, `beams::fragment`,
@@ -163,7 +166,11 @@ impl SceneResources {
         let init = |label, contents: &[u8], usage| {
             d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
         };
-        let vertices = init("scene vertices", &bytes_or_zero(&gs.vertices), wgpu::BufferUsages::VERTEX);
+        let vertices = init(
+            "scene vertices",
+            &bytes_or_zero(&gs.vertices),
+            wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        );
         let lights =
             init("lights", &bytes_or_zero(&gs.lights), wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST);
         let maps = init("light map texels", bytemuck::cast_slice(&gs.map_texels), wgpu::BufferUsages::STORAGE);
@@ -289,6 +296,48 @@ impl SceneResources {
         (self.gpu_lights, self.lights_given, self.view_inputs) = (probe.lights, scene.lights.clone(), view_inputs);
         (self.domain, self.table_reach, self.table_v) = (domain, table_reach, table_v);
         Ok((drawn, rebuilt))
+    }
+}
+
+impl SceneResources {
+    /// Changes the objects to `scene`'s (the scene as built in all but its objects: the host's
+    /// meshes moved, turned or deformed, with as many triangles as before), in place: rewrites
+    /// the raster vertices and the BVH's records, and renders again the shadow faces that see
+    /// the box `moved` (m: where the changed objects were and where they are now); no pipeline,
+    /// table or other face is touched. Refused, nothing changed, where the vertices or the BVH's
+    /// records changed in number, or the objects left the scene's extent (which sizes the
+    /// directional faces, the table and the rays' offsets): build anew. Returns the number of
+    /// faces rendered.
+    pub(crate) fn set_objects(&mut self, gpu: &Gpu, scene: &Scene, moved: (DVec3, DVec3)) -> Result<usize, String> {
+        let (gs, geometry_extent) = GpuScene::with_geometry_extent(scene);
+        if gs.vertices.len() as u32 != self.n_vertices {
+            return Err(format!(
+                "the objects have {} raster vertices, not {}: build a new renderer",
+                gs.vertices.len(),
+                self.n_vertices
+            ));
+        }
+        if (gs.extent_min, gs.extent_max) != self.view_inputs.extent {
+            return Err("the objects left the scene's extent: build a new renderer".into());
+        }
+        let geometry = scene.geometry();
+        let (nodes, prims) = crate::gpu_scene::occluders::records(&geometry);
+        let mats = crate::gpu_scene::occluders::materials(scene, &geometry);
+        let (nodes, prims, mats): (&[u8], &[u8], &[u8]) =
+            (bytemuck::cast_slice(&nodes), bytemuck::cast_slice(&prims), bytemuck::cast_slice(&mats));
+        let o = &self.occluders;
+        if (nodes.len() as u64, prims.len() as u64, mats.len() as u64)
+            != (o.nodes.size(), o.primitives.size(), o.materials.size())
+        {
+            return Err("the objects' hierarchy changed in size: build a new renderer".into());
+        }
+        let q = &gpu.queue;
+        q.write_buffer(&self.vertices, 0, bytemuck::cast_slice(&gs.vertices));
+        q.write_buffer(&o.nodes, 0, nodes);
+        q.write_buffer(&o.primitives, 0, prims);
+        q.write_buffer(&o.materials, 0, mats);
+        self.geometry_extent = geometry_extent;
+        Ok(self.shadows.redraw_seeing(gpu, moved, &self.vertices, self.n_vertices))
     }
 }
 

@@ -165,6 +165,11 @@ pub(crate) struct Passes {
 }
 
 impl Passes {
+    /// The kernel the passes draw.
+    pub(crate) fn kernel(&self) -> Kernel {
+        self.kernel
+    }
+
     /// The passes of `kernel` at settings `s` for images of `size` pixels, the view set from
     /// `view`; `sky`: what rays that leave the scene see, per pixel, if not the background.
     pub(crate) fn new(

@@ -216,7 +216,7 @@ impl Embedded {
         settings.traced_camera_rays = true;
         let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let changed = match &mut self.layers {
-            Layers::Beams(b) | Layers::Shafts(_, b) => b.set_settings(&settings, Kernel::Dobashi2002),
+            Layers::Beams(b) | Layers::Shafts(_, b) => b.set_settings(&settings, self.options.kernel),
             Layers::Sky(_) => Ok(()),
         };
         if let Some(e) = pop(scope) {
@@ -258,26 +258,49 @@ impl Embedded {
     /// Replaces the scene's objects, the geometry that casts the beams' shadows, with `objects`
     /// (the host's geometry handed in: its meshes as [`ObjectShape::Mesh`] triangles in world
     /// space, metres, or spheres, boxes and quads). Their surfaces are not drawn: what the camera
-    /// sees is the host's depth and colour; the objects only occlude the lights. The renderers
-    /// are built again (the shadow faces of every light, the tables where the scene's extent
-    /// changed: the cost of [`Embedded::new`]), so this is for geometry that moves now and then,
-    /// not every frame. A sky alone has no shadows of objects: there the objects are kept for a
-    /// later [`Embedded::set_lights`] and nothing is built. An error, nothing changed, where an
-    /// object is invalid (it names the object and the field) or the device refuses.
+    /// sees is the host's depth and colour; the objects only occlude the lights.
+    ///
+    /// Objects that moved (as many as before, each with as many triangles, inside the scene's
+    /// extent: a host's meshes carried by their transforms) are updated in place: their vertices
+    /// and the BVH's records rewritten, and only the shadow faces that see where a changed object
+    /// was or is rendered again; nothing is built. Otherwise the renderers are built again (the
+    /// shadow faces of every light, the tables where the scene's extent changed: the cost of
+    /// [`Embedded::new`]). Returns the number of shadow faces rendered in place (0 where nothing
+    /// changed), or None where the renderers were built again.
+    /// A sky alone has no shadows of objects: there the objects are kept for a later
+    /// [`Embedded::set_lights`] and nothing is built. An error, nothing changed, where an object
+    /// is invalid (it names the object and the field) or the device refuses.
     ///
     /// [`ObjectShape::Mesh`]: airlight_core::scene::ObjectShape::Mesh
-    pub fn set_objects(&mut self, objects: &[airlight_core::scene::Object]) -> Result<(), EmbedError> {
+    pub fn set_objects(&mut self, objects: &[airlight_core::scene::Object]) -> Result<Option<usize>, EmbedError> {
         for (i, o) in objects.iter().enumerate() {
             o.check().map_err(|e| EmbedError::Scene(format!("objects[{i}]: {e}")))?;
         }
         if let Layers::Sky(_) = self.layers {
             self.scene.objects = objects.to_vec();
-            return Ok(());
+            return Ok(Some(0));
+        }
+        if self.scene.objects == objects {
+            return Ok(Some(0));
         }
         let mut scene = self.scene.clone();
         scene.objects = objects.to_vec();
+        if let Some(moved) = changed_box(&self.scene.objects, objects) {
+            let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let in_place = match &mut self.layers {
+                Layers::Beams(b) | Layers::Shafts(_, b) => b.set_objects(&scene, moved),
+                Layers::Sky(_) => unreachable!("handled above"),
+            };
+            if let Some(e) = pop(scope) {
+                return Err(EmbedError::Device(e));
+            }
+            if let Ok(drawn) = in_place {
+                self.scene = scene;
+                return Ok(Some(drawn));
+            }
+        }
         *self = Embedded::new(&self.gpu, &scene, &self.camera, &self.options)?;
-        Ok(())
+        Ok(None)
     }
 
     /// The camera the next frame is drawn from.
@@ -433,7 +456,12 @@ fn layers(gpu: &Gpu, scene: &Scene, options: &Options, background: &wgpu::Buffer
     let mut settings = options.quality.settings();
     // The host pass writes the camera targets by storage, as the traced camera pass does.
     settings.traced_camera_rays = true;
-    let kernel = Kernel::Dobashi2002;
+    let kernel = options.kernel;
+    if !matches!(kernel, Kernel::Dobashi2002 | Kernel::Raymarch { .. } | Kernel::Trivial) {
+        return Err(EmbedError::Scene(format!(
+            "{kernel:?} draws with fragment pipelines of its own, which are not embedded: use dobashi2002 or raymarch"
+        )));
+    }
     kernel.check(gpu).map_err(EmbedError::Device)?;
     if scene.atmosphere.is_some() {
         let sky = SkyRenderer::new(gpu, scene, &options.sky, SkyPipeline::Fused).map_err(EmbedError::Scene)?;
@@ -444,6 +472,24 @@ fn layers(gpu: &Gpu, scene: &Scene, options: &Options, background: &wgpu::Buffer
         return Ok(Layers::Shafts(sky, beams));
     }
     Ok(Layers::Beams(Renderer::with_sky(gpu, scene, &settings, kernel, Some(background))))
+}
+
+/// The box (m) that holds every object that differs between `before` and `after`, where it was
+/// and where it is; None where the objects changed in number (nothing to update in place).
+fn changed_box(
+    before: &[airlight_core::scene::Object],
+    after: &[airlight_core::scene::Object],
+) -> Option<(glam::DVec3, glam::DVec3)> {
+    if before.len() != after.len() {
+        return None;
+    }
+    let (mut lo, mut hi) = (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY);
+    for (a, b) in before.iter().zip(after).filter(|(a, b)| a != b) {
+        for (l, h) in [a.bounds(), b.bounds()] {
+            (lo, hi) = (lo.min(l), hi.max(h));
+        }
+    }
+    Some((lo, hi))
 }
 
 /// The error an error scope caught, as text (on the web the scope's answer cannot be waited

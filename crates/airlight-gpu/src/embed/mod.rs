@@ -52,6 +52,7 @@
 //! Uses: `beams`, `sky`; used by: `crate`, `embed::embedded`.
 
 use crate::beams::quality::Quality;
+use crate::beams::Kernel;
 use crate::sky::SkySettings;
 use airlight_core::camera::Camera;
 use glam::Mat4;
@@ -160,12 +161,16 @@ pub struct Options {
     pub quality: Quality,
     /// The sky's knobs (default: the fused sky through its table of view directions).
     pub sky: SkySettings,
+    /// The beams' method (default [`Kernel::Dobashi2002`], whose knobs `quality` sets; a
+    /// compute kernel: the fragment pipelines of the planes, dobashi2000 and interleaved
+    /// sampling are not embedded).
+    pub kernel: Kernel,
 }
 
 impl Options {
     /// The defaults for a target of `format`.
     pub fn new(target_format: wgpu::TextureFormat) -> Options {
-        Options { target_format, quality: Quality::Interactive, sky: SkySettings::default() }
+        Options { target_format, quality: Quality::Interactive, sky: SkySettings::default(), kernel: Kernel::Dobashi2002 }
     }
 }
 

@@ -11,7 +11,7 @@
 use crate::gpu_scene::light_faces::{face_count, spot_face_half_angle};
 use crate::gpu_scene::{GpuScene, Vertex};
 use crate::Gpu;
-use glam::{Mat4, Vec3};
+use glam::{DVec3, Mat4, Vec3};
 use pyramid::ShadowPyramid;
 use wgpu::util::DeviceExt;
 
@@ -243,6 +243,22 @@ impl ShadowMaps {
         changed.len()
     }
 
+    /// Renders again the layers whose face sees any part of the box `lo`..`hi` (m): what objects
+    /// that moved within it change (the box holds where they were and where they are); returns
+    /// how many. A face is skipped only where all eight corners of the box lie outside one of
+    /// its clip planes (a conservative test: a face it keeps may see nothing new).
+    pub(crate) fn redraw_seeing(
+        &mut self,
+        gpu: &Gpu,
+        (lo, hi): (DVec3, DVec3),
+        vertices: &wgpu::Buffer,
+        n_vertices: u32,
+    ) -> usize {
+        let which: Vec<usize> = (0..self.faces.len()).filter(|&i| face_sees_box(&self.faces[i], lo, hi)).collect();
+        self.draw(gpu, &which, vertices, n_vertices);
+        which.len()
+    }
+
     /// Renders the layers `which` from the scene's `n_vertices` raster vertices.
     fn draw(&self, gpu: &Gpu, which: &[usize], vertices: &wgpu::Buffer, n_vertices: u32) {
         crate::stats::count_shadow_faces(which.len());
@@ -300,6 +316,27 @@ impl ShadowMaps {
         }
         gpu.queue.submit([enc.finish()]);
     }
+}
+
+/// Whether the face may see any point of the box `lo`..`hi`: false only where the box's eight
+/// corners, taken to the face's clip space, all lie beyond one clip plane (x, y in [-w, w],
+/// z in [0, w], as the face's raster pass clips).
+fn face_sees_box(face: &GpuFace, lo: DVec3, hi: DVec3) -> bool {
+    let m = Mat4::from_cols_array_2d(&face.view_proj);
+    let corners: Vec<glam::Vec4> = (0..8)
+        .map(|i| {
+            let p = DVec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            );
+            m * p.as_vec3().extend(1.0)
+        })
+        .collect();
+    let planes: [fn(&glam::Vec4) -> f32; 6] =
+        [|c| c.w + c.x, |c| c.w - c.x, |c| c.w + c.y, |c| c.w - c.y, |c| c.z, |c| c.w - c.z];
+    // A little slack for f32 rounding: a box touching a plane counts as seen.
+    planes.iter().all(|plane| corners.iter().any(|c| plane(c) >= -1e-4 * c.w.abs().max(1.0)))
 }
 
 #[cfg(test)]

@@ -39,7 +39,7 @@ use airlight_core::atmosphere::{Atmosphere, Sun};
 use airlight_core::camera::Camera;
 use airlight_core::image::HdrImage;
 use airlight_core::scene::Scene;
-use std::cell::Cell;
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use wgpu::util::DeviceExt;
 
 /// The texel format of the table of view directions on this path (see the module's doc).
@@ -53,9 +53,9 @@ struct ViewTable {
     bind: wgpu::BindGroup,
     layers: Vec<wgpu::TextureView>,
     size: [u32; 2],
-    built: Cell<bool>,
+    built: AtomicBool,
     /// Times the table was drawn.
-    draws: Cell<u32>,
+    draws: AtomicU32,
 }
 
 /// A prepared sky drawn by fragment shaders; [`FragmentSky::encode`] records a frame.
@@ -296,8 +296,8 @@ impl FragmentSky {
                 }),
                 layers,
                 size,
-                built: Cell::new(false),
-                draws: Cell::new(0),
+                built: AtomicBool::new(false),
+                draws: AtomicU32::new(0),
             }
         });
 
@@ -348,7 +348,7 @@ impl FragmentSky {
         }
         if params.cam_p != self.params.cam_p {
             if let Some(v) = &self.view_table {
-                v.built.set(false);
+                v.built.store(false, Ordering::Relaxed);
             }
         }
         self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
@@ -384,18 +384,18 @@ impl FragmentSky {
     /// without a table (from space).
     pub fn build_view_table(&self) -> Option<f64> {
         let v = self.view_table.as_ref()?;
-        v.built.set(false);
+        v.built.store(false, Ordering::Relaxed);
         crate::passes::timed(&self.gpu, "fragment sky: view table", |enc| self.encode_view_table(enc))
     }
 
     /// Records the table's two draws if the camera moved since they were last drawn.
     fn encode_view_table(&self, enc: &mut wgpu::CommandEncoder) {
-        if let Some(v) = self.view_table.as_ref().filter(|v| !v.built.get()) {
+        if let Some(v) = self.view_table.as_ref().filter(|v| !v.built.load(Ordering::Relaxed)) {
             let l = &v.layers;
             draw(enc, "fragment sky: view table, sky half", &[&l[0], &l[1], &l[2]], &v.pipelines[0], &v.bind);
             draw(enc, "fragment sky: view table, ground half", &[&l[3], &l[4], &l[5]], &v.pipelines[1], &v.bind);
-            v.built.set(true);
-            v.draws.set(v.draws.get() + 1);
+            v.built.store(true, Ordering::Relaxed);
+            v.draws.fetch_add(1, Ordering::Relaxed);
         }
     }
 
@@ -421,7 +421,7 @@ impl FragmentSky {
 
     /// How many times the table of view directions has been drawn (0 without one).
     pub fn view_table_draws(&self) -> u32 {
-        self.view_table.as_ref().map_or(0, |v| v.draws.get())
+        self.view_table.as_ref().map_or(0, |v| v.draws.load(Ordering::Relaxed))
     }
 
     /// Texels of the table of view directions (azimuths, rows per half); None without one.

@@ -198,7 +198,7 @@ impl SkyRenderer {
                         ],
                     );
                     let size = [params.view_azimuths, params.view_rows];
-                    ViewTablePass { stage, size, built: std::cell::Cell::new(false), _texture: texture }
+                    ViewTablePass { stage, size, built: std::sync::atomic::AtomicBool::new(false), _texture: texture }
                 });
                 let space_nodes = node_buffer.map(|[nodes, cells, list, listed]| {
                     let stage =
@@ -312,7 +312,7 @@ impl SkyRenderer {
         }
         if params.cam_p != self.params.cam_p {
             if let Pass::Fused { view_table: Some(v), .. } = &self.pass {
-                v.built.set(false);
+                v.built.store(false, std::sync::atomic::Ordering::Relaxed);
             }
         }
         self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
@@ -343,7 +343,7 @@ impl SkyRenderer {
     pub(crate) fn encode(&self, enc: &mut wgpu::CommandEncoder) {
         match &self.pass {
             Pass::Fused { pixels, view_table, space_nodes } => {
-                if let Some(v) = view_table.as_ref().filter(|v| !v.built.get()) {
+                if let Some(v) = view_table.as_ref().filter(|v| !v.built.load(std::sync::atomic::Ordering::Relaxed)) {
                     v.encode(enc);
                 }
                 if let Some(space) = space_nodes {

@@ -66,7 +66,7 @@ pub(super) struct ViewTablePass {
     pub(super) stage: Stage,
     /// Texels per layer: azimuths, rows per half.
     pub(super) size: [u32; 2],
-    pub(super) built: std::cell::Cell<bool>,
+    pub(super) built: std::sync::atomic::AtomicBool,
     pub(super) _texture: wgpu::Texture,
 }
 
@@ -108,7 +108,7 @@ pub(super) enum Pass {
 impl ViewTablePass {
     pub(super) fn encode(&self, enc: &mut wgpu::CommandEncoder) {
         self.stage.dispatch(enc, [self.size[0].div_ceil(8), self.size[1].div_ceil(8), 2]);
-        self.built.set(true);
+        self.built.store(true, std::sync::atomic::Ordering::Relaxed);
     }
 }
 

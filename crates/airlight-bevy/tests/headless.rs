@@ -1,0 +1,224 @@
+//! The plugin in a headless Bevy app on the test machine's GPU (lavapipe in CI): a bundled scene
+//! (`scenes/room.toml`) spawned in Bevy, drawn by Bevy with the plugin into an HDR image, read
+//! back and compared with airlight's own render of the same scene: within 1 % per pixel and
+//! energy-weighted, with the beams a large part of the frame.
+
+use airlight_bevy::scene::{spawn, Surfaces};
+use airlight_bevy::{Airlight, AirlightPlugin, Quality};
+use airlight_core::image::HdrImage;
+use airlight_core::metrics;
+use airlight_core::scene::{ObjectShape, Scene};
+use bevy::asset::RenderAssetUsages;
+use bevy::camera::{Exposure, RenderTarget};
+use bevy::core_pipeline::tonemapping::Tonemapping;
+use bevy::render::gpu_readback::{Readback, ReadbackComplete};
+use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat, TextureUsages};
+use bevy::prelude::*;
+use bevy::app::PluginsState;
+use bevy::window::ExitCondition;
+use std::sync::{Arc, Mutex};
+
+/// One test at a time: each runs a Bevy app on the device, and the build counters the move
+/// test reads are per process.
+static DEVICE: Mutex<()> = Mutex::new(());
+
+const W: u32 = 256;
+const H: u32 = 160;
+
+/// The bundled room at the test's size, every surface of albedo 0 emitting a little (so that
+/// Bevy's unlit surfaces are exactly airlight's, and the frame tests the beams, the depth and
+/// the attenuation of the surfaces behind them, not Bevy's shading).
+fn room() -> Scene {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/room.toml");
+    let mut scene = airlight_core::scene::load(&path).unwrap();
+    scene.camera.width = W;
+    scene.camera.height = H;
+    for o in &mut scene.objects {
+        o.emission = o.albedo * 0.02;
+        o.albedo = glam::DVec3::ZERO;
+    }
+    scene
+}
+
+/// Whether a GPU is here (a failure where CI requires one).
+fn gpu_here() -> bool {
+    airlight_gpu::Gpu::for_tests().is_some()
+}
+
+/// A headless Bevy app drawing `scene` into an HDR image, with the plugin (`Some(quality)`) or
+/// without, and the frames it read back.
+struct Harness {
+    app: App,
+    frames: Arc<Mutex<Vec<Vec<u8>>>>,
+    /// What one W sr⁻¹ m⁻² is in the target (`683 · exposure`).
+    k: f64,
+}
+
+impl Harness {
+    fn new(scene: &Scene, quality: Option<Quality>) -> Harness {
+        let ev100 = 9.7;
+        let k = airlight_bevy::units::target_per_radiance(Exposure { ev100 }.exposure() as f64);
+        let mut app = App::new();
+        let plugins = DefaultPlugins
+            .set(WindowPlugin { primary_window: None, exit_condition: ExitCondition::DontExit, ..default() })
+            .disable::<bevy::winit::WinitPlugin>();
+        // One global logger a process: the first app's.
+        static LOGGING: std::sync::Once = std::sync::Once::new();
+        let mut first = false;
+        LOGGING.call_once(|| first = true);
+        if first {
+            app.add_plugins(plugins);
+        } else {
+            app.add_plugins(plugins.disable::<bevy::log::LogPlugin>());
+        }
+        app.add_plugins(AirlightPlugin);
+        let frames: Arc<Mutex<Vec<Vec<u8>>>> = Arc::default();
+        let sink = frames.clone();
+        let scene = scene.clone();
+        app.add_systems(
+            Startup,
+            move |mut commands: Commands,
+                  mut meshes: ResMut<Assets<Mesh>>,
+                  mut materials: ResMut<Assets<StandardMaterial>>,
+                  mut images: ResMut<Assets<Image>>| {
+                let mut image = Image::new_fill(
+                    Extent3d { width: W, height: H, depth_or_array_layers: 1 },
+                    TextureDimension::D2,
+                    &[0; 8],
+                    TextureFormat::Rgba16Float,
+                    RenderAssetUsages::default(),
+                );
+                image.texture_descriptor.usage =
+                    TextureUsages::RENDER_ATTACHMENT | TextureUsages::COPY_SRC | TextureUsages::TEXTURE_BINDING;
+                let target = images.add(image);
+                let surfaces = Surfaces::Emission { target_per_radiance: k as f32 };
+                let camera = spawn(&mut commands, &mut meshes, &mut materials, &scene, surfaces).unwrap();
+                let mut c = commands.entity(camera);
+                c.insert((
+                    RenderTarget::Image(target.clone().into()),
+                    Tonemapping::None,
+                    bevy::core_pipeline::tonemapping::DebandDither::Disabled,
+                    Exposure { ev100 },
+                    Camera { clear_color: ClearColorConfig::Custom(Color::BLACK), ..default() },
+                ));
+                match quality {
+                    Some(q) => c.insert(Airlight { quality: q, ..default() }),
+                    None => c.remove::<Airlight>(),
+                };
+                let sink = sink.clone();
+                commands.spawn(Readback::texture(target)).observe(move |event: On<ReadbackComplete>| {
+                    sink.lock().unwrap().push(event.data.clone());
+                });
+            },
+        );
+        while app.plugins_state() == PluginsState::Adding {
+            bevy::tasks::tick_global_task_pools_on_main_thread();
+        }
+        app.finish();
+        app.cleanup();
+        Harness { app, frames, k }
+    }
+
+    /// Draws until two frames in a row read back alike (Bevy compiles its pipelines in the
+    /// background), and returns the last as linear radiance (the target over `683 · exposure`).
+    fn steady(&mut self) -> HdrImage {
+        let start = std::time::Instant::now();
+        self.frames.lock().unwrap().clear();
+        let bytes = loop {
+            self.app.update();
+            let frames = self.frames.lock().unwrap();
+            let n = frames.len();
+            if n >= 3 && frames[n - 1] == frames[n - 2] && frames[n - 1].iter().any(|&b| b != 0) {
+                break frames[n - 1].clone();
+            }
+            assert!(start.elapsed().as_secs() < 300, "no steady frame after {n} read back in 300 s");
+        };
+        let row = (W as usize * 8).next_multiple_of(256);
+        let mut image = HdrImage::new(W as usize, H as usize);
+        for y in 0..H as usize {
+            for x in 0..W as usize {
+                let at = y * row + x * 8;
+                let c = |i: usize| half::f16::from_le_bytes([bytes[at + 2 * i], bytes[at + 2 * i + 1]]).to_f32() as f64 / self.k;
+                image.pixels[y * W as usize + x] = glam::DVec3::new(c(0), c(1), c(2));
+            }
+        }
+        image
+    }
+}
+
+/// airlight's own render of `scene` at the interactive preset.
+fn airlight_render(scene: &Scene) -> HdrImage {
+    let gpu = airlight_gpu::Gpu::new().unwrap();
+    let settings = Quality::Interactive.settings();
+    let kernel = airlight_gpu::beams::Kernel::Dobashi2002;
+    let frame = airlight_gpu::frame::Frame::new(&gpu, scene, &settings, kernel, &Default::default()).unwrap();
+    frame.frame();
+    frame.image()
+}
+
+/// The pillar of the room (the box that reaches the ceiling at x = -1.5..-1.1).
+fn pillar(scene: &Scene) -> usize {
+    scene
+        .objects
+        .iter()
+        .position(|o| matches!(o.shape, ObjectShape::Box { min, max } if min.x == -1.5 && max.y == 3.2))
+        .expect("the room's pillar")
+}
+
+#[test]
+fn the_plugin_draws_what_airlight_draws() {
+    let _one = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
+    if !gpu_here() {
+        return;
+    }
+    let scene = room();
+    let own = airlight_render(&scene);
+    let with = Harness::new(&scene, Some(Quality::Interactive)).steady();
+    let without = Harness::new(&scene, None).steady();
+    let s = metrics::compare(&with, &own);
+    eprintln!(
+        "plugin against airlight's own render, {W}x{H}: rel. RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}",
+        s.relative_rmse, s.energy, s.p99, s.max
+    );
+    let n = own.pixels.len();
+    let lit = (0..n).filter(|&i| with.pixels[i].max_element() > 1.5 * without.pixels[i].max_element() + 1e-4).count();
+    eprintln!("{lit} of {n} pixels brighter by half with the plugin");
+    assert!(lit * 4 > n, "only {lit} of {n} pixels carry the beams");
+    assert!(s.relative_rmse < 1e-2 && s.energy < 1e-2, "rel. RMSE {:.2e}, energy {:.2e}", s.relative_rmse, s.energy);
+}
+
+/// A mesh moved in Bevy (the pillar, 0.8 m east) moves its shadows in the beams: the frame
+/// matches airlight's own render of the moved room, and the move built no pipeline or table and
+/// rendered again only some of the lights' 8 shadow faces (sun 1, spot 1, point light 6).
+#[test]
+fn a_moved_mesh_moves_its_shadows_and_builds_nothing() {
+    let _one = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
+    if !gpu_here() {
+        return;
+    }
+    let scene = room();
+    let mut h = Harness::new(&scene, Some(Quality::Interactive));
+    let before_image = h.steady();
+    let i = pillar(&scene);
+    let shift = glam::DVec3::new(0.8, 0.0, 0.0);
+    let mut moved = scene.clone();
+    if let ObjectShape::Box { min, max } = &mut moved.objects[i].shape {
+        (*min, *max) = (*min + shift, *max + shift);
+    }
+    let before = airlight_gpu::stats::builds();
+    let world = h.app.world_mut();
+    let mut q = world.query::<&mut Transform>();
+    let mut pillars: Vec<_> =
+        q.iter_mut(world).filter(|t| (t.translation - Vec3::new(-1.3, 1.6, -2.4)).length() < 1e-5).collect();
+    assert_eq!(pillars.len(), 1, "one pillar in the Bevy world");
+    pillars[0].translation.x += shift.x as f32;
+    let after_image = h.steady();
+    let built = airlight_gpu::stats::builds().since(&before);
+    eprintln!("the move: {built:?}");
+    assert_eq!((built.pipelines, built.tables), (0, 0), "the move built {built:?}");
+    assert!(built.shadow_faces >= 1 && built.shadow_faces < 8, "{} shadow faces rendered", built.shadow_faces);
+    assert_ne!(before_image.pixels, after_image.pixels, "the shadows did not move");
+    let s = metrics::compare(&after_image, &airlight_render(&moved));
+    eprintln!("moved: rel. RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}", s.relative_rmse, s.energy, s.p99, s.max);
+    assert!(s.relative_rmse < 1e-2 && s.energy < 1e-2, "rel. RMSE {:.2e}, energy {:.2e}", s.relative_rmse, s.energy);
+}
