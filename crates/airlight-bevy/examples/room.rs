@@ -8,8 +8,14 @@
 //! cargo run -p airlight-bevy --example room
 //! ```
 //!
-//! With `AIRLIGHT_SCREENSHOT=path.png` it saves the window after its frames steady and exits
-//! (how `docs/images/bevy-room.png` is made, under Xvfb on lavapipe).
+//! With `AIRLIGHT_SCREENSHOT=path.png` it saves the window once `AIRLIGHT_SCREENSHOT_AFTER_S`
+//! seconds (default 20) have passed and exits; `AIRLIGHT_WINDOW=960x540` sets the window's size.
+//! `docs/images/bevy-room.png` was made so, under Xvfb on lavapipe:
+//!
+//! ```text
+//! AIRLIGHT_WINDOW=960x540 AIRLIGHT_SCREENSHOT=docs/images/bevy-room.png \
+//!   xvfb-run -a -s "-screen 0 960x540x24" cargo run -p airlight-bevy --example room
+//! ```
 
 use airlight_bevy::scene::{spawn, Surfaces};
 use airlight_bevy::{Airlight, AirlightPlugin, Method, Quality};
@@ -32,7 +38,7 @@ fn main() {
         .add_plugins(DefaultPlugins.set(WindowPlugin {
             primary_window: Some(Window {
                 title: "airlight in Bevy: a room with a window".into(),
-                resolution: (1280, 720).into(),
+                resolution: window_size().into(),
                 ..default()
             }),
             ..default()
@@ -42,6 +48,17 @@ fn main() {
         .add_systems(Startup, setup)
         .add_systems(Update, (orbit, keys, screenshot))
         .run();
+}
+
+/// The window's size: `AIRLIGHT_WINDOW=WIDTHxHEIGHT`, or 1280x720.
+fn window_size() -> (u32, u32) {
+    std::env::var("AIRLIGHT_WINDOW")
+        .ok()
+        .and_then(|s| {
+            let (w, h) = s.split_once('x')?;
+            Some((w.parse().ok()?, h.parse().ok()?))
+        })
+        .unwrap_or((1280, 720))
 }
 
 fn setup(mut commands: Commands, mut meshes: ResMut<Assets<Mesh>>, mut materials: ResMut<Assets<StandardMaterial>>) {
@@ -91,11 +108,11 @@ fn screenshot(mut commands: Commands, time: Res<Time>, mut frames: Local<u32>, m
     let Ok(path) = std::env::var("AIRLIGHT_SCREENSHOT") else { return };
     *frames += 1;
     let wait: f32 = std::env::var("AIRLIGHT_SCREENSHOT_AFTER_S").ok().and_then(|s| s.parse().ok()).unwrap_or(20.0);
-    if time.elapsed_secs() > wait && *frames > 10 {
+    if time.elapsed_secs() > wait && *frames > 3 {
         if *frames < u32::MAX / 2 {
             commands.spawn(Screenshot::primary_window()).observe(save_to_disk(path));
             *frames = u32::MAX / 2;
-        } else if *frames > u32::MAX / 2 + 10 {
+        } else if *frames > u32::MAX / 2 + 3 {
             exit.write(AppExit::Success);
         }
     }

@@ -42,6 +42,7 @@ pub mod lights;
 pub mod occluders;
 mod render;
 pub mod scene;
+pub mod headless;
 mod settings;
 pub mod units;
 

@@ -7,7 +7,7 @@
 //! render of the file does not (it traces the sphere); boxes, quads and meshes are the same
 //! triangles in both.
 //!
-//! Uses: `settings`, `units`; used by: `crate`.
+//! Uses: `settings`, `units`; used by: `crate`, `headless`.
 
 use crate::settings::{Airlight, AirlightMedium, Phase};
 use crate::units::{lumens_from_intensity, lux_from_irradiance};
@@ -116,12 +116,20 @@ pub fn spawn(
         };
         commands.spawn((Mesh3d(meshes.add(mesh)), MeshMaterial3d(material), transform));
     }
+    // Bevy's surfaces in the shadows airlight's beams have (its lights cast none by default).
+    let shadows = surfaces == Surfaces::Lit;
     for l in &scene.lights {
         match l {
             Light::Point { position, intensity } => {
                 let (color, w) = split(*intensity);
                 commands.spawn((
-                    PointLight { color, intensity: lumens_from_intensity(w) as f32, range: 100.0, ..default() },
+                    PointLight {
+                        color,
+                        intensity: lumens_from_intensity(w) as f32,
+                        range: 100.0,
+                        shadow_maps_enabled: shadows,
+                        ..default()
+                    },
                     Transform::from_translation(v(*position)),
                 ));
             }
@@ -134,6 +142,7 @@ pub fn spawn(
                         outer_angle: *cone as f32,
                         inner_angle: (*cone - *edge) as f32,
                         range: 100.0,
+                        shadow_maps_enabled: shadows,
                         ..default()
                     },
                     Transform::from_translation(v(*position)).looking_to(v(frame.forward), v(frame.up)),
@@ -142,7 +151,12 @@ pub fn spawn(
             Light::Directional { frame, irradiance, .. } => {
                 let (color, w) = split(*irradiance);
                 commands.spawn((
-                    DirectionalLight { color, illuminance: lux_from_irradiance(w) as f32, ..default() },
+                    DirectionalLight {
+                        color,
+                        illuminance: lux_from_irradiance(w) as f32,
+                        shadow_maps_enabled: shadows,
+                        ..default()
+                    },
                     Transform::IDENTITY.looking_to(v(frame.forward), v(frame.up)),
                 ));
             }

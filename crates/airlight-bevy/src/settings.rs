@@ -1,7 +1,7 @@
 //! What a Bevy app sets: [`Airlight`] on a camera (the preset and the method), and the medium
 //! the light travels through, [`AirlightMedium`] (a resource: one air for the world).
 //!
-//! Uses: nothing; used by: `crate`, `lights`, `render`.
+//! Uses: nothing; used by: `crate`, `render`, `scene`.
 
 use airlight_gpu::beams::quality::Quality;
 use bevy::prelude::*;

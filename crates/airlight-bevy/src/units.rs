@@ -17,7 +17,7 @@
 //!   so the plugin hands airlight its lights already multiplied by `683 · exposure` and the beams
 //!   land in the target's own units (the medium is linear in the lights' power).
 //!
-//! Uses: nothing; used by: `crate`, `lights`, `render`.
+//! Uses: nothing; used by: `crate`, `headless`, `lights`, `render`, `scene`.
 
 use std::f64::consts::PI;
 

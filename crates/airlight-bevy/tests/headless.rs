@@ -3,20 +3,13 @@
 //! back and compared with airlight's own render of the same scene: within 1 % per pixel and
 //! energy-weighted, with the beams a large part of the frame.
 
-use airlight_bevy::scene::{spawn, Surfaces};
-use airlight_bevy::{Airlight, AirlightPlugin, Quality};
+use airlight_bevy::headless::Headless;
+use airlight_bevy::{Airlight, Quality};
 use airlight_core::image::HdrImage;
 use airlight_core::metrics;
 use airlight_core::scene::{ObjectShape, Scene};
-use bevy::asset::RenderAssetUsages;
-use bevy::camera::{Exposure, RenderTarget};
-use bevy::core_pipeline::tonemapping::Tonemapping;
-use bevy::render::gpu_readback::{Readback, ReadbackComplete};
-use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat, TextureUsages};
 use bevy::prelude::*;
-use bevy::app::PluginsState;
-use bevy::window::ExitCondition;
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 
 /// One test at a time: each runs a Bevy app on the device, and the build counters the move
 /// test reads are per process.
@@ -45,105 +38,14 @@ fn gpu_here() -> bool {
     airlight_gpu::Gpu::for_tests().is_some()
 }
 
-/// A headless Bevy app drawing `scene` into an HDR image, with the plugin (`Some(quality)`) or
-/// without, and the frames it read back.
-struct Harness {
-    app: App,
-    frames: Arc<Mutex<Vec<Vec<u8>>>>,
-    /// What one W sr⁻¹ m⁻² is in the target (`683 · exposure`).
-    k: f64,
-}
-
-impl Harness {
-    fn new(scene: &Scene, quality: Option<Quality>) -> Harness {
-        let ev100 = 9.7;
-        let k = airlight_bevy::units::target_per_radiance(Exposure { ev100 }.exposure() as f64);
-        let mut app = App::new();
-        let plugins = DefaultPlugins
-            .set(WindowPlugin { primary_window: None, exit_condition: ExitCondition::DontExit, ..default() })
-            .disable::<bevy::winit::WinitPlugin>();
-        // One global logger a process: the first app's.
-        static LOGGING: std::sync::Once = std::sync::Once::new();
-        let mut first = false;
-        LOGGING.call_once(|| first = true);
-        if first {
-            app.add_plugins(plugins);
-        } else {
-            app.add_plugins(plugins.disable::<bevy::log::LogPlugin>());
-        }
-        app.add_plugins(AirlightPlugin);
-        let frames: Arc<Mutex<Vec<Vec<u8>>>> = Arc::default();
-        let sink = frames.clone();
-        let scene = scene.clone();
-        app.add_systems(
-            Startup,
-            move |mut commands: Commands,
-                  mut meshes: ResMut<Assets<Mesh>>,
-                  mut materials: ResMut<Assets<StandardMaterial>>,
-                  mut images: ResMut<Assets<Image>>| {
-                let mut image = Image::new_fill(
-                    Extent3d { width: W, height: H, depth_or_array_layers: 1 },
-                    TextureDimension::D2,
-                    &[0; 8],
-                    TextureFormat::Rgba16Float,
-                    RenderAssetUsages::default(),
-                );
-                image.texture_descriptor.usage =
-                    TextureUsages::RENDER_ATTACHMENT | TextureUsages::COPY_SRC | TextureUsages::TEXTURE_BINDING;
-                let target = images.add(image);
-                let surfaces = Surfaces::Emission { target_per_radiance: k as f32 };
-                let camera = spawn(&mut commands, &mut meshes, &mut materials, &scene, surfaces).unwrap();
-                let mut c = commands.entity(camera);
-                c.insert((
-                    RenderTarget::Image(target.clone().into()),
-                    Tonemapping::None,
-                    bevy::core_pipeline::tonemapping::DebandDither::Disabled,
-                    Exposure { ev100 },
-                    Camera { clear_color: ClearColorConfig::Custom(Color::BLACK), ..default() },
-                ));
-                match quality {
-                    Some(q) => c.insert(Airlight { quality: q, ..default() }),
-                    None => c.remove::<Airlight>(),
-                };
-                let sink = sink.clone();
-                commands.spawn(Readback::texture(target)).observe(move |event: On<ReadbackComplete>| {
-                    sink.lock().unwrap().push(event.data.clone());
-                });
-            },
-        );
-        while app.plugins_state() == PluginsState::Adding {
-            bevy::tasks::tick_global_task_pools_on_main_thread();
-        }
-        app.finish();
-        app.cleanup();
-        Harness { app, frames, k }
-    }
-
-    /// Draws until two frames in a row read back alike (Bevy compiles its pipelines in the
-    /// background), and returns the last as linear radiance (the target over `683 · exposure`).
-    fn steady(&mut self) -> HdrImage {
-        let start = std::time::Instant::now();
-        self.frames.lock().unwrap().clear();
-        let bytes = loop {
-            self.app.update();
-            let frames = self.frames.lock().unwrap();
-            let n = frames.len();
-            if n >= 3 && frames[n - 1] == frames[n - 2] && frames[n - 1].iter().any(|&b| b != 0) {
-                break frames[n - 1].clone();
-            }
-            assert!(start.elapsed().as_secs() < 300, "no steady frame after {n} read back in 300 s");
+/// The plugin's frame of `scene` (`Some(quality)`), or Bevy's alone.
+fn bevy_app(scene: &Scene, quality: Option<Quality>) -> Headless {
+    Headless::new(scene, move |c| {
+        match quality {
+            Some(q) => c.insert(Airlight { quality: q, ..default() }),
+            None => c.remove::<Airlight>(),
         };
-        let row = (W as usize * 8).next_multiple_of(256);
-        let mut image = HdrImage::new(W as usize, H as usize);
-        for y in 0..H as usize {
-            for x in 0..W as usize {
-                let at = y * row + x * 8;
-                let c = |i: usize| half::f16::from_le_bytes([bytes[at + 2 * i], bytes[at + 2 * i + 1]]).to_f32() as f64 / self.k;
-                image.pixels[y * W as usize + x] = glam::DVec3::new(c(0), c(1), c(2));
-            }
-        }
-        image
-    }
+    })
 }
 
 /// airlight's own render of `scene` at the interactive preset.
@@ -173,8 +75,8 @@ fn the_plugin_draws_what_airlight_draws() {
     }
     let scene = room();
     let own = airlight_render(&scene);
-    let with = Harness::new(&scene, Some(Quality::Interactive)).steady();
-    let without = Harness::new(&scene, None).steady();
+    let with = bevy_app(&scene, Some(Quality::Interactive)).steady(300);
+    let without = bevy_app(&scene, None).steady(300);
     let s = metrics::compare(&with, &own);
     eprintln!(
         "plugin against airlight's own render, {W}x{H}: rel. RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}",
@@ -197,8 +99,8 @@ fn a_moved_mesh_moves_its_shadows_and_builds_nothing() {
         return;
     }
     let scene = room();
-    let mut h = Harness::new(&scene, Some(Quality::Interactive));
-    let before_image = h.steady();
+    let mut h = bevy_app(&scene, Some(Quality::Interactive));
+    let before_image = h.steady(300);
     let i = pillar(&scene);
     let shift = glam::DVec3::new(0.8, 0.0, 0.0);
     let mut moved = scene.clone();
@@ -212,7 +114,7 @@ fn a_moved_mesh_moves_its_shadows_and_builds_nothing() {
         q.iter_mut(world).filter(|t| (t.translation - Vec3::new(-1.3, 1.6, -2.4)).length() < 1e-5).collect();
     assert_eq!(pillars.len(), 1, "one pillar in the Bevy world");
     pillars[0].translation.x += shift.x as f32;
-    let after_image = h.steady();
+    let after_image = h.steady(300);
     let built = airlight_gpu::stats::builds().since(&before);
     eprintln!("the move: {built:?}");
     assert_eq!((built.pipelines, built.tables), (0, 0), "the move built {built:?}");
