@@ -4,7 +4,7 @@
 //! emit (as in the plugin's test), so every difference is the medium's.
 //!
 //! ```text
-//! cargo run -p airlight-bevy --example side_by_side -- --frames 5 --json docs/results/bevy-side-by-side.json
+//! cargo run -p airlight-bevy --example side_by_side -- --frames 5 --per-light --json docs/results/bevy-side-by-side.json
 //! ```
 //!
 //! Rows: Bevy alone (the yardstick: no medium), Bevy's `VolumetricFog` (a ray march of 32, 64
@@ -31,6 +31,10 @@ struct Args {
     /// Frames timed per row (after the frames steady).
     #[arg(long, default_value_t = 5)]
     frames: usize,
+    /// Also each light alone (Bevy's 64-step fog and airlight's interactive preset, each
+    /// against the reference of that light alone): which light kinds each gets right.
+    #[arg(long)]
+    per_light: bool,
     /// Writes the rows as JSON too.
     #[arg(long)]
     json: Option<std::path::PathBuf>,
@@ -138,16 +142,22 @@ fn measure(scene: &Scene, row: Row, frames: usize) -> Measured {
     Measured { name: row.name(), min_ms: t[0], median_ms: t[t.len() / 2], image }
 }
 
-fn main() {
-    let args = Args::parse();
-    let scene = room(args.width, args.height);
-    eprintln!("the CPU reference of {} at {}x{} ...", scene.path.display(), args.width, args.height);
+/// airlight's CPU reference of `scene` (converged to 1e-4 per pixel).
+fn reference_of(scene: &Scene) -> HdrImage {
+    eprintln!("the CPU reference of {} ({} lights) ...", scene.path.display(), scene.lights.len());
     let start = std::time::Instant::now();
-    let reference = airlight_core::reference::Reference::new(&scene, 1e-4)
+    let image = airlight_core::reference::Reference::new(scene, 1e-4)
         .render(&Default::default(), &|_| {})
         .unwrap_or_else(|_| unreachable!("not cancelled"))
         .image;
     eprintln!("  {:.1} s", start.elapsed().as_secs_f64());
+    image
+}
+
+fn main() {
+    let args = Args::parse();
+    let scene = room(args.width, args.height);
+    let reference = reference_of(&scene);
     let rows = [
         Row::Bevy,
         Row::BevyFog { steps: 32 },
@@ -163,26 +173,43 @@ fn main() {
     println!("|---|---|---|---|---|---|---|");
     let mut json = Vec::new();
     let mut base = None;
-    for row in rows {
-        eprintln!("{} ...", row.name());
-        let m = measure(&scene, row, args.frames);
-        let s = metrics::compare(&m.image, &reference);
-        let base_ms = *base.get_or_insert(m.median_ms);
-        println!(
-            "| {} | {:.0} ({:.0}) | {:.2} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |",
-            m.name,
-            m.min_ms,
-            m.median_ms,
-            m.median_ms / base_ms,
-            s.energy,
-            s.relative_rmse,
-            s.p99,
-            s.max
-        );
-        json.push(serde_json::json!({
-            "path": m.name, "ms_min": m.min_ms, "ms_median": m.median_ms,
-            "energy": s.energy, "relative_rmse": s.relative_rmse, "p99": s.p99, "max": s.max,
-        }));
+    let mut table = |scene: &Scene, reference: &HdrImage, rows: &[Row], label: &str| {
+        for &row in rows {
+            eprintln!("{}{label} ...", row.name());
+            let m = measure(scene, row, args.frames);
+            let s = metrics::compare(&m.image, reference);
+            let base_ms = *base.get_or_insert(m.median_ms);
+            println!(
+                "| {}{label} | {:.0} ({:.0}) | {:.2} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |",
+                m.name,
+                m.min_ms,
+                m.median_ms,
+                m.median_ms / base_ms,
+                s.energy,
+                s.relative_rmse,
+                s.p99,
+                s.max
+            );
+            json.push(serde_json::json!({
+                "path": format!("{}{label}", m.name), "ms_min": m.min_ms, "ms_median": m.median_ms,
+                "energy": s.energy, "relative_rmse": s.relative_rmse, "p99": s.p99, "max": s.max,
+            }));
+        }
+    };
+    table(&scene, &reference, &rows, "");
+    if args.per_light {
+        for (i, light) in scene.lights.iter().enumerate() {
+            let mut alone = scene.clone();
+            alone.lights = vec![light.clone()];
+            let reference = reference_of(&alone);
+            let kind = match light {
+                airlight_core::light::Light::Point { .. } => "point",
+                airlight_core::light::Light::Spot { .. } => "spot",
+                airlight_core::light::Light::Directional { .. } => "directional",
+            };
+            let rows = [Row::BevyFog { steps: 64 }, Row::Airlight(Quality::Interactive, Method::Dobashi2002)];
+            table(&alone, &reference, &rows, &format!(", lights[{i}] ({kind}) alone"));
+        }
     }
     if let Some(path) = args.json {
         let doc = serde_json::json!({
