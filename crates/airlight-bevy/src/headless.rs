@@ -46,7 +46,9 @@ impl Headless {
         let plugins = DefaultPlugins
             .set(WindowPlugin { primary_window: None, exit_condition: ExitCondition::DontExit, ..default() })
             .disable::<bevy::winit::WinitPlugin>()
-            .disable::<bevy::render::pipelined_rendering::PipelinedRenderingPlugin>();
+            .disable::<bevy::render::pipelined_rendering::PipelinedRenderingPlugin>()
+            // Pipelines compiled on the frame that asks for them: a steady frame is a drawn one.
+            .set(bevy::render::RenderPlugin { synchronous_pipeline_compilation: true, ..default() });
         // One global logger a process: the first app's.
         static LOGGING: std::sync::Once = std::sync::Once::new();
         let mut first = false;
@@ -105,16 +107,22 @@ impl Headless {
         Headless { app, frames, size, k }
     }
 
-    /// Draws until two frames in a row read back alike (Bevy compiles its pipelines in the
-    /// background) and returns the last in airlight's units; panics after `limit_s` seconds.
+    /// Draws until no pipeline waits to be compiled and three frames in a row read back alike,
+    /// and returns the last in airlight's units; panics after `limit_s` seconds.
     pub fn steady(&mut self, limit_s: u64) -> HdrImage {
         let start = std::time::Instant::now();
         self.frames.lock().unwrap().clear();
         loop {
             self.frame();
+            let waiting = self
+                .app
+                .sub_app(bevy::render::RenderApp)
+                .world()
+                .get_resource::<bevy::render::render_resource::PipelineCache>()
+                .map_or(0, |c| c.waiting_pipelines().count());
             let frames = self.frames.lock().unwrap();
             let n = frames.len();
-            if n >= 3 && frames[n - 1] == frames[n - 2] && frames[n - 1].iter().any(|&b| b != 0) {
+            if waiting == 0 && n >= 4 && frames[n - 1] == frames[n - 2] && frames[n - 2] == frames[n - 3] {
                 return self.decode(&frames[n - 1]);
             }
             assert!(start.elapsed().as_secs() < limit_s, "no steady frame after {n} read back in {limit_s} s");

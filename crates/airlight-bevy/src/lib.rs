@@ -28,12 +28,14 @@
 //!   updates its triangles and renders again only the shadow faces that see where it was and is.
 //! - **Camera**: [`Airlight`] on a `Camera3d` (preset and method); the plugin turns its MSAA off
 //!   and its target to HDR.
+//! - **Sky**: the resource [`AirlightSky`] adds the Earth's sky behind the geometry, the first
+//!   `DirectionalLight` its sun, and the sun's light on the haze attenuated by the air.
 //!
 //! Limits: perspective cameras only (Bevy's reversed infinite projection) covering their whole
 //! target; the beams' shadows come from the meshes' triangles, not Bevy's shadow maps (airlight
 //! renders its own faces at the preset's resolution); lights have no range cut-off; alpha-masked
-//! and transparent meshes occlude as opaque ones; the sky from the ground (airlight's fused sky)
-//! is not yet exposed through the plugin.
+//! and transparent meshes occlude as opaque ones; with the sky, moving the sun builds the view's
+//! renderers again (the sky's tables follow the sun).
 //!
 //! Uses: `camera`, `lights`, `occluders`, `render`, `settings`, `units`; used by: nothing.
 
@@ -48,7 +50,7 @@ pub mod units;
 
 pub use airlight_gpu::beams::quality::Quality;
 pub use camera::host_camera;
-pub use settings::{Airlight, AirlightMedium, Method, Phase};
+pub use settings::{Airlight, AirlightMedium, AirlightSky, Method, Phase};
 
 use bevy::core_pipeline::core_3d::prepare_core_3d_depth_textures;
 use bevy::core_pipeline::schedule::{Core3d, Core3dSystems};

@@ -18,7 +18,7 @@
 //! Uses: `camera`, `lights`, `occluders`, `settings`, `units`; used by: `crate`.
 
 use crate::occluders::Occluders;
-use crate::settings::{Airlight, AirlightMedium, Method};
+use crate::settings::{Airlight, AirlightMedium, AirlightSky, Method};
 use airlight_core::light::Light;
 use airlight_core::scene::{Object, Scene};
 use airlight_gpu::beams::Kernel;
@@ -50,6 +50,7 @@ pub struct ExtractedWorld {
     /// In airlight's units (before the exposure).
     pub lights: Vec<Light>,
     pub medium: Option<AirlightMedium>,
+    pub sky: bool,
     pub objects: Arc<Vec<Object>>,
     /// The occluders' generation these objects are of.
     pub generation: u64,
@@ -62,6 +63,9 @@ struct BuiltFor {
     format: bevy::render::render_resource::TextureFormat,
     method: Method,
     medium: AirlightMedium,
+    /// The sky, and the sun's direction it was built for (a sky is built again when the sun
+    /// turns).
+    sky: Option<[u32; 3]>,
 }
 
 struct ViewState {
@@ -107,6 +111,7 @@ pub fn extract(
     spots: Extract<Query<(Entity, &SpotLight, &GlobalTransform, &InheritedVisibility)>>,
     suns: Extract<Query<(Entity, &DirectionalLight, &GlobalTransform, &InheritedVisibility)>>,
     medium: Extract<Option<Res<AirlightMedium>>>,
+    sky: Extract<Option<Res<AirlightSky>>>,
     occluders: Extract<Res<Occluders>>,
     mut world: ResMut<ExtractedWorld>,
 ) {
@@ -119,6 +124,7 @@ pub fn extract(
     }
     world.lights = crate::lights::gather(&points, &spots, &suns);
     world.medium = medium.as_deref().copied();
+    world.sky = sky.is_some();
     if world.generation != occluders.generation || world.objects.is_empty() != (occluders.count().0 == 0) {
         world.objects = Arc::new(occluders.objects());
         world.generation = occluders.generation;
@@ -133,20 +139,55 @@ pub fn readable_depth(mut cameras: Query<&mut Camera3d, With<ExtractedAirlight>>
 }
 
 /// The scene airlight is given: the world's medium, lights (scaled to the target's units) and
-/// occluders, seen by `camera`.
-fn scene(camera: &HostCamera, medium: &AirlightMedium, lights: Vec<Light>, objects: &[Object]) -> Result<Scene, String> {
+/// occluders, seen by `camera`; with the sky, the Earth's atmosphere with the first directional
+/// light as its sun (`AirlightSky`), that light attenuated by the air down to the medium.
+fn scene(
+    camera: &HostCamera,
+    medium: &AirlightMedium,
+    mut lights: Vec<Light>,
+    objects: &[Object],
+    sky: bool,
+) -> Result<Scene, String> {
+    let medium = medium.to_core()?;
+    let (mut atmosphere, mut sun) = (None, None);
+    if sky {
+        let atm = airlight_core::atmosphere::Atmosphere::earth();
+        if let Some(i) = lights.iter().position(|l| matches!(l, Light::Directional { .. })) {
+            let Light::Directional { frame, irradiance, .. } = lights[i].clone() else { unreachable!() };
+            let towards = -frame.forward;
+            let at = medium.bounds.map_or(camera.camera.position, |b| b.center());
+            lights[i] = lights[i].clone().with_power(irradiance * atm.transmittance_to_sun(at, towards));
+            sun = Some(airlight_core::atmosphere::Sun {
+                direction: towards,
+                irradiance,
+                ..airlight_core::atmosphere::Atmosphere::earth_sun(towards)
+            });
+        } else {
+            return Err("AirlightSky needs a DirectionalLight as its sun".into());
+        }
+        atmosphere = Some(atm);
+    }
     Ok(Scene {
         path: "bevy world".into(),
         camera: camera.camera,
-        medium: medium.to_core()?,
+        medium,
         background: glam::DVec3::ZERO,
         lights,
         objects: objects.to_vec(),
         render: Default::default(),
-        atmosphere: None,
-        sun: None,
+        atmosphere,
+        sun,
         warnings: Vec::new(),
     })
+}
+
+/// The sun's direction of travel as bits, for [`BuiltFor`] (None without a sky).
+fn sun_key(lights: &[Light], sky: bool) -> Option<[u32; 3]> {
+    let forward = lights.iter().find_map(|l| match l {
+        Light::Directional { frame, .. } => Some(frame.forward),
+        _ => None,
+    });
+    sky.then(|| forward.map_or([0; 3], |f| [f.x as f32, f.y as f32, f.z as f32].map(f32::to_bits)))
 }
 
 /// Prepare: each airlight view's embedding, built or updated.
@@ -175,7 +216,7 @@ pub fn prepare(
         };
         let k = crate::units::target_per_radiance(airlight.exposure as f64);
         let lights: Vec<Light> = world.lights.iter().map(|l| l.clone().with_power(l.power() * k)).collect();
-        if lights.is_empty() {
+        if lights.is_empty() && !world.sky {
             // Nothing to scatter: the view is Bevy's own.
             state.views.remove(&entity);
             continue;
@@ -185,6 +226,7 @@ pub fn prepare(
             format: view.target_format,
             method: airlight.settings.method,
             medium,
+            sky: sun_key(&lights, world.sky),
         };
         let updated = match state.views.get_mut(&entity) {
             Some(v) if v.built_for == built_for => update(v, &host, airlight, lights.clone(), &world),
@@ -201,7 +243,7 @@ pub fn prepare(
             kernel: kernel(airlight.settings.method),
             ..Options::new(view.target_format)
         };
-        let built = scene(&host, &medium, lights.clone(), &world.objects)
+        let built = scene(&host, &medium, lights.clone(), &world.objects, world.sky)
             .and_then(|s| Embedded::new(&gpu, &s, &host, &options).map_err(|e| e.to_string()));
         match built {
             Ok(embedded) => {
@@ -241,6 +283,10 @@ fn update(
     let e = &mut v.embedded;
     e.set_camera(host).map_err(|e| e.to_string())?;
     if lights != v.lights {
+        if world.sky {
+            // The sun's light under the sky is the sky's (its transmittance): build anew.
+            return Err(String::new());
+        }
         e.set_lights(&lights).map_err(|e| e.to_string())?;
         v.lights = lights;
     }

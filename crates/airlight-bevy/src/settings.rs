@@ -1,5 +1,6 @@
-//! What a Bevy app sets: [`Airlight`] on a camera (the preset and the method), and the medium
-//! the light travels through, [`AirlightMedium`] (a resource: one air for the world).
+//! What a Bevy app sets: [`Airlight`] on a camera (the preset and the method), the medium the
+//! light travels through, [`AirlightMedium`] (a resource: one air for the world), and the sky,
+//! [`AirlightSky`] (a resource; none by default).
 //!
 //! Uses: nothing; used by: `crate`, `render`, `scene`.
 
@@ -109,3 +110,13 @@ impl AirlightMedium {
         Ok(airlight_core::medium::Medium { sigma_t: d(self.extinction), albedo: d(self.albedo), phase, bounds })
     }
 }
+
+/// The Earth's sky seen from the ground (airlight's fused sky: single scattering by Rayleigh
+/// and Mie particles and ozone absorption, Bruneton and Neyret 2008's Earth, with airlight's
+/// multiple-scattering term), drawn behind the world's geometry where Bevy drew nothing, with the
+/// first `DirectionalLight` (by entity) as the sun: its direction, and its illuminance as the
+/// sun's at the top of the atmosphere. The sun's light on the medium and the meshes is
+/// attenuated by the air down to the medium (sun shafts under the sky). The world's y = 0 is
+/// the ground (the planet's centre lies 6 360 km below). Insert the resource to turn it on.
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Default)]
+pub struct AirlightSky;

@@ -124,3 +124,37 @@ fn a_moved_mesh_moves_its_shadows_and_builds_nothing() {
     eprintln!("moved: rel. RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}", s.relative_rmse, s.energy, s.p99, s.max);
     assert!(s.relative_rmse < 1e-2 && s.energy < 1e-2, "rel. RMSE {:.2e}, energy {:.2e}", s.relative_rmse, s.energy);
 }
+
+/// The sky (`AirlightSky`) over a bundled scene under the Earth's atmosphere (`sky-shafts`: the
+/// sun 9° up behind buildings in a ground haze), the sun a Bevy `DirectionalLight` of the
+/// scene's sun at the top of the atmosphere: within 1 % of airlight's own render of the file.
+#[test]
+fn the_sky_and_its_shafts_match_airlight() {
+    let _one = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
+    if !gpu_here() {
+        return;
+    }
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/sky-shafts.toml");
+    let mut scene = airlight_core::scene::load(&path).unwrap();
+    (scene.camera.width, scene.camera.height) = (W, H);
+    for o in &mut scene.objects {
+        o.emission = o.albedo * 0.002;
+        o.albedo = glam::DVec3::ZERO;
+    }
+    // Bevy's sun: the top of the atmosphere's (the plugin attenuates it as the file's loader does).
+    let sun = scene.sun.clone().unwrap();
+    let mut for_bevy = scene.clone();
+    for_bevy.lights = vec![for_bevy.lights[0].clone().with_power(sun.irradiance)];
+    let own = airlight_render(&scene);
+    let mut h = bevy_app(&for_bevy, Some(Quality::Interactive));
+    h.app.insert_resource(airlight_bevy::AirlightSky);
+    let with = h.steady(300);
+    let s = metrics::compare(&with, &own);
+    eprintln!(
+        "sky-shafts in Bevy against airlight's own render, {W}x{H}: rel. RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}",
+        s.relative_rmse, s.energy, s.p99, s.max
+    );
+    let sky_pixels = with.pixels.iter().filter(|p| p.min_element() > 0.0).count();
+    assert!(sky_pixels * 2 > with.pixels.len(), "only {sky_pixels} pixels lit");
+    assert!(s.relative_rmse < 1e-2 && s.energy < 1e-2, "rel. RMSE {:.2e}, energy {:.2e}", s.relative_rmse, s.energy);
+}
