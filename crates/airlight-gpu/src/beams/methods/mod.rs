@@ -87,7 +87,7 @@ impl Ctx<'_> {
 }
 
 /// A method's scattering pass, built once per group of settings.
-pub(crate) trait Scattering: Send + Sync {
+pub(crate) trait Scattering: wgpu::WasmNotSendSync {
     /// Records the pass into `enc` after the camera pass; `stamp`: the frame's closing
     /// timestamp. False where nothing was recorded: the planes pipeline, whose draws wait on a
     /// read-back ([`Scattering::planes`]).
