@@ -11,7 +11,10 @@ lights, each mapped to the Mitsuba plugin with the same meaning.
   texture over the square of side 2 tan(cutoff) as airlight does, and the spot's frame is
   built with `up` reversed so that the image is the right way round (Mitsuba's `look_at`
   makes local x point to the left). Tested against scene-format.md's projection.
-- Directional light: `directional`, `irradiance` in W/m². Its light map is refused.
+- Directional light: `directional`, `irradiance` in W/m². Mitsuba's has no projected texture:
+  its light map is a `bitmap` texture (`light_map_texture`) that the integrator reads at the
+  point's orthographic coordinates (`directional_map_uv`, scene-format.md's formula), zero
+  outside the rectangle.
 - Surfaces: `diffuse` (Lambertian, `reflectance = albedo`), inside `twosided` for spheres,
   boxes and meshes (each side lit by the lights on its side) and alone for quads (one-sided:
   the back is black). Emission is kept beside its shape, not as a Mitsuba area emitter, which
@@ -87,6 +90,7 @@ def light(l: Light):
         return mi.load_dict({"type": "point", "position": l.position.tolist(), "intensity": _rgb(l.intensity)})
     if l.kind == "directional":
         return mi.load_dict({"type": "directional", "direction": l.direction.tolist(), "irradiance": _rgb(l.irradiance)})
+    assert l.kind == "spot", l.kind
     d = {
         "type": "spot",
         "cutoff_angle": float(l.cone_deg),
@@ -100,14 +104,28 @@ def light(l: Light):
         ),
     }
     if l.light_map is not None:
-        d["texture"] = {
-            "type": "bitmap",
-            "bitmap": light_map_bitmap(l.light_map),
-            "raw": True,
-            "filter_type": "bilinear",
-            "wrap_mode": "clamp",
-        }
+        d["texture"] = _texture(l.light_map)
     return mi.load_dict(d)
+
+
+def _texture(path) -> dict:
+    """Bilinear between texel centres, clamped at the edges (scene-format.md), linear values."""
+    return {"type": "bitmap", "bitmap": light_map_bitmap(path), "raw": True, "filter_type": "bilinear", "wrap_mode": "clamp"}
+
+
+def light_map_texture(l: Light):
+    """A directional light's map as a Mitsuba texture (None without one)."""
+    if l.kind != "directional" or l.light_map is None:
+        return None
+    return mi.load_dict(_texture(l.light_map))
+
+
+def directional_map_frame(l: Light):
+    """(right, up') of a directional light's map: right = normalize(direction x up),
+    up' = right x direction (scene-format.md)."""
+    right = np.cross(l.direction, l.up)
+    right /= np.linalg.norm(right)
+    return right, np.cross(right, l.direction)
 
 
 def rotation(deg: np.ndarray) -> np.ndarray:
@@ -175,7 +193,7 @@ def mitsuba_scene(scene: Scene):
     d: dict = {"type": "scene"}
     for k, o in enumerate(scene.objects):
         d[f"object_{k:05d}"] = shape(o, f"object_{k:05d}")
-    ms = mi.load_dict(d)
+    ms = mi.load_dict(d, optimize=False)  # keep one shape an object (merged ones lose their id)
     emissive = []
     for s in ms.shapes():
         o = scene.objects[int(s.id().removeprefix("object_"))]

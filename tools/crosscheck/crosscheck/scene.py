@@ -4,7 +4,7 @@ The point of the cross-check is that nothing of airlight's own code stands betwe
 file and Mitsuba: this module reads the TOML with the standard library and fills in the
 defaults of docs/scene-format.md itself. It keeps only what a single-scattering render needs
 and refuses, naming the file and the field, what this converter does not map (a planet's
-atmosphere, glTF scenes, the phase models Mitsuba has no twin of, a directional light's map).
+atmosphere, glTF scenes, the phase models Mitsuba has no twin of).
 Validation of ranges is airlight's job; what is checked here is what the conversion relies on.
 """
 
@@ -64,7 +64,9 @@ class Light:
     irradiance: np.ndarray | None = None  # W/m^2 (directional)
     cone_deg: float = 0.0  # spot half angle
     edge_deg: float = 0.0  # spot: linear fall-off in angle over [cone - edge, cone]
-    light_map: Path | None = None  # spot: PNG projected over the cone
+    light_map: Path | None = None  # spot: PNG projected over the cone; directional: along the light
+    map_size: tuple[float, float] = (0.0, 0.0)  # directional: the map's rectangle, m
+    map_center: np.ndarray | None = None  # directional: a point on the rectangle's axis, m
 
 
 @dataclass
@@ -168,10 +170,16 @@ def _light(table: dict, where: str, folder: Path) -> Light:
         )
     if kind == "directional":
         _only(table, {"type", "direction", "irradiance", "up", "light_map", "light_map_size", "light_map_center"}, where)
-        if "light_map" in table:
-            raise Refused(f"{where}.light_map: Mitsuba's directional emitter has no projected texture")
         d = _unit(_vec(table, "direction", where), f"{where}.direction")
-        return Light("directional", direction=d, irradiance=_vec(table, "irradiance", where))
+        light = Light("directional", direction=d, up=_vec(table, "up", where, default_up(d)), irradiance=_vec(table, "irradiance", where))
+        if "light_map" in table:
+            size = table.get("light_map_size")
+            if not (isinstance(size, list) and len(size) == 2 and all(isinstance(x, (int, float)) and x > 0 for x in size)):
+                raise SceneError(f"{where}.light_map_size: required with light_map, [w, h] in metres, both > 0")
+            light.light_map = folder / table["light_map"]
+            light.map_size = (float(size[0]), float(size[1]))
+            light.map_center = _vec(table, "light_map_center", where, [0.0, 0.0, 0.0])
+        return light
     raise SceneError(f"{where}.type: unknown light type {kind!r}")
 
 

@@ -67,6 +67,8 @@ class SingleScattering:
         self.scene = scene
         self.ms, self.emissive = convert.mitsuba_scene(scene)
         self.lights = [(l, convert.light(l)) for l in scene.lights]
+        # The directional lights' maps (Mitsuba's directional emitter has none), by index.
+        self.maps = {k: convert.light_map_texture(l) for k, l in enumerate(scene.lights) if l.kind == "directional" and l.light_map}
         cam = scene.camera
         self.width, self.height = cam.width, cam.height
         n = cam.width * cam.height
@@ -116,14 +118,30 @@ class SingleScattering:
         enter, leave = box_clip(p, w, m.bounds[0], m.bounds[1], mi.Float(0.0), mi.Float(dist))
         return dr.maximum(leave - enter, 0.0)
 
-    def _light_at(self, light, emitter, p, active):
-        """(direction to the light, its distance or BIG, the emitted irradiance-like term at p
-        before the medium: I/s² with fall-off and texture, or E) from Mitsuba's emitter."""
+    def _light_at(self, k, p, active):
+        """(direction to light k, its distance or BIG, the emitted irradiance-like term at p
+        before the medium: I/s² with fall-off and texture, or E times its map) from Mitsuba's
+        emitter."""
+        light, emitter = self.lights[k]
         it = dr.zeros(mi.Interaction3f, dr.width(p.x))
         it.p = p
         ds, spec = emitter.sample_direction(it, mi.Point2f(0.5, 0.5), active)
         dist = ds.dist if light.kind != "directional" else mi.Float(BIG)
+        if k in self.maps:
+            spec = spec * self._directional_map(light, self.maps[k], p, active)
         return ds.d, dist, spec
+
+    def _directional_map(self, light, texture, p, active):
+        """A directional light's map at p: s = 1/2 + (p - c)·right / w from the left,
+        t = 1/2 - (p - c)·up' / h from the top (scene-format.md); 0 outside the rectangle."""
+        right, up2 = convert.directional_map_frame(light)
+        rel = p - mi.Point3f(*map(float, light.map_center))
+        s = 0.5 + dr.dot(rel, mi.Vector3f(*map(float, right))) / light.map_size[0]
+        t = 0.5 - dr.dot(rel, mi.Vector3f(*map(float, up2))) / light.map_size[1]
+        si = dr.zeros(mi.SurfaceInteraction3f, dr.width(p.x))
+        si.uv = mi.Point2f(s, t)
+        inside = (s >= 0) & (s <= 1) & (t >= 0) & (t <= 1)
+        return dr.select(inside, texture.eval(si, active), 0.0)
 
     def _visible(self, p, w, dist, active):
         ray = mi.Ray3f(p, w)
@@ -145,8 +163,8 @@ class SingleScattering:
         out = mi.Color3f(0.0)
         ctx = mi.BSDFContext()
         bsdf = si.bsdf(mi.Ray3f(self.o, self.d))
-        for light, emitter in self.lights:
-            w, dist, spec = self._light_at(light, emitter, si.p, hit)
+        for k, (light, _) in enumerate(self.lights):
+            w, dist, spec = self._light_at(k, si.p, hit)
             p0 = si.p + si.n * (dr.sign(dr.dot(si.n, w)) * 1e-4 * (1.0 + dr.maximum(dr.abs(si.p.x), dr.maximum(dr.abs(si.p.y), dr.abs(si.p.z)))))
             seen = self._visible(p0, w, dist, hit)
             f = bsdf.eval(ctx, si, si.to_local(w), hit)
@@ -231,7 +249,7 @@ class SingleScattering:
             else:
                 t, inv_pdf = self._point_sample(k, light, ul)
             x = self.o + t * self.d
-            w, dist, spec = self._light_at(light, emitter, x, active)
+            w, dist, spec = self._light_at(k, x, active)
             seen = self._visible(x, w, dist, active)
             mei = dr.zeros(mi.MediumInteraction3f, dr.width(x.x))
             mei.p, mei.wi = x, -self.d

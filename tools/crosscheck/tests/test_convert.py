@@ -171,6 +171,32 @@ class Lights(unittest.TestCase):
             want = 7.0 / 1.5**2 * bilinear_clamped(linear, (1 + xy[:, 0] / tan) / 2, (1 - xy[:, 1] / tan) / 2)
             np.testing.assert_allclose(spec, want, atol=2e-3 * 7.0 / 1.5**2, err_msg=texture)
 
+    def test_a_directional_light_map_is_projected_along_the_light(self):
+        from crosscheck import single
+
+        s = parse(
+            CAMERA + '[[lights]]\ntype = "directional"\ndirection = [0.4, -1.0, 0.3]\nirradiance = [3.0, 3.0, 3.0]\n'
+            f'light_map = "{REPO}/scenes/textures/stained_glass.png"\nlight_map_size = [2.4, 2.6]\nlight_map_center = [0.5, 1.0, -1.0]\n'
+        )
+        l = s.lights[0]
+        raw = np.array(mi.Bitmap(str(l.light_map)).convert(mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.UInt8, srgb_gamma=True))
+        right, up2 = convert.directional_map_frame(l)
+        self.assertAlmostEqual(float(right @ l.direction), 0.0)
+        rng = np.random.default_rng(4)
+        # Points anywhere along the light (the map does not change along it), some outside.
+        st = rng.uniform(-0.1, 1.1, size=(500, 2))
+        along = rng.uniform(-3, 3, size=(500, 1))
+        pts = l.map_center + (st[:, :1] - 0.5) * 2.4 * right - (st[:, 1:] - 0.5) * 2.6 * up2 + along * l.direction
+        r = single.SingleScattering(s)
+        _, _, spec = r._light_at(0, mi.Point3f(*pts.T.astype(np.float32)), mi.Bool(True))
+        got = np.broadcast_to(np.array(spec).reshape(3, -1).T, pts.shape)
+        inside = np.all((st >= 0) & (st <= 1), axis=1)
+        want = 3.0 * bilinear_clamped(srgb_to_linear(raw), st[:, 0], st[:, 1]) * inside[:, None]
+        edge = np.any(np.abs(st - np.round(st)) < 1e-3, axis=1)  # f32 positions at the border
+        np.testing.assert_allclose(got[~edge], want[~edge], atol=3e-3 * 3.0)
+        self.assertGreater(inside.sum(), 300)
+        self.assertLess(inside.sum(), 480)
+
     def test_the_light_map_is_decoded_from_srgb(self):
         path = REPO / "scenes/textures/lamp_pattern.png"
         raw = np.array(mi.Bitmap(str(path)).convert(mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.UInt8, srgb_gamma=True))
@@ -235,8 +261,7 @@ class Refusals(unittest.TestCase):
     def test_what_mitsuba_cannot_express_is_refused_naming_the_field(self):
         cases = {
             '[medium]\nsigma_t = [0.1, 0.1, 0.1]\nphase = { model = "schlick", g = 0.3 }\n': "medium.phase.model",
-            '[[lights]]\ntype = "directional"\ndirection = [0.0, -1.0, 0.0]\nirradiance = [1.0, 1.0, 1.0]\n'
-            'light_map = "x.png"\nlight_map_size = [1.0, 1.0]\n': "lights[0].light_map",
+            '[medium]\nsigma_t = [0.1, 0.1, 0.1]\nphase = { model = "cornette-shanks", g = 0.3 }\n': "medium.phase.model",
             '[atmosphere]\npreset = "earth"\n': "atmosphere",
         }
         for text, field in cases.items():
