@@ -26,10 +26,21 @@ import numpy as np
 from .scene import SceneError, load
 
 
-def _progress(k: int, n: int, elapsed: float) -> None:
-    if k == n or k % max(n // 20, 1) == 0:
-        rate = k / elapsed if elapsed > 0 else 0.0
-        print(f"\r  samples {k}/{n} ({rate:.0f}/s)", end="\n" if k == n else "", file=sys.stderr, flush=True)
+class _Progress:
+    """One line every ten seconds or so (and the last): samples done, rate, time left."""
+
+    def __init__(self):
+        self.last, self.k = -1e9, 0
+
+    def __call__(self, k: int, n: int, elapsed: float) -> None:
+        if k < self.k:  # the second half began
+            self.last = -1e9
+        self.k = k
+        if k == n or elapsed - self.last >= 10.0:
+            self.last = elapsed
+            rate = k / elapsed if elapsed > 0 else 0.0
+            left = (n - k) / rate if rate > 0 else 0.0
+            print(f"  samples {k}/{n}, {rate:.0f}/s, {left:.0f} s left", file=sys.stderr, flush=True)
 
 
 def write_exr(path: Path, image: np.ndarray) -> None:
@@ -57,7 +68,7 @@ def _render(args) -> tuple[np.ndarray, np.ndarray, float]:
     c = scene.camera
     print(f"mitsuba: {args.scene} at {c.width}x{c.height}, {args.samples} samples a pixel in two halves", file=sys.stderr)
     start = time.monotonic()
-    a, b = render_halves(scene, args.samples, args.seed, _progress)
+    a, b = render_halves(scene, args.samples, args.seed, _Progress())
     return a, b, time.monotonic() - start
 
 

@@ -177,31 +177,37 @@ class SingleScattering:
         return out * self.transmittance(self.b - self.a)
 
     def _cone_segment(self, light):
-        """The part of [a, b] inside a spot's cone (cone_deg, the edge included), so that no
-        sample is spent where the spot sheds nothing. The cone (half angle at most 90°) is
-        convex, so a line meets it in one interval, bounded by roots of
-        ((x - P)·n)² = cos² θ |x - P|²: of the three pieces of [a, b] cut at the roots, those
-        whose midpoint is inside are joined."""
-        o, d, a, b = self.o, self.d, self.a, dr.minimum(self.b, BIG)
+        """The part of [a, b] inside a spot's cone, so that no sample is spent where the spot
+        sheds nothing. The cone (half angle at most 90°) is convex, so a line meets it in one
+        interval, bounded by roots of ((x - P)·n)² = cos² θ |x - P|². Solved about the foot F
+        of the perpendicular from the light (t = Δ + τ, x - P = (F - P) + τ d): the
+        coefficients are then of the order of v², the ray's distance to the light squared, not
+        of |o - P|², and a ray passing a millimetre from the apex keeps its interval in f32
+        (solved about the eye, such a ray lost its whole interval). Of the three pieces cut at
+        the roots, those whose midpoint is inside are joined. The cone is widened by 1°: a
+        sample outside it costs variance (the emitter returns 0), a lost piece would be bias."""
+        o, d = self.o, self.d
         lp = mi.Point3f(*[float(c) for c in light.position])
         n = mi.Vector3f(*[float(c) for c in light.direction])
-        cos = math.cos(math.radians(light.cone_deg))
-        co = o - lp
-        dn, cn = dr.dot(d, n), dr.dot(co, n)
+        cos = math.cos(math.radians(min(light.cone_deg + 1.0, 90.0)))
+        delta = dr.dot(lp - o, d)
+        f = (o - lp) + delta * d  # F - P, perpendicular to d
+        a, b = self.a - delta, dr.minimum(self.b, BIG) - delta
+        dn, fn = dr.dot(d, n), dr.dot(f, n)
         qa = dn * dn - cos * cos
-        qb = 2.0 * (dn * cn - cos * cos * dr.dot(d, co))
-        qc = cn * cn - cos * cos * dr.dot(co, co)
+        qb = 2.0 * dn * fn
+        qc = fn * fn - cos * cos * dr.dot(f, f)
         disc = qb * qb - 4.0 * qa * qc
         root = dr.sqrt(dr.maximum(disc, 0.0))
-        # Roots as (q / qa, qc / q) with q = -(qb + sign(qb) root) / 2: no cancellation.
+        # Roots as q / qa and qc / q with q = -(qb + sign(qb) root) / 2: no cancellation.
         q = -0.5 * (qb + dr.select(qb >= 0, root, -root))
-        r1 = dr.select(dr.abs(qa) > 1e-12, q / qa, -qc / dr.select(qb == 0, 1e-30, qb))
+        r1 = dr.select(dr.abs(qa) > 1e-12, q / dr.select(dr.abs(qa) > 1e-12, qa, 1.0), -qc / dr.select(qb == 0, 1e-30, qb))
         r2 = dr.select(q != 0, qc / dr.select(q == 0, 1.0, q), r1)
         lo_r = dr.clip(dr.select(disc >= 0, dr.minimum(r1, r2), b), a, b)
         hi_r = dr.clip(dr.select(disc >= 0, dr.maximum(r1, r2), b), a, b)
 
-        def inside(t):
-            x = co + t * d
+        def inside(tau):
+            x = f + tau * d
             return dr.dot(x, n) >= cos * dr.norm(x)
 
         start, end = mi.Float(BIG), mi.Float(-BIG)
@@ -209,7 +215,7 @@ class SingleScattering:
             hit = (s1 > s0) & inside(0.5 * (s0 + s1))
             start = dr.select(hit, dr.minimum(start, s0), start)
             end = dr.select(hit, dr.maximum(end, s1), end)
-        return start, end
+        return start + delta, end + delta
 
     def _point_sample(self, k, light, u):
         """σ_s p E_l V exp(-σ_t (t - a)) / pdf(t) at an equiangular sample t, over the part of
@@ -220,7 +226,11 @@ class SingleScattering:
         lp = mi.Point3f(*[float(c) for c in light.position])
         delta = dr.dot(lp - o, d)
         v = dr.maximum(dr.norm(o + delta * d - lp), 1e-9)
-        th_a, th_b = dr.atan2(a - delta, v), dr.atan2(dr.minimum(b, BIG) - delta, v)
+        # θ_b below π/2 by a few f32 steps, so that t - Δ < 1e7 v and (t - Δ)² stays finite
+        # (an infinite ray: the tail beyond 1e7 v carries less than 1e-7 of an unattenuated
+        # integral, exp(-σ_t t) of the rest).
+        th_a = dr.atan2(a - delta, v)
+        th_b = dr.minimum(dr.atan2(dr.minimum(b, BIG) - delta, v), 0.5 * math.pi - 1e-7)
         t = delta + v * dr.tan(th_a + u * (th_b - th_a))
         t = dr.clip(t, a, b)
         inv_pdf = dr.maximum(th_b - th_a, 0.0) * (v * v + (t - delta) * (t - delta)) / v
@@ -232,7 +242,9 @@ class SingleScattering:
         span = dr.minimum(b - a, BIG)
         mass = 1.0 - dr.exp(-sigma * span)  # ∫_a^b σ exp(-σ (t - a)) dt
         exponential = mass > 1e-4
-        t_exp = a - dr.log(1.0 - u * mass) / sigma if sigma > 0 else a
+        # 1 - u·mass at least 1e-6: t - a at most 14/σ, where exp(-σ (t - a)) is still normal
+        # (beyond, the weight would be 0·∞).
+        t_exp = a - dr.log(dr.maximum(1.0 - u * mass, 1e-6)) / sigma if sigma > 0 else a
         inv_exp = mass / (sigma * dr.exp(-sigma * (t_exp - a))) if sigma > 0 else span
         t = dr.select(exponential, t_exp, a + u * span)
         return dr.clip(t, a, b), dr.select(exponential, inv_exp, span)
@@ -278,7 +290,8 @@ class SingleScattering:
             # Into memory, each of them: dr.eval leaves a literal (a one-pixel image's random
             # state, the stratum) a literal, and a literal is compiled into the kernel.
             dr.make_opaque(acc, rng, stratum)
-            if progress is not None:
+            if progress is not None and ((k + 1) % 16 == 0 or k + 1 == samples):
+                dr.sync_thread()  # kernels run asynchronously: report what is done
                 progress(k + 1, samples, time.monotonic() - start)
         return self._image(acc / samples)
 

@@ -155,6 +155,36 @@ edge_deg = {edge}
         missed = text.replace("look_at = [0.0, 1.0, 0.0]", "look_at = [0.0, 1.0, 8.0]")
         np.testing.assert_array_equal(estimate(missed, 16), [0.0, 0.0, 0.0])
 
+    def test_rays_that_pass_a_spot_s_apex(self):
+        # The eye 10 m from a spot; rays 1 mm and 1 cm past its position, inside its cone: the
+        # glow in 1/v that equiangular sampling must find (and the cone interval must keep).
+        for miss in (1e-3, 1e-2):
+            pos = np.array([miss, 1.0, -6.0])
+            axis = np.array([0.0, 0.0, 1.0])  # towards the eye: the ray runs along the axis
+            text = ONE_PIXEL + f"""
+[medium]
+sigma_t = [0.2, 0.2, 0.2]
+albedo = [1.0, 1.0, 1.0]
+[[lights]]
+type = "spot"
+position = {pos.tolist()}
+direction = {axis.tolist()}
+intensity = [3.0, 3.0, 3.0]
+cone_deg = 30.0
+"""
+            # The ray from (0, 1, 4) along -z; t = 10 + miss tan θ, θ over (-π/2, π/2): only
+            # θ < 0 (in front of the light, t < 10) lies in the cone, up to 30° off the axis.
+            theta = np.linspace(math.atan2(-10.0, miss), math.pi / 2, 2_000_001)[:-1]
+            t = 10.0 + miss * np.tan(theta)
+            x = np.array([0.0, 1.0, 4.0]) + t[:, None] * np.array([0.0, 0.0, -1.0])
+            w = x - pos
+            s = np.linalg.norm(w, axis=1)
+            inside = (w @ axis) >= s * math.cos(math.radians(30.0))
+            dt = miss / np.cos(theta) ** 2
+            f = 0.2 / (4 * math.pi) * 3.0 * inside * np.exp(-0.2 * (s + t)) / s**2 * dt
+            want = np.trapezoid(f, theta)
+            np.testing.assert_allclose(estimate(text, 1024), [want] * 3, rtol=2e-3, err_msg=f"{miss} m")
+
     def test_a_lit_surface_behind_the_medium(self):
         # No scattering (albedo 0): the floor's Lambertian light, attenuated both ways.
         text = """
