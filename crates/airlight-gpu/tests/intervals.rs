@@ -310,15 +310,15 @@ fn close_ups_of_the_lights() {
 
 /// The adaptive subset gives the same image and the same computed pixels on every frame of a
 /// scene (lamp at high: exact shadow rays at the lit runs' boundaries): a pixel the lattice
-/// lists is computed the same, whatever the order the list is filled in.
+/// lists is computed the same, whatever the order the GPU runs the tiles in.
 ///
-/// Fails on lavapipe (Mesa 22.3): the same count of pixels is listed each frame, but 181 to 460
-/// of them differ, about 10 % darker in one frame than in another, while the every-pixel render
-/// is the same on every run. With the exact pass at one invocation a workgroup it passes, so a
-/// listed pixel's result depends on which pixels share its SIMD group (the list's order comes
-/// from atomics). Open in issue 26; run with `--ignored`.
+/// Failed on lavapipe (Mesa 22.3) while the list was filled by one global counter: the same
+/// count of pixels was listed each frame, but 181 to 460 of them differed, up to 10 % darker
+/// in one frame than in another, because a listed pixel's result depended on which pixels
+/// shared its SIMD group and the list's order came from atomics. Each 8x8 tile now lists its
+/// pixels in scan order in its own block and the exact pass takes a tile a workgroup
+/// (`adaptive.wgsl`).
 #[test]
-#[ignore = "lavapipe: the exact pass's results depend on which listed pixels share a SIMD group (issue 26)"]
 fn the_adaptive_subset_is_the_same_on_every_frame() {
     let Some(gpu) = Gpu::for_tests() else { return };
     let scene = load(&repo().join("scenes/lamp.toml")).unwrap_or_else(|e| panic!("{e}"));

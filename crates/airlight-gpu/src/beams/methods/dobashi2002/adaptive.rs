@@ -4,9 +4,12 @@
 //! Every `coarse`-th pixel in x and y is computed exactly; each other pixel is interpolated
 //! bilinearly from the four around it where their in-scattered radiance and ray ends agree
 //! (within [`IntervalSettings::tolerance`](crate::beams::methods::dobashi2002::quality::IntervalSettings::tolerance) and
-//! `depth_tolerance`), and appended to a list otherwise; the listed pixels are then computed
-//! exactly by an indirect dispatch. Four dispatches a frame, one buffer of state (the lattice and
-//! the list), and a 12-byte indirect buffer the list's length is copied into.
+//! `depth_tolerance`), and listed otherwise, in its 8x8 tile's block in scan order; the listed
+//! pixels are then computed exactly by an indirect dispatch, a workgroup a tile, so that each
+//! SIMD group holds the same pixels every frame (a frame's image does not depend on the order
+//! the GPU ran the tiles in). Four dispatches a frame, one buffer of state (the lattice, the
+//! tiles' blocks and the tiles' list), and a 12-byte indirect buffer the tiles' count is copied
+//! into.
 //!
 //! In the spirit of epipolar sampling with refinement at depth and radiance breaks (Engelhardt
 //! and Dachsbacher 2010; Yusov 2013) and of reduced-resolution volumetrics with exact
@@ -21,8 +24,8 @@ pub(crate) struct AdaptivePasses {
     fill: (wgpu::ComputePipeline, wgpu::BindGroup),
     args: (wgpu::ComputePipeline, wgpu::BindGroup),
     exact: (wgpu::ComputePipeline, wgpu::BindGroup),
-    /// `Adaptive` in the shader: the list's length and the exact pass's dispatch (16 bytes),
-    /// then the lattice's (L_s, t_1) and the listed pixels' indices.
+    /// `Adaptive` in the shader: the pixels and tiles listed and the exact pass's dispatch
+    /// (32 bytes), then the lattice's (L_s, t_1), the tiles' blocks and the tiles' list.
     state: wgpu::Buffer,
     /// The exact pass's workgroups (x, y, z), copied from `state` each frame.
     indirect: wgpu::Buffer,
@@ -32,6 +35,20 @@ pub(crate) struct AdaptivePasses {
 
 /// The binding of the state buffer (`adaptive.wgsl`).
 pub(crate) const STATE_BINDING: u32 = 20;
+
+/// The state's header: pixels listed, the exact dispatch (x, y, z), tiles listed, padding.
+const HEADER_BYTES: u64 = 32;
+
+/// Cells (16 bytes) of a tile's block: its count and 64 pixel indices (`adaptive.wgsl`).
+const TILE_CELLS: u64 = 17;
+
+/// Bytes of the state for an image of `size` pixels and a lattice of `lattice` points: the
+/// header, a cell per lattice point, a block per 8x8 tile and a cell per tile in the tiles'
+/// list.
+pub(crate) fn state_bytes(size: (u32, u32), lattice: (u32, u32)) -> u64 {
+    let tiles = size.0.div_ceil(8) as u64 * size.1.div_ceil(8) as u64;
+    HEADER_BYTES + 16 * lattice.0 as u64 * lattice.1 as u64 + 16 * (TILE_CELLS + 1) * tiles
+}
 
 /// Lattice points along an axis of `size` pixels at spacing `f`: ceil((size - 1) / f) + 1.
 pub(crate) fn lattice_points(size: u32, f: u32) -> u32 {
@@ -51,12 +68,9 @@ impl AdaptivePasses {
         f: u32,
     ) -> AdaptivePasses {
         let lattice = (lattice_points(size.0, f), lattice_points(size.1, f));
-        let pixels = size.0 as u64 * size.1 as u64;
-        // 16 bytes of header, a vec4 per lattice point, a u32 per pixel at most for the list,
-        // and a spare vec4 (the unlisted pixels' writes).
         let state = d.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("adaptive lattice and exact list"),
-            size: 16 + 16 * lattice.0 as u64 * lattice.1 as u64 + 16 * pixels.div_ceil(4) + 16,
+            label: Some("adaptive lattice and exact lists"),
+            size: state_bytes(size, lattice),
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -99,7 +113,7 @@ impl AdaptivePasses {
 
     /// Records the frame's four dispatches; `end` writes the closing timestamp.
     pub(crate) fn encode(&self, enc: &mut wgpu::CommandEncoder, end: Option<wgpu::ComputePassTimestampWrites>) {
-        enc.clear_buffer(&self.state, 0, Some(16));
+        enc.clear_buffer(&self.state, 0, Some(HEADER_BYTES));
         {
             let mut pass = enc
                 .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("adaptive"), timestamp_writes: None });

@@ -16,34 +16,67 @@
 //    at the cell's four corners (of L_s's largest channel, and of t_1):
 //        B(L_s) / 8 <= tolerance * max_c (L_0 + min_k L_s,k)_c,   B(t_1) / 8 <= depth_tolerance t_1
 //    (L_0 the pixel's own attenuated surface or background, so the test is relative to what
-//    the pixel shows, as the per-pixel error is). Otherwise the pixel is appended to a list.
-// 3. `exact_args` turns the list's length into an indirect dispatch, and `exact_intervals`
-//    computes the listed pixels exactly.
+//    the pixel shows, as the per-pixel error is). Otherwise the pixel is listed: each 8x8 tile
+//    (one workgroup) lists its pixels in its own block, in scan order, and a tile with any
+//    appends its index to the tiles' list.
+// 3. `exact_args` turns the tiles' count into an indirect dispatch, and `exact_intervals`
+//    computes the listed pixels exactly, a workgroup a tile.
+//
+// Why per tile: a pixel's result on lavapipe depended on which pixels shared its SIMD group
+// (the same pixel, computed in another company, came out up to 10 % darker; issue 26), and a
+// list filled by one global atomic counter put pixels from all over the screen together in an
+// order that changed with the machine's load, so frames differed and a CI run under load saw
+// `lamp` at `high` 3 % off. With a tile's block in scan order each SIMD group holds the same
+// neighbouring pixels every frame, as in the every-pixel render; only the order of the tiles'
+// list varies, and it does not change what a workgroup computes.
 //
 // Limits: a feature narrower than the lattice's spacing that no corner sees (a thin shadow
 // between four lit corners, a light smaller than a cell) is interpolated over; the presets'
 // spacing is chosen so that the bundled scenes stay within their documented error
 // (docs/results.md).
 
-// The lattice and the exact list in one buffer (a browser's device has 8 storage buffers a
-// stage). `cells` holds the lattice's (L_s, t_1) as f32 bits, row by row, then the listed
-// pixels' indices, four to a cell, then one spare cell.
+// The lattice and the exact lists in one buffer (a browser's device has 8 storage buffers a
+// stage). `cells` holds the lattice's (L_s, t_1) as f32 bits, row by row; then a block of 17
+// cells a tile: (count, 0, 0, 0) and its listed pixels' indices, four to a cell; then the
+// tiles' list, a tile index a cell. Each cell is written whole, or by one invocation: nothing
+// writes a part of a cell that another invocation writes too.
 struct Adaptive {
-    listed: atomic<u32>,        // pixels in the exact list (cleared each frame)
+    listed: atomic<u32>,        // pixels listed (cleared each frame): the work's counter
     groups_x: u32,              // exact_args: the exact pass's dispatch (copied to the
     groups_y: u32,              //   indirect buffer between the passes)
     groups_z: u32,
+    tiles: atomic<u32>,         // tiles with a listed pixel (cleared each frame)
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
     cells: array<vec4<u32>>,
 }
 @group(0) @binding(20) var<storage, read_write> adaptive: Adaptive;
 
 // Most workgroups along x of the exact pass's dispatch (the rest go along y).
 const EXACT_ROW: u32 = 32768u;
+// Cells a tile's block takes: its count, then 64 indices.
+const TILE_CELLS: u32 = 17u;
 
 // Lattice points along x and y: ceil((size - 1) / f) + 1.
 fn lattice_size() -> vec2<u32> {
     let f = iparams.coarse;
     return vec2<u32>((params.width + f - 2u) / f + 1u, (params.height + f - 2u) / f + 1u);
+}
+
+// Tiles of 8x8 pixels along x and y.
+fn tile_grid() -> vec2<u32> {
+    return vec2<u32>((params.width + 7u) / 8u, (params.height + 7u) / 8u);
+}
+
+// The first cell of tile k's block, and of the tiles' list.
+fn tile_block(k: u32) -> u32 {
+    let n = lattice_size();
+    return n.x * n.y + k * TILE_CELLS;
+}
+fn tile_list() -> u32 {
+    let g = tile_grid();
+    return tile_block(g.x * g.y);
 }
 
 // The pixel of lattice point c.
@@ -109,42 +142,75 @@ fn lattice_bend(c: vec2<i32>, n: vec2<u32>) -> vec2<f32> {
     return vec2<f32>(max(max3(abs(dx.xyz)), max3(abs(dy.xyz))), max(abs(dx.w), abs(dy.w)));
 }
 
+// Each invocation's verdict, as pixel index + 1 (0: not listed), for the tile's compaction.
+var<workgroup> tile_listed: array<u32, 64>;
+
 @compute @workgroup_size(8, 8)
-fn fill_intervals(@builtin(global_invocation_id) id: vec3<u32>) {
+fn fill_intervals(
+    @builtin(global_invocation_id) id: vec3<u32>,
+    @builtin(workgroup_id) wg: vec3<u32>,
+    @builtin(local_invocation_index) li: u32,
+) {
     same_bindings();
-    if id.x >= params.width || id.y >= params.height { return; }
     let f = iparams.coarse;
+    let inside = id.x < params.width && id.y < params.height;
     let on_x = id.x % f == 0u || id.x == params.width - 1u;
     let on_y = id.y % f == 0u || id.y == params.height - 1u;
-    if on_x && on_y { return; } // a lattice pixel: written by coarse_intervals
-    let n = lattice_size();
-    let sx = lattice_span(id.x, params.width, n.x);
-    let sy = lattice_span(id.y, params.height, n.y);
-    let c00 = bitcast<vec4<f32>>(adaptive.cells[u32(sy.x) * n.x + u32(sx.x)]);
-    let c10 = bitcast<vec4<f32>>(adaptive.cells[u32(sy.x) * n.x + u32(sx.y)]);
-    let c01 = bitcast<vec4<f32>>(adaptive.cells[u32(sy.y) * n.x + u32(sx.x)]);
-    let c11 = bitcast<vec4<f32>>(adaptive.cells[u32(sy.y) * n.x + u32(sx.y)]);
-    let ray = pixel_ray(id.xy);
-    let lo = min(min(c00.xyz, c10.xyz), min(c01.xyz, c11.xyz));
-    let corners = vec4<i32>(i32(sx.x), i32(sy.x), i32(sx.y), i32(sy.y));
-    let bend = max(
-        max(lattice_bend(corners.xy, n), lattice_bend(corners.zy, n)),
-        max(lattice_bend(corners.xw, n), lattice_bend(corners.zw, n)),
-    ) / 8.0;
-    let smooth_light = bend.x <= iparams.tolerance * max3(ray.radiance + lo);
-    let same_depth = bend.y <= iparams.depth_tolerance * abs(ray.t1);
-    let i = id.y * params.width + id.x;
-    let ls = mix(mix(c00.xyz, c10.xyz, sx.z), mix(c01.xyz, c11.xyz, sx.z), sy.z);
-    // Without branches (lavapipe, Mesa 22.3, faults on this kernel with a store under a branch
-    // on the corners): every pixel writes its interpolation (the exact pass overwrites the
-    // listed ones) and adds 0 or 1 to the list, an unlisted pixel writing its index into the
-    // spare cell past the list.
-    out_image[i] = select(vec4<f32>(ray.radiance + ls, 1.0), vec4<f32>(0.0, 0.0, 0.0, 1.0), COUNTERS != 0u);
-    let listed = !(smooth_light && same_depth);
-    let k = atomicAdd(&adaptive.listed, u32(listed));
-    let spare = n.x * n.y + (params.width * params.height + 3u) / 4u;
-    let slot = select(spare, n.x * n.y + k / 4u, listed);
-    adaptive.cells[slot][k % 4u] = i;
+    // Lattice pixels are written by coarse_intervals; the rest interpolate or are listed. No
+    // early return: every invocation reaches the barrier below.
+    var verdict = 0u;
+    if inside && !(on_x && on_y) {
+        let n = lattice_size();
+        let sx = lattice_span(id.x, params.width, n.x);
+        let sy = lattice_span(id.y, params.height, n.y);
+        let c00 = bitcast<vec4<f32>>(adaptive.cells[u32(sy.x) * n.x + u32(sx.x)]);
+        let c10 = bitcast<vec4<f32>>(adaptive.cells[u32(sy.x) * n.x + u32(sx.y)]);
+        let c01 = bitcast<vec4<f32>>(adaptive.cells[u32(sy.y) * n.x + u32(sx.x)]);
+        let c11 = bitcast<vec4<f32>>(adaptive.cells[u32(sy.y) * n.x + u32(sx.y)]);
+        let ray = pixel_ray(id.xy);
+        let lo = min(min(c00.xyz, c10.xyz), min(c01.xyz, c11.xyz));
+        let corners = vec4<i32>(i32(sx.x), i32(sy.x), i32(sx.y), i32(sy.y));
+        let bend = max(
+            max(lattice_bend(corners.xy, n), lattice_bend(corners.zy, n)),
+            max(lattice_bend(corners.xw, n), lattice_bend(corners.zw, n)),
+        ) / 8.0;
+        let smooth_light = bend.x <= iparams.tolerance * max3(ray.radiance + lo);
+        let same_depth = bend.y <= iparams.depth_tolerance * abs(ray.t1);
+        let i = id.y * params.width + id.x;
+        let ls = mix(mix(c00.xyz, c10.xyz, sx.z), mix(c01.xyz, c11.xyz, sx.z), sy.z);
+        // Every such pixel writes its interpolation, whatever the verdict (the exact pass
+        // overwrites the listed ones): no store under a branch on the corners (lavapipe,
+        // Mesa 22.3, faulted on this kernel with one).
+        out_image[i] = select(vec4<f32>(ray.radiance + ls, 1.0), vec4<f32>(0.0, 0.0, 0.0, 1.0), COUNTERS != 0u);
+        verdict = select(0u, i + 1u, !(smooth_light && same_depth));
+    }
+    tile_listed[li] = verdict;
+    workgroupBarrier();
+    if li == 0u {
+        // The tile's listed pixels in scan order, whole cells at a time.
+        let tile = wg.y * tile_grid().x + wg.x;
+        let block = tile_block(tile);
+        var count = 0u;
+        var cell = vec4<u32>(0u);
+        for (var j = 0u; j < 64u; j++) {
+            let v = tile_listed[j];
+            if v != 0u {
+                cell[count % 4u] = v - 1u;
+                count++;
+                if count % 4u == 0u {
+                    adaptive.cells[block + count / 4u] = cell;
+                    cell = vec4<u32>(0u);
+                }
+            }
+        }
+        if count % 4u != 0u { adaptive.cells[block + 1u + count / 4u] = cell; }
+        adaptive.cells[block] = vec4<u32>(count, 0u, 0u, 0u);
+        if count > 0u {
+            atomicAdd(&adaptive.listed, count);
+            let k = atomicAdd(&adaptive.tiles, 1u);
+            adaptive.cells[tile_list() + k] = vec4<u32>(tile, 0u, 0u, 0u);
+        }
+    }
 }
 
 @compute @workgroup_size(1)
@@ -152,20 +218,21 @@ fn exact_args() {
     same_bindings();
     _ = textureLoad(surface, vec2<i32>(0), 0);
     _ = textureLoad(hit_t, vec2<i32>(0), 0);
-    let groups = (atomicLoad(&adaptive.listed) + 63u) / 64u;
+    let groups = atomicLoad(&adaptive.tiles);
     adaptive.groups_x = min(groups, EXACT_ROW);
     adaptive.groups_y = (groups + EXACT_ROW - 1u) / EXACT_ROW;
     adaptive.groups_z = 1u;
 }
 
+// A workgroup a listed tile; invocation k computes the tile's k-th listed pixel.
 @compute @workgroup_size(64)
 fn exact_intervals(@builtin(workgroup_id) wg: vec3<u32>, @builtin(local_invocation_index) li: u32) {
-    let listed = atomicLoad(&adaptive.listed);
-    let row = min((listed + 63u) / 64u, EXACT_ROW);
-    let k = (wg.y * row + wg.x) * 64u + li;
-    if k >= listed { return; }
-    let n = lattice_size();
-    let i = adaptive.cells[n.x * n.y + k / 4u][k % 4u];
+    let tiles = atomicLoad(&adaptive.tiles);
+    let w = wg.y * min(tiles, EXACT_ROW) + wg.x;
+    if w >= tiles { return; }
+    let block = tile_block(adaptive.cells[tile_list() + w].x);
+    if li >= adaptive.cells[block].x { return; }
+    let i = adaptive.cells[block + 1u + li / 4u][li % 4u];
     let ray = pixel_ray(vec2<u32>(i % params.width, i / params.width));
     var out = vec4<f32>(ray.radiance + interval_scattering(ray), 1.0);
     if COUNTERS != 0u { out = work_counts(); }
