@@ -39,8 +39,7 @@ from .gltf_mesh import triangles
 from .scene import Camera, Light, Object, Phase, Scene, SceneError
 
 mi = mitsuba_env.mi
-def _t():
-    return mi.ScalarTransform4f
+Transform = mi.ScalarTransform4f
 
 
 def _rgb(v) -> dict:
@@ -56,7 +55,7 @@ def sensor(camera: Camera):
             "fov": float(camera.fov_y_deg),
             "near_clip": 1e-4,
             "far_clip": 1e9,
-            "to_world": _t()().look_at(
+            "to_world": Transform().look_at(
                 origin=camera.position.tolist(), target=camera.look_at.tolist(), up=camera.up.tolist()
             ),
             "film": {"type": "hdrfilm", "width": camera.width, "height": camera.height, "rfilter": {"type": "box"}},
@@ -99,7 +98,7 @@ def light(l: Light):
         # Mitsuba's look_at puts local x at up x direction (airlight's -right) and local y at
         # airlight's up'; its texture's u follows local x and its rows local y. With `up`
         # reversed, local x is airlight's right and local y is -up': rows from the top.
-        "to_world": _t()().look_at(
+        "to_world": Transform().look_at(
             origin=l.position.tolist(), target=(l.position + l.direction).tolist(), up=(-l.up).tolist()
         ),
     }
@@ -160,20 +159,20 @@ def shape(o: Object, name: str) -> dict:
         lo, hi = p["min"], p["max"]
         m = np.diag([*((hi - lo) / 2.0), 1.0])
         m[:3, 3] = (hi + lo) / 2.0
-        return {"type": "cube", "to_world": _t()(m.tolist()), "bsdf": bsdf}
+        return {"type": "cube", "to_world": Transform(m.tolist()), "bsdf": bsdf}
     if o.shape == "quad":
         u, v = p["edge_u"], p["edge_v"]
         n = np.cross(u, v)
         m = np.eye(4)
         m[:3, 0], m[:3, 1], m[:3, 2] = u / 2.0, v / 2.0, n / np.linalg.norm(n)
         m[:3, 3] = p["corner"] + (u + v) / 2.0
-        return {"type": "rectangle", "to_world": _t()(m.tolist()), "bsdf": bsdf}
+        return {"type": "rectangle", "to_world": Transform(m.tolist()), "bsdf": bsdf}
     placement = mesh_placement(p)
     path = p["file"]
     if not path.is_file():
         raise SceneError(f"{path}: no such mesh file")
     if path.suffix.lower() == ".obj":
-        return {"type": "obj", "filename": str(path), "face_normals": True, "to_world": _t()(placement.tolist()), "bsdf": bsdf}
+        return {"type": "obj", "filename": str(path), "face_normals": True, "to_world": Transform(placement.tolist()), "bsdf": bsdf}
     if path.suffix.lower() not in (".glb", ".gltf"):
         raise SceneError(f"{path}: a mesh is .obj, .glb or .gltf")
     tri = triangles(path).reshape(-1, 3)
