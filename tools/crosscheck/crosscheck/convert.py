@@ -83,12 +83,12 @@ def light_map_bitmap(path):
     return b.convert(mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.Float32, srgb_gamma=False)
 
 
-def light(l: Light):
-    """Mitsuba's emitter for one of airlight's lights."""
+def light_dict(l: Light) -> dict:
+    """Mitsuba's emitter for one of airlight's lights, as a dictionary (`light` loads it)."""
     if l.kind == "point":
-        return mi.load_dict({"type": "point", "position": l.position.tolist(), "intensity": _rgb(l.intensity)})
+        return {"type": "point", "position": l.position.tolist(), "intensity": _rgb(l.intensity)}
     if l.kind == "directional":
-        return mi.load_dict({"type": "directional", "direction": l.direction.tolist(), "irradiance": _rgb(l.irradiance)})
+        return {"type": "directional", "direction": l.direction.tolist(), "irradiance": _rgb(l.irradiance)}
     assert l.kind == "spot", l.kind
     d = {
         "type": "spot",
@@ -104,7 +104,12 @@ def light(l: Light):
     }
     if l.light_map is not None:
         d["texture"] = _texture(l.light_map)
-    return mi.load_dict(d)
+    return d
+
+
+def light(l: Light):
+    """Mitsuba's emitter for one of airlight's lights."""
+    return mi.load_dict(light_dict(l))
 
 
 def _texture(path) -> dict:
