@@ -7,26 +7,13 @@ Run: tools/crosscheck/run -m unittest discover -s tools/crosscheck/tests
 from __future__ import annotations
 
 import math
-import sys
-import tempfile
 import unittest
-from pathlib import Path
 
 import numpy as np
+from support import REPO, hg, parse
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-REPO = HERE.parents[2]
-
-from crosscheck import convert, scene  # noqa: E402
-from crosscheck.mitsuba_env import dr, mi  # noqa: E402
-
-
-def parse(text: str, name="test.toml") -> scene.Scene:
-    with tempfile.TemporaryDirectory() as tmp:
-        p = Path(tmp) / name
-        p.write_text(text)
-        return scene.load(p)
+from crosscheck import convert, scene
+from crosscheck.mitsuba_env import dr, mi
 
 
 CAMERA = """
@@ -48,10 +35,6 @@ def emitted(emitter, points):
     # A constant (a directional light's) comes back one wide: broadcast it to the points.
     d = np.broadcast_to(np.array(ds.d).reshape(3, -1).T, points.shape)
     return d, np.broadcast_to(np.array(spec).reshape(3, -1).T, points.shape)
-
-
-def hg(g, cos):
-    return (1 - g * g) / (4 * math.pi * (1 + g * g - 2 * g * cos) ** 1.5)
 
 
 class Camera(unittest.TestCase):

@@ -7,17 +7,12 @@ Run: tools/crosscheck/run -m unittest discover -s tools/crosscheck/tests
 from __future__ import annotations
 
 import math
-import sys
-import tempfile
 import unittest
-from pathlib import Path
 
 import numpy as np
+from support import hg, parse
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-
-from crosscheck import scene, single  # noqa: E402
+from crosscheck import single
 
 ONE_PIXEL = """
 [camera]
@@ -27,17 +22,6 @@ fov_y_deg = 10.0
 width = 1
 height = 1
 """
-
-
-def parse(text: str) -> scene.Scene:
-    with tempfile.TemporaryDirectory() as tmp:
-        p = Path(tmp) / "test.toml"
-        p.write_text(text)
-        return scene.load(p)
-
-
-def hg(g, cos):
-    return (1 - g * g) / (4 * math.pi * (1 + g * g - 2 * g * cos) ** 1.5)
 
 
 def sphere_blocks(p, w, dist, centre, radius):

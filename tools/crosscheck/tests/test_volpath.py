@@ -9,17 +9,13 @@ from __future__ import annotations
 
 import math
 import sys
-import tempfile
 import unittest
-from pathlib import Path
 
 import numpy as np
+from support import parse
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-
-from crosscheck import convert, scene, single  # noqa: E402
-from crosscheck.mitsuba_env import dr, mi  # noqa: E402
+from crosscheck import convert, single
+from crosscheck.mitsuba_env import dr, mi
 
 # A homogeneous medium everywhere, a point light and a spot, and a sphere that shadows part of
 # the view and is lit itself.
@@ -57,10 +53,7 @@ PATHS = 200_000  # volpath's paths a pixel
 
 class AgainstVolpath(unittest.TestCase):
     def test_the_estimator_is_mitsuba_s_volpath_at_depth_two(self):
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / "test.toml"
-            path.write_text(TEXT)
-            s = scene.load(path)
+        s = parse(TEXT)
         r = single.SingleScattering(s)
         ours = (r.surface_image() + r.scattering(4096, 1))[..., 0].reshape(-1)
 
