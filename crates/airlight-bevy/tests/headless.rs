@@ -18,6 +18,14 @@ static DEVICE: Mutex<()> = Mutex::new(());
 const W: u32 = 256;
 const H: u32 = 160;
 
+/// `image` against `reference`, printed under `what` in both metrics with p99 and max: within
+/// 1 % per pixel and energy-weighted.
+fn within_one_percent(what: &str, image: &HdrImage, reference: &HdrImage) {
+    let s = metrics::compare(image, reference);
+    eprintln!("{what}, {W}x{H}: rel. RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}", s.relative_rmse, s.energy, s.p99, s.max);
+    assert!(s.relative_rmse < 1e-2 && s.energy < 1e-2, "{what}: rel. RMSE {:.2e}, energy {:.2e}", s.relative_rmse, s.energy);
+}
+
 /// The bundled room at the test's size, every surface of albedo 0 emitting a little (so that
 /// Bevy's unlit surfaces are exactly airlight's, and the frame tests the beams, the depth and
 /// the attenuation of the surfaces behind them, not Bevy's shading).
@@ -77,16 +85,11 @@ fn the_plugin_draws_what_airlight_draws() {
     let own = airlight_render(&scene);
     let with = bevy_app(&scene, Some(Quality::Interactive)).steady(300);
     let without = bevy_app(&scene, None).steady(300);
-    let s = metrics::compare(&with, &own);
-    eprintln!(
-        "plugin against airlight's own render, {W}x{H}: rel. RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}",
-        s.relative_rmse, s.energy, s.p99, s.max
-    );
     let n = own.pixels.len();
     let lit = (0..n).filter(|&i| with.pixels[i].max_element() > 1.5 * without.pixels[i].max_element() + 1e-4).count();
     eprintln!("{lit} of {n} pixels brighter by half with the plugin");
     assert!(lit * 4 > n, "only {lit} of {n} pixels carry the beams");
-    assert!(s.relative_rmse < 1e-2 && s.energy < 1e-2, "rel. RMSE {:.2e}, energy {:.2e}", s.relative_rmse, s.energy);
+    within_one_percent("the plugin against airlight's own render", &with, &own);
 }
 
 /// A mesh moved in Bevy (the pillar, 0.8 m east) moves its shadows in the beams: the frame
@@ -120,9 +123,7 @@ fn a_moved_mesh_moves_its_shadows_and_builds_nothing() {
     assert_eq!((built.pipelines, built.tables), (0, 0), "the move built {built:?}");
     assert!(built.shadow_faces >= 1 && built.shadow_faces < 8, "{} shadow faces rendered", built.shadow_faces);
     assert_ne!(before_image.pixels, after_image.pixels, "the shadows did not move");
-    let s = metrics::compare(&after_image, &airlight_render(&moved));
-    eprintln!("moved: rel. RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}", s.relative_rmse, s.energy, s.p99, s.max);
-    assert!(s.relative_rmse < 1e-2 && s.energy < 1e-2, "rel. RMSE {:.2e}, energy {:.2e}", s.relative_rmse, s.energy);
+    within_one_percent("moved", &after_image, &airlight_render(&moved));
 }
 
 /// The sky (`AirlightSky`) over a bundled scene under the Earth's atmosphere (`sky-shafts`: the
@@ -149,12 +150,7 @@ fn the_sky_and_its_shafts_match_airlight() {
     let mut h = bevy_app(&for_bevy, Some(Quality::Interactive));
     h.app.insert_resource(airlight_bevy::AirlightSky);
     let with = h.steady(300);
-    let s = metrics::compare(&with, &own);
-    eprintln!(
-        "sky-shafts in Bevy against airlight's own render, {W}x{H}: rel. RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}",
-        s.relative_rmse, s.energy, s.p99, s.max
-    );
     let sky_pixels = with.pixels.iter().filter(|p| p.min_element() > 0.0).count();
     assert!(sky_pixels * 2 > with.pixels.len(), "only {sky_pixels} pixels lit");
-    assert!(s.relative_rmse < 1e-2 && s.energy < 1e-2, "rel. RMSE {:.2e}, energy {:.2e}", s.relative_rmse, s.energy);
+    within_one_percent("sky-shafts in Bevy against airlight's own render", &with, &own);
 }
