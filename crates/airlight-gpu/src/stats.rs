@@ -2,15 +2,20 @@
 //! (process-wide, monotonic). A frame builds none of them; the tests read them to show that a
 //! camera move does not either ([`crate::beams::Renderer::set_camera`]).
 //!
-//! Uses: nothing; used by: `crate`, `beams::camera_pass`, `beams::methods`,
-//! `beams::methods::dobashi2002::adaptive`, `embed::embedded`, `passes`, `q_table`, `shadow_maps`,
-//! `shadow_maps::pyramid`, `sky::stages`.
+//! Uses: nothing; used by: `crate`, `beams::camera_pass`, `beams::fragment`, `beams::methods`,
+//! `beams::methods::dobashi2002::adaptive`, `beams::scattering`, `embed::embedded`, `passes`,
+//! `q_table`, `shadow_maps`, `shadow_maps::pyramid`, `sky::fragment`, `sky::renderer`,
+//! `sky::stages`.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
 static PIPELINES: AtomicU64 = AtomicU64::new(0);
 static TABLES: AtomicU64 = AtomicU64::new(0);
 static SHADOW_FACES: AtomicU64 = AtomicU64::new(0);
+/// Wall time spent in pipeline creation (ns): where a driver compiles its shaders.
+static PIPELINE_NANOS: AtomicU64 = AtomicU64::new(0);
+/// Wall time spent in shader-module creation (ns): parsing and validating WGSL.
+static SHADER_NANOS: AtomicU64 = AtomicU64::new(0);
 
 /// A snapshot of the counts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -43,16 +48,43 @@ pub fn builds() -> Builds {
     }
 }
 
-/// `device.create_compute_pipeline`, counted.
-pub(crate) fn compute_pipeline(d: &wgpu::Device, desc: &wgpu::ComputePipelineDescriptor) -> wgpu::ComputePipeline {
-    PIPELINES.fetch_add(1, Ordering::Relaxed);
-    d.create_compute_pipeline(desc)
+/// The wall time (s) spent creating pipelines so far, process-wide: the part of a renderer's
+/// set-up that is the driver compiling shaders (`airlight render` reports it).
+pub fn pipeline_seconds() -> f64 {
+    PIPELINE_NANOS.load(Ordering::Relaxed) as f64 * 1e-9
 }
 
-/// `device.create_render_pipeline`, counted.
-pub(crate) fn render_pipeline(d: &wgpu::Device, desc: &wgpu::RenderPipelineDescriptor) -> wgpu::RenderPipeline {
+/// The wall time (s) spent creating shader modules so far, process-wide (naga parsing and
+/// validating the WGSL; its translation for the driver happens with the pipeline).
+pub fn shader_seconds() -> f64 {
+    SHADER_NANOS.load(Ordering::Relaxed) as f64 * 1e-9
+}
+
+/// `device.create_shader_module`, timed.
+pub(crate) fn shader_module(d: &wgpu::Device, desc: wgpu::ShaderModuleDescriptor) -> wgpu::ShaderModule {
+    let start = std::time::Instant::now();
+    let m = d.create_shader_module(desc);
+    SHADER_NANOS.fetch_add(start.elapsed().as_nanos() as u64, Ordering::Relaxed);
+    m
+}
+
+/// Runs `f` (a pipeline's creation), counted and timed.
+fn timed_build<T>(f: impl FnOnce() -> T) -> T {
     PIPELINES.fetch_add(1, Ordering::Relaxed);
-    d.create_render_pipeline(desc)
+    let start = std::time::Instant::now();
+    let r = f();
+    PIPELINE_NANOS.fetch_add(start.elapsed().as_nanos() as u64, Ordering::Relaxed);
+    r
+}
+
+/// `device.create_compute_pipeline`, counted and timed.
+pub(crate) fn compute_pipeline(d: &wgpu::Device, desc: &wgpu::ComputePipelineDescriptor) -> wgpu::ComputePipeline {
+    timed_build(|| d.create_compute_pipeline(desc))
+}
+
+/// `device.create_render_pipeline`, counted and timed.
+pub(crate) fn render_pipeline(d: &wgpu::Device, desc: &wgpu::RenderPipelineDescriptor) -> wgpu::RenderPipeline {
+    timed_build(|| d.create_render_pipeline(desc))
 }
 
 pub(crate) fn count_table() {

@@ -128,8 +128,10 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
     let out = match scene.render.method {
         Method::Reference => render_reference(&scene, scene.render.tolerance, 1, "reference")?,
         method => {
-            let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
             let start = std::time::Instant::now();
+            let gpu = airlight_gpu::Gpu::new().map_err(|e| Failure::Other(e.to_string()))?;
+            let device = start.elapsed().as_secs_f64();
+            let (shaders, pipelines) = (airlight_gpu::stats::shader_seconds(), airlight_gpu::stats::pipeline_seconds());
             // Ctrl-C is honoured between the preparation and the frame and after the frame
             // (a submitted frame runs to its end): exit 130, nothing written.
             let cancelled = || CANCEL.load(std::sync::atomic::Ordering::Relaxed);
@@ -144,12 +146,18 @@ pub fn run(a: RenderArgs) -> Result<(), Failure> {
             if cancelled() {
                 return Err(Failure::Cancelled);
             }
-            // The set-up (tables, shadow maps and their pyramids, pipelines) apart from the frame.
+            // The set-up apart from the frame: the device, and the driver's compile time of the
+            // shader modules and pipelines within it (summed: some are built at once on two
+            // threads); the rest is the tables, shadow maps and their pyramids, the hierarchy.
+            let compile = airlight_gpu::stats::shader_seconds() - shaders + airlight_gpu::stats::pipeline_seconds()
+                - pipelines;
             eprintln!(
-                "{} on {}: set-up {:.2} s, frame {:.2} s",
+                "{} on {}: set-up {:.2} s (device {:.2} s; shaders and pipelines compiled for {:.2} s), frame {:.2} s",
                 scene.render.method,
                 gpu.adapter_name(),
                 set_up,
+                device,
+                compile,
                 start.elapsed().as_secs_f64() - set_up
             );
             RenderOutput {

@@ -101,7 +101,7 @@ impl CameraPass {
         let surface = target("surface radiance", wgpu::TextureFormat::Rgba32Float);
         let hit = target("hit distance", wgpu::TextureFormat::R32Float);
         let depth = target("camera depth", wgpu::TextureFormat::Depth32Float);
-        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+        let module = crate::stats::shader_module(d, wgpu::ShaderModuleDescriptor {
             label: Some("surfaces.wgsl"),
             source: wgpu::ShaderSource::Wgsl(
                 format!("{}\n{}\n{}", shader_library(), crate::shader::OCCLUDERS, include_str!("surfaces.wgsl")).into(),

@@ -24,7 +24,7 @@
 //!
 //! Uses: `beams`, `beams::camera_pass`, `beams::methods::raymarch`, `beams::resources`,
 //! `beams::scattering`, `gpu_scene`, `gpu_scene::occluders`, `passes`, `shader`, `shadow_maps`,
-//! `view`; used by: `beams`.
+//! `stats`, `view`; used by: `beams`.
 
 use super::camera_pass::{shader_library, CameraUniform};
 use super::resources::{air_params, medium_params, padded};
@@ -275,7 +275,7 @@ impl FragmentBeams {
         // (fragment_source), then the data bindings and `tail`.
         let module = |label: &str, parts: [&str; 2], tail: &str| {
             let body = fragment_source(&format!("{}\n{}\n{}", shader_library(), parts[0], parts[1]));
-            d.create_shader_module(wgpu::ShaderModuleDescriptor {
+            crate::stats::shader_module(d, wgpu::ShaderModuleDescriptor {
                 label: Some(label),
                 source: wgpu::ShaderSource::Wgsl(
                     format!("{body}\n{}\n{tail}", include_str!("fragment_data.wgsl")).into(),

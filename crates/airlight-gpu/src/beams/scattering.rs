@@ -10,7 +10,7 @@
 //! make new [`Passes`], which the renderer keeps so that coming back builds nothing.
 //!
 //! Uses: `beams`, `beams::camera_pass`, `beams::methods`, `beams::methods::dobashi2002::quality`,
-//! `beams::resources`, `passes`, `view`; used by: `beams`, `beams::fragment`.
+//! `beams::resources`, `passes`, `stats`, `view`; used by: `beams`, `beams::fragment`.
 
 use super::camera_pass::{shader_library, CameraPass, CameraUniform};
 use super::methods::{self, Scattering};
@@ -245,7 +245,7 @@ impl Passes {
         });
         let intervals = s.intervals.filter(|_| kernel == Kernel::Dobashi2002);
         let (kernel_label, kernel_source) = methods::source(kernel, s);
-        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+        let module = crate::stats::shader_module(d, wgpu::ShaderModuleDescriptor {
             label: Some(kernel_label),
             source: wgpu::ShaderSource::Wgsl(
                 format!("{}\n{}\n{kernel_source}", shader_library(), KERNEL_LIBRARY).into(),

@@ -99,7 +99,7 @@ impl Embedded {
             mapped_at_creation: false,
         });
         let layers = layers(gpu, &scene, options, &background)?;
-        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+        let module = crate::stats::shader_module(d, wgpu::ShaderModuleDescriptor {
             label: Some("embed/host_input.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("host_input.wgsl").into()),
         });
@@ -129,7 +129,7 @@ impl Embedded {
                 cache: None,
             },
         );
-        let composite_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+        let composite_module = crate::stats::shader_module(d, wgpu::ShaderModuleDescriptor {
             label: Some("embed/composite.wgsl"),
             source: wgpu::ShaderSource::Wgsl(
                 format!("{}\n{}", crate::shader::FULL_SCREEN, include_str!("composite.wgsl")).into(),

@@ -83,7 +83,7 @@ impl GpuQTable {
             mapped_at_creation: false,
         });
         let source = format!("{}\n{}", crate::shader::physics(), include_str!("q_table.wgsl"));
-        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+        let module = crate::stats::shader_module(d, wgpu::ShaderModuleDescriptor {
             label: Some("q_table.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });

@@ -173,7 +173,7 @@ impl ShadowMaps {
         });
         let depth_view = depth.create_view(&Default::default());
         let source = format!("{}\n{}", crate::shader::physics(), include_str!("distance.wgsl"));
-        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+        let module = crate::stats::shader_module(d, wgpu::ShaderModuleDescriptor {
             label: Some("distance.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });

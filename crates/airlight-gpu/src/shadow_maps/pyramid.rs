@@ -68,7 +68,7 @@ impl ShadowPyramid {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+        let module = crate::stats::shader_module(d, wgpu::ShaderModuleDescriptor {
             label: Some("shadow_maps/pyramid.wgsl"),
             source: wgpu::ShaderSource::Wgsl(include_str!("pyramid.wgsl").into()),
         });

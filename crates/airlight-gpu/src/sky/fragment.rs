@@ -28,7 +28,7 @@
 //! Tested against the compute path and the CPU reference (`tests/sky.rs`,
 //! `fragment_sky_against_the_compute_path_and_the_reference`).
 //!
-//! Uses: `passes`, `sky`, `sky::params`, `sky::stages`, `view`; used by: `sky`.
+//! Uses: `passes`, `sky`, `sky::params`, `sky::stages`, `stats`, `view`; used by: `sky`.
 
 use super::params::{sky_params, SkyParams};
 use super::stages::sky_fragment_source;
@@ -167,7 +167,7 @@ impl FragmentSky {
             contents: bytemuck::bytes_of(&params),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
-        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+        let module = crate::stats::shader_module(d, wgpu::ShaderModuleDescriptor {
             label: Some("sky/textures.wgsl"),
             source: wgpu::ShaderSource::Wgsl(sky_fragment_source().into()),
         });

@@ -5,7 +5,8 @@
 //! pass helpers (`crate::passes`); used by the front ends through `crate::frame` and by the
 //! beams under an atmosphere (`crate::beams::Renderer::under_sky`).
 //!
-//! Uses: `passes`, `readback`, `sky`, `sky::params`, `sky::stages`, `view`; used by: `sky`.
+//! Uses: `passes`, `readback`, `sky`, `sky::params`, `sky::stages`, `stats`, `view`; used by:
+//! `sky`.
 
 use super::params::{sky_params, SkyParams};
 use super::stages::{entry, sky_source, view_table_format, Pass, SpaceNodesPass, Stage, ViewTablePass};
@@ -82,7 +83,7 @@ impl SkyRenderer {
         });
         let view_format = view_table_format(gpu);
         let source = sky_source(view_format);
-        let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+        let module = crate::stats::shader_module(d, wgpu::ShaderModuleDescriptor {
             label: Some("sky/sky.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.clone().into()),
         });
@@ -231,7 +232,7 @@ impl SkyRenderer {
                 Pass::Fused { pixels, view_table, space_nodes }
             }
             SkyPipeline::Planes => {
-                let planes_module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+                let planes_module = crate::stats::shader_module(d, wgpu::ShaderModuleDescriptor {
                     label: Some("sky/planes.wgsl"),
                     source: wgpu::ShaderSource::Wgsl(
                         format!("enable dual_source_blending;\n{source}\n{}", include_str!("planes.wgsl")).into(),

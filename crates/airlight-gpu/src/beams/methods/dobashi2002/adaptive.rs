@@ -104,10 +104,15 @@ impl AdaptivePasses {
             });
             (pipeline, bind)
         };
-        let coarse = pass("adaptive: lattice", "coarse_intervals");
+        // The lattice and exact entry points each inline the whole lit-interval kernel: the
+        // driver's compile of each is most of a render's set-up on lavapipe (0.7-0.8 s each at
+        // stage's settings), so where threads exist the two are built at once.
+        let (coarse, exact) = both(
+            || pass("adaptive: lattice", "coarse_intervals"),
+            || pass("adaptive: exact pixels", "exact_intervals"),
+        );
         let fill = pass("adaptive: fill", "fill_intervals");
         let args = pass("adaptive: exact dispatch", "exact_args");
-        let exact = pass("adaptive: exact pixels", "exact_intervals");
         AdaptivePasses { coarse, fill, args, exact, state, indirect, size, lattice }
     }
 
@@ -158,3 +163,20 @@ mod tests {
         assert_eq!(lattice_points(300, 1), 300);
     }
 }
+
+/// `a()` and `b()`, on two threads where the platform has them (not on the web's wasm32).
+fn both<A: Send, B: Send>(a: impl FnOnce() -> A + Send, b: impl FnOnce() -> B + Send) -> (A, B) {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        std::thread::scope(|s| {
+            let first = s.spawn(a);
+            let second = b();
+            (first.join().expect("a pipeline build does not panic"), second)
+        })
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        (a(), b())
+    }
+}
+
