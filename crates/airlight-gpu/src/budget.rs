@@ -8,7 +8,8 @@
 //! background), the camera pass's targets (the image's size), the shadow faces (a layer of a
 //! texture array each: six per point light, one per directional light, one per spot light (six
 //! for a spot wider than 45°), of
-//! `shadow_resolution`² 4-byte texels), the light maps' texels (16 bytes each), the scene's
+//! `shadow_resolution`² 4-byte texels, in two textures of that size: the distances and the
+//! primitive IDs), the light maps' texels (16 bytes each), the scene's
 //! triangles for the raster passes and its primitives and hierarchy for the traced ones.
 //!
 //! Uses: `gpu_scene`, `gpu_scene::light_faces`, `gpu_scene::occluders`, `shadow_maps::pyramid`;

@@ -117,7 +117,7 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
             &beams,
             "IntervalParams",
             host_layout!(IntervalParams; samples_per_texel, edge_samples, outside_samples, cap, epsilon, coarse,
-                tolerance, depth_tolerance, boundary_samples, boundary_rays),
+                tolerance, depth_tolerance, boundary_samples, boundary_mode),
         ),
         (
             "surfaces",

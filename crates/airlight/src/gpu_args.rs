@@ -5,6 +5,7 @@
 
 use crate::Failure;
 use airlight_core::method::Method;
+use airlight_gpu::beams::quality::Boundaries;
 use clap::Args;
 
 /// The GPU methods' names, for messages.
@@ -114,9 +115,11 @@ pub struct GpuArgs {
     pub camera_rays: String,
     /// dobashi2002: in the medium, answer points within a shadow-map texel of a shadow edge by
     /// an exact shadow ray (`rays`) or by the filtered map alone (`maps`, the paper's); at
-    /// interactive and high, the samples of the shadow maps' boundary blocks likewise (default:
-    /// rays at exact and high, maps at interactive).
-    #[arg(long, value_parser = ["rays", "maps"])]
+    /// interactive and high, the shadow maps' boundary blocks likewise, or (`clipped`, the
+    /// interactive preset's) by clipping the ray against the shadow volumes of the few
+    /// primitives the block's texels saw (default: rays at exact and high, clipped at
+    /// interactive).
+    #[arg(long, value_parser = ["rays", "maps", "clipped"])]
     pub medium_edges: Option<String>,
     /// The sky (dobashi2002, fused): every pixel integrates its own planes (the check) instead
     /// of reading the table of view directions integrated once per frame, and from space its
@@ -173,6 +176,13 @@ pub fn gpu_method(
                 .into(),
         ));
     }
+    if a.medium_edges.as_deref() == Some("clipped") && quality == Quality::Exact {
+        return Err(Failure::Usage(
+            "--medium-edges clipped decides the shadow maps' boundary blocks of the lit-interval path: \
+             --quality interactive or high (exact takes rays or maps)"
+                .into(),
+        ));
+    }
     if a.coarse == Some(0) {
         return Err(Failure::Usage("--coarse must be at least 1 (1 computes every pixel)".into()));
     }
@@ -190,9 +200,11 @@ pub fn gpu_method(
         coarse: a.coarse.unwrap_or(i.coarse),
         tolerance: a.fill_tolerance.unwrap_or(i.tolerance),
         boundary_samples: a.boundary_samples.unwrap_or(i.boundary_samples),
-        boundary_rays: match a.medium_edges.as_deref() {
-            Some(e) => e == "rays",
-            None => i.boundary_rays,
+        boundaries: match a.medium_edges.as_deref() {
+            Some("rays") => Boundaries::Rays,
+            Some("maps") => Boundaries::Lookups,
+            Some(_) => Boundaries::Clipped,
+            None => i.boundaries,
         },
         visibility: match a.visibility.as_str() {
             "volumes" => airlight_gpu::beams::quality::Visibility::ShadowVolumes,

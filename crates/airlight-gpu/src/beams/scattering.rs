@@ -123,7 +123,7 @@ fn without_uniform_knobs(s: &Settings, kernel: Kernel) -> (Settings, Kernel) {
         tolerance: 0.0,
         depth_tolerance: 0.0,
         boundary_samples: 0.0,
-        boundary_rays: false,
+        boundaries: crate::beams::methods::dobashi2002::quality::Boundaries::Lookups,
         // The lattice spacing decides which passes exist, the visibility which shader.
         coarse: i.coarse.max(1),
         visibility: i.visibility,

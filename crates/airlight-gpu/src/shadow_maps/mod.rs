@@ -3,7 +3,13 @@
 //! `gpu_scene::light_faces::SPOT_ONE_FACE_MAX`), for every directional light one orthographic face fitted to the
 //! scene's extent (or to its light map), all layers of one R32Float texture array. A texel holds the distance from the light (or, for
 //! a directional light, from the face's plane along the light) to the nearest surface, so a point
-//! is lit when its own distance is not beyond the stored one.
+//! is lit when its own distance is not beyond the stored one. Beside it, a primitive-ID map
+//! (the same layers) holds the index of that nearest primitive (-1 where none) as an f32, exact
+//! below 2^24 primitives, copied into the min/max pyramid's buffer (`pyramid.rs`): where a
+//! shadow edge crosses a block of the map, the lit-interval walk clips the ray against the
+//! shadow volumes of the few primitives the block's texels saw (`map_walk.wgsl`). (The walk
+//! reads them from that buffer rather than from the texture: one texture binding more in the
+//! lit-interval kernel crashes lavapipe of Mesa 22.3 when it runs.)
 //!
 //! Uses: `gpu_scene`, `gpu_scene::light_faces`, `shader`, `stats`; used by: `crate`,
 //! `beams::camera_pass`, `beams::fragment`, `beams::resources`.
@@ -36,12 +42,24 @@ pub struct ShadowMaps {
     pub faces: Vec<GpuFace>,
     pub texture: wgpu::Texture,
     pub view: wgpu::TextureView,
+    /// The primitive-ID maps (R32Float, a layer per face): `Scene::primitives`'s index of the
+    /// primitive nearest the light at each texel, as a float ([`MAX_IDS`] and above are not
+    /// exact), `NO_PRIMITIVE` where none.
+    pub ids: wgpu::Texture,
+    pub id_view: wgpu::TextureView,
     pipeline: wgpu::RenderPipeline,
     depth_view: wgpu::TextureView,
     /// The faces' min/max pyramid (the lit-interval path's visibility in the medium), rebuilt
     /// with each face drawn; None without compute shaders (WebGL2).
     pub(crate) pyramid: Option<ShadowPyramid>,
 }
+
+/// What the primitive-ID maps hold where no primitive was drawn.
+pub const NO_PRIMITIVE: f64 = -1.0;
+
+/// The primitive-ID maps hold indices below this exactly (f32's 24-bit significand); a scene of
+/// more primitives has its boundary blocks sampled, never clipped (map_walk.wgsl).
+pub const MAX_IDS: u32 = 1 << 24;
 
 /// The depth test both scene passes (shadow faces, camera) use: Depth32Float, nearest first.
 pub(crate) fn nearest_first() -> wgpu::DepthStencilState {
@@ -161,6 +179,18 @@ impl ShadowMaps {
                 | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
+        let ids = d.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shadow primitive ids"),
+            size: wgpu::Extent3d { width: resolution, height: resolution, depth_or_array_layers: layers },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::R32Float,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
         let depth = d.create_texture(&wgpu::TextureDescriptor {
             label: Some("shadow depth scratch"),
             size: wgpu::Extent3d { width: resolution, height: resolution, depth_or_array_layers: 1 },
@@ -196,8 +226,13 @@ impl ShadowMaps {
                                 shader_location: 0,
                             },
                             wgpu::VertexAttribute {
+                                format: wgpu::VertexFormat::Uint32,
+                                offset: std::mem::offset_of!(Vertex, primitive) as u64,
+                                shader_location: 1,
+                            },
+                            wgpu::VertexAttribute {
                                 format: wgpu::VertexFormat::Float32x4,
-                                offset: 64,
+                                offset: std::mem::offset_of!(Vertex, sphere) as u64,
                                 shader_location: 5,
                             },
                         ],
@@ -210,11 +245,18 @@ impl ShadowMaps {
                     module: &module,
                     entry_point: Some("fs"),
                     compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: wgpu::TextureFormat::R32Float,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
+                    targets: &[
+                        Some(wgpu::ColorTargetState {
+                            format: wgpu::TextureFormat::R32Float,
+                            blend: None,
+                            write_mask: wgpu::ColorWrites::ALL,
+                        }),
+                        Some(wgpu::ColorTargetState {
+                            format: wgpu::TextureFormat::R32Float,
+                            blend: None,
+                            write_mask: wgpu::ColorWrites::ALL,
+                        }),
+                    ],
                 }),
                 multiview_mask: None,
                 cache: None,
@@ -225,9 +267,14 @@ impl ShadowMaps {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
+        let id_view = ids.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("shadow primitive ids"),
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
         let all: Vec<usize> = (0..faces.len()).collect();
         let pyramid = gpu.has_compute().then(|| ShadowPyramid::new(gpu, faces.len() as u32, resolution));
-        let maps = ShadowMaps { faces, texture, view, pipeline, depth_view, pyramid };
+        let maps = ShadowMaps { faces, texture, view, ids, id_view, pipeline, depth_view, pyramid };
         maps.draw(gpu, &all, vertices, scene.vertices.len() as u32);
         maps
     }
@@ -264,6 +311,15 @@ impl ShadowMaps {
         crate::stats::count_shadow_faces(which.len());
         let d = &gpu.device;
         let (pipeline, texture, depth_view) = (&self.pipeline, &self.texture, &self.depth_view);
+        let layer_of = |t: &wgpu::Texture, label, i: usize| {
+            t.create_view(&wgpu::TextureViewDescriptor {
+                label: Some(label),
+                dimension: Some(wgpu::TextureViewDimension::D2),
+                base_array_layer: i as u32,
+                array_layer_count: Some(1),
+                ..Default::default()
+            })
+        };
         let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("shadow maps") });
         for &i in which {
             let f = &self.faces[i];
@@ -277,13 +333,8 @@ impl ShadowMaps {
                 layout: &pipeline.get_bind_group_layout(0),
                 entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }],
             });
-            let layer = texture.create_view(&wgpu::TextureViewDescriptor {
-                label: Some("shadow face layer"),
-                dimension: Some(wgpu::TextureViewDimension::D2),
-                base_array_layer: i as u32,
-                array_layer_count: Some(1),
-                ..Default::default()
-            });
+            let layer = layer_of(texture, "shadow face layer", i);
+            let id_layer = layer_of(&self.ids, "shadow face ids", i);
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("shadow face"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -292,6 +343,14 @@ impl ShadowMaps {
                     resolve_target: None,
                     ops: wgpu::Operations {
                         load: wgpu::LoadOp::Clear(wgpu::Color { r: 1e30, g: 0.0, b: 0.0, a: 0.0 }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                }), Some(wgpu::RenderPassColorAttachment {
+                    view: &id_layer,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color { r: NO_PRIMITIVE, g: 0.0, b: 0.0, a: 0.0 }),
                         store: wgpu::StoreOp::Store,
                     },
                 })],
@@ -312,7 +371,7 @@ impl ShadowMaps {
             }
         }
         if let Some(p) = &self.pyramid {
-            p.build(d, &mut enc, texture, which);
+            p.build(d, &mut enc, texture, &self.ids, which);
         }
         gpu.queue.submit([enc.finish()]);
     }

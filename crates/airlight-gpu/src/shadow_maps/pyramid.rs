@@ -11,6 +11,12 @@
 //! 2011; Yusov 2013), here over the face itself. The side of level 0 is the face's resolution
 //! rounded up to a power of two, halved, so each level halves exactly down to one block.
 //!
+//! After every face's levels, the same buffer holds the faces' primitive-ID maps ([`id_entry`]),
+//! texel by texel as f32 (the index of the primitive nearest the light, -1 where none), which
+//! the walk's boundary blocks clip against: the kernel reads them here rather than from their
+//! texture (one texture binding more in the lit-interval kernel crashes lavapipe of Mesa 22.3
+//! when it runs).
+//!
 //! Built on the GPU right after the faces are drawn, for the faces drawn only (a moved light
 //! rebuilds its own faces): `shadow_maps/pyramid.wgsl`, one dispatch a level. Devices without compute
 //! shaders (WebGL2) have no pyramid; the fragment path does not read it.
@@ -25,6 +31,7 @@ pub(crate) struct ShadowPyramid {
     from_map: wgpu::ComputePipeline,
     reduce: wgpu::ComputePipeline,
     resolution: u32,
+    faces: u32,
 }
 
 /// The side of the pyramid's level 0 (blocks of 2 x 2 texels) for faces of `resolution`
@@ -53,9 +60,24 @@ pub(crate) fn offset(resolution: u32, face: u32, level: u32) -> u64 {
     face as u64 * blocks_per_face(resolution) + 4 * (side * side - s * s) / 3
 }
 
-/// The bytes of the pyramid of `faces` faces of `resolution` texels (8 a block).
+/// The entry (a vec2 of the buffer) and its component that hold the primitive ID of texel
+/// (x, y) of `face`, of `faces` faces of `resolution` texels (`map_walk.wgsl`'s `texel_id`,
+/// `pyramid.wgsl`'s `from_map`): after every face's levels, per face the 2 x 2 texels of each
+/// level-0 block in two entries (a row of the block each, x within it the component), the
+/// blocks row by row.
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) fn id_entry(resolution: u32, faces: u32, face: u32, x: u32, y: u32) -> (u64, usize) {
+    let side = base_side(resolution) as u64;
+    let block = (y as u64 / 2) * side + x as u64 / 2;
+    let base = faces.max(1) as u64 * blocks_per_face(resolution) + face as u64 * 2 * side * side;
+    (base + 2 * block + (y as u64 & 1), (x & 1) as usize)
+}
+
+/// The bytes of the pyramid of `faces` faces of `resolution` texels (8 a block) with their
+/// primitive-ID maps (4 a texel of the 2 side x 2 side the blocks cover).
 pub(crate) fn bytes(faces: u32, resolution: u32) -> u64 {
-    8 * faces.max(1) as u64 * blocks_per_face(resolution)
+    let side = base_side(resolution) as u64;
+    8 * faces.max(1) as u64 * (blocks_per_face(resolution) + 2 * side * side)
 }
 
 impl ShadowPyramid {
@@ -85,33 +107,38 @@ impl ShadowPyramid {
                 },
             )
         };
-        ShadowPyramid { buffer, from_map: pipeline("from_map"), reduce: pipeline("reduce"), resolution }
+        ShadowPyramid { buffer, from_map: pipeline("from_map"), reduce: pipeline("reduce"), resolution, faces }
     }
 
-    /// Records the pyramid's levels of the faces `which` from the distance maps `maps` (a face
-    /// a layer), after the faces' draws in `enc`.
+    /// Records the pyramid's levels of the faces `which` from the distance maps `maps` and the
+    /// copy of their primitive-ID maps `ids` (a face a layer each), after the faces' draws in
+    /// `enc`.
     pub(crate) fn build(
         &self,
         d: &wgpu::Device,
         enc: &mut wgpu::CommandEncoder,
         maps: &wgpu::Texture,
+        ids: &wgpu::Texture,
         which: &[usize],
     ) {
         let side = base_side(self.resolution);
         for &face in which {
-            let layer = maps.create_view(&wgpu::TextureViewDescriptor {
-                label: Some("shadow pyramid source"),
-                dimension: Some(wgpu::TextureViewDimension::D2),
-                base_array_layer: face as u32,
-                array_layer_count: Some(1),
-                ..Default::default()
-            });
+            let layer_of = |t: &wgpu::Texture| {
+                t.create_view(&wgpu::TextureViewDescriptor {
+                    label: Some("shadow pyramid source"),
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: face as u32,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                })
+            };
+            let (layer, id_layer) = (layer_of(maps), layer_of(ids));
             for level in 0..levels(self.resolution) {
                 let step = wgpu::util::DeviceExt::create_buffer_init(
                     d,
                     &wgpu::util::BufferInitDescriptor {
                         label: Some("shadow pyramid step"),
-                        contents: bytemuck::cast_slice(&[self.resolution, side, level, face as u32]),
+                        contents: bytemuck::cast_slice(&[self.resolution, side, level, face as u32, self.faces.max(1), 0, 0, 0]),
                         usage: wgpu::BufferUsages::UNIFORM,
                     },
                 );
@@ -124,6 +151,10 @@ impl ShadowPyramid {
                     entries.push(wgpu::BindGroupEntry {
                         binding: 1,
                         resource: wgpu::BindingResource::TextureView(&layer),
+                    });
+                    entries.push(wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(&id_layer),
                     });
                 }
                 let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -271,7 +302,12 @@ mod tests {
                     at += ((base_side(r) >> level) as u64).pow(2);
                 }
             }
-            assert_eq!(bytes(3, r), 8 * at);
+            // Then each face's primitive-ID map, 2 x 2 texels a level-0 block in two entries.
+            let side = base_side(r) as u64;
+            assert_eq!(id_entry(r, 3, 0, 0, 0), (at, 0));
+            assert_eq!(id_entry(r, 3, 0, 1, 1), (at + 1, 1));
+            assert_eq!(id_entry(r, 3, 2, 2 * side as u32 - 1, 2 * side as u32 - 1), (at + 6 * side * side - 1, 1));
+            assert_eq!(bytes(3, r), 8 * (at + 6 * side * side));
         }
     }
 

@@ -9,18 +9,26 @@
 // lookup along it inside the block reads 1 (0).
 //
 // Layout (shadow_maps/pyramid.rs's `offset`, map_walk.wgsl's `pyramid_offset`): the faces one after
-// another, each its levels from 0, each level's blocks row by row, a vec2 (min, max) each.
+// another, each its levels from 0, each level's blocks row by row, a vec2 (min, max) each. Then
+// (pyramid.rs's `id_entry`, map_walk.wgsl's `texel_id`) each face's primitive-ID map, copied by
+// from_map: per level-0 block, its two rows of two texels' IDs (f32), a vec2 each.
 
 struct PyramidStep {
     resolution: u32,   // texels along a side of the distance map
     side: u32,         // blocks along a side of level 0 (a power of two)
     level: u32,        // the level written
     face: u32,         // the face (layer) written
+    faces: u32,        // the faces the buffer holds
+    _p0: u32,
+    _p1: u32,
+    _p2: u32,
 }
 @group(0) @binding(0) var<uniform> step: PyramidStep;
 // The face's layer of the distance maps (from_map).
 @group(0) @binding(1) var source: texture_2d<f32>;
 @group(0) @binding(2) var<storage, read_write> pyramid: array<vec2<f32>>;
+// The face's layer of the primitive-ID maps (from_map).
+@group(0) @binding(3) var ids: texture_2d<f32>;
 
 // The first block of a level of a face: levels 0 .. k-1 hold 4 (side² - (side >> k)²) / 3.
 fn level_offset(side: u32, face: u32, level: u32) -> u32 {
@@ -46,6 +54,17 @@ fn from_map(@builtin(global_invocation_id) id: vec3<u32>) {
         }
     }
     pyramid[level_offset(side, step.face, 0u) + id.y * side + id.x] = vec2<f32>(lo, hi);
+    // The block's 2 x 2 primitive IDs (clamped to the map like the distances), after every
+    // face's levels.
+    let id_base = step.faces * ((4u * side * side - 1u) / 3u) + step.face * 2u * side * side;
+    let block = id.y * side + id.x;
+    for (var j = 0; j < 2; j++) {
+        let y = min(2 * i32(id.y) + j, res - 1);
+        let x0 = min(2 * i32(id.x), res - 1);
+        let x1 = min(2 * i32(id.x) + 1, res - 1);
+        pyramid[id_base + 2u * block + u32(j)] =
+            vec2<f32>(textureLoad(ids, vec2<i32>(x0, y), 0).x, textureLoad(ids, vec2<i32>(x1, y), 0).x);
+    }
 }
 
 @compute @workgroup_size(8, 8)

@@ -15,8 +15,9 @@ use crate::beams::methods::{ComputePass, Ctx, Scattering};
 use crate::beams::Settings;
 
 /// The bindings the lit-interval kernel reads with visibility from the shadow maps (the faces,
-/// their distance maps and pyramid: 3, 6, 21; the BVH and primitives for the boundaries' exact
-/// shadow rays: 17, 18); its layout is derived from them.
+/// their distance maps, and the pyramid with the primitive-ID maps: 3, 6, 21; the BVH and
+/// primitives for the boundaries' exact shadow rays and clips: 17, 18); its layout is derived
+/// from them.
 pub(in crate::beams::methods) const MAP_BINDINGS: [u32; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 15, 16, 17, 18, 19, 21];
 /// ... and from the shadow volumes (the BVH and primitives: 17, 18).
 pub(in crate::beams::methods) const VOLUME_BINDINGS: [u32; 13] = [0, 1, 2, 4, 5, 7, 8, 9, 15, 16, 17, 18, 19];
@@ -33,10 +34,11 @@ pub(in crate::beams::methods) fn source(s: &Settings) -> (&'static str, String) 
     (
         "dobashi2002/intervals.wgsl",
         format!(
-            "{}\n{}\n{}\n{}\n{}",
+            "{}\n{}\n{}\n{}\n{}\n{}",
             crate::shader::OCCLUDERS,
             include_str!("fused.wgsl"),
             include_str!("intervals.wgsl"),
+            include_str!("shadow_clip.wgsl"),
             lit,
             include_str!("adaptive.wgsl")
         ),

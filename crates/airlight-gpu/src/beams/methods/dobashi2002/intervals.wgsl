@@ -44,7 +44,7 @@ struct IntervalParams {
     tolerance: f32,           // adaptive.wgsl: largest spread of a cell's corners, relative
     depth_tolerance: f32,     // adaptive.wgsl: largest relative difference of ray ends
     boundary_samples: f32,    // map_walk.wgsl: sub-pieces per texel crossed in a boundary block
-    boundary_rays: u32,       // map_walk.wgsl: 1 samples boundary blocks by exact shadow rays
+    boundary_mode: u32,       // map_walk.wgsl: boundary blocks by 0 lookups, 1 exact shadow rays, 2 clips
     _p1: f32,
     _p2: f32,
 }

@@ -23,14 +23,47 @@ use crate::beams::Settings;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Visibility {
     /// The shadow maps (`dobashi2002/map_walk.wgsl`): a walk of each face's min/max pyramid
-    /// along the ray's projection, boundary blocks sampled (`boundary_samples`,
-    /// `boundary_rays`). Its cost is bounded by the blocks the ray crosses, whatever the
+    /// along the ray's projection, boundary blocks clipped or sampled (`boundaries`,
+    /// `boundary_samples`). Its cost is bounded by the blocks the ray crosses, whatever the
     /// triangle count.
     ShadowMaps,
     /// The primitives' shadow volumes through the BVH (`dobashi2002/shadow_volumes.wgsl`):
     /// exact to f32 on small scenes, the check of the maps; its cost grows with the primitives
     /// whose shadow the ray meets, and past 32 shadow runs on a ray it joins runs (darkening).
     ShadowVolumes,
+}
+
+/// How the walk of the shadow maps decides visibility inside a boundary block (a 2 x 2 texel
+/// block of the map where a shadow edge or an occluder's surface lies).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Boundaries {
+    /// `boundary_samples` filtered shadow lookups per texel crossed: what a ray marcher's samples
+    /// there read (the edge a ramp a texel wide, shifted by the maps' bias).
+    Lookups,
+    /// The piece clipped against the shadow volumes of the primitives that the block's 4 x 4
+    /// texels saw nearest the light (the primitive-ID maps): exact to f32 wherever each
+    /// primitive that shadows the block is nearest at one of those texels' centres, at a bounded
+    /// cost (at most `MAX_CLIPPED` primitives a block; a block whose texels saw more, a mesh
+    /// finer than the map, falls back to `Lookups`). The interactive preset.
+    Clipped,
+    /// `boundary_samples` exact shadow rays per texel crossed, through the BVH (the high preset:
+    /// exact whatever the mesh, at a cost that grows with the log of the primitives).
+    Rays,
+}
+
+/// The most primitives a boundary block is clipped against ([`Boundaries::Clipped`]; map_walk.wgsl's
+/// `MAX_CLIPPED`).
+pub const MAX_CLIPPED: u32 = 8;
+
+impl Boundaries {
+    /// The uniform's code (`IntervalParams::boundary_mode`).
+    fn code(self) -> u32 {
+        match self {
+            Boundaries::Lookups => 0,
+            Boundaries::Rays => 1,
+            Boundaries::Clipped => 2,
+        }
+    }
 }
 
 /// The knobs of the lit-interval path (`intervals.wgsl`'s `IntervalParams`).
@@ -42,11 +75,9 @@ pub struct IntervalSettings {
     /// boundary block (2 x 2 texels where a shadow edge or an occluder's surface lies); the
     /// block is integrated with their mean.
     pub boundary_samples: f32,
-    /// Shadow maps: the boundary samples are exact shadow rays through the BVH (the maps know
-    /// an edge's place only to a texel, shifted by their bias; the high preset); off, filtered
-    /// shadow lookups (the interactive preset: what a ray marcher reads, at no cost that grows
-    /// with the geometry).
-    pub boundary_rays: bool,
+    /// Shadow maps: how boundary blocks are decided (the maps know an edge's place only to a
+    /// texel, shifted by their bias).
+    pub boundaries: Boundaries,
     /// Sub-pieces per light-map texel a lit piece crosses (per axis, the larger count).
     pub samples_per_texel: f32,
     /// Sub-pieces per unit change of a spot's cone profile (0 to 1) over a piece of its soft edge.
@@ -85,7 +116,7 @@ pub(crate) struct IntervalParams {
     pub(crate) tolerance: f32,
     pub(crate) depth_tolerance: f32,
     pub(crate) boundary_samples: f32,
-    pub(crate) boundary_rays: u32,
+    pub(crate) boundary_mode: u32,
     pub(crate) _pad: [f32; 2],
 }
 
@@ -101,7 +132,7 @@ impl IntervalSettings {
             tolerance: self.tolerance,
             depth_tolerance: self.depth_tolerance,
             boundary_samples: self.boundary_samples.max(0.0),
-            boundary_rays: self.boundary_rays as u32,
+            boundary_mode: self.boundaries.code(),
             _pad: [0.0; 2],
         }
     }
@@ -154,7 +185,7 @@ impl Quality {
             Quality::Interactive => Some(IntervalSettings {
                 visibility: Visibility::ShadowMaps,
                 boundary_samples: 1.0,
-                boundary_rays: false,
+                boundaries: Boundaries::Clipped,
                 samples_per_texel: 2.0,
                 edge_samples: 16.0,
                 outside_samples: 16.0,
@@ -167,7 +198,7 @@ impl Quality {
             Quality::High => Some(IntervalSettings {
                 visibility: Visibility::ShadowMaps,
                 boundary_samples: 2.0,
-                boundary_rays: true,
+                boundaries: Boundaries::Rays,
                 samples_per_texel: 4.0,
                 edge_samples: 48.0,
                 outside_samples: 48.0,
