@@ -6,7 +6,9 @@
 //!   within the preset's 1 %, where the shadow-volume path lost 11 % of the light; its work per
 //!   pixel (pyramid blocks, boundaries, lookups) the same as at 312 triangles.
 //! - The walk against the exact shadow volumes (`--visibility volumes`) on a mesh scene: lit
-//!   runs from the hierarchy against exact shadow runs, ray by ray (pixel by pixel).
+//!   runs from the hierarchy against exact shadow runs, ray by ray (pixel by pixel); and the
+//!   boundary blocks clipped against the primitives of the ID maps against the same, closer
+//!   than the filtered lookups get.
 //! - Apex rays: rays passing 10 µm to 10 cm from a point light and a spot's position, inside
 //!   its cone and just outside it, against the reference.
 
@@ -14,7 +16,7 @@ use airlight_core::image::HdrImage;
 use airlight_core::metrics::compare;
 use airlight_core::reference::Reference;
 use airlight_core::scene::{load, parse, ObjectShape, Scene};
-use airlight_gpu::beams::quality::{IntervalSettings, Quality, Visibility};
+use airlight_gpu::beams::quality::{Boundaries, IntervalSettings, Quality, Visibility};
 use airlight_gpu::beams::{render, Kernel, Settings};
 use airlight_gpu::Gpu;
 use glam::DVec3;
@@ -138,9 +140,9 @@ fn a_million_triangles_cost_what_three_hundred_do() {
 
 /// Lit runs from the pyramid's walk against exact shadow runs from the shadow volumes, ray by
 /// ray, on `lamp` (a mesh whose holes cut every ray into many runs) at 16 x 16 subdivision (80 k
-/// triangles, few enough for the volumes' 32 runs): the filtered maps' shadow edges are ramps a
-/// texel wide, which the integral along a ray sees to second order, so the two agree closely
-/// everywhere but where a ray grazes an edge.
+/// triangles, few enough for the volumes' 32 runs), at the high preset: its boundary blocks
+/// clipped against the primitives of the ID maps (or, past 16 a block, sampled), so the two
+/// agree closely everywhere but where a ray grazes an edge.
 #[test]
 fn the_walk_against_exact_shadow_runs_on_a_mesh() {
     let Some(gpu) = Gpu::for_tests() else { return };
@@ -157,6 +159,51 @@ fn the_walk_against_exact_shadow_runs_on_a_mesh() {
         e.relative_rmse, e.energy, e.p99, e.max
     );
     assert!(e.energy < 3e-3 && e.relative_rmse < 1e-2 && e.p99 < 3e-2, "{e:?}");
+}
+
+/// The boundary blocks clipped against the shadow volumes of the primitives the ID maps list
+/// (the interactive preset's `Boundaries::Clipped`) against the exact shadow volumes, every
+/// pixel computed, on `lamp` at 312 and 4 992 triangles (a few texels a triangle: every block's
+/// primitives fit the clip): the clip puts each edge where the volumes do, so it is several
+/// times closer to them than the filtered lookups (a ramp a texel wide, shifted by the bias),
+/// and close in both metrics.
+#[test]
+fn clipped_boundaries_against_exact_shadow_runs() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    for n in [1, 4] {
+        let scene = lamp(n, 64, 48);
+        let every = |visibility, boundaries| Settings {
+            intervals: Quality::Interactive.intervals().map(|i| IntervalSettings {
+                visibility,
+                boundaries,
+                coarse: 1,
+                ..i
+            }),
+            ..Quality::Interactive.settings()
+        };
+        let volumes =
+            render(&gpu, &scene, &every(Visibility::ShadowVolumes, Boundaries::Lookups), Kernel::Dobashi2002).image;
+        let mut errors = Vec::new();
+        for b in [Boundaries::Clipped, Boundaries::Lookups] {
+            let image = render(&gpu, &scene, &every(Visibility::ShadowMaps, b), Kernel::Dobashi2002).image;
+            let e = compare(&image, &volumes);
+            eprintln!(
+                "lamp, {} triangles, maps ({b:?}) against volumes: relative RMSE {:.2e}, energy {:.2e}, p99 {:.2e}, max {:.2e}",
+                triangles(&scene),
+                e.relative_rmse,
+                e.energy,
+                e.p99,
+                e.max
+            );
+            errors.push(e);
+        }
+        let (clipped, lookups) = (&errors[0], &errors[1]);
+        assert!(clipped.energy < 1e-3 && clipped.relative_rmse < 3e-3 && clipped.p99 < 1e-2, "{clipped:?}");
+        assert!(
+            clipped.relative_rmse < 0.5 * lookups.relative_rmse && clipped.energy < lookups.energy,
+            "clipped {clipped:?} against lookups {lookups:?}"
+        );
+    }
 }
 
 /// Rays through the image's one pixel pass `v` from a light 0.5 m ahead of the camera: a point

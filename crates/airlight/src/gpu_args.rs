@@ -116,9 +116,9 @@ pub struct GpuArgs {
     /// dobashi2002: in the medium, answer points within a shadow-map texel of a shadow edge by
     /// an exact shadow ray (`rays`) or by the filtered map alone (`maps`, the paper's); at
     /// interactive and high, the shadow maps' boundary blocks likewise, or (`clipped`, the
-    /// interactive preset's) by clipping the ray against the shadow volumes of the few
-    /// primitives the block's texels saw (default: rays at exact and high, clipped at
-    /// interactive).
+    /// presets') by clipping the ray against the shadow volumes of the few
+    /// primitives the block's texels saw (default: rays at exact, clipped at interactive and
+    /// high).
     #[arg(long, value_parser = ["rays", "maps", "clipped"])]
     pub medium_edges: Option<String>,
     /// The sky (dobashi2002, fused): every pixel integrates its own planes (the check) instead

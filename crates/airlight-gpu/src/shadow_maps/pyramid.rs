@@ -285,6 +285,26 @@ mod tests {
                 assert_eq!(got, want, "face {face}, level {level}");
                 (finer, finer_side) = (got, side as i64);
             }
+            // The primitive-ID map, copied after every face's levels: each texel's ID where
+            // `id_entry` says, and the floor's and the sphere's primitives among them.
+            let (ids, _) = read_layer(&gpu, &maps.ids, face);
+            let n_faces = maps.faces.len() as u32;
+            let (first, _) = id_entry(res, n_faces, face, 0, 0);
+            let side = base_side(res) as u64;
+            let bytes = crate::readback::read_range(&gpu, &pyramid.buffer, 8 * first, 8 * 2 * side * side);
+            let copied: &[f32] = bytemuck::cast_slice(&bytes);
+            let mut seen = std::collections::BTreeSet::new();
+            for y in 0..res {
+                for x in 0..res {
+                    let (entry, c) = id_entry(res, n_faces, face, x, y);
+                    let got = copied[(2 * (entry - first)) as usize + c];
+                    let want = ids[(y * res + x) as usize];
+                    assert_eq!(got, want, "face {face}, texel ({x}, {y})");
+                    assert!(want == -1.0 || (want >= 0.0 && want.fract() == 0.0), "{want}");
+                    seen.insert(want as i64);
+                }
+            }
+            assert!(seen.iter().all(|&i| i == -1 || (0..scene.primitive_count() as i64).contains(&i)), "{seen:?}");
             // The directional face and the point light's lower faces see the floor.
             if face >= 3 {
                 assert!(shadowing > 0, "face {face}: {lit} empty blocks, {shadowing} with surfaces");

@@ -61,7 +61,7 @@ fn texel_id(side: u32, face: u32, p: vec2<u32>) -> f32 {
 }
 
 // Most distinct primitives a boundary block is clipped against (quality.rs's MAX_CLIPPED).
-const MAX_CLIPPED: u32 = 8u;
+const MAX_CLIPPED: u32 = 16u;
 const BOUNDARY_LOOKUPS: u32 = 0u;
 const BOUNDARY_RAYS: u32 = 1u;
 const BOUNDARY_CLIPPED: u32 = 2u;
@@ -139,7 +139,7 @@ var<private> bd_vis: f32 = 0.0;
 // of a face past MAX_WALK (sampled).
 var<private> bd_cell: vec2<i32>;
 // The primitives a boundary block is clipped against.
-var<private> clip_ids: array<u32, 8>;
+var<private> clip_ids: array<u32, 16>;
 var<private> n_clip: u32 = 0u;
 
 // The part of [iv.x, iv.y] of the ray o + t d that face f sees: in front of it (W > 0) and
@@ -289,7 +289,10 @@ fn clipped_visibility(l: Light, d: vec3<f32>, a: f32, b: f32) -> f32 {
     for (var i = 0u; i < n_runs; i++) {
         shadowed += min(run_b[i], b) - max(run_a[i], a);
     }
-    return clamp(1.0 - shadowed / max(b - a, 1e-30), 0.0, 1.0);
+    // Within 1e-4 of wholly lit or shadowed is taken as such (f32 slivers between the shadows
+    // of a mesh's neighbours), so that the piece joins the lit runs around it.
+    let v = 1.0 - shadowed / max(b - a, 1e-30);
+    return select(select(v, 1.0, v > 1.0 - 1e-4), 0.0, v < 1e-4);
 }
 
 // The boundary block [bd_a, bd_b] (τ) just returned by the walked face: clipped against the

@@ -44,16 +44,19 @@ pub enum Boundaries {
     /// texels saw nearest the light (the primitive-ID maps): exact to f32 wherever each
     /// primitive that shadows the block is nearest at one of those texels' centres, at a bounded
     /// cost (at most `MAX_CLIPPED` primitives a block; a block whose texels saw more, a mesh
-    /// finer than the map, falls back to `Lookups`). The interactive preset.
+    /// finer than the map, falls back to `Lookups`). Both presets: on `lamp` at 400x300 it
+    /// halves the interactive preset's per-pixel error against `Lookups` (1.39e-2 to 6.97e-3) and
+    /// makes the high preset 3.8x quicker than `Rays` and more accurate (docs/results.md).
     Clipped,
-    /// `boundary_samples` exact shadow rays per texel crossed, through the BVH (the high preset:
-    /// exact whatever the mesh, at a cost that grows with the log of the primitives).
+    /// `boundary_samples` exact shadow rays per texel crossed, through the BVH: exact at each
+    /// sample whatever the mesh, at a cost that grows with the log of the primitives (the high
+    /// preset's before the clip).
     Rays,
 }
 
 /// The most primitives a boundary block is clipped against ([`Boundaries::Clipped`]; map_walk.wgsl's
 /// `MAX_CLIPPED`).
-pub const MAX_CLIPPED: u32 = 8;
+pub const MAX_CLIPPED: u32 = 16;
 
 impl Boundaries {
     /// The uniform's code (`IntervalParams::boundary_mode`).
@@ -198,7 +201,7 @@ impl Quality {
             Quality::High => Some(IntervalSettings {
                 visibility: Visibility::ShadowMaps,
                 boundary_samples: 2.0,
-                boundaries: Boundaries::Rays,
+                boundaries: Boundaries::Clipped,
                 samples_per_texel: 4.0,
                 edge_samples: 48.0,
                 outside_samples: 48.0,
