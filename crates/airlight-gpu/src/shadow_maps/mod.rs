@@ -167,30 +167,22 @@ impl ShadowMaps {
         if gpu.info.backend == wgpu::Backend::Gl && layers % 6 == 0 {
             layers += 1;
         }
-        let texture = d.create_texture(&wgpu::TextureDescriptor {
-            label: Some("shadow distance maps"),
-            size: wgpu::Extent3d { width: resolution, height: resolution, depth_or_array_layers: layers },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::R32Float,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let ids = d.create_texture(&wgpu::TextureDescriptor {
-            label: Some("shadow primitive ids"),
-            size: wgpu::Extent3d { width: resolution, height: resolution, depth_or_array_layers: layers },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::R32Float,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        // The distances and the primitive IDs: one R32Float layer per face each.
+        let layered = |label| {
+            d.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d { width: resolution, height: resolution, depth_or_array_layers: layers },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::R32Float,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            })
+        };
+        let (texture, ids) = (layered("shadow distance maps"), layered("shadow primitive ids"));
         let depth = d.create_texture(&wgpu::TextureDescriptor {
             label: Some("shadow depth scratch"),
             size: wgpu::Extent3d { width: resolution, height: resolution, depth_or_array_layers: 1 },
