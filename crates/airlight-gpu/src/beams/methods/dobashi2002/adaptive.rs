@@ -150,6 +150,23 @@ impl AdaptivePasses {
     }
 }
 
+/// `a()` and `b()`, on two threads.
+#[cfg(not(target_arch = "wasm32"))]
+fn both<A: Send, B: Send>(a: impl FnOnce() -> A + Send, b: impl FnOnce() -> B + Send) -> (A, B) {
+    std::thread::scope(|s| {
+        let first = s.spawn(a);
+        let second = b();
+        (first.join().expect("a pipeline build does not panic"), second)
+    })
+}
+
+/// `a()` then `b()`: the web's wasm32 has no threads (and its wgpu objects are not `Send`).
+#[cfg(target_arch = "wasm32")]
+fn both<A, B>(a: impl FnOnce() -> A, b: impl FnOnce() -> B) -> (A, B) {
+    (a(), b())
+}
+
+
 #[cfg(test)]
 mod tests {
     use super::lattice_points;
@@ -163,20 +180,3 @@ mod tests {
         assert_eq!(lattice_points(300, 1), 300);
     }
 }
-
-/// `a()` and `b()`, on two threads where the platform has them (not on the web's wasm32).
-fn both<A: Send, B: Send>(a: impl FnOnce() -> A + Send, b: impl FnOnce() -> B + Send) -> (A, B) {
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        std::thread::scope(|s| {
-            let first = s.spawn(a);
-            let second = b();
-            (first.join().expect("a pipeline build does not panic"), second)
-        })
-    }
-    #[cfg(target_arch = "wasm32")]
-    {
-        (a(), b())
-    }
-}
-
