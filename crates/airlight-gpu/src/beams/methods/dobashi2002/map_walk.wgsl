@@ -24,8 +24,9 @@
 // same texels the pyramid's range of the block covers; shadow_clip.wgsl): exact to f32 wherever
 // every primitive that shadows the piece is nearest at one of those texel centres, which a
 // primitive a few texels across always is (a convex polygon covering all 16 centres covers the
-// block). The work is bounded: at most MAX_CLIPPED distinct primitives a block; a block whose
-// texels saw more (a mesh finer than the map) is sampled instead. Otherwise visibility is
+// block). The work is bounded: at most MAX_CLIPPED (16, one a texel) distinct primitives a
+// block; a scene of MAX_IDS primitives or more, which the maps cannot name exactly, has its
+// blocks sampled instead. Otherwise visibility is
 // sampled `boundary_samples` times per texel the ray crosses in it, by exact shadow rays through
 // the BVH (mode 1, high) or by `visible` (mode 0: what a ray marcher's samples there read).
 // Where the piece is wholly lit (shadowed) the block is lit (shadowed), else the piece is

@@ -43,8 +43,11 @@ pub enum Boundaries {
     /// The piece clipped against the shadow volumes of the primitives that the block's 4 x 4
     /// texels saw nearest the light (the primitive-ID maps): exact to f32 wherever each
     /// primitive that shadows the block is nearest at one of those texels' centres, at a bounded
-    /// cost (at most `MAX_CLIPPED` primitives a block; a block whose texels saw more, a mesh
-    /// finer than the map, falls back to `Lookups`). Both presets: on `lamp` at 400x300 it
+    /// cost (at most [`MAX_CLIPPED`] primitives a block, one a texel; a scene of 2^24 primitives
+    /// or more, which the f32 ID maps cannot name exactly, falls back to `Lookups`). A
+    /// primitive smaller than a texel and nearest at no texel centre can be missed (light leaks
+    /// through it): on `lamp` cut into 1.28 M triangles, about 3 texels a triangle, the error
+    /// stays 1.9e-3 per pixel. Both presets: on `lamp` at 400x300 it
     /// halves the interactive preset's per-pixel error against `Lookups` (1.39e-2 to 6.97e-3) and
     /// makes the high preset 3.8x quicker than `Rays` and more accurate (docs/results.md).
     Clipped,
@@ -245,6 +248,14 @@ mod tests {
         }
         let e = Quality::from_name("fast").unwrap_err();
         assert!(e.contains("interactive, high, exact"), "{e}");
+    }
+
+    /// The clip's bound is the shader's: its constant and the size of its list of primitives.
+    #[test]
+    fn the_clip_bound_is_the_shaders() {
+        let src = include_str!("map_walk.wgsl");
+        assert!(src.contains(&format!("const MAX_CLIPPED: u32 = {MAX_CLIPPED}u;")));
+        assert!(src.contains(&format!("var<private> clip_ids: array<u32, {MAX_CLIPPED}>;")));
     }
 
     #[test]
