@@ -49,7 +49,7 @@ pub fn builds() -> Builds {
 }
 
 /// The wall time (s) spent creating pipelines so far, process-wide: the part of a renderer's
-/// set-up that is the driver compiling shaders (`airlight render` reports it).
+/// set-up that is the driver compiling shaders (`airlight render` reports it; 0 on the web).
 pub fn pipeline_seconds() -> f64 {
     PIPELINE_NANOS.load(Ordering::Relaxed) as f64 * 1e-9
 }
@@ -62,19 +62,29 @@ pub fn shader_seconds() -> f64 {
 
 /// `device.create_shader_module`, timed.
 pub(crate) fn shader_module(d: &wgpu::Device, desc: wgpu::ShaderModuleDescriptor) -> wgpu::ShaderModule {
-    let start = std::time::Instant::now();
-    let m = d.create_shader_module(desc);
-    SHADER_NANOS.fetch_add(start.elapsed().as_nanos() as u64, Ordering::Relaxed);
-    m
+    timed(&SHADER_NANOS, || d.create_shader_module(desc))
 }
 
 /// Runs `f` (a pipeline's creation), counted and timed.
 fn timed_build<T>(f: impl FnOnce() -> T) -> T {
     PIPELINES.fetch_add(1, Ordering::Relaxed);
+    timed(&PIPELINE_NANOS, f)
+}
+
+/// Runs `f`, adding its wall time (ns) to `total`.
+#[cfg(not(target_arch = "wasm32"))]
+fn timed<T>(total: &AtomicU64, f: impl FnOnce() -> T) -> T {
     let start = std::time::Instant::now();
     let r = f();
-    PIPELINE_NANOS.fetch_add(start.elapsed().as_nanos() as u64, Ordering::Relaxed);
+    total.fetch_add(start.elapsed().as_nanos() as u64, Ordering::Relaxed);
     r
+}
+
+/// Runs `f` untimed: on the web's wasm32 `std::time::Instant::now` panics (no clock), which
+/// stopped the page before its first frame.
+#[cfg(target_arch = "wasm32")]
+fn timed<T>(_total: &AtomicU64, f: impl FnOnce() -> T) -> T {
+    f()
 }
 
 /// `device.create_compute_pipeline`, counted and timed.

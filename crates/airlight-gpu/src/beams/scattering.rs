@@ -114,6 +114,7 @@ fn epsilon(kernel: Kernel, s: &Settings, res: &SceneResources) -> f32 {
 /// The settings and kernel with the knobs that live in uniforms cleared: two pairs equal here
 /// differ only in what [`Passes::set_knobs`] rewrites.
 fn without_uniform_knobs(s: &Settings, kernel: Kernel) -> (Settings, Kernel) {
+    use crate::beams::methods::dobashi2002::quality::Boundaries;
     let intervals = s.intervals.map(|i| crate::beams::methods::dobashi2002::quality::IntervalSettings {
         samples_per_texel: 0.0,
         edge_samples: 0.0,
@@ -123,8 +124,12 @@ fn without_uniform_knobs(s: &Settings, kernel: Kernel) -> (Settings, Kernel) {
         tolerance: 0.0,
         depth_tolerance: 0.0,
         boundary_samples: 0.0,
-        boundaries: crate::beams::methods::dobashi2002::quality::Boundaries::Lookups,
-        // The lattice spacing decides which passes exist, the visibility which shader.
+        // The lattice spacing decides which passes exist, the visibility which shader, the
+        // boundaries whether the clip is compiled in.
+        boundaries: match i.boundaries {
+            Boundaries::Clipped => Boundaries::Clipped,
+            Boundaries::Lookups | Boundaries::Rays => Boundaries::Lookups,
+        },
         coarse: i.coarse.max(1),
         visibility: i.visibility,
     });

@@ -10,7 +10,7 @@
 //! `beams::methods::dobashi2002::quality`, `shader`; used by: `beams::methods::dobashi2002`.
 
 use super::adaptive::AdaptivePasses;
-use super::quality::Visibility;
+use super::quality::{Boundaries, Visibility};
 use crate::beams::methods::{ComputePass, Ctx, Scattering};
 use crate::beams::Settings;
 
@@ -46,7 +46,13 @@ pub(in crate::beams::methods) fn source(s: &Settings) -> (&'static str, String) 
 }
 
 pub(in crate::beams::methods) fn build(ctx: &Ctx) -> Box<dyn Scattering> {
-    let constants = [("COUNTERS", if ctx.settings.counters { 1.0 } else { 0.0 })];
+    // The counters, and whether the clip of the boundary blocks is compiled in at all (it is
+    // the kernel's largest optional part).
+    let clip = ctx.settings.intervals.is_some_and(|i| i.boundaries == Boundaries::Clipped);
+    let constants = [
+        ("COUNTERS", if ctx.settings.counters { 1.0 } else { 0.0 }),
+        ("CLIP_EDGES", if clip { 1.0 } else { 0.0 }),
+    ];
     let coarse = ctx.settings.intervals.map_or(1, |i| i.coarse.max(1));
     let bindings: &[u32] = match visibility(ctx.settings) {
         Visibility::ShadowMaps => &MAP_BINDINGS,

@@ -66,6 +66,10 @@ const MAX_CLIPPED: u32 = 16u;
 const BOUNDARY_LOOKUPS: u32 = 0u;
 const BOUNDARY_RAYS: u32 = 1u;
 const BOUNDARY_CLIPPED: u32 = 2u;
+// Whether the pipeline carries the clip at all (intervals.rs sets it from the settings): off
+// (`--medium-edges maps` or `rays`), the drivers can drop its code, the kernel's largest
+// optional part.
+override CLIP_EDGES: u32 = 1u;
 
 // The pyramid's level-0 side for faces of `resolution` texels: the resolution rounded up to a
 // power of two, halved (shadow_maps/pyramid.rs's base_side).
@@ -325,7 +329,7 @@ fn sample_boundary(l: Light, d: vec3<f32>) {
     // The clip replaces the lookups where the block's primitives are few. (It follows the
     // samples rather than skipping them: lavapipe of Mesa 22.3 crashes compiling the kernel
     // with the sampling loop inside a branch.)
-    if iparams.boundary_mode == BOUNDARY_CLIPPED && bd_cell.x >= 0 {
+    if CLIP_EDGES != 0u && iparams.boundary_mode == BOUNDARY_CLIPPED && bd_cell.x >= 0 {
         if gather_clip_ids(bd_cell) { bd_vis = clipped_visibility(l, d, a, b); }
     }
     bd_a = fc_t_ref + a;
