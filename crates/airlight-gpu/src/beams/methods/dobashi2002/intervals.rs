@@ -48,11 +48,12 @@ pub(in crate::beams::methods) fn source(s: &Settings) -> (&'static str, String) 
 pub(in crate::beams::methods) fn build(ctx: &Ctx) -> Box<dyn Scattering> {
     // The counters, and whether the clip of the boundary blocks is compiled in at all (it is
     // the kernel's largest optional part).
+    // (Declared by map_walk.wgsl alone: the shadow volumes' kernel has no boundary blocks.)
     let clip = ctx.settings.intervals.is_some_and(|i| i.boundaries == Boundaries::Clipped);
-    let constants = [
-        ("COUNTERS", if ctx.settings.counters { 1.0 } else { 0.0 }),
-        ("CLIP_EDGES", if clip { 1.0 } else { 0.0 }),
-    ];
+    let mut constants = vec![("COUNTERS", if ctx.settings.counters { 1.0 } else { 0.0 })];
+    if visibility(ctx.settings) == Visibility::ShadowMaps {
+        constants.push(("CLIP_EDGES", if clip { 1.0 } else { 0.0 }));
+    }
     let coarse = ctx.settings.intervals.map_or(1, |i| i.coarse.max(1));
     let bindings: &[u32] = match visibility(ctx.settings) {
         Visibility::ShadowMaps => &MAP_BINDINGS,
