@@ -18,8 +18,8 @@
 // block it enters differs from the one it left (below that the two share a parent, found
 // mixed): the maximum-mipmap walk of Tevs, Ihrke and Seidel 2008.
 //
-// A mixed block of level 0 (2 x 2 texels) is a boundary. By default (`boundary_mode` 2, the
-// interactive preset) its piece of the ray is clipped against the shadow volumes of the
+// A mixed block of level 0 (2 x 2 texels) is a boundary. By default (`boundary_mode` 2, both
+// presets) its piece of the ray is clipped against the shadow volumes of the
 // primitives that the primitive-ID maps saw nearest the light at the 4 x 4 texels around it (the
 // same texels the pyramid's range of the block covers; shadow_clip.wgsl): exact to f32 wherever
 // every primitive that shadows the piece is nearest at one of those texel centres, which a
