@@ -17,7 +17,7 @@ use airlight_core::metrics::{compare, ErrorStats};
 use airlight_core::reference::Reference;
 use airlight_core::scene::{load, parse, Scene};
 use airlight_gpu::beams::quality::Quality;
-use airlight_gpu::beams::{render, Kernel, Settings};
+use airlight_gpu::beams::{render, Counters, Kernel, Settings};
 use airlight_gpu::Gpu;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -242,7 +242,7 @@ fn against_every_pixel(
 fn interactive_preset_work_budget() {
     let Some(gpu) = Gpu::for_tests() else { return };
     let scene = load(&repo().join("scenes/stage.toml")).unwrap();
-    let s = Settings { counters: true, ..Quality::Interactive.settings() };
+    let s = Settings { counters: Counters::Work, ..Quality::Interactive.settings() };
     let image = render(&gpu, &scene, &s, Kernel::Dobashi2002).image;
     let n = image.pixels.len() as f64;
     let mean = |c: usize| image.pixels.iter().map(|p| p[c]).sum::<f64>() / n;

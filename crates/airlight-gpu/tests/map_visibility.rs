@@ -17,7 +17,7 @@ use airlight_core::metrics::compare;
 use airlight_core::reference::Reference;
 use airlight_core::scene::{load, parse, ObjectShape, Scene};
 use airlight_gpu::beams::quality::{Boundaries, IntervalSettings, Quality, Visibility};
-use airlight_gpu::beams::{render, Kernel, Settings};
+use airlight_gpu::beams::{render, Counters, Kernel, Renderer, Settings};
 use airlight_gpu::Gpu;
 use glam::DVec3;
 use std::path::{Path, PathBuf};
@@ -90,12 +90,26 @@ fn triangles(scene: &Scene) -> usize {
         .sum()
 }
 
+/// Per-pixel counts of a counters render, means over the pixels and the largest, per channel.
+/// (All four channels, read from the image buffer: an `HdrImage` keeps three.)
+fn counts(gpu: &Gpu, scene: &Scene, q: Quality, set: Counters) -> ([f64; 4], [f64; 4]) {
+    let s = Settings { counters: set, ..q.settings() };
+    let r = Renderer::new(gpu, scene, &s, Kernel::Dobashi2002);
+    r.frame();
+    let bytes = airlight_gpu::readback::read_buffer(gpu, r.image_buffer());
+    let all: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+    let (w, h, stride) = (scene.camera.width as usize, scene.camera.height as usize, r.row_stride() as usize);
+    let pixels: Vec<[f64; 4]> = (0..h).flat_map(|y| all[y * stride..][..w].iter().map(|p| p.map(f64::from))).collect();
+    let n = pixels.len() as f64;
+    let mean = [0, 1, 2, 3].map(|c| pixels.iter().map(|p| p[c]).sum::<f64>() / n);
+    let max = [0, 1, 2, 3].map(|c| pixels.iter().map(|p| p[c]).fold(0.0, f64::max));
+    (mean, max)
+}
+
 /// Per-pixel work of a counters render: (samples, lookups, blocks) means over the pixels.
 fn work(gpu: &Gpu, scene: &Scene, q: Quality) -> [f64; 3] {
-    let s = Settings { counters: true, ..q.settings() };
-    let image = render(gpu, scene, &s, Kernel::Dobashi2002).image;
-    let n = image.pixels.len() as f64;
-    [0, 1, 2].map(|c| image.pixels.iter().map(|p| p[c]).sum::<f64>() / n)
+    let (mean, _) = counts(gpu, scene, q, Counters::Work);
+    [mean[0], mean[1], mean[2]]
 }
 
 /// The same picture from 312 and from 1.28 million triangles: within 1 % of the reference in
@@ -134,6 +148,33 @@ fn a_million_triangles_cost_what_three_hundred_do() {
         if !((b[c] - a[c]).abs() <= 0.05 * a[c] + 0.5) {
             failures.push(format!("counter {c}: {} at 312 triangles, {} at 1.28 M", a[c], b[c]));
         }
+    }
+    // The boundary blocks' clip is bounded whatever the mesh: at most MAX_CLIPPED (16)
+    // primitives a clipped block, no shadow run joined (light lost); where a block's texels saw
+    // more (the fine mesh: a primitive a texel), the block is sampled instead, at the cost of a
+    // coarse mesh's block.
+    let edges: Vec<_> = [&coarse, &fine].map(|s| counts(&gpu, s, Quality::Interactive, Counters::Edges)).into();
+    for (name, (mean, max)) in ["312 triangles", "1.28 M triangles"].iter().zip(&edges) {
+        eprintln!(
+            "{name}: boundary blocks clipped {:.2}, primitives clipped {:.2}, blocks past 16 primitives {:.2} per pixel \
+             (max {:.0} / {:.0} / {:.0}), shadow runs joined at most {:.0}",
+            mean[0], mean[1], mean[2], max[0], max[1], max[2], max[3]
+        );
+        if !(mean[1] <= 16.0 * mean[0] && max[3] == 0.0 && mean[0] + mean[2] > 0.0) {
+            failures.push(format!("{name}: the clip's counts out of bounds: mean {mean:?}, max {max:?}"));
+        }
+    }
+    // At 312 triangles (many texels a triangle) every boundary block's primitives fit.
+    let (coarse_mean, _) = edges[0];
+    if !(coarse_mean[2] <= 0.01 * coarse_mean[0]) {
+        failures.push(format!("312 triangles: {:.3} blocks a pixel past the clip's 16 primitives", coarse_mean[2]));
+    }
+    // The clip and the sampling together decide every boundary block the walk returned that
+    // lies in a face (a pixel's blocks the same at either count, within 5 %).
+    let (fine_mean, _) = edges[1];
+    let decided = [coarse_mean[0] + coarse_mean[2], fine_mean[0] + fine_mean[2]];
+    if !((decided[1] - decided[0]).abs() <= 0.05 * decided[0] + 0.5) {
+        failures.push(format!("boundary blocks decided: {} at 312 triangles, {} at 1.28 M", decided[0], decided[1]));
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }

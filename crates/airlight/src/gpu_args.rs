@@ -41,11 +41,14 @@ pub struct GpuArgs {
     /// (default: high for render and compare, interactive for view)
     #[arg(long)]
     pub quality: Option<airlight_gpu::beams::quality::Quality>,
-    /// dobashi2002, a diagnostic of the interactive and high presets: write each pixel's work
-    /// (R: illumination samples, G: table lookups, B: hierarchy records read, A: boundary
-    /// blocks of the shadow maps sampled, or with `--visibility volumes` shadow runs joined).
-    #[arg(long)]
-    pub show_counters: bool,
+    /// dobashi2002, a diagnostic of the interactive and high presets: write counts per pixel
+    /// instead of radiance. `work` (the default): R illumination samples, G table lookups, B
+    /// hierarchy records read, A boundary blocks of the shadow maps decided (or with
+    /// `--visibility volumes` shadow runs joined); `--show-counters=edges`, the boundary
+    /// blocks' clip: R blocks clipped, G primitives clipped against, B blocks past 16
+    /// primitives (sampled instead), A shadow runs joined.
+    #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "work", value_parser = ["work", "edges"])]
+    pub show_counters: Option<String>,
     /// dobashi2002 interactive and high: where the lit runs come from: `maps`, a walk of the
     /// shadow maps' min/max pyramid (the presets; its cost does not grow with the triangles),
     /// or `volumes`, every primitive's exact shadow volume through the BVH (the check; slow on
@@ -186,7 +189,7 @@ pub fn gpu_method(
     if a.coarse == Some(0) {
         return Err(Failure::Usage("--coarse must be at least 1 (1 computes every pixel)".into()));
     }
-    if a.show_counters && (quality == Quality::Exact || method != Method::Dobashi2002) {
+    if a.show_counters.is_some() && (quality == Quality::Exact || method != Method::Dobashi2002) {
         return Err(Failure::Usage(
             "--show-counters counts the lit-interval path: dobashi2002 with --quality interactive or high; \
              for --quality exact use --show-sub-planes"
@@ -217,7 +220,11 @@ pub fn gpu_method(
         epsilon: a.epsilon.unwrap_or(preset.epsilon),
         cap: a.cap.unwrap_or(preset.cap),
         intervals,
-        counters: a.show_counters,
+        counters: match a.show_counters.as_deref() {
+            None => airlight_gpu::beams::Counters::Off,
+            Some("edges") => airlight_gpu::beams::Counters::Edges,
+            Some(_) => airlight_gpu::beams::Counters::Work,
+        },
         show_sub_planes: a.show_sub_planes,
         per_slab: a.per_slab,
         shadow_resolution: a.shadow_resolution,

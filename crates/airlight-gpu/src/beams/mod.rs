@@ -114,6 +114,41 @@ impl Kernel {
 }
 
 /// The knobs of the methods.
+/// What a counters render of dobashi2002's lit-interval path ([`Settings::counters`]) writes in
+/// each pixel instead of radiance: counts of work, whole numbers held exactly in f32.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Counters {
+    /// Radiance (the timed pipeline: no counting code).
+    #[default]
+    Off,
+    /// R: illumination samples; G: table lookups; B: hierarchy records read (shadow-pyramid
+    /// blocks visited, or with the shadow volumes BVH nodes visited plus primitives clipped);
+    /// A: boundary blocks decided (clipped or sampled), or with the volumes shadow runs joined
+    /// for want of room.
+    Work,
+    /// The shadow maps' boundary blocks: R: blocks clipped against their texels' primitives;
+    /// G: primitives clipped against; B: blocks whose texels saw more than `MAX_CLIPPED`
+    /// primitives (sampled instead); A: shadow runs joined for want of room (light lost). Zero
+    /// with the shadow volumes, which have no boundary blocks.
+    Edges,
+}
+
+impl Counters {
+    /// The kernels' `COUNTERS` constant (intervals.wgsl).
+    pub fn code(self) -> f64 {
+        match self {
+            Counters::Off => 0.0,
+            Counters::Work => 1.0,
+            Counters::Edges => 2.0,
+        }
+    }
+
+    /// Whether a render writes counts rather than radiance.
+    pub fn on(self) -> bool {
+        self != Counters::Off
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
     /// Sampling planes across the medium's depth range.
@@ -153,11 +188,9 @@ pub struct Settings {
     /// `per_slab`, `lattice`, `edge_rays` and `show_sub_planes` apply).
     pub intervals: Option<crate::beams::methods::dobashi2002::quality::IntervalSettings>,
     /// dobashi2002 with `intervals`, a diagnostic: compile the kernel with its `COUNTERS`
-    /// constant on, so that each pixel holds its work instead of radiance (R: illumination
-    /// samples, G: table lookups, B: hierarchy records read: shadow-pyramid blocks visited, or
-    /// with the shadow volumes BVH nodes visited plus primitives clipped; A: boundary blocks
-    /// sampled, or shadow runs joined for want of room).
-    pub counters: bool,
+    /// constant on, so that each pixel holds counts of its work instead of radiance (see
+    /// [`Counters`]; default off).
+    pub counters: Counters,
     /// Surfaces (shadow maps): the shadow test accepts a stored distance this many texel footprints short of
     /// the point's own (against self-shadowing).
     pub surface_bias: f32,
@@ -181,7 +214,7 @@ impl Default for Settings {
             traced_camera_rays: true,
             edge_rays: true,
             intervals: None,
-            counters: false,
+            counters: Counters::Off,
             surface_bias: 1.0,
             normal_offset: 0.25,
         }

@@ -63,6 +63,55 @@ pub struct Counters {
     /// An upper bound on the loads: 4 per bilinear table lookup, 4 per illumination sample
     /// (a bilinear light-map lookup), 1 per hierarchy record.
     pub loads_mean: f64,
+    /// Shadow maps: what the boundary blocks' clip did (a second counters frame).
+    pub edges: Option<EdgeCounters>,
+}
+
+/// The boundary blocks' clip per pixel, mean and max (the `edges` counters image).
+#[derive(Debug, Clone, Copy, Default, serde::Serialize)]
+pub struct EdgeCounters {
+    /// Boundary blocks clipped against the primitives their texels saw.
+    pub clipped_mean: f64,
+    pub clipped_max: f64,
+    /// Primitives clipped against (each an analytic clip of its shadow volume).
+    pub primitives_mean: f64,
+    pub primitives_max: f64,
+    /// Boundary blocks whose texels saw more than 16 primitives, sampled instead.
+    pub unclipped_mean: f64,
+    pub unclipped_max: f64,
+    /// Shadow runs joined for want of room (light lost).
+    pub joined_max: f64,
+}
+
+impl EdgeCounters {
+    /// From an `edges` counters image (R clipped, G primitives, B unclipped, A joined).
+    pub fn of(pixels: &[[f32; 4]]) -> EdgeCounters {
+        let n = pixels.len().max(1) as f64;
+        let mut c = EdgeCounters::default();
+        for p in pixels {
+            let p = p.map(f64::from);
+            c.clipped_mean += p[0] / n;
+            c.primitives_mean += p[1] / n;
+            c.unclipped_mean += p[2] / n;
+            c.clipped_max = c.clipped_max.max(p[0]);
+            c.primitives_max = c.primitives_max.max(p[1]);
+            c.unclipped_max = c.unclipped_max.max(p[2]);
+            c.joined_max = c.joined_max.max(p[3]);
+        }
+        c
+    }
+}
+
+/// The pixels of the last frame of a counters render (all four channels of its image buffer).
+fn counter_pixels(gpu: &airlight_gpu::Gpu, frame: &Frame, width: u32, height: u32) -> Vec<[f32; 4]> {
+    let (buffer, stride) = frame.image_buffer();
+    let bytes = airlight_gpu::readback::read_buffer(gpu, buffer);
+    let all: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+    let mut pixels = Vec::with_capacity((width * height) as usize);
+    for y in 0..height as usize {
+        pixels.extend_from_slice(&all[y * stride as usize..][..width as usize]);
+    }
+    pixels
 }
 
 impl Counters {
@@ -87,14 +136,7 @@ impl Counters {
 
     /// From the last frame of a counters render (all four channels of its image buffer).
     pub fn of_frame(gpu: &airlight_gpu::Gpu, frame: &Frame, width: u32, height: u32) -> Counters {
-        let (buffer, stride) = frame.image_buffer();
-        let bytes = airlight_gpu::readback::read_buffer(gpu, buffer);
-        let all: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
-        let mut pixels = Vec::with_capacity((width * height) as usize);
-        for y in 0..height as usize {
-            pixels.extend_from_slice(&all[y * stride as usize..][..width as usize]);
-        }
-        Counters::of(&pixels)
+        Counters::of(&counter_pixels(gpu, frame, width, height))
     }
 }
 
@@ -216,9 +258,19 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             let e = reference.as_ref().map(|re| compare(&r.image(), re));
             let lit_intervals = method == Some(Method::Dobashi2002) && args.quality != Some(Quality::Exact);
             let counters = if lit_intervals {
-                let c = gpu_frame(&gpu, &s, Method::Dobashi2002, &GpuArgs { show_counters: true, ..args.clone() })?;
-                c.frame();
-                Some((Counters::of_frame(&gpu, &c, s.camera.width, s.camera.height), c.computed_fraction()))
+                let counted = |set: &str| {
+                    let show_counters = Some(set.to_string());
+                    gpu_frame(&gpu, &s, Method::Dobashi2002, &GpuArgs { show_counters, ..args.clone() }).inspect(|c| {
+                        c.frame();
+                    })
+                };
+                let (w, h) = (s.camera.width, s.camera.height);
+                let c = counted("work")?;
+                let mut work = Counters::of_frame(&gpu, &c, w, h);
+                if args.visibility == "maps" {
+                    work.edges = Some(EdgeCounters::of(&counter_pixels(&gpu, &counted("edges")?, w, h)));
+                }
+                Some((work, c.computed_fraction()))
             } else {
                 None
             };
@@ -261,9 +313,9 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         plan.warmup
     );
     println!(
-        "| scene | size | method | setting | ms min | ms median | x trivial | rel. RMSE | energy | p99 | max | samples / lookups / records / boundaries per pixel (mean; max) |"
+        "| scene | size | method | setting | ms min | ms median | x trivial | rel. RMSE | energy | p99 | max | samples / lookups / records / boundaries per pixel (mean; max) | boundary blocks clipped / primitives clipped / blocks past 16 primitives per pixel (mean; max) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2e}"));
     for r in &records {
         let c = r.counters.map_or("-".to_string(), |c| {
@@ -279,8 +331,20 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 c.boundaries_max
             )
         }) + &r.computed.map_or(String::new(), |f| format!(" ({:.0} % of pixels computed)", 100.0 * f));
+        let edges = r.counters.and_then(|c| c.edges).map_or("-".to_string(), |e| {
+            format!(
+                "{:.1} / {:.1} / {:.2}; {:.0} / {:.0} / {:.0}{}",
+                e.clipped_mean,
+                e.primitives_mean,
+                e.unclipped_mean,
+                e.clipped_max,
+                e.primitives_max,
+                e.unclipped_max,
+                if e.joined_max > 0.0 { format!(" ({:.0} runs joined at most)", e.joined_max) } else { String::new() }
+            )
+        });
         println!(
-            "| {} | {}x{} | {} | {} | {:.1} | {:.1} | {:.1} | {} | {} | {} | {} | {} |",
+            "| {} | {}x{} | {} | {} | {:.1} | {:.1} | {:.1} | {} | {} | {} | {} | {} | {} |",
             r.scene,
             r.width,
             r.height,
@@ -293,7 +357,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             opt(r.energy),
             opt(r.p99),
             opt(r.max),
-            c
+            c,
+            edges
         );
     }
     if let Some(path) = &plan.json {

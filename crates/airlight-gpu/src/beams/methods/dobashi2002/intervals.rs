@@ -50,7 +50,7 @@ pub(in crate::beams::methods) fn build(ctx: &Ctx) -> Box<dyn Scattering> {
     // the kernel's largest optional part).
     // (Declared by map_walk.wgsl alone: the shadow volumes' kernel has no boundary blocks.)
     let clip = ctx.settings.intervals.is_some_and(|i| i.boundaries == Boundaries::Clipped);
-    let mut constants = vec![("COUNTERS", if ctx.settings.counters { 1.0 } else { 0.0 })];
+    let mut constants = vec![("COUNTERS", ctx.settings.counters.code())];
     if visibility(ctx.settings) == Visibility::ShadowMaps {
         constants.push(("CLIP_EDGES", if clip { 1.0 } else { 0.0 }));
     }

@@ -30,7 +30,8 @@
 
 // Pipeline-overridable: 1 writes, instead of radiance, the work of each pixel (`work_counts`
 // of the visibility's file: R illumination samples, G table lookups, B hierarchy records read,
-// A boundary work); the timed pipeline is compiled with 0, so it carries no counting code.
+// A boundary work), 2 the boundary blocks' clip (map_walk.wgsl); the timed pipeline is
+// compiled with 0, so it carries no counting code.
 override COUNTERS: u32 = 0u;
 
 // The knobs of the lit-interval path (Settings::intervals), per knob change.

@@ -100,6 +100,10 @@ const SEG_BOUNDARY: u32 = 2u;
 
 var<private> count_blocks: f32 = 0.0;
 var<private> count_boundaries: f32 = 0.0;
+// The clip's counts (COUNTERS = 2): boundary blocks clipped, and those whose texels saw more
+// than MAX_CLIPPED primitives (sampled instead).
+var<private> count_clipped: f32 = 0.0;
+var<private> count_unclipped: f32 = 0.0;
 
 // The walk's state between calls of `next_segment` (one ray and light at a time).
 // The faces' parts of the segment, in order along it.
@@ -330,7 +334,12 @@ fn sample_boundary(l: Light, d: vec3<f32>) {
     // samples rather than skipping them: lavapipe of Mesa 22.3 crashes compiling the kernel
     // with the sampling loop inside a branch.)
     if CLIP_EDGES != 0u && iparams.boundary_mode == BOUNDARY_CLIPPED && bd_cell.x >= 0 {
-        if gather_clip_ids(bd_cell) { bd_vis = clipped_visibility(l, d, a, b); }
+        let fits = gather_clip_ids(bd_cell);
+        if fits { bd_vis = clipped_visibility(l, d, a, b); }
+        if COUNTERS != 0u {
+            count_clipped += select(0.0, 1.0, fits);
+            count_unclipped += select(1.0, 0.0, fits);
+        }
     }
     bd_a = fc_t_ref + a;
     bd_b = fc_t_ref + b;
@@ -562,9 +571,14 @@ fn lit_light(ray: PixelRay, l: Light, cone: vec2<f32>, outside: bool, budget: f3
     return sum;
 }
 
-// The counters' image (COUNTERS = 1): illumination samples, table lookups, pyramid blocks
-// visited, boundary blocks decided (clipped or sampled).
+// The counters' image. COUNTERS = 1, the work: illumination samples, table lookups, pyramid
+// blocks visited, boundary blocks decided (clipped or sampled). COUNTERS = 2, the boundary
+// blocks' clip: blocks clipped, primitives clipped against (shadow_clip.wgsl's
+// `primitive_shadow` calls), blocks sampled because their texels saw more than MAX_CLIPPED
+// primitives, shadow runs joined for want of room (light lost: none while a block's primitives,
+// each one shadow run on a ray, are fewer than MAX_RUNS).
 fn work_counts() -> vec4<f32> {
+    if COUNTERS == 2u { return vec4<f32>(count_clipped, count_prims, count_unclipped, count_joined); }
     return vec4<f32>(count_samples, count_lookups, count_blocks, count_boundaries);
 }
 

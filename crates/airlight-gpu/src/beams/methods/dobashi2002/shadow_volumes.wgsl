@@ -102,8 +102,10 @@ fn lit_light(ray: PixelRay, l: Light, cone: vec2<f32>, outside: bool, budget: f3
 
 // The counters' image (COUNTERS = 1): illumination samples, table lookups, hierarchy records
 // read (BVH nodes visited plus primitives clipped, one load each), shadow runs joined for want
-// of room.
+// of room. (COUNTERS = 2 counts the shadow maps' boundary blocks, which the volumes do not have:
+// zero.)
 fn work_counts() -> vec4<f32> {
+    if COUNTERS == 2u { return vec4<f32>(0.0); }
     return vec4<f32>(count_samples, count_lookups, count_nodes + count_prims, count_joined);
 }
 
