@@ -34,8 +34,9 @@
 //! Limits: perspective cameras only (Bevy's reversed infinite projection) covering their whole
 //! target; the beams' shadows come from the meshes' triangles, not Bevy's shadow maps (airlight
 //! renders its own faces at the preset's resolution); lights have no range cut-off; alpha-masked
-//! and transparent meshes occlude as opaque ones; with the sky, moving the sun builds the view's
-//! renderers again (the sky's tables follow the sun).
+//! and transparent meshes occlude as opaque ones. With the sky, a moved sun builds nothing: the
+//! sky's parameters are rewritten, its table of view directions integrated again and the sun's
+//! shadow face rendered again.
 //!
 //! Uses: `camera`, `lights`, `occluders`, `render`, `settings`, `units`; used by: nothing.
 

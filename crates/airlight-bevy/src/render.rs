@@ -63,9 +63,8 @@ struct BuiltFor {
     format: bevy::render::render_resource::TextureFormat,
     method: Method,
     medium: AirlightMedium,
-    /// The sky, and the sun's direction it was built for (a sky is built again when the sun
-    /// turns).
-    sky: Option<[u32; 3]>,
+    /// Whether the view has the sky (a moved sun is changed in place).
+    sky: bool,
 }
 
 struct ViewState {
@@ -151,21 +150,8 @@ fn scene(
     let medium = medium.to_core()?;
     let (mut atmosphere, mut sun) = (None, None);
     if sky {
-        let atm = airlight_core::atmosphere::Atmosphere::earth();
-        if let Some(i) = lights.iter().position(|l| matches!(l, Light::Directional { .. })) {
-            let Light::Directional { frame, irradiance, .. } = lights[i].clone() else { unreachable!() };
-            let towards = -frame.forward;
-            let at = medium.bounds.map_or(camera.camera.position, |b| b.center());
-            lights[i] = lights[i].clone().with_power(irradiance * atm.transmittance_to_sun(at, towards));
-            sun = Some(airlight_core::atmosphere::Sun {
-                direction: towards,
-                irradiance,
-                ..airlight_core::atmosphere::Atmosphere::earth_sun(towards)
-            });
-        } else {
-            return Err("AirlightSky needs a DirectionalLight as its sun".into());
-        }
-        atmosphere = Some(atm);
+        let s = sun_of(&mut lights, camera, &medium)?;
+        (atmosphere, sun) = (Some(airlight_core::atmosphere::Atmosphere::earth()), Some(s));
     }
     Ok(Scene {
         path: "bevy world".into(),
@@ -181,13 +167,27 @@ fn scene(
     })
 }
 
-/// The sun's direction of travel as bits, for [`BuiltFor`] (None without a sky).
-fn sun_key(lights: &[Light], sky: bool) -> Option<[u32; 3]> {
-    let forward = lights.iter().find_map(|l| match l {
-        Light::Directional { frame, .. } => Some(frame.forward),
-        _ => None,
-    });
-    sky.then(|| forward.map_or([0; 3], |f| [f.x as f32, f.y as f32, f.z as f32].map(f32::to_bits)))
+/// Under the sky: the sun of the first directional light in `lights` (its direction and its
+/// irradiance at the top of the atmosphere), and that light's power attenuated by the air down
+/// to the medium (its box's centre, or the camera for a medium everywhere).
+fn sun_of(
+    lights: &mut [Light],
+    camera: &HostCamera,
+    medium: &airlight_core::medium::Medium,
+) -> Result<airlight_core::atmosphere::Sun, String> {
+    let atm = airlight_core::atmosphere::Atmosphere::earth();
+    let Some(i) = lights.iter().position(|l| matches!(l, Light::Directional { .. })) else {
+        return Err("AirlightSky needs a DirectionalLight as its sun".into());
+    };
+    let Light::Directional { frame, irradiance, .. } = lights[i].clone() else { unreachable!() };
+    let towards = -frame.forward;
+    let at = medium.bounds.map_or(camera.camera.position, |b| b.center());
+    lights[i] = lights[i].clone().with_power(irradiance * atm.transmittance_to_sun(at, towards));
+    Ok(airlight_core::atmosphere::Sun {
+        direction: towards,
+        irradiance,
+        ..airlight_core::atmosphere::Atmosphere::earth_sun(towards)
+    })
 }
 
 /// Prepare: each airlight view's embedding, built or updated.
@@ -226,10 +226,10 @@ pub fn prepare(
             format: view.target_format,
             method: airlight.settings.method,
             medium,
-            sky: sun_key(&lights, world.sky),
+            sky: world.sky,
         };
         let updated = match state.views.get_mut(&entity) {
-            Some(v) if v.built_for == built_for => update(v, &host, airlight, lights.clone(), &world),
+            Some(v) if v.built_for == built_for => update(v, &host, airlight, lights.clone(), &world, &medium),
             _ => Err(String::new()),
         };
         match updated {
@@ -279,15 +279,20 @@ fn update(
     airlight: &ExtractedAirlight,
     lights: Vec<Light>,
     world: &ExtractedWorld,
+    medium: &AirlightMedium,
 ) -> Result<(), String> {
     let e = &mut v.embedded;
     e.set_camera(host).map_err(|e| e.to_string())?;
     if lights != v.lights {
         if world.sky {
-            // The sun's light under the sky is the sky's (its transmittance): build anew.
-            return Err(String::new());
+            // The sun's light under the sky is the sky's (its transmittance): the sky's sun and
+            // that light moved together, in place.
+            let mut attenuated = lights.clone();
+            let sun = sun_of(&mut attenuated, host, &medium.to_core()?)?;
+            e.set_sun(&sun, &attenuated).map_err(|e| e.to_string())?;
+        } else {
+            e.set_lights(&lights).map_err(|e| e.to_string())?;
         }
-        e.set_lights(&lights).map_err(|e| e.to_string())?;
         v.lights = lights;
     }
     if world.generation != v.generation {

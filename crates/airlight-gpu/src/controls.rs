@@ -106,8 +106,8 @@ impl Controls {
             (self.method, self.quality, self.planes, self.epsilon, self.steps, self.per_slab);
         let light_power = b.light_scale != self.light_scale;
         b.light_scale = self.light_scale;
-        let lights = b.light_offset != self.light_offset || b.cone != self.cone;
-        (b.light_offset, b.cone) = (self.light_offset, self.cone);
+        let lights = b.light_offset != self.light_offset || b.cone != self.cone || b.sun != self.sun;
+        (b.light_offset, b.cone, b.sun) = (self.light_offset, self.cone, self.sun);
         let display = b.exposure != self.exposure;
         b.exposure = self.exposure;
         Change { scene: b != *self, knobs, light_power, lights, camera, display }
@@ -279,8 +279,9 @@ impl Controls {
 /// (`crate::frame::Frame`): the exposure is the display's alone; the camera
 /// (`Frame::set_camera`), the method and its knobs (`Frame::set_settings`) and the lights'
 /// power (`Frame::set_light_power`) change uniforms or a method's passes; the dragged light's
-/// place or the spot's cone (`lights`, `Frame::set_lights`) render that light's shadow faces
-/// again; anything else (`scene`: the medium, the sun, the resolution) builds anew.
+/// place, the spot's cone or the sun (`lights`, `Frame::set_lights`) render that light's shadow
+/// faces again (and for the sun integrate the sky's table of view directions again); anything
+/// else (`scene`: the medium, the resolution) builds anew.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Change {
     pub scene: bool,
@@ -359,6 +360,9 @@ mod tests {
         assert_eq!(brighter.change_from(&start), Change { light_power: true, display: true, ..Default::default() });
         assert_eq!(refined.change_from(&start), Change { knobs: true, ..Default::default() });
         assert_eq!(hazier.change_from(&start), Change { scene: true, camera: true, ..Default::default() });
+        let mut sunset = start.clone();
+        sunset.sun = Some((5.0, 30.0));
+        assert_eq!(sunset.change_from(&start), Change { lights: true, ..Default::default() });
         let mut dragged = start.clone();
         dragged.drag_light(0.1, 0.0);
         assert_eq!(dragged.change_from(&start), Change { lights: true, ..Default::default() });

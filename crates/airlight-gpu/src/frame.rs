@@ -143,13 +143,30 @@ impl Frame {
         }
     }
 
-    /// Changes the lights to `scene`'s, rendering again only the shadow faces of the lights that
-    /// changed (see [`beams::Renderer::set_lights`]). An error, nothing changed, where a new
-    /// frame is needed, and under an atmosphere, whose sky the sun's light also sets.
+    /// Changes the lights, and under an atmosphere the sun, to `scene`'s (the scene as built in
+    /// all but those: a sun-shaft scene's sun and the directional light the validation derives
+    /// from it), rendering again only the shadow faces of the lights that changed (see
+    /// [`beams::Renderer::set_lights`]); a moved sun rewrites the sky's parameters and its table
+    /// of view directions is integrated again with the next frame
+    /// ([`sky::SkyRenderer::set_sun`]): no pipeline, no column table. Returns the shadow faces
+    /// rendered and whether the beams' table was built again. An error, nothing changed, where
+    /// a new frame is needed.
     pub fn set_lights(&mut self, scene: &Scene) -> Result<(usize, bool), String> {
+        let sun = |scene: &Scene| scene.sun.ok_or_else(|| "the scene has no [sun]: build a new frame".to_string());
         match self {
             Frame::Beams(r) => r.set_lights(scene),
-            Frame::Sky(_) | Frame::Shafts(..) => Err("the sky follows the sun's light: build a new frame".into()),
+            Frame::Sky(sky) => {
+                if !scene.lights.is_empty() {
+                    return Err("lights added to a sky: build a new frame".into());
+                }
+                sky.set_sun(&sun(scene)?).map(|_| (0, false))
+            }
+            Frame::Shafts(sky, beams) => {
+                let sun = sun(scene)?;
+                let changed = beams.set_lights(scene)?;
+                sky.set_sun(&sun)?;
+                Ok(changed)
+            }
         }
     }
 

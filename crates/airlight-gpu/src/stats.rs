@@ -1,5 +1,5 @@
-//! Counts of the expensive things this crate builds: pipelines, scattering tables, shadow faces
-//! (process-wide, monotonic). A frame builds none of them; the tests read them to show that a
+//! Counts of the expensive things this crate builds: pipelines, scattering tables, shadow faces,
+//! the sky's tables (process-wide, monotonic). A frame builds none of them; the tests read them to show that a
 //! camera move does not either ([`crate::beams::Renderer::set_camera`]).
 //!
 //! Uses: nothing; used by: `crate`, `beams::camera_pass`, `beams::fragment`, `beams::methods`,
@@ -12,6 +12,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 static PIPELINES: AtomicU64 = AtomicU64::new(0);
 static TABLES: AtomicU64 = AtomicU64::new(0);
 static SHADOW_FACES: AtomicU64 = AtomicU64::new(0);
+static SKY_COLUMNS: AtomicU64 = AtomicU64::new(0);
+static SKY_VIEW_TABLES: AtomicU64 = AtomicU64::new(0);
 /// Wall time spent in pipeline creation (ns): where a driver compiles its shaders.
 static PIPELINE_NANOS: AtomicU64 = AtomicU64::new(0);
 /// Wall time spent in shader-module creation (ns): parsing and validating WGSL.
@@ -26,6 +28,8 @@ pub struct Builds {
     pub tables: u64,
     /// Shadow faces rendered (six per point light, one or six per spot, one per directional).
     pub shadow_faces: u64,
+    /// The sky's column-density tables built (one per sky renderer).
+    pub sky_columns: u64,
 }
 
 impl Builds {
@@ -35,6 +39,7 @@ impl Builds {
             pipelines: self.pipelines - before.pipelines,
             tables: self.tables - before.tables,
             shadow_faces: self.shadow_faces - before.shadow_faces,
+            sky_columns: self.sky_columns - before.sky_columns,
         }
     }
 }
@@ -45,7 +50,15 @@ pub fn builds() -> Builds {
         pipelines: PIPELINES.load(Ordering::Relaxed),
         tables: TABLES.load(Ordering::Relaxed),
         shadow_faces: SHADOW_FACES.load(Ordering::Relaxed),
+        sky_columns: SKY_COLUMNS.load(Ordering::Relaxed),
     }
+}
+
+/// The sky's tables of view directions integrated so far, process-wide: each recorded into a
+/// frame (the first frame's, and again after the camera climbed or the sun moved). A frame's
+/// work rather than a build, so not among [`Builds`]: what a moved sun costs.
+pub fn sky_view_tables() -> u64 {
+    SKY_VIEW_TABLES.load(Ordering::Relaxed)
 }
 
 /// The wall time (s) spent creating pipelines so far, process-wide: the part of a renderer's
@@ -103,4 +116,12 @@ pub(crate) fn count_table() {
 
 pub(crate) fn count_shadow_faces(n: usize) {
     SHADOW_FACES.fetch_add(n as u64, Ordering::Relaxed);
+}
+
+pub(crate) fn count_sky_columns() {
+    SKY_COLUMNS.fetch_add(1, Ordering::Relaxed);
+}
+
+pub(crate) fn count_sky_view_table() {
+    SKY_VIEW_TABLES.fetch_add(1, Ordering::Relaxed);
 }

@@ -9,7 +9,7 @@
 
 use airlight_core::camera::Camera;
 use airlight_core::image::HdrImage;
-use airlight_core::scene::{load, Scene};
+use airlight_core::scene::{load, parse, Scene};
 use airlight_gpu::beams::quality::Quality;
 use airlight_gpu::beams::{Kernel, Renderer, Settings};
 use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings, VIEW_TABLE};
@@ -118,7 +118,63 @@ fn a_camera_move_builds_nothing_and_draws_the_new_view() {
     let steps = [("turned", turned), ("moved", moved)];
     sky_moves(&gpu, "sky from space", &space, &SkySettings::default(), &steps, &mut failures);
     knob_changes(&gpu, &repo, &mut failures);
+    sun_moves(&gpu, &repo, &mut failures);
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// `file`'s scene with its `[sun]` at `elevation` and `azimuth` (degrees), validated again (so
+/// that a sun-shaft scene's directional light follows), at a quarter of its size.
+fn with_sun(repo: &Path, file: &str, elevation: f64, azimuth: f64) -> Scene {
+    let path = repo.join(file);
+    let mut table: toml::Table = toml::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let sun = table.get_mut("sun").and_then(|s| s.as_table_mut()).expect("a [sun]");
+    sun.insert("elevation_deg".into(), elevation.into());
+    sun.insert("azimuth_deg".into(), azimuth.into());
+    let mut scene = parse(&path, &toml::to_string(&table).unwrap()).unwrap_or_else(|e| panic!("{e}"));
+    (scene.camera.width, scene.camera.height) = (scene.camera.width / 4, scene.camera.height / 4);
+    scene
+}
+
+/// A moved sun (issue 29: dragging the sun rebuilds only what depends on it). The sky alone
+/// (`SkyRenderer::set_sun`) and sun shafts (`Frame::set_lights` with the scene of the new sun:
+/// the sky's sun and the directional light under it) build no pipeline, scattering table or
+/// column table; the shafts render the sun's one shadow face again; the sky's table of view
+/// directions is integrated once, with the next frame; and that frame is the image of a frame
+/// built for the new sun.
+fn sun_moves(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
+    use airlight_gpu::frame::Frame;
+    use airlight_gpu::stats::sky_view_tables;
+    for (file, (e0, a0), (e1, a1)) in
+        [("scenes/sunset.toml", (2.0, 0.0), (12.0, 25.0)), ("scenes/sky-shafts.toml", (9.0, 8.0), (14.0, -6.0))]
+    {
+        let (from, to) = (with_sun(repo, file, e0, a0), with_sun(repo, file, e1, a1));
+        let settings = Quality::Interactive.settings();
+        let mut frame = Frame::new(gpu, &from, &settings, Kernel::Dobashi2002, &SkySettings::default()).unwrap();
+        frame.frame();
+        let first = frame.image();
+        let (before, tables_before) = (builds(), sky_view_tables());
+        let drawn = frame.set_lights(&to).unwrap_or_else(|e| panic!("{file}: {e}"));
+        frame.frame();
+        let image = frame.image();
+        let (built, tables) = (builds().since(&before), sky_view_tables() - tables_before);
+        let fresh = Frame::new(gpu, &to, &settings, Kernel::Dobashi2002, &SkySettings::default()).unwrap();
+        fresh.frame();
+        let (same, changed) = (largest_difference(&image, &fresh.image()), largest_difference(&first, &image));
+        eprintln!(
+            "{file}: the sun moved from ({e0}°, {a0}°) to ({e1}°, {a1}°): built {built:?}, shadow faces drawn {drawn:?}, \
+             view tables integrated {tables}; against a frame built for the new sun {same:.1e}; changed {changed:.2}"
+        );
+        let faces = if to.lights.is_empty() { 0 } else { 1 };
+        if (built.pipelines, built.tables, built.sky_columns, built.shadow_faces, tables) != (0, 0, 0, faces, 1) {
+            failures.push(format!("{file}: the sun's move built {built:?} and {tables} view tables"));
+        }
+        if same > 1e-6 {
+            failures.push(format!("{file}: {same:e} from a frame built for the new sun"));
+        }
+        if changed < 1e-2 {
+            failures.push(format!("{file}: the image did not change with the sun ({changed:e})"));
+        }
+    }
 }
 
 /// The sky of `scene` moved through `steps` in place: each move builds nothing, changes the image

@@ -255,6 +255,44 @@ impl Embedded {
         Ok(())
     }
 
+    /// Moves the sky's sun to `sun` and sets the lights to `lights` (under the sky, the sun's
+    /// directional light as the host attenuates it): the sky's parameters rewritten and its table
+    /// of view directions integrated again with the next frame, the moved light's shadow faces
+    /// rendered again ([`crate::sky::SkyRenderer::set_sun`], [`Embedded::set_lights`]); nothing
+    /// built. Where that cannot be done in place (another number or kind of lights), the
+    /// renderers are built again. An error, nothing changed, for a scene without a sky or where
+    /// the device refuses.
+    pub fn set_sun(
+        &mut self,
+        sun: &airlight_core::atmosphere::Sun,
+        lights: &[airlight_core::light::Light],
+    ) -> Result<(), EmbedError> {
+        if self.scene.atmosphere.is_none() {
+            return Err(EmbedError::Scene("no atmosphere: the scene has no sun to move".into()));
+        }
+        let mut scene = self.scene.clone();
+        (scene.sun, scene.lights) = (Some(*sun), lights.to_vec());
+        let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let in_place = match &mut self.layers {
+            Layers::Sky(s) if lights.is_empty() => s.set_sun(sun),
+            Layers::Shafts(s, b) => b.set_lights(&scene).and_then(|_| s.set_sun(sun)),
+            _ => Err(String::new()),
+        };
+        if let Some(e) = pop(scope) {
+            return Err(EmbedError::Device(e));
+        }
+        if in_place.is_err() {
+            let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let rebuilt = Self::build(&self.gpu, scene.clone(), &self.camera, &self.options);
+            if let Some(e) = pop(scope) {
+                return Err(EmbedError::Device(e));
+            }
+            *self = rebuilt?;
+        }
+        self.scene = scene;
+        Ok(())
+    }
+
     /// Replaces the scene's objects, the geometry that casts the beams' shadows, with `objects`
     /// (the host's geometry handed in: its meshes as [`ObjectShape::Mesh`] triangles in world
     /// space, metres, or spheres, boxes and quads). Their surfaces are not drawn: what the camera

@@ -34,6 +34,8 @@ pub struct SkyRenderer {
     params: SkyParams,
     params_buffer: wgpu::Buffer,
     inputs: (Atmosphere, Sun, SkySettings, SkyPipeline),
+    /// The camera the parameters were written for.
+    camera: Camera,
     _ms: wgpu::Buffer,
 }
 
@@ -101,6 +103,7 @@ impl SkyRenderer {
             let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("column table") });
             build.dispatch(&mut enc, [(texels as u32).div_ceil(64), 1, 1]);
             gpu.queue.submit([enc.finish()]);
+            crate::stats::count_sky_columns();
         }
         let pass = match pipeline {
             SkyPipeline::Fused => {
@@ -277,6 +280,7 @@ impl SkyRenderer {
             params,
             params_buffer,
             inputs: (*atm, *sun, *s, pipeline),
+            camera: scene.camera,
             _ms: ms_table,
         })
     }
@@ -315,6 +319,30 @@ impl SkyRenderer {
             if let Pass::Fused { view_table: Some(v), .. } = &self.pass {
                 v.built.store(false, std::sync::atomic::Ordering::Relaxed);
             }
+        }
+        self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
+        self.params = params;
+        self.camera = *cam;
+        Ok(())
+    }
+
+    /// Moves the sun: rewrites the sky's parameters and nothing is built. What depends on the
+    /// sun is the table of view directions (its light along each direction), integrated again
+    /// with the next frame, and the pixels; the column densities (the air's, along rays) and
+    /// multiple scattering's table (over the sun's zenith angle, Hillaire 2020) do not.
+    pub fn set_sun(&mut self, sun: &Sun) -> Result<(), String> {
+        if !(sun.direction.is_finite() && (sun.direction.length() - 1.0).abs() < 1e-6) {
+            return Err(format!("the sun's direction {:?} is not a unit vector", sun.direction));
+        }
+        let (atm, old, s, pipeline) = &mut self.inputs;
+        if *sun == *old {
+            return Ok(());
+        }
+        let cam = self.camera;
+        let params = sky_params(&cam, atm, sun, s, *pipeline);
+        *old = *sun;
+        if let Pass::Fused { view_table: Some(v), .. } = &self.pass {
+            v.built.store(false, std::sync::atomic::Ordering::Relaxed);
         }
         self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
         self.params = params;

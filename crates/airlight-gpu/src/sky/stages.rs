@@ -109,6 +109,7 @@ impl ViewTablePass {
     pub(super) fn encode(&self, enc: &mut wgpu::CommandEncoder) {
         self.stage.dispatch(enc, [self.size[0].div_ceil(8), self.size[1].div_ceil(8), 2]);
         self.built.store(true, std::sync::atomic::Ordering::Relaxed);
+        crate::stats::count_sky_view_table();
     }
 }
 
