@@ -175,6 +175,31 @@ fn sun_moves(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
             failures.push(format!("{file}: the image did not change with the sun ({changed:e})"));
         }
     }
+    // The sun turned about the camera's zenith (its elevation there kept): the table of view
+    // directions, counted from the sun's azimuth, is kept, and the frame is still a new sun's.
+    let scene = with_sun(repo, "scenes/sunset.toml", 2.0, 0.0);
+    let mut sky = SkyRenderer::new(gpu, &scene, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+    sky.frame();
+    let first = sky.image();
+    let atm = scene.atmosphere.unwrap();
+    let up = (scene.camera.position - atm.center()).normalize();
+    let sun = scene.sun.unwrap();
+    let turned = airlight_core::atmosphere::Sun { direction: DQuat::from_axis_angle(up, 0.4) * sun.direction, ..sun };
+    let (before, tables_before) = (builds(), sky_view_tables());
+    sky.set_sun(&turned).unwrap();
+    sky.frame();
+    let image = sky.image();
+    let (built, tables) = (builds().since(&before), sky_view_tables() - tables_before);
+    let fresh = SkyRenderer::new(gpu, &airlight_core::scene::Scene { sun: Some(turned), ..scene.clone() }, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+    fresh.frame();
+    let (same, changed) = (largest_difference(&image, &fresh.image()), largest_difference(&first, &image));
+    eprintln!(
+        "sunset: the sun turned 0.4 rad about the camera's zenith: built {built:?}, view tables integrated {tables}; \
+         against a renderer built for it {same:.1e}; changed {changed:.2}"
+    );
+    if (built.pipelines, built.sky_columns, tables) != (0, 0, 0) || same > 1e-5 || changed < 1e-2 {
+        failures.push(format!("sunset, the sun turned: built {built:?}, {tables} view tables, {same:e} from a fresh renderer, changed {changed}"));
+    }
 }
 
 /// The sky of `scene` moved through `steps` in place: each move builds nothing, changes the image

@@ -329,7 +329,10 @@ impl SkyRenderer {
     /// Moves the sun: rewrites the sky's parameters and nothing is built. What depends on the
     /// sun is the table of view directions (its light along each direction), integrated again
     /// with the next frame, and the pixels; the column densities (the air's, along rays) and
-    /// multiple scattering's table (over the sun's zenith angle, Hillaire 2020) do not.
+    /// multiple scattering's table (over the sun's zenith angle, Hillaire 2020) do not. A sun
+    /// that only turned about the camera's zenith keeps the table: the air and the ground are
+    /// symmetric about that axis, and the table's azimuths are counted from the sun's vertical
+    /// plane (`sky/view_table.wgsl`), so its texels are the same.
     pub fn set_sun(&mut self, sun: &Sun) -> Result<(), String> {
         if !(sun.direction.is_finite() && (sun.direction.length() - 1.0).abs() < 1e-6) {
             return Err(format!("the sun's direction {:?} is not a unit vector", sun.direction));
@@ -339,10 +342,16 @@ impl SkyRenderer {
             return Ok(());
         }
         let cam = self.camera;
+        let up = (cam.position - atm.center()).normalize();
+        let turned_only = sun.irradiance == old.irradiance
+            && sun.angular_radius == old.angular_radius
+            && (sun.direction.dot(up) - old.direction.dot(up)).abs() <= 1e-12;
         let params = sky_params(&cam, atm, sun, s, *pipeline);
         *old = *sun;
         if let Pass::Fused { view_table: Some(v), .. } = &self.pass {
-            v.built.store(false, std::sync::atomic::Ordering::Relaxed);
+            if !turned_only {
+                v.built.store(false, std::sync::atomic::Ordering::Relaxed);
+            }
         }
         self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
         self.params = params;

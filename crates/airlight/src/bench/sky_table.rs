@@ -66,6 +66,10 @@ struct Timing {
     /// Build of the table of view directions (None from space, where there is none).
     table_build_ms: Option<[f64; 2]>,
     table_steady_ms: Option<[f64; 2]>,
+    /// A frame after the sun moved (`SkyRenderer::set_sun`, 0.5° in elevation and in azimuth a
+    /// frame): the table of view directions integrated again and the pixels. (A sun turned in
+    /// azimuth alone keeps the table: that frame is a steady one.)
+    sun_drag_ms: Option<[f64; 2]>,
     /// The table's build with every direction at `planes` slabs (ViewSlabs::Full), beside it.
     table_build_full_ms: Option<[f64; 2]>,
     /// The same sky drawn by fragment shaders (the WebGL2 path, `sky::fragment`): the table's
@@ -153,7 +157,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                     SkyRenderer::new(&gpu, &s, &default_settings(None), SkyPipeline::Fused).map_err(Failure::Other)?;
                 Some(times(plan.frames, || per_pixel.frame()))
             };
-            let table = SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table)), SkyPipeline::Fused)
+            let mut table = SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table)), SkyPipeline::Fused)
                 .map_err(Failure::Other)?;
             let (build, steady) = if table.has_view_table() {
                 table.frame();
@@ -164,6 +168,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             } else {
                 (None, None)
             };
+            let sun_drag = sun_drag(&mut table, &s, plan.frames)?;
             let full = SkySettings { view_slabs: ViewSlabs::Full, ..default_settings(Some(plan.view_table)) };
             let full = SkyRenderer::new(&gpu, &s, &full, SkyPipeline::Fused).map_err(Failure::Other)?;
             let build_full = full.has_view_table().then(|| {
@@ -179,11 +184,12 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             drop(fragment);
             eprintln!(
                 "{name} {w}x{h} (min / median, ms): per pixel {}, table build {} ({} with every direction at \
-                 {default_planes} slabs), steady {}; fragment passes: build {}, steady {}",
+                 {default_planes} slabs), steady {}, after a sun move {}; fragment passes: build {}, steady {}",
                 pair(per_pixel_ms),
                 pair(build),
                 pair(build_full),
                 pair(steady),
+                pair(sun_drag),
                 pair(fragment_build),
                 pair(Some(fragment_steady))
             );
@@ -196,6 +202,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 per_pixel_ms,
                 table_build_ms: build,
                 table_steady_ms: steady,
+                sun_drag_ms: sun_drag,
                 table_build_full_ms: build_full,
                 fragment_build_ms: fragment_build,
                 fragment_steady_ms: fragment_steady,
@@ -280,8 +287,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         plan.view_table[0],
         plan.view_table[1]
     );
-    println!("| scene | size | per pixel (ms) | table build (ms) | build, {default_planes} slabs each (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) | fragment passes: build / steady (ms) |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("| scene | size | per pixel (ms) | table build (ms) | build, {default_planes} slabs each (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) | after a sun move (ms; x steady) | fragment passes: build / steady (ms) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for t in &timings {
         println!("{}", timing_row(t));
     }
@@ -359,6 +366,34 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
     Ok(())
 }
 
+/// A frame after each of `frames` moves of the sun (0.5° up and 0.5° round each, after one
+/// untimed):
+/// min and median (ms, wall clock around the move and the frame, GPU finished), and the sun put
+/// back. None where the sky draws no frames of its own (neither a table nor nodes).
+fn sun_drag(r: &mut SkyRenderer, s: &Scene, frames: usize) -> Result<Option<[f64; 2]>, Failure> {
+    let Some(sun) = s.sun else { return Ok(None) };
+    if !(r.has_view_table() || r.has_space_nodes()) {
+        return Ok(None);
+    }
+    let mut v = Vec::new();
+    for i in 0..=frames.max(1) {
+        let d = sun.direction;
+        let (elevation, azimuth) = (d.y.clamp(-1.0, 1.0).asin().to_degrees(), d.x.atan2(-d.z).to_degrees());
+        let step = 0.5 * (i + 1) as f64;
+        let direction = airlight_core::atmosphere::Sun::direction_from(elevation + step, azimuth + step);
+        let moved = airlight_core::atmosphere::Sun { direction, ..sun };
+        let start = std::time::Instant::now();
+        r.set_sun(&moved).map_err(Failure::Other)?;
+        r.frame();
+        if i > 0 {
+            v.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    r.set_sun(&sun).map_err(Failure::Other)?;
+    let (min, median) = crate::timing::min_median(&v);
+    Ok(Some([min, median]))
+}
+
 /// A min / median pair of times (ms) as a table cell, `-` where the column does not apply.
 fn pair(v: Option<[f64; 2]>) -> String {
     v.map_or("-".into(), |v| format!("{:.1} / {:.1}", v[0], v[1]))
@@ -387,8 +422,12 @@ fn timing_row(t: &Timing) -> String {
         (Some(v), Some(p)) => format!("{:.1}x", p[1] / v),
         _ => "-".into(),
     };
+    let sun = match (t.sun_drag_ms, t.table_steady_ms) {
+        (Some(d), Some(s)) => format!("{}; {:.2}x", pair(Some(d)), d[1] / s[1]),
+        (d, _) => pair(d),
+    };
     format!(
-        "| {} | {}x{} | {} | {} | {} | {} | {} | {speed_up} | {} | {fragment} |",
+        "| {} | {}x{} | {} | {} | {} | {} | {} | {speed_up} | {} | {sun} | {fragment} |",
         t.scene,
         t.width,
         t.height,
@@ -417,18 +456,20 @@ mod tests {
             per_pixel_ms: None,
             table_build_ms: None,
             table_steady_ms: Some([2.0, 2.5]),
+            sun_drag_ms: None,
             table_build_full_ms: None,
             fragment_build_ms: None,
             fragment_steady_ms: [3.0, 3.5],
         };
         let row = timing_row(&t);
-        assert_eq!(row, "| earth-from-space | 64x36 | - | - | - | 2.0 / 2.5 | 2.5 | - | 0.92 | - / 3.5 |");
+        assert_eq!(row, "| earth-from-space | 64x36 | - | - | - | 2.0 / 2.5 | 2.5 | - | 0.92 | - | - / 3.5 |");
         t.per_pixel_ms = Some([10.0, 12.5]);
         t.table_build_ms = Some([1.0, 2.5]);
+        t.sun_drag_ms = Some([4.0, 5.0]);
         let row = timing_row(&t);
         assert_eq!(
             row,
-            "| earth-from-space | 64x36 | 10.0 / 12.5 | 1.0 / 2.5 | - | 2.0 / 2.5 | 5.0 | 2.5x | 0.46 | - / 3.5 |"
+            "| earth-from-space | 64x36 | 10.0 / 12.5 | 1.0 / 2.5 | - | 2.0 / 2.5 | 5.0 | 2.5x | 0.46 | 4.0 / 5.0; 2.00x | - / 3.5 |"
         );
         assert_eq!((sci(f64::NAN), sci(1.5e-3)), ("-".to_string(), "1.50e-3".to_string()));
     }
