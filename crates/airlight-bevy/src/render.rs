@@ -50,7 +50,7 @@ pub struct ExtractedWorld {
     /// In airlight's units (before the exposure).
     pub lights: Vec<Light>,
     pub medium: Option<AirlightMedium>,
-    pub sky: bool,
+    pub sky: Option<AirlightSky>,
     pub objects: Arc<Vec<Object>>,
     /// The occluders' generation these objects are of.
     pub generation: u64,
@@ -63,8 +63,8 @@ struct BuiltFor {
     format: bevy::render::render_resource::TextureFormat,
     method: Method,
     medium: AirlightMedium,
-    /// Whether the view has the sky (a moved sun is changed in place).
-    sky: bool,
+    /// The view's sky, if any (a moved sun is changed in place).
+    sky: Option<AirlightSky>,
 }
 
 struct ViewState {
@@ -123,7 +123,7 @@ pub fn extract(
     }
     world.lights = crate::lights::gather(&points, &spots, &suns);
     world.medium = medium.as_deref().copied();
-    world.sky = sky.is_some();
+    world.sky = sky.as_deref().copied();
     if world.generation != occluders.generation || world.objects.is_empty() != (occluders.count().0 == 0) {
         world.objects = Arc::new(occluders.objects());
         world.generation = occluders.generation;
@@ -145,13 +145,17 @@ fn scene(
     medium: &AirlightMedium,
     mut lights: Vec<Light>,
     objects: &[Object],
-    sky: bool,
+    sky: Option<AirlightSky>,
 ) -> Result<Scene, String> {
     let medium = medium.to_core()?;
     let (mut atmosphere, mut sun) = (None, None);
-    if sky {
+    if let Some(sky) = sky {
         let s = sun_of(&mut lights, camera, &medium)?;
-        (atmosphere, sun) = (Some(airlight_core::atmosphere::Atmosphere::earth()), Some(s));
+        let atm = airlight_core::atmosphere::Atmosphere {
+            multiple_scattering: sky.multiple_scattering,
+            ..airlight_core::atmosphere::Atmosphere::earth()
+        };
+        (atmosphere, sun) = (Some(atm), Some(s));
     }
     Ok(Scene {
         path: "bevy world".into(),
@@ -216,7 +220,7 @@ pub fn prepare(
         };
         let k = crate::units::target_per_radiance(airlight.exposure as f64);
         let lights: Vec<Light> = world.lights.iter().map(|l| l.clone().with_power(l.power() * k)).collect();
-        if lights.is_empty() && !world.sky {
+        if lights.is_empty() && world.sky.is_none() {
             // Nothing to scatter: the view is Bevy's own.
             state.views.remove(&entity);
             continue;
@@ -284,7 +288,7 @@ fn update(
     let e = &mut v.embedded;
     e.set_camera(host).map_err(|e| e.to_string())?;
     if lights != v.lights {
-        if world.sky {
+        if world.sky.is_some() {
             // The sun's light under the sky is the sky's (its transmittance): the sky's sun and
             // that light moved together, in place.
             let mut attenuated = lights.clone();

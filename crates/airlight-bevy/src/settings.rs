@@ -117,6 +117,12 @@ impl AirlightMedium {
 /// first `DirectionalLight` (by entity) as the sun: its direction, and its illuminance as the
 /// sun's at the top of the atmosphere. The sun's light on the medium and the meshes is
 /// attenuated by the air down to the medium (sun shafts under the sky). The world's y = 0 is
-/// the ground (the planet's centre lies 6 360 km below). Insert the resource to turn it on.
+/// the ground (the planet's centre lies 6 360 km below). Insert the resource to turn it on
+/// (`AirlightSky::default()`).
 #[derive(Resource, Clone, Copy, Debug, PartialEq, Default)]
-pub struct AirlightSky;
+pub struct AirlightSky {
+    /// Add every order of scattering beyond the first through Hillaire (2020)'s small table
+    /// (airlight's `multiple_scattering`; default false, the paper's single scattering): the
+    /// twilight and the shadowed sky brighter, as Bevy's own `Atmosphere` draws them.
+    pub multiple_scattering: bool,
+}

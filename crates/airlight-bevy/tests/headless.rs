@@ -148,7 +148,7 @@ fn the_sky_and_its_shafts_match_airlight() {
     for_bevy.lights = vec![for_bevy.lights[0].clone().with_power(sun.irradiance)];
     let own = airlight_render(&scene);
     let mut h = bevy_app(&for_bevy, Some(Quality::Interactive));
-    h.app.insert_resource(airlight_bevy::AirlightSky);
+    h.app.insert_resource(airlight_bevy::AirlightSky::default());
     let with = h.steady(300);
     let sky_pixels = with.pixels.iter().filter(|p| p.min_element() > 0.0).count();
     assert!(sky_pixels * 2 > with.pixels.len(), "only {sky_pixels} pixels lit");
