@@ -29,7 +29,8 @@
 //! - **Camera**: [`Airlight`] on a `Camera3d` (preset and method); the plugin turns its MSAA off
 //!   and its target to HDR.
 //! - **Sky**: the resource [`AirlightSky`] adds the Earth's sky behind the geometry, the first
-//!   `DirectionalLight` its sun, and the sun's light on the haze attenuated by the air.
+//!   `DirectionalLight` its sun, and the sun's light on the haze attenuated by the air; with a
+//!   clear medium (extinction 0) the sky alone is drawn (the beams would add nothing).
 //!
 //! Limits: perspective cameras only (Bevy's reversed infinite projection) covering their whole
 //! target; the beams' shadows come from the meshes' triangles, not Bevy's shadow maps (airlight

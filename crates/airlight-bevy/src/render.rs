@@ -151,6 +151,10 @@ fn scene(
     let (mut atmosphere, mut sun) = (None, None);
     if let Some(sky) = sky {
         let s = sun_of(&mut lights, camera, &medium)?;
+        if medium.sigma_t == glam::DVec3::ZERO {
+            // Clear air: the beams would add nothing; the sky alone draws.
+            lights.clear();
+        }
         let atm = airlight_core::atmosphere::Atmosphere {
             multiple_scattering: sky.multiple_scattering,
             ..airlight_core::atmosphere::Atmosphere::earth()
@@ -220,7 +224,7 @@ pub fn prepare(
         };
         let k = crate::units::target_per_radiance(airlight.exposure as f64);
         let lights: Vec<Light> = world.lights.iter().map(|l| l.clone().with_power(l.power() * k)).collect();
-        if lights.is_empty() && world.sky.is_none() {
+        if (lights.is_empty() || medium.extinction == Vec3::ZERO) && world.sky.is_none() {
             // Nothing to scatter: the view is Bevy's own.
             state.views.remove(&entity);
             continue;
@@ -293,6 +297,9 @@ fn update(
             // that light moved together, in place.
             let mut attenuated = lights.clone();
             let sun = sun_of(&mut attenuated, host, &medium.to_core()?)?;
+            if medium.extinction == Vec3::ZERO {
+                attenuated.clear();
+            }
             e.set_sun(&sun, &attenuated).map_err(|e| e.to_string())?;
         } else {
             e.set_lights(&lights).map_err(|e| e.to_string())?;

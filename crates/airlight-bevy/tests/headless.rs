@@ -128,7 +128,8 @@ fn a_moved_mesh_moves_its_shadows_and_builds_nothing() {
 
 /// The sky (`AirlightSky`) over a bundled scene under the Earth's atmosphere (`sky-shafts`: the
 /// sun 9° up behind buildings in a ground haze), the sun a Bevy `DirectionalLight` of the
-/// scene's sun at the top of the atmosphere: within 1 % of airlight's own render of the file.
+/// scene's sun at the top of the atmosphere: within 1 % of airlight's own render of the file;
+/// and again after the sun moved in Bevy, which builds nothing.
 #[test]
 fn the_sky_and_its_shafts_match_airlight() {
     let _one = DEVICE.lock().unwrap_or_else(|e| e.into_inner());
@@ -153,4 +154,27 @@ fn the_sky_and_its_shafts_match_airlight() {
     let sky_pixels = with.pixels.iter().filter(|p| p.min_element() > 0.0).count();
     assert!(sky_pixels * 2 > with.pixels.len(), "only {sky_pixels} pixels lit");
     within_one_percent("sky-shafts in Bevy against airlight's own render", &with, &own);
+
+    // The sun raised from 9° to 14° in Bevy (its DirectionalLight turned): the sky's parameters
+    // rewritten and the sun's one shadow face rendered again, nothing built; the frame matches
+    // airlight's own render of the file with that sun.
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains("elevation_deg = 9.0"), "sky-shafts' sun is 9° up");
+    let mut raised = airlight_core::scene::parse(&path, &text.replace("elevation_deg = 9.0", "elevation_deg = 14.0")).unwrap();
+    (raised.camera.width, raised.camera.height) = (W, H);
+    raised.objects = scene.objects.clone();
+    let sun = raised.sun.unwrap();
+    let before = airlight_gpu::stats::builds();
+    let world = h.app.world_mut();
+    let mut q = world.query_filtered::<&mut Transform, With<DirectionalLight>>();
+    let mut suns: Vec<_> = q.iter_mut(world).collect();
+    assert_eq!(suns.len(), 1, "one sun in the Bevy world");
+    let towards = Vec3::new(sun.direction.x as f32, sun.direction.y as f32, sun.direction.z as f32);
+    *suns[0] = Transform::default().looking_to(-towards, Vec3::Y);
+    let moved = h.steady(300);
+    let built = airlight_gpu::stats::builds().since(&before);
+    eprintln!("the sun's move: {built:?}");
+    assert_eq!((built.pipelines, built.tables, built.sky_columns, built.shadow_faces), (0, 0, 0, 1), "the sun's move built {built:?}");
+    assert_ne!(with.pixels, moved.pixels, "the sky did not follow the sun");
+    within_one_percent("sky-shafts with the sun raised, in Bevy against airlight's own render", &moved, &airlight_render(&raised));
 }

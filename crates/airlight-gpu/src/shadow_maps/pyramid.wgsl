@@ -56,7 +56,9 @@ fn from_map(@builtin(global_invocation_id) id: vec3<u32>) {
     pyramid[level_offset(side, step.face, 0u) + id.y * side + id.x] = vec2<f32>(lo, hi);
     // The block's 2 x 2 primitive IDs (clamped to the map like the distances), after every
     // face's levels.
-    let id_base = step.faces * ((4u * side * side - 1u) / 3u) + step.face * 2u * side * side;
+    // After every face's levels (face `faces` at level 0 is where they end), two entries a
+    // level-0 block per face.
+    let id_base = level_offset(side, step.faces, 0u) + step.face * 2u * side * side;
     let block = id.y * side + id.x;
     for (var j = 0; j < 2; j++) {
         let y = min(2 * i32(id.y) + j, res - 1);

@@ -51,12 +51,18 @@
 // nearest the light as a float (exact below MAX_IDS), -1 where none.
 const MAX_IDS: u32 = 16777216u;
 
-// The primitive ID at texel p of face `face` (-1 where none): pyramid.rs's `id_entry`.
-fn texel_id(side: u32, face: u32, p: vec2<u32>) -> f32 {
-    // The buffer holds per face its levels and its IDs: the faces are its length over both.
+// Where face `face`'s ID map starts in the buffer (pyramid.rs's `id_entry`): after every
+// face's levels; the buffer holds per face its levels and its IDs, so the faces are its length
+// over both.
+fn id_map_base(side: u32, face: u32) -> u32 {
     let per_face = (4u * side * side - 1u) / 3u;
     let n_faces = arrayLength(&shadow_pyramid) / (per_face + 2u * side * side);
-    let base = n_faces * per_face + face * 2u * side * side;
+    return n_faces * per_face + face * 2u * side * side;
+}
+
+// The primitive ID at texel p of the ID map at `base` (-1 where none), `side` its level-0
+// blocks a side: pyramid.rs's `id_entry`.
+fn texel_id(base: u32, side: u32, p: vec2<u32>) -> f32 {
     let e = shadow_pyramid[base + 2u * ((p.y >> 1u) * side + (p.x >> 1u)) + (p.y & 1u)];
     return select(e.x, e.y, (p.x & 1u) == 1u);
 }
@@ -133,6 +139,7 @@ var<private> fc_t: f32 = 0.0;
 var<private> fc_end: f32 = 0.0;
 var<private> fc_level: i32 = 0;
 var<private> fc_steps: u32 = 0u;
+var<private> fc_id_base: u32 = 0u;      // where the face's primitive-ID map starts (id_map_base)
 // The open lit run, and the segment returned.
 var<private> lit_open: bool = false;
 var<private> lit_a: f32 = 0.0;
@@ -251,6 +258,7 @@ fn enter_face(fi: u32, o: vec3<f32>, d: vec3<f32>, ta: f32, tb: f32) {
     let extent = max(max(abs(eb.x - ea.x), abs(eb.y - ea.y)), 1.0);
     fc_level = clamp(i32(ceil(log2(extent))) - 1, 0, fc_top);
     fc_steps = 0u;
+    fc_id_base = id_map_base(side, fi);
     wk_in_face = true;
 }
 
@@ -260,16 +268,16 @@ fn enter_face(fi: u32, o: vec3<f32>, d: vec3<f32>, ta: f32, tb: f32) {
 // than MAX_CLIPPED (or the scene's primitives too many for the maps to name exactly).
 fn gather_clip_ids(cell: vec2<i32>) -> bool {
     n_clip = 0u;
-    if arrayLength(&occluders) > MAX_IDS { return false; }
+    let n_occluders = arrayLength(&occluders);
+    if n_occluders > MAX_IDS { return false; }
     let last = i32(faces[fc_index].resolution) - 1;
     let base = 2 * cell - 1;
-    let n_occluders = arrayLength(&occluders);
     var fits = true;
     // (One loop of fixed bounds, no early exit: lavapipe of Mesa 22.3 crashes compiling the
     // kernel with nested loops that continue or return here.)
     for (var k = 0u; k < 16u; k++) {
         let p = clamp(base + vec2<i32>(i32(k & 3u), i32(k >> 2u)), vec2<i32>(0), vec2<i32>(last));
-        let v = texel_id(u32(fc_side), fc_index, vec2<u32>(p));
+        let v = texel_id(fc_id_base, u32(fc_side), vec2<u32>(p));
         let id = u32(max(v, 0.0));
         var fresh = v >= 0.0 && id < n_occluders;
         for (var m = 0u; m < MAX_CLIPPED; m++) {
