@@ -139,8 +139,9 @@ fn with_sun(repo: &Path, file: &str, elevation: f64, azimuth: f64) -> Scene {
 /// (`SkyRenderer::set_sun`) and sun shafts (`Frame::set_lights` with the scene of the new sun:
 /// the sky's sun and the directional light under it) build no pipeline, scattering table or
 /// column table; the shafts render the sun's one shadow face again; the sky's table of view
-/// directions is integrated once, with the next frame; and that frame is the image of a frame
-/// built for the new sun.
+/// directions is integrated with the next frame at a quarter of its texels (a dragged sun's:
+/// close to a frame built for the new sun), and in full with the frame after, which is then
+/// that frame.
 fn sun_moves(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
     use airlight_gpu::frame::Frame;
     use airlight_gpu::stats::sky_view_tables;
@@ -154,19 +155,32 @@ fn sun_moves(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
         let first = frame.image();
         let (before, tables_before) = (builds(), sky_view_tables());
         let drawn = frame.set_lights(&to).unwrap_or_else(|e| panic!("{file}: {e}"));
+        // The frame after the move (a dragged sun's: a quarter of the table's texels), then a
+        // still one (the full table again).
+        frame.frame();
+        let dragged = frame.image();
         frame.frame();
         let image = frame.image();
         let (built, tables) = (builds().since(&before), sky_view_tables() - tables_before);
         let fresh = Frame::new(gpu, &to, &settings, Kernel::Dobashi2002, &SkySettings::default()).unwrap();
         fresh.frame();
-        let (same, changed) = (largest_difference(&image, &fresh.image()), largest_difference(&first, &image));
+        let fresh = fresh.image();
+        let (same, changed) = (largest_difference(&image, &fresh), largest_difference(&first, &image));
+        let drag = airlight_core::metrics::compare(&dragged, &fresh);
         eprintln!(
             "{file}: the sun moved from ({e0}°, {a0}°) to ({e1}°, {a1}°): built {built:?}, shadow faces drawn {drawn:?}, \
-             view tables integrated {tables}; against a frame built for the new sun {same:.1e}; changed {changed:.2}"
+             view tables integrated {tables}; the dragged frame against a frame built for the new sun: energy {:.2e}, \
+             rel. RMSE {:.2e}, max {:.2e}; the still frame {same:.1e}; changed {changed:.2}",
+            drag.energy, drag.relative_rmse, drag.max
         );
         let faces = if to.lights.is_empty() { 0 } else { 1 };
-        if (built.pipelines, built.tables, built.sky_columns, built.shadow_faces, tables) != (0, 0, 0, faces, 1) {
+        if (built.pipelines, built.tables, built.sky_columns, built.shadow_faces, tables) != (0, 0, 0, faces, 2) {
             failures.push(format!("{file}: the sun's move built {built:?} and {tables} view tables"));
+        }
+        // The small table's frame: within the sky's 1 % budget (docs/results.md: 4.9e-4
+        // energy-weighted at sunset), and not the full table's.
+        if !(drag.energy < 3e-3 && drag.relative_rmse < 1e-2 && drag.max > 0.0) {
+            failures.push(format!("{file}: the dragged frame against the new sun's {drag:?}"));
         }
         if same > 1e-6 {
             failures.push(format!("{file}: {same:e} from a frame built for the new sun"));

@@ -9,7 +9,7 @@
 //! `sky`.
 
 use super::params::{sky_params, SkyParams};
-use super::stages::{entry, sky_source, view_table_format, Pass, SpaceNodesPass, Stage, ViewTablePass};
+use super::stages::{drag_size, entry, sky_source, view_table_format, Pass, SpaceNodesPass, Stage, ViewTablePass};
 use super::{SkyPipeline, SkySettings};
 use crate::readback::read_buffer;
 use crate::Gpu;
@@ -17,6 +17,7 @@ use airlight_core::atmosphere::{Atmosphere, Sun};
 use airlight_core::camera::Camera;
 use airlight_core::image::HdrImage;
 use airlight_core::scene::Scene;
+use std::sync::atomic::Ordering::Relaxed;
 use wgpu::util::DeviceExt;
 
 /// A prepared sky: the table, the pipeline and the image; [`SkyRenderer::frame`] draws a frame.
@@ -202,7 +203,13 @@ impl SkyRenderer {
                         ],
                     );
                     let size = [params.view_azimuths, params.view_rows];
-                    ViewTablePass { stage, size, built: std::sync::atomic::AtomicBool::new(false), _texture: texture }
+                    ViewTablePass {
+                        stage,
+                        size,
+                        built: std::sync::atomic::AtomicBool::new(false),
+                        dragged: std::sync::atomic::AtomicBool::new(false),
+                        _texture: texture,
+                    }
                 });
                 let space_nodes = node_buffer.map(|[nodes, cells, list, listed]| {
                     let stage =
@@ -315,9 +322,10 @@ impl SkyRenderer {
                 "the camera crossed the top of the atmosphere (planes and spheres): build a new renderer".into()
             );
         }
-        if params.cam_p != self.params.cam_p {
-            if let Pass::Fused { view_table: Some(v), .. } = &self.pass {
-                v.built.store(false, std::sync::atomic::Ordering::Relaxed);
+        if let Pass::Fused { view_table: Some(v), .. } = &self.pass {
+            // A dragged sun's small table is read with its own size: integrated again in full.
+            if params.cam_p != self.params.cam_p || v.dragged.swap(false, Relaxed) {
+                v.built.store(false, Relaxed);
             }
         }
         self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
@@ -333,6 +341,12 @@ impl SkyRenderer {
     /// that only turned about the camera's zenith keeps the table: the air and the ground are
     /// symmetric about that axis, and the table's azimuths are counted from the sun's vertical
     /// plane (`sky/view_table.wgsl`), so its texels are the same.
+    ///
+    /// A sun that moves otherwise is being dragged, as far as the renderer knows: the next frame
+    /// integrates a table of half the azimuths and half the rows (a quarter of the table's cost;
+    /// 4.9e-4 against 2.5e-4 energy-weighted at sunset, docs/results.md), and the first frame
+    /// after it without a move integrates the full table again, so that a still sun is drawn as
+    /// a new renderer draws it.
     pub fn set_sun(&mut self, sun: &Sun) -> Result<(), String> {
         if !(sun.direction.is_finite() && (sun.direction.length() - 1.0).abs() < 1e-6) {
             return Err(format!("the sun's direction {:?} is not a unit vector", sun.direction));
@@ -348,12 +362,18 @@ impl SkyRenderer {
             && (sun.direction.dot(up) - old.direction.dot(up)).abs() <= 1e-12;
         let params = sky_params(&cam, atm, sun, s, *pipeline);
         *old = *sun;
+        // What the buffer holds: the full table's rows, or a dragged sun's half.
+        let mut written = params;
         if let Pass::Fused { view_table: Some(v), .. } = &self.pass {
             if !turned_only {
-                v.built.store(false, std::sync::atomic::Ordering::Relaxed);
+                v.built.store(false, Relaxed);
+                v.dragged.store(true, Relaxed);
+            }
+            if v.dragged.load(Relaxed) {
+                [written.view_azimuths, written.view_rows] = drag_size([params.view_azimuths, params.view_rows]);
             }
         }
-        self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
+        self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&written));
         self.params = params;
         Ok(())
     }
@@ -381,8 +401,15 @@ impl SkyRenderer {
     pub(crate) fn encode(&self, enc: &mut wgpu::CommandEncoder) {
         match &self.pass {
             Pass::Fused { pixels, view_table, space_nodes } => {
-                if let Some(v) = view_table.as_ref().filter(|v| !v.built.load(std::sync::atomic::Ordering::Relaxed)) {
-                    v.encode(enc);
+                if let Some(v) = view_table {
+                    // The first frame after a dragged sun's without a move: the full table.
+                    if v.built.load(Relaxed) && v.dragged.swap(false, Relaxed) {
+                        self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
+                        v.built.store(false, Relaxed);
+                    }
+                    if !v.built.load(Relaxed) {
+                        v.encode(enc);
+                    }
                 }
                 if let Some(space) = space_nodes {
                     space.before(enc);

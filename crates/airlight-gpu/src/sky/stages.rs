@@ -61,12 +61,22 @@ pub(super) fn entry(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> 
     wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() }
 }
 
+/// The texels of a dragged sun's table of view directions (azimuths, rows per half), the full
+/// table having `size`: half of each (docs/results.md, "A moved sun": at 16 x 128 against the
+/// default 32 x 256, 4.9e-4 against 2.5e-4 energy-weighted at sunset, a quarter of the cost).
+pub(super) fn drag_size(size: [u32; 2]) -> [u32; 2] {
+    size.map(|n| (n / 2).max(2))
+}
+
 /// The build of the table of view directions, and whether this view's table is built.
 pub(super) struct ViewTablePass {
     pub(super) stage: Stage,
     /// Texels per layer: azimuths, rows per half.
     pub(super) size: [u32; 2],
     pub(super) built: std::sync::atomic::AtomicBool,
+    /// Whether the texture holds the table of a sun being dragged (`drag_size`'s texels,
+    /// `SkyRenderer::set_sun`): the next frame without a move integrates it in full.
+    pub(super) dragged: std::sync::atomic::AtomicBool,
     pub(super) _texture: wgpu::Texture,
 }
 
@@ -107,7 +117,9 @@ pub(super) enum Pass {
 
 impl ViewTablePass {
     pub(super) fn encode(&self, enc: &mut wgpu::CommandEncoder) {
-        self.stage.dispatch(enc, [self.size[0].div_ceil(8), self.size[1].div_ceil(8), 2]);
+        // A dragged sun's table: the texels it integrates (`SkyRenderer::set_sun`).
+        let size = if self.dragged.load(std::sync::atomic::Ordering::Relaxed) { drag_size(self.size) } else { self.size };
+        self.stage.dispatch(enc, [size[0].div_ceil(8), size[1].div_ceil(8), 2]);
         self.built.store(true, std::sync::atomic::Ordering::Relaxed);
         crate::stats::count_sky_view_table();
     }

@@ -174,8 +174,10 @@ fn sky_pixel_from_view_table(pixel: vec2<u32>) -> vec3<f32> {
         let half = select(0u, 1u, ray.ground);
         let fx = phi / PI * f32(sky.view_azimuths - 1u);
         let fy = angle_row(f, theta, ray.ground) * f32(sky.view_rows - 1u);
-        // Texel centres are the nodes.
-        let uv = vec2<f32>((fx + 0.5) / f32(sky.view_azimuths), (fy + 0.5) / f32(sky.view_rows));
+        // Texel centres are the nodes; the texture may hold more rows than the table in use
+        // (a sun being dragged integrates half of them, sky/renderer.rs's `set_sun`).
+        let texels = vec2<f32>(textureDimensions(view_table).xy);
+        let uv = (vec2<f32>(fx, fy) + 0.5) / texels;
         let a_r = textureSampleLevel(view_table, view_sampler, uv, 3u * half, 0.0);
         let a_m = textureSampleLevel(view_table, view_sampler, uv, 3u * half + 1u, 0.0);
         let a_s = textureSampleLevel(view_table, view_sampler, uv, 3u * half + 2u, 0.0);
