@@ -142,22 +142,10 @@ fn measure(scene: &Scene, row: Row, frames: usize) -> Measured {
     Measured { name: row.name(), min_ms: t[0], median_ms: t[t.len() / 2], image }
 }
 
-/// airlight's CPU reference of `scene` (converged to 1e-4 per pixel).
-fn reference_of(scene: &Scene) -> HdrImage {
-    eprintln!("the CPU reference of {} ({} lights) ...", scene.path.display(), scene.lights.len());
-    let start = std::time::Instant::now();
-    let image = airlight_core::reference::Reference::new(scene, 1e-4)
-        .render(&Default::default(), &|_| {})
-        .unwrap_or_else(|_| unreachable!("not cancelled"))
-        .image;
-    eprintln!("  {:.1} s", start.elapsed().as_secs_f64());
-    image
-}
-
 fn main() {
     let args = Args::parse();
     let scene = room(args.width, args.height);
-    let reference = reference_of(&scene);
+    let reference = airlight_bevy::headless::reference(&scene);
     let rows = [
         Row::Bevy,
         Row::BevyFog { steps: 32 },
@@ -201,7 +189,7 @@ fn main() {
         for (i, light) in scene.lights.iter().enumerate() {
             let mut alone = scene.clone();
             alone.lights = vec![light.clone()];
-            let reference = reference_of(&alone);
+            let reference = airlight_bevy::headless::reference(&alone);
             let kind = match light {
                 airlight_core::light::Light::Point { .. } => "point",
                 airlight_core::light::Light::Spot { .. } => "spot",
@@ -215,8 +203,6 @@ fn main() {
         let doc = serde_json::json!({
             "adapter": adapter, "width": args.width, "height": args.height, "frames": args.frames, "rows": json,
         });
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
-        std::fs::rename(&tmp, &path).unwrap();
+        airlight_bevy::headless::write_json(&path, &doc).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     }
 }

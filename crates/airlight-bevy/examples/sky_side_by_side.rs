@@ -210,28 +210,16 @@ fn bands(m: &Measured, reference: &HdrImage) {
     println!();
 }
 
-/// airlight's CPU reference of `scene` (converged to 1e-4 per pixel).
-fn reference_of(scene: &Scene) -> HdrImage {
-    eprintln!("the CPU reference of the sky ...");
-    let start = std::time::Instant::now();
-    let image = airlight_core::reference::Reference::new(scene, 1e-4)
-        .render(&Default::default(), &|_| {})
-        .unwrap_or_else(|_| unreachable!("not cancelled"))
-        .image;
-    eprintln!("  {:.1} s", start.elapsed().as_secs_f64());
-    image
-}
-
 fn main() {
     let args = Args::parse();
     let scene = sky(args.width, args.height);
 
-    let reference = reference_of(&scene);
+    let reference = airlight_bevy::headless::reference(&scene);
     // Beside it, single scattering alone: how much of the sky the multiple-scattering term is,
     // against which a difference between two renderers' terms can be judged.
     let mut single = scene.clone();
     single.atmosphere = single.atmosphere.map(|a| airlight_core::atmosphere::Atmosphere { multiple_scattering: false, ..a });
-    let single = reference_of(&single);
+    let single = airlight_bevy::headless::reference(&single);
     let ms = metrics::compare(&single, &reference);
     println!(
         "single scattering alone against the reference (the multiple-scattering term's share): energy {:.2e}, rel. RMSE {:.2e}",
@@ -288,8 +276,6 @@ fn main() {
         let doc = serde_json::json!({
             "adapter": adapter, "width": args.width, "height": args.height, "frames": args.frames, "rows": json,
         });
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
-        std::fs::rename(&tmp, &path).unwrap();
+        airlight_bevy::headless::write_json(&path, &doc).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     }
 }

@@ -4,7 +4,8 @@
 //! colour of their emission (`scene::Surfaces::Emission`), so that a frame is comparable with
 //! airlight's renders of the same file; the camera's target is `Rgba16Float` without tone
 //! mapping, and [`Headless::steady`] returns it in airlight's units (the target over
-//! `683 · exposure`, `units.rs`).
+//! `683 · exposure`, `units.rs`). Beside it, what those comparisons share: airlight's CPU
+//! reference of a scene ([`reference`]) and a table's rows written as JSON ([`write_json`]).
 //!
 //! Uses: `scene`, `units`; used by: `crate`.
 
@@ -156,4 +157,23 @@ impl Headless {
         }
         image
     }
+}
+
+/// airlight's CPU reference of `scene` (converged to 1e-4 per pixel), its time on stderr.
+pub fn reference(scene: &Scene) -> HdrImage {
+    eprintln!("the CPU reference of {} ...", scene.path.display());
+    let start = std::time::Instant::now();
+    let image = airlight_core::reference::Reference::new(scene, 1e-4)
+        .render(&Default::default(), &|_| {})
+        .unwrap_or_else(|_| unreachable!("not cancelled"))
+        .image;
+    eprintln!("  {:.1} s", start.elapsed().as_secs_f64());
+    image
+}
+
+/// Writes `doc` as pretty JSON to `path`, atomically (a temporary file beside it, renamed).
+pub fn write_json(path: &std::path::Path, doc: &impl serde::Serialize) -> std::io::Result<()> {
+    let tmp = path.with_extension("json.tmp");
+    std::fs::write(&tmp, serde_json::to_string_pretty(doc).map_err(std::io::Error::other)?)?;
+    std::fs::rename(&tmp, path)
 }

@@ -244,14 +244,21 @@ impl Embedded {
             _ => Err(String::new()),
         };
         if in_place.is_err() {
-            let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let rebuilt = Self::build(&self.gpu, scene.clone(), &self.camera, &self.options);
-            if let Some(e) = pop(scope) {
-                return Err(EmbedError::Device(e));
-            }
-            *self = rebuilt?;
+            self.rebuild(scene.clone())?;
         }
         self.scene = scene;
+        Ok(())
+    }
+
+    /// The renderers built again for `scene` (the cost of [`Embedded::new`]); an error, nothing
+    /// changed, where the device refuses.
+    fn rebuild(&mut self, scene: Scene) -> Result<(), EmbedError> {
+        let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let rebuilt = Self::build(&self.gpu, scene, &self.camera, &self.options);
+        if let Some(e) = pop(scope) {
+            return Err(EmbedError::Device(e));
+        }
+        *self = rebuilt?;
         Ok(())
     }
 
@@ -282,12 +289,7 @@ impl Embedded {
             return Err(EmbedError::Device(e));
         }
         if in_place.is_err() {
-            let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let rebuilt = Self::build(&self.gpu, scene.clone(), &self.camera, &self.options);
-            if let Some(e) = pop(scope) {
-                return Err(EmbedError::Device(e));
-            }
-            *self = rebuilt?;
+            self.rebuild(scene.clone())?;
         }
         self.scene = scene;
         Ok(())
