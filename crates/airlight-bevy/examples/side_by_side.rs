@@ -135,11 +135,8 @@ fn measure(scene: &Scene, row: Row, frames: usize) -> Measured {
         app.frame();
         bevy_fog(&mut app.app, scene, steps);
     }
-    let image = app.steady(900);
-    let mut t: Vec<f64> = (0..frames).map(|_| app.frame() * 1e3).collect();
-    t.sort_by(f64::total_cmp);
-    let image = app.last().unwrap_or(image);
-    Measured { name: row.name(), min_ms: t[0], median_ms: t[t.len() / 2], image }
+    let (image, min_ms, median_ms) = app.measure(frames, 900);
+    Measured { name: row.name(), min_ms, median_ms, image }
 }
 
 fn main() {

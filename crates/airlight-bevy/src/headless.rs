@@ -139,6 +139,15 @@ impl Headless {
         start.elapsed().as_secs_f64()
     }
 
+    /// Draws until steady (see [`Headless::steady`]), then times `frames` frames: the last
+    /// frame in airlight's units, and the frames' minimum and median (ms, wall clock).
+    pub fn measure(&mut self, frames: usize, limit_s: u64) -> (HdrImage, f64, f64) {
+        let image = self.steady(limit_s);
+        let mut t: Vec<f64> = (0..frames.max(1)).map(|_| self.frame() * 1e3).collect();
+        t.sort_by(f64::total_cmp);
+        (self.last().unwrap_or(image), t[0], t[t.len() / 2])
+    }
+
     /// The last frame read back, in airlight's units.
     pub fn last(&self) -> Option<HdrImage> {
         self.frames.lock().unwrap().last().map(|b| self.decode(b))
