@@ -127,7 +127,7 @@ impl Controls {
             .and_then(Value::as_array)
             .and_then(|l| l.iter().find(|l| l.get("type").and_then(Value::as_str) == Some("spot")));
         let sun = table.get("sun").and_then(Value::as_table);
-        // A sky alone has its own default layers: 100 planes, or 64 spheres from space.
+        // A sky alone has its own default layers: 100 planes, or 24 spheres from space.
         let sky_only =
             table.contains_key("atmosphere") && !table.contains_key("medium") && !table.contains_key("objects");
         let top = table.get("atmosphere").and_then(|a| num(a.get("top_radius"))).unwrap_or(6_420_000.0)

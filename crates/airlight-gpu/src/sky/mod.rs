@@ -54,7 +54,10 @@ pub struct SkySettings {
     /// Gauss-Legendre rule on the slab, the table serving g_l; differences of long columns
     /// lose their precision on short slabs (rays grazing the ground).
     pub table_slabs: bool,
-    /// Sampling spheres, used when the camera is above the atmosphere.
+    /// Sampling spheres, used when the camera is above the atmosphere (default 24: at 720x480
+    /// on `earth-from-space`, 3.3e-4 energy-weighted and 3.5e-3 per pixel against the reference
+    /// in half the time of 64, whose 1.9e-4 / 7.1e-4 the 0.3 % does not ask for;
+    /// docs/results.md, "Fewer spheres from space").
     pub spheres: u32,
     /// Planes or spheres; `Auto` (default): planes inside the atmosphere, spheres above it.
     pub layers: Layers,
@@ -95,7 +98,7 @@ impl Default for SkySettings {
             table: [256, 64],
             spacing: 10.0,
             table_slabs: false,
-            spheres: 64,
+            spheres: 24,
             sphere_spacing: 6.0,
             layers: Layers::Auto,
             view_table: Some(VIEW_TABLE),

@@ -120,7 +120,7 @@ fn settings(planes: u32, table: Option<[u32; 2]>) -> SkySettings {
     SkySettings { planes, spheres: planes, view_table: table, ..Default::default() }
 }
 
-/// The timings' knobs: the defaults (100 planes, 64 spheres from space).
+/// The timings' knobs: the defaults (100 planes, 24 spheres from space).
 fn default_settings(table: Option<[u32; 2]>) -> SkySettings {
     SkySettings { view_table: table, ..Default::default() }
 }
