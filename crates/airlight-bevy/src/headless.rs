@@ -5,7 +5,7 @@
 //! airlight's renders of the same file; the camera's target is `Rgba16Float` without tone
 //! mapping, and [`Headless::steady`] returns it in airlight's units (the target over
 //! `683 · exposure`, `units.rs`). Beside it, what those comparisons share: airlight's CPU
-//! reference of a scene ([`reference`]) and a table's rows written as JSON ([`write_json`]).
+//! reference of a scene ([`reference()`]) and a table's rows written as JSON ([`write_json`]).
 //!
 //! Uses: `scene`, `units`; used by: `crate`.
 
