@@ -180,8 +180,9 @@ fn fill_intervals(
         let ls = mix(mix(c00.xyz, c10.xyz, sx.z), mix(c01.xyz, c11.xyz, sx.z), sy.z);
         // Every such pixel writes its interpolation, whatever the verdict (the exact pass
         // overwrites the listed ones): no store under a branch on the corners (lavapipe,
-        // Mesa 22.3, faulted on this kernel with one).
-        out_image[i] = select(vec4<f32>(ray.radiance + ls, 1.0), vec4<f32>(0.0, 0.0, 0.0, 1.0), COUNTERS != 0u);
+        // Mesa 22.3, faulted on this kernel with one). With the counters on, an interpolated
+        // pixel did no work: all four counts 0 (its alpha too, which counts boundary blocks).
+        out_image[i] = select(vec4<f32>(ray.radiance + ls, 1.0), vec4<f32>(0.0), COUNTERS != 0u);
         verdict = select(0u, i + 1u, !(smooth_light && same_depth));
     }
     tile_listed[li] = verdict;
