@@ -1,6 +1,8 @@
 //! Counts of the expensive things this crate builds: pipelines, scattering tables, shadow faces,
-//! the sky's tables (process-wide, monotonic). A frame builds none of them; the tests read them to show that a
-//! camera move does not either ([`crate::beams::Renderer::set_camera`]).
+//! the sky's column tables (process-wide, monotonic). A frame builds none of them; the tests
+//! read them to show that a camera move does not either
+//! ([`crate::beams::Renderer::set_camera`]). Beside them, the sky's tables of view directions
+//! integrated ([`sky_view_tables`]), a frame's work, which a moved sun or camera asks for.
 //!
 //! Uses: nothing; used by: `crate`, `beams::camera_pass`, `beams::fragment`, `beams::methods`,
 //! `beams::methods::dobashi2002::adaptive`, `beams::scattering`, `embed::embedded`, `passes`,

@@ -113,7 +113,6 @@ impl Kernel {
     }
 }
 
-/// The knobs of the methods.
 /// What a counters render of dobashi2002's lit-interval path ([`Settings::counters`]) writes in
 /// each pixel instead of radiance: counts of work, whole numbers held exactly in f32.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -142,13 +141,9 @@ impl Counters {
             Counters::Edges => 2.0,
         }
     }
-
-    /// Whether a render writes counts rather than radiance.
-    pub fn on(self) -> bool {
-        self != Counters::Off
-    }
 }
 
+/// The knobs of the methods.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
     /// Sampling planes across the medium's depth range.
