@@ -12,7 +12,7 @@
 //! every light `VolumetricLight` with shadow maps on), airlight's `interactive` and `high`
 //! presets and its 16-step equiangular ray march.
 
-use airlight_bevy::headless::Headless;
+use airlight_bevy::headless::{Headless, Measured};
 use airlight_bevy::{Airlight, Method, Quality};
 use airlight_core::image::HdrImage;
 use airlight_core::metrics;
@@ -116,13 +116,6 @@ fn bevy_fog(app: &mut App, scene: &Scene, steps: u32) {
     }
 }
 
-struct Measured {
-    name: String,
-    min_ms: f64,
-    median_ms: f64,
-    image: HdrImage,
-}
-
 fn measure(scene: &Scene, row: Row, frames: usize) -> Measured {
     let mut app = Headless::new(scene, move |c| {
         match row {
@@ -135,8 +128,7 @@ fn measure(scene: &Scene, row: Row, frames: usize) -> Measured {
         app.frame();
         bevy_fog(&mut app.app, scene, steps);
     }
-    let (image, min_ms, median_ms) = app.measure(frames, 900);
-    Measured { name: row.name(), min_ms, median_ms, image }
+    app.measure(row.name(), frames, 900)
 }
 
 fn main() {

@@ -19,7 +19,7 @@
 //! Rows: Bevy alone (the yardstick: no sky), Bevy's `Atmosphere` by its lookup textures (the
 //! default) and ray-marched per pixel, and airlight's `AirlightSky` with multiple scattering.
 
-use airlight_bevy::headless::Headless;
+use airlight_bevy::headless::{Headless, Measured};
 use airlight_bevy::{Airlight, AirlightSky};
 use airlight_core::image::HdrImage;
 use airlight_core::metrics;
@@ -129,13 +129,6 @@ fn earth_medium(air: &airlight_core::atmosphere::Atmosphere) -> ScatteringMedium
     .with_label("airlight's earth")
 }
 
-struct Measured {
-    name: String,
-    min_ms: f64,
-    median_ms: f64,
-    image: HdrImage,
-}
-
 fn measure(scene: &Scene, row: Row, frames: usize) -> Measured {
     let mut app = Headless::new(scene, move |c| match row {
         Row::Airlight => {}
@@ -182,8 +175,7 @@ fn measure(scene: &Scene, row: Row, frames: usize) -> Measured {
         }
         Row::Bevy => {}
     }
-    let (image, min_ms, median_ms) = app.measure(frames, 900);
-    Measured { name: row.name(), min_ms, median_ms, image }
+    app.measure(row.name(), frames, 900)
 }
 
 /// Prints `m`'s light over the reference's, green / blue, in 6 bands x 4 columns of the image.

@@ -27,6 +27,15 @@ use std::sync::{Arc, Mutex};
 /// The camera's exposure (Bevy's default, `Exposure::BLENDER`).
 const EV100: f32 = 9.7;
 
+/// A row of a side-by-side benchmark: what was drawn, its frame times (ms, wall clock, GPU
+/// finished) and its last frame in airlight's units.
+pub struct Measured {
+    pub name: String,
+    pub min_ms: f64,
+    pub median_ms: f64,
+    pub image: HdrImage,
+}
+
 /// A headless app drawing one scene (see the module documentation).
 pub struct Headless {
     pub app: App,
@@ -140,12 +149,12 @@ impl Headless {
     }
 
     /// Draws until steady (see [`Headless::steady`]), then times `frames` frames: the last
-    /// frame in airlight's units, and the frames' minimum and median (ms, wall clock).
-    pub fn measure(&mut self, frames: usize, limit_s: u64) -> (HdrImage, f64, f64) {
+    /// frame in airlight's units and the frames' minimum and median, under `name`.
+    pub fn measure(&mut self, name: String, frames: usize, limit_s: u64) -> Measured {
         let image = self.steady(limit_s);
         let mut t: Vec<f64> = (0..frames.max(1)).map(|_| self.frame() * 1e3).collect();
         t.sort_by(f64::total_cmp);
-        (self.last().unwrap_or(image), t[0], t[t.len() / 2])
+        Measured { name, min_ms: t[0], median_ms: t[t.len() / 2], image: self.last().unwrap_or(image) }
     }
 
     /// The last frame read back, in airlight's units.

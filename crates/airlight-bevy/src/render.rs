@@ -151,10 +151,6 @@ fn scene(
     let (mut atmosphere, mut sun) = (None, None);
     if let Some(sky) = sky {
         let s = sun_of(&mut lights, camera, &medium)?;
-        if medium.sigma_t == glam::DVec3::ZERO {
-            // Clear air: the beams would add nothing; the sky alone draws.
-            lights.clear();
-        }
         let atm = airlight_core::atmosphere::Atmosphere {
             multiple_scattering: sky.multiple_scattering,
             ..airlight_core::atmosphere::Atmosphere::earth()
@@ -177,9 +173,10 @@ fn scene(
 
 /// Under the sky: the sun of the first directional light in `lights` (its direction and its
 /// irradiance at the top of the atmosphere), and that light's power attenuated by the air down
-/// to the medium (its box's centre, or the camera for a medium everywhere).
+/// to the medium (its box's centre, or the camera for a medium everywhere). In clear air
+/// (extinction 0) the lights are dropped: the beams would add nothing, and the sky alone draws.
 fn sun_of(
-    lights: &mut [Light],
+    lights: &mut Vec<Light>,
     camera: &HostCamera,
     medium: &airlight_core::medium::Medium,
 ) -> Result<airlight_core::atmosphere::Sun, String> {
@@ -191,6 +188,9 @@ fn sun_of(
     let towards = -frame.forward;
     let at = medium.bounds.map_or(camera.camera.position, |b| b.center());
     lights[i] = lights[i].clone().with_power(irradiance * atm.transmittance_to_sun(at, towards));
+    if medium.sigma_t == glam::DVec3::ZERO {
+        lights.clear();
+    }
     Ok(airlight_core::atmosphere::Sun {
         direction: towards,
         irradiance,
@@ -297,9 +297,6 @@ fn update(
             // that light moved together, in place.
             let mut attenuated = lights.clone();
             let sun = sun_of(&mut attenuated, host, &medium.to_core()?)?;
-            if medium.extinction == Vec3::ZERO {
-                attenuated.clear();
-            }
             e.set_sun(&sun, &attenuated).map_err(|e| e.to_string())?;
         } else {
             e.set_lights(&lights).map_err(|e| e.to_string())?;
