@@ -2,7 +2,8 @@
 //! the sky's column tables (process-wide, monotonic). A frame builds none of them; the tests
 //! read them to show that a camera move does not either
 //! ([`crate::beams::Renderer::set_camera`]). Beside them, the sky's tables of view directions
-//! integrated ([`sky_view_tables`]), a frame's work, which a moved sun or camera asks for.
+//! integrated ([`sky_view_tables`]) and its tables of rays from space ([`sky_space_tables`]), a
+//! frame's work, which a moved sun or camera asks for.
 //!
 //! Uses: nothing; used by: `crate`, `beams::camera_pass`, `beams::fragment`, `beams::methods`,
 //! `beams::methods::dobashi2002::adaptive`, `beams::scattering`, `embed::embedded`, `passes`,
@@ -16,6 +17,7 @@ static TABLES: AtomicU64 = AtomicU64::new(0);
 static SHADOW_FACES: AtomicU64 = AtomicU64::new(0);
 static SKY_COLUMNS: AtomicU64 = AtomicU64::new(0);
 static SKY_VIEW_TABLES: AtomicU64 = AtomicU64::new(0);
+static SKY_SPACE_TABLES: AtomicU64 = AtomicU64::new(0);
 /// Wall time spent in pipeline creation (ns): where a driver compiles its shaders.
 static PIPELINE_NANOS: AtomicU64 = AtomicU64::new(0);
 /// Wall time spent in shader-module creation (ns): parsing and validating WGSL.
@@ -61,6 +63,12 @@ pub fn builds() -> Builds {
 /// work rather than a build, so not among [`Builds`]: what a moved sun costs.
 pub fn sky_view_tables() -> u64 {
     SKY_VIEW_TABLES.load(Ordering::Relaxed)
+}
+
+/// The sky's tables of rays from space integrated so far, process-wide (the first frame's, and
+/// again after the camera moved or the sun moved other than about the camera's zenith).
+pub fn sky_space_tables() -> u64 {
+    SKY_SPACE_TABLES.load(Ordering::Relaxed)
 }
 
 /// The wall time (s) spent creating pipelines so far, process-wide: the part of a renderer's
@@ -126,4 +134,8 @@ pub(crate) fn count_sky_columns() {
 
 pub(crate) fn count_sky_view_table() {
     SKY_VIEW_TABLES.fetch_add(1, Ordering::Relaxed);
+}
+
+pub(crate) fn count_sky_space_table() {
+    SKY_SPACE_TABLES.fetch_add(1, Ordering::Relaxed);
 }

@@ -117,6 +117,9 @@ fn a_camera_move_builds_nothing_and_draws_the_new_view() {
     assert!(SkyRenderer::new(&gpu, &space, &SkySettings::default(), SkyPipeline::Fused).unwrap().has_space_nodes());
     let steps = [("turned", turned), ("moved", moved)];
     sky_moves(&gpu, "sky from space", &space, &SkySettings::default(), &steps, &mut failures);
+    let on_pixels = SkySettings { space_table: None, ..Default::default() };
+    sky_moves(&gpu, "sky from space, nodes on the pixels", &space, &on_pixels, &steps, &mut failures);
+    space_table_moves(&gpu, &space, turned, moved, &mut failures);
     knob_changes(&gpu, &repo, &mut failures);
     sun_moves(&gpu, &repo, &mut failures);
     assert!(failures.is_empty(), "{failures:#?}");
@@ -213,6 +216,77 @@ fn sun_moves(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
     );
     if (built.pipelines, built.sky_columns, tables) != (0, 0, 0) || same > 1e-5 || changed < 1e-2 {
         failures.push(format!("sunset, the sun turned: built {built:?}, {tables} view tables, {same:e} from a fresh renderer, changed {changed}"));
+    }
+}
+
+/// From space, the table of rays (issue 29): integrated with the first frame, kept while the
+/// camera only turns or the sun only turns about the camera's zenith, integrated again with the
+/// next frame after the camera moved; after the sun moved otherwise, a dragged sun's quarter of
+/// the table with the next frame (close to a frame built for the new sun) and the full table
+/// with the frame after it; nothing built, and each still frame what a renderer built for the
+/// new view and sun draws.
+fn space_table_moves(gpu: &Gpu, scene: &Scene, turned: Camera, moved: Camera, failures: &mut Vec<String>) {
+    use airlight_core::atmosphere::Sun;
+    use airlight_gpu::stats::sky_space_tables;
+    let atm = scene.atmosphere.unwrap();
+    let sun = scene.sun.unwrap();
+    let up = (moved.position - atm.center()).normalize();
+    let about_zenith = Sun { direction: DQuat::from_axis_angle(up, 0.5) * sun.direction, ..sun };
+    let risen = Sun { direction: Sun::direction_from(35.0, 60.0), ..sun };
+    let tables_before = sky_space_tables();
+    let mut r = SkyRenderer::new(gpu, scene, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+    assert!(r.has_space_table());
+    r.frame();
+    let mut at = scene.clone();
+    let mut previous = r.image();
+    // (what moves, the camera, the sun, the tables its frame integrates)
+    let steps = [
+        ("a still frame", scene.camera, sun, 0),
+        ("the camera turned", turned, sun, 0),
+        ("the camera moved", moved, sun, 1),
+        ("the sun turned about the camera's zenith", moved, about_zenith, 0),
+        ("the sun risen", moved, risen, 2),
+    ];
+    let mut counts = vec![sky_space_tables() - tables_before];
+    for (step, cam, new_sun, tables) in steps {
+        let (before, tables_before) = (builds(), sky_space_tables());
+        r.set_camera(&cam).unwrap();
+        r.set_sun(&new_sun).unwrap();
+        r.frame();
+        let first = r.image();
+        // The frame after it, still.
+        r.frame();
+        let image = r.image();
+        let (built, integrated) = (builds().since(&before), sky_space_tables() - tables_before);
+        counts.push(integrated);
+        (at.camera, at.sun) = (cam, Some(new_sun));
+        let fresh = SkyRenderer::new(gpu, &at, &SkySettings::default(), SkyPipeline::Fused).unwrap();
+        fresh.frame();
+        let fresh = fresh.image();
+        let (same, changed) = (largest_difference(&image, &fresh), largest_difference(&previous, &image));
+        let drag = airlight_core::metrics::compare(&first, &fresh);
+        eprintln!("space table, {step}: the move's frame against a fresh renderer: energy {:.2e}, rel. RMSE {:.2e}", drag.energy, drag.relative_rmse);
+        if !(drag.energy < 3e-3 && drag.relative_rmse < 1e-2) {
+            failures.push(format!("space table, {step}: the move's frame against the new view's {drag:?}"));
+        }
+        eprintln!("space table, {step}: tables integrated {integrated}, built {built:?}; against a fresh renderer {same:.1e}; changed {changed:.2}");
+        if integrated != tables || built.pipelines != 0 || built.sky_columns != 0 {
+            failures.push(format!("space table, {step}: {integrated} tables (expected {tables}), built {built:?}"));
+        }
+        // The same table, up to f32 rounding of its rays' directions (about 1e-7 rad): at the
+        // limb the radiance goes from nothing to its peak within a few mrad, so such rounding
+        // reads up to some 1e-4 of the peak there (7.8e-5 for the sun turned about the zenith,
+        // whose table's axes are new vectors); 0 where nothing was rotated.
+        if same > 1e-3 {
+            failures.push(format!("space table, {step}: {same:e} from a renderer built for it"));
+        }
+        if step != "a still frame" && changed < 1e-2 {
+            failures.push(format!("space table, {step}: the image did not change ({changed:e})"));
+        }
+        previous = image;
+    }
+    if counts[0] != 1 {
+        failures.push(format!("space table: the first frame integrated {} tables", counts[0]));
     }
 }
 

@@ -133,10 +133,13 @@ fn earth_from_space_against_the_reference() {
     assert!(e.pixels > 300 && e.relative_rmse < 2e-2, "{e:?}");
 }
 
-/// From space the default interpolates the spheres between nodes every 4 pixels where that is
-/// accurate (`SkySettings::space_cell`): against every pixel integrating its spheres, at 160 x
-/// 160 (the disc's limb and terminator crossing many cells), within 3e-3 in both metrics; and
-/// the two differ (the nodes are read), while a cell of 1 is the per-pixel path exactly.
+/// From space the default interpolates the spheres between the nodes of a table of the
+/// camera's rays where that is accurate (`SkySettings::space_table`), and the design before it
+/// between nodes every 4 pixels (`space_table` None, `space_cell` 4): each against every pixel
+/// integrating its spheres, at 160 x 160 (the disc's limb and terminator crossing many cells),
+/// within 3e-3 in both metrics; both differ from it (the nodes are read); the table, whose rows
+/// cross the ring of air around the disc, leaves fewer pixels to integrate (a work count); a cell
+/// of 1 without the table is the per-pixel path exactly.
 #[test]
 fn space_nodes_against_the_per_pixel_spheres() {
     let Some(gpu) = Gpu::for_tests() else { return };
@@ -145,14 +148,24 @@ fn space_nodes_against_the_per_pixel_spheres() {
     (scene.camera.width, scene.camera.height) = (160, 160);
     let per_pixel =
         render(&gpu, &scene, &SkySettings { view_table: None, ..Default::default() }, SkyPipeline::Fused).unwrap();
-    let nodes = SkyRenderer::new(&gpu, &scene, &SkySettings::default(), SkyPipeline::Fused).unwrap();
-    assert!(nodes.has_space_nodes());
-    nodes.frame();
-    let image = nodes.image();
-    let e = stats("space nodes against the per-pixel spheres", &image, &per_pixel);
-    assert!(e.pixels > 10_000 && e.relative_rmse < 3e-3 && e.energy < 3e-3, "{e:?}");
-    assert!(e.max > 0.0, "the nodes were never interpolated: {e:?}");
-    let one = SkySettings { space_cell: 1, ..Default::default() };
+    let mut listed = Vec::new();
+    for (name, s) in [
+        ("the table of rays", SkySettings::default()),
+        ("nodes on the pixels", SkySettings { space_table: None, ..Default::default() }),
+    ] {
+        let nodes = SkyRenderer::new(&gpu, &scene, &s, SkyPipeline::Fused).unwrap();
+        assert!(nodes.has_space_nodes());
+        assert_eq!(nodes.has_space_table(), s.space_table.is_some());
+        nodes.frame();
+        let image = nodes.image();
+        let e = stats(&format!("space, {name}, against the per-pixel spheres"), &image, &per_pixel);
+        assert!(e.pixels > 10_000 && e.relative_rmse < 3e-3 && e.energy < 3e-3, "{name}: {e:?}");
+        assert!(e.max > 0.0, "{name}: the nodes were never interpolated: {e:?}");
+        listed.push(nodes.space_exact_pixels().unwrap());
+    }
+    eprintln!("pixels integrating their own spheres: {} with the table of rays, {} on the pixels", listed[0], listed[1]);
+    assert!(listed[0] < listed[1], "{listed:?}");
+    let one = SkySettings { space_cell: 1, space_table: None, ..Default::default() };
     let cell_one = SkyRenderer::new(&gpu, &scene, &one, SkyPipeline::Fused).unwrap();
     assert!(!cell_one.has_space_nodes());
     cell_one.frame();
@@ -359,17 +372,27 @@ fn fragment_sky_against_the_compute_path_and_the_reference() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
     let space = parse(&path, SPACE).unwrap_or_else(|e| panic!("{e}"));
     let reference = Reference::new(&space, 1e-4).render(&AtomicBool::new(false), &|_| {}).unwrap().image;
-    let compute = render(&gpu, &space, &s, SkyPipeline::Fused).unwrap();
     let f = FragmentSky::new(&gpu, &space, &s).unwrap();
     assert!(!f.has_view_table());
     f.submit();
     let image = f.image();
     let e = stats("earth from 12 000 km, fragment passes", &image, &reference);
-    let same = stats("earth from 12 000 km, fragment passes against compute", &image, &compute);
     assert!(e.pixels > 300 && e.relative_rmse < 2e-2, "{e:?}");
-    // Per pixel both paths evaluate the same spheres: equal but for an f16 image's rounding
-    // (2^-11 at most) where the device cannot draw into rgba32float (GLES 3 without
-    // EXT_color_buffer_float).
-    let bound = if f.image_format() == wgpu::TextureFormat::Rgba32Float { 1e-5 } else { 1e-3 };
-    assert!(same.relative_rmse < bound && same.max < bound, "{same:?}");
+    // The table of rays where the device draws into rgba32float, else every pixel its spheres:
+    // against the compute path's same design, equal but for rounding and a cell on the edge of
+    // its test (there the difference is within the test's 4e-3), or an f16 image's rounding
+    // (2^-11 at most) on a GLES 3 device without EXT_color_buffer_float.
+    let table = f.has_space_table();
+    assert_eq!(table, f.image_format() == wgpu::TextureFormat::Rgba32Float);
+    let compute_settings = if table { s } else { SkySettings { space_table: None, space_cell: 1, ..s } };
+    let compute = render(&gpu, &space, &compute_settings, SkyPipeline::Fused).unwrap();
+    let same = stats("earth from 12 000 km, fragment passes against compute", &image, &compute);
+    let bound = if table { 4e-3 } else { 1e-3 };
+    assert!(same.relative_rmse < bound / 4.0 && same.max < bound, "{same:?}");
+    if table {
+        assert_eq!(f.space_table_draws(), 1);
+        let per_pixel = render(&gpu, &space, &SkySettings { view_table: None, ..s }, SkyPipeline::Fused).unwrap();
+        let e = stats("earth from 12 000 km, fragment passes against every pixel's spheres", &image, &per_pixel);
+        assert!(e.relative_rmse < 3e-3 && e.energy < 3e-3 && e.max > 0.0, "{e:?}");
+    }
 }

@@ -20,7 +20,13 @@
 //!   it, else rgba16float), which [`crate::display::DisplayPass::draw_texture`] tone maps onto a
 //!   canvas or window, or [`FragmentSky::image`] reads back.
 //!
-//! From space the pixels integrate their own sampling spheres, as on the compute path. Limits:
+//! - from space, the table of rays (`sky/space.wgsl`), whenever the camera moved: its nodes, one
+//!   draw into two rgba32float targets of `azimuths x 2 rows` texels ((ln S, kind) and (τ, 0)),
+//!   and its cells, one draw into an rgba8unorm texture; the pixels interpolate where their cell
+//!   does and integrate their own spheres in the same fragment where it does not (on a device
+//!   that cannot draw into rgba32float every pixel integrates, as before the table).
+//!
+//! Limits:
 //! no planes pipeline (dual-source blending), no light beams (their passes need storage
 //! buffers); the device must draw into rgba16float textures (WebGL2's `EXT_color_buffer_float`
 //! or `EXT_color_buffer_half_float`, which the browsers offer).
@@ -58,6 +64,24 @@ struct ViewTable {
     draws: AtomicU32,
 }
 
+/// From space, the table of rays (`sky/space.wgsl`): its nodes' draw (two targets) and its
+/// cells' draw, the textures they fill, and whether they hold this view's.
+struct SpaceTable {
+    nodes: wgpu::RenderPipeline,
+    cells: wgpu::RenderPipeline,
+    nodes_bind: wgpu::BindGroup,
+    cells_bind: wgpu::BindGroup,
+    /// (ln S, kind) and (τ, 0) of each node; the cells.
+    views: [wgpu::TextureView; 3],
+    built: AtomicBool,
+    /// Times the table was drawn.
+    draws: AtomicU32,
+}
+
+/// The texel format of the table of rays' nodes (ln S to f32's precision: f16's 2^-11 of a
+/// logarithm some tens large is a few % of S).
+const SPACE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+
 /// A prepared sky drawn by fragment shaders; [`FragmentSky::encode`] records a frame.
 pub struct FragmentSky {
     gpu: Gpu,
@@ -69,6 +93,7 @@ pub struct FragmentSky {
     pixels: wgpu::RenderPipeline,
     pixels_bind: wgpu::BindGroup,
     view_table: Option<ViewTable>,
+    space_table: Option<SpaceTable>,
     image: wgpu::Texture,
     image_view: wgpu::TextureView,
 }
@@ -161,7 +186,13 @@ impl FragmentSky {
         let d = &gpu.device;
         let cam = &scene.camera;
         let (w, h) = (cam.width, cam.height);
-        let params = sky_params(cam, atm, sun, s, SkyPipeline::Fused);
+        let mut params = sky_params(cam, atm, sun, s, SkyPipeline::Fused);
+        // Here the nodes from space are the table of rays or nothing (no storage for a list of
+        // the pixels' grid), and the table needs rgba32float targets.
+        params.space_cell = 0;
+        if !renderable(gpu, SPACE_FORMAT) {
+            (params.space_azimuths, params.space_rows) = (0, 0);
+        }
         let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("fragment sky params"),
             contents: bytemuck::bytes_of(&params),
@@ -301,6 +332,49 @@ impl FragmentSky {
             }
         });
 
+        // From space, the table of rays: its nodes, its cells, and the pixels' layout reading them.
+        let with_space = |label, cells: bool| {
+            let float = |b| texture_entry(b, d2, false);
+            let mut entries = vec![uniform, float(1), float(3), float(7), float(8)];
+            if cells {
+                entries.push(float(9));
+            }
+            d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries: &entries })
+        };
+        let space_pixels_layout = with_space("fragment sky: pixels from space", true);
+        let space_table = (params.space_azimuths > 0).then(|| {
+            let n = [params.space_azimuths, 2 * params.space_rows];
+            let textures = [
+                target(gpu, "fragment sky: space nodes, ln S", [n[0], n[1], 1], SPACE_FORMAT),
+                target(gpu, "fragment sky: space nodes, tau", [n[0], n[1], 1], SPACE_FORMAT),
+                target(gpu, "fragment sky: space cells", [n[0] - 1, n[1] - 1, 1], wgpu::TextureFormat::Rgba8Unorm),
+            ];
+            let views = textures.each_ref().map(|t| t.create_view(&Default::default()));
+            let cells_layout = with_space("fragment sky: space cells", false);
+            let mut cells_entries = table_entries.to_vec();
+            cells_entries.extend([
+                wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&views[0]) },
+                wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::TextureView(&views[1]) },
+            ]);
+            SpaceTable {
+                nodes: pipeline(d, &module, &with_tables, "sky_space_nodes_fs", &[SPACE_FORMAT; 2]),
+                cells: pipeline(d, &module, &cells_layout, "sky_space_cells_fs", &[wgpu::TextureFormat::Rgba8Unorm]),
+                nodes_bind: d.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("fragment sky: space nodes"),
+                    layout: &with_tables,
+                    entries: &table_entries,
+                }),
+                cells_bind: d.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("fragment sky: space cells"),
+                    layout: &cells_layout,
+                    entries: &cells_entries,
+                }),
+                views,
+                built: AtomicBool::new(false),
+                draws: AtomicU32::new(0),
+            }
+        });
+
         let image_format = if renderable(gpu, wgpu::TextureFormat::Rgba32Float) {
             wgpu::TextureFormat::Rgba32Float
         } else {
@@ -308,14 +382,25 @@ impl FragmentSky {
         };
         let image = target(gpu, "fragment sky: image", [w, h, 1], image_format);
         let image_view = image.create_view(&Default::default());
-        let fs = if table { "sky_from_view_table_fs" } else { "sky_fused_fs" };
-        let pixels = pipeline(d, &module, &with_view_table, fs, &[image_format]);
         let mut entries = table_entries.to_vec();
-        entries.push(wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view_array) });
-        entries.push(wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::Sampler(&sampler) });
+        let (pixels, layout) = if let Some(space) = &space_table {
+            entries.extend(
+                [7, 8, 9]
+                    .into_iter()
+                    .zip(&space.views)
+                    .map(|(binding, v)| wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::TextureView(v) }),
+            );
+            let p = pipeline(d, &module, &space_pixels_layout, "sky_from_space_table_fs", &[image_format]);
+            (p, &space_pixels_layout)
+        } else {
+            let fs = if table { "sky_from_view_table_fs" } else { "sky_fused_fs" };
+            entries.push(wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view_array) });
+            entries.push(wgpu::BindGroupEntry { binding: 6, resource: wgpu::BindingResource::Sampler(&sampler) });
+            (pipeline(d, &module, &with_view_table, fs, &[image_format]), &with_view_table)
+        };
         let pixels_bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("fragment sky: pixels"),
-            layout: &with_view_table,
+            layout,
             entries: &entries,
         });
         Ok(FragmentSky {
@@ -328,6 +413,7 @@ impl FragmentSky {
             pixels,
             pixels_bind,
             view_table,
+            space_table,
             image,
             image_view,
         })
@@ -340,7 +426,9 @@ impl FragmentSky {
     pub fn set_camera(&mut self, cam: &Camera) -> Result<(), String> {
         crate::view::same_size(cam, (self.width, self.height))?;
         let (atm, sun, s) = &self.inputs;
-        let params = sky_params(cam, atm, sun, s, SkyPipeline::Fused);
+        let mut params = sky_params(cam, atm, sun, s, SkyPipeline::Fused);
+        params.space_cell = 0;
+        [params.space_azimuths, params.space_rows] = [self.params.space_azimuths, self.params.space_rows];
         if params.spheres != self.params.spheres || (params.view_azimuths > 0) != self.view_table.is_some() {
             return Err(
                 "the camera crossed the top of the atmosphere (planes and spheres): build a new renderer".into()
@@ -349,6 +437,9 @@ impl FragmentSky {
         if params.cam_p != self.params.cam_p {
             if let Some(v) = &self.view_table {
                 v.built.store(false, Ordering::Relaxed);
+            }
+            if let Some(t) = &self.space_table {
+                t.built.store(false, Ordering::Relaxed);
             }
         }
         self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
@@ -359,6 +450,16 @@ impl FragmentSky {
     /// Whether the pixels read a table of view directions (else each integrates its own).
     pub fn has_view_table(&self) -> bool {
         self.view_table.is_some()
+    }
+
+    /// Whether the pixels from space read the table of rays (else each integrates its own).
+    pub fn has_space_table(&self) -> bool {
+        self.space_table.is_some()
+    }
+
+    /// How many times the table of rays from space has been drawn (0 without one).
+    pub fn space_table_draws(&self) -> u32 {
+        self.space_table.as_ref().map_or(0, |t| t.draws.load(Ordering::Relaxed))
     }
 
     /// The image's size (pixels).
@@ -380,16 +481,27 @@ impl FragmentSky {
         crate::passes::timed(&self.gpu, "fragment sky", |enc| self.encode(enc))
     }
 
-    /// Draws the table of view directions again and waits; its wall-clock time (ms). None
-    /// without a table (from space).
+    /// Draws the table of view directions (from space, the table of rays) again and waits; its
+    /// wall-clock time (ms). None without a table (from space on a device that cannot draw
+    /// into rgba32float: every pixel integrates).
     pub fn build_view_table(&self) -> Option<f64> {
-        let v = self.view_table.as_ref()?;
-        v.built.store(false, Ordering::Relaxed);
+        if let Some(t) = &self.space_table {
+            t.built.store(false, Ordering::Relaxed);
+        } else {
+            self.view_table.as_ref()?.built.store(false, Ordering::Relaxed);
+        }
         crate::passes::timed(&self.gpu, "fragment sky: view table", |enc| self.encode_view_table(enc))
     }
 
-    /// Records the table's two draws if the camera moved since they were last drawn.
+    /// Records the table's draws if the camera moved since they were last drawn.
     fn encode_view_table(&self, enc: &mut wgpu::CommandEncoder) {
+        if let Some(t) = self.space_table.as_ref().filter(|t| !t.built.load(Ordering::Relaxed)) {
+            let v = &t.views;
+            draw(enc, "fragment sky: space nodes", &[&v[0], &v[1]], &t.nodes, &t.nodes_bind);
+            draw(enc, "fragment sky: space cells", &[&v[2]], &t.cells, &t.cells_bind);
+            t.built.store(true, Ordering::Relaxed);
+            t.draws.fetch_add(1, Ordering::Relaxed);
+        }
         if let Some(v) = self.view_table.as_ref().filter(|v| !v.built.load(Ordering::Relaxed)) {
             let l = &v.layers;
             draw(enc, "fragment sky: view table, sky half", &[&l[0], &l[1], &l[2]], &v.pipelines[0], &v.bind);

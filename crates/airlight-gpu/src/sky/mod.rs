@@ -77,6 +77,12 @@ pub struct SkySettings {
     /// "From space"); default 4. 0 or 1, or `view_table` `None`: every pixel integrates its
     /// spheres (the check).
     pub space_cell: u32,
+    /// From space, the nodes over the rays instead of over the pixels: `[azimuths, rows per
+    /// half]` of a table about the camera's nadir, its rows across the planet's disc and across
+    /// the ring of air around it (`sky/storage.wgsl`, "The table of rays from space"); a pixel
+    /// interpolates between its four where they agree, else integrates itself, as with
+    /// `space_cell`. Default [`SPACE_TABLE`]; `None`: the nodes every `space_cell`-th pixel.
+    pub space_table: Option<[u32; 2]>,
 }
 
 /// The slabs of each direction of the table of view directions.
@@ -104,6 +110,7 @@ impl Default for SkySettings {
             view_table: Some(VIEW_TABLE),
             view_slabs: ViewSlabs::ByLength,
             space_cell: SPACE_CELL,
+            space_table: Some(SPACE_TABLE),
         }
     }
 }
@@ -114,6 +121,10 @@ pub const VIEW_TABLE: [u32; 2] = [32, 256];
 
 /// The default cell of the nodes from space, in pixels a side.
 pub const SPACE_CELL: u32 = 4;
+
+/// The default table of rays from space: azimuths over [0, π] from the sun's side of the nadir,
+/// and rows on the disc and on the ring.
+pub const SPACE_TABLE: [u32; 2] = [128, 128];
 
 /// What cuts the view rays into slabs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -44,7 +44,8 @@ pub(crate) struct SkyParams {
     pub(crate) view_rows: u32,
     pub(crate) view_by_length: u32,
     pub(crate) space_cell: u32,
-    pub(crate) _pad: [u32; 2],
+    pub(crate) space_azimuths: u32,
+    pub(crate) space_rows: u32,
 }
 
 fn v4(v: DVec3, w: f64) -> [f32; 4] {
@@ -89,6 +90,10 @@ pub(super) fn sky_params(
     // The table of view directions: the fused pipeline, with planes (inside the atmosphere;
     // from above it the spheres are per pixel or at nodes, see sky/storage.wgsl).
     let view_table = s.view_table.filter(|_| pipeline == SkyPipeline::Fused && !spheres);
+    // From above it: nodes where a pixel interpolates, over the rays (space_table) or over the
+    // pixels (space_cell); `view_table` None turns both off (every pixel integrates: the check).
+    let space_nodes = pipeline == SkyPipeline::Fused && spheres && s.view_table.is_some();
+    let space_table = s.space_table.filter(|_| space_nodes);
     SkyParams {
         cam_forward: v4(frame.forward, 0.0),
         cam_right: v4(frame.right * (tan * aspect), 0.0),
@@ -118,11 +123,8 @@ pub(super) fn sky_params(
         view_azimuths: view_table.map_or(0, |t| t[0].max(2)),
         view_rows: view_table.map_or(0, |t| t[1].max(2)),
         view_by_length: u32::from(s.view_slabs == ViewSlabs::ByLength),
-        space_cell: if pipeline == SkyPipeline::Fused && spheres && s.view_table.is_some() && s.space_cell > 1 {
-            s.space_cell
-        } else {
-            0
-        },
-        _pad: [0; 2],
+        space_cell: if space_nodes && space_table.is_none() && s.space_cell > 1 { s.space_cell } else { 0 },
+        space_azimuths: space_table.map_or(0, |t| t[0].max(2)),
+        space_rows: space_table.map_or(0, |t| t[1].max(2)),
     }
 }

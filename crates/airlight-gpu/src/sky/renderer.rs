@@ -138,14 +138,19 @@ impl SkyRenderer {
                     min_filter: wgpu::FilterMode::Linear,
                     ..Default::default()
                 });
-                let nodes = params.space_cell > 0;
+                let nodes = params.space_cell > 0 || params.space_azimuths > 0;
                 let entry_point = match (table, nodes) {
                     (true, _) => "sky_from_view_table",
                     (false, true) => "sky_from_space_nodes",
                     (false, false) => "sky_fused",
                 };
                 // From space: the nodes' buffer, three vec4 a node, and a u32 a cell (sky/storage.wgsl).
-                let node_size = [(w - 1) / params.space_cell.max(1) + 2, (h - 1) / params.space_cell.max(1) + 2];
+                // (Over the rays, `space_table`: azimuths, and the rows of both halves.)
+                let node_size = if params.space_azimuths > 0 {
+                    [params.space_azimuths, 2 * params.space_rows]
+                } else {
+                    [(w - 1) / params.space_cell.max(1) + 2, (h - 1) / params.space_cell.max(1) + 2]
+                };
                 let node_buffer = nodes.then(|| {
                     let storage = |label, size, extra| {
                         d.create_buffer(&wgpu::BufferDescriptor {
@@ -160,7 +165,7 @@ impl SkyRenderer {
                     [
                         storage("sky space nodes", 48 * nx * ny, none),
                         storage("sky space cells", 4 * (nx - 1) * (ny - 1), none),
-                        storage("sky space list", 16, wgpu::BufferUsages::INDIRECT),
+                        storage("sky space list", 16, wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_SRC),
                         // Every pixel, and room to pad the last workgroup.
                         storage("sky space pixels", 4 * (w as u64 * h as u64 + 64), none),
                     ]
@@ -236,6 +241,9 @@ impl SkyRenderer {
                             ],
                         ),
                         size: node_size,
+                        tabled: params.space_azimuths > 0,
+                        built: std::sync::atomic::AtomicBool::new(false),
+                        dragged: std::sync::atomic::AtomicBool::new(false),
                         buffers: [nodes, cells, list, listed],
                     })
                 });
@@ -300,12 +308,20 @@ impl SkyRenderer {
         crate::passes::timed(&self.gpu, "sky frame", |enc| self.encode(enc))
     }
 
-    /// Builds the table of view directions again and waits; its wall-clock time (ms). None
-    /// where the sky has no table (the per-pixel path, or sampling spheres from space). The
-    /// first frame builds it; a new sun, camera altitude or atmosphere is a new renderer.
+    /// Builds the table of view directions (from space, the table of rays and its cells) again
+    /// and waits; its wall-clock time (ms). None where the sky has no table (the per-pixel path,
+    /// or from space the nodes on the pixels, integrated with every frame). The first frame
+    /// builds it, and the next after a move that needs it.
     pub fn build_view_table(&self) -> Option<f64> {
-        let Pass::Fused { view_table: Some(v), .. } = &self.pass else { return None };
-        crate::passes::timed(&self.gpu, "sky view table", |enc| v.encode(enc))
+        match &self.pass {
+            Pass::Fused { view_table: Some(v), .. } => {
+                crate::passes::timed(&self.gpu, "sky view table", |enc| v.encode(enc))
+            }
+            Pass::Fused { space_nodes: Some(space), .. } if space.tabled => {
+                crate::passes::timed(&self.gpu, "sky space table", |enc| space.encode_nodes(enc))
+            }
+            _ => None,
+        }
     }
 
     /// Moves the camera: rewrites the sky's parameters and nothing else is built. The table of
@@ -326,6 +342,13 @@ impl SkyRenderer {
             // A dragged sun's small table is read with its own size: integrated again in full.
             if params.cam_p != self.params.cam_p || v.dragged.swap(false, Relaxed) {
                 v.built.store(false, Relaxed);
+            }
+        }
+        // The table of rays from space hangs on the camera's position, not on its turn (and a
+        // dragged sun's small table is integrated again in full).
+        if let Pass::Fused { space_nodes: Some(space), .. } = &self.pass {
+            if params.cam_p != self.params.cam_p || space.dragged.swap(false, Relaxed) {
+                space.built.store(false, Relaxed);
             }
         }
         self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
@@ -364,6 +387,17 @@ impl SkyRenderer {
         *old = *sun;
         // What the buffer holds: the full table's rows, or a dragged sun's half.
         let mut written = params;
+        // The table of rays from space: its azimuths, too, are counted from the sun's side of
+        // the nadir, so a sun turned about the camera's zenith keeps it (sky/storage.wgsl).
+        if let Pass::Fused { space_nodes: Some(space), .. } = &self.pass {
+            if space.tabled && !turned_only {
+                space.built.store(false, Relaxed);
+                space.dragged.store(true, Relaxed);
+            }
+            if space.dragged.load(Relaxed) {
+                [written.space_azimuths, written.space_rows] = drag_size([params.space_azimuths, params.space_rows]);
+            }
+        }
         if let Pass::Fused { view_table: Some(v), .. } = &self.pass {
             if !turned_only {
                 v.built.store(false, Relaxed);
@@ -382,6 +416,21 @@ impl SkyRenderer {
     /// ([`SkySettings::space_cell`]): a pass every frame, nothing kept between frames.
     pub fn has_space_nodes(&self) -> bool {
         matches!(&self.pass, Pass::Fused { space_nodes: Some(_), .. })
+    }
+
+    /// From space at nodes: how many pixels of the last frame integrated their own spheres (the
+    /// rest interpolated, or missed the air); None without nodes. A work counter, deterministic
+    /// for a scene (it reads the GPU's list, so it waits for the frame).
+    pub fn space_exact_pixels(&self) -> Option<u32> {
+        let Pass::Fused { space_nodes: Some(space), .. } = &self.pass else { return None };
+        let header = crate::readback::read_range(&self.gpu, &space.buffers[2], 12, 4);
+        Some(u32::from_le_bytes(header[..4].try_into().expect("four bytes")))
+    }
+
+    /// Whether the nodes from space are a table of rays (`SkySettings::space_table`), not a
+    /// grid on the pixels.
+    pub fn has_space_table(&self) -> bool {
+        self.has_space_nodes() && self.params.space_azimuths > 0
     }
 
     /// Whether the frames read a table of view directions (else every pixel integrates).
@@ -412,6 +461,11 @@ impl SkyRenderer {
                     }
                 }
                 if let Some(space) = space_nodes {
+                    // The first frame after a dragged sun's without a move: the full table.
+                    if space.built.load(Relaxed) && space.dragged.swap(false, Relaxed) {
+                        self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
+                        space.built.store(false, Relaxed);
+                    }
                     space.before(enc);
                 }
                 pixels.dispatch(enc, [self.width.div_ceil(8), self.height.div_ceil(8), 1]);

@@ -43,8 +43,8 @@ struct SkyParams {
     view_by_length: u32,       // 1: each table direction's slabs follow its length (view_slabs)
     space_cell: u32,           // from space: spheres integrated at every space_cell-th pixel and
                                // interpolated where the nodes agree (sky/storage.wgsl); 0: per pixel
-    _pad0: u32,
-    _pad1: u32,
+    space_azimuths: u32,       // from space, the table of rays (sky/storage.wgsl): azimuths and
+    space_rows: u32,           // rows per half (disc, ring); 0: the nodes are every space_cell-th pixel
 }
 
 @group(0) @binding(0) var<uniform> sky: SkyParams;

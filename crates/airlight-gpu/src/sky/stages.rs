@@ -1,6 +1,6 @@
 //! The sky's compute stages (one entry point of its module with its bind group), the passes
 //! built of them (the table of view directions; the nodes from space), and the sky's WGSL
-//! (`sky.wgsl`, `view_table.wgsl`, `storage.wgsl`, `textures.wgsl`).
+//! (`sky.wgsl`, `view_table.wgsl`, `space.wgsl`, `storage.wgsl`, `textures.wgsl`).
 //!
 //! Uses the shared shader pieces (`crate::shader`) and the pipeline counters (`crate::stats`);
 //! used by the renderer (`renderer.rs`) and the fragment passes (`fragment.rs`).
@@ -91,6 +91,14 @@ pub(super) struct SpaceNodesPass {
     pub(super) exact: Stage,
     /// Nodes: columns, rows.
     pub(super) size: [u32; 2],
+    /// Whether the nodes hang on the camera's position and the sun alone (the table of rays,
+    /// `SkySettings::space_table`), not on where it looks: then they are kept between frames.
+    pub(super) tabled: bool,
+    /// Whether the nodes and cells hold this view's (always false on the pixels' grid).
+    pub(super) built: std::sync::atomic::AtomicBool,
+    /// Whether they hold a dragged sun's table (`drag_size`'s, `SkyRenderer::set_sun`): the
+    /// next frame without a move integrates it in full.
+    pub(super) dragged: std::sync::atomic::AtomicBool,
     /// The nodes, the cells, the list's header (the exact pass's workgroups, then the count)
     /// and the listed pixels.
     pub(super) buffers: [wgpu::Buffer; 4],
@@ -98,10 +106,24 @@ pub(super) struct SpaceNodesPass {
 
 impl SpaceNodesPass {
     pub(super) fn before(&self, enc: &mut wgpu::CommandEncoder) {
-        let groups = [self.size[0].div_ceil(8), self.size[1].div_ceil(8), 1];
         self.reset.dispatch(enc, [1, 1, 1]);
+        if !self.built.load(std::sync::atomic::Ordering::Relaxed) {
+            self.encode_nodes(enc);
+        }
+    }
+
+    /// The nodes and the cells (the table of rays kept until the camera or the sun moves).
+    pub(super) fn encode_nodes(&self, enc: &mut wgpu::CommandEncoder) {
+        // A dragged sun's table: a quarter of the nodes (`SkyRenderer::set_sun`).
+        let dragged = self.dragged.load(std::sync::atomic::Ordering::Relaxed);
+        let size = if dragged { drag_size(self.size) } else { self.size };
+        let groups = [size[0].div_ceil(8), size[1].div_ceil(8), 1];
         self.nodes.dispatch(enc, groups);
         self.cells.dispatch(enc, groups);
+        if self.tabled {
+            self.built.store(true, std::sync::atomic::Ordering::Relaxed);
+            crate::stats::count_sky_space_table();
+        }
     }
 
     pub(super) fn after(&self, enc: &mut wgpu::CommandEncoder) {
@@ -141,10 +163,11 @@ pub(super) fn view_table_format(gpu: &Gpu) -> wgpu::TextureFormat {
 pub(crate) fn sky_source(view_format: wgpu::TextureFormat) -> String {
     let format_name = if view_format == wgpu::TextureFormat::Rgba32Float { "rgba32float" } else { "rgba16float" };
     format!(
-        "{}\n{}\n{}\n{}",
+        "{}\n{}\n{}\n{}\n{}",
         crate::shader::physics(),
         include_str!("sky.wgsl"),
         include_str!("view_table.wgsl"),
+        include_str!("space.wgsl"),
         include_str!("storage.wgsl").replace("VIEW_FORMAT", format_name)
     )
 }
@@ -152,10 +175,11 @@ pub(crate) fn sky_source(view_format: wgpu::TextureFormat) -> String {
 /// The same mathematics for the fragment passes of [`fragment`] (`sky/textures.wgsl`).
 pub(super) fn sky_fragment_source() -> String {
     format!(
-        "{}\n{}\n{}\n{}\n{}",
+        "{}\n{}\n{}\n{}\n{}\n{}",
         crate::shader::physics(),
         include_str!("sky.wgsl"),
         include_str!("view_table.wgsl"),
+        include_str!("space.wgsl"),
         crate::shader::FULL_SCREEN,
         include_str!("textures.wgsl")
     )

@@ -55,3 +55,62 @@ fn sky_fused_fs(v: FullScreen) -> @location(0) vec4<f32> {
 fn sky_from_view_table_fs(v: FullScreen) -> @location(0) vec4<f32> {
     return vec4<f32>(sky_pixel_from_view_table(texel_of(v)), 1.0);
 }
+
+// From space (sky/space.wgsl), with the table of rays: the nodes in two rgba32float textures,
+// (ln S, kind) and (τ, 0) (two targets of 16 bytes: WebGL2's 32 bytes a sample), e^{-τ} B
+// evaluated again from the node's ray where the cells' test asks for it, and the cells in an
+// rgba8unorm texture (x: 1 where the cell interpolates). A pixel that does not interpolate
+// integrates its own spheres in the same fragment (no list here).
+@group(0) @binding(7) var space_ls_texture: texture_2d<f32>;
+@group(0) @binding(8) var space_tau_texture: texture_2d<f32>;
+@group(0) @binding(9) var space_cells_texture: texture_2d<f32>;
+
+fn space_ls(i: u32, j: u32) -> vec4<f32> {
+    return textureLoad(space_ls_texture, vec2<i32>(i32(i), i32(j)), 0);
+}
+
+fn space_tau(i: u32, j: u32) -> vec3<f32> {
+    return textureLoad(space_tau_texture, vec2<i32>(i32(i), i32(j)), 0).xyz;
+}
+
+fn space_tb(i: u32, j: u32) -> vec3<f32> {
+    return exp(-space_tau(i, j)) * background(space_node_ray(i, j));
+}
+
+fn space_fits(i: u32, j: u32) -> bool {
+    return textureLoad(space_cells_texture, vec2<i32>(i32(i), i32(j)), 0).x > 0.5;
+}
+
+struct SpaceTexels {
+    @location(0) ls: vec4<f32>,
+    @location(1) tau: vec4<f32>,
+}
+
+@fragment
+fn sky_space_nodes_fs(v: FullScreen) -> SpaceTexels {
+    let p = texel_of(v);
+    let ray = space_node_ray(p.x, p.y);
+    let acc = slabs_along(ray);
+    return SpaceTexels(
+        vec4<f32>(log(max(acc.s, vec3<f32>(1e-30))), f32(ray_kind(ray))),
+        vec4<f32>(-log(max(acc.t, vec3<f32>(1e-30))), 0.0),
+    );
+}
+
+@fragment
+fn sky_space_cells_fs(v: FullScreen) -> @location(0) vec4<f32> {
+    let p = texel_of(v);
+    return vec4<f32>(select(0.0, 1.0, space_cell_fits(p.x, p.y)), 0.0, 0.0, 1.0);
+}
+
+@fragment
+fn sky_from_space_table_fs(v: FullScreen) -> @location(0) vec4<f32> {
+    let pixel = texel_of(v);
+    let ray = sky_ray(pixel);
+    let kind = ray_kind(ray);
+    if kind == 0u { return vec4<f32>(background(ray), 1.0); }
+    let l = space_interpolated(pixel, ray, kind);
+    if l.w > 0.0 { return l; }
+    let acc = slabs_along(ray);
+    return vec4<f32>(acc.s + acc.t * background(ray), 1.0);
+}

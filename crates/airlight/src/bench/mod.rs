@@ -110,6 +110,10 @@ pub enum BenchWhat {
         /// The table of view directions, `AxR`: azimuths, rows per half.
         #[arg(long, default_value = "32x256", value_parser = crate::gpu_args::parse_view_table)]
         view_table: [u32; 2],
+        /// From space, the table of rays, `AxR`: azimuths, rows per half (disc, ring); the nodes
+        /// on the pixels are timed and measured beside it.
+        #[arg(long, default_value = "128x128", value_parser = crate::gpu_args::parse_view_table)]
+        space_table: [u32; 2],
         /// Only the table: skip the per-pixel frames (each takes seconds at 1280x720 on a
         /// software rasteriser), e.g. to re-measure the table after a change.
         #[arg(long)]
@@ -232,7 +236,18 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
         BenchWhat::Sky { scene, reference, planes, frames, json, plot } => {
             sky(scene, reference, planes, frames, json, plot)
         }
-        BenchWhat::SkyTable { scenes, references, sizes, planes, frames, view_table, table_only, json, plot } => {
+        BenchWhat::SkyTable {
+            scenes,
+            references,
+            sizes,
+            planes,
+            frames,
+            view_table,
+            space_table,
+            table_only,
+            json,
+            plot,
+        } => {
             sky_table::run(sky_table::Plan {
                 scenes,
                 references,
@@ -240,6 +255,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
                 planes,
                 frames,
                 view_table,
+                space_table,
                 table_only,
                 json,
                 plot,

@@ -9,9 +9,11 @@
 //! direction at the plane count (`ViewSlabs::Full`), so that the two rules meet at equal error;
 //! and the same sky drawn by fragment shaders (`sky::fragment`, the web page's WebGL2 path):
 //! its table's build and a steady frame at each size.
-//! From space the "table" rows are the spheres integrated at nodes every few pixels and
-//! interpolated where they agree ([`SkySettings::space_cell`]), a pass of every frame: no build,
-//! the steady frame its whole cost.
+//! From space the table is the table of rays ([`SkySettings::space_table`]: the spheres
+//! integrated for a table of the camera's rays, kept while the camera only turns), its build and
+//! a steady frame apart; beside it, the design before it, the nodes on the pixels (every few
+//! pixels, [`SkySettings::space_cell`]; a pass of every frame, so its steady frame is its whole
+//! cost), with the share of pixels that integrate their own spheres in each.
 //!
 //! Uses: `plot`, `progress`, `timing`; used by: `bench`.
 
@@ -34,6 +36,8 @@ pub struct Plan {
     pub frames: usize,
     /// The table of view directions: azimuths, rows per half.
     pub view_table: [u32; 2],
+    /// From space, the table of rays: azimuths, rows per half.
+    pub space_table: [u32; 2],
     /// Skip the per-pixel path (its times are then NaN and its errors absent).
     pub table_only: bool,
     pub json: Option<PathBuf>,
@@ -77,6 +81,12 @@ struct Timing {
     /// per-pixel spheres.
     fragment_build_ms: Option<[f64; 2]>,
     fragment_steady_ms: [f64; 2],
+    /// From space, beside the table of rays (`table_steady_ms`): the nodes on the pixels, every
+    /// `SPACE_CELL`-th (the design before it), a steady frame.
+    space_pixels_ms: Option<[f64; 2]>,
+    /// From space: the share of the image's pixels that integrate their own spheres, with the
+    /// table of rays and with the nodes on the pixels.
+    exact_share: Option<[f64; 2]>,
 }
 
 #[derive(serde::Serialize)]
@@ -116,13 +126,19 @@ fn horizon_band(scene: &Scene, img: &HdrImage) -> HdrImage {
 }
 
 /// The error sweep's knobs: `planes` planes, or as many sampling spheres from space.
-fn settings(planes: u32, table: Option<[u32; 2]>) -> SkySettings {
-    SkySettings { planes, spheres: planes, view_table: table, ..Default::default() }
+fn settings(planes: u32, table: Option<[u32; 2]>, space: Option<[u32; 2]>) -> SkySettings {
+    SkySettings { planes, spheres: planes, view_table: table, space_table: space, ..Default::default() }
 }
 
 /// The timings' knobs: the defaults (100 planes, 24 spheres from space).
-fn default_settings(table: Option<[u32; 2]>) -> SkySettings {
-    SkySettings { view_table: table, ..Default::default() }
+fn default_settings(table: Option<[u32; 2]>, space: Option<[u32; 2]>) -> SkySettings {
+    SkySettings { view_table: table, space_table: space, ..Default::default() }
+}
+
+/// The share of the pixels that integrated their own spheres in `r`'s last frame.
+fn exact_share(r: &SkyRenderer, s: &Scene) -> Option<f64> {
+    let n = r.space_exact_pixels()?;
+    Some(n as f64 / (s.camera.width as f64 * s.camera.height as f64))
 }
 
 pub fn run(plan: Plan) -> Result<(), Failure> {
@@ -154,22 +170,33 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 None
             } else {
                 let per_pixel =
-                    SkyRenderer::new(&gpu, &s, &default_settings(None), SkyPipeline::Fused).map_err(Failure::Other)?;
+                    SkyRenderer::new(&gpu, &s, &default_settings(None, None), SkyPipeline::Fused).map_err(Failure::Other)?;
                 Some(times(plan.frames, || per_pixel.frame()))
             };
-            let mut table = SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table)), SkyPipeline::Fused)
-                .map_err(Failure::Other)?;
-            let (build, steady) = if table.has_view_table() {
+            let space = Some(plan.space_table);
+            let mut table =
+                SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table), space), SkyPipeline::Fused)
+                    .map_err(Failure::Other)?;
+            let (build, steady) = if table.has_view_table() || table.has_space_table() {
                 table.frame();
                 (Some(times(plan.frames, || table.build_view_table())), Some(times(plan.frames, || table.frame())))
             } else if table.has_space_nodes() {
-                // From space: the nodes are integrated in every frame, nothing is built.
+                // From space on the pixels' grid: the nodes are integrated with every frame.
                 (None, Some(times(plan.frames, || table.frame())))
             } else {
                 (None, None)
             };
+            // From space, the nodes on the pixels beside the table of rays (the two designs).
+            let (space_pixels, exact) = if table.has_space_nodes() {
+                let on_pixels = SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table), None), SkyPipeline::Fused)
+                    .map_err(Failure::Other)?;
+                let ms = times(plan.frames, || on_pixels.frame());
+                (Some(ms), exact_share(&table, &s).zip(exact_share(&on_pixels, &s)).map(|(a, b)| [a, b]))
+            } else {
+                (None, None)
+            };
             let sun_drag = sun_drag(&mut table, &s, plan.frames)?;
-            let full = SkySettings { view_slabs: ViewSlabs::Full, ..default_settings(Some(plan.view_table)) };
+            let full = SkySettings { view_slabs: ViewSlabs::Full, ..default_settings(Some(plan.view_table), space) };
             let full = SkyRenderer::new(&gpu, &s, &full, SkyPipeline::Fused).map_err(Failure::Other)?;
             let build_full = full.has_view_table().then(|| {
                 full.frame();
@@ -177,21 +204,25 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             });
             drop(full);
             let fragment =
-                FragmentSky::new(&gpu, &s, &default_settings(Some(plan.view_table))).map_err(Failure::Other)?;
+                FragmentSky::new(&gpu, &s, &default_settings(Some(plan.view_table), space)).map_err(Failure::Other)?;
             fragment.frame();
-            let fragment_build = fragment.has_view_table().then(|| times(plan.frames, || fragment.build_view_table()));
+            let fragment_build = (fragment.has_view_table() || fragment.has_space_table())
+                .then(|| times(plan.frames, || fragment.build_view_table()));
             let fragment_steady = times(plan.frames, || fragment.frame());
             drop(fragment);
             eprintln!(
                 "{name} {w}x{h} (min / median, ms): per pixel {}, table build {} ({} with every direction at \
-                 {default_planes} slabs), steady {}, after a sun move {}; fragment passes: build {}, steady {}",
+                 {default_planes} slabs), steady {}, after a sun move {}; fragment passes: build {}, steady {}; \
+                 from space, nodes on the pixels {}, pixels integrating {}",
                 pair(per_pixel_ms),
                 pair(build),
                 pair(build_full),
                 pair(steady),
                 pair(sun_drag),
                 pair(fragment_build),
-                pair(Some(fragment_steady))
+                pair(Some(fragment_steady)),
+                pair(space_pixels),
+                shares(exact)
             );
             timings.push(Timing {
                 scene: name.clone(),
@@ -206,6 +237,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 table_build_full_ms: build_full,
                 fragment_build_ms: fragment_build,
                 fragment_steady_ms: fragment_steady,
+                space_pixels_ms: space_pixels,
+                exact_share: exact,
             });
         }
         let Some(reference_path) = plan.references.get(k) else { continue };
@@ -217,19 +250,28 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         for &n in &plan.planes {
             // The table's two slab rules side by side, so that they can be compared at equal
             // error (fewer planes for every direction against more planes by length).
-            for (label, table, slabs) in [
-                ("per pixel", None, ViewSlabs::ByLength),
-                ("view table", Some(plan.view_table), ViewSlabs::ByLength),
-                ("view table, full slabs", Some(plan.view_table), ViewSlabs::Full),
+            // From space the table's two designs of nodes instead: over the rays, over the pixels.
+            let space = Some(plan.space_table);
+            for (label, table, slabs, space) in [
+                ("per pixel", None, ViewSlabs::ByLength, space),
+                ("view table", Some(plan.view_table), ViewSlabs::ByLength, space),
+                ("view table, full slabs", Some(plan.view_table), ViewSlabs::Full, space),
+                ("nodes on the pixels", Some(plan.view_table), ViewSlabs::ByLength, None),
             ] {
                 if plan.table_only && table.is_none() {
+                    continue;
+                }
+                let from_space = s.camera.position.distance(
+                    s.atmosphere.as_ref().map_or(glam::DVec3::ZERO, |a| a.center()),
+                ) > s.atmosphere.as_ref().map_or(f64::INFINITY, |a| a.top_radius);
+                if space.is_none() && !from_space {
                     continue;
                 }
                 if cancelled() {
                     return Err(Failure::Cancelled);
                 }
                 steps.next(&format!("{name}, {n} planes, {label}"));
-                let knobs = SkySettings { view_slabs: slabs, ..settings(n, table) };
+                let knobs = SkySettings { view_slabs: slabs, ..settings(n, table, space) };
                 let r = SkyRenderer::new(&gpu, &s, &knobs, SkyPipeline::Fused).map_err(Failure::Other)?;
                 if slabs == ViewSlabs::Full && !r.has_view_table() {
                     continue;
@@ -241,8 +283,10 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 let image = r.image();
                 let all = compare(&image, &reference);
                 let horizon = compare(&horizon_band(&s, &image), &reference_band);
-                let path_name = if r.has_space_nodes() {
-                    "space nodes"
+                let path_name = if r.has_space_table() {
+                    "space table"
+                } else if r.has_space_nodes() {
+                    "space nodes on the pixels"
                 } else if r.has_view_table() || table.is_none() {
                     label
                 } else {
@@ -287,8 +331,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         plan.view_table[0],
         plan.view_table[1]
     );
-    println!("| scene | size | per pixel (ms) | table build (ms) | build, {default_planes} slabs each (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) | after a sun move (ms; x steady) | fragment passes: build / steady (ms) |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| scene | size | per pixel (ms) | table build (ms) | build, {default_planes} slabs each (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) | after a sun move (ms; x steady) | fragment passes: build / steady (ms) | from space: nodes on the pixels, steady (ms) | from space: pixels integrating (table of rays / nodes on the pixels) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for t in &timings {
         println!("{}", timing_row(t));
     }
@@ -337,7 +381,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                     .file_stem()
                     .map(|s| s.to_string_lossy().into_owned())
                     .unwrap_or_default();
-                ["per pixel", "view table", "view table, full slabs", "space nodes"].into_iter().map({
+                ["per pixel", "view table", "view table, full slabs", "space table", "space nodes on the pixels"]
+                    .into_iter().map({
                     let accuracy = &accuracy;
                     move |path| crate::plot::Series {
                         name: format!("{short}, {path}"),
@@ -399,6 +444,11 @@ fn pair(v: Option<[f64; 2]>) -> String {
     v.map_or("-".into(), |v| format!("{:.1} / {:.1}", v[0], v[1]))
 }
 
+/// The shares of pixels integrating (table of rays, nodes on the pixels) as percentages.
+fn shares(v: Option<[f64; 2]>) -> String {
+    v.map_or("-".into(), |v| format!("{:.1} % / {:.1} %", 100.0 * v[0], 100.0 * v[1]))
+}
+
 /// An error as a table cell, `-` where there is none (no pixel near the horizon, say).
 fn sci(x: f64) -> String {
     if x.is_finite() {
@@ -427,7 +477,7 @@ fn timing_row(t: &Timing) -> String {
         (d, _) => pair(d),
     };
     format!(
-        "| {} | {}x{} | {} | {} | {} | {} | {} | {speed_up} | {} | {sun} | {fragment} |",
+        "| {} | {}x{} | {} | {} | {} | {} | {} | {speed_up} | {} | {sun} | {fragment} | {} | {} |",
         t.scene,
         t.width,
         t.height,
@@ -437,6 +487,8 @@ fn timing_row(t: &Timing) -> String {
         pair(t.table_steady_ms),
         total.map_or("-".into(), |v| format!("{v:.1}")),
         total.map_or("-".into(), |v| format!("{:.2}", (t.width * t.height) as f64 / (v * 1e3))),
+        pair(t.space_pixels_ms),
+        shares(t.exact_share),
     )
 }
 
@@ -460,16 +512,20 @@ mod tests {
             table_build_full_ms: None,
             fragment_build_ms: None,
             fragment_steady_ms: [3.0, 3.5],
+            space_pixels_ms: None,
+            exact_share: None,
         };
         let row = timing_row(&t);
-        assert_eq!(row, "| earth-from-space | 64x36 | - | - | - | 2.0 / 2.5 | 2.5 | - | 0.92 | - | - / 3.5 |");
+        assert_eq!(row, "| earth-from-space | 64x36 | - | - | - | 2.0 / 2.5 | 2.5 | - | 0.92 | - | - / 3.5 | - | - |");
         t.per_pixel_ms = Some([10.0, 12.5]);
         t.table_build_ms = Some([1.0, 2.5]);
         t.sun_drag_ms = Some([4.0, 5.0]);
+        t.space_pixels_ms = Some([6.0, 7.0]);
+        t.exact_share = Some([0.012, 0.11]);
         let row = timing_row(&t);
         assert_eq!(
             row,
-            "| earth-from-space | 64x36 | 10.0 / 12.5 | 1.0 / 2.5 | - | 2.0 / 2.5 | 5.0 | 2.5x | 0.46 | 4.0 / 5.0; 2.00x | - / 3.5 |"
+            "| earth-from-space | 64x36 | 10.0 / 12.5 | 1.0 / 2.5 | - | 2.0 / 2.5 | 5.0 | 2.5x | 0.46 | 4.0 / 5.0; 2.00x | - / 3.5 | 6.0 / 7.0 | 1.2 % / 11.0 % |"
         );
         assert_eq!((sci(f64::NAN), sci(1.5e-3)), ("-".to_string(), "1.50e-3".to_string()));
     }

@@ -1,0 +1,190 @@
+// From space (ours), shared by the compute passes (sky/storage.wgsl) and the fragment passes
+// (sky/textures.wgsl): the nodes, the test of a cell and a pixel's interpolation. Each of those
+// files defines the nodes' storage:
+//   space_ls(i, j) -> vec4<f32>    (ln S, the ray's kind) of node (i, j)
+//   space_tau(i, j) -> vec3<f32>   τ
+//   space_tb(i, j) -> vec3<f32>    e^{-τ} B, what the ray ends on as it arrives
+//   space_fits(i, j) -> bool       whether cell (i, j) interpolates
+// Concatenated after sky/sky.wgsl and sky/view_table.wgsl.
+//
+// From space (ours): the sampling spheres integrated at a grid of nodes, every space_cell-th
+// pixel in each direction (node (i, j) at the centre of pixel (i c, j c), the last row and
+// column past the image's edge), and each pixel interpolated bilinearly between its cell's four
+// nodes where that is accurate, else integrated itself. Seen from space the planet's image is
+// smooth but along two curves, the limb (a ring of air a few pixels wide around the disc) and
+// the terminator, so most cells interpolate and a frame costs about 1 / c² of the per-pixel
+// one plus the cells along those curves (c = 4: at 720x480 11 % of the pixels integrate; c = 8
+// left more cells along the curves integrating and was slower).
+//
+// When a cell interpolates: bilinear interpolation reproduces 1, x, y and xy exactly, so its
+// error inside a cell of h pixels is about (h² / 8)(|f_xx| + |f_yy|), and h² f_xx is the nodes'
+// second difference D_xx = f(i-1) - 2 f(i) + f(i+1). What is interpolated is ln S, the log of
+// the in-scattered radiance (past the terminator S falls off nearly exponentially, which ln S
+// follows with a line: interpolating S itself left 16 % of the pixels integrating, ln S 11 %),
+// and the optical depth τ; the pixel is L = S + e^{-τ} B with B what the ray ends on, so errors
+// δ ln S, δτ make an error S δ ln S + e^{-τ} B δτ in L. A cell interpolates when its four
+// nodes' rays are of one kind, through the air only or to the ground (a cell that the ring or
+// the disc's edge crosses never does), and at each of its four corners, per channel,
+//   (S (|D_xx ln S| + |D_yy ln S|) + e^{-τ} B (|D_xx τ| + |D_yy τ|)) / 8 <= SPACE_TOLERANCE max-ish(L, L_0)
+// (L + L_0 in fact, L_0 = SPACE_FLOOR E / π: see there).
+// SPACE_TOLERANCE 4e-3: at 720x480 the image's error against the reference went from 5.8e-4
+// (per pixel, relative RMSE) to 7.1e-4, energy-weighted from 4.9e-5 to 1.9e-4; 1e-2 saved 2 %
+// of the pixels more for 9.7e-4 / 3.2e-4. A pixel whose own ray is of another kind than its
+// nodes' (a sliver of the ring between them) integrates itself. Never interpolated: what the
+// ray ends on (the sun's disc, the lit ground: background(), per pixel). Rays that miss the air
+// are not integrated at all.
+const SPACE_TOLERANCE: f32 = 4e-3;
+
+// A radiance under which an error does not count (per channel, a fraction of a white Lambertian
+// ground under the sun, E / π): on the night side ln S falls by tens between nodes while S is
+// some 1e-20 of the lit disc's, and a relative test alone sent the whole dark crescent beyond the
+// terminator to integrate (4.5 % of the pixels at 1280x720 with the table of rays, against 0.X %
+// with the floor). 1e-5 E / π is some 1e-4 of the lit disc's radiance (albedo 0.1-0.3, the sun's
+// transmittance), well under what the metrics count (airlight_core::metrics::NEGLIGIBLE, 1e-3 of
+// the image's 99th percentile).
+const SPACE_FLOOR: f32 = 1e-5;
+
+// The table of rays from space (ours; SkySettings::space_table). The nodes above sit on the
+// pixels, so the ring of air around the disc, a few pixels wide, falls between them and every
+// pixel near the limb integrates. A ray from a camera outside the air is fixed, about the
+// camera's nadir, by its angle θ from the nadir and its azimuth ψ from the sun's side (the
+// planet and the air are symmetric about the plane of the nadir and the sun: ψ in [0, π]); and
+// θ by the ray's impact parameter p = r sin θ (r: the camera's distance from the centre). The
+// table's nodes are rays at (ψ_i, p_j), in two halves of space_rows rows, as the view table's:
+//   the disc (rays to the ground, p < R):   p = R sin α, α = (π/2) A_EDGE w, w = j / (rows - 1),
+//     uniform near the disc's centre (p ≈ R α) and, near its edge, in u = R cos α =
+//     sqrt(R² - p²), in which the ray's length through the air, sqrt(H² + u²) - u (H² = R_top²
+//     - R²), is smooth where in p it has a square root's infinite slope at the edge;
+//   the ring (rays through the air only):  p - R = (R_top - R) (a + (b - a) v)², v = j' / (rows - 1),
+//     dense near the ground where the air is dense (as the view table's rows at the horizon).
+// The table hangs on the camera's position and the sun, not on where the camera looks nor on
+// the image's size: its cost is the same at any resolution. A pixel reads its half (its own ray
+// says which), interpolates ln S and τ bilinearly between its cell's four nodes where the cell
+// agrees (the same test as above, on the table's second differences), else integrates itself;
+// so does a pixel whose ray falls outside the rows (the last 50 km of u at the disc's edge, the
+// first 100 m and the last 600 m of the ring: slivers under a pixel wide).
+const A_EDGE: f32 = 0.995;       // the disc's last row, u = R cos(π/2 A_EDGE) ≈ 50 km
+const RING_LOW: f32 = 0.0408;    // sqrt(100 m / 60 km)
+const RING_HIGH: f32 = 0.995;    // sqrt(1 - 600 m / 60 km)
+
+fn space_tabled() -> bool {
+    return sky.space_azimuths > 0u;
+}
+
+fn space_node_count() -> vec2<u32> {
+    if space_tabled() { return vec2<u32>(sky.space_azimuths, 2u * sky.space_rows); }
+    return vec2<u32>((sky.width - 1u) / sky.space_cell + 2u, (sky.height - 1u) / sky.space_cell + 2u);
+}
+
+// The ray of node (i, j): of the table (j < rows on the disc, then the ring), or of the pixels.
+fn space_node_ray(i: u32, j: u32) -> SkyRay {
+    if !space_tabled() {
+        return ray_toward(direction_at(vec2<f32>(vec2<u32>(i, j) * sky.space_cell) + 0.5));
+    }
+    let f = view_frame();
+    let rows = sky.space_rows;
+    let disc = j < rows;
+    let w = f32(select(j - rows, j, disc)) / f32(rows - 1u);
+    var p: f32;
+    if disc {
+        p = sky.bottom * sin(0.5 * PI * A_EDGE * w);
+    } else {
+        let x = RING_LOW + (RING_HIGH - RING_LOW) * w;
+        p = sky.bottom + (sky.top - sky.bottom) * x * x;
+    }
+    let r = length(sky.cam_p.xyz);
+    let sin_t = p / r;
+    let cos_t = sqrt(max(1.0 - sin_t * sin_t, 0.0));
+    let psi = PI * f32(i) / f32(sky.space_azimuths - 1u);
+    return ray_toward(-cos_t * f.up + sin_t * (cos(psi) * f.east + sin(psi) * f.north));
+}
+
+// Where a ray of the camera falls in the table: (i, j) in nodes, fractional, j counted from its
+// half's first row; or a negative j where it falls outside the half's rows.
+fn space_table_at(ray: SkyRay) -> vec2<f32> {
+    let f = view_frame();
+    let psi = abs(atan2(dot(ray.d, f.north), dot(ray.d, f.east)));
+    let fx = psi / PI * f32(sky.space_azimuths - 1u);
+    // u² = (r μ)² - ρ_c² = R² - p², exact enough in f32 where p² - R² alone is not.
+    let u2 = ray.rmu * ray.rmu - sky.cam_p.w;
+    var w: f32;
+    if ray.ground {
+        let u = sqrt(max(u2, 0.0));
+        let p = sqrt(max(sky.bottom * sky.bottom - u2, 0.0));
+        w = atan2(p, u) / (0.5 * PI * A_EDGE);
+    } else {
+        let p = sqrt(max(sky.bottom * sky.bottom - u2, 0.0));
+        let x = sqrt(max(-u2 / (p + sky.bottom), 0.0) / (sky.top - sky.bottom));
+        w = (x - RING_LOW) / (RING_HIGH - RING_LOW);
+    }
+    let fy = w * f32(sky.space_rows - 1u);
+    if w < 0.0 || w > 1.0 { return vec2<f32>(fx, -1.0); }
+    return vec2<f32>(fx, fy);
+}
+
+// Node (i, j), clamped to the grid.
+fn space_clamped(i: u32, j: u32) -> vec2<u32> {
+    let n = space_node_count();
+    return vec2<u32>(min(i, n.x - 1u), min(j, n.y - 1u));
+}
+
+// Whether cell (i, j), between nodes (i, j) and (i + 1, j + 1), interpolates.
+fn space_cell_fits(ci: u32, cj: u32) -> bool {
+    let n = space_node_count();
+    // The rows of the cell's half (the table: a cell across the halves' seam is never read).
+    var lo = 0u;
+    var hi = n.y - 1u;
+    if space_tabled() {
+        lo = select(0u, sky.space_rows, cj >= sky.space_rows);
+        hi = lo + sky.space_rows - 1u;
+    }
+    let kind = space_ls(ci, cj).w;
+    let floor = SPACE_FLOOR / PI * sky.sun_irradiance.xyz;
+    var fits = kind != 0.0 && cj + 1u <= hi;
+    for (var c = 0u; c < 4u; c++) {
+        let k = space_clamped(ci + (c & 1u), min(cj + (c >> 1u), hi));
+        // Neighbours clamped at the grid's edge (a one-sided difference there: stricter).
+        let l = space_clamped(max(k.x, 1u) - 1u, k.y);
+        let r = space_clamped(k.x + 1u, k.y);
+        let u = space_clamped(k.x, max(k.y, lo + 1u) - 1u);
+        let d = space_clamped(k.x, min(k.y + 1u, hi));
+        let s = space_ls(k.x, k.y);
+        let t = space_tau(k.x, k.y);
+        let lit = exp(s.xyz);
+        let ds = abs(space_ls(l.x, l.y).xyz + space_ls(r.x, r.y).xyz - 2.0 * s.xyz)
+            + abs(space_ls(u.x, u.y).xyz + space_ls(d.x, d.y).xyz - 2.0 * s.xyz);
+        let dt = abs(space_tau(l.x, l.y) + space_tau(r.x, r.y) - 2.0 * t)
+            + abs(space_tau(u.x, u.y) + space_tau(d.x, d.y) - 2.0 * t);
+        let tb = space_tb(k.x, k.y);
+        fits = fits && s.w == kind && all(lit * ds + tb * dt <= 8.0 * SPACE_TOLERANCE * (lit + tb + floor));
+    }
+    return fits;
+}
+
+// A pixel's radiance from its cell's four nodes (w = 1) where the cell interpolates and the
+// pixel's ray is of its nodes' kind (and in the table, inside its half's rows); else w = 0, and
+// the pixel integrates its own spheres.
+fn space_interpolated(pixel: vec2<u32>, ray: SkyRay, kind: u32) -> vec4<f32> {
+    let n = space_node_count();
+    // The pixel's cell and where in it: in the table by its ray, else by its position.
+    let c = max(sky.space_cell, 1u);
+    var g = pixel / c;
+    var f = vec2<f32>(pixel % c) / f32(c);
+    var inside = true;
+    if space_tabled() {
+        let at = space_table_at(ray);
+        inside = at.y >= 0.0;
+        let cell = min(vec2<u32>(max(at, vec2<f32>(0.0))), vec2<u32>(n.x - 2u, sky.space_rows - 2u));
+        f = at - vec2<f32>(cell);
+        g = cell + vec2<u32>(0u, select(0u, sky.space_rows, kind == 1u));
+    }
+    let s00 = space_ls(g.x, g.y);
+    if !(inside && space_fits(g.x, g.y) && s00.w == f32(kind)) { return vec4<f32>(0.0); }
+    let s10 = space_ls(g.x + 1u, g.y).xyz;
+    let s01 = space_ls(g.x, g.y + 1u).xyz;
+    let s11 = space_ls(g.x + 1u, g.y + 1u).xyz;
+    let s = exp(mix(mix(s00.xyz, s10, f.x), mix(s01, s11, f.x), f.y));
+    let tau = mix(mix(space_tau(g.x, g.y), space_tau(g.x + 1u, g.y), f.x),
+        mix(space_tau(g.x, g.y + 1u), space_tau(g.x + 1u, g.y + 1u), f.x), f.y);
+    return vec4<f32>(s + exp(-tau) * background(ray), 1.0);
+}
