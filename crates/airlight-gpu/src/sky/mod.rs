@@ -17,7 +17,12 @@
 //!
 //! From above the atmosphere the layers are those between `spheres` concentric *sampling
 //! spheres* (the paper's view of the Earth from space), spaced by altitude, dense near the
-//! ground; the same slab and the same compositing serve both.
+//! ground; the same slab and the same compositing serve both. There the spheres are integrated
+//! for a table of the camera's rays (impact parameter across the disc and the ring of air,
+//! azimuth from the sun's side; `sky/space.wgsl`), kept while the camera turns, and each pixel
+//! interpolates it where a test of the interpolation's error allows, else integrates its own
+//! ([`SkySettings::space_table`]; the design before it, nodes on the pixels,
+//! [`SkySettings::space_cell`]; docs/method.md).
 //!
 //! Multiple scattering (beyond the paper, off unless the scene's `multiple_scattering` is set)
 //! adds `σ_s Ψ_ms` per slab from Hillaire (2020)'s table, the same one the CPU reference uses.
@@ -71,17 +76,20 @@ pub struct SkySettings {
     /// How many slabs each direction of the table of view directions integrates (default
     /// [`ViewSlabs::ByLength`]).
     pub view_slabs: ViewSlabs,
-    /// From space (sampling spheres, the fused pipeline, `view_table` set): the spheres are
-    /// integrated at every `space_cell`-th pixel in each direction and a pixel is interpolated
-    /// between its cell's four where they agree, else integrated itself (`sky/storage.wgsl`,
-    /// "From space"); default 4. 0 or 1, or `view_table` `None`: every pixel integrates its
+    /// From space with `space_table` None (sampling spheres, the fused pipeline, `view_table`
+    /// set): the spheres are integrated at every `space_cell`-th pixel in each direction and a
+    /// pixel is interpolated between its cell's four where they agree, else integrated itself
+    /// (`sky/space.wgsl`); default 4. 0 or 1, or `view_table` `None`: every pixel integrates its
     /// spheres (the check).
     pub space_cell: u32,
     /// From space, the nodes over the rays instead of over the pixels: `[azimuths, rows per
     /// half]` of a table about the camera's nadir, its rows across the planet's disc and across
-    /// the ring of air around it (`sky/storage.wgsl`, "The table of rays from space"); a pixel
+    /// the ring of air around it (`sky/space.wgsl`, "The table of rays from space"); a pixel
     /// interpolates between its four where they agree, else integrates itself, as with
-    /// `space_cell`. Default [`SPACE_TABLE`]; `None`: the nodes every `space_cell`-th pixel.
+    /// `space_cell`. Kept while the camera only turns. Default [`SPACE_TABLE`] (at 1280x720 on
+    /// `earth-from-space`, 4.3 % of the pixels integrate against 7.1 % with the nodes on the
+    /// pixels, at equal error: docs/results.md, "A table of rays from space"); `None`: the nodes
+    /// every `space_cell`-th pixel.
     pub space_table: Option<[u32; 2]>,
 }
 

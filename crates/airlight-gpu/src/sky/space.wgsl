@@ -4,10 +4,11 @@
 //   space_ls(i, j) -> vec4<f32>    (ln S, the ray's kind) of node (i, j)
 //   space_tau(i, j) -> vec3<f32>   τ
 //   space_tb(i, j) -> vec3<f32>    e^{-τ} B, what the ray ends on as it arrives
-//   space_fits(i, j) -> bool       whether cell (i, j) interpolates
+//   space_cell(i, j) -> u32        how cell (i, j) is read (CELL_EXACT, _BILINEAR, _CUBIC)
 // Concatenated after sky/sky.wgsl and sky/view_table.wgsl.
 //
-// From space (ours): the sampling spheres integrated at a grid of nodes, every space_cell-th
+// The nodes on the pixels (the first design; SkySettings::space_cell): the sampling spheres
+// integrated at a grid of nodes, every space_cell-th
 // pixel in each direction (node (i, j) at the centre of pixel (i c, j c), the last row and
 // column past the image's edge), and each pixel interpolated bilinearly between its cell's four
 // nodes where that is accurate, else integrated itself. Seen from space the planet's image is
@@ -25,8 +26,8 @@
 // δ ln S, δτ make an error S δ ln S + e^{-τ} B δτ in L. A cell interpolates when its four
 // nodes' rays are of one kind, through the air only or to the ground (a cell that the ring or
 // the disc's edge crosses never does), and at each of its four corners, per channel,
-//   (S (|D_xx ln S| + |D_yy ln S|) + e^{-τ} B (|D_xx τ| + |D_yy τ|)) / 8 <= SPACE_TOLERANCE max-ish(L, L_0)
-// (L + L_0 in fact, L_0 = SPACE_FLOOR E / π: see there).
+//   (S (|D_xx ln S| + |D_yy ln S|) + e^{-τ} B (|D_xx τ| + |D_yy τ|)) / 8 <= SPACE_TOLERANCE (L + L_0),
+// L_0 = SPACE_FLOOR E / π, a radiance under which an error does not count (see there).
 // SPACE_TOLERANCE 4e-3: at 720x480 the image's error against the reference went from 5.8e-4
 // (per pixel, relative RMSE) to 7.1e-4, energy-weighted from 4.9e-5 to 1.9e-4; 1e-2 saved 2 %
 // of the pixels more for 9.7e-4 / 3.2e-4. A pixel whose own ray is of another kind than its
@@ -36,12 +37,12 @@
 const SPACE_TOLERANCE: f32 = 4e-3;
 
 // A radiance under which an error does not count (per channel, a fraction of a white Lambertian
-// ground under the sun, E / π): on the night side ln S falls by tens between nodes while S is
-// some 1e-20 of the lit disc's, and a relative test alone sent the whole dark crescent beyond the
-// terminator to integrate (4.5 % of the pixels at 1280x720 with the table of rays, against 0.X %
-// with the floor). 1e-5 E / π is some 1e-4 of the lit disc's radiance (albedo 0.1-0.3, the sun's
-// transmittance), well under what the metrics count (airlight_core::metrics::NEGLIGIBLE, 1e-3 of
-// the image's 99th percentile).
+// ground under the sun, E / π): deep on the night side ln S falls by tens between nodes while S
+// is some 1e-20 of the lit disc's, which a relative test alone sends to integrate (at 1280x720
+// with the table of rays 4.5 % of the pixels integrated without the floor, 4.3 % with it: what
+// is left is the twilight band, where S is not negligible). 1e-5 E / π is some 1e-4 of the lit
+// disc's radiance (albedo 0.1-0.3, the sun's transmittance), well under what the metrics count
+// (airlight_core::metrics::NEGLIGIBLE, 1e-3 of the image's 99th percentile).
 const SPACE_FLOOR: f32 = 1e-5;
 
 // The table of rays from space (ours; SkySettings::space_table). The nodes above sit on the
@@ -128,8 +129,21 @@ fn space_clamped(i: u32, j: u32) -> vec2<u32> {
     return vec2<u32>(min(i, n.x - 1u), min(j, n.y - 1u));
 }
 
-// Whether cell (i, j), between nodes (i, j) and (i + 1, j + 1), interpolates.
-fn space_cell_fits(ci: u32, cj: u32) -> bool {
+// How cell (i, j), between nodes (i, j) and (i + 1, j + 1), is read: 0 its pixels integrate,
+// 1 bilinearly between its four nodes, 2 (the table of rays only) bicubically between the 4 x 4
+// around it.
+const CELL_EXACT: u32 = 0u;
+const CELL_BILINEAR: u32 = 1u;
+const CELL_CUBIC: u32 = 2u;
+
+fn space_cell_kind(ci: u32, cj: u32) -> u32 {
+    if space_bilinear_fits(ci, cj) { return CELL_BILINEAR; }
+    if space_tabled() && space_cubic_fits(ci, cj) { return CELL_CUBIC; }
+    return CELL_EXACT;
+}
+
+// The bilinear test (above) at the cell's four corners.
+fn space_bilinear_fits(ci: u32, cj: u32) -> bool {
     let n = space_node_count();
     // The rows of the cell's half (the table: a cell across the halves' seam is never read).
     var lo = 0u;
@@ -161,9 +175,105 @@ fn space_cell_fits(ci: u32, cj: u32) -> bool {
     return fits;
 }
 
-// A pixel's radiance from its cell's four nodes (w = 1) where the cell interpolates and the
-// pixel's ray is of its nodes' kind (and in the table, inside its half's rows); else w = 0, and
-// the pixel integrates its own spheres.
+// The bicubic tier (ours), for the twilight band beyond the terminator: there the Earth's shadow
+// climbs through the air, h ≈ R γ² / 2 at an angle γ past the terminator, and ln S ≈ -h / H
+// bends by about R / H per radian² (800 for the air's 8 km, 5 300 for the haze's 1.2 km), some
+// 0.1-0.8 a row of the table where the bilinear test allows 0.03; but it is nearly a quadratic,
+// and Catmull-Rom's cubic (Catmull and Rom 1974) reproduces quadratics exactly. Its error on a
+// cubic f of third difference D₃ = f(2) - 3 f(1) + 3 f(0) - f(-1) is t (1 - t) (1 - 2t) D₃ / 6,
+// at most 0.0962 D₃ / 6 = D₃ / 62.4 (at t = (3 - √3) / 6). A cell reads bicubically when, at each
+// of its four corners and per channel,
+//   (S (E_x ln S + E_y ln S) + e^{-τ} B (E_x τ + E_y τ)) / 16 <= SPACE_TOLERANCE (L + L_0),
+// E_x the largest |D₃| along the stencil's four rows, E_y along its four columns: four times the
+// cubic's bound, for ln S is not a cubic (with 62, at 160x160 against every pixel's spheres the
+// largest pixel's error rose to 1.7e-2 from the bilinear tier's 9.5e-3 and the RMSE from 3.9e-4
+// to 8.2e-4; with 16, 9.5e-3 and 5.3e-4; at 1280x720 on earth-from-space 1.9 % of the pixels
+// integrate, 1.2 % with 62, 4.3 % without the tier). Its stencil
+// reaches a node beyond the cell on each side, through the table's symmetries: the azimuths
+// mirror at 0 and π (ψ and -ψ are the same ray), the disc's row -1 is its row 1 at the mirrored
+// azimuth π - ψ (through the nadir), and elsewhere rows stop at their half's ends (clamped: a
+// one-sided stencil there, which a linear f already fails: stricter).
+
+// Node (a, b) in 0..4 of cell (ci, cj)'s stencil: the node at (ci - 1 + a, cj - 1 + b).
+fn space_stencil(ci: u32, cj: u32, a: u32, b: u32) -> vec2<u32> {
+    let last = i32(sky.space_azimuths) - 1;
+    let rows = i32(sky.space_rows);
+    let lo = select(0, rows, i32(cj) >= rows);
+    var i = i32(ci) - 1 + i32(a);
+    var j = i32(cj) - 1 + i32(b);
+    if j < lo {
+        if lo == 0 { j = -j; i = last - i; } else { j = lo; }
+    }
+    j = min(j, lo + rows - 1);
+    if i < 0 { i = -i; }
+    if i > last { i = 2 * last - i; }
+    return vec2<u32>(u32(i), u32(j));
+}
+
+fn space_cubic_fits(ci: u32, cj: u32) -> bool {
+    let kind = space_ls(ci, cj).w;
+    if kind == 0.0 { return false; }
+    var ex = vec3<f32>(0.0);     // E_x ln S, then E_y
+    var ey = vec3<f32>(0.0);
+    var tx = vec3<f32>(0.0);     // the same of τ
+    var ty = vec3<f32>(0.0);
+    for (var r = 0u; r < 4u; r++) {
+        var row: array<vec4<f32>, 4>;
+        var col: array<vec4<f32>, 4>;
+        var row_t: array<vec3<f32>, 4>;
+        var col_t: array<vec3<f32>, 4>;
+        for (var q = 0u; q < 4u; q++) {
+            let a = space_stencil(ci, cj, q, r);
+            let b = space_stencil(ci, cj, r, q);
+            row[q] = space_ls(a.x, a.y);
+            col[q] = space_ls(b.x, b.y);
+            row_t[q] = space_tau(a.x, a.y);
+            col_t[q] = space_tau(b.x, b.y);
+            if row[q].w != kind || col[q].w != kind { return false; }
+        }
+        ex = max(ex, abs(row[3].xyz - 3.0 * row[2].xyz + 3.0 * row[1].xyz - row[0].xyz));
+        ey = max(ey, abs(col[3].xyz - 3.0 * col[2].xyz + 3.0 * col[1].xyz - col[0].xyz));
+        tx = max(tx, abs(row_t[3] - 3.0 * row_t[2] + 3.0 * row_t[1] - row_t[0]));
+        ty = max(ty, abs(col_t[3] - 3.0 * col_t[2] + 3.0 * col_t[1] - col_t[0]));
+    }
+    let floor = SPACE_FLOOR / PI * sky.sun_irradiance.xyz;
+    var fits = true;
+    for (var c = 0u; c < 4u; c++) {
+        let k = space_stencil(ci, cj, 1u + (c & 1u), 1u + (c >> 1u));
+        let lit = exp(space_ls(k.x, k.y).xyz);
+        let tb = space_tb(k.x, k.y);
+        fits = fits && all(lit * (ex + ey) + tb * (tx + ty) <= 16.0 * SPACE_TOLERANCE * (lit + tb + floor));
+    }
+    return fits;
+}
+
+// Catmull-Rom's weights at t in [0, 1] for the nodes -1, 0, 1, 2.
+fn catmull_rom(t: f32) -> vec4<f32> {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    return 0.5 * vec4<f32>(2.0 * t2 - t - t3, 2.0 - 5.0 * t2 + 3.0 * t3, t + 4.0 * t2 - 3.0 * t3, t3 - t2);
+}
+
+// ln S and τ at f in cell (ci, cj), bicubically.
+fn space_bicubic(ci: u32, cj: u32, f: vec2<f32>) -> array<vec3<f32>, 2> {
+    let wx = catmull_rom(f.x);
+    let wy = catmull_rom(f.y);
+    var ls = vec3<f32>(0.0);
+    var tau = vec3<f32>(0.0);
+    for (var b = 0u; b < 4u; b++) {
+        for (var a = 0u; a < 4u; a++) {
+            let k = space_stencil(ci, cj, a, b);
+            let w = wx[a] * wy[b];
+            ls += w * space_ls(k.x, k.y).xyz;
+            tau += w * space_tau(k.x, k.y);
+        }
+    }
+    return array<vec3<f32>, 2>(ls, tau);
+}
+
+// A pixel's radiance from its cell's nodes (w = 1) where the cell interpolates and the pixel's
+// ray is of its nodes' kind (and in the table, inside its half's rows); else w = 0, and the
+// pixel integrates its own spheres.
 fn space_interpolated(pixel: vec2<u32>, ray: SkyRay, kind: u32) -> vec4<f32> {
     let n = space_node_count();
     // The pixel's cell and where in it: in the table by its ray, else by its position.
@@ -179,7 +289,12 @@ fn space_interpolated(pixel: vec2<u32>, ray: SkyRay, kind: u32) -> vec4<f32> {
         g = cell + vec2<u32>(0u, select(0u, sky.space_rows, kind == 1u));
     }
     let s00 = space_ls(g.x, g.y);
-    if !(inside && space_fits(g.x, g.y) && s00.w == f32(kind)) { return vec4<f32>(0.0); }
+    let how = space_cell(g.x, g.y);
+    if !inside || how == CELL_EXACT || s00.w != f32(kind) { return vec4<f32>(0.0); }
+    if how == CELL_CUBIC {
+        let v = space_bicubic(g.x, g.y, f);
+        return vec4<f32>(exp(v[0]) + exp(-v[1]) * background(ray), 1.0);
+    }
     let s10 = space_ls(g.x + 1u, g.y).xyz;
     let s01 = space_ls(g.x, g.y + 1u).xyz;
     let s11 = space_ls(g.x + 1u, g.y + 1u).xyz;

@@ -49,7 +49,7 @@ fn sky_from_view_table(@builtin(global_invocation_id) id: vec3<u32>) {
 }
 
 // From space (sky/space.wgsl): the nodes in a storage buffer, (ln S, kind) at 3 (j n_x + i),
-// then (τ, 0), then (e^{-τ} B, 0), and a u32 a cell, 1 where it interpolates.
+// then (τ, 0), then (e^{-τ} B, 0), and a u32 a cell, how it is read (CELL_EXACT, ...).
 @group(0) @binding(7) var<storage, read_write> space_nodes: array<vec4<f32>>;
 @group(0) @binding(8) var<storage, read_write> space_cells: array<u32>;
 
@@ -69,8 +69,8 @@ fn space_tb(i: u32, j: u32) -> vec3<f32> {
     return space_nodes[space_at(i, j) + 2u].xyz;
 }
 
-fn space_fits(i: u32, j: u32) -> bool {
-    return space_cells[j * (space_node_count().x - 1u) + i] == 1u;
+fn space_cell(i: u32, j: u32) -> u32 {
+    return space_cells[j * (space_node_count().x - 1u) + i];
 }
 
 @compute @workgroup_size(8, 8)
@@ -89,15 +89,16 @@ fn sky_space_nodes(@builtin(global_invocation_id) id: vec3<u32>) {
 fn sky_space_cells(@builtin(global_invocation_id) id: vec3<u32>) {
     let n = space_node_count();
     if id.x + 1u >= n.x || id.y + 1u >= n.y { return; }
-    space_cells[id.y * (n.x - 1u) + id.x] = u32(space_cell_fits(id.x, id.y));
+    space_cells[id.y * (n.x - 1u) + id.x] = space_cell_kind(id.x, id.y);
 }
 
 // The pixels that integrate their own spheres are listed, and integrated by a dispatch of their
 // own (sky_space_exact, indirect, 64 to a workgroup), so that the interpolating pass stays a
 // small kernel and the integrating invocations are packed (lavapipe, earth-from-space at
 // 720x480: with the integration inline, 182 ms a frame at 8 spheres and 391-507 ms at 64; listed,
-// 124 and 392 ms). What is left is mostly the integrating pixels themselves: the 11 % of the
-// image that integrates is about 30 % of the planet's disc, at the limb where the rays are long.
+// 124 and 392 ms). What is left is mostly the integrating pixels themselves: with the nodes on
+// the pixels 11 % of the image at 720x480, about 30 % of the planet's disc, at the limb where the
+// rays are long; with the table of rays 5 %, the twilight band beyond the terminator.
 struct SpaceList {
     groups: vec3<u32>,         // the exact pass's workgroups (an indirect dispatch's x, y, z)
     count: atomic<u32>,        // pixels listed this frame

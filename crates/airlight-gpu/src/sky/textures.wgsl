@@ -59,7 +59,7 @@ fn sky_from_view_table_fs(v: FullScreen) -> @location(0) vec4<f32> {
 // From space (sky/space.wgsl), with the table of rays: the nodes in two rgba32float textures,
 // (ln S, kind) and (τ, 0) (two targets of 16 bytes: WebGL2's 32 bytes a sample), e^{-τ} B
 // evaluated again from the node's ray where the cells' test asks for it, and the cells in an
-// rgba8unorm texture (x: 1 where the cell interpolates). A pixel that does not interpolate
+// rgba8unorm texture (x: half how the cell is read, 0, 1/2 or 1). A pixel that does not interpolate
 // integrates its own spheres in the same fragment (no list here).
 @group(0) @binding(7) var space_ls_texture: texture_2d<f32>;
 @group(0) @binding(8) var space_tau_texture: texture_2d<f32>;
@@ -77,8 +77,8 @@ fn space_tb(i: u32, j: u32) -> vec3<f32> {
     return exp(-space_tau(i, j)) * background(space_node_ray(i, j));
 }
 
-fn space_fits(i: u32, j: u32) -> bool {
-    return textureLoad(space_cells_texture, vec2<i32>(i32(i), i32(j)), 0).x > 0.5;
+fn space_cell(i: u32, j: u32) -> u32 {
+    return u32(round(2.0 * textureLoad(space_cells_texture, vec2<i32>(i32(i), i32(j)), 0).x));
 }
 
 struct SpaceTexels {
@@ -100,7 +100,7 @@ fn sky_space_nodes_fs(v: FullScreen) -> SpaceTexels {
 @fragment
 fn sky_space_cells_fs(v: FullScreen) -> @location(0) vec4<f32> {
     let p = texel_of(v);
-    return vec4<f32>(select(0.0, 1.0, space_cell_fits(p.x, p.y)), 0.0, 0.0, 1.0);
+    return vec4<f32>(0.5 * f32(space_cell_kind(p.x, p.y)), 0.0, 0.0, 1.0);
 }
 
 @fragment

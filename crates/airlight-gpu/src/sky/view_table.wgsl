@@ -29,12 +29,12 @@
 // Each direction is integrated over its own extent in the atmosphere with `n_planes` slabs
 // spaced exponentially along the ray (t_k = t0 + (t1 - t0) (e^{c k/n} - 1) / (e^c - 1)): the
 // sampling planes perpendicular to that direction. Inside the atmosphere only; from space the
-// renderer integrates the sampling spheres per pixel, at nodes every few pixels where they
-// interpolate (sky/storage.wgsl, "From space"): a table tried there (its sky half spanning the
-// thin ring of the limb, each direction cut by its own spheres) gave 4.6e-2 relative RMSE and
-// 2.8e-3 energy-weighted against 3.1e-3 and 2.9e-4 per pixel at 720x480 with 64 x 128 texels,
-// still 1.1e-2 / 2.5e-3 with 256 azimuths: the terminator and the lit limb need the pixel's
-// own spheres.
+// renderer integrates the sampling spheres at the nodes of a table of rays and interpolates
+// where a test of the interpolation's error allows, the rest per pixel (sky/space.wgsl): this
+// table read everywhere was tried there (its sky half spanning the thin ring of the limb, each
+// direction cut by its own spheres) and gave 4.6e-2 relative RMSE and 2.8e-3 energy-weighted
+// against 3.1e-3 and 2.9e-4 per pixel at 720x480 with 64 x 128 texels, still 1.1e-2 / 2.5e-3
+// with 256 azimuths: the terminator needs the pixel's own spheres.
 // Concatenated after physics.wgsl and sky/sky.wgsl.
 
 // The table: six layers of view_azimuths x view_rows texels, A_R, A_M and A_S of the sky half,
