@@ -86,10 +86,11 @@ pub struct SkySettings {
     /// half]` of a table about the camera's nadir, its rows across the planet's disc and across
     /// the ring of air around it (`sky/space.wgsl`, "The table of rays from space"); a pixel
     /// interpolates between its four where they agree, else integrates itself, as with
-    /// `space_cell`. Kept while the camera only turns. Default [`SPACE_TABLE`] (at 1280x720 on
-    /// `earth-from-space`, 4.3 % of the pixels integrate against 7.1 % with the nodes on the
-    /// pixels, at equal error: docs/results.md, "A table of rays from space"); `None`: the nodes
-    /// every `space_cell`-th pixel.
+    /// `space_cell`, or bicubically between the sixteen around it where that test fails and
+    /// one of its third differences passes. Kept while the camera only turns. Default
+    /// [`SPACE_TABLE`] (at 1280x720 on `earth-from-space`, 2.5 % of the pixels integrate against
+    /// 7.1 % with the nodes on the pixels, at equal error: docs/results.md, "A table of rays
+    /// from space"); `None`: the nodes every `space_cell`-th pixel.
     pub space_table: Option<[u32; 2]>,
 }
 
@@ -132,7 +133,7 @@ pub const SPACE_CELL: u32 = 4;
 
 /// The default table of rays from space: azimuths over [0, π] from the sun's side of the nadir,
 /// and rows on the disc and on the ring.
-pub const SPACE_TABLE: [u32; 2] = [128, 128];
+pub const SPACE_TABLE: [u32; 2] = [96, 96];
 
 /// What cuts the view rays into slabs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -187,8 +187,8 @@ fn space_bilinear_fits(ci: u32, cj: u32) -> bool {
 // E_x the largest |D₃| along the stencil's four rows, E_y along its four columns: four times the
 // cubic's bound, for ln S is not a cubic (with 62, at 160x160 against every pixel's spheres the
 // largest pixel's error rose to 1.7e-2 from the bilinear tier's 9.5e-3 and the RMSE from 3.9e-4
-// to 8.2e-4; with 16, 9.5e-3 and 5.3e-4; at 1280x720 on earth-from-space 1.9 % of the pixels
-// integrate, 1.2 % with 62, 4.3 % without the tier). Its stencil
+// to 8.2e-4; with 16, 9.5e-3 and 5.3e-4; at 1280x720 on earth-from-space with a 128 x 128 table
+// 1.9 % of the pixels integrate, 1.2 % with 62, 4.3 % without the tier). Its stencil
 // reaches a node beyond the cell on each side, through the table's symmetries: the azimuths
 // mirror at 0 and π (ψ and -ψ are the same ray), the disc's row -1 is its row 1 at the mirrored
 // azimuth π - ψ (through the nadir), and elsewhere rows stop at their half's ends (clamped: a

@@ -98,7 +98,7 @@ fn sky_space_cells(@builtin(global_invocation_id) id: vec3<u32>) {
 // 720x480: with the integration inline, 182 ms a frame at 8 spheres and 391-507 ms at 64; listed,
 // 124 and 392 ms). What is left is mostly the integrating pixels themselves: with the nodes on
 // the pixels 11 % of the image at 720x480, about 30 % of the planet's disc, at the limb where the
-// rays are long; with the table of rays 5 %, the twilight band beyond the terminator.
+// rays are long; with the table of rays and its bicubic tier 2-3 %, at the night side's limb.
 struct SpaceList {
     groups: vec3<u32>,         // the exact pass's workgroups (an indirect dispatch's x, y, z)
     count: atomic<u32>,        // pixels listed this frame

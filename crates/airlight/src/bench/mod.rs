@@ -112,7 +112,7 @@ pub enum BenchWhat {
         view_table: [u32; 2],
         /// From space, the table of rays, `AxR`: azimuths, rows per half (disc, ring); the nodes
         /// on the pixels are timed and measured beside it.
-        #[arg(long, default_value = "128x128", value_parser = crate::gpu_args::parse_view_table)]
+        #[arg(long, default_value = "96x96", value_parser = crate::gpu_args::parse_view_table)]
         space_table: [u32; 2],
         /// Only the table: skip the per-pixel frames (each takes seconds at 1280x720 on a
         /// software rasteriser), e.g. to re-measure the table after a change.
