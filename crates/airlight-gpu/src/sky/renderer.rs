@@ -9,7 +9,7 @@
 //! `sky`.
 
 use super::params::{sky_params, SkyParams};
-use super::stages::{drag_size, entry, sky_source, view_table_format, Pass, SpaceNodesPass, Stage, ViewTablePass};
+use super::stages::{drag_size, entry, space_drag_size, sky_source, view_table_format, Pass, SpaceNodesPass, Stage, ViewTablePass};
 use super::{SkyPipeline, SkySettings};
 use crate::readback::read_buffer;
 use crate::Gpu;
@@ -369,7 +369,9 @@ impl SkyRenderer {
     /// integrates a table of half the azimuths and half the rows (a quarter of the table's cost;
     /// 4.9e-4 against 2.5e-4 energy-weighted at sunset, docs/results.md), and the first frame
     /// after it without a move integrates the full table again, so that a still sun is drawn as
-    /// a new renderer draws it.
+    /// a new renderer draws it. From space the same holds of the table of rays
+    /// (`sky/space.wgsl`, its azimuths counted from the sun's side of the nadir), whose dragged
+    /// table has half the azimuths and every row (`stages::space_drag_size`).
     pub fn set_sun(&mut self, sun: &Sun) -> Result<(), String> {
         if !(sun.direction.is_finite() && (sun.direction.length() - 1.0).abs() < 1e-6) {
             return Err(format!("the sun's direction {:?} is not a unit vector", sun.direction));
@@ -395,7 +397,7 @@ impl SkyRenderer {
                 space.dragged.store(true, Relaxed);
             }
             if space.dragged.load(Relaxed) {
-                [written.space_azimuths, written.space_rows] = drag_size([params.space_azimuths, params.space_rows]);
+                [written.space_azimuths, written.space_rows] = space_drag_size([params.space_azimuths, params.space_rows]);
             }
         }
         if let Pass::Fused { view_table: Some(v), .. } = &self.pass {

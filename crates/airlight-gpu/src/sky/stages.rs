@@ -68,6 +68,16 @@ pub(super) fn drag_size(size: [u32; 2]) -> [u32; 2] {
     size.map(|n| (n / 2).max(2))
 }
 
+/// The nodes of a dragged sun's table of rays from space (the table having `size` nodes,
+/// azimuths x rows of both halves): half the azimuths, every row. (Measured at 720x480 and
+/// 1280x720 on `earth-from-space`, the frame after a move against a steady frame: 1.51-1.69x and
+/// 1.35-1.42x so; with the whole table 1.72-1.84x and 1.36-1.37x; with half of each, as the view
+/// table's `drag_size`, 1.80-2.12x and 1.50-1.70x, its more pixels integrating costing more than
+/// its nodes save.)
+pub(super) fn space_drag_size(size: [u32; 2]) -> [u32; 2] {
+    [(size[0] / 2).max(2), size[1]]
+}
+
 /// The build of the table of view directions, and whether this view's table is built.
 pub(super) struct ViewTablePass {
     pub(super) stage: Stage,
@@ -116,7 +126,7 @@ impl SpaceNodesPass {
     pub(super) fn encode_nodes(&self, enc: &mut wgpu::CommandEncoder) {
         // A dragged sun's table: a quarter of the nodes (`SkyRenderer::set_sun`).
         let dragged = self.dragged.load(std::sync::atomic::Ordering::Relaxed);
-        let size = if dragged { drag_size(self.size) } else { self.size };
+        let size = if dragged { space_drag_size(self.size) } else { self.size };
         let groups = [size[0].div_ceil(8), size[1].div_ceil(8), 1];
         self.nodes.dispatch(enc, groups);
         self.cells.dispatch(enc, groups);
