@@ -138,8 +138,8 @@ fn earth_from_space_against_the_reference() {
 /// between nodes every 4 pixels (`space_table` None, `space_cell` 4): each against every pixel
 /// integrating its spheres, at 160 x 160 (the disc's limb and terminator crossing many cells),
 /// within 3e-3 in both metrics; both differ from it (the nodes are read); the table, whose rows
-/// cross the ring of air around the disc, leaves fewer pixels to integrate (a work count); a cell
-/// of 1 without the table is the per-pixel path exactly.
+/// cross the ring of air around the disc, leaves fewer pixels to integrate and reads some
+/// bicubically (work counts); a cell of 1 without the table is the per-pixel path exactly.
 #[test]
 fn space_nodes_against_the_per_pixel_spheres() {
     let Some(gpu) = Gpu::for_tests() else { return };
@@ -148,7 +148,7 @@ fn space_nodes_against_the_per_pixel_spheres() {
     (scene.camera.width, scene.camera.height) = (160, 160);
     let per_pixel =
         render(&gpu, &scene, &SkySettings { view_table: None, ..Default::default() }, SkyPipeline::Fused).unwrap();
-    let mut listed = Vec::new();
+    let (mut listed, mut cubic) = (Vec::new(), Vec::new());
     for (name, s) in [
         ("the table of rays", SkySettings::default()),
         ("nodes on the pixels", SkySettings { space_table: None, ..Default::default() }),
@@ -162,9 +162,15 @@ fn space_nodes_against_the_per_pixel_spheres() {
         assert!(e.pixels > 10_000 && e.relative_rmse < 3e-3 && e.energy < 3e-3, "{name}: {e:?}");
         assert!(e.max > 0.0, "{name}: the nodes were never interpolated: {e:?}");
         listed.push(nodes.space_exact_pixels().unwrap());
+        cubic.push(nodes.space_cubic_pixels().unwrap());
     }
-    eprintln!("pixels integrating their own spheres: {} with the table of rays, {} on the pixels", listed[0], listed[1]);
+    eprintln!(
+        "pixels integrating their own spheres: {} with the table of rays, {} on the pixels; bicubic {:?}",
+        listed[0], listed[1], cubic
+    );
     assert!(listed[0] < listed[1], "{listed:?}");
+    // The table's bicubic tier is read (the twilight band), the pixels' grid has none.
+    assert!(cubic[0] > 0 && cubic[1] == 0, "{cubic:?}");
     let one = SkySettings { space_cell: 1, space_table: None, ..Default::default() };
     let cell_one = SkyRenderer::new(&gpu, &scene, &one, SkyPipeline::Fused).unwrap();
     assert!(!cell_one.has_space_nodes());

@@ -165,9 +165,9 @@ impl SkyRenderer {
                     [
                         storage("sky space nodes", 48 * nx * ny, none),
                         storage("sky space cells", 4 * (nx - 1) * (ny - 1), none),
-                        storage("sky space list", 16, wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_SRC),
-                        // Every pixel, and room to pad the last workgroup.
-                        storage("sky space pixels", 4 * (w as u64 * h as u64 + 64), none),
+                        storage("sky space list", 32, wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_SRC),
+                        // Every pixel, and room to pad both lists' last workgroups.
+                        storage("sky space pixels", 4 * (w as u64 * h as u64 + 128), none),
                     ]
                 });
                 let mut entries_of = vec![entry(0, &params_buffer), entry(1, &columns), entry(2, &out)];
@@ -237,6 +237,16 @@ impl SkyRenderer {
                                 entry(1, &columns),
                                 entry(2, &out),
                                 entry(3, &ms_table),
+                                entry(10, &listed),
+                            ],
+                        ),
+                        cubic: stage(
+                            "sky_space_cubic",
+                            &[
+                                entry(0, &params_buffer),
+                                entry(1, &columns),
+                                entry(2, &out),
+                                entry(7, &nodes),
                                 entry(10, &listed),
                             ],
                         ),
@@ -426,6 +436,15 @@ impl SkyRenderer {
     pub fn space_exact_pixels(&self) -> Option<u32> {
         let Pass::Fused { space_nodes: Some(space), .. } = &self.pass else { return None };
         let header = crate::readback::read_range(&self.gpu, &space.buffers[2], 12, 4);
+        Some(u32::from_le_bytes(header[..4].try_into().expect("four bytes")))
+    }
+
+    /// From space at nodes: how many pixels of the last frame read a bicubic cell (the table of
+    /// rays' second tier; 0 on the pixels' grid); None without nodes. A work counter, as
+    /// [`SkyRenderer::space_exact_pixels`].
+    pub fn space_cubic_pixels(&self) -> Option<u32> {
+        let Pass::Fused { space_nodes: Some(space), .. } = &self.pass else { return None };
+        let header = crate::readback::read_range(&self.gpu, &space.buffers[2], 28, 4);
         Some(u32::from_le_bytes(header[..4].try_into().expect("four bytes")))
     }
 

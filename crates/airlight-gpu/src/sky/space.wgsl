@@ -271,29 +271,48 @@ fn space_bicubic(ci: u32, cj: u32, f: vec2<f32>) -> array<vec3<f32>, 2> {
     return array<vec3<f32>, 2>(ls, tau);
 }
 
-// A pixel's radiance from its cell's nodes (w = 1) where the cell interpolates and the pixel's
-// ray is of its nodes' kind (and in the table, inside its half's rows); else w = 0, and the
-// pixel integrates its own spheres.
-fn space_interpolated(pixel: vec2<u32>, ray: SkyRay, kind: u32) -> vec4<f32> {
-    let n = space_node_count();
+// Where a pixel falls among the nodes: its cell g, where in it f, and whether its ray falls
+// inside its half's rows (the table of rays) or always (the pixels' grid).
+struct SpaceCell {
+    g: vec2<u32>,
+    f: vec2<f32>,
+    inside: bool,
+}
+
+fn space_cell_of(pixel: vec2<u32>, ray: SkyRay, kind: u32) -> SpaceCell {
     // The pixel's cell and where in it: in the table by its ray, else by its position.
     let c = max(sky.space_cell, 1u);
-    var g = pixel / c;
-    var f = vec2<f32>(pixel % c) / f32(c);
-    var inside = true;
-    if space_tabled() {
-        let at = space_table_at(ray);
-        inside = at.y >= 0.0;
-        let cell = min(vec2<u32>(max(at, vec2<f32>(0.0))), vec2<u32>(n.x - 2u, sky.space_rows - 2u));
-        f = at - vec2<f32>(cell);
-        g = cell + vec2<u32>(0u, select(0u, sky.space_rows, kind == 1u));
+    if !space_tabled() {
+        return SpaceCell(pixel / c, vec2<f32>(pixel % c) / f32(c), true);
     }
+    let n = space_node_count();
+    let at = space_table_at(ray);
+    let cell = min(vec2<u32>(max(at, vec2<f32>(0.0))), vec2<u32>(n.x - 2u, sky.space_rows - 2u));
+    return SpaceCell(cell + vec2<u32>(0u, select(0u, sky.space_rows, kind == 1u)), at - vec2<f32>(cell), at.y >= 0.0);
+}
+
+// A pixel's radiance from its cell's bicubic patch (CELL_CUBIC cells).
+fn space_cubic_radiance(pixel: vec2<u32>, ray: SkyRay, kind: u32) -> vec3<f32> {
+    let c = space_cell_of(pixel, ray, kind);
+    let v = space_bicubic(c.g.x, c.g.y, c.f);
+    return exp(v[0]) + exp(-v[1]) * background(ray);
+}
+
+// A pixel's radiance from its cell's nodes (w = 1) where the cell interpolates and the pixel's
+// ray is of its nodes' kind (and in the table, inside its half's rows); else w = 0, and the
+// pixel integrates its own spheres. A bicubic cell's pixel: its radiance here when `inline_cubic`
+// (the fragment passes), else w = 2 and it is left to space_cubic_radiance (the compute passes
+// list such pixels for a pass of their own, as the integrating ones).
+fn space_interpolated(pixel: vec2<u32>, ray: SkyRay, kind: u32, inline_cubic: bool) -> vec4<f32> {
+    let c = space_cell_of(pixel, ray, kind);
+    let g = c.g;
+    let f = c.f;
     let s00 = space_ls(g.x, g.y);
     let how = space_cell(g.x, g.y);
-    if !inside || how == CELL_EXACT || s00.w != f32(kind) { return vec4<f32>(0.0); }
+    if !c.inside || how == CELL_EXACT || s00.w != f32(kind) { return vec4<f32>(0.0); }
     if how == CELL_CUBIC {
-        let v = space_bicubic(g.x, g.y, f);
-        return vec4<f32>(exp(v[0]) + exp(-v[1]) * background(ray), 1.0);
+        if !inline_cubic { return vec4<f32>(0.0, 0.0, 0.0, 2.0); }
+        return vec4<f32>(space_cubic_radiance(pixel, ray, kind), 1.0);
     }
     let s10 = space_ls(g.x + 1u, g.y).xyz;
     let s01 = space_ls(g.x, g.y + 1u).xyz;

@@ -90,15 +90,18 @@ pub(super) struct ViewTablePass {
     pub(super) _texture: wgpu::Texture,
 }
 
-/// From space, every frame: before the pixels, the list emptied, the spheres integrated at the
-/// nodes and which cells interpolate; after them, the listed pixels integrated by an indirect
-/// dispatch (`sky/storage.wgsl`, "From space").
+/// From space, every frame: before the pixels, the lists emptied, the spheres integrated at the
+/// nodes and which cells interpolate (the table of rays only when its camera position or sun
+/// changed); after them, the listed pixels integrated, and the bicubic cells' pixels
+/// interpolated, by two indirect dispatches (`sky/storage.wgsl`).
 pub(super) struct SpaceNodesPass {
     pub(super) reset: Stage,
     pub(super) nodes: Stage,
     pub(super) cells: Stage,
     pub(super) groups: Stage,
     pub(super) exact: Stage,
+    /// The bicubic cells' listed pixels.
+    pub(super) cubic: Stage,
     /// Nodes: columns, rows.
     pub(super) size: [u32; 2],
     /// Whether the nodes hang on the camera's position and the sun alone (the table of rays,
@@ -109,8 +112,8 @@ pub(super) struct SpaceNodesPass {
     /// Whether they hold a dragged sun's table (`drag_size`'s, `SkyRenderer::set_sun`): the
     /// next frame without a move integrates it in full.
     pub(super) dragged: std::sync::atomic::AtomicBool,
-    /// The nodes, the cells, the list's header (the exact pass's workgroups, then the count)
-    /// and the listed pixels.
+    /// The nodes, the cells, the lists' header (the exact pass's workgroups and count, then the
+    /// bicubic pass's) and the listed pixels.
     pub(super) buffers: [wgpu::Buffer; 4],
 }
 
@@ -139,6 +142,7 @@ impl SpaceNodesPass {
     pub(super) fn after(&self, enc: &mut wgpu::CommandEncoder) {
         self.groups.dispatch(enc, [1, 1, 1]);
         self.exact.pass(enc).dispatch_workgroups_indirect(&self.buffers[2], 0);
+        self.cubic.pass(enc).dispatch_workgroups_indirect(&self.buffers[2], 16);
     }
 }
 

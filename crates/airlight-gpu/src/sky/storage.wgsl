@@ -102,18 +102,31 @@ fn sky_space_cells(@builtin(global_invocation_id) id: vec3<u32>) {
 struct SpaceList {
     groups: vec3<u32>,         // the exact pass's workgroups (an indirect dispatch's x, y, z)
     count: atomic<u32>,        // pixels listed this frame
+    cubic_groups: vec3<u32>,   // the same of the bicubic cells' pixels (at byte 16)
+    cubic_count: atomic<u32>,
 }
 @group(0) @binding(9) var<storage, read_write> space_list: SpaceList;
+// The integrating pixels from the front, the bicubic ones from the back (each pixel is in one
+// list at most; the array has room for both paddings).
 @group(0) @binding(10) var<storage, read_write> space_pixels: array<u32>;
 
 @compute @workgroup_size(1)
 fn sky_space_reset() {
     space_list.groups = vec3<u32>(0u, 1u, 1u);
     atomicStore(&space_list.count, 0u);
+    space_list.cubic_groups = vec3<u32>(0u, 1u, 1u);
+    atomicStore(&space_list.cubic_count, 0u);
 }
 
-// Each pixel: what the ray ends on where it misses the air, its cell's interpolation where the
-// cell interpolates, else listed for sky_space_exact.
+fn cubic_slot(k: u32) -> u32 {
+    return arrayLength(&space_pixels) - 1u - k;
+}
+
+// Each pixel: what the ray ends on where it misses the air, its cell's bilinear interpolation
+// where the cell interpolates so, else listed: for sky_space_cubic (a bicubic cell, 32 nodes'
+// loads) or sky_space_exact (its own spheres). (Read inline, the bicubic pixels cost this pass
+// about what the integrating ones cost: lavapipe runs a branch for a whole vector of lanes
+// where one needs it, and the bicubic band is wide.)
 @compute @workgroup_size(8, 8)
 fn sky_from_space_nodes(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= sky.width || id.y >= sky.height { return; }
@@ -124,16 +137,20 @@ fn sky_from_space_nodes(@builtin(global_invocation_id) id: vec3<u32>) {
         sky_image[at] = vec4<f32>(background(ray), 1.0);
         return;
     }
-    let v = space_interpolated(id.xy, ray, kind);
-    if v.w > 0.0 {
+    let v = space_interpolated(id.xy, ray, kind, false);
+    if v.w == 1.0 {
         sky_image[at] = v;
+        return;
+    }
+    if v.w == 2.0 {
+        space_pixels[cubic_slot(atomicAdd(&space_list.cubic_count, 1u))] = at;
         return;
     }
     space_pixels[atomicAdd(&space_list.count, 1u)] = at;
 }
 
-// The exact pass's workgroups, and the list padded to a whole last workgroup with NO_PIXEL (the
-// exact pass cannot read the count: its header is the dispatch's indirect buffer then).
+// The two passes' workgroups, and each list padded to a whole last workgroup with NO_PIXEL
+// (those passes cannot read the counts: the header is their indirect buffer then).
 const NO_PIXEL: u32 = 0xffffffffu;
 
 @compute @workgroup_size(64)
@@ -141,7 +158,13 @@ fn sky_space_groups(@builtin(local_invocation_index) i: u32) {
     let count = atomicLoad(&space_list.count);
     let groups = (count + 63u) / 64u;
     if count + i < groups * 64u { space_pixels[count + i] = NO_PIXEL; }
-    if i == 0u { space_list.groups = vec3<u32>(groups, 1u, 1u); }
+    let cubic = atomicLoad(&space_list.cubic_count);
+    let cubic_groups = (cubic + 63u) / 64u;
+    if cubic + i < cubic_groups * 64u { space_pixels[cubic_slot(cubic + i)] = NO_PIXEL; }
+    if i == 0u {
+        space_list.groups = vec3<u32>(groups, 1u, 1u);
+        space_list.cubic_groups = vec3<u32>(cubic_groups, 1u, 1u);
+    }
 }
 
 @compute @workgroup_size(64)
@@ -151,4 +174,13 @@ fn sky_space_exact(@builtin(global_invocation_id) id: vec3<u32>) {
     let ray = sky_ray(vec2<u32>(at % sky.width, at / sky.width));
     let acc = slabs_along(ray);
     sky_image[at] = vec4<f32>(acc.s + acc.t * background(ray), 1.0);
+}
+
+@compute @workgroup_size(64)
+fn sky_space_cubic(@builtin(global_invocation_id) id: vec3<u32>) {
+    let at = space_pixels[cubic_slot(id.x)];
+    if at == NO_PIXEL { return; }
+    let pixel = vec2<u32>(at % sky.width, at / sky.width);
+    let ray = sky_ray(pixel);
+    sky_image[at] = vec4<f32>(space_cubic_radiance(pixel, ray, ray_kind(ray)), 1.0);
 }

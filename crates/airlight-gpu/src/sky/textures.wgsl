@@ -109,7 +109,7 @@ fn sky_from_space_table_fs(v: FullScreen) -> @location(0) vec4<f32> {
     let ray = sky_ray(pixel);
     let kind = ray_kind(ray);
     if kind == 0u { return vec4<f32>(background(ray), 1.0); }
-    let l = space_interpolated(pixel, ray, kind);
+    let l = space_interpolated(pixel, ray, kind, true);
     if l.w > 0.0 { return l; }
     let acc = slabs_along(ray);
     return vec4<f32>(acc.s + acc.t * background(ray), 1.0);
