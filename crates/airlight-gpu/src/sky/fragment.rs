@@ -22,9 +22,12 @@
 //!
 //! - from space, the table of rays (`sky/space.wgsl`), whenever the camera moved: its nodes, one
 //!   draw into two rgba32float targets of `azimuths x 2 rows` texels ((ln S, kind) and (τ, 0)),
-//!   and its cells, one draw into an rgba8unorm texture; the pixels interpolate where their cell
-//!   does and integrate their own spheres in the same fragment where it does not (on a device
-//!   that cannot draw into rgba32float every pixel integrates, as before the table).
+//!   and its cells, one draw into an rgba8unorm texture; the pixels in three draws: those that
+//!   interpolate bilinearly (or miss the air), marking the others in a depth buffer; then, at
+//!   their marks' depths with an equal test, the bicubic cells' pixels and the integrating ones
+//!   (a block of fragments with none is not shaded: lavapipe runs a branch for every fragment of a
+//!   block where one takes it, and one shader doing all three cost 2.6x as much). On a device that
+//!   cannot draw into rgba32float every pixel integrates, as before the table.
 //!
 //! Limits:
 //! no planes pipeline (dual-source blending), no light beams (their passes need storage
@@ -73,6 +76,12 @@ struct SpaceTable {
     cells_bind: wgpu::BindGroup,
     /// (ln S, kind) and (τ, 0) of each node; the cells.
     views: [wgpu::TextureView; 3],
+    /// The pixels' second and third draws (`sky/textures.wgsl`, "in three draws"): the
+    /// bicubic cells' pixels and the integrating ones, each at its depth; and the depth buffer
+    /// the first draw marks them in.
+    cubic: wgpu::RenderPipeline,
+    exact: wgpu::RenderPipeline,
+    depth: wgpu::TextureView,
     built: AtomicBool,
     /// Times the table was drawn.
     draws: AtomicU32,
@@ -132,6 +141,93 @@ fn pipeline(
         .map(|&format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL }))
         .collect();
     crate::passes::fullscreen_pipeline_into(d, module, fs, ("full_screen_vs", fs), Some(layout), &targets)
+}
+
+/// The depth buffer's format for the pixels from space (its values are the marks 0, 1/4, 3/4).
+const SPACE_DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// A pipeline of full-screen triangles as [`pipeline`], with a depth test `compare` against
+/// [`SPACE_DEPTH`] and depth writes where `write`.
+fn depth_pipeline(
+    d: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    layout: &wgpu::BindGroupLayout,
+    (vs, fs): (&str, &str),
+    format: wgpu::TextureFormat,
+    (compare, write): (wgpu::CompareFunction, bool),
+) -> wgpu::RenderPipeline {
+    let pipeline_layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(fs),
+        bind_group_layouts: &[Some(layout)],
+        immediate_size: 0,
+    });
+    crate::stats::render_pipeline(
+        d,
+        &wgpu::RenderPipelineDescriptor {
+            label: Some(fs),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState { module, entry_point: Some(vs), compilation_options: Default::default(), buffers: &[] },
+            primitive: Default::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: SPACE_DEPTH,
+                depth_write_enabled: Some(write),
+                depth_compare: Some(compare),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module,
+                entry_point: Some(fs),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        },
+    )
+}
+
+/// The pixels from space: the first draw clears the image and the depth buffer, the next two
+/// load them.
+fn draw_space_pixels(
+    enc: &mut wgpu::CommandEncoder,
+    image: &wgpu::TextureView,
+    t: &SpaceTable,
+    first: &wgpu::RenderPipeline,
+    bind: &wgpu::BindGroup,
+) {
+    for (k, (label, p)) in
+        [("fragment sky: pixels from space", first), ("fragment sky: bicubic pixels", &t.cubic), ("fragment sky: integrating pixels", &t.exact)]
+            .into_iter()
+            .enumerate()
+    {
+        let (color, depth) = if k == 0 {
+            (wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), wgpu::LoadOp::Clear(0.0))
+        } else {
+            (wgpu::LoadOp::Load, wgpu::LoadOp::Load)
+        };
+        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(label),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: image,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations { load: color, store: wgpu::StoreOp::Store },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &t.depth,
+                depth_ops: Some(wgpu::Operations { load: depth, store: wgpu::StoreOp::Store }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(p);
+        pass.set_bind_group(0, bind, &[]);
+        pass.draw(0..3, 0..1);
+    }
 }
 
 /// One full-screen draw of `pipeline` into `views`.
@@ -332,6 +428,12 @@ impl FragmentSky {
             }
         });
 
+        let image_format = if renderable(gpu, wgpu::TextureFormat::Rgba32Float) {
+            wgpu::TextureFormat::Rgba32Float
+        } else {
+            VIEW_FORMAT
+        };
+        let equal = (wgpu::CompareFunction::Equal, false);
         // From space, the table of rays: its nodes, its cells, and the pixels' layout reading them.
         let with_space = |label, cells: bool| {
             let float = |b| texture_entry(b, d2, false);
@@ -370,16 +472,25 @@ impl FragmentSky {
                     entries: &cells_entries,
                 }),
                 views,
+                cubic: depth_pipeline(d, &module, &space_pixels_layout, ("full_screen_cubic_vs", "sky_space_cubic_fs"), image_format, equal),
+                exact: depth_pipeline(d, &module, &space_pixels_layout, ("full_screen_exact_vs", "sky_space_exact_fs"), image_format, equal),
+                depth: gpu
+                    .device
+                    .create_texture(&wgpu::TextureDescriptor {
+                        label: Some("fragment sky: marks of the pixels from space"),
+                        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                        mip_level_count: 1,
+                        sample_count: 1,
+                        dimension: wgpu::TextureDimension::D2,
+                        format: SPACE_DEPTH,
+                        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                        view_formats: &[],
+                    })
+                    .create_view(&Default::default()),
                 built: AtomicBool::new(false),
                 draws: AtomicU32::new(0),
             }
         });
-
-        let image_format = if renderable(gpu, wgpu::TextureFormat::Rgba32Float) {
-            wgpu::TextureFormat::Rgba32Float
-        } else {
-            VIEW_FORMAT
-        };
         let image = target(gpu, "fragment sky: image", [w, h, 1], image_format);
         let image_view = image.create_view(&Default::default());
         let mut entries = table_entries.to_vec();
@@ -390,7 +501,14 @@ impl FragmentSky {
                     .zip(&space.views)
                     .map(|(binding, v)| wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::TextureView(v) }),
             );
-            let p = pipeline(d, &module, &space_pixels_layout, "sky_from_space_table_fs", &[image_format]);
+            let p = depth_pipeline(
+                d,
+                &module,
+                &space_pixels_layout,
+                ("full_screen_vs", "sky_from_space_table_fs"),
+                image_format,
+                (wgpu::CompareFunction::Always, true),
+            );
             (p, &space_pixels_layout)
         } else {
             let fs = if table { "sky_from_view_table_fs" } else { "sky_fused_fs" };
@@ -471,7 +589,10 @@ impl FragmentSky {
     /// the pixels into [`FragmentSky::image_view`].
     pub fn encode(&self, enc: &mut wgpu::CommandEncoder) {
         self.encode_view_table(enc);
-        draw(enc, "fragment sky: pixels", &[&self.image_view], &self.pixels, &self.pixels_bind);
+        match &self.space_table {
+            Some(t) => draw_space_pixels(enc, &self.image_view, t, &self.pixels, &self.pixels_bind),
+            None => draw(enc, "fragment sky: pixels", &[&self.image_view], &self.pixels, &self.pixels_bind),
+        }
     }
 
     /// Draws a frame and waits; its wall-clock time (ms) from submission to completion (the

@@ -59,8 +59,8 @@ fn sky_from_view_table_fs(v: FullScreen) -> @location(0) vec4<f32> {
 // From space (sky/space.wgsl), with the table of rays: the nodes in two rgba32float textures,
 // (ln S, kind) and (τ, 0) (two targets of 16 bytes: WebGL2's 32 bytes a sample), e^{-τ} B
 // evaluated again from the node's ray where the cells' test asks for it, and the cells in an
-// rgba8unorm texture (x: half how the cell is read, 0, 1/2 or 1). A pixel that does not interpolate
-// integrates its own spheres in the same fragment (no list here).
+// rgba8unorm texture (x: half how the cell is read, 0, 1/2 or 1). The pixels in three draws
+// (below; no list here).
 @group(0) @binding(7) var space_ls_texture: texture_2d<f32>;
 @group(0) @binding(8) var space_tau_texture: texture_2d<f32>;
 @group(0) @binding(9) var space_cells_texture: texture_2d<f32>;
@@ -103,14 +103,59 @@ fn sky_space_cells_fs(v: FullScreen) -> @location(0) vec4<f32> {
     return vec4<f32>(0.5 * f32(space_cell_kind(p.x, p.y)), 0.0, 0.0, 1.0);
 }
 
+// The pixels from space in three draws (sky/fragment.rs), for lavapipe runs a branch's code for
+// every fragment of a block where one needs it, and a fragment cannot hand its pixel to a packed
+// pass: the first draws what interpolates bilinearly (or misses the air) and marks the others in
+// the depth buffer, SPACE_CUBIC_DEPTH where a bicubic cell serves and SPACE_EXACT_DEPTH where the
+// pixel integrates; the second and third are drawn at those depths with an equal test, so only
+// the marked pixels run their shaders (a block with none is skipped before shading). (One
+// shader doing all three cost 4x the compute path's frame: 204-212 ms at 1280x720 with its
+// pixels on the disc writing a constant, against 240 ms doing the work.)
+const SPACE_CUBIC_DEPTH: f32 = 0.25;
+const SPACE_EXACT_DEPTH: f32 = 0.75;
+
+struct SpacePixel {
+    @location(0) color: vec4<f32>,
+    @builtin(frag_depth) depth: f32,
+}
+
 @fragment
-fn sky_from_space_table_fs(v: FullScreen) -> @location(0) vec4<f32> {
+fn sky_from_space_table_fs(v: FullScreen) -> SpacePixel {
     let pixel = texel_of(v);
     let ray = sky_ray(pixel);
     let kind = ray_kind(ray);
-    if kind == 0u { return vec4<f32>(background(ray), 1.0); }
-    let l = space_interpolated(pixel, ray, kind, true);
-    if l.w > 0.0 { return l; }
+    if kind == 0u { return SpacePixel(vec4<f32>(background(ray), 1.0), 0.0); }
+    let l = space_interpolated(pixel, ray, kind, false);
+    if l.w == 1.0 { return SpacePixel(l, 0.0); }
+    return SpacePixel(vec4<f32>(0.0, 0.0, 0.0, 1.0), select(SPACE_EXACT_DEPTH, SPACE_CUBIC_DEPTH, l.w == 2.0));
+}
+
+// full_screen_vs's triangle at depth z.
+fn full_screen_at(vi: u32, z: f32) -> FullScreen {
+    let xy = vec2<f32>(f32((vi << 1u) & 2u), f32(vi & 2u)) * 2.0 - 1.0;
+    return FullScreen(vec4<f32>(xy, z, 1.0));
+}
+
+@vertex
+fn full_screen_cubic_vs(@builtin(vertex_index) vi: u32) -> FullScreen {
+    return full_screen_at(vi, SPACE_CUBIC_DEPTH);
+}
+
+@vertex
+fn full_screen_exact_vs(@builtin(vertex_index) vi: u32) -> FullScreen {
+    return full_screen_at(vi, SPACE_EXACT_DEPTH);
+}
+
+@fragment
+fn sky_space_cubic_fs(v: FullScreen) -> @location(0) vec4<f32> {
+    let pixel = texel_of(v);
+    let ray = sky_ray(pixel);
+    return vec4<f32>(space_cubic_radiance(pixel, ray, ray_kind(ray)), 1.0);
+}
+
+@fragment
+fn sky_space_exact_fs(v: FullScreen) -> @location(0) vec4<f32> {
+    let ray = sky_ray(texel_of(v));
     let acc = slabs_along(ray);
     return vec4<f32>(acc.s + acc.t * background(ray), 1.0);
 }
