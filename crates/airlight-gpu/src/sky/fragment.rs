@@ -207,27 +207,41 @@ fn draw_space_pixels(
         } else {
             (wgpu::LoadOp::Load, wgpu::LoadOp::Load)
         };
-        let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some(label),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: image,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations { load: color, store: wgpu::StoreOp::Store },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &t.depth,
-                depth_ops: Some(wgpu::Operations { load: depth, store: wgpu::StoreOp::Store }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(p);
-        pass.set_bind_group(0, bind, &[]);
-        pass.draw(0..3, 0..1);
+        let color = [Some(wgpu::RenderPassColorAttachment {
+            view: image,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations { load: color, store: wgpu::StoreOp::Store },
+        })];
+        let depth = wgpu::RenderPassDepthStencilAttachment {
+            view: &t.depth,
+            depth_ops: Some(wgpu::Operations { load: depth, store: wgpu::StoreOp::Store }),
+            stencil_ops: None,
+        };
+        draw_into(enc, label, &color, Some(depth), p, bind);
     }
+}
+
+/// One full-screen draw of `p` into `color` (and `depth`).
+fn draw_into(
+    enc: &mut wgpu::CommandEncoder,
+    label: &str,
+    color: &[Option<wgpu::RenderPassColorAttachment>],
+    depth: Option<wgpu::RenderPassDepthStencilAttachment>,
+    p: &wgpu::RenderPipeline,
+    bind: &wgpu::BindGroup,
+) {
+    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: color,
+        depth_stencil_attachment: depth,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(p);
+    pass.set_bind_group(0, bind, &[]);
+    pass.draw(0..3, 0..1);
 }
 
 /// One full-screen draw of `pipeline` into `views`.
@@ -252,17 +266,7 @@ fn draw(
             })
         })
         .collect();
-    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some(label),
-        color_attachments: &attachments,
-        depth_stencil_attachment: None,
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
-    pass.set_pipeline(p);
-    pass.set_bind_group(0, bind, &[]);
-    pass.draw(0..3, 0..1);
+    draw_into(enc, label, &attachments, None, p, bind);
 }
 
 impl FragmentSky {

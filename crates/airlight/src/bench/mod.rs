@@ -88,43 +88,11 @@ pub enum BenchWhat {
         #[arg(long)]
         plot: Option<PathBuf>,
     },
-    /// The sky through the table of view directions against every pixel integrating its own
-    /// planes: times at each size (the table's build and a steady frame apart), and both
-    /// paths' errors against the references for each plane count.
-    SkyTable {
-        /// Scene files with an [atmosphere] and no lights (TOML).
-        scenes: Vec<PathBuf>,
-        /// Reference images (EXR), one per scene in the same order, at the size the errors are
-        /// measured at (their own); scenes without one are timed only.
-        #[arg(long, value_delimiter = ',')]
-        references: Vec<PathBuf>,
-        /// Sizes to time, `WxH`, comma separated.
-        #[arg(long, value_delimiter = ',', default_value = "720x480,1280x720,1920x1080", value_parser = parse_size)]
-        sizes: Vec<(u32, u32)>,
-        /// Plane counts of the error sweep.
-        #[arg(long, value_delimiter = ',', default_value = "10,30,100")]
-        planes: Vec<u32>,
-        /// Timed frames per configuration (after one untimed).
-        #[arg(long, default_value_t = 3)]
-        frames: usize,
-        /// The table of view directions, `AxR`: azimuths, rows per half.
-        #[arg(long, default_value = "32x256", value_parser = crate::gpu_args::parse_view_table)]
-        view_table: [u32; 2],
-        /// From space, the table of rays, `AxR`: azimuths, rows per half (disc, ring); the nodes
-        /// on the pixels are timed and measured beside it.
-        #[arg(long, default_value = "96x96", value_parser = crate::gpu_args::parse_view_table)]
-        space_table: [u32; 2],
-        /// Only the table: skip the per-pixel frames (each takes seconds at 1280x720 on a
-        /// software rasteriser), e.g. to re-measure the table after a change.
-        #[arg(long)]
-        table_only: bool,
-        /// Write the records as JSON too.
-        #[arg(long)]
-        json: Option<PathBuf>,
-        /// Plot the energy-weighted error against the time per frame into this PNG.
-        #[arg(long)]
-        plot: Option<PathBuf>,
-    },
+    /// The sky through the table of view directions (from space, the table of rays, beside the
+    /// nodes on the pixels) against every pixel integrating its own planes: times at each size
+    /// (the table's build and a steady frame apart), and the paths' errors against the
+    /// references for each plane count.
+    SkyTable(sky_table::Plan),
     /// Frame times of scenes at one size with a method (default dobashi2002), no reference:
     /// what the viewer costs per frame.
     Frames {
@@ -236,31 +204,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
         BenchWhat::Sky { scene, reference, planes, frames, json, plot } => {
             sky(scene, reference, planes, frames, json, plot)
         }
-        BenchWhat::SkyTable {
-            scenes,
-            references,
-            sizes,
-            planes,
-            frames,
-            view_table,
-            space_table,
-            table_only,
-            json,
-            plot,
-        } => {
-            sky_table::run(sky_table::Plan {
-                scenes,
-                references,
-                sizes,
-                planes,
-                frames,
-                view_table,
-                space_table,
-                table_only,
-                json,
-                plot,
-            })
-        }
+        BenchWhat::SkyTable(plan) => sky_table::run(plan),
         BenchWhat::Frames { scenes, width, height, method, frames } => {
             frame_times(scenes, width, height, method, frames)
         }
@@ -304,7 +248,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
 }
 
 /// `WxH` as a size in pixels.
-fn parse_size(s: &str) -> Result<(u32, u32), String> {
+pub(crate) fn parse_size(s: &str) -> Result<(u32, u32), String> {
     crate::gpu_args::parse_pair(s, 1..=airlight_core::scene::MAX_SIZE as u32, "1280x720").map(|[w, h]| (w, h))
 }
 

@@ -25,22 +25,40 @@ use airlight_gpu::sky::fragment::FragmentSky;
 use airlight_gpu::sky::{SkyPipeline, SkyRenderer, SkySettings, ViewSlabs};
 use std::path::PathBuf;
 
-/// What to run.
+/// What to run (`airlight bench sky-table`'s arguments).
+#[derive(clap::Args)]
 pub struct Plan {
+    /// Scene files with an [atmosphere] and no lights (TOML).
     pub scenes: Vec<PathBuf>,
-    /// One reference per scene, at the size the errors are measured at.
+    /// Reference images (EXR), one per scene in the same order, at the size the errors are
+    /// measured at (their own); scenes without one are timed only.
+    #[arg(long, value_delimiter = ',')]
     pub references: Vec<PathBuf>,
+    /// Sizes to time, `WxH`, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "720x480,1280x720,1920x1080", value_parser = super::parse_size)]
     pub sizes: Vec<(u32, u32)>,
-    /// Plane counts of the error sweep (the timings at each size use the default).
+    /// Plane counts of the error sweep.
+    #[arg(long, value_delimiter = ',', default_value = "10,30,100")]
     pub planes: Vec<u32>,
+    /// Timed frames per configuration (after one untimed).
+    #[arg(long, default_value_t = 3)]
     pub frames: usize,
-    /// The table of view directions: azimuths, rows per half.
+    /// The table of view directions, `AxR`: azimuths, rows per half.
+    #[arg(long, default_value = "32x256", value_parser = crate::gpu_args::parse_view_table)]
     pub view_table: [u32; 2],
-    /// From space, the table of rays: azimuths, rows per half.
+    /// From space, the table of rays, `AxR`: azimuths, rows per half (disc, ring); the nodes
+    /// on the pixels are timed and measured beside it.
+    #[arg(long, default_value = "96x96", value_parser = crate::gpu_args::parse_view_table)]
     pub space_table: [u32; 2],
-    /// Skip the per-pixel path (its times are then NaN and its errors absent).
+    /// Only the table: skip the per-pixel frames (each takes seconds at 1280x720 on a
+    /// software rasteriser), e.g. to re-measure the table after a change.
+    #[arg(long)]
     pub table_only: bool,
+    /// Write the records as JSON too.
+    #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Plot the energy-weighted error against the time per frame into this PNG.
+    #[arg(long)]
     pub plot: Option<PathBuf>,
 }
 
