@@ -3,7 +3,7 @@
 //!
 //! Uses: `readback`, `stats`; used by: `crate`, `beams::fragment`,
 //! `beams::methods::dobashi2002::planes`, `beams::scattering`, `display`, `embed::embedded`,
-//! `sky::fragment`, `sky::renderer`.
+//! `sky::fragment`, `sky::fragment_draw`, `sky::fragment_space`, `sky::renderer`.
 
 use crate::readback::read_buffer;
 use crate::Gpu;

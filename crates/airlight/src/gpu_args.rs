@@ -1,7 +1,7 @@
 //! The knobs of the GPU methods on the command line, shared by `render` and `compare`.
 //!
-//! Uses: nothing; used by: `crate`, `bench`, `bench::presets`, `bench::soak`, `bench::sweeps`,
-//! `compare`, `render`, `view`.
+//! Uses: nothing; used by: `crate`, `bench`, `bench::presets`, `bench::sky_table`, `bench::soak`,
+//! `bench::sweeps`, `compare`, `render`, `view`.
 
 use crate::Failure;
 use airlight_core::method::Method;

@@ -20,14 +20,8 @@
 //!   it, else rgba16float), which [`crate::display::DisplayPass::draw_texture`] tone maps onto a
 //!   canvas or window, or [`FragmentSky::image`] reads back.
 //!
-//! - from space, the table of rays (`sky/space.wgsl`), whenever the camera moved: its nodes, one
-//!   draw into two rgba32float targets of `azimuths x 2 rows` texels ((ln S, kind) and (τ, 0)),
-//!   and its cells, one draw into an rgba8unorm texture; the pixels in three draws: those that
-//!   interpolate bilinearly (or miss the air), marking the others in a depth buffer; then, at
-//!   their marks' depths with an equal test, the bicubic cells' pixels and the integrating ones
-//!   (a block of fragments with none is not shaded: lavapipe runs a branch for every fragment of a
-//!   block where one takes it, and one shader doing all three cost 2.6x as much). On a device that
-//!   cannot draw into rgba32float every pixel integrates, as before the table.
+//! - from space, the table of rays and the pixels in three draws (`sky::fragment_space`,
+//!   `sky/textures.wgsl`).
 //!
 //! Limits:
 //! no planes pipeline (dual-source blending), no light beams (their passes need storage
@@ -37,8 +31,11 @@
 //! Tested against the compute path and the CPU reference (`tests/sky.rs`,
 //! `fragment_sky_against_the_compute_path_and_the_reference`).
 //!
-//! Uses: `passes`, `sky`, `sky::params`, `sky::stages`, `stats`, `view`; used by: `sky`.
+//! Uses: `passes`, `sky`, `sky::fragment_draw`, `sky::fragment_space`, `sky::params`,
+//! `sky::stages`, `stats`, `view`; used by: `sky`.
 
+use super::fragment_draw::{draw, pipeline, renderable, target};
+use super::fragment_space::{self, SpaceTable};
 use super::params::{sky_params, SkyParams};
 use super::stages::sky_fragment_source;
 use super::{SkyPipeline, SkySettings};
@@ -67,30 +64,6 @@ struct ViewTable {
     draws: AtomicU32,
 }
 
-/// From space, the table of rays (`sky/space.wgsl`): its nodes' draw (two targets) and its
-/// cells' draw, the textures they fill, and whether they hold this view's.
-struct SpaceTable {
-    nodes: wgpu::RenderPipeline,
-    cells: wgpu::RenderPipeline,
-    nodes_bind: wgpu::BindGroup,
-    cells_bind: wgpu::BindGroup,
-    /// (ln S, kind) and (τ, 0) of each node; the cells.
-    views: [wgpu::TextureView; 3],
-    /// The pixels' second and third draws (`sky/textures.wgsl`, "in three draws"): the
-    /// bicubic cells' pixels and the integrating ones, each at its depth; and the depth buffer
-    /// the first draw marks them in.
-    cubic: wgpu::RenderPipeline,
-    exact: wgpu::RenderPipeline,
-    depth: wgpu::TextureView,
-    built: AtomicBool,
-    /// Times the table was drawn.
-    draws: AtomicU32,
-}
-
-/// The texel format of the table of rays' nodes (ln S to f32's precision: f16's 2^-11 of a
-/// logarithm some tens large is a few % of S).
-const SPACE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
-
 /// A prepared sky drawn by fragment shaders; [`FragmentSky::encode`] records a frame.
 pub struct FragmentSky {
     gpu: Gpu,
@@ -107,167 +80,10 @@ pub struct FragmentSky {
     image_view: wgpu::TextureView,
 }
 
-/// Whether `gpu` can draw into `format` textures.
-fn renderable(gpu: &Gpu, format: wgpu::TextureFormat) -> bool {
-    gpu.adapter.get_texture_format_features(format).allowed_usages.contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
-}
 
-/// A 2D texture of `size` that passes draw into (where the device can) and read.
-fn target(gpu: &Gpu, label: &str, size: [u32; 3], format: wgpu::TextureFormat) -> wgpu::Texture {
-    let drawn =
-        if renderable(gpu, format) { wgpu::TextureUsages::RENDER_ATTACHMENT } else { wgpu::TextureUsages::COPY_DST };
-    gpu.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: size[2] },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage: drawn | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    })
-}
 
-/// A pipeline of full-screen triangles drawing `fs` of `module` into `formats`.
-fn pipeline(
-    d: &wgpu::Device,
-    module: &wgpu::ShaderModule,
-    layout: &wgpu::BindGroupLayout,
-    fs: &str,
-    formats: &[wgpu::TextureFormat],
-) -> wgpu::RenderPipeline {
-    let targets: Vec<Option<wgpu::ColorTargetState>> = formats
-        .iter()
-        .map(|&format| Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL }))
-        .collect();
-    crate::passes::fullscreen_pipeline_into(d, module, fs, ("full_screen_vs", fs), Some(layout), &targets)
-}
 
-/// The depth buffer's format for the pixels from space (its values are the marks 0, 1/4, 3/4).
-const SPACE_DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-/// A pipeline of full-screen triangles as [`pipeline`], with a depth test `compare` against
-/// [`SPACE_DEPTH`] and depth writes where `write`.
-fn depth_pipeline(
-    d: &wgpu::Device,
-    module: &wgpu::ShaderModule,
-    layout: &wgpu::BindGroupLayout,
-    (vs, fs): (&str, &str),
-    format: wgpu::TextureFormat,
-    (compare, write): (wgpu::CompareFunction, bool),
-) -> wgpu::RenderPipeline {
-    let pipeline_layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some(fs),
-        bind_group_layouts: &[Some(layout)],
-        immediate_size: 0,
-    });
-    crate::stats::render_pipeline(
-        d,
-        &wgpu::RenderPipelineDescriptor {
-            label: Some(fs),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState { module, entry_point: Some(vs), compilation_options: Default::default(), buffers: &[] },
-            primitive: Default::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: SPACE_DEPTH,
-                depth_write_enabled: Some(write),
-                depth_compare: Some(compare),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module,
-                entry_point: Some(fs),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        },
-    )
-}
-
-/// The pixels from space: the first draw clears the image and the depth buffer, the next two
-/// load them.
-fn draw_space_pixels(
-    enc: &mut wgpu::CommandEncoder,
-    image: &wgpu::TextureView,
-    t: &SpaceTable,
-    first: &wgpu::RenderPipeline,
-    bind: &wgpu::BindGroup,
-) {
-    for (k, (label, p)) in
-        [("fragment sky: pixels from space", first), ("fragment sky: bicubic pixels", &t.cubic), ("fragment sky: integrating pixels", &t.exact)]
-            .into_iter()
-            .enumerate()
-    {
-        let (color, depth) = if k == 0 {
-            (wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT), wgpu::LoadOp::Clear(0.0))
-        } else {
-            (wgpu::LoadOp::Load, wgpu::LoadOp::Load)
-        };
-        let color = [Some(wgpu::RenderPassColorAttachment {
-            view: image,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations { load: color, store: wgpu::StoreOp::Store },
-        })];
-        let depth = wgpu::RenderPassDepthStencilAttachment {
-            view: &t.depth,
-            depth_ops: Some(wgpu::Operations { load: depth, store: wgpu::StoreOp::Store }),
-            stencil_ops: None,
-        };
-        draw_into(enc, label, &color, Some(depth), p, bind);
-    }
-}
-
-/// One full-screen draw of `p` into `color` (and `depth`).
-fn draw_into(
-    enc: &mut wgpu::CommandEncoder,
-    label: &str,
-    color: &[Option<wgpu::RenderPassColorAttachment>],
-    depth: Option<wgpu::RenderPassDepthStencilAttachment>,
-    p: &wgpu::RenderPipeline,
-    bind: &wgpu::BindGroup,
-) {
-    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some(label),
-        color_attachments: color,
-        depth_stencil_attachment: depth,
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
-    pass.set_pipeline(p);
-    pass.set_bind_group(0, bind, &[]);
-    pass.draw(0..3, 0..1);
-}
-
-/// One full-screen draw of `pipeline` into `views`.
-fn draw(
-    enc: &mut wgpu::CommandEncoder,
-    label: &str,
-    views: &[&wgpu::TextureView],
-    p: &wgpu::RenderPipeline,
-    bind: &wgpu::BindGroup,
-) {
-    let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = views
-        .iter()
-        .map(|view| {
-            Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
-            })
-        })
-        .collect();
-    draw_into(enc, label, &attachments, None, p, bind);
-}
 
 impl FragmentSky {
     /// Builds the tables and prepares the passes; an error for a scene without an atmosphere,
@@ -290,7 +106,7 @@ impl FragmentSky {
         // Here the nodes from space are the table of rays or nothing (no storage for a list of
         // the pixels' grid), and the table needs rgba32float targets.
         params.space_cell = 0;
-        if !renderable(gpu, SPACE_FORMAT) {
+        if !renderable(gpu, fragment_space::SPACE_FORMAT) {
             (params.space_azimuths, params.space_rows) = (0, 0);
         }
         let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -437,83 +253,17 @@ impl FragmentSky {
         } else {
             VIEW_FORMAT
         };
-        let equal = (wgpu::CompareFunction::Equal, false);
-        // From space, the table of rays: its nodes, its cells, and the pixels' layout reading them.
-        let with_space = |label, cells: bool| {
-            let float = |b| texture_entry(b, d2, false);
-            let mut entries = vec![uniform, float(1), float(3), float(7), float(8)];
-            if cells {
-                entries.push(float(9));
-            }
-            d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some(label), entries: &entries })
-        };
-        let space_pixels_layout = with_space("fragment sky: pixels from space", true);
+        let space_layouts = fragment_space::layouts(d);
         let space_table = (params.space_azimuths > 0).then(|| {
-            let n = [params.space_azimuths, 2 * params.space_rows];
-            let textures = [
-                target(gpu, "fragment sky: space nodes, ln S", [n[0], n[1], 1], SPACE_FORMAT),
-                target(gpu, "fragment sky: space nodes, tau", [n[0], n[1], 1], SPACE_FORMAT),
-                target(gpu, "fragment sky: space cells", [n[0] - 1, n[1] - 1, 1], wgpu::TextureFormat::Rgba8Unorm),
-            ];
-            let views = textures.each_ref().map(|t| t.create_view(&Default::default()));
-            let cells_layout = with_space("fragment sky: space cells", false);
-            let mut cells_entries = table_entries.to_vec();
-            cells_entries.extend([
-                wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&views[0]) },
-                wgpu::BindGroupEntry { binding: 8, resource: wgpu::BindingResource::TextureView(&views[1]) },
-            ]);
-            SpaceTable {
-                nodes: pipeline(d, &module, &with_tables, "sky_space_nodes_fs", &[SPACE_FORMAT; 2]),
-                cells: pipeline(d, &module, &cells_layout, "sky_space_cells_fs", &[wgpu::TextureFormat::Rgba8Unorm]),
-                nodes_bind: d.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("fragment sky: space nodes"),
-                    layout: &with_tables,
-                    entries: &table_entries,
-                }),
-                cells_bind: d.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("fragment sky: space cells"),
-                    layout: &cells_layout,
-                    entries: &cells_entries,
-                }),
-                views,
-                cubic: depth_pipeline(d, &module, &space_pixels_layout, ("full_screen_cubic_vs", "sky_space_cubic_fs"), image_format, equal),
-                exact: depth_pipeline(d, &module, &space_pixels_layout, ("full_screen_exact_vs", "sky_space_exact_fs"), image_format, equal),
-                depth: gpu
-                    .device
-                    .create_texture(&wgpu::TextureDescriptor {
-                        label: Some("fragment sky: marks of the pixels from space"),
-                        size: wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
-                        mip_level_count: 1,
-                        sample_count: 1,
-                        dimension: wgpu::TextureDimension::D2,
-                        format: SPACE_DEPTH,
-                        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                        view_formats: &[],
-                    })
-                    .create_view(&Default::default()),
-                built: AtomicBool::new(false),
-                draws: AtomicU32::new(0),
-            }
+            let tables = (&with_tables, &space_layouts);
+            SpaceTable::new(gpu, &module, tables, &params, &table_entries, (image_format, (w, h)))
         });
         let image = target(gpu, "fragment sky: image", [w, h, 1], image_format);
         let image_view = image.create_view(&Default::default());
         let mut entries = table_entries.to_vec();
         let (pixels, layout) = if let Some(space) = &space_table {
-            entries.extend(
-                [7, 8, 9]
-                    .into_iter()
-                    .zip(&space.views)
-                    .map(|(binding, v)| wgpu::BindGroupEntry { binding, resource: wgpu::BindingResource::TextureView(v) }),
-            );
-            let p = depth_pipeline(
-                d,
-                &module,
-                &space_pixels_layout,
-                ("full_screen_vs", "sky_from_space_table_fs"),
-                image_format,
-                (wgpu::CompareFunction::Always, true),
-            );
-            (p, &space_pixels_layout)
+            entries.extend(space.bind_entries());
+            (fragment_space::first_draw(d, &module, &space_layouts, image_format), &space_layouts.pixels)
         } else {
             let fs = if table { "sky_from_view_table_fs" } else { "sky_fused_fs" };
             entries.push(wgpu::BindGroupEntry { binding: 5, resource: wgpu::BindingResource::TextureView(&view_array) });
@@ -561,7 +311,7 @@ impl FragmentSky {
                 v.built.store(false, Ordering::Relaxed);
             }
             if let Some(t) = &self.space_table {
-                t.built.store(false, Ordering::Relaxed);
+                t.invalidate();
             }
         }
         self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
@@ -581,7 +331,7 @@ impl FragmentSky {
 
     /// How many times the table of rays from space has been drawn (0 without one).
     pub fn space_table_draws(&self) -> u32 {
-        self.space_table.as_ref().map_or(0, |t| t.draws.load(Ordering::Relaxed))
+        self.space_table.as_ref().map_or(0, |t| t.draws())
     }
 
     /// The image's size (pixels).
@@ -594,7 +344,7 @@ impl FragmentSky {
     pub fn encode(&self, enc: &mut wgpu::CommandEncoder) {
         self.encode_view_table(enc);
         match &self.space_table {
-            Some(t) => draw_space_pixels(enc, &self.image_view, t, &self.pixels, &self.pixels_bind),
+            Some(t) => t.draw_pixels(enc, &self.image_view, &self.pixels, &self.pixels_bind),
             None => draw(enc, "fragment sky: pixels", &[&self.image_view], &self.pixels, &self.pixels_bind),
         }
     }
@@ -611,7 +361,7 @@ impl FragmentSky {
     /// into rgba32float: every pixel integrates).
     pub fn build_view_table(&self) -> Option<f64> {
         if let Some(t) = &self.space_table {
-            t.built.store(false, Ordering::Relaxed);
+            t.invalidate();
         } else {
             self.view_table.as_ref()?.built.store(false, Ordering::Relaxed);
         }
@@ -620,12 +370,8 @@ impl FragmentSky {
 
     /// Records the table's draws if the camera moved since they were last drawn.
     fn encode_view_table(&self, enc: &mut wgpu::CommandEncoder) {
-        if let Some(t) = self.space_table.as_ref().filter(|t| !t.built.load(Ordering::Relaxed)) {
-            let v = &t.views;
-            draw(enc, "fragment sky: space nodes", &[&v[0], &v[1]], &t.nodes, &t.nodes_bind);
-            draw(enc, "fragment sky: space cells", &[&v[2]], &t.cells, &t.cells_bind);
-            t.built.store(true, Ordering::Relaxed);
-            t.draws.fetch_add(1, Ordering::Relaxed);
+        if let Some(t) = &self.space_table {
+            t.encode_table(enc);
         }
         if let Some(v) = self.view_table.as_ref().filter(|v| !v.built.load(Ordering::Relaxed)) {
             let l = &v.layers;

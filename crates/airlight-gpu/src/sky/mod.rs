@@ -39,6 +39,8 @@ use airlight_core::image::HdrImage;
 use airlight_core::scene::Scene;
 
 pub mod fragment;
+mod fragment_draw;
+mod fragment_space;
 pub(crate) mod params;
 mod renderer;
 pub(crate) mod stages;

@@ -61,11 +61,12 @@ const SPACE_FLOOR: f32 = 1e-5;
 // The table hangs on the camera's position and the sun, not on where the camera looks nor on
 // the image's size: its cost is the same at any resolution. A pixel reads its half (its own ray
 // says which), interpolates ln S and τ bilinearly between its cell's four nodes where the cell
-// agrees (the same test as above, on the table's second differences), else integrates itself;
+// agrees (the same test as above, on the table's second differences), or bicubically where only
+// the third differences agree (below), else integrates itself;
 // so does a pixel whose ray falls outside the rows (the last 50 km of u at the disc's edge, the
 // first 100 m and the last 600 m of the ring: slivers under a pixel wide).
 const A_EDGE: f32 = 0.995;       // the disc's last row, u = R cos(π/2 A_EDGE) ≈ 50 km
-const RING_LOW: f32 = 0.0408;    // sqrt(100 m / 60 km)
+const RING_LOW: f32 = 0.0408;    // sqrt(100 m / 60 km), of the Earth's air; a fraction of any
 const RING_HIGH: f32 = 0.995;    // sqrt(1 - 600 m / 60 km)
 
 fn space_tabled() -> bool {

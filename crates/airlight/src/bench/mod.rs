@@ -11,7 +11,8 @@
 //! RMSE). This is a benchmark, never a test: times depend on
 //! the machine.
 //!
-//! Uses: `gpu_args`, `render`; used by: `crate`, `bench::presets`, `bench::sweeps`.
+//! Uses: `gpu_args`, `render`; used by: `crate`, `bench::presets`, `bench::sky_table`,
+//! `bench::sweeps`.
 
 use crate::render::render_reference;
 use crate::Failure;

@@ -15,7 +15,7 @@
 //! pixels, [`SkySettings::space_cell`]; a pass of every frame, so its steady frame is its whole
 //! cost), with the share of pixels that integrate their own spheres in each.
 //!
-//! Uses: `plot`, `progress`, `timing`; used by: `bench`.
+//! Uses: `bench`, `gpu_args`, `plot`, `progress`, `timing`; used by: `bench`.
 
 use crate::{load_scene, Failure};
 use airlight_core::image::HdrImage;
