@@ -30,9 +30,23 @@ pub fn fullscreen_pipeline_into(
     device: &wgpu::Device,
     module: &wgpu::ShaderModule,
     label: &str,
+    shaders: (&str, &str),
+    layout: Option<&wgpu::BindGroupLayout>,
+    targets: &[Option<wgpu::ColorTargetState>],
+) -> wgpu::RenderPipeline {
+    fullscreen_pipeline_with_depth(device, module, label, shaders, layout, targets, None)
+}
+
+/// [`fullscreen_pipeline_into`] with a depth test and writes (`depth_stencil`; None: no depth
+/// attachment).
+pub fn fullscreen_pipeline_with_depth(
+    device: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    label: &str,
     (vs, fs): (&str, &str),
     layout: Option<&wgpu::BindGroupLayout>,
     targets: &[Option<wgpu::ColorTargetState>],
+    depth_stencil: Option<wgpu::DepthStencilState>,
 ) -> wgpu::RenderPipeline {
     let pipeline_layout = layout.map(|l| {
         device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -53,7 +67,7 @@ pub fn fullscreen_pipeline_into(
                 buffers: &[],
             },
             primitive: Default::default(),
-            depth_stencil: None,
+            depth_stencil,
             multisample: Default::default(),
             fragment: Some(wgpu::FragmentState {
                 module,
@@ -65,6 +79,29 @@ pub fn fullscreen_pipeline_into(
             cache: None,
         },
     )
+}
+
+/// One render pass into `color` (and `depth`) drawing one full-screen triangle with `p` and
+/// its one bind group `bind`.
+pub fn fullscreen_draw(
+    enc: &mut wgpu::CommandEncoder,
+    label: &str,
+    color: &[Option<wgpu::RenderPassColorAttachment>],
+    depth: Option<wgpu::RenderPassDepthStencilAttachment>,
+    p: &wgpu::RenderPipeline,
+    bind: &wgpu::BindGroup,
+) {
+    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: color,
+        depth_stencil_attachment: depth,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(p);
+    pass.set_bind_group(0, bind, &[]);
+    pass.draw(0..3, 0..1);
 }
 
 /// Bind group layout entries of the fragment stage (the passes with layouts of their own).

@@ -7,8 +7,8 @@
 //!
 //! Uses: nothing; used by: `crate`, `beams::camera_pass`, `beams::fragment`, `beams::methods`,
 //! `beams::methods::dobashi2002::adaptive`, `beams::scattering`, `embed::embedded`, `passes`,
-//! `q_table`, `shadow_maps`, `shadow_maps::pyramid`, `sky::fragment`, `sky::fragment_space`,
-//! `sky::renderer`, `sky::stages`.
+//! `q_table`, `shadow_maps`, `shadow_maps::pyramid`, `sky::fragment`, `sky::renderer`,
+//! `sky::stages`.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 

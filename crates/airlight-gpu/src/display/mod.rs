@@ -47,22 +47,13 @@ fn draw_into(
     p: &wgpu::RenderPipeline,
     bind: &wgpu::BindGroup,
 ) {
-    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("display"),
-        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-            view: target,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
-        })],
-        depth_stencil_attachment: None,
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
-    pass.set_pipeline(p);
-    pass.set_bind_group(0, bind, &[]);
-    pass.draw(0..3, 0..1);
+    let color = [Some(wgpu::RenderPassColorAttachment {
+        view: target,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
+    })];
+    crate::passes::fullscreen_draw(enc, "display", &color, None, p, bind);
 }
 
 /// `display.wgsl` after the full-screen triangle (`full_screen.wgsl`).

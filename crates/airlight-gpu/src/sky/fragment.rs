@@ -80,10 +80,17 @@ pub struct FragmentSky {
     image_view: wgpu::TextureView,
 }
 
-
-
-
-
+/// The sky's parameters on this path: from space the nodes are the table of rays or nothing
+/// (no storage for a list of the pixels' grid), and the table only where `space_table` (its
+/// targets are rgba32float, which the device must draw into).
+fn fragment_params(cam: &Camera, (atm, sun, s): (&Atmosphere, &Sun, &SkySettings), space_table: bool) -> SkyParams {
+    let mut params = sky_params(cam, atm, sun, s, SkyPipeline::Fused);
+    params.space_cell = 0;
+    if !space_table {
+        (params.space_azimuths, params.space_rows) = (0, 0);
+    }
+    params
+}
 
 impl FragmentSky {
     /// Builds the tables and prepares the passes; an error for a scene without an atmosphere,
@@ -102,13 +109,7 @@ impl FragmentSky {
         let d = &gpu.device;
         let cam = &scene.camera;
         let (w, h) = (cam.width, cam.height);
-        let mut params = sky_params(cam, atm, sun, s, SkyPipeline::Fused);
-        // Here the nodes from space are the table of rays or nothing (no storage for a list of
-        // the pixels' grid), and the table needs rgba32float targets.
-        params.space_cell = 0;
-        if !renderable(gpu, fragment_space::SPACE_FORMAT) {
-            (params.space_azimuths, params.space_rows) = (0, 0);
-        }
+        let params = fragment_params(cam, (atm, sun, s), renderable(gpu, fragment_space::SPACE_FORMAT));
         let params_buffer = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("fragment sky params"),
             contents: bytemuck::bytes_of(&params),
@@ -298,9 +299,7 @@ impl FragmentSky {
     pub fn set_camera(&mut self, cam: &Camera) -> Result<(), String> {
         crate::view::same_size(cam, (self.width, self.height))?;
         let (atm, sun, s) = &self.inputs;
-        let mut params = sky_params(cam, atm, sun, s, SkyPipeline::Fused);
-        params.space_cell = 0;
-        [params.space_azimuths, params.space_rows] = [self.params.space_azimuths, self.params.space_rows];
+        let params = fragment_params(cam, (atm, sun, s), self.space_table.is_some());
         if params.spheres != self.params.spheres || (params.view_azimuths > 0) != self.view_table.is_some() {
             return Err(
                 "the camera crossed the top of the atmosphere (planes and spheres): build a new renderer".into()

@@ -64,27 +64,5 @@ pub(super) fn draw(
             })
         })
         .collect();
-    draw_into(enc, label, &attachments, None, p, bind);
-}
-
-/// One full-screen draw of `p` into `color` (and `depth`).
-pub(super) fn draw_into(
-    enc: &mut wgpu::CommandEncoder,
-    label: &str,
-    color: &[Option<wgpu::RenderPassColorAttachment>],
-    depth: Option<wgpu::RenderPassDepthStencilAttachment>,
-    p: &wgpu::RenderPipeline,
-    bind: &wgpu::BindGroup,
-) {
-    let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some(label),
-        color_attachments: color,
-        depth_stencil_attachment: depth,
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
-    pass.set_pipeline(p);
-    pass.set_bind_group(0, bind, &[]);
-    pass.draw(0..3, 0..1);
+    crate::passes::fullscreen_draw(enc, label, &attachments, None, p, bind);
 }

@@ -14,11 +14,11 @@
 //! Limits: the device must draw into rgba32float (WebGL2's `EXT_color_buffer_float`); where it
 //! cannot, [`super::fragment::FragmentSky`] has every pixel integrate its spheres.
 //!
-//! Uses: `passes`, `sky::fragment_draw`, `sky::params`, `stats`; used by: `sky`, `sky::fragment`.
+//! Uses: `passes`, `sky::fragment_draw`, `sky::params`; used by: `sky`, `sky::fragment`.
 
-use super::fragment_draw::{draw, draw_into, pipeline, target};
+use super::fragment_draw::{draw, pipeline, target};
 use super::params::SkyParams;
-use crate::passes::{texture_entry, uniform_entry};
+use crate::passes::{fullscreen_draw, fullscreen_pipeline_with_depth, texture_entry, uniform_entry};
 use crate::Gpu;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
@@ -53,40 +53,19 @@ fn depth_pipeline(
     d: &wgpu::Device,
     module: &wgpu::ShaderModule,
     layout: &wgpu::BindGroupLayout,
-    (vs, fs): (&str, &str),
+    shaders: (&str, &str),
     format: wgpu::TextureFormat,
     (compare, write): (wgpu::CompareFunction, bool),
 ) -> wgpu::RenderPipeline {
-    let pipeline_layout = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some(fs),
-        bind_group_layouts: &[Some(layout)],
-        immediate_size: 0,
-    });
-    crate::stats::render_pipeline(
-        d,
-        &wgpu::RenderPipelineDescriptor {
-            label: Some(fs),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState { module, entry_point: Some(vs), compilation_options: Default::default(), buffers: &[] },
-            primitive: Default::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: SPACE_DEPTH,
-                depth_write_enabled: Some(write),
-                depth_compare: Some(compare),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module,
-                entry_point: Some(fs),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        },
-    )
+    let target = wgpu::ColorTargetState { format, blend: None, write_mask: wgpu::ColorWrites::ALL };
+    let depth = wgpu::DepthStencilState {
+        format: SPACE_DEPTH,
+        depth_write_enabled: Some(write),
+        depth_compare: Some(compare),
+        stencil: Default::default(),
+        bias: Default::default(),
+    };
+    fullscreen_pipeline_with_depth(d, module, shaders.1, shaders, Some(layout), &[Some(target)], Some(depth))
 }
 
 /// The pixels' first draw: every pixel, writing its mark (`sky_from_space_table_fs`).
@@ -235,7 +214,7 @@ impl SpaceTable {
                 depth_ops: Some(wgpu::Operations { load: depth, store: wgpu::StoreOp::Store }),
                 stencil_ops: None,
             };
-            draw_into(enc, label, &color, Some(depth), p, bind);
+            fullscreen_draw(enc, label, &color, Some(depth), p, bind);
         }
     }
 }

@@ -434,17 +434,20 @@ impl SkyRenderer {
     /// rest interpolated, or missed the air); None without nodes. A work counter, deterministic
     /// for a scene (it reads the GPU's list, so it waits for the frame).
     pub fn space_exact_pixels(&self) -> Option<u32> {
-        let Pass::Fused { space_nodes: Some(space), .. } = &self.pass else { return None };
-        let header = crate::readback::read_range(&self.gpu, &space.buffers[2], 12, 4);
-        Some(u32::from_le_bytes(header[..4].try_into().expect("four bytes")))
+        self.space_list_count(12)
     }
 
     /// From space at nodes: how many pixels of the last frame read a bicubic cell (the table of
     /// rays' second tier; 0 on the pixels' grid); None without nodes. A work counter, as
     /// [`SkyRenderer::space_exact_pixels`].
     pub fn space_cubic_pixels(&self) -> Option<u32> {
+        self.space_list_count(28)
+    }
+
+    /// The u32 at byte `offset` of the lists' header (`SpaceList`, `sky/storage.wgsl`): a count.
+    fn space_list_count(&self, offset: u64) -> Option<u32> {
         let Pass::Fused { space_nodes: Some(space), .. } = &self.pass else { return None };
-        let header = crate::readback::read_range(&self.gpu, &space.buffers[2], 28, 4);
+        let header = crate::readback::read_range(&self.gpu, &space.buffers[2], offset, 4);
         Some(u32::from_le_bytes(header[..4].try_into().expect("four bytes")))
     }
 

@@ -130,12 +130,6 @@ fn sky_from_space_table_fs(v: FullScreen) -> SpacePixel {
     return SpacePixel(vec4<f32>(0.0, 0.0, 0.0, 1.0), select(SPACE_EXACT_DEPTH, SPACE_CUBIC_DEPTH, l.w == 2.0));
 }
 
-// full_screen_vs's triangle at depth z.
-fn full_screen_at(vi: u32, z: f32) -> FullScreen {
-    let xy = vec2<f32>(f32((vi << 1u) & 2u), f32(vi & 2u)) * 2.0 - 1.0;
-    return FullScreen(vec4<f32>(xy, z, 1.0));
-}
-
 @vertex
 fn full_screen_cubic_vs(@builtin(vertex_index) vi: u32) -> FullScreen {
     return full_screen_at(vi, SPACE_CUBIC_DEPTH);
