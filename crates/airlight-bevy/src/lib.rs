@@ -23,6 +23,8 @@
 //!
 //! - **Lights**: Bevy's `PointLight`, `SpotLight` and `DirectionalLight`, converted from lumens
 //!   and lux to W/sr and W/m² at 683 lm/W ([`units`]; what maps and what does not: `lights.rs`).
+//!   A light's `shadow_maps_enabled` says whether the meshes shadow it in the medium (off, Bevy's
+//!   default, it lights the haze without shafts, as Bevy's `VolumetricFog` does).
 //! - **Medium**: the resource [`AirlightMedium`] (extinction, albedo, phase; optional box).
 //! - **Occluders**: every visible `Mesh3d` without `NotShadowCaster`, in world space; a moved mesh
 //!   updates its triangles and renders again only the shadow faces that see where it was and is.
@@ -34,7 +36,8 @@
 //!
 //! Limits: perspective cameras only (Bevy's reversed infinite projection) covering their whole
 //! target; the beams' shadows come from the meshes' triangles, not Bevy's shadow maps (airlight
-//! renders its own faces at the preset's resolution); lights have no range cut-off; alpha-masked
+//! renders its own faces at the preset's resolution, for the lights whose `shadow_maps_enabled`
+//! is on); lights have no range cut-off; alpha-masked
 //! and transparent meshes occlude as opaque ones. With the sky, a moved sun builds nothing: the
 //! sky's parameters are rewritten, its table of view directions integrated again and the sun's
 //! shadow face rendered again.

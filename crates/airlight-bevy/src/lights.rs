@@ -8,8 +8,10 @@
 //!   airlight falls off linearly in angle where Bevy's surfaces use a smooth step;
 //! - `range` and `radius` have no counterpart: airlight's point and spot lights are points that
 //!   light the medium at any distance (with the inverse square law);
-//! - every light casts volumetric shadows (what the beams are), whatever `shadow_maps_enabled`
-//!   says; meshes with Bevy's `NotShadowCaster` cast none (`occluders.rs`).
+//! - `shadow_maps_enabled` is airlight's `shadows`: a light with Bevy's shadow maps off (Bevy's
+//!   default for every kind) lights the medium without volumetric shadows, as Bevy's own
+//!   `VolumetricFog` does, and costs no shadow-map draws; meshes with Bevy's `NotShadowCaster`
+//!   cast none from any light (`occluders.rs`).
 //!
 //! Uses: `units`; used by: `crate`, `render`.
 
@@ -37,6 +39,7 @@ pub fn point(light: &PointLight, transform: &GlobalTransform) -> Light {
     Light::Point {
         position: d3(transform.translation()),
         intensity: rgb(light.color, intensity_from_lumens(light.intensity as f64)),
+        shadows: light.shadow_maps_enabled,
     }
 }
 
@@ -52,6 +55,7 @@ pub fn spot(light: &SpotLight, transform: &GlobalTransform) -> Light {
         cone,
         edge: cone - inner,
         light_map: None,
+        shadows: light.shadow_maps_enabled,
     }
 }
 
@@ -61,6 +65,7 @@ pub fn directional(light: &DirectionalLight, transform: &GlobalTransform) -> Lig
         frame: frame(transform.forward().as_vec3()),
         irradiance: rgb(light.color, irradiance_from_lux(light.illuminance as f64)),
         light_map: None,
+        shadows: light.shadow_maps_enabled,
     }
 }
 
@@ -89,8 +94,9 @@ mod tests {
     fn bevy_lights_in_airlight_units() {
         let at = GlobalTransform::from(Transform::from_xyz(1.0, 4.0, -2.0).looking_to(Vec3::NEG_Y, Vec3::Z));
         let p = point(&PointLight { intensity: (4.0 * PI * 683.0) as f32, color: Color::WHITE, ..default() }, &at);
+        assert!(!p.casts_shadows(), "Bevy's default has no shadow maps: the meshes do not shadow it");
         match p {
-            Light::Point { position, intensity } => {
+            Light::Point { position, intensity, .. } => {
                 assert!((position - DVec3::new(1.0, 4.0, -2.0)).length() < 1e-6);
                 assert!((intensity - DVec3::ONE).abs().max_element() < 1e-5, "{intensity}");
             }
@@ -106,6 +112,7 @@ mod tests {
             },
             &at,
         );
+        assert!(!s.casts_shadows());
         match s {
             Light::Spot { frame, intensity, cone, edge, .. } => {
                 assert!((frame.forward - DVec3::NEG_Y).length() < 1e-6, "{:?}", frame.forward);
@@ -115,6 +122,13 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
+        // With shadow maps on (Bevy's default has them off) the meshes shadow the light.
+        let shadowed = PointLight { shadow_maps_enabled: true, ..default() };
+        assert!(point(&shadowed, &at).casts_shadows());
+        let shadowed = SpotLight { shadow_maps_enabled: true, ..default() };
+        assert!(spot(&shadowed, &at).casts_shadows());
+        let shadowed = DirectionalLight { shadow_maps_enabled: true, ..default() };
+        assert!(directional(&shadowed, &at).casts_shadows());
         match directional(&DirectionalLight { illuminance: 6830.0, color: Color::WHITE, ..default() }, &at) {
             Light::Directional { frame, irradiance, .. } => {
                 assert!((frame.forward - DVec3::NEG_Y).length() < 1e-6);

@@ -116,11 +116,12 @@ pub fn spawn(
         };
         commands.spawn((Mesh3d(meshes.add(mesh)), MeshMaterial3d(material), transform));
     }
-    // Bevy's surfaces in the shadows airlight's beams have (its lights cast none by default).
-    let shadows = surfaces == Surfaces::Lit;
+    // Each light's `shadows` as Bevy's shadow maps (which airlight's beams follow, lights.rs),
+    // so that Bevy's lit surfaces have the shadows the beams have.
     for l in &scene.lights {
+        let shadows = l.casts_shadows();
         match l {
-            Light::Point { position, intensity } => {
+            Light::Point { position, intensity, .. } => {
                 let (color, w) = split(*intensity);
                 commands.spawn((
                     PointLight {

@@ -61,6 +61,9 @@ pub enum Light {
         position: DVec3,
         /// Radiant intensity (W/sr), the same in every direction.
         intensity: Rgb,
+        /// Whether the scene's objects shadow the light, in the medium and on surfaces (the
+        /// scene file's `shadows`, default true); without, it lights all it reaches.
+        shadows: bool,
     },
     Spot {
         position: DVec3,
@@ -74,6 +77,8 @@ pub enum Light {
         edge: f64,
         /// Projected over the square that circumscribes the cone's cross-section.
         light_map: Option<Arc<Texture>>,
+        /// As [`Light::Point`]'s.
+        shadows: bool,
     },
     Directional {
         /// Frame; `frame.forward` is the direction of travel.
@@ -81,6 +86,8 @@ pub enum Light {
         /// Irradiance (W/m^2) where the light enters the medium.
         irradiance: Rgb,
         light_map: Option<OrthoMap>,
+        /// As [`Light::Point`]'s.
+        shadows: bool,
     },
 }
 
@@ -124,6 +131,13 @@ impl Light {
         }
     }
 
+    /// Whether the scene's objects shadow the light (its `shadows` field).
+    pub fn casts_shadows(&self) -> bool {
+        match self {
+            Light::Point { shadows, .. } | Light::Spot { shadows, .. } | Light::Directional { shadows, .. } => *shadows,
+        }
+    }
+
     /// The light's power: the radiant intensity (W/sr; a spot's on its axis) of point and spot
     /// lights, the irradiance (W/m²) of directional lights.
     pub fn power(&self) -> Rgb {
@@ -164,7 +178,7 @@ impl Light {
                 };
                 *intensity * profile * map
             }
-            Light::Directional { frame, irradiance, light_map } => match light_map {
+            Light::Directional { frame, irradiance, light_map, .. } => match light_map {
                 None => *irradiance,
                 Some(m) => {
                     let (s, t) = ortho_map_coords(frame, m, x);
@@ -240,6 +254,7 @@ mod tests {
             cone: 40f64.to_radians(),
             edge: 0.0,
             light_map: Some(Arc::new(tex)),
+            shadows: true,
         };
         // Directions through the texel centres: x / tan(cone) = ±1/2.
         let h = 0.5 * 40f64.to_radians().tan();
@@ -261,6 +276,7 @@ mod tests {
             frame,
             irradiance: Rgb::splat(2.0),
             light_map: Some(OrthoMap { texture: Arc::new(tex), center: DVec3::ZERO, size: [2.0, 1.0] }),
+            shadows: true,
         };
         assert_eq!(light.emitted(DVec3::ZERO, DVec3::new(0.9, 5.0, 0.4)), Rgb::splat(2.0));
         assert_eq!(light.emitted(DVec3::ZERO, DVec3::new(1.1, 5.0, 0.0)), Rgb::ZERO);

@@ -139,7 +139,7 @@ fn a_gltf_with_lights_and_a_camera_is_the_typed_scene() {
     // The lights, in airlight's units (candela / 683 = W/sr) and cones.
     assert_eq!(from.lights.len(), 2);
     match (&from.lights[0], &typed.lights[0]) {
-        (Light::Point { position: p, intensity: i }, Light::Point { position: q, intensity: j }) => {
+        (Light::Point { position: p, intensity: i, .. }, Light::Point { position: q, intensity: j, .. }) => {
             assert!(close(*p, *q, 1e-6) && close(*i, *j, 1e-6), "{i} vs {j}");
         }
         other => panic!("{other:?}"),

@@ -329,3 +329,36 @@ fn shadowed_surface_and_sphere_beam_shadow() {
     let lit_floor = 0.5 / PI * 30.0 / 16.0 * (-0.1f64 * 4.0).exp() * (-0.1f64 * 1.0).exp();
     assert!(sb > lit_floor && sa < lit_floor * 0.2, "shadowed {sa}, lit {sb}, floor term {lit_floor}");
 }
+
+/// A light the objects do not shadow (`shadows = false`): every ray that misses the blocker sees
+/// exactly what it sees with the blocker taken away, in the haze and on the floor in the
+/// blocker's shadow, for each kind of light; with shadows on, the same rays see at least 1 %
+/// less (the directional light's shadow crosses the haze ray for 0.8 m of its length only).
+#[test]
+fn a_light_without_shadows_sees_through_the_objects() {
+    let medium = "[medium]\nsigma_t = [0.2, 0.2, 0.2]\nalbedo = [0.9, 0.9, 0.9]\n";
+    let camera = "[camera]\nposition = [0.0, 1.0, 6.0]\nlook_at = [0.0, 1.0, 0.0]\nfov_y_deg = 50.0\nwidth = 8\nheight = 8\n";
+    let floor = "[[objects]]\nshape = \"box\"\nmin = [-5.0, -0.1, -5.0]\nmax = [5.0, 0.0, 5.0]\n";
+    let blocker = "[[objects]]\nshape = \"box\"\nmin = [-0.4, 1.2, -0.4]\nmax = [0.4, 1.3, 0.4]\n";
+    let lights = [
+        "type = \"point\"\nposition = [0.0, 1.6, 0.0]\nintensity = [10.0, 10.0, 10.0]\n",
+        "type = \"spot\"\nposition = [0.0, 1.6, 0.0]\ndirection = [0.0, -1.0, 0.0]\ncone_deg = 50.0\nintensity = [10.0, 10.0, 10.0]\n",
+        "type = \"directional\"\ndirection = [0.0, -1.0, 0.0]\nirradiance = [2.0, 2.0, 2.0]\n",
+    ];
+    let o = DVec3::new(0.0, 1.0, 6.0);
+    // To the floor under the blocker, and into the haze under it: both pass below the blocker.
+    let rays = [DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.1, 0.0, 0.2), DVec3::new(0.0, 0.6, -3.0)].map(|p| (p - o).normalize());
+    for light in lights {
+        let text = |shadows: &str, objects: &str| format!("{camera}{medium}[[lights]]\n{light}{shadows}{floor}{objects}");
+        let without = scene(&text("shadows = false\n", blocker));
+        let taken_away = scene(&text("", ""));
+        let shadowed = scene(&text("", blocker));
+        assert!(!without.lights[0].casts_shadows() && shadowed.lights[0].casts_shadows());
+        let (a, b, c) = (Reference::new(&without, 1e-6), Reference::new(&taken_away, 1e-6), Reference::new(&shadowed, 1e-6));
+        for d in rays {
+            let (x, y, z) = (a.radiance(o, d).radiance, b.radiance(o, d).radiance, c.radiance(o, d).radiance);
+            assert!(rel(x.x, y.x) < 1e-5, "{light}: without shadows {x}, blocker taken away {y}");
+            assert!(z.x < 0.99 * y.x, "{light}: the blocker must shadow the ray {d} ({z} against {y})");
+        }
+    }
+}

@@ -109,7 +109,7 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
             "beams",
             &beams,
             "Face",
-            host_layout!(GpuFace; view_proj, origin, forward, kind, resolution, texel_angle, _pad),
+            host_layout!(GpuFace; view_proj, origin, forward, kind, resolution, texel_angle, unshadowed),
         ),
         ("beams", &beams, "BvhNode", host_layout!(GpuNode; lo, entry, hi, exit, primitive, _pad)),
         ("beams", &beams, "Occluder", host_layout!(GpuOccluder; kind, _pad, a, e1, e2)),

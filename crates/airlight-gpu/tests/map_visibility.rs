@@ -11,6 +11,7 @@
 //!   than the filtered lookups get.
 //! - Apex rays: rays passing 10 µm to 10 cm from a point light and a spot's position, inside
 //!   its cone and just outside it, against the reference.
+//! - Lights the objects do not shadow (`shadows = false`) on every path, against the reference.
 
 use airlight_core::image::HdrImage;
 use airlight_core::metrics::compare;
@@ -312,4 +313,90 @@ fn apex_rays_from_ten_microns_to_ten_centimetres() {
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Lights the objects do not shadow (`shadows = false`, Bevy's lights with their shadow maps
+/// off): a point light inside the perforated shade whose holes it ignores, beside a spot whose
+/// beam a sphere does shadow, against the CPU reference of the same file on every path that
+/// reads visibility (the presets' walk, the exact sub-planes with their shadow rays at edges,
+/// the shadow volumes, the ray marcher) and on the surfaces (exact shadow rays). The point
+/// light's shadows change the picture (the reference with them differs by far more than the
+/// tolerance), so a path that shadowed it anyway would fail. Turning the shadows on and off on a
+/// built renderer draws the light's faces again and matches a fresh build; a moved object draws
+/// again only the shadowed light's faces.
+#[test]
+fn lights_the_objects_do_not_shadow() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let text = |point_shadows: &str| {
+        format!(
+            "[camera]\nposition = [0.0, 1.2, 5.0]\nlook_at = [0.0, 1.0, 0.0]\nfov_y_deg = 50.0\nwidth = 48\nheight = 36\n\
+             [medium]\nsigma_t = [0.1, 0.15, 0.2]\nalbedo = [0.9, 0.9, 0.9]\n\
+             [[lights]]\ntype = \"point\"\nposition = [0.0, 1.6, 0.0]\nintensity = [20.0, 20.0, 20.0]\n{point_shadows}\
+             [[lights]]\ntype = \"spot\"\nposition = [1.5, 3.0, 0.0]\ndirection = [0.0, -1.0, 0.0]\ncone_deg = 20.0\n\
+             edge_deg = 3.0\nintensity = [30.0, 30.0, 30.0]\n\
+             [[objects]]\nshape = \"box\"\nmin = [-5.0, -0.1, -5.0]\nmax = [5.0, 0.0, 5.0]\n\
+             [[objects]]\nshape = \"mesh\"\nfile = \"models/shade.obj\"\ntranslate = [0.0, 1.6, 0.0]\nscale = 0.5\n\
+             [[objects]]\nshape = \"sphere\"\ncenter = [1.5, 2.0, 0.0]\nradius = 0.25\n"
+        )
+    };
+    let path = repo().join("scenes/test.toml");
+    let scene = parse(&path, &text("shadows = false\n")).unwrap_or_else(|e| panic!("{e}"));
+    let shadowed = parse(&path, &text("")).unwrap();
+    let reference = reference_of(&scene);
+    let apart = compare(&reference_of(&shadowed), &reference);
+    eprintln!("the point light's shadows: {:.2e} energy-weighted, {:.2e} per pixel", apart.energy, apart.relative_rmse);
+    assert!(apart.energy > 0.1, "the shade must shadow the point light: {apart:?}");
+    // ... and the sphere the spot, by more than the bounds below: a path that dropped every
+    // light's shadows would fail too.
+    let spot_free = text("shadows = false\n").replacen("edge_deg = 3.0\n", "edge_deg = 3.0\nshadows = false\n", 1);
+    let spot_free = parse(&path, &spot_free).unwrap();
+    assert!(!spot_free.lights[1].casts_shadows());
+    let spot_apart = compare(&reference_of(&spot_free), &reference);
+    eprintln!("the spot's shadows: {:.2e} energy-weighted, {:.2e} per pixel", spot_apart.energy, spot_apart.relative_rmse);
+    assert!(spot_apart.energy > 4e-3, "the sphere must shadow the spot: {spot_apart:?}");
+
+    let with = |q: Quality, visibility| Settings {
+        intervals: q.intervals().map(|i| IntervalSettings { visibility, ..i }),
+        ..q.settings()
+    };
+    let paths = [
+        // (name, settings, kernel, bound on both metrics: the measured errors, 7e-5 to 4e-4 on
+        // lavapipe, with a margin)
+        ("interactive", with(Quality::Interactive, Visibility::ShadowMaps), Kernel::Dobashi2002, 5e-4),
+        ("high", with(Quality::High, Visibility::ShadowMaps), Kernel::Dobashi2002, 5e-4),
+        ("high, shadow volumes", with(Quality::High, Visibility::ShadowVolumes), Kernel::Dobashi2002, 5e-4),
+        ("exact", Quality::Exact.settings(), Kernel::Dobashi2002, 2e-3),
+        ("raymarch, 256 steps", Quality::High.settings(), Kernel::Raymarch { steps: 256, jitter: false, equiangular: true }, 2e-3),
+    ];
+    for (name, s, kernel, bound) in paths {
+        let e = compare(&render(&gpu, &scene, &s, kernel).image, &reference);
+        eprintln!(
+            "{name}: energy {:.2e}, relative RMSE {:.2e}, p99 {:.2e}, max {:.2e} on {}",
+            e.energy,
+            e.relative_rmse,
+            e.p99,
+            e.max,
+            gpu.adapter_name()
+        );
+        assert!(e.energy < bound && e.relative_rmse < bound, "{name}: {e:?}");
+    }
+
+    // On and off on a built renderer: the point light's 6 faces drawn again, the same frame as a
+    // fresh build's.
+    let s = Quality::Interactive.settings();
+    let mut r = Renderer::new(&gpu, &shadowed, &s, Kernel::Dobashi2002);
+    let (drawn, _) = r.set_lights(&scene).unwrap();
+    assert_eq!(drawn, 6, "the point light's cube faces");
+    r.frame();
+    let fresh = Renderer::new(&gpu, &scene, &s, Kernel::Dobashi2002);
+    fresh.frame();
+    let m = compare(&r.image(), &fresh.image());
+    assert!(m.max < 1e-5, "shadows turned off against a fresh build: {m:?}");
+    // The sphere moved 5 cm: only the spot's one face sees it and is drawn again.
+    let mut moved = scene.clone();
+    if let ObjectShape::Sphere { center, .. } = &mut moved.objects[2].shape {
+        center.x += 0.05;
+    }
+    let faces = r.set_objects(&moved, (DVec3::new(1.2, 1.7, -0.3), DVec3::new(1.85, 2.3, 0.3))).unwrap();
+    assert_eq!(faces, 1, "only the shadowed spot's face");
 }

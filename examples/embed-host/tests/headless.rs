@@ -300,6 +300,7 @@ fn moved_geometry_updates_in_place() {
     scene.lights.push(airlight_core::light::Light::Point {
         position: glam::DVec3::new(0.0, 5.5, 0.0),
         intensity: airlight_core::Rgb::splat(40.0),
+        shadows: true,
     });
     // One face for the spot (its cone is under 45°), six for the point light.
     let faces_total = 7;

@@ -74,7 +74,12 @@ impl<'a> Reference<'a> {
     /// error the quadrature aims for (e.g. 1e-4).
     pub fn new(scene: &'a Scene, relative_tolerance: f64) -> Reference<'a> {
         let geometry = scene.geometry();
-        let volumes = scene.lights.iter().map(|l| ShadowVolumes::new(l.origin(), &geometry.primitives)).collect();
+        // A light the objects do not shadow (`shadows = false`) has no shadow volumes.
+        let volumes = scene
+            .lights
+            .iter()
+            .map(|l| ShadowVolumes::new(l.origin(), if l.casts_shadows() { &geometry.primitives } else { &[] }))
+            .collect();
         let tolerance = Tolerance { relative: relative_tolerance, absolute: 1e-12, max_intervals: 20_000 };
         let multiple = scene
             .atmosphere

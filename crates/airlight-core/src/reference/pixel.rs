@@ -201,6 +201,7 @@ impl Reference<'_> {
         let origin = x + n * eps;
         let mut irradiance = Rgb::ZERO;
         for light in &self.scene.lights {
+            let shadowed = light.casts_shadows();
             match light {
                 Light::Point { position, .. } | Light::Spot { position, .. } => {
                     // Distances from the surface point itself; only the shadow ray starts
@@ -209,7 +210,7 @@ impl Reference<'_> {
                     let dist = to_light.length();
                     let l = to_light / dist;
                     let cos = n.dot(l);
-                    if cos <= 0.0 || self.geometry.occluded(origin, l, 0.0, dist - eps) {
+                    if cos <= 0.0 || shadowed && self.geometry.occluded(origin, l, 0.0, dist - eps) {
                         continue;
                     }
                     let e =
@@ -219,7 +220,7 @@ impl Reference<'_> {
                 Light::Directional { frame, .. } => {
                     let l = -frame.forward;
                     let cos = n.dot(l);
-                    if cos <= 0.0 || self.geometry.occluded(origin, l, 0.0, f64::INFINITY) {
+                    if cos <= 0.0 || shadowed && self.geometry.occluded(origin, l, 0.0, f64::INFINITY) {
                         continue;
                     }
                     irradiance += light.emitted(frame.forward, x)

@@ -98,8 +98,8 @@ pub(super) fn convert(
             Ok(LightFrame::new(l.direction, default_up(l.direction)))
         };
         lights.push(match l.kind {
-            GltfLightKind::Point => Light::Point { position: l.position, intensity: power },
-            GltfLightKind::Directional => Light::Directional { frame: frame()?, irradiance: power, light_map: None },
+            GltfLightKind::Point => Light::Point { position: l.position, intensity: power, shadows: true },
+            GltfLightKind::Directional => Light::Directional { frame: frame()?, irradiance: power, light_map: None, shadows: true },
             GltfLightKind::Spot { inner, outer } => {
                 let half_pi = std::f64::consts::FRAC_PI_2;
                 if !(outer > 0.0 && outer <= half_pi + 1e-9 && (0.0..=outer).contains(&inner)) {
@@ -118,6 +118,7 @@ pub(super) fn convert(
                     cone,
                     edge: (cone - inner).max(0.0),
                     light_map: None,
+                    shadows: true,
                 }
             }
         });

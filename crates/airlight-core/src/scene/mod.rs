@@ -273,6 +273,7 @@ pub fn box_faces(min: DVec3, max: DVec3) -> [(DVec3, DVec3, DVec3); 6] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::Path;
 
     #[test]
     fn box_faces_point_outwards() {
@@ -324,5 +325,22 @@ mod tests {
             let e = o.check().expect_err(field);
             assert!(e.contains(field), "{e}");
         }
+    }
+
+    /// A light's `shadows`: true unless the file says false; a value that is not a boolean is an
+    /// error on its line, naming the field.
+    #[test]
+    fn a_lights_shadows_default_on_and_must_be_a_boolean() {
+        let path = Path::new("scenes/test.toml");
+        let file = |extra: &str| {
+            format!(
+                "[camera]\nposition = [0.0, 1.0, 6.0]\nlook_at = [0.0, 1.0, 0.0]\nfov_y_deg = 50.0\nwidth = 8\nheight = 8\n\
+                 [[lights]]\ntype = \"point\"\nposition = [0.0, 2.0, 0.0]\nintensity = [1.0, 1.0, 1.0]\n{extra}"
+            )
+        };
+        assert!(parse(path, &file("")).unwrap().lights[0].casts_shadows());
+        assert!(!parse(path, &file("shadows = false\n")).unwrap().lights[0].casts_shadows());
+        let e = parse(path, &file("shadows = \"no\"\n")).unwrap_err().to_string();
+        assert!(e.contains("shadows") && e.contains("test.toml:11: lights[0].shadows"), "{e}");
     }
 }

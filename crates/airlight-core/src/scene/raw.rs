@@ -91,6 +91,7 @@ pub struct RawLight {
     pub light_map: Option<String>,
     pub light_map_size: Option<[f64; 2]>,
     pub light_map_center: Option<V3>,
+    pub shadows: Option<bool>,
 }
 
 /// One object; which fields apply depends on `shape`.

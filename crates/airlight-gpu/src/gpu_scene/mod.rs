@@ -49,6 +49,8 @@ pub struct GpuLight {
     /// Spot: cone and edge half angles (rad).
     pub cone: f32,
     pub edge: f32,
+    /// Position (m) of a point or spot light; in w, 1 where the objects do not shadow the light
+    /// (`Light::casts_shadows` false), else 0.
     pub position: [f32; 4],
     /// Spot axis, or the directional light's direction of travel.
     pub forward: [f32; 4],
@@ -288,12 +290,12 @@ impl GpuScene {
                 map_texels.extend(pyramid);
             };
             match l {
-                Light::Point { position, intensity } => {
+                Light::Point { position, intensity, .. } => {
                     g.kind = LIGHT_POINT;
                     g.position = v4(*position);
                     g.power = v4(*intensity);
                 }
-                Light::Spot { position, frame, intensity, cone, edge, light_map } => {
+                Light::Spot { position, frame, intensity, cone, edge, light_map, .. } => {
                     g.kind = LIGHT_SPOT;
                     g.position = v4(*position);
                     g.forward = v4(frame.forward);
@@ -306,7 +308,7 @@ impl GpuScene {
                         add_map(&mut g, t);
                     }
                 }
-                Light::Directional { frame, irradiance, light_map } => {
+                Light::Directional { frame, irradiance, light_map, .. } => {
                     g.kind = LIGHT_DIRECTIONAL;
                     g.forward = v4(frame.forward);
                     g.right = v4(frame.right);
@@ -319,6 +321,9 @@ impl GpuScene {
                     }
                 }
             }
+            // A light the objects do not shadow: its faces are left empty (shadow_maps.rs) and
+            // the shaders' exact shadow rays skip it.
+            g.position[3] = if l.casts_shadows() { 0.0 } else { 1.0 };
             face += crate::gpu_scene::light_faces::face_count(g.kind, g.cone, g.edge);
             lights.push(g);
         }

@@ -11,7 +11,7 @@ struct Light {
     map_size: vec2<u32>,
     cone: f32,            // spot half angle (rad)
     edge: f32,            // spot soft edge (rad)
-    position: vec4<f32>,
+    position: vec4<f32>,  // w: 1 where the objects do not shadow the light (the scene's `shadows = false`), else 0
     forward: vec4<f32>,   // spot axis / directional direction of travel
     right: vec4<f32>,
     up: vec4<f32>,
@@ -30,7 +30,7 @@ struct Face {
     kind: u32,
     resolution: u32,
     texel_angle: f32,     // angular (kind 0) or linear (kind 1) size of a texel
-    _pad: f32,
+    unshadowed: f32,      // 1 where the objects do not shadow its light: nothing drawn, lit everywhere
 }
 
 struct MediumParams {

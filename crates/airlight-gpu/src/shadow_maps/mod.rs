@@ -33,7 +33,11 @@ pub struct GpuFace {
     pub kind: u32,
     pub resolution: u32,
     pub texel_angle: f32,
-    pub _pad: f32,
+    /// 1 where the face's light is not shadowed by the objects (`Light::casts_shadows` false):
+    /// nothing is drawn into it, it reads "lit" everywhere and moved objects leave it alone; 0
+    /// otherwise. (Part of the bytes compared by `ShadowMaps::redraw`, so turning a light's
+    /// shadows on or off draws its faces again.)
+    pub unshadowed: f32,
 }
 
 /// The faces of a scene's lights and the texture holding them, with what renders a face again
@@ -96,7 +100,7 @@ fn radial_face(p: Vec3, dir: Vec3, up: Vec3, half: f32, range: (f32, f32), kind:
         kind,
         resolution,
         texel_angle: 2.0 * half.tan() / resolution as f32,
-        _pad: 0.0,
+        unshadowed: 0.0,
     }
 }
 
@@ -106,6 +110,7 @@ pub fn faces(scene: &GpuScene, resolution: u32) -> Vec<GpuFace> {
     let centre = (0.5 * (scene.extent_min + scene.extent_max)).as_vec3();
     let mut out = Vec::new();
     for l in &scene.lights {
+        let first = out.len();
         if l.kind == crate::shader::LIGHT_DIRECTIONAL {
             let fwd = Vec3::from_slice(&l.forward[..3]);
             let up = Vec3::from_slice(&l.up[..3]);
@@ -134,7 +139,7 @@ pub fn faces(scene: &GpuScene, resolution: u32) -> Vec<GpuFace> {
                 kind: crate::shader::FACE_PLANAR,
                 resolution,
                 texel_angle: 2.0 * r / resolution as f32,
-                _pad: 0.0,
+                unshadowed: 0.0,
             });
         } else {
             let p = Vec3::from_slice(&l.position[..3]);
@@ -150,6 +155,10 @@ pub fn faces(scene: &GpuScene, resolution: u32) -> Vec<GpuFace> {
                     out.push(radial_face(p, dir, up, half, (near, far), crate::shader::FACE_RADIAL, resolution));
                 }
             }
+        }
+        // A light the objects do not shadow (its record's `position.w`, gpu_scene.rs).
+        for f in &mut out[first..] {
+            f.unshadowed = l.position[3];
         }
     }
     out
@@ -293,7 +302,9 @@ impl ShadowMaps {
         vertices: &wgpu::Buffer,
         n_vertices: u32,
     ) -> usize {
-        let which: Vec<usize> = (0..self.faces.len()).filter(|&i| face_sees_box(&self.faces[i], lo, hi)).collect();
+        let which: Vec<usize> = (0..self.faces.len())
+            .filter(|&i| self.faces[i].unshadowed == 0.0 && face_sees_box(&self.faces[i], lo, hi))
+            .collect();
         self.draw(gpu, &which, vertices, n_vertices);
         which.len()
     }
@@ -355,7 +366,7 @@ impl ShadowMaps {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            if n_vertices > 0 {
+            if n_vertices > 0 && f.unshadowed == 0.0 {
                 pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &bind, &[]);
                 pass.set_vertex_buffer(0, vertices.slice(..));

@@ -98,6 +98,8 @@ impl Validator<'_> {
     pub(super) fn light(&self, i: usize, l: &RawLight) -> R<Light> {
         let f = |name: &str| format!("lights[{i}].{name}");
         let what = format!("a {} light", l.kind);
+        // Whether the objects shadow the light (default: they do).
+        let shadows = l.shadows.unwrap_or(true);
         match l.kind.as_str() {
             "point" => {
                 self.none_of(
@@ -117,7 +119,7 @@ impl Validator<'_> {
                 let position = self.vec3(&f("position"), self.required(&f("position"), l.position, &what)?)?;
                 let intensity =
                     self.non_negative(&f("intensity"), self.required(&f("intensity"), l.intensity, &what)?)?;
-                Ok(Light::Point { position, intensity })
+                Ok(Light::Point { position, intensity, shadows })
             }
             "spot" => {
                 self.unused(&f("irradiance"), &l.irradiance, &what)?;
@@ -154,6 +156,7 @@ impl Validator<'_> {
                     cone: cone.to_radians(),
                     edge: edge.to_radians(),
                     light_map,
+                    shadows,
                 })
             }
             "directional" => {
@@ -203,7 +206,7 @@ impl Validator<'_> {
                         Some(OrthoMap { texture: Arc::new(self.texture(&f("light_map"), name)?), center, size })
                     }
                 };
-                Ok(Light::Directional { frame, irradiance, light_map })
+                Ok(Light::Directional { frame, irradiance, light_map, shadows })
             }
             other => Err(self.err(&f("type"), unknown_name(other, &["point", "spot", "directional"]))),
         }
