@@ -83,9 +83,19 @@ pub fn shader_seconds() -> f64 {
     SHADER_NANOS.load(Ordering::Relaxed) as f64 * 1e-9
 }
 
-/// `device.create_shader_module`, timed.
+/// `device.create_shader_module`, timed, with every runtime check wgpu adds but the forced loop
+/// bounds: wgpu by default gives every loop a 64-bit iteration counter so that a driver may
+/// not assume a loop ends, and on lavapipe that counter costs the beams' two large kernels
+/// 40 % of their compile time (stage at the interactive preset: 1.9-2.9 s against 0.9-1.6 s a
+/// pipeline, alternated three times; docs/results.md, issue 26). Without it a shader's loops
+/// must end, which airlight's do: each is bounded by a count (the map walk by `MAX_WALK` steps
+/// a face, the BVH walks by twice the nodes, the rest by their arrays' or tables' sizes). The
+/// bounds checks on buffers and the integer division checks stay.
 pub(crate) fn shader_module(d: &wgpu::Device, desc: wgpu::ShaderModuleDescriptor) -> wgpu::ShaderModule {
-    timed(&SHADER_NANOS, || d.create_shader_module(desc))
+    let mut checks = wgpu::ShaderRuntimeChecks::checked();
+    checks.force_loop_bounding = false;
+    // SAFETY: every loop of airlight's shaders ends (above); the other checks are kept.
+    timed(&SHADER_NANOS, || unsafe { d.create_shader_module_trusted(desc, checks) })
 }
 
 /// Runs `f` (a pipeline's creation), counted and timed.
