@@ -43,6 +43,11 @@ pub struct Controls {
     pub sun: Option<(f64, f64)>,
     /// Added to the first point or spot light's position (m): the light the mouse drags.
     pub light_offset: DVec3,
+    /// Whether the objects shadow the lights, in the medium and on surfaces: off writes
+    /// `shadows = false` into every `[[lights]]` table and the `[sun]` (the sun shafts' light);
+    /// on keeps each one's own `shadows` (default true). Lights read from a glTF file keep
+    /// theirs. Turning it renders the lights' shadow faces again and builds nothing.
+    pub shadows: bool,
     /// The camera: position, yaw and pitch of its forward axis (rad), distance to the point
     /// it orbits.
     pub position: DVec3,
@@ -106,8 +111,8 @@ impl Controls {
             (self.method, self.quality, self.planes, self.epsilon, self.steps, self.per_slab);
         let light_power = b.light_scale != self.light_scale;
         b.light_scale = self.light_scale;
-        let lights = b.light_offset != self.light_offset || b.cone != self.cone || b.sun != self.sun;
-        (b.light_offset, b.cone, b.sun) = (self.light_offset, self.cone, self.sun);
+        let lights = (b.light_offset, b.cone, b.sun, b.shadows) != (self.light_offset, self.cone, self.sun, self.shadows);
+        (b.light_offset, b.cone, b.sun, b.shadows) = (self.light_offset, self.cone, self.sun, self.shadows);
         let display = b.exposure != self.exposure;
         b.exposure = self.exposure;
         Change { scene: b != *self, knobs, light_power, lights, camera, display }
@@ -153,6 +158,7 @@ impl Controls {
             cone: first_spot.map(|s| (num(s.get("cone_deg")).unwrap_or(30.0), num(s.get("edge_deg")).unwrap_or(0.0))),
             sun: sun.map(|s| (num(s.get("elevation_deg")).unwrap_or(0.0), num(s.get("azimuth_deg")).unwrap_or(0.0))),
             light_offset: DVec3::ZERO,
+            shadows: true,
             position,
             yaw: forward.x.atan2(-forward.z),
             pitch: forward.y.clamp(-1.0, 1.0).asin(),
@@ -217,6 +223,9 @@ impl Controls {
                     let abs = dir.join(p).to_string_lossy().into_owned();
                     l.insert("light_map".into(), Value::String(abs));
                 }
+                if !self.shadows {
+                    l.insert("shadows".into(), Value::Boolean(false));
+                }
             }
         }
         if let Some(objects) = t.get_mut("objects").and_then(Value::as_array_mut) {
@@ -230,6 +239,9 @@ impl Controls {
         if let (Some((e, a)), Some(s)) = (self.sun, t.get_mut("sun").and_then(Value::as_table_mut)) {
             s.insert("elevation_deg".into(), Value::Float(e));
             s.insert("azimuth_deg".into(), Value::Float(a));
+        }
+        if let (false, Some(s)) = (self.shadows, t.get_mut("sun").and_then(Value::as_table_mut)) {
+            s.insert("shadows".into(), Value::Boolean(false));
         }
         t
     }
@@ -366,6 +378,24 @@ mod tests {
         let mut dragged = start.clone();
         dragged.drag_light(0.1, 0.0);
         assert_eq!(dragged.change_from(&start), Change { lights: true, ..Default::default() });
+        // Shadows off: every light of the file without them, as a lights edit (faces drawn
+        // again, nothing built); on again, the file's own.
+        let mut unshadowed = start.clone();
+        unshadowed.shadows = false;
+        assert_eq!(unshadowed.change_from(&start), Change { lights: true, ..Default::default() });
+        let size = (scene.camera.width, scene.camera.height);
+        let off = airlight_core::scene::parse(&dir.join("stage.toml"), &toml::to_string(&unshadowed.apply(&table, &dir, size)).unwrap()).unwrap();
+        let on = airlight_core::scene::parse(&dir.join("stage.toml"), &toml::to_string(&start.apply(&table, &dir, size)).unwrap()).unwrap();
+        assert!(!off.lights.is_empty() && off.lights.iter().all(|l| !l.casts_shadows()));
+        assert!(on.lights.iter().all(Light::casts_shadows));
+        // ... and the sun shafts' light.
+        let shafts_text = std::fs::read_to_string(dir.join("sky-shafts.toml")).unwrap();
+        let shafts: Table = toml::from_str(&shafts_text).unwrap();
+        let mut c = Controls::new(&shafts, Method::Dobashi2002, Knobs::default(), 0.5);
+        c.shadows = false;
+        let text = toml::to_string(&c.apply(&shafts, &dir, (64, 48))).unwrap();
+        let off = airlight_core::scene::parse(&dir.join("sky-shafts.toml"), &text).unwrap();
+        assert!(!off.lights.is_empty() && off.lights.iter().all(|l| !l.casts_shadows()), "{:?}", off.lights);
         assert!(!start.change_from(&start).redraws());
         // A dolly keeps the point looked at; a flight moves it with the camera.
         let mut near = start.clone();

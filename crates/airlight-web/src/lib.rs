@@ -194,7 +194,8 @@ impl App {
         self.controls.quality.name().to_string()
     }
 
-    /// Sets one control: planes, epsilon, steps, per_slab (0/1), exposure (stops), sigma_scale,
+    /// Sets one control: planes, epsilon, steps, per_slab (0/1), shadows (0/1: whether the objects
+    /// shadow the lights), exposure (stops), sigma_scale,
     /// albedo, g, light_scale, cone, edge (degrees), sun_elevation, sun_azimuth (degrees), yaw,
     /// pitch (degrees), distance (m), scale (of the scene's resolution). Unknown names, and
     /// controls the scene lacks, are ignored.
@@ -205,6 +206,7 @@ impl App {
             "epsilon" => c.epsilon = value.clamp(1e-5, 1.0) as f32,
             "steps" => c.steps = value.round().clamp(1.0, 8192.0) as u32,
             "per_slab" => c.per_slab = value != 0.0,
+            "shadows" => c.shadows = value != 0.0,
             "exposure" => c.exposure = value,
             "sigma_scale" => c.sigma_scale = value.max(0.0),
             "albedo" => c.albedo = c.albedo.map(|_| value.clamp(0.0, 1.0)),
@@ -235,6 +237,7 @@ impl App {
             "epsilon" => f64::NAN,
             "steps" => c.steps as f64,
             "per_slab" => f64::from(u8::from(c.per_slab)),
+            "shadows" => f64::from(u8::from(c.shadows)),
             "exposure" => c.exposure,
             "sigma_scale" => c.sigma_scale,
             "albedo" => c.albedo.unwrap_or(f64::NAN),

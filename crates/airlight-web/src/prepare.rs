@@ -23,11 +23,12 @@ pub(crate) const PAGE_METHODS: [Method; 2] = [Method::Dobashi2002, Method::Rayma
 /// Prepares `method` for `scene` at the page's knobs: the frame of the command line, with the
 /// preset's settings (the sub-plane knobs are those of the exact path).
 /// The controls a permalink carries (named as in [`App::set`]).
-pub(crate) const PERMALINK_CONTROLS: [&str; 23] = [
+pub(crate) const PERMALINK_CONTROLS: [&str; 24] = [
     "planes",
     "epsilon",
     "steps",
     "per_slab",
+    "shadows",
     "exposure",
     "sigma_scale",
     "albedo",

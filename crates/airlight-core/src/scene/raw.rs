@@ -169,4 +169,6 @@ pub struct RawSun {
     pub azimuth_deg: Option<f64>,
     pub irradiance: Option<V3>,
     pub angular_radius: Option<f64>,
+    /// Whether the objects shadow the sun's light in a sun-shaft scene (default true).
+    pub shadows: Option<bool>,
 }

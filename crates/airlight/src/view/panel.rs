@@ -82,6 +82,7 @@ impl App {
                 ui.add(egui::Slider::new(g, -0.95..=0.95).text("phase g"));
             }
             ui.add(egui::Slider::new(&mut c.light_scale, 0.0..=8.0).text("lights ×"));
+            ui.checkbox(&mut c.shadows, "shadows (off: the objects shadow neither the lights nor the sun)");
             if let Some((cone, edge)) = &mut c.cone {
                 ui.add(egui::Slider::new(cone, 1.0..=89.0).text("spot cone (°)"));
                 ui.add(egui::Slider::new(edge, 0.0..=30.0).text("spot edge (°)"));

@@ -262,7 +262,7 @@ impl Validator<'_> {
                     frame: LightFrame::new(towards, default_up(towards)),
                     irradiance: sun.irradiance * atm.transmittance_to_sun(at, sun.direction),
                     light_map: None,
-                    shadows: true,
+                    shadows: raw.sun.as_ref().and_then(|s| s.shadows).unwrap_or(true),
                 });
             }
         } else if sun.is_some() {

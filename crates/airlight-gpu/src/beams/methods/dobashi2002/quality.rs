@@ -132,7 +132,9 @@ impl IntervalSettings {
             samples_per_texel: self.samples_per_texel,
             edge_samples: self.edge_samples,
             outside_samples: self.outside_samples,
-            cap: self.cap.max(1),
+            // At least 1; at most 2^20, so that the kernel's loops over sub-pieces (up to the cap,
+            // inclusive) end however the count is converted.
+            cap: self.cap.clamp(1, 1 << 20),
             epsilon: self.epsilon,
             coarse: self.coarse.max(1),
             tolerance: self.tolerance,
