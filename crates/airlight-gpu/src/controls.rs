@@ -236,12 +236,14 @@ impl Controls {
                 }
             }
         }
-        if let (Some((e, a)), Some(s)) = (self.sun, t.get_mut("sun").and_then(Value::as_table_mut)) {
-            s.insert("elevation_deg".into(), Value::Float(e));
-            s.insert("azimuth_deg".into(), Value::Float(a));
-        }
-        if let (false, Some(s)) = (self.shadows, t.get_mut("sun").and_then(Value::as_table_mut)) {
-            s.insert("shadows".into(), Value::Boolean(false));
+        if let Some(s) = t.get_mut("sun").and_then(Value::as_table_mut) {
+            if let Some((e, a)) = self.sun {
+                s.insert("elevation_deg".into(), Value::Float(e));
+                s.insert("azimuth_deg".into(), Value::Float(a));
+            }
+            if !self.shadows {
+                s.insert("shadows".into(), Value::Boolean(false));
+            }
         }
         t
     }

@@ -37,7 +37,7 @@ struct CameraUniform {
 // Shadow rays skip the surface's own primitive, so they need only a small offset against
 // its neighbours (box edges, mesh triangles).
 fn surface_visible(l: Light, x: vec3<f32>, n: vec3<f32>, dir: vec3<f32>, dist: f32, offset: f32, own: u32) -> f32 {
-    if l.position.w != 0.0 { return 1.0; }  // the objects do not shadow this light
+    if !casts_shadows(l) { return 1.0; }
     if cam.ray_offset > 0.0 {
         let o = x + n * cam.ray_offset;
         return select(1.0, 0.0, occluded(o, dir, dist - cam.ray_offset, own));

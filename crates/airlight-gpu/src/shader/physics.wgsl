@@ -20,6 +20,12 @@ struct Light {
     map_extent: vec4<f32>,
 }
 
+// Whether the objects shadow light l (airlight_core::light::Light::casts_shadows; its record's
+// position.w is 1 where they do not, gpu_scene.rs).
+fn casts_shadows(l: Light) -> bool {
+    return l.position.w == 0.0;
+}
+
 // One shadow face: a distance map rendered from the light. `kind` FACE_RADIAL (a cube face) or
 // FACE_SPOT (a spot's one face along its axis): the map holds the distance |x - L|;
 // FACE_PLANAR: the distance along `forward` from the plane through `origin`.

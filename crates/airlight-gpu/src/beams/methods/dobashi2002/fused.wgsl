@@ -140,7 +140,7 @@ fn scattering(l: Light, o: vec3<f32>, d: vec3<f32>, t0: f32, ta: f32, tb: f32) -
 
 // Whether x in the medium sees light l, by a shadow ray through the hierarchy.
 fn ray_visible(l: Light, x: vec3<f32>) -> f32 {
-    if l.position.w != 0.0 { return 1.0; }  // the objects do not shadow this light
+    if !casts_shadows(l) { return 1.0; }
     if l.kind == LIGHT_DIRECTIONAL {
         return select(1.0, 0.0, occluded(x, -l.forward.xyz, 3.0e38, 0xffffffffu));
     }

@@ -64,7 +64,7 @@ fn box_may_shadow(l: Light, lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, d: vec3<
 // the walk of the flat hierarchy, entering a node only where its box may shadow the ray.
 fn find_shadows(l: Light, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
     n_runs = 0u;
-    if l.position.w != 0.0 { return; }  // the objects do not shadow this light
+    if !casts_shadows(l) { return; }
     let n = arrayLength(&bvh_nodes);
     var i = 0u;
     for (var steps = 0u; steps < 2u * n + 2u && i < n; steps++) {
