@@ -24,31 +24,46 @@ fn map_texel(l: Light, x: i32, y: i32, w: i32) -> vec3<f32> {
     return map_texels[u32(l.map_offset + y * w + x)].xyz;
 }
 
+// A spot's light-map coordinates (over its cone's square) along the unit direction w, whose
+// cosine to the axis is c.
+fn spot_map_coords(l: Light, w: vec3<f32>, c: f32) -> vec2<f32> {
+    let k = 1.0 / (c * tan(l.cone));
+    return vec2<f32>(0.5 * (1.0 + dot(w, l.right.xyz) * k), 0.5 * (1.0 - dot(w, l.up.xyz) * k));
+}
+
+// `emitted` for a spot light alone (l.kind == LIGHT_SPOT), for loops that know the kind.
+fn spot_emitted(l: Light, w: vec3<f32>) -> vec3<f32> {
+    let c = clamp(dot(w, l.forward.xyz), -1.0, 1.0);
+    let profile = spot_profile(acos(c), l.cone, l.edge);
+    if profile == 0.0 { return vec3<f32>(0.0); }
+    if l.map_offset < 0 { return l.power.xyz * profile; }
+    let st = spot_map_coords(l, w, c);
+    return l.power.xyz * profile * map_sample(l, st.x, st.y);
+}
+
 // airlight_core::light::Light::emitted: intensity along the unit direction w from a point or
 // spot light, or the irradiance a directional light brings to x, before attenuation and shadows.
+// The map's coordinates are found per kind and the map read once (lavapipe runs both sides of
+// a branch, so two reads in two branches would cost every call both).
 fn emitted(l: Light, w: vec3<f32>, x: vec3<f32>) -> vec3<f32> {
     if l.kind == LIGHT_POINT {
         return l.power.xyz;
     }
+    var profile = 1.0;
+    var st: vec2<f32>;
     if l.kind == LIGHT_SPOT {
         let c = clamp(dot(w, l.forward.xyz), -1.0, 1.0);
-        let profile = spot_profile(acos(c), l.cone, l.edge);
-        if profile == 0.0 { return vec3<f32>(0.0); }
-        var m = vec3<f32>(1.0);
-        if l.map_offset >= 0 {
-            let k = 1.0 / (c * tan(l.cone));
-            m = map_sample(l, 0.5 * (1.0 + dot(w, l.right.xyz) * k), 0.5 * (1.0 - dot(w, l.up.xyz) * k));
-        }
-        return l.power.xyz * profile * m;
+        profile = spot_profile(acos(c), l.cone, l.edge);
+        st = spot_map_coords(l, w, c);
+    } else {
+        let r = x - l.map_center.xyz;
+        st = vec2<f32>(0.5 + dot(r, l.right.xyz) / l.map_extent.x, 0.5 - dot(r, l.up.xyz) / l.map_extent.y);
+        // A directional light's map covers its rectangle; outside it the light brings nothing.
+        if l.map_offset >= 0 && (any(st < vec2<f32>(0.0)) || any(st > vec2<f32>(1.0))) { profile = 0.0; }
     }
-    if l.map_offset < 0 {
-        return l.power.xyz;
-    }
-    let r = x - l.map_center.xyz;
-    let s = 0.5 + dot(r, l.right.xyz) / l.map_extent.x;
-    let t = 0.5 - dot(r, l.up.xyz) / l.map_extent.y;
-    if s < 0.0 || s > 1.0 || t < 0.0 || t > 1.0 { return vec3<f32>(0.0); }
-    return l.power.xyz * map_sample(l, s, t);
+    if profile == 0.0 { return vec3<f32>(0.0); }
+    if l.map_offset < 0 { return l.power.xyz * profile; }
+    return l.power.xyz * profile * map_sample(l, st.x, st.y);
 }
 
 // How much of light l x sees, from its distance maps, in [0, 1]: the depth test at the four

@@ -26,7 +26,7 @@
 //    m_map = ceil(texels crossed in the light map x `samples_per_texel`), m_edge = ceil(change
 //    of the spot profile x `edge_samples`), m_out likewise for the outside path, and the
 //    paper's rule m_rule = ceil(I_piece / (ε I_pixel)) so that dim pieces get few. The
-//    sub-pieces are spaced so that they carry alike (piece_point).
+//    sub-pieces are spaced so that they carry alike (piece_at).
 
 // Pipeline-overridable: 1 writes, instead of radiance, the work of each pixel (`work_counts`
 // of the visibility's file: R illumination samples, G table lookups, B hierarchy records read,
@@ -191,20 +191,35 @@ fn spot_profile_at(l: Light, x: vec3<f32>) -> f32 {
 // t = t_f + v tan θ (equiangular, Kulla and Fajardo 2012: the table's weight per unit θ is
 // nearly flat, so each sub-piece's middle is near its centroid); spots uniform in their map
 // plane, where the map and the profile vary (perspective-correct: λ = μ z_a / ((1 - μ) z_b +
-// μ z_a), z the depth along the spot's axis).
-fn piece_point(l: Light, o: vec3<f32>, d: vec3<f32>, a: f32, b: f32, mu: f32) -> f32 {
-    if l.kind == LIGHT_DIRECTIONAL { return a + mu * (b - a); }
-    if l.kind == LIGHT_POINT {
-        let t_f = dot(l.position.xyz - o, d);
-        let v = max(length(l.position.xyz - o - t_f * d), 1e-6);
-        let ta = atan((a - t_f) / v);
-        let tb = atan((b - t_f) / v);
-        return clamp(t_f + v * tan(ta + mu * (tb - ta)), a, b);
-    }
+// μ z_a), z the depth along the spot's axis). What does not depend on μ is found once a piece
+// (`piece_map`), so that a loop over sub-pieces runs no atan.
+struct PieceMap {
+    kind: u32,
+    a: f32,
+    b: f32,
+    t_f: f32,
+    v: f32,
+    th_a: f32,
+    th_b: f32,
+    za: f32,
+    zb: f32,
+}
+
+fn piece_map(l: Light, o: vec3<f32>, d: vec3<f32>, a: f32, b: f32) -> PieceMap {
+    let t_f = dot(l.position.xyz - o, d);
+    let v = max(length(l.position.xyz - o - t_f * d), 1e-6);
     let za = max(dot(o + a * d - l.position.xyz, l.forward.xyz), 1e-12);
     let zb = max(dot(o + b * d - l.position.xyz, l.forward.xyz), 1e-12);
-    let lambda = mu * za / ((1.0 - mu) * zb + mu * za);
-    return a + lambda * (b - a);
+    return PieceMap(l.kind, a, b, t_f, v, atan((a - t_f) / v), atan((b - t_f) / v), za, zb);
+}
+
+fn piece_at(m: PieceMap, mu: f32) -> f32 {
+    if m.kind == LIGHT_DIRECTIONAL { return m.a + mu * (m.b - m.a); }
+    if m.kind == LIGHT_POINT {
+        return clamp(m.t_f + m.v * tan(m.th_a + mu * (m.th_b - m.th_a)), m.a, m.b);
+    }
+    let lambda = mu * m.za / ((1.0 - mu) * m.zb + mu * m.za);
+    return m.a + lambda * (m.b - m.a);
 }
 
 // Per-channel bounds of a light map over a range of its texels.
@@ -302,26 +317,63 @@ fn directional_pieces(ray: PixelRay, l: Light, a: f32, b: f32, m_in: f32, budget
 }
 
 // A chain of mi sub-pieces of the piece [a, b] of a point or spot light (K = ka and kb at its
-// ends): one lookup per inner boundary, each sub-piece weighted by I_l at its middle.
+// ends): one lookup per inner boundary, each sub-piece weighted by I_l at its middle. Point
+// lights, spots and rays passing near the light (point_f's near_f) take loops of their own,
+// each with only its kind's work: lavapipe runs a branch's body whether or not a lane takes
+// it, and a loop no lane enters costs one pass, so one loop for all would run near_f's
+// quadrature, a point's tan and a spot's map at every sub-piece of every ray.
 fn sub_pieces(ray: PixelRay, l: Light, a: f32, b: f32, ka: vec3<f32>, kb: vec3<f32>, mi: u32, t_f: f32, v: f32, outside: bool) -> vec3<f32> {
     let o = ray.o;
     let d = ray.d;
+    let lp = l.position.xyz;
+    let pm = piece_map(l, o, d, a, b);
+    let near = v < near_v() && v > 0.0;
+    let spot = l.kind == LIGHT_SPOT;
+    let m_point = select(select(mi, 0u, spot), 0u, near);
+    let m_spot = select(select(0u, mi, spot), 0u, near);
+    let m_near = select(0u, mi, near);
     var sum = vec3<f32>(0.0);
     var k_prev = ka;
-    var t_prev = a;
-    for (var j = 1u; j <= mi; j++) {
+    // A point light: uniform in θ seen from it; I_l is its intensity.
+    for (var j = 1u; j <= m_point; j++) {
         var k_next = kb;
-        var t_next = b;
-        if j < mi {
-            t_next = piece_point(l, o, d, a, b, f32(j) / f32(mi));
-            k_next = k_cumulative(t_next, ray.t0, t_f, v);
+        if j < m_point {
+            let th = pm.th_a + (f32(j) / f32(m_point)) * (pm.th_b - pm.th_a);
+            k_next = k_cumulative(clamp(pm.t_f + pm.v * tan(th), a, b), ray.t0, t_f, v);
         }
-        let x = o + piece_point(l, o, d, a, b, (f32(j) - 0.5) / f32(mi)) * d;
-        var f = point_f(t_prev, t_next, k_prev, k_next, ray.t0, t_f, v);
-        t_prev = t_next;
-        if outside { f *= exp(medium.sigma_t.xyz * outside_length(l.position.xyz, x)); }
-        sum += f * emission_at(l, x);
+        var f = k_prev - k_next;
+        if outside {
+            let th = pm.th_a + ((f32(j) - 0.5) / f32(m_point)) * (pm.th_b - pm.th_a);
+            let x = o + clamp(pm.t_f + pm.v * tan(th), a, b) * d;
+            f *= exp(medium.sigma_t.xyz * outside_length(lp, x));
+        }
+        if COUNTERS != 0u { count_samples += 1.0; }
+        sum += f * l.power.xyz;
         k_prev = k_next;
+    }
+    // A spot: uniform in its map plane; I_l its profile times its map.
+    for (var j = 1u; j <= m_spot; j++) {
+        var k_next = kb;
+        if j < m_spot {
+            let mu = f32(j) / f32(m_spot);
+            k_next = k_cumulative(a + mu * pm.za / ((1.0 - mu) * pm.zb + mu * pm.za) * (b - a), ray.t0, t_f, v);
+        }
+        let mu = (f32(j) - 0.5) / f32(m_spot);
+        let x = o + (a + mu * pm.za / ((1.0 - mu) * pm.zb + mu * pm.za) * (b - a)) * d;
+        var f = k_prev - k_next;
+        if outside { f *= exp(medium.sigma_t.xyz * outside_length(lp, x)); }
+        if COUNTERS != 0u { count_samples += 1.0; }
+        sum += f * spot_emitted(l, normalize(x - lp));
+        k_prev = k_next;
+    }
+    var t_prev = a;
+    for (var j = 1u; j <= m_near; j++) {
+        let t_next = select(piece_at(pm, f32(j) / f32(m_near)), b, j == m_near);
+        let x = o + piece_at(pm, (f32(j) - 0.5) / f32(m_near)) * d;
+        var f = near_f(t_prev, t_next, ray.t0, t_f, v);
+        t_prev = t_next;
+        if outside { f *= exp(medium.sigma_t.xyz * outside_length(lp, x)); }
+        sum += f * emission_at(l, x);
     }
     return sum;
 }
@@ -392,6 +444,7 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
     let ka = k_cumulative(a, ray.t0, t_f, v);
     let kb = k_cumulative(b, ray.t0, t_f, v);
     if n_seg > 1u {
+        let pm = piece_map(l, o, d, a, b);
         var sum = vec3<f32>(0.0);
         var t_prev = a;
         var k_prev = ka;
@@ -401,7 +454,7 @@ fn piece_radiance(ray: PixelRay, l: Light, a: f32, b: f32, soft: bool, outside: 
             var k_next = kb;
             var c_next = tb;
             if s < n_seg {
-                t_next = piece_point(l, o, d, a, b, f32(s) / f32(n_seg));
+                t_next = piece_at(pm, f32(s) / f32(n_seg));
                 k_next = k_cumulative(t_next, ray.t0, t_f, v);
                 c_next = map_texel_coords(l, o + t_next * d);
             }

@@ -463,11 +463,15 @@ fn face_step(d: vec3<f32>) -> u32 {
 // SEG_BOUNDARY (bd_*, to sample) or SEG_DONE at the end of the cone.
 fn next_segment(o: vec3<f32>, d: vec3<f32>) -> u32 {
     loop {
-        if wk_in_face {
-            let r = face_step(d);
-            if r != SEG_DONE { return r; }
-            continue;
+        // The walked face's blocks, in a loop of their own: its body is one block's test, not
+        // the faces' entry below too (lavapipe runs every branch of a loop's body at each pass).
+        var r = SEG_DONE;
+        loop {
+            if !wk_in_face { break; }
+            r = face_step(d);
+            if r != SEG_DONE { break; }
         }
+        if r != SEG_DONE { return r; }
         if wk_k < wk_n {
             // The gap before the next face (no face sees it: lit), then the face.
             let k = wk_k;
@@ -551,31 +555,50 @@ fn lit_light(ray: PixelRay, l: Light, cone: vec2<f32>, outside: bool, budget: f3
     var pa = 0.0;
     var pb = 0.0;
     loop {
-        let kind = next_segment(ray.o, ray.d);
-        if kind == SEG_DONE { break; }
-        var a = seg_a;
-        var b = seg_b;
-        var vis = 1.0;
-        if kind == SEG_BOUNDARY {
-            sample_boundary(l, ray.d);
-            a = bd_a;
-            b = bd_b;
-            vis = bd_vis;
-        }
-        if vis >= 1.0 {
-            if open && continues(a, pb) {
-                pb = max(pb, b);
-                continue;
+        // Walk, sample the boundaries and integrate the partly lit ones, until a lit piece
+        // starts a new run (the open one is then integrated here, outside this inner loop, whose
+        // passes lavapipe would otherwise all run `run_radiance` in) or the cone ends.
+        var done = false;
+        var close = false;
+        var na = 0.0;
+        var nb = 0.0;
+        loop {
+            let kind = next_segment(ray.o, ray.d);
+            if kind == SEG_DONE {
+                done = true;
+                break;
             }
-            if open { sum += run_radiance(ray, l, pa, pb, outside, budget); }
-            open = true;
-            pa = a;
-            pb = b;
-        } else if vis > 0.0 {
-            sum += boundary_radiance(ray, l, outside);
+            var a = seg_a;
+            var b = seg_b;
+            var vis = 1.0;
+            if kind == SEG_BOUNDARY {
+                sample_boundary(l, ray.d);
+                a = bd_a;
+                b = bd_b;
+                vis = bd_vis;
+            }
+            if vis >= 1.0 {
+                if open && continues(a, pb) {
+                    pb = max(pb, b);
+                } else if open {
+                    close = true;
+                    na = a;
+                    nb = b;
+                    break;
+                } else {
+                    open = true;
+                    pa = a;
+                    pb = b;
+                }
+            } else if vis > 0.0 {
+                sum += boundary_radiance(ray, l, outside);
+            }
         }
+        if open && (close || done) { sum += run_radiance(ray, l, pa, pb, outside, budget); }
+        if done { break; }
+        pa = na;
+        pb = nb;
     }
-    if open { sum += run_radiance(ray, l, pa, pb, outside, budget); }
     return sum;
 }
 
