@@ -34,9 +34,11 @@
 //
 // The walk is resumable (`next_segment`): it stops at each lit run it closes (consecutive lit
 // blocks join) and at each boundary block, and `lit_light` samples and integrates what it
-// returns, so the table's integration and the boundary samples run once per segment, outside
-// the walk's loop (on a SIMD machine a body inside the loop runs at every step of the slowest
-// lane). No list, no cap on the runs. The work is bounded by the blocks the line crosses, and
+// returns, so the boundary samples run once per segment, outside the walk's loop, and the
+// table's integration of a run once per run, outside the loop that samples (on a SIMD machine a
+// body inside a loop runs at every pass of the slowest lane; on lavapipe, which runs every
+// branch's body whether or not a lane takes it, a call inside a loop costs every pass). No
+// list, no cap on the runs. The work is bounded by the blocks the line crosses, and
 // for coherent shadows grows with the log of the map's size, not with the triangles that drew
 // it. Against the exact shadow volumes (shadow_volumes.wgsl) the filtered maps' shadow edge is a
 // ramp a texel wide, shifted by the bias, whose integral along a ray is right to second order
