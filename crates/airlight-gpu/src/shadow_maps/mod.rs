@@ -7,7 +7,7 @@
 //! (the same layers) holds the index of that nearest primitive (-1 where none) as an f32, exact
 //! below 2^24 primitives, copied into the min/max pyramid's buffer (`pyramid.rs`): where a
 //! shadow edge crosses a block of the map, the lit-interval walk clips the ray against the
-//! shadow volumes of the few primitives the block's texels saw (`map_walk.wgsl`). (The walk
+//! shadow volumes of the few primitives the block's texels saw (`boundary_blocks.wgsl`). (The walk
 //! reads them from that buffer rather than from the texture: one texture binding more in the
 //! lit-interval kernel crashes lavapipe of Mesa 22.3 when it runs.)
 //!

@@ -61,7 +61,7 @@ pub(crate) fn offset(resolution: u32, face: u32, level: u32) -> u64 {
 }
 
 /// The entry (a vec2 of the buffer) and its component that hold the primitive ID of texel
-/// (x, y) of `face`, of `faces` faces of `resolution` texels (`map_walk.wgsl`'s `texel_id`,
+/// (x, y) of `face`, of `faces` faces of `resolution` texels (`boundary_blocks.wgsl`'s `texel_id`,
 /// `pyramid.wgsl`'s `from_map`): after every face's levels, per face the 2 x 2 texels of each
 /// level-0 block in two entries (a row of the block each, x within it the component), the
 /// blocks row by row.

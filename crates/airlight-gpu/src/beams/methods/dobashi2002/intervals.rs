@@ -28,16 +28,17 @@ fn visibility(s: &Settings) -> Visibility {
 
 pub(in crate::beams::methods) fn source(s: &Settings) -> (&'static str, String) {
     let lit = match visibility(s) {
-        Visibility::ShadowMaps => include_str!("map_walk.wgsl"),
+        Visibility::ShadowMaps => concat!(include_str!("map_walk.wgsl"), "\n", include_str!("boundary_blocks.wgsl")),
         Visibility::ShadowVolumes => include_str!("shadow_volumes.wgsl"),
     };
     (
         "dobashi2002/intervals.wgsl",
         format!(
-            "{}\n{}\n{}\n{}\n{}\n{}",
+            "{}\n{}\n{}\n{}\n{}\n{}\n{}",
             crate::shader::OCCLUDERS,
             include_str!("fused.wgsl"),
             include_str!("intervals.wgsl"),
+            include_str!("sub_pieces.wgsl"),
             include_str!("shadow_clip.wgsl"),
             lit,
             include_str!("adaptive.wgsl")

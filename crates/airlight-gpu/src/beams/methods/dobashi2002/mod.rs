@@ -5,9 +5,10 @@
 //!   planes and sub-planes; `fused.wgsl` also holds the slab mathematics the other two reuse.
 //! - `planes.rs` (`planes.wgsl`): the same mathematics drawn as the paper's hardware pipeline,
 //!   blended full-screen draws.
-//! - `intervals.rs` (`intervals.wgsl`, `map_walk.wgsl`, `shadow_volumes.wgsl`): the lit-interval
-//!   path (ours, the `interactive` and `high` presets), lit runs from the shadow maps' min/max
-//!   pyramid or, as a check, from the primitives' shadow volumes.
+//! - `intervals.rs` (`intervals.wgsl` and its `sub_pieces.wgsl`, `map_walk.wgsl` and its
+//!   `boundary_blocks.wgsl`, `shadow_volumes.wgsl`): the lit-interval path (ours, the
+//!   `interactive` and `high` presets), lit runs from the shadow maps' min/max pyramid or, as a
+//!   check, from the primitives' shadow volumes.
 //! - `adaptive.rs` (`adaptive.wgsl`): the presets' adaptive subset of the pixels.
 //! - [`quality`]: the presets and the lit-interval knobs.
 //!

@@ -57,8 +57,8 @@ pub enum Boundaries {
     Rays,
 }
 
-/// The most primitives a boundary block is clipped against ([`Boundaries::Clipped`]; map_walk.wgsl's
-/// `MAX_CLIPPED`).
+/// The most primitives a boundary block is clipped against ([`Boundaries::Clipped`];
+/// boundary_blocks.wgsl's `MAX_CLIPPED`).
 pub const MAX_CLIPPED: u32 = 16;
 
 impl Boundaries {
@@ -255,7 +255,7 @@ mod tests {
     /// The clip's bound is the shader's: its constant and the size of its list of primitives.
     #[test]
     fn the_clip_bound_is_the_shaders() {
-        let src = include_str!("map_walk.wgsl");
+        let src = include_str!("boundary_blocks.wgsl");
         assert!(src.contains(&format!("const MAX_CLIPPED: u32 = {MAX_CLIPPED}u;")));
         assert!(src.contains(&format!("var<private> clip_ids: array<u32, {MAX_CLIPPED}>;")));
     }
