@@ -67,13 +67,15 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
 
     let lib = format!("{}\n{}", crate::shader::physics(), crate::shader::LOOKUPS);
     let beams = wgsl_layouts(&format!(
-        "{lib}\n{}\n{}\n{}\n{}\n{}\n{}\n{}",
+        "{lib}\n{}\n{}\n{}\n{}\n{}\n{}\n{}\n{}\n{}",
         include_str!("beams/beams.wgsl"),
         crate::shader::OCCLUDERS,
         include_str!("beams/methods/dobashi2002/fused.wgsl"),
         include_str!("beams/methods/dobashi2002/intervals.wgsl"),
+        include_str!("beams/methods/dobashi2002/sub_pieces.wgsl"),
         include_str!("beams/methods/dobashi2002/shadow_clip.wgsl"),
         include_str!("beams/methods/dobashi2002/map_walk.wgsl"),
+        include_str!("beams/methods/dobashi2002/boundary_blocks.wgsl"),
         include_str!("beams/methods/dobashi2002/adaptive.wgsl")
     ));
     let surfaces =

@@ -103,7 +103,7 @@ mod tests {
         for (name, value) in SHARED {
             assert_eq!(text.matches(&format!("const {name}: u32 = {value}u;")).count(), 1, "{name}");
         }
-        let shaders: [(&str, &str); 15] = [
+        let shaders: [(&str, &str); 17] = [
             ("physics.wgsl", include_str!("physics.wgsl")),
             ("lookups.wgsl", LOOKUPS),
             ("occluders.wgsl", OCCLUDERS),
@@ -112,7 +112,9 @@ mod tests {
             ("beams.wgsl", include_str!("../beams/beams.wgsl")),
             ("dobashi2002/fused.wgsl", include_str!("../beams/methods/dobashi2002/fused.wgsl")),
             ("dobashi2002/intervals.wgsl", include_str!("../beams/methods/dobashi2002/intervals.wgsl")),
+            ("dobashi2002/sub_pieces.wgsl", include_str!("../beams/methods/dobashi2002/sub_pieces.wgsl")),
             ("dobashi2002/map_walk.wgsl", include_str!("../beams/methods/dobashi2002/map_walk.wgsl")),
+            ("dobashi2002/boundary_blocks.wgsl", include_str!("../beams/methods/dobashi2002/boundary_blocks.wgsl")),
             ("dobashi2002/shadow_volumes.wgsl", include_str!("../beams/methods/dobashi2002/shadow_volumes.wgsl")),
             ("dobashi2002/shadow_clip.wgsl", include_str!("../beams/methods/dobashi2002/shadow_clip.wgsl")),
             ("shadow_pyramid.wgsl", include_str!("../shadow_maps/pyramid.wgsl")),
