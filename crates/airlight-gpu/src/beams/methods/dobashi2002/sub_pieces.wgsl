@@ -94,9 +94,17 @@ fn piece_map(l: Light, o: vec3<f32>, d: vec3<f32>, a: f32, b: f32) -> PieceMap {
 
 fn piece_at(m: PieceMap, mu: f32) -> f32 {
     if m.kind == LIGHT_DIRECTIONAL { return m.a + mu * (m.b - m.a); }
-    if m.kind == LIGHT_POINT {
-        return clamp(m.t_f + m.v * tan(m.th_a + mu * (m.th_b - m.th_a)), m.a, m.b);
-    }
+    if m.kind == LIGHT_POINT { return point_at(m, mu); }
+    return spot_at(m, mu);
+}
+
+// piece_at for a point light (uniform in θ) and for a spot (uniform in its map plane), for the
+// loops that know the kind.
+fn point_at(m: PieceMap, mu: f32) -> f32 {
+    return clamp(m.t_f + m.v * tan(m.th_a + mu * (m.th_b - m.th_a)), m.a, m.b);
+}
+
+fn spot_at(m: PieceMap, mu: f32) -> f32 {
     let lambda = mu * m.za / ((1.0 - mu) * m.zb + mu * m.za);
     return m.a + lambda * (m.b - m.a);
 }
@@ -145,13 +153,11 @@ fn sub_pieces(ray: PixelRay, l: Light, a: f32, b: f32, ka: vec3<f32>, kb: vec3<f
     for (var j = 1u; j <= m_point; j++) {
         var k_next = kb;
         if j < m_point {
-            let th = pm.th_a + (f32(j) / f32(m_point)) * (pm.th_b - pm.th_a);
-            k_next = k_cumulative(clamp(pm.t_f + pm.v * tan(th), a, b), ray.t0, t_f, v);
+            k_next = k_cumulative(point_at(pm, f32(j) / f32(m_point)), ray.t0, t_f, v);
         }
         var f = k_prev - k_next;
         if outside {
-            let th = pm.th_a + ((f32(j) - 0.5) / f32(m_point)) * (pm.th_b - pm.th_a);
-            let x = o + clamp(pm.t_f + pm.v * tan(th), a, b) * d;
+            let x = o + point_at(pm, (f32(j) - 0.5) / f32(m_point)) * d;
             f *= exp(medium.sigma_t.xyz * outside_length(lp, x));
         }
         if COUNTERS != 0u { count_samples += 1.0; }
@@ -162,11 +168,9 @@ fn sub_pieces(ray: PixelRay, l: Light, a: f32, b: f32, ka: vec3<f32>, kb: vec3<f
     for (var j = 1u; j <= m_spot; j++) {
         var k_next = kb;
         if j < m_spot {
-            let mu = f32(j) / f32(m_spot);
-            k_next = k_cumulative(a + mu * pm.za / ((1.0 - mu) * pm.zb + mu * pm.za) * (b - a), ray.t0, t_f, v);
+            k_next = k_cumulative(spot_at(pm, f32(j) / f32(m_spot)), ray.t0, t_f, v);
         }
-        let mu = (f32(j) - 0.5) / f32(m_spot);
-        let x = o + (a + mu * pm.za / ((1.0 - mu) * pm.zb + mu * pm.za) * (b - a)) * d;
+        let x = o + spot_at(pm, (f32(j) - 0.5) / f32(m_spot)) * d;
         var f = k_prev - k_next;
         if outside { f *= exp(medium.sigma_t.xyz * outside_length(lp, x)); }
         if COUNTERS != 0u { count_samples += 1.0; }
