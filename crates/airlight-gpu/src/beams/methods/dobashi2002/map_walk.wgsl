@@ -400,8 +400,8 @@ fn lit_light(ray: PixelRay, l: Light, cone: vec2<f32>, outside: bool, budget: f3
         // Walk, sample the boundaries and integrate the partly lit ones, until a lit piece
         // starts a new run (the open one is then integrated here, outside this inner loop, whose
         // passes lavapipe would otherwise all run `run_radiance` in) or the cone ends.
+        // (The inner loop ends at the cone's end, `done`, or at a run to close, which is open.)
         var done = false;
-        var close = false;
         var na = 0.0;
         var nb = 0.0;
         loop {
@@ -423,7 +423,6 @@ fn lit_light(ray: PixelRay, l: Light, cone: vec2<f32>, outside: bool, budget: f3
                 if open && continues(a, pb) {
                     pb = max(pb, b);
                 } else if open {
-                    close = true;
                     na = a;
                     nb = b;
                     break;
@@ -436,7 +435,7 @@ fn lit_light(ray: PixelRay, l: Light, cone: vec2<f32>, outside: bool, budget: f3
                 sum += boundary_radiance(ray, l, outside);
             }
         }
-        if open && (close || done) { sum += run_radiance(ray, l, pa, pb, outside, budget); }
+        if open { sum += run_radiance(ray, l, pa, pb, outside, budget); }
         if done { break; }
         pa = na;
         pb = nb;
