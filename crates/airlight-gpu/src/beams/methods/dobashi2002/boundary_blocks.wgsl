@@ -52,9 +52,12 @@ override CLIP_EDGES: u32 = 1u;
 var<private> count_clipped: f32 = 0.0;
 var<private> count_unclipped: f32 = 0.0;
 
-// The primitives a boundary block is clipped against.
+// The primitives a boundary block is clipped against: n_clip polygons from the front of
+// clip_ids, n_clip_spheres spheres from its back (so that the clip runs the two kinds' code in
+// two loops, each only as often as its kind is there, rather than both for every primitive).
 var<private> clip_ids: array<u32, 16>;
 var<private> n_clip: u32 = 0u;
+var<private> n_clip_spheres: u32 = 0u;
 
 // The distinct primitives that the walked face's ID map holds at the 4 x 4 texels around its
 // level-0 block `cell` (texels 2 cell - 1 .. 2 cell + 2, clamped to the map: those whose
@@ -62,6 +65,7 @@ var<private> n_clip: u32 = 0u;
 // than MAX_CLIPPED (or the scene's primitives too many for the maps to name exactly).
 fn gather_clip_ids(cell: vec2<i32>) -> bool {
     n_clip = 0u;
+    n_clip_spheres = 0u;
     let n_occluders = arrayLength(&occluders);
     if n_occluders > MAX_IDS { return false; }
     let last = i32(faces[fc_index].resolution) - 1;
@@ -75,12 +79,15 @@ fn gather_clip_ids(cell: vec2<i32>) -> bool {
         let id = u32(max(v, 0.0));
         var fresh = v >= 0.0 && id < n_occluders;
         for (var m = 0u; m < MAX_CLIPPED; m++) {
-            fresh = fresh && !(m < n_clip && clip_ids[m] == id);
+            let held = m < n_clip || m + n_clip_spheres >= MAX_CLIPPED;
+            fresh = fresh && !(held && clip_ids[m] == id);
         }
         if fresh {
-            if n_clip < MAX_CLIPPED {
-                clip_ids[n_clip] = id;
-                n_clip++;
+            if n_clip + n_clip_spheres < MAX_CLIPPED {
+                let sphere = occluders[id].kind == OCCLUDER_SPHERE;
+                clip_ids[select(n_clip, MAX_CLIPPED - 1u - n_clip_spheres, sphere)] = id;
+                n_clip += select(1u, 0u, sphere);
+                n_clip_spheres += select(0u, 1u, sphere);
             } else {
                 fits = false;
             }
@@ -94,7 +101,12 @@ fn gather_clip_ids(cell: vec2<i32>) -> bool {
 fn clipped_visibility(l: Light, d: vec3<f32>, a: f32, b: f32) -> f32 {
     n_runs = 0u;
     for (var k = 0u; k < n_clip; k++) {
-        primitive_shadow(l, occluders[clip_ids[k]], fc_o, d, vec2<f32>(a, b));
+        polygon_primitive_shadow(l, occluders[clip_ids[k]], fc_o, d, vec2<f32>(a, b));
+    }
+    for (var k = 0u; k < n_clip_spheres; k++) {
+        let q = occluders[clip_ids[MAX_CLIPPED - 1u - k]];
+        if COUNTERS != 0u { count_prims += 1.0; }
+        sphere_shadow(l, q.a.xyz, q.a.w, fc_o, d, vec2<f32>(a, b));
     }
     var shadowed = 0.0;
     for (var i = 0u; i < n_runs; i++) {

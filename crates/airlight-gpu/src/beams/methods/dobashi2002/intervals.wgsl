@@ -54,17 +54,14 @@ struct IntervalParams {
 var<private> count_samples: f32 = 0.0;
 var<private> count_lookups: f32 = 0.0;
 
-// [iv.x, iv.y] clipped to f0 + f1 t >= 0.
+// [iv.x, iv.y] clipped to f0 + f1 t >= 0: the root -f0 / f1 raises the start where f1 > 0 and
+// lowers the end where f1 < 0; where f1 = 0 the interval is kept whole (f0 >= 0) or emptied.
+// (By selects, not branches: lavapipe runs each branch's body for every lane anyway, and the
+// clip's hottest loops call this.)
 fn clip_linear(iv: vec2<f32>, f0: f32, f1: f32) -> vec2<f32> {
-    var r = iv;
-    if f1 > 0.0 {
-        r.x = max(r.x, -f0 / f1);
-    } else if f1 < 0.0 {
-        r.y = min(r.y, -f0 / f1);
-    } else if f0 < 0.0 {
-        r = vec2<f32>(1.0, 0.0);
-    }
-    return r;
+    let t = -f0 / select(f1, 1.0, f1 == 0.0);
+    var r = vec2<f32>(select(iv.x, max(iv.x, t), f1 > 0.0), select(iv.y, min(iv.y, t), f1 < 0.0));
+    return select(r, vec2<f32>(1.0, 0.0), f1 == 0.0 && f0 < 0.0);
 }
 
 // Whether a lit run starting at `a` continues one ending at `b` (they meet, to f32 rounding): the

@@ -73,37 +73,30 @@ fn add_shadow(a_in: f32, b_in: f32) {
 }
 
 // The shadow of a convex polygon (3 or 4 corners) on [iv.x, iv.y], from light l
-// (airlight_core::geometry::shadow's volume_of and clip).
+// (airlight_core::geometry::shadow's volume_of and clip). The volume is the half-space beyond
+// the polygon's plane, seen from the light, cut by one plane through each edge a b that holds
+// the light's direction there: a - light position for a point or spot, the direction of travel
+// w for a directional light (whose source lies at -w). Each edge plane's normal is
+// cross(b - a, that direction), turned towards the centroid; one loop serves both kinds.
 fn polygon_shadow(l: Light, p: array<vec3<f32>, 4>, count: u32, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) -> vec2<f32> {
     let n = cross(p[1] - p[0], p[count - 1u] - p[0]);
     var centroid = p[0] + p[1] + p[2];
     if count == 4u { centroid += p[3]; }
     centroid /= f32(count);
-    var r = iv;
-    if l.kind == LIGHT_DIRECTIONAL {
-        let w = l.forward.xyz;
-        let side = dot(n, w);
-        if abs(side) <= 1e-7 * length(n) { return vec2<f32>(1.0, 0.0); }
-        // Beyond the plane along the direction of travel.
-        r = clip_half(r, select(-n, n, side > 0.0), p[0], o, d);
-        for (var i = 0u; i < count; i++) {
-            let a = p[i];
-            let b = p[(i + 1u) % count];
-            var m = cross(b - a, w);
-            if dot(m, centroid - a) < 0.0 { m = -m; }
-            r = clip_half(r, m, a, o, d);
-        }
-        return r;
-    }
+    let directional = l.kind == LIGHT_DIRECTIONAL;
+    let w = l.forward.xyz;
     let lp = l.position.xyz;
-    let side = dot(n, lp - p[0]);
-    if abs(side) <= 1e-7 * length(n) * length(lp - p[0]) { return vec2<f32>(1.0, 0.0); }
-    // Beyond the plane, seen from the light: the side away from it.
-    r = clip_half(r, select(n, -n, side > 0.0), p[0], o, d);
+    // Towards the light from the polygon: degenerate where the plane holds it.
+    let toward = select(lp - p[0], -w, directional);
+    let side = dot(n, toward);
+    if abs(side) <= 1e-7 * length(n) * length(toward) { return vec2<f32>(1.0, 0.0); }
+    var r = clip_half(iv, select(n, -n, side > 0.0), p[0], o, d);
     for (var i = 0u; i < count; i++) {
-        var m = cross(p[i] - lp, p[(i + 1u) % count] - lp);
-        if dot(m, centroid - lp) < 0.0 { m = -m; }
-        r = clip_half(r, m, lp, o, d);
+        let a = p[i];
+        let b = p[select(i + 1u, 0u, i + 1u == count)];
+        var m = cross(b - a, select(a - lp, w, directional));
+        m = select(m, -m, dot(m, centroid - a) < 0.0);
+        r = clip_half(r, m, a, o, d);
     }
     return r;
 }
@@ -182,21 +175,23 @@ fn sphere_shadow(l: Light, center: vec3<f32>, radius: f32, o: vec3<f32>, d: vec3
     }
 }
 
-// The shadow of primitive q on [iv.x, iv.y], merged into the runs.
-fn primitive_shadow(l: Light, q: Occluder, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
+// The shadow of polygon q (a triangle or a parallelogram) on [iv.x, iv.y], merged into the runs.
+fn polygon_primitive_shadow(l: Light, q: Occluder, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
     if COUNTERS != 0u { count_prims += 1.0; }
-    if q.kind == OCCLUDER_SPHERE {
-        sphere_shadow(l, q.a.xyz, q.a.w, o, d, iv);
-        return;
-    }
     let a = q.a.xyz;
-    var p = array<vec3<f32>, 4>(a, a + q.e1.xyz, a + q.e2.xyz, a);
-    var count = 3u;
-    if q.kind == OCCLUDER_PARALLELOGRAM {
-        p = array<vec3<f32>, 4>(a, a + q.e1.xyz, a + q.e1.xyz + q.e2.xyz, a + q.e2.xyz);
-        count = 4u;
-    }
-    let r = polygon_shadow(l, p, count, o, d, iv);
+    let quad = q.kind == OCCLUDER_PARALLELOGRAM;
+    let far = a + q.e1.xyz + q.e2.xyz;
+    let p = array<vec3<f32>, 4>(a, a + q.e1.xyz, select(a + q.e2.xyz, far, quad), a + q.e2.xyz);
+    let r = polygon_shadow(l, p, select(3u, 4u, quad), o, d, iv);
     if r.y > r.x { add_shadow(r.x, r.y); }
 }
 
+// The shadow of primitive q on [iv.x, iv.y], merged into the runs.
+fn primitive_shadow(l: Light, q: Occluder, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
+    if q.kind == OCCLUDER_SPHERE {
+        if COUNTERS != 0u { count_prims += 1.0; }
+        sphere_shadow(l, q.a.xyz, q.a.w, o, d, iv);
+        return;
+    }
+    polygon_primitive_shadow(l, q, o, d, iv);
+}
