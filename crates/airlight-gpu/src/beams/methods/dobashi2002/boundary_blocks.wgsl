@@ -71,16 +71,19 @@ fn gather_clip_ids(cell: vec2<i32>) -> bool {
     let last = i32(faces[fc_index].resolution) - 1;
     let base = 2 * cell - 1;
     var fits = true;
-    // (One loop of fixed bounds, no early exit: lavapipe of Mesa 22.3 crashes compiling the
-    // kernel with nested loops that continue or return here.)
+    // (No early exits: lavapipe of Mesa 22.3 crashes compiling the kernel with nested loops
+    // that continue or return here. The inner loops run as often as the most primitives any
+    // lane holds so far, not MAX_CLIPPED times.)
     for (var k = 0u; k < 16u; k++) {
         let p = clamp(base + vec2<i32>(i32(k & 3u), i32(k >> 2u)), vec2<i32>(0), vec2<i32>(last));
         let v = texel_id(fc_id_base, u32(fc_side), vec2<u32>(p));
         let id = u32(max(v, 0.0));
         var fresh = v >= 0.0 && id < n_occluders;
-        for (var m = 0u; m < MAX_CLIPPED; m++) {
-            let held = m < n_clip || m + n_clip_spheres >= MAX_CLIPPED;
-            fresh = fresh && !(held && clip_ids[m] == id);
+        for (var m = 0u; m < n_clip; m++) {
+            fresh = fresh && clip_ids[m] != id;
+        }
+        for (var m = 0u; m < n_clip_spheres; m++) {
+            fresh = fresh && clip_ids[MAX_CLIPPED - 1u - m] != id;
         }
         if fresh {
             if n_clip + n_clip_spheres < MAX_CLIPPED {
