@@ -52,62 +52,104 @@ override CLIP_EDGES: u32 = 1u;
 var<private> count_clipped: f32 = 0.0;
 var<private> count_unclipped: f32 = 0.0;
 
-// The primitives a boundary block is clipped against: n_clip polygons from the front of
-// clip_ids, n_clip_spheres spheres from its back (so that the clip runs the two kinds' code in
-// two loops, each only as often as its kind is there, rather than both for every primitive).
+// The primitives a boundary block is clipped against (n_clip of them, at most one a texel of
+// the 4 x 4 around it, so never more than MAX_CLIPPED).
 var<private> clip_ids: array<u32, 16>;
 var<private> n_clip: u32 = 0u;
-var<private> n_clip_spheres: u32 = 0u;
+// The spheres among them, found by the polygons' loop for a loop of their own.
+var<private> clip_spheres: array<u32, 16>;
+
+// No primitive at a texel: sorts after every index.
+const NO_ID: u32 = 0xffffffffu;
+
+// The index into `occluders` that the walked face's ID map holds at texel `cell_base + (dx, dy)`
+// (clamped to the map's `last` texel), NO_ID where none (or not an occluder).
+fn clip_key(cell_base: vec2<i32>, last: i32, dx: i32, dy: i32, n_occluders: u32) -> u32 {
+    let p = clamp(cell_base + vec2<i32>(dx, dy), vec2<i32>(0), vec2<i32>(last));
+    let v = texel_id(fc_id_base, u32(fc_side), vec2<u32>(p));
+    let id = u32(max(v, 0.0));
+    return select(NO_ID, id, v >= 0.0 && id < n_occluders);
+}
+
+// Orders s[i] and s[j] (a compare-exchange of the sorting network below; i and j constants).
+fn ce(s: ptr<function, array<u32, 16>>, i: u32, j: u32) {
+    let lo = min((*s)[i], (*s)[j]);
+    (*s)[j] = max((*s)[i], (*s)[j]);
+    (*s)[i] = lo;
+}
+
+// Appends v to clip_ids where it is a primitive and differs from `before`, its predecessor in
+// sorted order.
+fn keep_clip_id(v: u32, before: u32) {
+    clip_ids[n_clip] = v;
+    n_clip += select(0u, 1u, v != before && v != NO_ID);
+}
 
 // The distinct primitives that the walked face's ID map holds at the 4 x 4 texels around its
 // level-0 block `cell` (texels 2 cell - 1 .. 2 cell + 2, clamped to the map: those whose
-// distances the pyramid's range of the block covers), into clip_ids; false where they are more
-// than MAX_CLIPPED (or the scene's primitives too many for the maps to name exactly).
+// distances the pyramid's range of the block covers), into clip_ids; false where the scene's
+// primitives are too many for the maps to name exactly.
+//
+// The 16 indices are sorted by Batcher's odd-even merge network (63 compare-exchanges in 10
+// layers: Knuth, TAOCP vol. 3, 5.3.4) and the distinct ones kept: a fixed sequence of min and
+// max on values that stay in registers, where comparing each texel's index with those held
+// so far ran up to 120 dependent passes over a private array, for every lane.
 fn gather_clip_ids(cell: vec2<i32>) -> bool {
     n_clip = 0u;
-    n_clip_spheres = 0u;
     let n_occluders = arrayLength(&occluders);
     if n_occluders > MAX_IDS { return false; }
     let last = i32(faces[fc_index].resolution) - 1;
-    let base = 2 * cell - 1;
-    var fits = true;
-    // (No early exits: lavapipe of Mesa 22.3 crashes compiling the kernel with nested loops
-    // that continue or return here. The inner loops run as often as the most primitives any
-    // lane holds so far, not MAX_CLIPPED times.)
-    for (var k = 0u; k < 16u; k++) {
-        let p = clamp(base + vec2<i32>(i32(k & 3u), i32(k >> 2u)), vec2<i32>(0), vec2<i32>(last));
-        let v = texel_id(fc_id_base, u32(fc_side), vec2<u32>(p));
-        let id = u32(max(v, 0.0));
-        var fresh = v >= 0.0 && id < n_occluders;
-        for (var m = 0u; m < n_clip; m++) {
-            fresh = fresh && clip_ids[m] != id;
-        }
-        for (var m = 0u; m < n_clip_spheres; m++) {
-            fresh = fresh && clip_ids[MAX_CLIPPED - 1u - m] != id;
-        }
-        if fresh {
-            if n_clip + n_clip_spheres < MAX_CLIPPED {
-                let sphere = occluders[id].kind == OCCLUDER_SPHERE;
-                clip_ids[select(n_clip, MAX_CLIPPED - 1u - n_clip_spheres, sphere)] = id;
-                n_clip += select(1u, 0u, sphere);
-                n_clip_spheres += select(0u, 1u, sphere);
-            } else {
-                fits = false;
-            }
-        }
+    let c = 2 * cell - 1;
+    var s: array<u32, 16>;
+    for (var k = 0; k < 16; k++) {
+        s[k] = clip_key(c, last, k & 3, k >> 2u, n_occluders);
     }
-    return fits;
+    // The network, a layer a line or two (the pairs of one layer are disjoint).
+    ce(&s, 0u, 1u); ce(&s, 2u, 3u); ce(&s, 4u, 5u); ce(&s, 6u, 7u);
+    ce(&s, 8u, 9u); ce(&s, 10u, 11u); ce(&s, 12u, 13u); ce(&s, 14u, 15u);
+    ce(&s, 0u, 2u); ce(&s, 1u, 3u); ce(&s, 4u, 6u); ce(&s, 5u, 7u);
+    ce(&s, 8u, 10u); ce(&s, 9u, 11u); ce(&s, 12u, 14u); ce(&s, 13u, 15u);
+    ce(&s, 1u, 2u); ce(&s, 5u, 6u); ce(&s, 0u, 4u); ce(&s, 3u, 7u);
+    ce(&s, 9u, 10u); ce(&s, 13u, 14u); ce(&s, 8u, 12u); ce(&s, 11u, 15u);
+    ce(&s, 2u, 6u); ce(&s, 1u, 5u); ce(&s, 10u, 14u); ce(&s, 9u, 13u);
+    ce(&s, 0u, 8u); ce(&s, 7u, 15u);
+    ce(&s, 2u, 4u); ce(&s, 3u, 5u); ce(&s, 10u, 12u); ce(&s, 11u, 13u);
+    ce(&s, 1u, 2u); ce(&s, 3u, 4u); ce(&s, 5u, 6u); ce(&s, 9u, 10u);
+    ce(&s, 11u, 12u); ce(&s, 13u, 14u);
+    ce(&s, 4u, 12u); ce(&s, 2u, 10u); ce(&s, 6u, 14u); ce(&s, 1u, 9u);
+    ce(&s, 5u, 13u); ce(&s, 3u, 11u);
+    ce(&s, 4u, 8u); ce(&s, 6u, 10u); ce(&s, 5u, 9u); ce(&s, 7u, 11u);
+    ce(&s, 2u, 4u); ce(&s, 6u, 8u); ce(&s, 10u, 12u); ce(&s, 3u, 5u);
+    ce(&s, 7u, 9u); ce(&s, 11u, 13u);
+    ce(&s, 1u, 2u); ce(&s, 3u, 4u); ce(&s, 5u, 6u); ce(&s, 7u, 8u);
+    ce(&s, 9u, 10u); ce(&s, 11u, 12u); ce(&s, 13u, 14u);
+    // Sorted, NO_ID last: an index is new where it differs from the one before it.
+    clip_ids[0] = s[0];
+    n_clip = select(1u, 0u, s[0] == NO_ID);
+    keep_clip_id(s[1], s[0]); keep_clip_id(s[2], s[1]); keep_clip_id(s[3], s[2]); keep_clip_id(s[4], s[3]);
+    keep_clip_id(s[5], s[4]); keep_clip_id(s[6], s[5]); keep_clip_id(s[7], s[6]); keep_clip_id(s[8], s[7]);
+    keep_clip_id(s[9], s[8]); keep_clip_id(s[10], s[9]); keep_clip_id(s[11], s[10]); keep_clip_id(s[12], s[11]);
+    keep_clip_id(s[13], s[12]); keep_clip_id(s[14], s[13]); keep_clip_id(s[15], s[14]);
+    return true;
 }
 
 // The lit fraction of the piece [a, b] (τ) of the ray fc_o + τ d: 1 minus the length of the
 // union of the clip_ids primitives' shadows on it (shadow_clip.wgsl's runs, merged), over b - a.
+// The polygons' loop sets the spheres aside for their own loop, which a mesh never enters.
 fn clipped_visibility(l: Light, d: vec3<f32>, a: f32, b: f32) -> f32 {
     n_runs = 0u;
+    var n_spheres = 0u;
     for (var k = 0u; k < n_clip; k++) {
-        polygon_primitive_shadow(l, occluders[clip_ids[k]], fc_o, d, vec2<f32>(a, b));
+        let q = occluders[clip_ids[k]];
+        if q.kind == OCCLUDER_SPHERE {
+            clip_spheres[n_spheres] = clip_ids[k];
+            n_spheres++;
+        } else {
+            polygon_primitive_shadow(l, q, fc_o, d, vec2<f32>(a, b));
+        }
     }
-    for (var k = 0u; k < n_clip_spheres; k++) {
-        let q = occluders[clip_ids[MAX_CLIPPED - 1u - k]];
+    for (var k = 0u; k < n_spheres; k++) {
+        let q = occluders[clip_spheres[k]];
         if COUNTERS != 0u { count_prims += 1.0; }
         sphere_shadow(l, q.a.xyz, q.a.w, fc_o, d, vec2<f32>(a, b));
     }
