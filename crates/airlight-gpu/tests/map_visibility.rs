@@ -150,14 +150,13 @@ fn a_million_triangles_cost_what_three_hundred_do() {
             failures.push(format!("counter {c}: {} at 312 triangles, {} at 1.28 M", a[c], b[c]));
         }
     }
-    // The boundary blocks' clip is bounded whatever the mesh: at most MAX_CLIPPED (16)
-    // primitives a clipped block, no shadow run joined (light lost); where a block's texels saw
-    // more (the fine mesh: a primitive a texel), the block is sampled instead, at the cost of a
-    // coarse mesh's block.
+    // The boundary blocks' clip is bounded whatever the mesh: at most MAX_CLIPPED (16, one a
+    // texel of the 4 x 4 around the block) primitives a clipped block, and no shadow run joined
+    // (light lost). Below 2^24 primitives every block is clipped, none sampled.
     let edges: Vec<_> = [&coarse, &fine].map(|s| counts(&gpu, s, Quality::Interactive, Counters::Edges)).into();
     for (name, (mean, max)) in ["312 triangles", "1.28 M triangles"].iter().zip(&edges) {
         eprintln!(
-            "{name}: boundary blocks clipped {:.2}, primitives clipped {:.2}, blocks past 16 primitives {:.2} per pixel \
+            "{name}: boundary blocks clipped {:.2}, primitives clipped {:.2}, blocks sampled instead {:.2} per pixel \
              (max {:.0} / {:.0} / {:.0}), shadow runs joined at most {:.0}",
             mean[0], mean[1], mean[2], max[0], max[1], max[2], max[3]
         );
@@ -165,10 +164,12 @@ fn a_million_triangles_cost_what_three_hundred_do() {
             failures.push(format!("{name}: the clip's counts out of bounds: mean {mean:?}, max {max:?}"));
         }
     }
-    // At 312 triangles (many texels a triangle) every boundary block's primitives fit.
+    // Both meshes are far below 2^24 primitives: no block is sampled.
     let (coarse_mean, _) = edges[0];
-    if !(coarse_mean[2] <= 0.01 * coarse_mean[0]) {
-        failures.push(format!("312 triangles: {:.3} blocks a pixel past the clip's 16 primitives", coarse_mean[2]));
+    for (name, (mean, _)) in ["312 triangles", "1.28 M triangles"].iter().zip(&edges) {
+        if mean[2] != 0.0 {
+            failures.push(format!("{name}: {:.3} blocks a pixel sampled instead of clipped", mean[2]));
+        }
     }
     // The clip and the sampling together decide every boundary block the walk returned that
     // lies in a face (a pixel's blocks the same at either count, within 5 %).
@@ -183,7 +184,7 @@ fn a_million_triangles_cost_what_three_hundred_do() {
 /// Lit runs from the pyramid's walk against exact shadow runs from the shadow volumes, ray by
 /// ray, on `lamp` (a mesh whose holes cut every ray into many runs) at 16 x 16 subdivision (80 k
 /// triangles, few enough for the volumes' 32 runs), at the high preset: its boundary blocks
-/// clipped against the primitives of the ID maps (or, past 16 a block, sampled), so the two
+/// clipped against the primitives of the ID maps, so the two
 /// agree closely everywhere but where a ray grazes an edge.
 #[test]
 fn the_walk_against_exact_shadow_runs_on_a_mesh() {

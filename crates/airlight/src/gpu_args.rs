@@ -45,8 +45,9 @@ pub struct GpuArgs {
     /// instead of radiance. `work` (the default): R illumination samples, G table lookups, B
     /// hierarchy records read, A boundary blocks of the shadow maps decided (or with
     /// `--visibility volumes` shadow runs joined); `--show-counters=edges`, the boundary
-    /// blocks' clip: R blocks clipped, G primitives clipped against, B blocks past 16
-    /// primitives (sampled instead), A shadow runs joined.
+    /// blocks' clip: R blocks clipped, G primitives clipped against, B blocks sampled
+    /// instead (a scene past 2^24 primitives, which the ID maps cannot name), A shadow runs
+    /// joined.
     #[arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "work", value_parser = ["work", "edges"])]
     pub show_counters: Option<String>,
     /// dobashi2002 interactive and high: where the lit runs come from: `maps`, a walk of the

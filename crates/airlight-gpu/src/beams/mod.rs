@@ -126,8 +126,9 @@ pub enum Counters {
     /// for want of room.
     Work,
     /// The shadow maps' boundary blocks: R: blocks clipped against their texels' primitives;
-    /// G: primitives clipped against; B: blocks whose texels saw more than `MAX_CLIPPED`
-    /// primitives (sampled instead); A: shadow runs joined for want of room (light lost). Zero
+    /// G: primitives clipped against; B: blocks sampled instead because the scene has too many
+    /// primitives (2^24) for the ID maps to name; A: shadow runs joined for want of room (light
+    /// lost). Zero
     /// with the shadow volumes, which have no boundary blocks.
     Edges,
 }

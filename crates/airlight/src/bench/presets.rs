@@ -76,7 +76,8 @@ pub struct EdgeCounters {
     /// Primitives clipped against (each an analytic clip of its shadow volume).
     pub primitives_mean: f64,
     pub primitives_max: f64,
-    /// Boundary blocks whose texels saw more than 16 primitives, sampled instead.
+    /// Boundary blocks sampled instead of clipped: a scene of 2^24 primitives or more, which
+    /// the ID maps cannot name. (A block's 4 x 4 texels name at most 16 primitives.)
     pub unclipped_mean: f64,
     pub unclipped_max: f64,
     /// Shadow runs joined for want of room (light lost).
@@ -313,7 +314,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         plan.warmup
     );
     println!(
-        "| scene | size | method | setting | ms min | ms median | x trivial | rel. RMSE | energy | p99 | max | samples / lookups / records / boundaries per pixel (mean; max) | boundary blocks clipped / primitives clipped / blocks past 16 primitives per pixel (mean; max) |"
+        "| scene | size | method | setting | ms min | ms median | x trivial | rel. RMSE | energy | p99 | max | samples / lookups / records / boundaries per pixel (mean; max) | boundary blocks clipped / primitives clipped / blocks sampled instead per pixel (mean; max) |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2e}"));

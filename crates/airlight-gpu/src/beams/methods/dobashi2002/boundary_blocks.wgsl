@@ -47,8 +47,9 @@ const BOUNDARY_CLIPPED: u32 = 2u;
 // optional part.
 override CLIP_EDGES: u32 = 1u;
 
-// The clip's counts (COUNTERS = 2): boundary blocks clipped, and those whose texels saw more
-// than MAX_CLIPPED primitives (sampled instead).
+// The clip's counts (COUNTERS = 2): boundary blocks clipped, and those sampled instead because
+// the scene has too many primitives (MAX_IDS or more) for the maps to name them exactly. (The
+// 4 x 4 texels name at most MAX_CLIPPED primitives, so no block has more.)
 var<private> count_clipped: f32 = 0.0;
 var<private> count_unclipped: f32 = 0.0;
 
