@@ -72,33 +72,43 @@ fn add_shadow(a_in: f32, b_in: f32) {
     }
 }
 
-// The shadow of a convex polygon (3 or 4 corners) on [iv.x, iv.y], from light l
-// (airlight_core::geometry::shadow's volume_of and clip). The volume is the half-space beyond
-// the polygon's plane, seen from the light, cut by one plane through each edge a b that holds
-// the light's direction there: a - light position for a point or spot, the direction of travel
-// w for a directional light (whose source lies at -w). Each edge plane's normal is
-// cross(b - a, that direction), turned towards the centroid; one loop serves both kinds.
-fn polygon_shadow(l: Light, p: array<vec3<f32>, 4>, count: u32, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) -> vec2<f32> {
-    let n = cross(p[1] - p[0], p[count - 1u] - p[0]);
-    var centroid = p[0] + p[1] + p[2];
-    if count == 4u { centroid += p[3]; }
-    centroid /= f32(count);
+// The shadow of a convex polygon on [iv.x, iv.y], from light l (airlight_core::geometry::shadow's
+// volume_of and clip): corners p0 p1 p2 p3 in order, p3 = p0 for a triangle. The volume is the
+// half-space beyond the polygon's plane, seen from the light, cut by one plane through each
+// edge a b that holds the light's direction there: a - light position for a point or spot,
+// the direction of travel w for a directional light (whose source lies at -w). Each edge
+// plane's normal is cross(b - a, that direction), turned towards the centroid. A triangle's
+// fourth edge, p0 to p0, has the normal 0, which clips nothing. (Four edges written out, not
+// a loop over an array of corners: on lavapipe that cut the 1.28 M-triangle shade's frame by
+// a third, docs/results.md, "The clip without branches".)
+fn polygon_shadow(
+    l: Light, p0: vec3<f32>, p1: vec3<f32>, p2: vec3<f32>, p3: vec3<f32>, quad: bool,
+    o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>,
+) -> vec2<f32> {
+    let n = cross(p1 - p0, select(p2, p3, quad) - p0);
+    let centroid = select((p0 + p1 + p2) / 3.0, 0.25 * (p0 + p1 + p2 + p3), quad);
     let directional = l.kind == LIGHT_DIRECTIONAL;
     let w = l.forward.xyz;
     let lp = l.position.xyz;
     // Towards the light from the polygon: degenerate where the plane holds it.
-    let toward = select(lp - p[0], -w, directional);
+    let toward = select(lp - p0, -w, directional);
     let side = dot(n, toward);
     if abs(side) <= 1e-7 * length(n) * length(toward) { return vec2<f32>(1.0, 0.0); }
-    var r = clip_half(iv, select(n, -n, side > 0.0), p[0], o, d);
-    for (var i = 0u; i < count; i++) {
-        let a = p[i];
-        let b = p[select(i + 1u, 0u, i + 1u == count)];
-        var m = cross(b - a, select(a - lp, w, directional));
-        m = select(m, -m, dot(m, centroid - a) < 0.0);
-        r = clip_half(r, m, a, o, d);
-    }
-    return r;
+    var r = clip_half(iv, select(n, -n, side > 0.0), p0, o, d);
+    r = clip_edge(r, p0, p1, centroid, directional, w, lp, o, d);
+    r = clip_edge(r, p1, p2, centroid, directional, w, lp, o, d);
+    r = clip_edge(r, p2, p3, centroid, directional, w, lp, o, d);
+    return clip_edge(r, p3, p0, centroid, directional, w, lp, o, d);
+}
+
+// [iv.x, iv.y] clipped by the plane through the polygon's edge a b and the light's direction
+// there (polygon_shadow), kept on the side of the centroid.
+fn clip_edge(
+    iv: vec2<f32>, a: vec3<f32>, b: vec3<f32>, centroid: vec3<f32>, directional: bool,
+    w: vec3<f32>, lp: vec3<f32>, o: vec3<f32>, d: vec3<f32>,
+) -> vec2<f32> {
+    let m = cross(b - a, select(a - lp, w, directional));
+    return clip_half(iv, select(m, -m, dot(m, centroid - a) < 0.0), a, o, d);
 }
 
 // Roots of a t² + b t + c = 0 as (r0, r1, count), ascending, robust to a ~ 0.
@@ -180,9 +190,9 @@ fn polygon_primitive_shadow(l: Light, q: Occluder, o: vec3<f32>, d: vec3<f32>, i
     if COUNTERS != 0u { count_prims += 1.0; }
     let a = q.a.xyz;
     let quad = q.kind == OCCLUDER_PARALLELOGRAM;
-    let far = a + q.e1.xyz + q.e2.xyz;
-    let p = array<vec3<f32>, 4>(a, a + q.e1.xyz, select(a + q.e2.xyz, far, quad), a + q.e2.xyz);
-    let r = polygon_shadow(l, p, select(3u, 4u, quad), o, d, iv);
+    let p2 = select(a + q.e2.xyz, a + q.e1.xyz + q.e2.xyz, quad);
+    let p3 = select(a, a + q.e2.xyz, quad);
+    let r = polygon_shadow(l, a, a + q.e1.xyz, p2, p3, quad, o, d, iv);
     if r.y > r.x { add_shadow(r.x, r.y); }
 }
 
