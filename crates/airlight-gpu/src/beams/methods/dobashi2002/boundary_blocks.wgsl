@@ -127,9 +127,10 @@ fn gather_clip_ids(cell: vec2<i32>) -> bool {
     // Sorted, NO_ID last: an index is new where it differs from the one before it.
     clip_ids[0] = s[0];
     n_clip = select(1u, 0u, s[0] == NO_ID);
-    keep_clip_id(s[1], s[0]); keep_clip_id(s[2], s[1]); keep_clip_id(s[3], s[2]); keep_clip_id(s[4], s[3]);
-    keep_clip_id(s[5], s[4]); keep_clip_id(s[6], s[5]); keep_clip_id(s[7], s[6]); keep_clip_id(s[8], s[7]);
-    keep_clip_id(s[9], s[8]); keep_clip_id(s[10], s[9]); keep_clip_id(s[11], s[10]); keep_clip_id(s[12], s[11]);
+    keep_clip_id(s[1], s[0]); keep_clip_id(s[2], s[1]); keep_clip_id(s[3], s[2]);
+    keep_clip_id(s[4], s[3]); keep_clip_id(s[5], s[4]); keep_clip_id(s[6], s[5]);
+    keep_clip_id(s[7], s[6]); keep_clip_id(s[8], s[7]); keep_clip_id(s[9], s[8]);
+    keep_clip_id(s[10], s[9]); keep_clip_id(s[11], s[10]); keep_clip_id(s[12], s[11]);
     keep_clip_id(s[13], s[12]); keep_clip_id(s[14], s[13]); keep_clip_id(s[15], s[14]);
     return true;
 }
