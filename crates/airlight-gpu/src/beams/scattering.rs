@@ -293,7 +293,7 @@ impl Passes {
         let interval_params = intervals.map(|i| {
             d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("lit-interval knobs"),
-                contents: bytemuck::bytes_of(&i.params()),
+                contents: bytemuck::bytes_of(&i.params(res.occluders.count)),
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             })
         });
@@ -379,7 +379,7 @@ impl Passes {
         self.params.show_sub_planes = u32::from(s.show_sub_planes);
         gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
         if let (Some(b), Some(i)) = (&self.interval_params, s.intervals) {
-            gpu.queue.write_buffer(b, 0, bytemuck::bytes_of(&i.params()));
+            gpu.queue.write_buffer(b, 0, bytemuck::bytes_of(&i.params(res.occluders.count)));
         }
         (self.settings, self.kernel) = (*s, kernel);
     }

@@ -57,6 +57,8 @@ pub struct Occluders {
     pub primitives: wgpu::Buffer,
     pub materials: wgpu::Buffer,
     pub ray_offset: f32,
+    /// The scene's primitives (`primitives` holds one record more where there are none).
+    pub count: usize,
 }
 
 /// The materials of the primitives of `geometry` (the scene's), in the order of [`records`].
@@ -144,6 +146,7 @@ impl Occluders {
             primitives: storage("shadow-ray primitives", &prim_bytes),
             materials: storage("primitive materials", &mat_bytes),
             ray_offset: (1e-6 * (1.0 + scene_size)) as f32,
+            count: prims.len(),
         }
     }
 }

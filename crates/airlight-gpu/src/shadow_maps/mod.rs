@@ -12,7 +12,8 @@
 //! lit-interval kernel crashes lavapipe of Mesa 22.3 when it runs.)
 //!
 //! Uses: `gpu_scene`, `gpu_scene::light_faces`, `shader`, `stats`; used by: `crate`,
-//! `beams::camera_pass`, `beams::fragment`, `beams::resources`.
+//! `beams::camera_pass`, `beams::fragment`, `beams::methods::dobashi2002::quality`,
+//! `beams::resources`.
 
 use crate::gpu_scene::light_faces::{face_count, spot_face_half_angle};
 use crate::gpu_scene::{GpuScene, Vertex};

@@ -191,9 +191,11 @@ fn sample_boundary(l: Light, d: vec3<f32>) {
         }
     }
     bd_vis = vis / f32(n);
-    // The clip replaces the lookups where the block's primitives are few. (It follows the
-    // samples rather than skipping them: lavapipe of Mesa 22.3 crashes compiling the kernel
-    // with the sampling loop inside a branch.)
+    // The clip replaces the lookups where the maps name the block's primitives. (It follows
+    // the samples rather than skipping them: lavapipe of Mesa 22.3 crashes compiling the
+    // kernel with the sampling loop inside a branch, or with its count chosen here. So the
+    // host sets `boundary_samples` to 0 where the clip applies, and the loop runs one pass:
+    // quality.rs's `params`.)
     if CLIP_EDGES != 0u && iparams.boundary_mode == BOUNDARY_CLIPPED && bd_cell.x >= 0 {
         let fits = gather_clip_ids(bd_cell);
         if fits { bd_vis = clipped_visibility(l, d, a, b); }

@@ -14,10 +14,11 @@
 //!
 //! The error and time of each preset on the bundled scenes are in `docs/results.md`.
 //!
-//! Uses: `beams`; used by: `beams::methods::dobashi2002`, `beams::methods::dobashi2002::intervals`,
-//! `beams::scattering`, `controls`, `embed::embedded`.
+//! Uses: `beams`, `shadow_maps`; used by: `beams::methods::dobashi2002`,
+//! `beams::methods::dobashi2002::intervals`, `beams::scattering`, `controls`, `embed::embedded`.
 
 use crate::beams::Settings;
+use crate::shadow_maps::MAX_IDS;
 
 /// Where the lit-interval path's lit runs come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -127,7 +128,13 @@ pub(crate) struct IntervalParams {
 }
 
 impl IntervalSettings {
-    pub(crate) fn params(&self) -> IntervalParams {
+    /// The kernel's uniform, for a scene of `primitives` primitives.
+    pub(crate) fn params(&self, primitives: usize) -> IntervalParams {
+        // Where the clip decides every boundary block (the ID maps name fewer than MAX_IDS
+        // primitives), the sampling loop before it runs one pass, whose value the clip
+        // replaces: the count per texel is 0, and the kernel's loop takes at least one. (Chosen
+        // in the kernel, this count crashes the compiler of Mesa 22.3's lavapipe.)
+        let clipped = self.boundaries == Boundaries::Clipped && primitives < MAX_IDS as usize;
         IntervalParams {
             samples_per_texel: self.samples_per_texel,
             edge_samples: self.edge_samples,
@@ -139,7 +146,7 @@ impl IntervalSettings {
             coarse: self.coarse.max(1),
             tolerance: self.tolerance,
             depth_tolerance: self.depth_tolerance,
-            boundary_samples: self.boundary_samples.max(0.0),
+            boundary_samples: if clipped { 0.0 } else { self.boundary_samples.max(0.0) },
             boundary_mode: self.boundaries.code(),
             _pad: [0.0; 2],
         }
@@ -242,6 +249,21 @@ impl std::str::FromStr for Quality {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Where the clip decides the boundary blocks, the kernel samples none (its one pass is
+    /// replaced); where it cannot (lookups, or too many primitives for the ID maps), the
+    /// preset's samples are kept.
+    #[test]
+    fn clipped_blocks_take_no_samples() {
+        for q in [Quality::Interactive, Quality::High] {
+            let s = q.intervals().unwrap();
+            assert_eq!(s.boundaries, Boundaries::Clipped);
+            assert_eq!(s.params(1_000).boundary_samples, 0.0);
+            assert_eq!(s.params(MAX_IDS as usize).boundary_samples, s.boundary_samples);
+            let lookups = IntervalSettings { boundaries: Boundaries::Lookups, ..s };
+            assert_eq!(lookups.params(1_000).boundary_samples, s.boundary_samples);
+        }
+    }
 
     #[test]
     fn names_round_trip_and_unknown_names_list_the_choices() {
