@@ -127,7 +127,7 @@ pub enum Counters {
     Work,
     /// The shadow maps' boundary blocks: R: blocks clipped against their texels' primitives;
     /// G: primitives clipped against; B: blocks sampled instead because the scene has too many
-    /// primitives (2^24) for the ID maps to name; A: shadow runs joined for want of room (light
+    /// primitives (past 2^24) for the ID maps to name; A: shadow runs joined for want of room (light
     /// lost). Zero with the shadow volumes, which have no boundary blocks.
     Edges,
 }

@@ -76,7 +76,7 @@ pub struct EdgeCounters {
     /// Primitives clipped against (each an analytic clip of its shadow volume).
     pub primitives_mean: f64,
     pub primitives_max: f64,
-    /// Boundary blocks sampled instead of clipped: a scene of 2^24 primitives or more, which
+    /// Boundary blocks sampled instead of clipped: a scene of more than 2^24 primitives, which
     /// the ID maps cannot name. (A block's 4 x 4 texels name at most 16 primitives.)
     pub unclipped_mean: f64,
     pub unclipped_max: f64,

@@ -9,7 +9,7 @@
 // every primitive that shadows the piece is nearest at one of those texel centres, which a
 // primitive a few texels across always is (a convex polygon covering all 16 centres covers the
 // block). The work is bounded: at most MAX_CLIPPED (16, one a texel) distinct primitives a
-// block; a scene of MAX_IDS primitives or more, which the maps cannot name exactly, has its
+// block; a scene of more than MAX_IDS primitives, which the maps cannot name exactly, has its
 // blocks sampled instead. Otherwise visibility is
 // sampled `boundary_samples` times per texel the ray crosses in it, by exact shadow rays through
 // the BVH (mode 1, high) or by `visible` (mode 0: what a ray marcher's samples there read).
@@ -48,7 +48,7 @@ const BOUNDARY_CLIPPED: u32 = 2u;
 override CLIP_EDGES: u32 = 1u;
 
 // The clip's counts (COUNTERS = 2): boundary blocks clipped, and those sampled instead because
-// the scene has too many primitives (MAX_IDS or more) for the maps to name them exactly. (The
+// the scene has too many primitives (more than MAX_IDS) for the maps to name them exactly. (The
 // 4 x 4 texels name at most MAX_CLIPPED primitives, so no block has more.)
 var<private> count_clipped: f32 = 0.0;
 var<private> count_unclipped: f32 = 0.0;
@@ -151,9 +151,7 @@ fn clipped_visibility(l: Light, d: vec3<f32>, a: f32, b: f32) -> f32 {
         }
     }
     for (var k = 0u; k < n_spheres; k++) {
-        let q = occluders[clip_spheres[k]];
-        if COUNTERS != 0u { count_prims += 1.0; }
-        sphere_shadow(l, q.a.xyz, q.a.w, fc_o, d, vec2<f32>(a, b));
+        sphere_primitive_shadow(l, occluders[clip_spheres[k]], fc_o, d, vec2<f32>(a, b));
     }
     var shadowed = 0.0;
     for (var i = 0u; i < n_runs; i++) {

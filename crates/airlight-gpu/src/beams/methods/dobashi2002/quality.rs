@@ -44,8 +44,8 @@ pub enum Boundaries {
     /// The piece clipped against the shadow volumes of the primitives that the block's 4 x 4
     /// texels saw nearest the light (the primitive-ID maps): exact to f32 wherever each
     /// primitive that shadows the block is nearest at one of those texels' centres, at a bounded
-    /// cost (at most [`MAX_CLIPPED`] primitives a block, one a texel; a scene of 2^24 primitives
-    /// or more, which the f32 ID maps cannot name exactly, falls back to `Lookups`). A
+    /// cost (at most [`MAX_CLIPPED`] primitives a block, one a texel; a scene of more than 2^24
+    /// primitives, which the f32 ID maps cannot name exactly, falls back to `Lookups`). A
     /// primitive smaller than a texel and nearest at no texel centre can be missed (light leaks
     /// through it): on `lamp` cut into 1.28 M triangles, about 3 texels a triangle, the error
     /// stays 1.9e-3 per pixel. Both presets: on `lamp` at 400x300 it
@@ -130,11 +130,12 @@ pub(crate) struct IntervalParams {
 impl IntervalSettings {
     /// The kernel's uniform, for a scene of `primitives` primitives.
     pub(crate) fn params(&self, primitives: usize) -> IntervalParams {
-        // Where the clip decides every boundary block (the ID maps name fewer than MAX_IDS
-        // primitives), the sampling loop before it runs one pass, whose value the clip
-        // replaces: the count per texel is 0, and the kernel's loop takes at least one. (Chosen
-        // in the kernel, this count crashes the compiler of Mesa 22.3's lavapipe.)
-        let clipped = self.boundaries == Boundaries::Clipped && primitives < MAX_IDS as usize;
+        // Where the clip decides every boundary block (the ID maps name every primitive: at
+        // most MAX_IDS of them, the test of boundary_blocks.wgsl's `gather_clip_ids`), the
+        // sampling loop before it runs one pass, whose value the clip replaces: the count per
+        // texel is 0, and the kernel's loop takes at least one. (Chosen in the kernel, this
+        // count crashes the compiler of Mesa 22.3's lavapipe.)
+        let clipped = self.boundaries == Boundaries::Clipped && primitives <= MAX_IDS as usize;
         IntervalParams {
             samples_per_texel: self.samples_per_texel,
             edge_samples: self.edge_samples,
@@ -259,7 +260,8 @@ mod tests {
             let s = q.intervals().unwrap();
             assert_eq!(s.boundaries, Boundaries::Clipped);
             assert_eq!(s.params(1_000).boundary_samples, 0.0);
-            assert_eq!(s.params(MAX_IDS as usize).boundary_samples, s.boundary_samples);
+            assert_eq!(s.params(MAX_IDS as usize).boundary_samples, 0.0);
+            assert_eq!(s.params(MAX_IDS as usize + 1).boundary_samples, s.boundary_samples);
             let lookups = IntervalSettings { boundaries: Boundaries::Lookups, ..s };
             assert_eq!(lookups.params(1_000).boundary_samples, s.boundary_samples);
         }

@@ -196,11 +196,16 @@ fn polygon_primitive_shadow(l: Light, q: Occluder, o: vec3<f32>, d: vec3<f32>, i
     if r.y > r.x { add_shadow(r.x, r.y); }
 }
 
+// The shadow of sphere q on [iv.x, iv.y], merged into the runs.
+fn sphere_primitive_shadow(l: Light, q: Occluder, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
+    if COUNTERS != 0u { count_prims += 1.0; }
+    sphere_shadow(l, q.a.xyz, q.a.w, o, d, iv);
+}
+
 // The shadow of primitive q on [iv.x, iv.y], merged into the runs.
 fn primitive_shadow(l: Light, q: Occluder, o: vec3<f32>, d: vec3<f32>, iv: vec2<f32>) {
     if q.kind == OCCLUDER_SPHERE {
-        if COUNTERS != 0u { count_prims += 1.0; }
-        sphere_shadow(l, q.a.xyz, q.a.w, o, d, iv);
+        sphere_primitive_shadow(l, q, o, d, iv);
         return;
     }
     polygon_primitive_shadow(l, q, o, d, iv);
