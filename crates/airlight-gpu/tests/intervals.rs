@@ -7,7 +7,8 @@
 //! - The presets on every bundled light-beam scene, against the reference images in
 //!   docs/images, within their documented errors in both metrics.
 //! - Close-ups of each light type (a narrow field of view onto a point light, a spot's apex),
-//!   the high preset within 1 %.
+//!   both presets within 1 %, and lights whose position falls between the adaptive lattice's
+//!   pixels.
 //! - The work counters of the interactive preset on `stage`, held to a budget (they are
 //!   deterministic).
 //! - The adaptive subset of the pixels against the same preset on every pixel.
@@ -298,9 +299,11 @@ fn close_ups_of_the_lights() {
         for q in [Quality::Interactive, Quality::High] {
             let image = render(&gpu, &scene, &q.settings(), Kernel::Dobashi2002).image;
             let e = report(&gpu, &format!("{name} ({q})"), &image, &reference);
-            // The high preset within 1 % in both metrics; the interactive one is reported
-            // (docs/results.md: 1.6e-2 per pixel at a light-mapped spot's apex).
-            if q == Quality::High && !(e.relative_rmse < 1e-2 && e.energy < 1e-2) {
+            // Both presets within 1 % in both metrics. (The interactive one was only reported
+            // while its lattice could interpolate over an apex, 1.6e-2 per pixel at the
+            // light-mapped spot's; with the pixels near a light listed, `near_a_light`, 7.1e-3
+            // and 3.8e-3 at the two spots.)
+            if !(e.relative_rmse < 1e-2 && e.energy < 1e-2) {
                 failures.push(format!("{name} at {q}: {e:?}"));
             }
         }
@@ -333,4 +336,54 @@ fn the_adaptive_subset_is_the_same_on_every_frame() {
         eprintln!("frame {k}: {differ} pixels differ from frame 0; computed {fraction} against {}", frames[0].1);
         assert_eq!((differ, *fraction), (0, frames[0].1), "frame {k} against frame 0");
     }
+}
+
+/// Lights whose position falls between the adaptive lattice's pixels (the interactive preset
+/// computes every 4th pixel in x and y and interpolates the rest where the four around agree): a
+/// spot's apex 1 mm off a pixel's ray that no lattice pixel sees, seen side-on, and a point
+/// light. Near the apex the cone is narrower than the lattice's spacing, so the four corners
+/// read no light and agree; the pixel must still be computed, not interpolated to black.
+///
+/// Failed before `near_a_light` (adaptive.wgsl): on `stage` lit by four spots
+/// (tools/make_lights.py) the interactive preset read 0 at one apex pixel whose reference is
+/// 10.2 (500 times the beams around it), 79 % of the image's energy-weighted error.
+#[test]
+fn lights_between_the_lattice_pixels() {
+    let Some(gpu) = Gpu::for_tests() else { return };
+    let (w, h) = (64u32, 48u32);
+    let camera = format!(
+        "[camera]\nposition = [0.0, 0.0, 0.0]\nlook_at = [0.0, 0.0, -1.0]\nfov_y_deg = 40.0\nwidth = {w}\nheight = {h}\n"
+    );
+    let medium = "[medium]\nsigma_t = [0.1, 0.1, 0.1]\nalbedo = [0.9, 0.9, 0.9]\nphase = { model = \"henyey-greenstein\", g = 0.3 }\n";
+    let probe = parse(&repo().join("scenes/lattice.toml"), &format!("{camera}{medium}")).unwrap();
+    let frame = probe.camera.frame();
+    let mut failures = Vec::new();
+    // Pixels off the lattice in x, in y and in both (the lattice: multiples of 4).
+    for (i, j) in [(33u32, 22u32), (36, 25), (29, 19)] {
+        let d = probe.camera.pixel_direction(&frame, i, j);
+        // 3 m along the pixel's ray, 1 mm above it: the spot, pointing down, holds the ray's
+        // nearest point in its cone.
+        let p = d * 3.0 + frame.up * 1e-3;
+        let lights = [
+            ("spot", format!("type = \"spot\"\nposition = [{}, {}, {}]\ndirection = [0.15, -1.0, 0.05]\nintensity = [20.0, 20.0, 20.0]\ncone_deg = 12.0\nedge_deg = 2.0", p.x, p.y, p.z)),
+            ("point", format!("type = \"point\"\nposition = [{}, {}, {}]\nintensity = [2.0, 2.0, 2.0]", p.x, p.y, p.z)),
+        ];
+        for (name, light) in &lights {
+            let text = format!("{camera}{medium}[[lights]]\n{light}\n");
+            let scene = parse(&repo().join("scenes/lattice.toml"), &text).unwrap_or_else(|e| panic!("{e}"));
+            let reference = reference_of(&scene);
+            let want = reference.get(i as usize, j as usize);
+            for q in [Quality::Interactive, Quality::High] {
+                let image = render(&gpu, &scene, &q.settings(), Kernel::Dobashi2002).image;
+                let e = report(&gpu, &format!("{name} at pixel ({i}, {j}) ({q})"), &image, &reference);
+                let got = image.get(i as usize, j as usize);
+                let err = (got - want).abs().max_element() / want.max_element();
+                eprintln!("  the light's pixel: {got:?} against {want:?}, {err:.1e}");
+                if !(err < 1e-2 && e.energy < 1e-2) {
+                    failures.push(format!("{name} at ({i}, {j}), {q}: pixel {got:?} against {want:?}; {e:?}"));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
 }

@@ -30,9 +30,13 @@
 // neighbouring pixels every frame, as in the every-pixel render; only the order of the tiles'
 // list varies, and it does not change what a workgroup computes.
 //
+//    A pixel whose ray passes near a light's position is listed whatever its corners read
+//    (`near_a_light`): there a spot's cone is narrower than the lattice, so all four corners
+//    can miss it and agree on no light while the pixel between them holds the apex's glow.
+//
 // Limits: a feature narrower than the lattice's spacing that no corner sees (a thin shadow
-// between four lit corners, a light smaller than a cell) is interpolated over; the presets'
-// spacing is chosen so that the bundled scenes stay within their documented error
+// between four lit corners, a spot's whole beam thinner than a cell) is interpolated over; the
+// presets' spacing is chosen so that the bundled scenes stay within their documented error
 // (docs/results.md).
 
 // The lattice and the exact lists in one buffer (a browser's device has 8 storage buffers a
@@ -142,6 +146,38 @@ fn lattice_bend(c: vec2<i32>, n: vec2<u32>) -> vec2<f32> {
     return vec2<f32>(max(max3(abs(dx.xyz)), max3(abs(dy.xyz))), max(abs(dx.w), abs(dy.w)));
 }
 
+// Whether `ray` passes a point or spot light's position closer than the lattice resolves.
+// Seen from the camera, a spot of half angle θ is a wedge from its apex's image, of half angle
+// at least θ (the projection of a cone seen at an angle β to its axis has sin(φ/2) = sin θ /
+// sin β >= sin θ), so at ρ pixels from the apex it is 2 ρ tan θ pixels wide at least. A strip
+// wider than a cell's diagonal, f √2 pixels at spacing f, holds a lattice pixel, so the corners
+// can all miss the beam only where ρ < f √2 / (2 tan θ) = 0.71 f / tan θ. A ray at distance r
+// from the light, the light at depth t along it, passes ρ = r / (t α) pixels from the light's
+// image (α: a pixel's angle at the image's centre, 2 tan(fov/2) / height, the largest). Listed:
+// ρ < f (1 + 1 / tan θ), the bound with its margin. A point light's glow (π / r for a ray at
+// distance r in a thin medium) bends so fast near it that the corners' test lists those pixels
+// anyway; listed too within 2 f. Some π f² (1 + 1 / tan θ)² pixels a light in view (an 18°
+// spot at f = 4, about 800), a few of a frame's.
+// Called outside any branch (a loop inside one crashed lavapipe's compiler, Mesa 22.3), for
+// the pixel's centre ray, without its textures.
+fn near_a_light(pixel: vec2<u32>) -> bool {
+    let ndc = vec2<f32>((f32(pixel.x) + 0.5) / f32(params.width) * 2.0 - 1.0, 1.0 - (f32(pixel.y) + 0.5) / f32(params.height) * 2.0);
+    let d = normalize(params.cam_forward.xyz + ndc.x * params.cam_right.xyz + ndc.y * params.cam_up.xyz);
+    let alpha = 2.0 * length(params.cam_up.xyz) / f32(params.height);
+    let f = f32(iparams.coarse);
+    var near = false;
+    for (var k = 0u; k < params.n_lights; k++) {
+        let l = lights[k];
+        let v = l.position.xyz - params.cam_position.xyz;
+        let t = dot(v, d);
+        let r2 = max(dot(v, v) - t * t, 0.0);
+        let reach = select(2.0, 1.0 + 1.0 / tan(clamp(l.cone, 1e-3, 1.5)), l.kind == LIGHT_SPOT);
+        let rho = f * reach * t * alpha;
+        near = near || (l.kind != LIGHT_DIRECTIONAL && t > 0.0 && r2 < rho * rho);
+    }
+    return near;
+}
+
 // Each invocation's verdict, as pixel index + 1 (0: not listed), for the tile's compaction.
 var<workgroup> tile_listed: array<u32, 64>;
 
@@ -159,6 +195,7 @@ fn fill_intervals(
     // Lattice pixels are written by coarse_intervals; the rest interpolate or are listed. No
     // early return: every invocation reaches the barrier below.
     var verdict = 0u;
+    let near = near_a_light(id.xy);
     if inside && !(on_x && on_y) {
         let n = lattice_size();
         let sx = lattice_span(id.x, params.width, n.x);
@@ -183,7 +220,7 @@ fn fill_intervals(
         // Mesa 22.3, faulted on this kernel with one). With the counters on, an interpolated
         // pixel did no work: all four counts 0 (its alpha too, which counts boundary blocks).
         out_image[i] = select(vec4<f32>(ray.radiance + ls, 1.0), vec4<f32>(0.0), COUNTERS != 0u);
-        verdict = select(0u, i + 1u, !(smooth_light && same_depth));
+        verdict = select(0u, i + 1u, !(smooth_light && same_depth) || near);
     }
     tile_listed[li] = verdict;
     workgroupBarrier();
