@@ -221,9 +221,10 @@ fn sun_moves(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
 
 /// From space, the table of rays (issue 29): integrated with the first frame, kept while the
 /// camera only turns or the sun only turns about the camera's zenith, integrated again with the
-/// next frame after the camera moved; after the sun moved otherwise, a dragged sun's quarter of
-/// the table with the next frame (close to a frame built for the new sun) and the full table
-/// with the frame after it; nothing built, and each still frame what a renderer built for the
+/// next frame after the camera moved; after the sun moved otherwise, a dragged sun's table (half
+/// the azimuths, three quarters of the spheres) with the next frame (close to a frame built for
+/// the new sun: within 3e-3 energy-weighted and 1e-2 per pixel) and the full table with the
+/// frame after it; nothing built, and each still frame what a renderer built for the
 /// new view and sun draws.
 fn space_table_moves(gpu: &Gpu, scene: &Scene, turned: Camera, moved: Camera, failures: &mut Vec<String>) {
     use airlight_core::atmosphere::Sun;

@@ -9,7 +9,7 @@
 //! `sky`.
 
 use super::params::{sky_params, SkyParams};
-use super::stages::{drag_size, entry, space_drag_size, sky_source, view_table_format, Pass, SpaceNodesPass, Stage, ViewTablePass};
+use super::stages::{drag_size, entry, space_drag_size, space_drag_spheres, sky_source, view_table_format, Pass, SpaceNodesPass, Stage, ViewTablePass};
 use super::{SkyPipeline, SkySettings};
 use crate::readback::read_buffer;
 use crate::Gpu;
@@ -381,7 +381,8 @@ impl SkyRenderer {
     /// after it without a move integrates the full table again, so that a still sun is drawn as
     /// a new renderer draws it. From space the same holds of the table of rays
     /// (`sky/space.wgsl`, its azimuths counted from the sun's side of the nadir), whose dragged
-    /// table has half the azimuths and every row (`stages::space_drag_size`).
+    /// table has half the azimuths and every row (`stages::space_drag_size`), and whose dragged
+    /// frame integrates three quarters of the sampling spheres (`stages::space_drag_spheres`).
     pub fn set_sun(&mut self, sun: &Sun) -> Result<(), String> {
         if !(sun.direction.is_finite() && (sun.direction.length() - 1.0).abs() < 1e-6) {
             return Err(format!("the sun's direction {:?} is not a unit vector", sun.direction));
@@ -408,6 +409,7 @@ impl SkyRenderer {
             }
             if space.dragged.load(Relaxed) {
                 [written.space_azimuths, written.space_rows] = space_drag_size([params.space_azimuths, params.space_rows]);
+                written.n_planes = space_drag_spheres(params.n_planes);
             }
         }
         if let Pass::Fused { view_table: Some(v), .. } = &self.pass {

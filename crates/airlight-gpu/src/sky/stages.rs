@@ -78,6 +78,17 @@ pub(super) fn space_drag_size(size: [u32; 2]) -> [u32; 2] {
     [(size[0] / 2).max(2), size[1]]
 }
 
+/// The sampling spheres of a dragged sun's frame from space (its nodes' and its integrating
+/// pixels'), the still frame having `n`: three quarters, at least 8 (18 of the default 24). At
+/// 720x480 the steady frame costs about what the whole table's build does, so half the
+/// azimuths alone left the drag's frame 1.73x a steady one beside it there (1.45x at 1280x720);
+/// with 18 spheres 1.46-1.59x and 1.29-1.30x, with 16 1.48-1.49x and 1.18-1.25x (docs/results.md,
+/// "A dragged sun side by side"). 16 put the dragged frame 1.1e-2 per pixel (relative RMSE) from
+/// a frame built for the new sun (tests/camera_moves.rs, whose bound is 1e-2); 18, 3.0e-3.
+pub(super) fn space_drag_spheres(n: u32) -> u32 {
+    (n * 3 / 4).max(8).min(n)
+}
+
 /// The build of the table of view directions, and whether this view's table is built.
 pub(super) struct ViewTablePass {
     pub(super) stage: Stage,
