@@ -92,6 +92,11 @@ struct Timing {
     /// frame): the table of view directions integrated again and the pixels. (A sun turned in
     /// azimuth alone keeps the table: that frame is a steady one.)
     sun_drag_ms: Option<[f64; 2]>,
+    /// Each drag frame over a steady frame of a twin renderer (its table kept) timed just before
+    /// it, min and median of those ratios: side by side, so the machine's drift within a run
+    /// (up to 2x on the development machine) does not enter the ratio as it does
+    /// `sun_drag_ms / table_steady_ms`, measured minutes apart.
+    sun_drag_ratio: Option<[f64; 2]>,
     /// The table's build with every direction at `planes` slabs (ViewSlabs::Full), beside it.
     table_build_full_ms: Option<[f64; 2]>,
     /// The same sky drawn by fragment shaders (the WebGL2 path, `sky::fragment`): the table's
@@ -213,7 +218,10 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             } else {
                 (None, None)
             };
-            let sun_drag = sun_drag(&mut table, &s, plan.frames)?;
+            let twin = SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table), space), SkyPipeline::Fused)
+                .map_err(Failure::Other)?;
+            let sun_drag = sun_drag(&mut table, &twin, &s, plan.frames)?;
+            drop(twin);
             let full = SkySettings { view_slabs: ViewSlabs::Full, ..default_settings(Some(plan.view_table), space) };
             let full = SkyRenderer::new(&gpu, &s, &full, SkyPipeline::Fused).map_err(Failure::Other)?;
             let build_full = full.has_view_table().then(|| {
@@ -236,7 +244,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 pair(build),
                 pair(build_full),
                 pair(steady),
-                pair(sun_drag),
+                pair(sun_drag.map(|d| d.ms)),
                 pair(fragment_build),
                 pair(Some(fragment_steady)),
                 pair(space_pixels),
@@ -251,7 +259,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 per_pixel_ms,
                 table_build_ms: build,
                 table_steady_ms: steady,
-                sun_drag_ms: sun_drag,
+                sun_drag_ms: sun_drag.map(|d| d.ms),
+                sun_drag_ratio: sun_drag.map(|d| d.ratio),
                 table_build_full_ms: build_full,
                 fragment_build_ms: fragment_build,
                 fragment_steady_ms: fragment_steady,
@@ -349,7 +358,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         plan.view_table[0],
         plan.view_table[1]
     );
-    println!("| scene | size | per pixel (ms) | table build (ms) | build, {default_planes} slabs each (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) | after a sun move (ms; x steady) | fragment passes: build / steady (ms) | from space: nodes on the pixels, steady (ms) | from space: pixels integrating (table of rays / nodes on the pixels) |");
+    println!("| scene | size | per pixel (ms) | table build (ms) | build, {default_planes} slabs each (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) | after a sun move (ms; x a steady frame beside it) | fragment passes: build / steady (ms) | from space: nodes on the pixels, steady (ms) | from space: pixels integrating (table of rays / nodes on the pixels) |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for t in &timings {
         println!("{}", timing_row(t));
@@ -429,16 +438,26 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
     Ok(())
 }
 
+/// A dragged sun's frames: their time (ms, min and median) and each over the steady frame of a
+/// twin renderer timed just before it (min and median of the ratios).
+#[derive(Clone, Copy)]
+struct Drag {
+    ms: [f64; 2],
+    ratio: [f64; 2],
+}
+
 /// A frame after each of `frames` moves of the sun (0.5° up and 0.5° round each, after one
-/// untimed):
-/// min and median (ms, wall clock around the move and the frame, GPU finished), and the sun put
-/// back. None where the sky draws no frames of its own (neither a table nor nodes).
-fn sun_drag(r: &mut SkyRenderer, s: &Scene, frames: usize) -> Result<Option<[f64; 2]>, Failure> {
+/// untimed), each just after a steady frame of `twin` (the same sky, its table kept): the drag's
+/// times (wall clock around the move and the frame, GPU finished) and its ratios to the steady
+/// frame beside it; the sun put back. None where the sky draws no frames of its own (neither a
+/// table nor nodes).
+fn sun_drag(r: &mut SkyRenderer, twin: &SkyRenderer, s: &Scene, frames: usize) -> Result<Option<Drag>, Failure> {
     let Some(sun) = s.sun else { return Ok(None) };
     if !(r.has_view_table() || r.has_space_nodes()) {
         return Ok(None);
     }
-    let mut v = Vec::new();
+    twin.frame();
+    let (mut ms, mut ratio) = (Vec::new(), Vec::new());
     for i in 0..=frames.max(1) {
         let d = sun.direction;
         let (elevation, azimuth) = (d.y.clamp(-1.0, 1.0).asin().to_degrees(), d.x.atan2(-d.z).to_degrees());
@@ -446,15 +465,21 @@ fn sun_drag(r: &mut SkyRenderer, s: &Scene, frames: usize) -> Result<Option<[f64
         let direction = airlight_core::atmosphere::Sun::direction_from(elevation + step, azimuth + step);
         let moved = airlight_core::atmosphere::Sun { direction, ..sun };
         let start = std::time::Instant::now();
+        twin.frame();
+        let steady = start.elapsed().as_secs_f64() * 1e3;
+        let start = std::time::Instant::now();
         r.set_sun(&moved).map_err(Failure::Other)?;
         r.frame();
+        let drag = start.elapsed().as_secs_f64() * 1e3;
         if i > 0 {
-            v.push(start.elapsed().as_secs_f64() * 1e3);
+            ms.push(drag);
+            ratio.push(drag / steady);
         }
     }
     r.set_sun(&sun).map_err(Failure::Other)?;
-    let (min, median) = crate::timing::min_median(&v);
-    Ok(Some([min, median]))
+    let (min, median) = crate::timing::min_median(&ms);
+    let (ratio_min, ratio_median) = crate::timing::min_median(&ratio);
+    Ok(Some(Drag { ms: [min, median], ratio: [ratio_min, ratio_median] }))
 }
 
 /// A min / median pair of times (ms) as a table cell, `-` where the column does not apply.
@@ -490,9 +515,11 @@ fn timing_row(t: &Timing) -> String {
         (Some(v), Some(p)) => format!("{:.1}x", p[1] / v),
         _ => "-".into(),
     };
-    let sun = match (t.sun_drag_ms, t.table_steady_ms) {
-        (Some(d), Some(s)) => format!("{}; {:.2}x", pair(Some(d)), d[1] / s[1]),
-        (d, _) => pair(d),
+    // The drag's ratio side by side with a steady frame where measured so, else the medians'.
+    let sun = match (t.sun_drag_ms, t.sun_drag_ratio, t.table_steady_ms) {
+        (Some(d), Some(r), _) => format!("{}; {:.2}x ({:.2}x min)", pair(Some(d)), r[1], r[0]),
+        (Some(d), None, Some(s)) => format!("{}; {:.2}x", pair(Some(d)), d[1] / s[1]),
+        (d, _, _) => pair(d),
     };
     format!(
         "| {} | {}x{} | {} | {} | {} | {} | {} | {speed_up} | {} | {sun} | {fragment} | {} | {} |",
@@ -527,6 +554,7 @@ mod tests {
             table_build_ms: None,
             table_steady_ms: Some([2.0, 2.5]),
             sun_drag_ms: None,
+            sun_drag_ratio: None,
             table_build_full_ms: None,
             fragment_build_ms: None,
             fragment_steady_ms: [3.0, 3.5],
@@ -545,6 +573,8 @@ mod tests {
             row,
             "| earth-from-space | 64x36 | 10.0 / 12.5 | 1.0 / 2.5 | - | 2.0 / 2.5 | 5.0 | 2.5x | 0.46 | 4.0 / 5.0; 2.00x | - / 3.5 | 6.0 / 7.0 | 1.2 % / 11.0 % |"
         );
+        t.sun_drag_ratio = Some([1.5, 1.75]);
+        assert!(timing_row(&t).contains("| 4.0 / 5.0; 1.75x (1.50x min) |"), "{}", timing_row(&t));
         assert_eq!((sci(f64::NAN), sci(1.5e-3)), ("-".to_string(), "1.50e-3".to_string()));
     }
 }
