@@ -18,6 +18,9 @@ import argparse
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from make_shade import write  # noqa: E402  (atomic: a temporary file, then renamed)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCENES = os.path.normpath(os.path.join(HERE, "..", "scenes"))
 GOBOS = ("textures/gobo.png", "textures/lamp_pattern.png")
@@ -60,13 +63,6 @@ def stage_scene(n):
     return header + head + "\n".join(spot(i, n) for i in range(n)) + "\n" + objects
 
 
-def write(path, data):
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(data)
-    os.replace(tmp, path)
-
-
 def main(argv):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--ladder", required=True, help="comma-separated N: stage-lights-N.toml each, in --dir")
@@ -77,7 +73,7 @@ def main(argv):
         if not 1 <= n <= 16:
             p.error("N must be 1 to 16 (the fragment path's most lights)")
         path = os.path.join(a.dir, "stage-lights-%d.toml" % n)
-        write(path, stage_scene(n))
+        write(path, stage_scene(n).encode())
         print(path)
 
 

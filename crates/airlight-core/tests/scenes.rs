@@ -1,5 +1,6 @@
 //! The bundled scenes: they load (the format example verbatim), their assets agree, and their
-//! shadowed pixels match a brute-force integral that finds shadows with shadow rays.
+//! shadowed pixels match a brute-force integral that finds shadows with shadow rays; the scenes
+//! that tools/make_lights.py writes load and hold what it says.
 
 use airlight_core::geometry::mesh::load_triangles;
 use airlight_core::light::Light;
@@ -149,4 +150,34 @@ fn atmosphere_scenes_load_and_bad_fields_are_named() {
         let e = parse(&path, &format!("{camera}{body}")).expect_err(body).to_string();
         assert!(e.contains(field) && e.contains(says), "{body}: {e}");
     }
+}
+
+/// `tools/make_lights.py` (the scenes of docs/results.md's table of cost against the lights):
+/// each scene loads without warnings, holds N spots whose intensities sum to the tool's 300 W/sr
+/// in red, each aimed down at the stage with a light map, and `stage`'s occluders. Skipped,
+/// saying so, where python3 is absent.
+#[test]
+fn make_lights_writes_stage_with_n_spots() {
+    let dir = std::env::temp_dir().join(format!("airlight-make-lights-{}", std::process::id()));
+    let tool = scenes().join("../tools/make_lights.py");
+    let run = std::process::Command::new("python3").arg(&tool).args(["--ladder", "1,3,8", "--dir"]).arg(&dir).output();
+    let Ok(out) = run else {
+        eprintln!("skipped: python3 not found");
+        return;
+    };
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stage = load(&scenes().join("stage.toml")).unwrap();
+    for n in [1usize, 3, 8] {
+        let s = load(&dir.join(format!("stage-lights-{n}.toml"))).unwrap_or_else(|e| panic!("{e}"));
+        assert!(s.warnings.is_empty(), "{n}: {:?}", s.warnings);
+        assert_eq!((s.lights.len(), s.objects.len()), (n, stage.objects.len()));
+        let mut red = 0.0;
+        for l in &s.lights {
+            let Light::Spot { intensity, frame, light_map, .. } = l else { panic!("{n}: {l:?} is not a spot") };
+            red += intensity.x;
+            assert!(frame.forward.y < -0.8 && light_map.is_some(), "{n}: {l:?}");
+        }
+        assert!((red - 300.0).abs() < 1e-6, "{n} spots: {red} W/sr in red");
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }
