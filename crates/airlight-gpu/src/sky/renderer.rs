@@ -9,7 +9,7 @@
 //! `sky`.
 
 use super::params::{sky_params, SkyParams};
-use super::stages::{drag_size, entry, space_drag_size, space_drag_spheres, sky_source, view_table_format, Pass, SpaceNodesPass, Stage, ViewTablePass};
+use super::stages::{drag_size, drag_slabs, entry, space_drag_size, space_drag_spheres, sky_source, view_table_format, Pass, SpaceNodesPass, Stage, ViewTablePass};
 use super::{SkyPipeline, SkySettings};
 use crate::readback::read_buffer;
 use crate::Gpu;
@@ -376,8 +376,9 @@ impl SkyRenderer {
     /// plane (`sky/view_table.wgsl`), so its texels are the same.
     ///
     /// A sun that moves otherwise is being dragged, as far as the renderer knows: the next frame
-    /// integrates a table of half the azimuths and half the rows (a quarter of the table's cost;
-    /// 4.9e-4 against 2.5e-4 energy-weighted at sunset, docs/results.md), and the first frame
+    /// integrates a table of half the azimuths and half the rows at half the slabs
+    /// (`stages::drag_size`, `stages::drag_slabs`; 4.9e-4 against 2.5e-4 energy-weighted at
+    /// sunset for the texels, docs/results.md), and the first frame
     /// after it without a move integrates the full table again, so that a still sun is drawn as
     /// a new renderer draws it. From space the same holds of the table of rays
     /// (`sky/space.wgsl`, its azimuths counted from the sun's side of the nadir), whose dragged
@@ -419,6 +420,7 @@ impl SkyRenderer {
             }
             if v.dragged.load(Relaxed) {
                 [written.view_azimuths, written.view_rows] = drag_size([params.view_azimuths, params.view_rows]);
+                written.n_planes = drag_slabs(params.n_planes);
             }
         }
         self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&written));

@@ -68,6 +68,17 @@ pub(super) fn drag_size(size: [u32; 2]) -> [u32; 2] {
     size.map(|n| (n / 2).max(2))
 }
 
+/// The slabs on the longest ray of a dragged sun's table of view directions (from the ground;
+/// the pixels read the table only, so only the table sees them), the still table having `n`:
+/// half, at least 8. At 720x480 a steady frame from the ground is some 10 ms, so even the
+/// quarter-size table (`drag_size`) left a dragged sunset 1.55x a steady frame beside it; with
+/// half the slabs 1.31-1.47x (twilight 1.22-1.53x, sky-noon 1.46-1.54x; at 1280x720 1.13-1.25x),
+/// and the dragged frame 3.9e-4 energy-weighted and 3.0e-4 per pixel from a frame built for the
+/// new sun (tests/camera_moves.rs; 1.2e-4 and 9.0e-5 with every slab).
+pub(super) fn drag_slabs(n: u32) -> u32 {
+    (n / 2).max(8).min(n)
+}
+
 /// The nodes of a dragged sun's table of rays from space (the table having `size` nodes,
 /// azimuths x rows of both halves): half the azimuths, every row. (Measured at 720x480 and
 /// 1280x720 on `earth-from-space`, the frame after a move against a steady frame: 1.51-1.69x and
