@@ -218,10 +218,15 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             } else {
                 (None, None)
             };
-            let twin = SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table), space), SkyPipeline::Fused)
-                .map_err(Failure::Other)?;
-            let sun_drag = sun_drag(&mut table, &twin, &s, plan.frames)?;
-            drop(twin);
+            // The drag, beside a twin renderer's steady frames (built only where there is a drag).
+            let sun_drag = if s.sun.is_some() && (table.has_view_table() || table.has_space_nodes()) {
+                let twin =
+                    SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table), space), SkyPipeline::Fused)
+                        .map_err(Failure::Other)?;
+                sun_drag(&mut table, &twin, &s, plan.frames)?
+            } else {
+                None
+            };
             let full = SkySettings { view_slabs: ViewSlabs::Full, ..default_settings(Some(plan.view_table), space) };
             let full = SkyRenderer::new(&gpu, &s, &full, SkyPipeline::Fused).map_err(Failure::Other)?;
             let build_full = full.has_view_table().then(|| {
