@@ -75,10 +75,16 @@ struct PixelRay {
     radiance: vec3<f32>,
 }
 
+// The unit direction through image point (x, y) in pixels (x from the left, y from the top;
+// pixel (i, j)'s centre at (i + 0.5, j + 0.5)), airlight_core::camera's direction_at.
+fn direction_at(x: f32, y: f32) -> vec3<f32> {
+    let ndc = vec2<f32>(x / f32(params.width) * 2.0 - 1.0, 1.0 - y / f32(params.height) * 2.0);
+    return normalize(params.cam_forward.xyz + ndc.x * params.cam_right.xyz + ndc.y * params.cam_up.xyz);
+}
+
 fn pixel_ray(pixel: vec2<u32>) -> PixelRay {
-    let ndc = vec2<f32>((f32(pixel.x) + 0.5) / f32(params.width) * 2.0 - 1.0, 1.0 - (f32(pixel.y) + 0.5) / f32(params.height) * 2.0);
     let o = params.cam_position.xyz;
-    let d = normalize(params.cam_forward.xyz + ndc.x * params.cam_right.xyz + ndc.y * params.cam_up.xyz);
+    let d = direction_at(f32(pixel.x) + 0.5, f32(pixel.y) + 0.5);
     let texel = vec2<i32>(i32(pixel.x), i32(pixel.y));
     let t_hit_raw = textureLoad(hit_t, texel, 0).x;
     let hit = t_hit_raw > 0.0;

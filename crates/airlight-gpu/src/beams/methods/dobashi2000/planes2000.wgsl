@@ -21,12 +21,6 @@ fn lattice_n() -> u32 { return (params.cap >> 8u) & 255u; }
 fn interleave() -> u32 { return max((params.cap >> 16u) & 15u, 1u); }
 fn eight_bit() -> bool { return (params.cap & (1u << 20u)) != 0u; }
 
-// The direction through image point (x, y) in pixels.
-fn direction_at(x: f32, y: f32) -> vec3<f32> {
-    let ndc = vec2<f32>(x / f32(params.width) * 2.0 - 1.0, 1.0 - y / f32(params.height) * 2.0);
-    return normalize(params.cam_forward.xyz + ndc.x * params.cam_right.xyz + ndc.y * params.cam_up.xyz);
-}
-
 // The smooth part at the point of view depth z on the ray (o, d), light l, per unit emission:
 // σ_s p e^{-σ_t (t_med + s_med)} / s² (point, spot) or σ_s p e^{-σ_t (t_med + s_in)}
 // (directional), times the ray length per unit depth (1 / cos).

@@ -161,8 +161,7 @@ fn lattice_bend(c: vec2<i32>, n: vec2<u32>) -> vec2<f32> {
 // Called outside any branch (a loop inside one crashed lavapipe's compiler, Mesa 22.3), for
 // the pixel's centre ray, without its textures.
 fn near_a_light(pixel: vec2<u32>) -> bool {
-    let ndc = vec2<f32>((f32(pixel.x) + 0.5) / f32(params.width) * 2.0 - 1.0, 1.0 - (f32(pixel.y) + 0.5) / f32(params.height) * 2.0);
-    let d = normalize(params.cam_forward.xyz + ndc.x * params.cam_right.xyz + ndc.y * params.cam_up.xyz);
+    let d = direction_at(f32(pixel.x) + 0.5, f32(pixel.y) + 0.5);
     let alpha = 2.0 * length(params.cam_up.xyz) / f32(params.height);
     let f = f32(iparams.coarse);
     var near = false;

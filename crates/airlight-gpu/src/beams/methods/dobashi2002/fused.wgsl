@@ -181,9 +181,8 @@ fn lattice_index(vx: u32, vy: u32, k: u32, i: u32) -> u32 {
 
 // The ray through the image point (x, y) in pixels, with its extent in the medium (no surface).
 fn screen_ray(x: f32, y: f32) -> PixelRay {
-    let ndc = vec2<f32>(x / f32(params.width) * 2.0 - 1.0, 1.0 - y / f32(params.height) * 2.0);
     let o = params.cam_position.xyz;
-    let d = normalize(params.cam_forward.xyz + ndc.x * params.cam_right.xyz + ndc.y * params.cam_up.xyz);
+    let d = direction_at(x, y);
     var iv = vec2<f32>(0.0, params.t_far);
     if medium.bounds_min.w != 0.0 {
         iv = box_interval(o, d, medium.bounds_min.xyz, medium.bounds_max.xyz);
