@@ -143,7 +143,7 @@ fn every_uploaded_record_has_its_shader_structs_layout() {
             host_layout!(SkyParams; cam_forward, cam_right, cam_up, cam_p, sun, sun_irradiance, rayleigh, mie_s, mie_t,
                 ozone, albedo, bottom, top, width, height, n_planes, nx_mu, nx_r, mie_model, z_max, spacing, z_min,
                 table_slabs, spheres, multiple, view_azimuths, view_rows, view_by_length, space_cell, space_azimuths,
-                space_rows),
+                space_rows, space_dragged),
         ),
         (
             "display",

@@ -142,7 +142,7 @@ fn with_sun(repo: &Path, file: &str, elevation: f64, azimuth: f64) -> Scene {
 /// (`SkyRenderer::set_sun`) and sun shafts (`Frame::set_lights` with the scene of the new sun:
 /// the sky's sun and the directional light under it) build no pipeline, scattering table or
 /// column table; the shafts render the sun's one shadow face again; the sky's table of view
-/// directions is integrated with the next frame at a quarter of its texels (a dragged sun's:
+/// directions is integrated with the next frame at an eighth of its texels (a dragged sun's:
 /// close to a frame built for the new sun), and in full with the frame after, which is then
 /// that frame.
 fn sun_moves(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
@@ -158,7 +158,7 @@ fn sun_moves(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
         let first = frame.image();
         let (before, tables_before) = (builds(), sky_view_tables());
         let drawn = frame.set_lights(&to).unwrap_or_else(|e| panic!("{file}: {e}"));
-        // The frame after the move (a dragged sun's: a quarter of the table's texels), then a
+        // The frame after the move (a dragged sun's: an eighth of the table's texels), then a
         // still one (the full table again).
         frame.frame();
         let dragged = frame.image();
@@ -222,7 +222,8 @@ fn sun_moves(gpu: &Gpu, repo: &Path, failures: &mut Vec<String>) {
 /// From space, the table of rays (issue 29): integrated with the first frame, kept while the
 /// camera only turns or the sun only turns about the camera's zenith, integrated again with the
 /// next frame after the camera moved; after the sun moved otherwise, a dragged sun's table (half
-/// the azimuths, three quarters of the spheres) with the next frame (close to a frame built for
+/// the azimuths and half the rows, three quarters of the spheres, tests four times looser) with
+/// the next frame (close to a frame built for
 /// the new sun: within 3e-3 energy-weighted and 1e-2 per pixel) and the full table with the
 /// frame after it; nothing built, and each still frame what a renderer built for the
 /// new view and sun draws.

@@ -46,6 +46,12 @@ pub(crate) struct SkyParams {
     pub(crate) space_cell: u32,
     pub(crate) space_azimuths: u32,
     pub(crate) space_rows: u32,
+    /// 1 in a dragged sun's frame from space (`SkyRenderer::set_sun`): a cell of the table of
+    /// rays that neither tier's test passes reads bilinearly all the same where its four nodes
+    /// are of one kind, instead of its pixels integrating; 0 otherwise.
+    pub(crate) space_dragged: u32,
+    /// To `sky.wgsl`'s size, a multiple of 16 bytes.
+    pub(crate) _pad: [u32; 3],
 }
 
 fn v4(v: DVec3, w: f64) -> [f32; 4] {
@@ -126,5 +132,7 @@ pub(super) fn sky_params(
         space_cell: if space_nodes && space_table.is_none() && s.space_cell > 1 { s.space_cell } else { 0 },
         space_azimuths: space_table.map_or(0, |t| t[0].max(2)),
         space_rows: space_table.map_or(0, |t| t[1].max(2)),
+        space_dragged: 0,
+        _pad: [0; 3],
     }
 }

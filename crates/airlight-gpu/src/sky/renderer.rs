@@ -376,14 +376,16 @@ impl SkyRenderer {
     /// plane (`sky/view_table.wgsl`), so its texels are the same.
     ///
     /// A sun that moves otherwise is being dragged, as far as the renderer knows: the next frame
-    /// integrates a table of half the azimuths and half the rows at half the slabs
-    /// (`stages::drag_size`, `stages::drag_slabs`; 4.9e-4 against 2.5e-4 energy-weighted at
-    /// sunset for the texels, docs/results.md), and the first frame
+    /// integrates a table of half the azimuths and a quarter of the rows at half the slabs
+    /// (`stages::drag_size`, `stages::drag_slabs`; 5.0e-4 against 1.2e-4 energy-weighted at
+    /// sunset, docs/results.md), and the first frame
     /// after it without a move integrates the full table again, so that a still sun is drawn as
     /// a new renderer draws it. From space the same holds of the table of rays
     /// (`sky/space.wgsl`, its azimuths counted from the sun's side of the nadir), whose dragged
-    /// table has half the azimuths and every row (`stages::space_drag_size`), and whose dragged
-    /// frame integrates three quarters of the sampling spheres (`stages::space_drag_spheres`).
+    /// table has half the azimuths and half the rows (`stages::space_drag_size`), and whose dragged
+    /// frame integrates three quarters of the sampling spheres (`stages::space_drag_spheres`)
+    /// and tests its cells with a looser tolerance (`space_tolerance`), so that few of its pixels
+    /// integrate.
     pub fn set_sun(&mut self, sun: &Sun) -> Result<(), String> {
         if !(sun.direction.is_finite() && (sun.direction.length() - 1.0).abs() < 1e-6) {
             return Err(format!("the sun's direction {:?} is not a unit vector", sun.direction));
@@ -411,6 +413,7 @@ impl SkyRenderer {
             if space.dragged.load(Relaxed) {
                 [written.space_azimuths, written.space_rows] = space_drag_size([params.space_azimuths, params.space_rows]);
                 written.n_planes = space_drag_spheres(params.n_planes);
+                written.space_dragged = 1;
             }
         }
         if let Pass::Fused { view_table: Some(v), .. } = &self.pass {

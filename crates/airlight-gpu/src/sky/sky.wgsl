@@ -45,6 +45,7 @@ struct SkyParams {
                                // interpolated where the nodes agree (sky/storage.wgsl); 0: per pixel
     space_azimuths: u32,       // from space, the table of rays (sky/storage.wgsl): azimuths and
     space_rows: u32,           // rows per half (disc, ring); 0: the nodes are every space_cell-th pixel
+    space_dragged: u32,        // 1: a dragged sun's frame from space (sky/space.wgsl, space_cell_kind)
 }
 
 @group(0) @binding(0) var<uniform> sky: SkyParams;

@@ -143,6 +143,16 @@ fn space_cell_kind(ci: u32, cj: u32) -> u32 {
     return CELL_EXACT;
 }
 
+// The tolerance of both tiers' tests. A dragged sun's frame (sky.space_dragged;
+// SkyRenderer::set_sun) is drawn while the sun moves and replaced by the full table's with the
+// first still frame; its tests allow SPACE_DRAG_SLACK times more, so that fewer of its pixels
+// integrate their own spheres (the night side's limb, the twilight band's sharpest rows).
+fn space_tolerance() -> f32 {
+    return select(1.0, SPACE_DRAG_SLACK, sky.space_dragged != 0u) * SPACE_TOLERANCE;
+}
+
+const SPACE_DRAG_SLACK: f32 = 4.0;
+
 // The bilinear test (above) at the cell's four corners.
 fn space_bilinear_fits(ci: u32, cj: u32) -> bool {
     let n = space_node_count();
@@ -171,7 +181,7 @@ fn space_bilinear_fits(ci: u32, cj: u32) -> bool {
         let dt = abs(space_tau(l.x, l.y) + space_tau(r.x, r.y) - 2.0 * t)
             + abs(space_tau(u.x, u.y) + space_tau(d.x, d.y) - 2.0 * t);
         let tb = space_tb(k.x, k.y);
-        fits = fits && s.w == kind && all(lit * ds + tb * dt <= 8.0 * SPACE_TOLERANCE * (lit + tb + floor));
+        fits = fits && s.w == kind && all(lit * ds + tb * dt <= 8.0 * space_tolerance() * (lit + tb + floor));
     }
     return fits;
 }
@@ -243,7 +253,7 @@ fn space_cubic_fits(ci: u32, cj: u32) -> bool {
         let k = space_stencil(ci, cj, 1u + (c & 1u), 1u + (c >> 1u));
         let lit = exp(space_ls(k.x, k.y).xyz);
         let tb = space_tb(k.x, k.y);
-        fits = fits && all(lit * (ex + ey) + tb * (tx + ty) <= 16.0 * SPACE_TOLERANCE * (lit + tb + floor));
+        fits = fits && all(lit * (ex + ey) + tb * (tx + ty) <= 16.0 * space_tolerance() * (lit + tb + floor));
     }
     return fits;
 }

@@ -62,10 +62,15 @@ pub(super) fn entry(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> 
 }
 
 /// The texels of a dragged sun's table of view directions (azimuths, rows per half), the full
-/// table having `size`: half of each (docs/results.md, "A moved sun": at 16 x 128 against the
-/// default 32 x 256, 4.9e-4 against 2.5e-4 energy-weighted at sunset, a quarter of the cost).
+/// table having `size`: half the azimuths and a quarter of the rows, an eighth of the texels
+/// (16 x 64 of the default 32 x 256). Half of each (docs/results.md, "A moved sun": 4.9e-4
+/// against 2.5e-4 energy-weighted at sunset) left the dragged frame at 720x480 1.36-1.52x a
+/// steady frame beside it (sunset, sky-noon, twilight; two runs of 15 frames, medians), where
+/// the steady frame is some 10 ms; an eighth, 1.00-1.39x in the same runs, the dragged sunset
+/// 5.0e-4 energy-weighted and 4.9e-4 per pixel from a frame built for the new sun
+/// (tests/camera_moves.rs; 3.9e-4 and 3.0e-4 with half of each, both at half the slabs).
 pub(super) fn drag_size(size: [u32; 2]) -> [u32; 2] {
-    size.map(|n| (n / 2).max(2))
+    [(size[0] / 2).max(2), (size[1] / 4).max(2)]
 }
 
 /// The slabs on the longest ray of a dragged sun's table of view directions (from the ground;
@@ -80,13 +85,16 @@ pub(super) fn drag_slabs(n: u32) -> u32 {
 }
 
 /// The nodes of a dragged sun's table of rays from space (the table having `size` nodes,
-/// azimuths x rows of both halves): half the azimuths, every row. (Measured at 720x480 and
-/// 1280x720 on `earth-from-space`, the frame after a move against a steady frame: 1.51-1.69x and
-/// 1.35-1.42x so; with the whole table 1.72-1.84x and 1.36-1.37x; with half of each, as the view
-/// table's `drag_size`, 1.80-2.12x and 1.50-1.70x, its more pixels integrating costing more than
-/// its nodes save.)
+/// azimuths x rows): half of each, a quarter of the nodes. Its frame's cells also pass the tiers'
+/// tests more easily (`sky/space.wgsl`, `space_tolerance`), so that few of its pixels integrate.
+/// (Measured at 720x480 on `earth-from-space`, 15 frames a run, the frame after a move against a
+/// steady frame beside it, medians: 1.41-1.52x with half the azimuths and every row, the tests
+/// as a still frame's (before); with the slack 1.25-1.37x, and 1.17-1.36x with half of each as
+/// here, three, five and five runs; at 1920x1080 0.97x and 0.89-1.05x. docs/results.md, "A dragged sun's
+/// looser tests". Without the slack, half of each had read 1.80-2.12x: its pixels integrating
+/// cost more than its nodes saved.)
 pub(super) fn space_drag_size(size: [u32; 2]) -> [u32; 2] {
-    [(size[0] / 2).max(2), size[1]]
+    size.map(|n| (n / 2).max(2))
 }
 
 /// The sampling spheres of a dragged sun's frame from space (its nodes' and its integrating
