@@ -4,8 +4,9 @@
 // first frame, screenshot the canvas, render the same view natively (`airlight render` of the
 // scene text the page reports, on whatever adapter this machine has), and compare the two PNGs
 // pixel by pixel in the page; then, where a view says `move`, orbit its camera and check that the
-// next frame built nothing (pipelines, tables, shadow faces, counted by the GPU crate). Fails
-// when a view does not render, differs beyond tolerance, or a camera move builds anything.
+// next frame built nothing (pipelines, tables, shadow faces, counted by the GPU crate), and on
+// WebGL2's sunset that a dragged sun builds nothing either. Fails when a view does not render,
+// differs beyond tolerance, or a camera move or the sun's drag builds anything.
 //
 //   node web/test.mjs [path/to/airlight]      (after web/build.sh; `npm ci` in web/ first)
 //
@@ -119,6 +120,16 @@ try {
       report.push({ view: `${view.name} moved`, frame_ms: after.ms, builds_before: before.builds, builds_after: after.builds, ok: still });
       failed ||= !still;
       if (view.name === "webgl2-sunset") {
+        // The sun dragged: the sky's fragment passes draw their table again and build nothing
+        // (issue 29: a moved sun rebuilds only what depends on it, on WebGL2 too).
+        const still = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), frames: window.airlight.frames, updates: window.airlight.app.updates() }));
+        await page.evaluate(() => { window.airlight.app.drag_light(0.03, 0.02); window.airlight.redraw(); });
+        await page.waitForFunction((n) => window.airlight.frames > n || window.airlight.error, still.frames, { timeout: 300_000 });
+        const sunMoved = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), updates: window.airlight.app.updates(), ms: window.airlight.ms, error: window.airlight.error }));
+        const cheap = !sunMoved.error && sunMoved.updates === still.updates + 1 && JSON.stringify(sunMoved.builds) === JSON.stringify(still.builds);
+        console.log(`${view.name}, sun dragged: ${sunMoved.ms.toFixed(0)} ms, builds ${JSON.stringify(still.builds)} -> ${JSON.stringify(sunMoved.builds)}, updates ${still.updates} -> ${sunMoved.updates}: ${cheap ? "ok" : "FAILED"}`);
+        report.push({ view: `${view.name} sun dragged`, frame_ms: sunMoved.ms, builds_before: still.builds, builds_after: sunMoved.builds, ok: cheap });
+        failed ||= !cheap;
         // A sky with light beams (sun shafts): WebGL2 cannot run it, and the page says so.
         await page.evaluate(() => { document.getElementById("scene").value = "sky-shafts"; document.getElementById("scene").onchange(); });
         await page.waitForFunction(() => window.airlight.error, null, { timeout: 60_000 });

@@ -91,6 +91,21 @@ pub fn fullscreen_draw(
     p: &wgpu::RenderPipeline,
     bind: &wgpu::BindGroup,
 ) {
+    fullscreen_draw_within(enc, label, color, depth, p, bind, None);
+}
+
+/// [`fullscreen_draw`], its fragments limited to the `[0, w) x [0, h)` corner of the targets
+/// where `within` is `Some([w, h])` (a scissor: the rest of the targets is cleared or loaded as
+/// the attachments say, not drawn).
+pub fn fullscreen_draw_within(
+    enc: &mut wgpu::CommandEncoder,
+    label: &str,
+    color: &[Option<wgpu::RenderPassColorAttachment>],
+    depth: Option<wgpu::RenderPassDepthStencilAttachment>,
+    p: &wgpu::RenderPipeline,
+    bind: &wgpu::BindGroup,
+    within: Option<[u32; 2]>,
+) {
     let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some(label),
         color_attachments: color,
@@ -101,6 +116,9 @@ pub fn fullscreen_draw(
     });
     pass.set_pipeline(p);
     pass.set_bind_group(0, bind, &[]);
+    if let Some([w, h]) = within {
+        pass.set_scissor_rect(0, 0, w, h);
+    }
     pass.draw(0..3, 0..1);
 }
 

@@ -3,6 +3,7 @@
 //! horizon band reported on its own), and the planes pipeline against the fused one.
 
 use airlight_core::atmosphere::column_table::ColumnTable;
+use airlight_core::atmosphere::Sun;
 use airlight_core::image::HdrImage;
 use airlight_core::metrics::{compare, ErrorStats};
 use airlight_core::reference::Reference;
@@ -323,7 +324,9 @@ fn sky_after_beams_on_the_same_device() {
 /// tests have) against the compute path it restates and against the CPU reference: through the
 /// table of view directions from noon to twilight and with per-pixel sampling spheres from
 /// space, the same bounds as the compute path's; a turn of the camera draws without drawing
-/// the table again, a move draws it again and matches a fresh renderer. (That a move builds
+/// the table again, a move draws it again and matches a fresh renderer, and so does a moved
+/// sun (a dragged sun's smaller table first; the table kept where it only turned about the
+/// zenith). (That a move builds
 /// no pipeline is held by the web page's test: the build counts are process-wide, and the
 /// tests here run in parallel.)
 #[test]
@@ -374,6 +377,33 @@ fn fragment_sky_against_the_compute_path_and_the_reference() {
     fresh.submit();
     let e = stats("moved 1 km up: against a fresh renderer", &f.image(), &fresh.image());
     assert!(e.max < 1e-6, "{e:?}");
+    // Sun moves (issue 29): turned about the camera's zenith, the same table serves (the image
+    // turns with the sun); risen, the next frame draws a dragged sun's smaller table (close to
+    // a renderer built for the new sun: within 3e-3 energy-weighted and 1e-2 per pixel, the
+    // compute path's bounds) and the frame after it the full table (what that renderer draws).
+    let sun = moved.sun.unwrap();
+    let up = (moved.camera.position - moved.atmosphere.unwrap().center()).normalize();
+    let turned_sun = Sun { direction: glam::DQuat::from_axis_angle(up, 0.4) * sun.direction, ..sun };
+    let risen_sun = Sun { direction: Sun::direction_from(25.0, 40.0), ..sun };
+    for (step, new_sun, draws) in [("the sun turned about the zenith", turned_sun, 2), ("the sun risen", risen_sun, 4)] {
+        let before = f.image();
+        f.set_sun(&new_sun).unwrap();
+        f.submit();
+        let dragged = f.image();
+        f.submit();
+        assert_eq!(f.view_table_draws(), draws, "{step}: the table's draws");
+        let fresh = FragmentSky::new(&gpu, &Scene { sun: Some(new_sun), ..moved.clone() }, &s).unwrap();
+        fresh.submit();
+        let drag = stats(&format!("{step}: the move's frame against a fresh renderer"), &dragged, &fresh.image());
+        let e = stats(&format!("{step}: the frame after it against a fresh renderer"), &f.image(), &fresh.image());
+        let changed = stats(&format!("{step}: against the frame before"), &f.image(), &before);
+        // (A turned table's texels agree up to f32 rounding of the rotated sun's direction.)
+        assert!(e.max < 1e-3 && changed.relative_rmse > 1e-2, "{step}: {e:?}, changed {changed:?}");
+        assert!(drag.energy < 3e-3 && drag.relative_rmse < 1e-2, "{step}: the move's frame {drag:?}");
+        // Risen, the move's frame is the smaller table's, not the full one's.
+        assert!(draws == 2 || drag.max > 0.0, "{step}: the move's frame is the full table's");
+    }
+    assert!(f.set_sun(&Sun { direction: glam::DVec3::new(0.0, 2.0, 0.0), ..sun }).is_err());
 
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/test.toml");
     let space = parse(&path, SPACE).unwrap_or_else(|e| panic!("{e}"));
@@ -397,6 +427,20 @@ fn fragment_sky_against_the_compute_path_and_the_reference() {
     assert!(same.relative_rmse < bound / 4.0 && same.max < bound, "{same:?}");
     if table {
         assert_eq!(f.space_table_draws(), 1);
+        // A moved sun from space: the table of rays drawn again, the frame a fresh renderer's.
+        let mut f = f;
+        let risen = Sun { direction: Sun::direction_from(35.0, 60.0), ..space.sun.unwrap() };
+        f.set_sun(&risen).unwrap();
+        f.submit();
+        let dragged = f.image();
+        f.submit();
+        assert_eq!(f.space_table_draws(), 3, "a moved sun draws a dragged sun's table of rays, then the full one");
+        let fresh = FragmentSky::new(&gpu, &Scene { sun: Some(risen), ..space.clone() }, &s).unwrap();
+        fresh.submit();
+        let drag = stats("from space, the sun risen: the move's frame against a fresh renderer", &dragged, &fresh.image());
+        let e = stats("from space, the sun risen: the frame after it against a fresh renderer", &f.image(), &fresh.image());
+        assert!(drag.energy < 3e-3 && drag.relative_rmse < 1e-2 && drag.max > 0.0, "{drag:?}");
+        assert!(e.max < 1e-6, "{e:?}");
         let per_pixel = render(&gpu, &space, &SkySettings { view_table: None, ..s }, SkyPipeline::Fused).unwrap();
         let e = stats("earth from 12 000 km, fragment passes against every pixel's spheres", &image, &per_pixel);
         assert!(e.relative_rmse < 3e-3 && e.energy < 3e-3 && e.max > 0.0, "{e:?}");

@@ -137,6 +137,9 @@ impl App {
         if c.scene {
             return;
         }
+        // Of the lights' controls only the sun moved (what a sky alone has).
+        let d = &self.controls;
+        let sun_only = (drawn.light_offset, drawn.cone, drawn.shadows) == (d.light_offset, d.cone, d.shadows);
         let back = self.shown.is_some_and(|q| q != self.controls.quality);
         // Typed edits of what the renderer was prepared from: no scene text written or parsed.
         let Some((built_camera, built_lights)) = &self.built else { return };
@@ -158,8 +161,17 @@ impl App {
                 power: c.light_power.then_some(lights.as_slice()),
                 camera: c.camera.then_some(&camera),
             }),
-            // The fragment passes take a camera move in place; anything else prepares anew.
-            Renderer::Fragment(sky) if !(c.knobs || c.light_power || c.lights) => sky.set_camera(&camera),
+            // The fragment passes take a camera move in place, and the sky's a moved sun (its
+            // table drawn again, nothing built); anything else prepares anew.
+            Renderer::Fragment(sky) if !(c.knobs || c.light_power) && (!c.lights || sun_only) => {
+                let sun = moved.as_ref().and_then(|m| m.sun);
+                match (c.lights, sun) {
+                    (true, Some(sun)) => sky.set_sun(&sun),
+                    (true, None) => Err("no sun to move".into()),
+                    (false, _) => Ok(()),
+                }
+                .and_then(|()| sky.set_camera(&camera))
+            }
             Renderer::FragmentBeams(beams) if !(c.knobs || c.light_power || c.lights) => beams.set_camera(&camera),
             Renderer::Fragment(_) | Renderer::FragmentBeams(_) => Err("prepared anew".into()),
         };

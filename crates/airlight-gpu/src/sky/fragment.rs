@@ -34,10 +34,10 @@
 //! Uses: `passes`, `sky`, `sky::fragment_draw`, `sky::fragment_space`, `sky::params`,
 //! `sky::stages`, `stats`, `view`; used by: `sky`.
 
-use super::fragment_draw::{draw, pipeline, renderable, target};
+use super::fragment_draw::{draw, draw_within, pipeline, renderable, target};
 use super::fragment_space::{self, SpaceTable};
 use super::params::{sky_params, SkyParams};
-use super::stages::sky_fragment_source;
+use super::stages::{drag_size, drag_slabs, sky_fragment_source, space_drag_size, space_drag_spheres};
 use super::{SkyPipeline, SkySettings};
 use crate::passes::{fragment_entry, texture_entry, uniform_entry};
 use crate::Gpu;
@@ -60,6 +60,9 @@ struct ViewTable {
     layers: Vec<wgpu::TextureView>,
     size: [u32; 2],
     built: AtomicBool,
+    /// Whether it holds a dragged sun's table (`stages::drag_size`'s texels): the next frame
+    /// without a move draws it in full.
+    dragged: AtomicBool,
     /// Times the table was drawn.
     draws: AtomicU32,
 }
@@ -71,6 +74,8 @@ pub struct FragmentSky {
     height: u32,
     params: SkyParams,
     params_buffer: wgpu::Buffer,
+    /// The camera as last set (its position decides what a moved sun keeps).
+    camera: Camera,
     inputs: (Atmosphere, Sun, SkySettings),
     pixels: wgpu::RenderPipeline,
     pixels_bind: wgpu::BindGroup,
@@ -245,6 +250,7 @@ impl FragmentSky {
                 layers,
                 size,
                 built: AtomicBool::new(false),
+                dragged: AtomicBool::new(false),
                 draws: AtomicU32::new(0),
             }
         });
@@ -282,6 +288,7 @@ impl FragmentSky {
             height: h,
             params,
             params_buffer,
+            camera: *cam,
             inputs: (*atm, *sun, *s),
             pixels,
             pixels_bind,
@@ -305,7 +312,10 @@ impl FragmentSky {
                 "the camera crossed the top of the atmosphere (planes and spheres): build a new renderer".into()
             );
         }
-        if params.cam_p != self.params.cam_p {
+        // A dragged sun's smaller table is drawn again in full, as after a move.
+        let dragged = self.view_table.as_ref().is_some_and(|v| v.dragged.swap(false, Ordering::Relaxed))
+            | self.space_table.as_ref().is_some_and(|t| t.dragged.swap(false, Ordering::Relaxed));
+        if params.cam_p != self.params.cam_p || dragged {
             if let Some(v) = &self.view_table {
                 v.built.store(false, Ordering::Relaxed);
             }
@@ -314,6 +324,60 @@ impl FragmentSky {
             }
         }
         self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&params));
+        self.params = params;
+        self.camera = *cam;
+        Ok(())
+    }
+
+    /// Moves the sun, as [`super::SkyRenderer::set_sun`] does for the compute path: the
+    /// parameters rewritten and nothing built. What depends on the sun, the table of view
+    /// directions or from space the table of rays, is drawn again with the next frame as a
+    /// dragged sun's, the compute path's smaller table (`stages::drag_size` and `drag_slabs`;
+    /// from space `space_drag_size`, `space_drag_spheres` and the looser tests of
+    /// `space_dragged`) in a corner of its textures, and in full with the first frame after
+    /// it without a move; the column densities and multiple scattering's table (over the sun's
+    /// zenith angle) are kept. A sun that only turned about the camera's zenith keeps the
+    /// tables: both count their azimuths from the sun's side. An error, nothing changed, for a
+    /// direction that is not a unit vector.
+    pub fn set_sun(&mut self, sun: &Sun) -> Result<(), String> {
+        if !(sun.direction.is_finite() && (sun.direction.length() - 1.0).abs() < 1e-6) {
+            return Err(format!("the sun's direction {:?} is not a unit vector", sun.direction));
+        }
+        let (atm, old, s) = &mut self.inputs;
+        if *sun == *old {
+            return Ok(());
+        }
+        let up = (self.camera.position - atm.center()).normalize();
+        let turned_only = sun.irradiance == old.irradiance
+            && sun.angular_radius == old.angular_radius
+            && (sun.direction.dot(up) - old.direction.dot(up)).abs() <= 1e-12;
+        *old = *sun;
+        let params = fragment_params(&self.camera, (atm, sun, s), self.space_table.is_some());
+        // What the buffer holds: the full table's sizes, or a dragged sun's.
+        let mut written = params;
+        if let Some(v) = &self.view_table {
+            if !turned_only {
+                v.built.store(false, Ordering::Relaxed);
+                v.dragged.store(true, Ordering::Relaxed);
+            }
+            if v.dragged.load(Ordering::Relaxed) {
+                [written.view_azimuths, written.view_rows] = drag_size([params.view_azimuths, params.view_rows]);
+                written.n_planes = drag_slabs(params.n_planes);
+            }
+        }
+        if let Some(t) = &self.space_table {
+            if !turned_only {
+                t.invalidate();
+                t.dragged.store(true, Ordering::Relaxed);
+            }
+            if t.dragged.load(Ordering::Relaxed) {
+                [written.space_azimuths, written.space_rows] =
+                    space_drag_size([params.space_azimuths, params.space_rows]);
+                written.n_planes = space_drag_spheres(params.n_planes);
+                written.space_dragged = 1;
+            }
+        }
+        self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&written));
         self.params = params;
         Ok(())
     }
@@ -367,15 +431,34 @@ impl FragmentSky {
         crate::passes::timed(&self.gpu, "fragment sky: view table", |enc| self.encode_view_table(enc))
     }
 
-    /// Records the table's draws if the camera moved since they were last drawn.
+    /// Records the table's draws if the camera or the sun moved since they were last drawn (a
+    /// dragged sun's smaller table where the sun moved, then the full one).
     fn encode_view_table(&self, enc: &mut wgpu::CommandEncoder) {
+        // The first frame after a dragged sun's without a move: the full table.
+        let built_dragged = self.view_table.as_ref().is_some_and(|v| v.built.load(Ordering::Relaxed) && v.dragged.load(Ordering::Relaxed))
+            || self.space_table.as_ref().is_some_and(|t| t.is_built() && t.dragged.load(Ordering::Relaxed));
+        if built_dragged {
+            self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
+            if let Some(v) = &self.view_table {
+                v.dragged.store(false, Ordering::Relaxed);
+                v.built.store(false, Ordering::Relaxed);
+            }
+            if let Some(t) = &self.space_table {
+                t.dragged.store(false, Ordering::Relaxed);
+                t.invalidate();
+            }
+        }
         if let Some(t) = &self.space_table {
             t.encode_table(enc);
         }
         if let Some(v) = self.view_table.as_ref().filter(|v| !v.built.load(Ordering::Relaxed)) {
             let l = &v.layers;
-            draw(enc, "fragment sky: view table, sky half", &[&l[0], &l[1], &l[2]], &v.pipelines[0], &v.bind);
-            draw(enc, "fragment sky: view table, ground half", &[&l[3], &l[4], &l[5]], &v.pipelines[1], &v.bind);
+            let within = v.dragged.load(Ordering::Relaxed).then(|| drag_size(v.size));
+            let halves = [("fragment sky: view table, sky half", 0), ("fragment sky: view table, ground half", 1)];
+            for (label, k) in halves {
+                let layers = [&l[3 * k], &l[3 * k + 1], &l[3 * k + 2]];
+                draw_within(enc, label, &layers, &v.pipelines[k], &v.bind, within);
+            }
             v.built.store(true, Ordering::Relaxed);
             v.draws.fetch_add(1, Ordering::Relaxed);
         }

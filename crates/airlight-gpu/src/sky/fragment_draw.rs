@@ -50,6 +50,19 @@ pub(super) fn draw(
     p: &wgpu::RenderPipeline,
     bind: &wgpu::BindGroup,
 ) {
+    draw_within(enc, label, views, p, bind, None);
+}
+
+/// [`draw`], its fragments limited to the `[0, w) x [0, h)` texels of the targets where `within`
+/// is `Some([w, h])` (a dragged sun's smaller table); the rest is cleared.
+pub(super) fn draw_within(
+    enc: &mut wgpu::CommandEncoder,
+    label: &str,
+    views: &[&wgpu::TextureView],
+    p: &wgpu::RenderPipeline,
+    bind: &wgpu::BindGroup,
+    within: Option<[u32; 2]>,
+) {
     let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = views
         .iter()
         .map(|view| {
@@ -64,5 +77,5 @@ pub(super) fn draw(
             })
         })
         .collect();
-    crate::passes::fullscreen_draw(enc, label, &attachments, None, p, bind);
+    crate::passes::fullscreen_draw_within(enc, label, &attachments, None, p, bind, within);
 }

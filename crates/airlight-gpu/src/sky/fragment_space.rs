@@ -16,7 +16,7 @@
 //!
 //! Uses: `passes`, `sky::fragment_draw`, `sky::params`; used by: `sky`, `sky::fragment`.
 
-use super::fragment_draw::{draw, pipeline, target};
+use super::fragment_draw::{draw_within, pipeline, target};
 use super::params::SkyParams;
 use crate::passes::{fullscreen_draw, fullscreen_pipeline_with_depth, texture_entry, uniform_entry};
 use crate::Gpu;
@@ -91,7 +91,12 @@ pub(super) struct SpaceTable {
     cubic: wgpu::RenderPipeline,
     exact: wgpu::RenderPipeline,
     depth: wgpu::TextureView,
+    /// Nodes: azimuths, rows of both halves.
+    size: [u32; 2],
     built: AtomicBool,
+    /// Whether it holds a dragged sun's table (`stages::space_drag_size`'s nodes, in the
+    /// textures' corner; `FragmentSky::set_sun`): the next frame without a move draws it in full.
+    pub(super) dragged: AtomicBool,
     /// Times the table was drawn.
     draws: AtomicU32,
 }
@@ -149,7 +154,9 @@ impl SpaceTable {
             cubic: depth_pipeline(d, module, &layouts.pixels, ("full_screen_cubic_vs", "sky_space_cubic_fs"), format, equal),
             exact: depth_pipeline(d, module, &layouts.pixels, ("full_screen_exact_vs", "sky_space_exact_fs"), format, equal),
             depth: depth.create_view(&Default::default()),
+            size: n,
             built: AtomicBool::new(false),
+            dragged: AtomicBool::new(false),
             draws: AtomicU32::new(0),
         }
     }
@@ -167,6 +174,11 @@ impl SpaceTable {
         self.built.store(false, Ordering::Relaxed);
     }
 
+    /// Whether the table holds this view's and sun's.
+    pub(super) fn is_built(&self) -> bool {
+        self.built.load(Ordering::Relaxed)
+    }
+
     /// How many times the table has been drawn.
     pub(super) fn draws(&self) -> u32 {
         self.draws.load(Ordering::Relaxed)
@@ -178,8 +190,10 @@ impl SpaceTable {
             return;
         }
         let v = &self.views;
-        draw(enc, "fragment sky: space nodes", &[&v[0], &v[1]], &self.nodes, &self.nodes_bind);
-        draw(enc, "fragment sky: space cells", &[&v[2]], &self.cells, &self.cells_bind);
+        // A dragged sun's: its nodes in the textures' corner.
+        let n = if self.dragged.load(Ordering::Relaxed) { super::stages::space_drag_size(self.size) } else { self.size };
+        draw_within(enc, "fragment sky: space nodes", &[&v[0], &v[1]], &self.nodes, &self.nodes_bind, Some(n));
+        draw_within(enc, "fragment sky: space cells", &[&v[2]], &self.cells, &self.cells_bind, Some(n.map(|k| k - 1)));
         self.draws.fetch_add(1, Ordering::Relaxed);
     }
 

@@ -8,7 +8,8 @@
 //! of the horizon), the table with its directions' slabs by length (the default) and with every
 //! direction at the plane count (`ViewSlabs::Full`), so that the two rules meet at equal error;
 //! and the same sky drawn by fragment shaders (`sky::fragment`, the web page's WebGL2 path):
-//! its table's build and a steady frame at each size.
+//! its table's build, a steady frame, and a frame after each of a dragged sun's moves beside a
+//! twin's steady frame, at each size.
 //! From space the table is the table of rays ([`SkySettings::space_table`]: the spheres
 //! integrated for a table of the camera's rays, kept while the camera only turns), its build and
 //! a steady frame apart; beside it, the design before it, the nodes on the pixels (every few
@@ -104,6 +105,11 @@ struct Timing {
     /// per-pixel spheres.
     fragment_build_ms: Option<[f64; 2]>,
     fragment_steady_ms: [f64; 2],
+    /// The fragment passes' frame after a sun move (`FragmentSky::set_sun`: a dragged sun's
+    /// smaller table), as `sun_drag_ms`, and over a twin's steady frame beside it, as
+    /// `sun_drag_ratio` (None without a table).
+    fragment_sun_drag_ms: Option<[f64; 2]>,
+    fragment_sun_drag_ratio: Option<[f64; 2]>,
     /// From space, beside the table of rays (`table_steady_ms`): the nodes on the pixels, every
     /// `SPACE_CELL`-th (the design before it), a steady frame.
     space_pixels_ms: Option<[f64; 2]>,
@@ -219,7 +225,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 (None, None)
             };
             // The drag, beside a twin renderer's steady frames (built only where there is a drag).
-            let sun_drag = if s.sun.is_some() && (table.has_view_table() || table.has_space_nodes()) {
+            let drag = if s.sun.is_some() && (table.has_view_table() || table.has_space_nodes()) {
                 let twin =
                     SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table), space), SkyPipeline::Fused)
                         .map_err(Failure::Other)?;
@@ -227,6 +233,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             } else {
                 None
             };
+            let fragment_settings = default_settings(Some(plan.view_table), space);
             let full = SkySettings { view_slabs: ViewSlabs::Full, ..default_settings(Some(plan.view_table), space) };
             let full = SkyRenderer::new(&gpu, &s, &full, SkyPipeline::Fused).map_err(Failure::Other)?;
             let build_full = full.has_view_table().then(|| {
@@ -234,24 +241,31 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 times(plan.frames, || full.build_view_table())
             });
             drop(full);
-            let fragment =
-                FragmentSky::new(&gpu, &s, &default_settings(Some(plan.view_table), space)).map_err(Failure::Other)?;
+            let mut fragment = FragmentSky::new(&gpu, &s, &fragment_settings).map_err(Failure::Other)?;
             fragment.frame();
-            let fragment_build = (fragment.has_view_table() || fragment.has_space_table())
-                .then(|| times(plan.frames, || fragment.build_view_table()));
+            let tabled = fragment.has_view_table() || fragment.has_space_table();
+            let fragment_build = tabled.then(|| times(plan.frames, || fragment.build_view_table()));
             let fragment_steady = times(plan.frames, || fragment.frame());
+            let fragment_drag = if s.sun.is_some() && tabled {
+                let twin = FragmentSky::new(&gpu, &s, &fragment_settings).map_err(Failure::Other)?;
+                sun_drag(&mut fragment, &twin, &s, plan.frames)?
+            } else {
+                None
+            };
             drop(fragment);
             eprintln!(
                 "{name} {w}x{h} (min / median, ms): per pixel {}, table build {} ({} with every direction at \
-                 {default_planes} slabs), steady {}, after a sun move {}; fragment passes: build {}, steady {}; \
+                 {default_planes} slabs), steady {}, after a sun move {}; fragment passes: build {}, steady {}, \
+                 after a sun move {}; \
                  from space, nodes on the pixels {}, pixels integrating {}",
                 pair(per_pixel_ms),
                 pair(build),
                 pair(build_full),
                 pair(steady),
-                pair(sun_drag.map(|d| d.ms)),
+                pair(drag.map(|d| d.ms)),
                 pair(fragment_build),
                 pair(Some(fragment_steady)),
+                pair(fragment_drag.map(|d| d.ms)),
                 pair(space_pixels),
                 shares(exact)
             );
@@ -264,11 +278,13 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 per_pixel_ms,
                 table_build_ms: build,
                 table_steady_ms: steady,
-                sun_drag_ms: sun_drag.map(|d| d.ms),
-                sun_drag_ratio: sun_drag.map(|d| d.ratio),
+                sun_drag_ms: drag.map(|d| d.ms),
+                sun_drag_ratio: drag.map(|d| d.ratio),
                 table_build_full_ms: build_full,
                 fragment_build_ms: fragment_build,
                 fragment_steady_ms: fragment_steady,
+                fragment_sun_drag_ms: fragment_drag.map(|d| d.ms),
+                fragment_sun_drag_ratio: fragment_drag.map(|d| d.ratio),
                 space_pixels_ms: space_pixels,
                 exact_share: exact,
             });
@@ -363,7 +379,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         plan.view_table[0],
         plan.view_table[1]
     );
-    println!("| scene | size | per pixel (ms) | table build (ms) | build, {default_planes} slabs each (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) | after a sun move (ms; x a steady frame beside it) | fragment passes: build / steady (ms) | from space: nodes on the pixels, steady (ms) | from space: pixels integrating (table of rays / nodes on the pixels) |");
+    println!("| scene | size | per pixel (ms) | table build (ms) | build, {default_planes} slabs each (ms) | steady frame (ms) | table total (ms) | speed-up | Mpixel/s (table total) | after a sun move (ms; x a steady frame beside it) | fragment passes: build / steady (ms); after a sun move, x a steady frame beside it | from space: nodes on the pixels, steady (ms) | from space: pixels integrating (table of rays / nodes on the pixels) |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for t in &timings {
         println!("{}", timing_row(t));
@@ -451,17 +467,39 @@ struct Drag {
     ratio: [f64; 2],
 }
 
+/// A sky whose sun moves in place: the compute passes ([`SkyRenderer`]) or the fragment passes
+/// ([`FragmentSky`]), each drawing a frame and waiting for it.
+trait SunMoves {
+    fn move_sun(&mut self, sun: &airlight_core::atmosphere::Sun) -> Result<(), String>;
+    fn draw(&self);
+}
+
+impl SunMoves for SkyRenderer {
+    fn move_sun(&mut self, sun: &airlight_core::atmosphere::Sun) -> Result<(), String> {
+        self.set_sun(sun)
+    }
+    fn draw(&self) {
+        self.frame();
+    }
+}
+
+impl SunMoves for FragmentSky {
+    fn move_sun(&mut self, sun: &airlight_core::atmosphere::Sun) -> Result<(), String> {
+        self.set_sun(sun)
+    }
+    fn draw(&self) {
+        self.frame();
+    }
+}
+
 /// A frame after each of `frames` moves of the sun (0.5° up and 0.5° round each, after one
 /// untimed), each just after a steady frame of `twin` (the same sky, its table kept): the drag's
 /// times (wall clock around the move and the frame, GPU finished) and its ratios to the steady
 /// frame beside it; the sun put back. None where the sky draws no frames of its own (neither a
 /// table nor nodes).
-fn sun_drag(r: &mut SkyRenderer, twin: &SkyRenderer, s: &Scene, frames: usize) -> Result<Option<Drag>, Failure> {
+fn sun_drag<R: SunMoves>(r: &mut R, twin: &R, s: &Scene, frames: usize) -> Result<Option<Drag>, Failure> {
     let Some(sun) = s.sun else { return Ok(None) };
-    if !(r.has_view_table() || r.has_space_nodes()) {
-        return Ok(None);
-    }
-    twin.frame();
+    twin.draw();
     let (mut ms, mut ratio) = (Vec::new(), Vec::new());
     for i in 0..=frames.max(1) {
         let d = sun.direction;
@@ -470,18 +508,18 @@ fn sun_drag(r: &mut SkyRenderer, twin: &SkyRenderer, s: &Scene, frames: usize) -
         let direction = airlight_core::atmosphere::Sun::direction_from(elevation + step, azimuth + step);
         let moved = airlight_core::atmosphere::Sun { direction, ..sun };
         let start = std::time::Instant::now();
-        twin.frame();
+        twin.draw();
         let steady = start.elapsed().as_secs_f64() * 1e3;
         let start = std::time::Instant::now();
-        r.set_sun(&moved).map_err(Failure::Other)?;
-        r.frame();
+        r.move_sun(&moved).map_err(Failure::Other)?;
+        r.draw();
         let drag = start.elapsed().as_secs_f64() * 1e3;
         if i > 0 {
             ms.push(drag);
             ratio.push(drag / steady);
         }
     }
-    r.set_sun(&sun).map_err(Failure::Other)?;
+    r.move_sun(&sun).map_err(Failure::Other)?;
     let (min, median) = crate::timing::min_median(&ms);
     let (ratio_min, ratio_median) = crate::timing::min_median(&ratio);
     Ok(Some(Drag { ms: [min, median], ratio: [ratio_min, ratio_median] }))
@@ -512,9 +550,10 @@ fn timing_row(t: &Timing) -> String {
     // A frame whose table is built anew (from space: every frame, no table).
     let total = t.table_steady_ms.map(|s| s[1] + t.table_build_ms.map_or(0.0, |b| b[1]));
     let fragment = format!(
-        "{} / {:.1}",
+        "{} / {:.1}{}",
         t.fragment_build_ms.map_or("-".into(), |b| format!("{:.1}", b[1])),
-        t.fragment_steady_ms[1]
+        t.fragment_steady_ms[1],
+        t.fragment_sun_drag_ratio.map_or(String::new(), |r| format!("; sun moved {:.2}x ({:.2}x min)", r[1], r[0]))
     );
     let speed_up = match (total, t.per_pixel_ms) {
         (Some(v), Some(p)) => format!("{:.1}x", p[1] / v),
@@ -563,6 +602,8 @@ mod tests {
             table_build_full_ms: None,
             fragment_build_ms: None,
             fragment_steady_ms: [3.0, 3.5],
+            fragment_sun_drag_ms: None,
+            fragment_sun_drag_ratio: None,
             space_pixels_ms: None,
             exact_share: None,
         };
@@ -580,6 +621,8 @@ mod tests {
         );
         t.sun_drag_ratio = Some([1.5, 1.75]);
         assert!(timing_row(&t).contains("| 4.0 / 5.0; 1.75x (1.50x min) |"), "{}", timing_row(&t));
+        (t.fragment_build_ms, t.fragment_sun_drag_ratio) = (Some([1.0, 1.5]), Some([1.1, 1.25]));
+        assert!(timing_row(&t).contains("| 1.5 / 3.5; sun moved 1.25x (1.10x min) |"), "{}", timing_row(&t));
         assert_eq!((sci(f64::NAN), sci(1.5e-3)), ("-".to_string(), "1.50e-3".to_string()));
     }
 }
