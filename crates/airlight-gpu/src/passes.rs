@@ -82,22 +82,10 @@ pub fn fullscreen_pipeline_with_depth(
 }
 
 /// One render pass into `color` (and `depth`) drawing one full-screen triangle with `p` and
-/// its one bind group `bind`.
+/// its one bind group `bind`; its fragments limited to the `[0, w) x [0, h)` corner of the
+/// targets where `within` is `Some([w, h])` (a scissor: the rest of the targets is cleared or
+/// loaded as the attachments say, not drawn).
 pub fn fullscreen_draw(
-    enc: &mut wgpu::CommandEncoder,
-    label: &str,
-    color: &[Option<wgpu::RenderPassColorAttachment>],
-    depth: Option<wgpu::RenderPassDepthStencilAttachment>,
-    p: &wgpu::RenderPipeline,
-    bind: &wgpu::BindGroup,
-) {
-    fullscreen_draw_within(enc, label, color, depth, p, bind, None);
-}
-
-/// [`fullscreen_draw`], its fragments limited to the `[0, w) x [0, h)` corner of the targets
-/// where `within` is `Some([w, h])` (a scissor: the rest of the targets is cleared or loaded as
-/// the attachments say, not drawn).
-pub fn fullscreen_draw_within(
     enc: &mut wgpu::CommandEncoder,
     label: &str,
     color: &[Option<wgpu::RenderPassColorAttachment>],

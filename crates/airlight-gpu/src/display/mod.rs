@@ -53,7 +53,7 @@ fn draw_into(
         resolve_target: None,
         ops: wgpu::Operations { load: wgpu::LoadOp::Clear(wgpu::Color::BLACK), store: wgpu::StoreOp::Store },
     })];
-    crate::passes::fullscreen_draw(enc, "display", &color, None, p, bind);
+    crate::passes::fullscreen_draw(enc, "display", &color, None, p, bind, None);
 }
 
 /// `display.wgsl` after the full-screen triangle (`full_screen.wgsl`).

@@ -34,7 +34,7 @@
 //! Uses: `passes`, `sky`, `sky::fragment_draw`, `sky::fragment_space`, `sky::params`,
 //! `sky::stages`, `stats`, `view`; used by: `sky`.
 
-use super::fragment_draw::{draw, draw_within, pipeline, renderable, target};
+use super::fragment_draw::{draw, pipeline, renderable, target};
 use super::fragment_space::{self, SpaceTable};
 use super::params::{sky_params, SkyParams};
 use super::stages::{drag_size, drag_slabs, sky_fragment_source, space_drag_size, space_drag_spheres};
@@ -173,7 +173,7 @@ impl FragmentSky {
                 entries: &[wgpu::BindGroupEntry { binding: 0, resource: params_buffer.as_entire_binding() }],
             });
             let mut enc = d.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("column table") });
-            draw(&mut enc, "fragment sky: column densities", &[&columns_view], &p, &bind);
+            draw(&mut enc, "fragment sky: column densities", &[&columns_view], &p, &bind, None);
             gpu.queue.submit([enc.finish()]);
         }
         // Multiple scattering's table (one zero texel when off).
@@ -408,7 +408,7 @@ impl FragmentSky {
         self.encode_view_table(enc);
         match &self.space_table {
             Some(t) => t.draw_pixels(enc, &self.image_view, &self.pixels, &self.pixels_bind),
-            None => draw(enc, "fragment sky: pixels", &[&self.image_view], &self.pixels, &self.pixels_bind),
+            None => draw(enc, "fragment sky: pixels", &[&self.image_view], &self.pixels, &self.pixels_bind, None),
         }
     }
 
@@ -457,7 +457,7 @@ impl FragmentSky {
             let halves = [("fragment sky: view table, sky half", 0), ("fragment sky: view table, ground half", 1)];
             for (label, k) in halves {
                 let layers = [&l[3 * k], &l[3 * k + 1], &l[3 * k + 2]];
-                draw_within(enc, label, &layers, &v.pipelines[k], &v.bind, within);
+                draw(enc, label, &layers, &v.pipelines[k], &v.bind, within);
             }
             v.built.store(true, Ordering::Relaxed);
             v.draws.fetch_add(1, Ordering::Relaxed);

@@ -42,20 +42,10 @@ pub(super) fn pipeline(
     crate::passes::fullscreen_pipeline_into(d, module, fs, ("full_screen_vs", fs), Some(layout), &targets)
 }
 
-/// One full-screen draw of `pipeline` into `views`.
+/// One full-screen draw of `pipeline` into `views`, its fragments limited to the `[0, w) x
+/// [0, h)` texels of the targets where `within` is `Some([w, h])` (a dragged sun's smaller
+/// table); the rest is cleared.
 pub(super) fn draw(
-    enc: &mut wgpu::CommandEncoder,
-    label: &str,
-    views: &[&wgpu::TextureView],
-    p: &wgpu::RenderPipeline,
-    bind: &wgpu::BindGroup,
-) {
-    draw_within(enc, label, views, p, bind, None);
-}
-
-/// [`draw`], its fragments limited to the `[0, w) x [0, h)` texels of the targets where `within`
-/// is `Some([w, h])` (a dragged sun's smaller table); the rest is cleared.
-pub(super) fn draw_within(
     enc: &mut wgpu::CommandEncoder,
     label: &str,
     views: &[&wgpu::TextureView],
@@ -77,5 +67,5 @@ pub(super) fn draw_within(
             })
         })
         .collect();
-    crate::passes::fullscreen_draw_within(enc, label, &attachments, None, p, bind, within);
+    crate::passes::fullscreen_draw(enc, label, &attachments, None, p, bind, within);
 }

@@ -14,9 +14,10 @@
 //! Limits: the device must draw into rgba32float (WebGL2's `EXT_color_buffer_float`); where it
 //! cannot, [`super::fragment::FragmentSky`] has every pixel integrate its spheres.
 //!
-//! Uses: `passes`, `sky::fragment_draw`, `sky::params`; used by: `sky`, `sky::fragment`.
+//! Uses: `passes`, `sky::fragment_draw`, `sky::params`, `sky::stages`; used by: `sky`,
+//! `sky::fragment`.
 
-use super::fragment_draw::{draw_within, pipeline, target};
+use super::fragment_draw::{draw, pipeline, target};
 use super::params::SkyParams;
 use crate::passes::{fullscreen_draw, fullscreen_pipeline_with_depth, texture_entry, uniform_entry};
 use crate::Gpu;
@@ -192,8 +193,8 @@ impl SpaceTable {
         let v = &self.views;
         // A dragged sun's: its nodes in the textures' corner.
         let n = if self.dragged.load(Ordering::Relaxed) { super::stages::space_drag_size(self.size) } else { self.size };
-        draw_within(enc, "fragment sky: space nodes", &[&v[0], &v[1]], &self.nodes, &self.nodes_bind, Some(n));
-        draw_within(enc, "fragment sky: space cells", &[&v[2]], &self.cells, &self.cells_bind, Some(n.map(|k| k - 1)));
+        draw(enc, "fragment sky: space nodes", &[&v[0], &v[1]], &self.nodes, &self.nodes_bind, Some(n));
+        draw(enc, "fragment sky: space cells", &[&v[2]], &self.cells, &self.cells_bind, Some(n.map(|k| k - 1)));
         self.draws.fetch_add(1, Ordering::Relaxed);
     }
 
@@ -228,7 +229,7 @@ impl SpaceTable {
                 depth_ops: Some(wgpu::Operations { load: depth, store: wgpu::StoreOp::Store }),
                 stencil_ops: None,
             };
-            fullscreen_draw(enc, label, &color, Some(depth), p, bind);
+            fullscreen_draw(enc, label, &color, Some(depth), p, bind, None);
         }
     }
 }

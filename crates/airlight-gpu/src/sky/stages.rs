@@ -5,7 +5,8 @@
 //! Uses the shared shader pieces (`crate::shader`) and the pipeline counters (`crate::stats`);
 //! used by the renderer (`renderer.rs`) and the fragment passes (`fragment.rs`).
 //!
-//! Uses: `shader`, `stats`; used by: `sky`, `sky::fragment`, `sky::renderer`.
+//! Uses: `shader`, `stats`; used by: `sky`, `sky::fragment`, `sky::fragment_space`,
+//! `sky::renderer`.
 
 use crate::Gpu;
 
