@@ -125,9 +125,14 @@ try {
         const still = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), frames: window.airlight.frames, updates: window.airlight.app.updates() }));
         await page.evaluate(() => { window.airlight.app.drag_light(0.03, 0.02); window.airlight.redraw(); });
         await page.waitForFunction((n) => window.airlight.frames > n || window.airlight.error, still.frames, { timeout: 300_000 });
-        const sunMoved = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), updates: window.airlight.app.updates(), ms: window.airlight.ms, error: window.airlight.error }));
-        const cheap = !sunMoved.error && sunMoved.updates === still.updates + 1 && JSON.stringify(sunMoved.builds) === JSON.stringify(still.builds);
-        console.log(`${view.name}, sun dragged: ${sunMoved.ms.toFixed(0)} ms, builds ${JSON.stringify(still.builds)} -> ${JSON.stringify(sunMoved.builds)}, updates ${still.updates} -> ${sunMoved.updates}: ${cheap ? "ok" : "FAILED"}`);
+        const sunMoved = await page.evaluate(() => ({ builds: Array.from(window.airlight.app.builds()), updates: window.airlight.app.updates(), ms: window.airlight.ms, error: window.airlight.error, frames: window.airlight.frames, settle: window.airlight.app.settle() }));
+        // Still again, the page draws once more by itself, the full table (app.settle turns false).
+        // (settle() turns false as that frame is encoded: wait for the frame itself.)
+        await page.waitForFunction((n) => window.airlight.error || (window.airlight.frames > n && !window.airlight.app.settle()), sunMoved.frames, { timeout: 300_000 });
+        const settled = await page.evaluate(() => ({ settle: window.airlight.app.settle(), frames: window.airlight.frames, builds: Array.from(window.airlight.app.builds()) }));
+        const cheap = !sunMoved.error && sunMoved.updates === still.updates + 1 && JSON.stringify(sunMoved.builds) === JSON.stringify(still.builds)
+          && sunMoved.settle && !settled.settle && settled.frames > still.frames + 1 && JSON.stringify(settled.builds) === JSON.stringify(still.builds);
+        console.log(`${view.name}, sun dragged: ${sunMoved.ms.toFixed(0)} ms, builds ${JSON.stringify(still.builds)} -> ${JSON.stringify(sunMoved.builds)}, updates ${still.updates} -> ${sunMoved.updates}, then still: frames ${still.frames} -> ${settled.frames}, settled ${!settled.settle}: ${cheap ? "ok" : "FAILED"}`);
         report.push({ view: `${view.name} sun dragged`, frame_ms: sunMoved.ms, builds_before: still.builds, builds_after: sunMoved.builds, ok: cheap });
         failed ||= !cheap;
         // A sky with light beams (sun shafts): WebGL2 cannot run it, and the page says so.

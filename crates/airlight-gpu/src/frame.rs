@@ -94,6 +94,15 @@ impl Frame {
         }
     }
 
+    /// Whether its sky holds a dragged sun's smaller table ([`crate::sky::SkyRenderer::is_dragged`]):
+    /// the next frame without a change draws the full one.
+    pub fn is_dragged(&self) -> bool {
+        match self {
+            Frame::Beams(_) => false,
+            Frame::Sky(sky) | Frame::Shafts(sky, _) => sky.is_dragged(),
+        }
+    }
+
     /// How [`Frame::frame`] is timed.
     pub fn timer(&self) -> &'static str {
         match self {

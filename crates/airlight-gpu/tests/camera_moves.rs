@@ -256,9 +256,15 @@ fn space_table_moves(gpu: &Gpu, scene: &Scene, turned: Camera, moved: Camera, fa
         r.set_sun(&new_sun).unwrap();
         r.frame();
         let first = r.image();
+        let dragged = r.is_dragged();
         // The frame after it, still.
         r.frame();
         let image = r.image();
+        // Only a sun moved otherwise than about the zenith leaves a dragged sun's table, and
+        // only until the still frame.
+        if dragged != (step == "the sun risen") || r.is_dragged() {
+            failures.push(format!("space table, {step}: is_dragged {dragged} after the move, {} after", r.is_dragged()));
+        }
         let (built, integrated) = (builds().since(&before), sky_space_tables() - tables_before);
         counts.push(integrated);
         (at.camera, at.sun) = (cam, Some(new_sun));

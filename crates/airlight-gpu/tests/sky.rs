@@ -390,7 +390,10 @@ fn fragment_sky_against_the_compute_path_and_the_reference() {
         f.set_sun(&new_sun).unwrap();
         f.submit();
         let dragged = f.image();
+        // Risen, the sky holds a dragged sun's table until a frame without a move.
+        assert_eq!(f.is_dragged(), draws != 2, "{step}: is_dragged after the move's frame");
         f.submit();
+        assert!(!f.is_dragged(), "{step}: is_dragged after the still frame");
         assert_eq!(f.view_table_draws(), draws, "{step}: the table's draws");
         let fresh = FragmentSky::new(&gpu, &Scene { sun: Some(new_sun), ..moved.clone() }, &s).unwrap();
         fresh.submit();
@@ -433,7 +436,9 @@ fn fragment_sky_against_the_compute_path_and_the_reference() {
         f.set_sun(&risen).unwrap();
         f.submit();
         let dragged = f.image();
+        assert!(f.is_dragged());
         f.submit();
+        assert!(!f.is_dragged());
         assert_eq!(f.space_table_draws(), 3, "a moved sun draws a dragged sun's table of rays, then the full one");
         let fresh = FragmentSky::new(&gpu, &Scene { sun: Some(risen), ..space.clone() }, &s).unwrap();
         fresh.submit();

@@ -332,6 +332,17 @@ impl App {
         true
     }
 
+    /// Whether the picture drawn is a dragged sun's (the sky's smaller table, drawn while the
+    /// sun moves): true where the next [`App::draw`] of the same view draws the full table. The
+    /// page draws once more when the view has been still a moment.
+    pub fn settle(&self) -> bool {
+        match self.prepared.as_ref() {
+            Some((drawn, Renderer::Compute(frame), _)) => *drawn == self.controls && frame.is_dragged(),
+            Some((drawn, Renderer::Fragment(sky), _)) => *drawn == self.controls && sky.is_dragged(),
+            _ => false,
+        }
+    }
+
     /// What the GPU crate has built so far: [pipelines, scattering tables, shadow faces]
     /// (airlight_gpu::stats; a camera move adds none).
     pub fn builds(&self) -> Vec<f64> {

@@ -170,7 +170,8 @@ impl App {
                     (true, None) => Err("no sun to move".into()),
                     (false, _) => Ok(()),
                 }
-                .and_then(|()| sky.set_camera(&camera))
+                // (Only a camera that moved: set_camera draws a dragged sun's table in full.)
+                .and_then(|()| if c.camera { sky.set_camera(&camera) } else { Ok(()) })
             }
             Renderer::FragmentBeams(beams) if !(c.knobs || c.light_power || c.lights) => beams.set_camera(&camera),
             Renderer::Fragment(_) | Renderer::FragmentBeams(_) => Err("prepared anew".into()),

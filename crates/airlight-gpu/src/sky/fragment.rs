@@ -382,6 +382,13 @@ impl FragmentSky {
         Ok(())
     }
 
+    /// Whether the sky holds a dragged sun's smaller table ([`FragmentSky::set_sun`]): the next
+    /// frame without a move draws the full one, as [`super::SkyRenderer::is_dragged`].
+    pub fn is_dragged(&self) -> bool {
+        self.view_table.as_ref().is_some_and(|v| v.dragged.load(Ordering::Relaxed))
+            || self.space_table.as_ref().is_some_and(|t| t.dragged.load(Ordering::Relaxed))
+    }
+
     /// Whether the pixels read a table of view directions (else each integrates its own).
     pub fn has_view_table(&self) -> bool {
         self.view_table.is_some()

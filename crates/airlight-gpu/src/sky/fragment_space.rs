@@ -192,7 +192,7 @@ impl SpaceTable {
         }
         let v = &self.views;
         // A dragged sun's: its nodes in the textures' corner.
-        let n = if self.dragged.load(Ordering::Relaxed) { super::stages::space_drag_size(self.size) } else { self.size };
+        let n = if self.dragged.load(Ordering::Relaxed) { super::stages::space_drag_nodes(self.size) } else { self.size };
         draw(enc, "fragment sky: space nodes", &[&v[0], &v[1]], &self.nodes, &self.nodes_bind, Some(n));
         draw(enc, "fragment sky: space cells", &[&v[2]], &self.cells, &self.cells_bind, Some(n.map(|k| k - 1)));
         self.draws.fetch_add(1, Ordering::Relaxed);

@@ -464,6 +464,19 @@ impl SkyRenderer {
         self.has_space_nodes() && self.params.space_azimuths > 0
     }
 
+    /// Whether the sky holds a dragged sun's smaller table ([`SkyRenderer::set_sun`]): the next
+    /// frame without a move draws the full one. A host that draws only on input should draw
+    /// once more when the sun stops, or the last dragged frame stays on screen.
+    pub fn is_dragged(&self) -> bool {
+        match &self.pass {
+            Pass::Fused { view_table, space_nodes, .. } => {
+                view_table.as_ref().is_some_and(|v| v.dragged.load(Relaxed))
+                    || space_nodes.as_ref().is_some_and(|s| s.dragged.load(Relaxed))
+            }
+            Pass::Planes { .. } => false,
+        }
+    }
+
     /// Whether the frames read a table of view directions (else every pixel integrates).
     pub fn has_view_table(&self) -> bool {
         matches!(&self.pass, Pass::Fused { view_table: Some(_), .. })

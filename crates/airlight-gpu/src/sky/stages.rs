@@ -98,6 +98,14 @@ pub(super) fn space_drag_size(size: [u32; 2]) -> [u32; 2] {
     size.map(|n| (n / 2).max(2))
 }
 
+/// The nodes of a dragged sun's table of rays as its buffer or textures hold them (azimuths,
+/// rows of both halves), for a table of `nodes` (the same, both halves' rows): from
+/// [`space_drag_size`] per half, so that the nodes drawn are the nodes the uniform names.
+pub(super) fn space_drag_nodes(nodes: [u32; 2]) -> [u32; 2] {
+    let [a, r] = space_drag_size([nodes[0], nodes[1] / 2]);
+    [a, 2 * r]
+}
+
 /// The sampling spheres of a dragged sun's frame from space (its nodes' and its integrating
 /// pixels'), the still frame having `n`: three quarters, at least 8 (18 of the default 24). At
 /// 720x480 the steady frame costs about what the whole table's build does, so half the
@@ -160,7 +168,7 @@ impl SpaceNodesPass {
     pub(super) fn encode_nodes(&self, enc: &mut wgpu::CommandEncoder) {
         // A dragged sun's table: a quarter of the nodes (`SkyRenderer::set_sun`).
         let dragged = self.dragged.load(std::sync::atomic::Ordering::Relaxed);
-        let size = if dragged { space_drag_size(self.size) } else { self.size };
+        let size = if dragged { space_drag_nodes(self.size) } else { self.size };
         let groups = [size[0].div_ceil(8), size[1].div_ceil(8), 1];
         self.nodes.dispatch(enc, groups);
         self.cells.dispatch(enc, groups);
@@ -228,4 +236,29 @@ pub(super) fn sky_fragment_source() -> String {
         crate::shader::FULL_SCREEN,
         include_str!("textures.wgsl")
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A dragged sun's tables fit in the full tables' storage (the fragment passes draw them
+    /// under a scissor of that size, which must lie inside the target), and the nodes drawn are
+    /// the ones the uniform's per-half sizes name.
+    #[test]
+    fn dragged_tables_fit_in_the_full_ones() {
+        for a in 2..=130u32 {
+            for r in 2..=130u32 {
+                let [da, dr] = space_drag_size([a, r]);
+                assert_eq!(space_drag_nodes([a, 2 * r]), [da, 2 * dr], "{a} x {r}");
+                assert!(da <= a && dr <= r && da >= 2 && dr >= 2, "{a} x {r}: {da} x {dr}");
+                let [va, vr] = drag_size([a, r]);
+                assert!(va <= a && vr <= r && va >= 2 && vr >= 2, "{a} x {r}: {va} x {vr}");
+            }
+        }
+        for n in 1..=512u32 {
+            assert!((1..=n).contains(&drag_slabs(n)), "{n} slabs");
+            assert!(space_drag_spheres(n) <= n, "{n} spheres");
+        }
+    }
 }

@@ -16,13 +16,16 @@
 //! no table, shadow face or pipeline is built (the sky and sun-shaft scenes excepted, whose
 //! sky follows the view). The exposure is the display's alone (no frame); the method's knobs
 //! and the lights' power are rewritten in uniforms (another preset or method builds its
-//! pipelines once, never the table or the shadow faces). Other changes (the medium, a light's
-//! place or cone, the sun, the resolution) rebuild the renderer.
+//! pipelines once, never the table or the shadow faces). A light moved or its cone changed, and
+//! the sun, are taken in place too (the moved light's shadow faces rendered again; the sky's
+//! table of its light integrated again, smaller while the sun is dragged). Other changes (the
+//! medium, the resolution) rebuild the renderer.
 //!
 //! Progressive refinement: while the view is still (300 ms), dobashi2002's interactive picture
 //! is refined to the high preset and then to the check (`--refine`; on a software adapter to
 //! high only, as the check takes seconds a frame there), the panel saying which is on screen;
-//! a move draws the interactive preset again from the passes kept, building nothing.
+//! a move draws the interactive preset again from the passes kept, building nothing. A sky
+//! drawn with a dragged sun's smaller table is drawn once more, in full, when still.
 //! Limits: on a software rasteriser a frame takes seconds (the window does not answer while it
 //! draws), so the render resolution defaults to half the scene's.
 //!
@@ -390,7 +393,7 @@ impl ApplicationHandler for App {
             window.request_redraw();
         }
         // A still view refines once it has been still long enough.
-        if self.rendered.as_ref() == Some(&self.controls) && self.next_refinement().is_some() {
+        if self.rendered.as_ref() == Some(&self.controls) && (self.settling() || self.next_refinement().is_some()) {
             let due = self.changed_at + self.still_delay();
             if Instant::now() >= due {
                 window.request_redraw();

@@ -70,6 +70,12 @@ impl App {
         (self.renderer.is_some() && rank(next) <= rank(target)).then_some(next)
     }
 
+    /// Whether the picture is a dragged sun's, its sky's smaller table
+    /// (`airlight_gpu::frame::Frame::is_dragged`): a still view draws it once more, in full.
+    pub(super) fn settling(&self) -> bool {
+        self.renderer.as_ref().is_some_and(|r| r.is_dragged())
+    }
+
     /// Re-renders when the controls changed since the last render, and refines a still view.
     pub(super) fn render_if_needed(&mut self) {
         if self.rendered.as_ref() == Some(&self.controls) {
@@ -165,6 +171,16 @@ impl App {
 
     /// Draws the next preset where the view has been still long enough.
     pub(super) fn refine_if_still(&mut self) {
+        // A dragged sun's sky (its smaller table): once still, drawn with the full table.
+        if self.settling() {
+            if self.changed_at.elapsed() >= self.still_delay() {
+                let r = self.renderer.as_ref().expect("checked by settling");
+                self.gpu_ms = r.frame();
+                self.frame_times.push(Instant::now());
+                self.changed_at = Instant::now();
+            }
+            return;
+        }
         let Some(next) = self.next_refinement() else { return };
         if self.changed_at.elapsed() < self.still_delay() {
             return;
