@@ -343,6 +343,16 @@ impl Embedded {
         Ok(None)
     }
 
+    /// Whether the sky holds a dragged sun's smaller table ([`Embedded::set_sun`],
+    /// [`crate::sky::SkyRenderer::is_dragged`]): the next frame without a change draws the full
+    /// one. A host that draws only on input should draw once more when the sun stops.
+    pub fn is_dragged(&self) -> bool {
+        match &self.layers {
+            Layers::Beams(_) => false,
+            Layers::Sky(sky) | Layers::Shafts(sky, _) => sky.is_dragged(),
+        }
+    }
+
     /// The camera the next frame is drawn from.
     pub fn camera(&self) -> &HostCamera {
         &self.camera
