@@ -106,12 +106,12 @@ impl Embedded {
         let host_layout = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("embed: host pass"),
             entries: &[
-                uniform_entry(0, wgpu::ShaderStages::COMPUTE),
+                buffer_entry(0, wgpu::ShaderStages::COMPUTE, wgpu::BufferBindingType::Uniform),
                 texture_entry(1, wgpu::ShaderStages::COMPUTE, wgpu::TextureSampleType::Float { filterable: false }),
                 texture_entry(2, wgpu::ShaderStages::COMPUTE, wgpu::TextureSampleType::Depth),
                 storage_texture_entry(3, wgpu::TextureFormat::Rgba32Float),
                 storage_texture_entry(4, wgpu::TextureFormat::R32Float),
-                buffer_entry(5, wgpu::ShaderStages::COMPUTE, false),
+                buffer_entry(5, wgpu::ShaderStages::COMPUTE, wgpu::BufferBindingType::Storage { read_only: false }),
             ],
         });
         let host_pipeline = crate::stats::compute_pipeline(
@@ -552,25 +552,16 @@ fn pop(scope: wgpu::ErrorScopeGuard) -> Option<String> {
     pollster::block_on(scope.pop()).map(|e| e.to_string())
 }
 
-fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+fn buffer_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    ty: wgpu::BufferBindingType,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility,
         ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-fn buffer_entry(binding: u32, visibility: wgpu::ShaderStages, read_only: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
+            ty,
             has_dynamic_offset: false,
             min_binding_size: None,
         },

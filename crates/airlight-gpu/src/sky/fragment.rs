@@ -442,7 +442,8 @@ impl FragmentSky {
     /// dragged sun's smaller table where the sun moved, then the full one).
     fn encode_view_table(&self, enc: &mut wgpu::CommandEncoder) {
         // The first frame after a dragged sun's without a move: the full table.
-        let built_dragged = self.view_table.as_ref().is_some_and(|v| v.built.load(Ordering::Relaxed) && v.dragged.load(Ordering::Relaxed))
+        let view_dragged = |v: &ViewTable| v.built.load(Ordering::Relaxed) && v.dragged.load(Ordering::Relaxed);
+        let built_dragged = self.view_table.as_ref().is_some_and(view_dragged)
             || self.space_table.as_ref().is_some_and(|t| t.is_built() && t.dragged.load(Ordering::Relaxed));
         if built_dragged {
             self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&self.params));
