@@ -336,11 +336,13 @@ impl App {
     /// sun moves): true where the next [`App::draw`] of the same view draws the full table. The
     /// page draws once more when the view has been still a moment.
     pub fn settle(&self) -> bool {
-        match self.prepared.as_ref() {
-            Some((drawn, Renderer::Compute(frame), _)) => *drawn == self.controls && frame.is_dragged(),
-            Some((drawn, Renderer::Fragment(sky), _)) => *drawn == self.controls && sky.is_dragged(),
-            _ => false,
-        }
+        let Some((drawn, renderer, _)) = self.prepared.as_ref() else { return false };
+        let dragged = match renderer {
+            Renderer::Compute(frame) => frame.is_dragged(),
+            Renderer::Fragment(sky) => sky.is_dragged(),
+            Renderer::FragmentBeams(_) => false,
+        };
+        dragged && *drawn == self.controls
     }
 
     /// What the GPU crate has built so far: [pipelines, scattering tables, shadow faces]

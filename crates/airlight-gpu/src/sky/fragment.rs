@@ -37,7 +37,7 @@
 use super::fragment_draw::{draw, pipeline, renderable, target};
 use super::fragment_space::{self, SpaceTable};
 use super::params::{sky_params, SkyParams};
-use super::stages::{drag_size, drag_slabs, sky_fragment_source, space_drag_size, space_drag_spheres};
+use super::stages::{check_sun_direction, drag_size, dragged_params, sky_fragment_source, turned_about_zenith};
 use super::{SkyPipeline, SkySettings};
 use crate::passes::{fragment_entry, texture_entry, uniform_entry};
 use crate::Gpu;
@@ -340,43 +340,31 @@ impl FragmentSky {
     /// tables: both count their azimuths from the sun's side. An error, nothing changed, for a
     /// direction that is not a unit vector.
     pub fn set_sun(&mut self, sun: &Sun) -> Result<(), String> {
-        if !(sun.direction.is_finite() && (sun.direction.length() - 1.0).abs() < 1e-6) {
-            return Err(format!("the sun's direction {:?} is not a unit vector", sun.direction));
-        }
+        check_sun_direction(sun)?;
         let (atm, old, s) = &mut self.inputs;
         if *sun == *old {
             return Ok(());
         }
-        let up = (self.camera.position - atm.center()).normalize();
-        let turned_only = sun.irradiance == old.irradiance
-            && sun.angular_radius == old.angular_radius
-            && (sun.direction.dot(up) - old.direction.dot(up)).abs() <= 1e-12;
+        let turned_only = turned_about_zenith(old, sun, (self.camera.position - atm.center()).normalize());
         *old = *sun;
         let params = fragment_params(&self.camera, (atm, sun, s), self.space_table.is_some());
-        // What the buffer holds: the full table's sizes, or a dragged sun's.
-        let mut written = params;
+        let (mut view, mut space) = (false, false);
         if let Some(v) = &self.view_table {
             if !turned_only {
                 v.built.store(false, Ordering::Relaxed);
                 v.dragged.store(true, Ordering::Relaxed);
             }
-            if v.dragged.load(Ordering::Relaxed) {
-                [written.view_azimuths, written.view_rows] = drag_size([params.view_azimuths, params.view_rows]);
-                written.n_planes = drag_slabs(params.n_planes);
-            }
+            view = v.dragged.load(Ordering::Relaxed);
         }
         if let Some(t) = &self.space_table {
             if !turned_only {
                 t.invalidate();
                 t.dragged.store(true, Ordering::Relaxed);
             }
-            if t.dragged.load(Ordering::Relaxed) {
-                [written.space_azimuths, written.space_rows] =
-                    space_drag_size([params.space_azimuths, params.space_rows]);
-                written.n_planes = space_drag_spheres(params.n_planes);
-                written.space_dragged = 1;
-            }
+            space = t.dragged.load(Ordering::Relaxed);
         }
+        // What the buffer holds: the full table's sizes, or a dragged sun's.
+        let written = dragged_params(&params, view, space);
         self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&written));
         self.params = params;
         Ok(())

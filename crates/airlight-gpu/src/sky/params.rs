@@ -4,7 +4,8 @@
 //! Uses the atmosphere and camera of `airlight_core`; used by the renderer (`renderer.rs`) and
 //! the fragment passes (`fragment.rs`).
 //!
-//! Uses: `q_table`, `sky`; used by: `sky`, `sky::fragment`, `sky::fragment_space`, `sky::renderer`.
+//! Uses: `q_table`, `sky`; used by: `sky`, `sky::fragment`, `sky::fragment_space`, `sky::renderer`,
+//! `sky::stages`.
 
 use super::{Layers, SkyPipeline, SkySettings, ViewSlabs};
 use airlight_core::atmosphere::{Atmosphere, Sun};

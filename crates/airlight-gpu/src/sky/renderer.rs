@@ -9,7 +9,10 @@
 //! `sky`.
 
 use super::params::{sky_params, SkyParams};
-use super::stages::{drag_size, drag_slabs, entry, space_drag_size, space_drag_spheres, sky_source, view_table_format, Pass, SpaceNodesPass, Stage, ViewTablePass};
+use super::stages::{
+    check_sun_direction, dragged_params, entry, sky_source, turned_about_zenith, view_table_format, Pass, SpaceNodesPass,
+    Stage, ViewTablePass,
+};
 use super::{SkyPipeline, SkySettings};
 use crate::readback::read_buffer;
 use crate::Gpu;
@@ -387,45 +390,35 @@ impl SkyRenderer {
     /// and tests its cells with a looser tolerance (`space_tolerance`), so that few of its pixels
     /// integrate.
     pub fn set_sun(&mut self, sun: &Sun) -> Result<(), String> {
-        if !(sun.direction.is_finite() && (sun.direction.length() - 1.0).abs() < 1e-6) {
-            return Err(format!("the sun's direction {:?} is not a unit vector", sun.direction));
-        }
+        check_sun_direction(sun)?;
         let (atm, old, s, pipeline) = &mut self.inputs;
         if *sun == *old {
             return Ok(());
         }
         let cam = self.camera;
-        let up = (cam.position - atm.center()).normalize();
-        let turned_only = sun.irradiance == old.irradiance
-            && sun.angular_radius == old.angular_radius
-            && (sun.direction.dot(up) - old.direction.dot(up)).abs() <= 1e-12;
+        let turned_only = turned_about_zenith(old, sun, (cam.position - atm.center()).normalize());
         let params = sky_params(&cam, atm, sun, s, *pipeline);
         *old = *sun;
-        // What the buffer holds: the full table's rows, or a dragged sun's half.
-        let mut written = params;
-        // The table of rays from space: its azimuths, too, are counted from the sun's side of
-        // the nadir, so a sun turned about the camera's zenith keeps it (sky/storage.wgsl).
-        if let Pass::Fused { space_nodes: Some(space), .. } = &self.pass {
-            if space.tabled && !turned_only {
-                space.built.store(false, Relaxed);
-                space.dragged.store(true, Relaxed);
+        // Which table holds a dragged sun's. The table of rays from space: its azimuths, too,
+        // are counted from the sun's side of the nadir, so a sun turned about the camera's
+        // zenith keeps it (sky/storage.wgsl).
+        let (mut view, mut space) = (false, false);
+        if let Pass::Fused { space_nodes: Some(nodes), .. } = &self.pass {
+            if nodes.tabled && !turned_only {
+                nodes.built.store(false, Relaxed);
+                nodes.dragged.store(true, Relaxed);
             }
-            if space.dragged.load(Relaxed) {
-                [written.space_azimuths, written.space_rows] = space_drag_size([params.space_azimuths, params.space_rows]);
-                written.n_planes = space_drag_spheres(params.n_planes);
-                written.space_dragged = 1;
-            }
+            space = nodes.dragged.load(Relaxed);
         }
         if let Pass::Fused { view_table: Some(v), .. } = &self.pass {
             if !turned_only {
                 v.built.store(false, Relaxed);
                 v.dragged.store(true, Relaxed);
             }
-            if v.dragged.load(Relaxed) {
-                [written.view_azimuths, written.view_rows] = drag_size([params.view_azimuths, params.view_rows]);
-                written.n_planes = drag_slabs(params.n_planes);
-            }
+            view = v.dragged.load(Relaxed);
         }
+        // What the buffer holds: the full table's sizes, or a dragged sun's.
+        let written = dragged_params(&params, view, space);
         self.gpu.queue.write_buffer(&self.params_buffer, 0, bytemuck::bytes_of(&written));
         self.params = params;
         Ok(())

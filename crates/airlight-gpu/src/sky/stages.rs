@@ -1,14 +1,18 @@
 //! The sky's compute stages (one entry point of its module with its bind group), the passes
-//! built of them (the table of view directions; the nodes from space), and the sky's WGSL
-//! (`sky.wgsl`, `view_table.wgsl`, `space.wgsl`, `storage.wgsl`, `textures.wgsl`).
+//! built of them (the table of view directions; the nodes from space), the sky's WGSL
+//! (`sky.wgsl`, `view_table.wgsl`, `space.wgsl`, `storage.wgsl`, `textures.wgsl`), and what a
+//! moved sun changes in both paths' tables (a dragged sun's sizes and uniform).
 //!
 //! Uses the shared shader pieces (`crate::shader`) and the pipeline counters (`crate::stats`);
 //! used by the renderer (`renderer.rs`) and the fragment passes (`fragment.rs`).
 //!
-//! Uses: `shader`, `stats`; used by: `sky`, `sky::fragment`, `sky::fragment_space`,
+//! Uses: `shader`, `sky::params`, `stats`; used by: `sky`, `sky::fragment`, `sky::fragment_space`,
 //! `sky::renderer`.
 
+use super::params::SkyParams;
 use crate::Gpu;
+use airlight_core::atmosphere::Sun;
+use glam::DVec3;
 
 /// One compute entry point of the sky's module, with its bind group (labelled by the entry).
 pub(super) struct Stage {
@@ -115,6 +119,42 @@ pub(super) fn space_drag_nodes(nodes: [u32; 2]) -> [u32; 2] {
 /// a frame built for the new sun (tests/camera_moves.rs, whose bound is 1e-2); 18, 3.0e-3.
 pub(super) fn space_drag_spheres(n: u32) -> u32 {
     (n * 3 / 4).max(8).min(n)
+}
+
+/// An error for a sun whose direction is not a unit vector (what `set_sun` refuses).
+pub(super) fn check_sun_direction(sun: &Sun) -> Result<(), String> {
+    if !(sun.direction.is_finite() && (sun.direction.length() - 1.0).abs() < 1e-6) {
+        return Err(format!("the sun's direction {:?} is not a unit vector", sun.direction));
+    }
+    Ok(())
+}
+
+/// Whether the sun's move from `old` to `new` only turned it about `up`, the camera's zenith
+/// (unit): the air and the ground are symmetric about that axis, and both the table of view
+/// directions and the table of rays count their azimuths from the sun's side, so their texels
+/// stay.
+pub(super) fn turned_about_zenith(old: &Sun, new: &Sun, up: DVec3) -> bool {
+    new.irradiance == old.irradiance
+        && new.angular_radius == old.angular_radius
+        && (new.direction.dot(up) - old.direction.dot(up)).abs() <= 1e-12
+}
+
+/// `params` as a frame reads them while the table of view directions (`view`) or the table
+/// of rays (`space`) holds a dragged sun's: that table's smaller sizes ([`drag_size`],
+/// [`space_drag_size`]), its slabs or spheres ([`drag_slabs`], [`space_drag_spheres`]) and,
+/// from space, the looser tests (`space_dragged`).
+pub(super) fn dragged_params(params: &SkyParams, view: bool, space: bool) -> SkyParams {
+    let mut p = *params;
+    if view {
+        [p.view_azimuths, p.view_rows] = drag_size([params.view_azimuths, params.view_rows]);
+        p.n_planes = drag_slabs(params.n_planes);
+    }
+    if space {
+        [p.space_azimuths, p.space_rows] = space_drag_size([params.space_azimuths, params.space_rows]);
+        p.n_planes = space_drag_spheres(params.n_planes);
+        p.space_dragged = 1;
+    }
+    p
 }
 
 /// The build of the table of view directions, and whether this view's table is built.
