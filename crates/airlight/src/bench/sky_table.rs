@@ -203,9 +203,9 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
                 Some(times(plan.frames, || per_pixel.frame()))
             };
             let space = Some(plan.space_table);
-            let mut table =
-                SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table), space), SkyPipeline::Fused)
-                    .map_err(Failure::Other)?;
+            // The table's settings: its renderer's, its twin's, the fragment passes'.
+            let tabled_settings = default_settings(Some(plan.view_table), space);
+            let mut table = SkyRenderer::new(&gpu, &s, &tabled_settings, SkyPipeline::Fused).map_err(Failure::Other)?;
             let (build, steady) = if table.has_view_table() || table.has_space_table() {
                 table.frame();
                 (Some(times(plan.frames, || table.build_view_table())), Some(times(plan.frames, || table.frame())))
@@ -226,28 +226,25 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             };
             // The drag, beside a twin renderer's steady frames (built only where there is a drag).
             let drag = if s.sun.is_some() && (table.has_view_table() || table.has_space_nodes()) {
-                let twin =
-                    SkyRenderer::new(&gpu, &s, &default_settings(Some(plan.view_table), space), SkyPipeline::Fused)
-                        .map_err(Failure::Other)?;
+                let twin = SkyRenderer::new(&gpu, &s, &tabled_settings, SkyPipeline::Fused).map_err(Failure::Other)?;
                 sun_drag(&mut table, &twin, &s, plan.frames)?
             } else {
                 None
             };
-            let fragment_settings = default_settings(Some(plan.view_table), space);
-            let full = SkySettings { view_slabs: ViewSlabs::Full, ..default_settings(Some(plan.view_table), space) };
+            let full = SkySettings { view_slabs: ViewSlabs::Full, ..tabled_settings };
             let full = SkyRenderer::new(&gpu, &s, &full, SkyPipeline::Fused).map_err(Failure::Other)?;
             let build_full = full.has_view_table().then(|| {
                 full.frame();
                 times(plan.frames, || full.build_view_table())
             });
             drop(full);
-            let mut fragment = FragmentSky::new(&gpu, &s, &fragment_settings).map_err(Failure::Other)?;
+            let mut fragment = FragmentSky::new(&gpu, &s, &tabled_settings).map_err(Failure::Other)?;
             fragment.frame();
             let tabled = fragment.has_view_table() || fragment.has_space_table();
             let fragment_build = tabled.then(|| times(plan.frames, || fragment.build_view_table()));
             let fragment_steady = times(plan.frames, || fragment.frame());
             let fragment_drag = if s.sun.is_some() && tabled {
-                let twin = FragmentSky::new(&gpu, &s, &fragment_settings).map_err(Failure::Other)?;
+                let twin = FragmentSky::new(&gpu, &s, &tabled_settings).map_err(Failure::Other)?;
                 sun_drag(&mut fragment, &twin, &s, plan.frames)?
             } else {
                 None
