@@ -26,6 +26,7 @@ pub mod method;
 pub mod metrics;
 pub mod phase;
 pub mod quadrature;
+pub mod ray_selection;
 pub mod reference;
 pub mod scene;
 pub mod tables;

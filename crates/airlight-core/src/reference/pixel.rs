@@ -42,42 +42,7 @@ impl Reference<'_> {
     pub fn radiance(&self, o: DVec3, d: DVec3) -> PixelRadiance {
         let scene = self.scene;
         let medium = &scene.medium;
-        let hit = self.geometry.closest_hit(o, d, 0.0, f64::INFINITY);
-        let t_end = hit.map_or(f64::INFINITY, |h| h.t);
-
-        // Surface or background, attenuated along the view ray.
-        let known = match hit {
-            Some(h) => {
-                let x = o + h.t * d;
-                let surface = self.surface_radiance(x, d, h.normal, h.primitive);
-                let mut l = surface * medium.transmittance(medium.length_inside(o, x));
-                // Aerial perspective (an option of atmosphere scenes): the air before the
-                // surface scatters the sun into the ray and dims what lies behind.
-                if let (Some(atm), Some(sun)) = (&scene.atmosphere, &scene.sun) {
-                    if atm.aerial_perspective {
-                        let (air, tr) = crate::atmosphere::sky::segment(
-                            atm,
-                            sun,
-                            self.multiple.as_ref(),
-                            o,
-                            d,
-                            h.t,
-                            l,
-                            self.tolerance.relative,
-                        );
-                        l = l * tr + air;
-                    }
-                }
-                l
-            }
-            None => {
-                let inside = medium.ray_interval(o, d).map_or(0.0, |(a, b)| b - a);
-                // exp(-σ ∞) is 0 for σ > 0 and 1 for σ = 0, channel by channel.
-                let tr = |sigma: f64| if sigma == 0.0 { 1.0 } else { (-sigma * inside).exp() };
-                let s = medium.sigma_t;
-                self.background(o, d) * Rgb::new(tr(s.x), tr(s.y), tr(s.z))
-            }
-        };
+        let (known, t_end) = self.seen(o, d);
 
         let sigma_s = medium.sigma_s();
         let Some((t0, t1)) = medium.ray_interval(o, d) else {
@@ -172,6 +137,50 @@ impl Reference<'_> {
         };
         let r = integrate_sum(&mut integrand, &pieces, &self.tolerance, known);
         PixelRadiance { radiance: known + r.value, scattered: r.value, converged: r.converged, intervals: r.intervals }
+    }
+
+    /// What the ray `o + t d` shows behind the medium, without the in-scattering: the surface it
+    /// hits first (lit, and attenuated along the ray) or the background, and the distance `t` to
+    /// that surface (∞ where none). `L_0` of method.md, a view ray's part that every renderer
+    /// shades per pixel.
+    pub fn seen(&self, o: DVec3, d: DVec3) -> (Rgb, f64) {
+        let scene = self.scene;
+        let medium = &scene.medium;
+        let hit = self.geometry.closest_hit(o, d, 0.0, f64::INFINITY);
+        let t_end = hit.map_or(f64::INFINITY, |h| h.t);
+        let known = match hit {
+            Some(h) => {
+                let x = o + h.t * d;
+                let surface = self.surface_radiance(x, d, h.normal, h.primitive);
+                let mut l = surface * medium.transmittance(medium.length_inside(o, x));
+                // Aerial perspective (an option of atmosphere scenes): the air before the
+                // surface scatters the sun into the ray and dims what lies behind.
+                if let (Some(atm), Some(sun)) = (&scene.atmosphere, &scene.sun) {
+                    if atm.aerial_perspective {
+                        let (air, tr) = crate::atmosphere::sky::segment(
+                            atm,
+                            sun,
+                            self.multiple.as_ref(),
+                            o,
+                            d,
+                            h.t,
+                            l,
+                            self.tolerance.relative,
+                        );
+                        l = l * tr + air;
+                    }
+                }
+                l
+            }
+            None => {
+                let inside = medium.ray_interval(o, d).map_or(0.0, |(a, b)| b - a);
+                // exp(-σ ∞) is 0 for σ > 0 and 1 for σ = 0, channel by channel.
+                let tr = |sigma: f64| if sigma == 0.0 { 1.0 } else { (-sigma * inside).exp() };
+                let s = medium.sigma_t;
+                self.background(o, d) * Rgb::new(tr(s.x), tr(s.y), tr(s.z))
+            }
+        };
+        (known, t_end)
     }
 
     /// What a ray that leaves the scene sees: the sky of the scene's atmosphere (its single

@@ -2,6 +2,9 @@
 //!
 //! `airlight bench beams`: the equal-error study of dobashi2002 against raymarch (below).
 //!
+//! `airlight bench rays`: the lattice against epipolar lines, on the reference's rays
+//! ([`rays`]).
+//!
 //! `airlight bench reference`: how fast the CPU reference converges.
 //!
 //! Renders the scene once as the "truth": at a tight tolerance and with every smooth piece cut
@@ -23,6 +26,7 @@ use std::path::{Path, PathBuf};
 use sweeps::{beams, frame_times, reference, sky, Sweep};
 
 mod presets;
+mod rays;
 mod sky_table;
 mod soak;
 mod sweeps;
@@ -178,6 +182,10 @@ pub enum BenchWhat {
         #[arg(long)]
         json: Option<PathBuf>,
     },
+    /// Which view rays to integrate, on the CPU reference's exact rays: the presets' screen
+    /// lattice against epipolar lines from each light (Yusov 2013), the rays each integrates
+    /// against its error (both metrics). No GPU; a study of the rays' count, not a timing.
+    Rays(rays::Plan),
     /// Time and convergence of the CPU reference renderer.
     Reference {
         /// Scene file (TOML, or a glTF file with its lights and camera).
@@ -206,6 +214,7 @@ pub fn run(a: BenchArgs) -> Result<(), Failure> {
             sky(scene, reference, planes, frames, json, plot)
         }
         BenchWhat::SkyTable(plan) => sky_table::run(plan),
+        BenchWhat::Rays(plan) => rays::run(plan),
         BenchWhat::Frames { scenes, width, height, method, frames } => {
             frame_times(scenes, width, height, method, frames)
         }
