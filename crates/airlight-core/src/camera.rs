@@ -1,6 +1,7 @@
 //! The pinhole camera shared by every renderer (method.md §1).
 //!
-//! Uses: nothing; used by: `crate`, `scene`, `scene::gltf`, `scene::validate::contents`.
+//! Uses: nothing; used by: `crate`, `ray_selection::epipolar`, `ray_selection::lattice`,
+//! `ray_selection::reference_rays`, `scene`, `scene::gltf`, `scene::validate::contents`.
 
 use glam::DVec3;
 

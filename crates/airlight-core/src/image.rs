@@ -2,7 +2,7 @@
 //! tone-mapped sRGB PNG display copy. Every file is written atomically: to a temporary file in
 //! the same folder, then renamed over the target, so a crash or Ctrl-C never leaves half a file.
 //!
-//! Uses: nothing; used by: `crate`, `metrics`, `reference`.
+//! Uses: nothing; used by: `crate`, `metrics`, `ray_selection`, `reference`.
 
 use crate::Rgb;
 use std::path::{Path, PathBuf};

@@ -4,8 +4,9 @@
 //! Units: point and spot intensities in W/sr (a spot's on its axis), directional irradiance in
 //! W/m^2 on a plane perpendicular to the light where it enters the medium.
 //!
-//! Uses: `geometry::shadow`, `texture`; used by: `crate`, `reference::pixel`, `scene`,
-//! `scene::gltf`, `scene::validate`, `scene::validate::contents`.
+//! Uses: `geometry::shadow`, `texture`; used by: `crate`, `ray_selection::epipolar`,
+//! `ray_selection::lattice`, `reference::pixel`, `scene`, `scene::gltf`, `scene::validate`,
+//! `scene::validate::contents`.
 
 use crate::geometry::shadow::LightOrigin;
 use crate::texture::Texture;

@@ -21,8 +21,8 @@
 //! renderer: it says how many rays each selection needs for an error, which is what either
 //! would cost on a GPU whose per-ray integrator is the same.
 //!
-//! Uses: `camera`, `image`, `light`; used by: `crate`, `ray_selection::epipolar`,
-//! `ray_selection::lattice`.
+//! Uses: `image`; used by: `crate`, `ray_selection::epipolar`, `ray_selection::lattice`,
+//! `ray_selection::reference_rays`.
 
 pub mod epipolar;
 pub mod lattice;

@@ -23,7 +23,7 @@
 //! peak; `v` is clamped there. Light maps are sampled bilinearly, as a GPU does.
 //!
 //! Uses: `atmosphere::multiple`, `atmosphere::sky`, `geometry`, `geometry::shadow`, `image`,
-//! `quadrature`, `scene`; used by: `crate`, `reference::pixel`.
+//! `quadrature`, `scene`; used by: `crate`, `ray_selection::reference_rays`, `reference::pixel`.
 
 mod pixel;
 

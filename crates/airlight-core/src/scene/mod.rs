@@ -5,8 +5,8 @@
 //! [`InputError`](crate::error::InputError) that names the file, the field and the line.
 //!
 //! Uses: `assets`, `atmosphere`, `camera`, `geometry`, `light`, `limits`, `medium`, `method`; used
-//! by: `crate`, `reference`, `scene::gltf`, `scene::load`, `scene::validate`,
-//! `scene::validate::contents`.
+//! by: `crate`, `ray_selection::reference_rays`, `reference`, `scene::gltf`, `scene::load`,
+//! `scene::validate`, `scene::validate::contents`.
 
 pub mod gltf;
 pub mod load;

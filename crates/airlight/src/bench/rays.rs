@@ -6,7 +6,7 @@
 //! the selections' alone, and the rays' count is what each would cost a GPU with the same
 //! per-ray integrator. No GPU is used.
 //!
-//! Uses: `ray_selection` (core); used by: `bench`.
+//! Uses: nothing; used by: `bench`.
 
 use crate::{load_scene, Failure};
 use airlight_core::metrics::compare;
