@@ -4,7 +4,8 @@
 //! the same share of the pixels, so the study's lattice rows speak for the presets. The twin
 //! reads the reference's f64 rays where the GPU reads its own f32 ones, so the shares may differ
 //! by the few cells whose verdict sits on the tolerance: measured on lavapipe, within 1e-4 of
-//! the pixels on all six (lamp, window and stage at both presets); held to 0.5 %.
+//! the pixels on all six (lamp, window and stage at both presets); held to 0.5 %. Lamp's point
+//! light is in view, so the twin's `near_a_light` is held here too.
 
 use airlight_core::ray_selection::lattice::{near_a_light, select, LatticeSettings};
 use airlight_core::ray_selection::reference_rays::ReferenceRays;
@@ -35,9 +36,8 @@ fn the_lattice_twin_integrates_what_the_gpu_integrates() {
                 depth_tolerance: knobs.depth_tolerance as f64,
             };
             let singles = ReferenceRays::single_lights(&scene);
-            let mut rays = ReferenceRays::new(&scene, &singles);
+            let rays = ReferenceRays::new(&scene, &singles);
             let seen = Seen::of(&rays);
-            rays.integrate_every_pixel();
             let near = |i: usize, j: usize| near_a_light(&scene.camera, &scene.lights, s.coarse, i, j);
             let twin = select(&rays, &seen, s, &near);
             let on_cpu = twin.rays as f64 / (size.0 * size.1) as f64;

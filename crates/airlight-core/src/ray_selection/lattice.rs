@@ -6,8 +6,8 @@
 //! unless a break lies between them: linear interpolation over a step errs by at most 1/8 of
 //! the second difference of a smooth function, and a break (a silhouette, a shadow edge, a
 //! light's glow) makes the second differences next to it as large as the jump. With `B` the
-//! largest second difference along x or y at the cell's four corners (of `L_s`'s largest
-//! channel, and of `t_1`), the pixel is interpolated when
+//! largest second difference along x or y at the cell's four corners (the largest channel of
+//! `L_s`'s, and `t_1`'s), the pixel is interpolated when
 //!
 //! `B(L_s) / 8 <= tolerance * max_c (L_0 + min_k L_s,k)_c` and `B(t_1) / 8 <= depth_tolerance * t_1`,
 //!
@@ -173,6 +173,7 @@ mod tests {
         let seen = Seen::of(&field);
         let sel = select(&field, &seen, INTERACTIVE, &|_, _| false);
         let worst = sel.scattered.iter().zip(&field.truth()).map(|(a, b)| largest((*a - *b).abs())).fold(0.0, f64::max);
-        assert!(worst < 1e-12, "no interpolation across the disc's rim: {worst}");
+        // Bilinear interpolation of a linear L_s on either side is exact.
+        assert!(worst < 1e-12, "no interpolation across the square's rim: {worst}");
     }
 }

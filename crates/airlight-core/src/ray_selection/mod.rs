@@ -152,7 +152,7 @@ pub(crate) mod tests {
     }
 
     /// A disc (or, with `square`, a square of half side `radius`) nearer than the rest: 3 m
-    /// deep and `L_s = 2` on it, 10 m and `L_s = 1` elsewhere; `L_0 = 0.5`.
+    /// deep and `L_s = 2 + x / 40` on it, 10 m and `L_s = 1 + y / 60` elsewhere; `L_0 = 0.5`.
     pub(crate) struct Disc {
         pub width: usize,
         pub height: usize,
@@ -180,7 +180,7 @@ pub(crate) mod tests {
             (Rgb::splat(0.5), if self.on(x, y) { 3.0 } else { 10.0 })
         }
         fn scattered(&self, x: f64, y: f64, _: Option<usize>) -> Rgb {
-            Rgb::splat(if self.on(x, y) { 2.0 } else { 1.0 })
+            Rgb::splat(if self.on(x, y) { 2.0 + x / 40.0 } else { 1.0 + y / 60.0 })
         }
     }
 }

@@ -16,7 +16,8 @@ pub struct ReferenceRays<'a> {
     each: Vec<Reference<'a>>,
     frame: Frame,
     /// `L_s` of every light at every pixel centre, once [`ReferenceRays::integrate_every_pixel`]
-    /// ran (then read, not integrated again, by a selection's rays through pixel centres).
+    /// ran: then a ray of every light through a pixel centre (the lattice's) reads it rather
+    /// than integrating again. A ray of one light (an epipolar sample) is always integrated.
     every_pixel: Vec<Rgb>,
 }
 

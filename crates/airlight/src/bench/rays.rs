@@ -44,12 +44,14 @@ pub struct Plan {
         "512:256:16:0.01:0.01".to_string(), "512:256:16:0.002:0.01".to_string(),
         "high:16:0.01:0.01".to_string(), "high:16:0.002:0.01".to_string(), "dense:4:0.01:0.01".to_string()])]
     epipolar: Vec<String>,
-    /// Pixels within this distance (pixels) of a point or spot light's image integrate their
-    /// own rays on the epipolar lines. The lattice lists 2 x coarse (8 at interactive) for a
-    /// point light; 16 gave the lines their best error for their rays of 8, 16 and 32 on
-    /// `lamp` at 200x150.
-    #[arg(long, default_value_t = 16.0)]
-    epipolar_near: f64,
+    /// Pixels within this distance (pixels) of the image of a point or spot light in view
+    /// integrate their own rays on the epipolar lines, which start there; comma separated, each
+    /// epipolar setting is run at each. The lattice lists 2 x coarse (8 at interactive) for a
+    /// point light. Of 16, 32 and 64, 64 served the lines best on `lamp` and `stage` (on lamp
+    /// at 400x300, Yusov's default took 0.75, 0.70 and 0.64 rays a pixel for 1.3e-2, 1.0e-2
+    /// and 9.8e-3 per pixel: fewer samples on the lines, more pixels in the disc).
+    #[arg(long, value_delimiter = ',', default_values_t = vec![64.0])]
+    epipolar_near: Vec<f64>,
     /// Write the records as JSON too.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -127,10 +129,11 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         }
         let size = (scene.camera.width as usize, scene.camera.height as usize);
         let lattices = plan.lattices.iter().map(|s| parse_lattice(s)).collect::<Result<Vec<_>, _>>()?;
-        let mut lines = plan.epipolar.iter().map(|s| parse_epipolar(s, size)).collect::<Result<Vec<_>, _>>()?;
-        for l in &mut lines {
-            l.near = plan.epipolar_near;
-        }
+        let settings = plan.epipolar.iter().map(|s| parse_epipolar(s, size)).collect::<Result<Vec<_>, _>>()?;
+        let lines: Vec<EpipolarSettings> = settings
+            .iter()
+            .flat_map(|l| plan.epipolar_near.iter().map(move |&near| EpipolarSettings { near, ..*l }))
+            .collect();
         let (records, seconds) = study(&scene, &lattices, &lines, plan.images.as_deref())?;
         print_table(path, &scene, &records, seconds);
         json.push(scene_json(path, &scene, &records));
@@ -196,8 +199,8 @@ fn study(
         let (mut count, mut integrated) = (0, 0);
         for (k, light) in scene.lights.iter().enumerate() {
             let e = epipolar::light_image(&scene.camera, light);
-            let point_like = !matches!(light, airlight_core::light::Light::Directional { .. });
-            let sel = epipolar::select(&rays, &seen, k, e, point_like, s);
+            let glows = epipolar::glows_in_view(&scene.camera, light);
+            let sel = epipolar::select(&rays, &seen, k, e, glows, s);
             for (t, v) in total.iter_mut().zip(&sel.scattered) {
                 *t += *v;
             }
@@ -218,6 +221,11 @@ fn study(
     Ok((records, start.elapsed().as_secs_f64()))
 }
 
+/// Rays counted once a light: the lattice's rays integrate every light, an epipolar sample one.
+fn light_rays(r: &Record, scene: &Scene) -> usize {
+    if r.selection == "lattice" { r.rays * scene.lights.len() } else { r.rays }
+}
+
 fn print_table(path: &std::path::Path, scene: &Scene, records: &[Record], seconds: f64) {
     let pixels = scene.camera.width as usize * scene.camera.height as usize;
     println!(
@@ -231,8 +239,7 @@ fn print_table(path: &std::path::Path, scene: &Scene, records: &[Record], second
     println!("| selection | settings | rays (x pixels) | light-rays (x pixels) | pixels integrated | rel. RMSE | energy | p99 | max |");
     println!("|---|---|---|---|---|---|---|---|---|");
     for r in records {
-        // The lattice's rays integrate every light; an epipolar sample one light.
-        let light_rays = if r.selection == "lattice" { r.rays * scene.lights.len() } else { r.rays };
+        let light_rays = light_rays(r, scene);
         println!(
             "| {} | {} | {} ({:.3}) | {} ({:.3}) | {} | {:.2e} | {:.2e} | {:.2e} | {:.2e} |",
             r.selection,
@@ -255,8 +262,8 @@ fn scene_json(path: &std::path::Path, scene: &Scene, records: &[Record]) -> Stri
         .iter()
         .map(|r| {
             format!(
-                "{{\"selection\": {:?}, \"settings\": {:?}, \"rays\": {}, \"pixels_integrated\": {}, \"relative_rmse\": {:e}, \"energy\": {:e}, \"p99\": {:e}, \"max\": {:e}}}",
-                r.selection, r.settings, r.rays, r.integrated, r.rmse, r.energy, r.p99, r.max
+                "{{\"selection\": {:?}, \"settings\": {:?}, \"rays\": {}, \"light_rays\": {}, \"pixels_integrated\": {}, \"relative_rmse\": {:e}, \"energy\": {:e}, \"p99\": {:e}, \"max\": {:e}}}",
+                r.selection, r.settings, r.rays, light_rays(r, scene), r.integrated, r.rmse, r.energy, r.p99, r.max
             )
         })
         .collect();
