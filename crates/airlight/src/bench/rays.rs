@@ -25,9 +25,9 @@ pub struct Plan {
     /// Scene files (TOML).
     scenes: Vec<PathBuf>,
     /// Study at this size instead of the scene's.
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=airlight_core::scene::MAX_SIZE as i64))]
     width: Option<u32>,
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=airlight_core::scene::MAX_SIZE as i64))]
     height: Option<u32>,
     /// Lattice settings, `coarse:tolerance:depth_tolerance`, comma separated (the
     /// interactive and high presets').
@@ -72,27 +72,30 @@ struct Record {
     max: f64,
 }
 
+/// A tolerance: finite and not negative.
+fn tolerance(t: &str) -> Option<f64> {
+    t.parse::<f64>().ok().filter(|x| x.is_finite() && *x >= 0.0)
+}
+
 fn parse_lattice(s: &str) -> Result<LatticeSettings, Failure> {
     let v: Vec<&str> = s.split(':').collect();
-    let bad = || Failure::Other(format!("--lattices {s:?}: expected coarse:tolerance:depth_tolerance"));
-    if v.len() != 3 {
-        return Err(bad());
-    }
+    let bad = || Failure::Usage(format!("--lattices {s:?}: expected coarse:tolerance:depth_tolerance (coarse >= 1, tolerances finite, >= 0)"));
+    let [coarse, tol, dtol] = v.as_slice() else { return Err(bad()) };
     Ok(LatticeSettings {
-        coarse: v[0].parse().ok().filter(|&c: &usize| c >= 1).ok_or_else(bad)?,
-        tolerance: v[1].parse().map_err(|_| bad())?,
-        depth_tolerance: v[2].parse().map_err(|_| bad())?,
+        coarse: coarse.parse().ok().filter(|&c: &usize| c >= 1).ok_or_else(bad)?,
+        tolerance: tolerance(tol).ok_or_else(bad)?,
+        depth_tolerance: tolerance(dtol).ok_or_else(bad)?,
     })
 }
 
 fn parse_epipolar(s: &str, size: (usize, usize)) -> Result<EpipolarSettings, Failure> {
     let v: Vec<&str> = s.split(':').collect();
     let bad = || {
-        Failure::Other(format!(
+        Failure::Usage(format!(
             "--epipolar {s:?}: expected slices:samples:step:tolerance:depth_tolerance, or high or dense, then :step:tolerance:depth_tolerance"
         ))
     };
-    let num = |t: &str| t.parse::<f64>().ok().filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(bad);
+    let num = |t: &str| tolerance(t).ok_or_else(bad);
     let count = |t: &str| t.parse::<usize>().ok().filter(|&n| n >= 1).ok_or_else(bad);
     match v.as_slice() {
         ["high", step, tol, dtol] => {
@@ -127,9 +130,15 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
         if let Some(h) = plan.height {
             scene.camera.height = h;
         }
+        if scene.lights.is_empty() {
+            return Err(Failure::Other(format!("{}: no [[lights]]: the study is of light beams' rays", path.display())));
+        }
         let size = (scene.camera.width as usize, scene.camera.height as usize);
         let lattices = plan.lattices.iter().map(|s| parse_lattice(s)).collect::<Result<Vec<_>, _>>()?;
         let settings = plan.epipolar.iter().map(|s| parse_epipolar(s, size)).collect::<Result<Vec<_>, _>>()?;
+        if let Some(r) = plan.epipolar_near.iter().find(|r| !(r.is_finite() && **r >= 0.0)) {
+            return Err(Failure::Usage(format!("--epipolar-near {r}: a radius in pixels, finite and >= 0")));
+        }
         let lines: Vec<EpipolarSettings> = settings
             .iter()
             .flat_map(|l| plan.epipolar_near.iter().map(move |&near| EpipolarSettings { near, ..*l }))
