@@ -14,7 +14,7 @@
 //! and otherwise integrates its own ray; so does a pixel whose ray passes a point or spot
 //! light's position closer than the lattice resolves ([`near_a_light`]).
 //!
-//! Uses: `camera`, `light`, `ray_selection`; used by: `ray_selection`.
+//! Uses: `camera`, `light`, `ray_selection`; used by: `ray_selection`, `ray_selection::levels`.
 
 use super::{largest, Field, Seen, Selection};
 use crate::camera::Camera;

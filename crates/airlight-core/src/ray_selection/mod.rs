@@ -10,6 +10,8 @@
 //!
 //! - [`lattice`]: the screen's own lattice with refinement at breaks, the CPU twin of
 //!   `dobashi2002`'s adaptive path (`adaptive.wgsl`, method.md "Fewer rays");
+//! - [`levels`]: that lattice with its first rays at twice the spacing, refined in two levels
+//!   (a study for large images, not on the GPU);
 //! - [`epipolar`]: epipolar lines from each light's image with samples along them, refined at
 //!   depth and radiance breaks and interpolated back to the pixels (Engelhardt and Dachsbacher
 //!   2010, *Epipolar sampling for shadows and crepuscular rays in participating media with
@@ -22,10 +24,11 @@
 //! would cost on a GPU whose per-ray integrator is the same.
 //!
 //! Uses: `image`; used by: `crate`, `ray_selection::epipolar`, `ray_selection::lattice`,
-//! `ray_selection::reference_rays`.
+//! `ray_selection::levels`, `ray_selection::reference_rays`.
 
 pub mod epipolar;
 pub mod lattice;
+pub mod levels;
 pub mod reference_rays;
 
 use crate::image::HdrImage;

@@ -52,6 +52,10 @@ pub struct Plan {
     /// and 9.8e-3 per pixel: fewer samples on the lines, more pixels in the disc).
     #[arg(long, value_delimiter = ',', default_values_t = vec![64.0])]
     epipolar_near: Vec<f64>,
+    /// Also the lattice refined in two levels (first rays at twice each `--lattices` spacing;
+    /// `ray_selection::levels`, not on the GPU).
+    #[arg(long)]
+    levels: bool,
     /// Write the records as JSON too.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -143,7 +147,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             .iter()
             .flat_map(|l| plan.epipolar_near.iter().map(move |&near| EpipolarSettings { near, ..*l }))
             .collect();
-        let (records, seconds) = study(&scene, &lattices, &lines, plan.images.as_deref())?;
+        let (records, seconds) = study(&scene, &lattices, plan.levels, &lines, plan.images.as_deref())?;
         print_table(path, &scene, &records, seconds);
         json.push(scene_json(path, &scene, &records));
     }
@@ -159,6 +163,7 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
 fn study(
     scene: &Scene,
     lattices: &[LatticeSettings],
+    levels: bool,
     lines: &[EpipolarSettings],
     images: Option<&std::path::Path>,
 ) -> Result<(Vec<Record>, f64), Failure> {
@@ -200,7 +205,11 @@ fn study(
         let near = |i: usize, j: usize| lattice::near_a_light(&scene.camera, &scene.lights, s.coarse, i, j);
         let sel = lattice::select(&rays, &seen, *s, &near);
         let settings = format!("coarse {}, tolerance {}, depth {}", s.coarse, s.tolerance, s.depth_tolerance);
-        records.push(judge("lattice", settings, &sel)?);
+        records.push(judge("lattice", settings.clone(), &sel)?);
+        if levels {
+            let sel = airlight_core::ray_selection::levels::select(&rays, &seen, *s, &near);
+            records.push(judge("levels", format!("first at {}, {settings}", 2 * s.coarse), &sel)?);
+        }
     }
     for s in lines {
         eprintln!("epipolar lines {}x{} ...", s.slices, s.samples);
@@ -230,9 +239,9 @@ fn study(
     Ok((records, start.elapsed().as_secs_f64()))
 }
 
-/// Rays counted once a light: the lattice's rays integrate every light, an epipolar sample one.
+/// Rays counted once a light: the lattices' rays integrate every light, an epipolar sample one.
 fn light_rays(r: &Record, scene: &Scene) -> usize {
-    if r.selection == "lattice" { r.rays * scene.lights.len() } else { r.rays }
+    if r.selection == "epipolar" { r.rays } else { r.rays * scene.lights.len() }
 }
 
 fn print_table(path: &std::path::Path, scene: &Scene, records: &[Record], seconds: f64) {
