@@ -355,7 +355,7 @@ pub fn select(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ray_selection::tests::{Disc, Wedge};
+    use crate::ray_selection::tests::{worst, Disc, Wedge};
 
     #[test]
     fn the_border_round_trips() {
@@ -418,9 +418,6 @@ mod tests {
     /// errs by up to `16^2 / 8 * 1e-4 = 3.2e-3`; the lines' spacing adds some 1e-5.
     const SMOOTH_BOUND: f64 = 3.3e-3;
 
-    fn worst(sel: &Selection, truth: &[Rgb]) -> f64 {
-        sel.scattered.iter().zip(truth).map(|(a, b)| largest((*a - *b).abs())).fold(0.0, f64::max)
-    }
 
     #[test]
     fn shafts_along_the_lines_take_few_rays() {

@@ -128,7 +128,7 @@ pub fn select(field: &dyn Field, seen: &Seen, s: LatticeSettings, near: &(dyn Fn
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ray_selection::tests::{Disc, Wedge};
+    use crate::ray_selection::tests::{worst, Disc, Wedge};
 
     const INTERACTIVE: LatticeSettings = LatticeSettings { coarse: 4, tolerance: 0.01, depth_tolerance: 0.01 };
 
@@ -141,7 +141,7 @@ mod tests {
         // ceil(63 / 4) + 1 = 17 points along x, ceil(47 / 4) + 1 = 13 along y.
         assert_eq!(sel.rays, 17 * 13, "the lattice alone: {} rays", sel.rays);
         let truth: Vec<Rgb> = field.truth();
-        let worst = sel.scattered.iter().zip(&truth).map(|(a, b)| largest((*a - *b).abs())).fold(0.0, f64::max);
+        let worst = worst(&sel, &truth);
         // Linear interpolation over 4 pixels errs by at most 4^2 / 8 f'' = 2 * 1e-4.
         assert!(worst <= 2e-4 + 1e-12, "interpolated within the curvature's bound: {worst}");
     }
@@ -157,7 +157,7 @@ mod tests {
         let near = |i: usize, j: usize| ((i as f64 + 0.5 - 30.0).powi(2) + (j as f64 + 0.5 - 20.0).powi(2)).sqrt() < reach;
         let sel = select(&field, &seen, INTERACTIVE, &near);
         let truth = field.truth();
-        let worst = sel.scattered.iter().zip(&truth).map(|(a, b)| largest((*a - *b).abs())).fold(0.0, f64::max);
+        let worst = worst(&sel, &truth);
         // Off by no more than the smooth part's curvature bound (2e-4, as above): every pixel of
         // a cell across an edge integrates its ray (interpolated over, one would be off by ~1).
         assert!(worst <= 2e-4 + 1e-12, "every pixel of a cell across an edge integrates its ray: {worst}");
@@ -172,7 +172,7 @@ mod tests {
         let field = Disc { width: 48, height: 40, centre: (20.3, 17.6), radius: 9.0, square: true };
         let seen = Seen::of(&field);
         let sel = select(&field, &seen, INTERACTIVE, &|_, _| false);
-        let worst = sel.scattered.iter().zip(&field.truth()).map(|(a, b)| largest((*a - *b).abs())).fold(0.0, f64::max);
+        let worst = worst(&sel, &field.truth());
         // Bilinear interpolation of a linear L_s on either side is exact.
         assert!(worst < 1e-12, "no interpolation across the square's rim: {worst}");
     }

@@ -147,7 +147,7 @@ pub fn select(field: &dyn Field, seen: &Seen, s: LatticeSettings, near: &(dyn Fn
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ray_selection::tests::{Disc, Wedge};
+    use crate::ray_selection::tests::{worst, Disc, Wedge};
 
     const S: LatticeSettings = LatticeSettings { coarse: 4, tolerance: 0.01, depth_tolerance: 0.01 };
 
@@ -157,7 +157,7 @@ mod tests {
         let sel = select(&field, &Seen::of(&field), S, &|_, _| false);
         // ceil(63 / 8) + 1 = 9 points along x, ceil(47 / 8) + 1 = 7 along y.
         assert_eq!(sel.rays, 9 * 7);
-        let worst = sel.scattered.iter().zip(field.truth()).map(|(a, b)| largest((*a - b).abs())).fold(0.0, f64::max);
+        let worst = worst(&sel, &field.truth());
         // Linear interpolation over 8 pixels of y^2 / 20 000: at most 8^2 / 8 * 1e-4.
         assert!(worst <= 8e-4 + 1e-12, "{worst}");
     }
@@ -166,7 +166,7 @@ mod tests {
     fn a_silhouette_is_refined_to_its_pixels() {
         let field = Disc { width: 48, height: 40, centre: (20.3, 17.6), radius: 9.0, square: true };
         let sel = select(&field, &Seen::of(&field), S, &|_, _| false);
-        let worst = sel.scattered.iter().zip(field.truth()).map(|(a, b)| largest((*a - b).abs())).fold(0.0, f64::max);
+        let worst = worst(&sel, &field.truth());
         assert!(worst < 1e-12, "no interpolation across the square's rim: {worst}");
         let flat = super::super::lattice::select(&field, &Seen::of(&field), S, &|_, _| false);
         assert!(sel.rays < flat.rays, "{} rays in levels against {} on the lattice", sel.rays, flat.rays);

@@ -102,6 +102,12 @@ pub(crate) mod tests {
     use super::Field;
     use crate::Rgb;
 
+    /// The largest channel difference between a selection's `L_s` and the truth's, over the
+    /// pixels.
+    pub(crate) fn worst(sel: &super::Selection, truth: &[Rgb]) -> f64 {
+        sel.scattered.iter().zip(truth).map(|(a, b)| super::largest((*a - *b).abs())).fold(0.0, f64::max)
+    }
+
     /// Pixel centres of a `w x h` image, row-major.
     fn centres(w: usize, h: usize) -> impl Iterator<Item = (f64, f64)> {
         (0..w * h).map(move |p| ((p % w) as f64 + 0.5, (p / w) as f64 + 0.5))
