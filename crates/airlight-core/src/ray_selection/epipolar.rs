@@ -355,7 +355,7 @@ pub fn select(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ray_selection::tests::{worst, Disc, Wedge};
+    use crate::ray_selection::tests::{smooth, worst, Disc, Wedge};
 
     #[test]
     fn the_border_round_trips() {
@@ -440,7 +440,7 @@ mod tests {
 
     #[test]
     fn a_smooth_field_reads_the_lines() {
-        let field = Wedge { width: 64, height: 48, apex: (30.0, 20.0), half_angle: std::f64::consts::PI };
+        let field = smooth();
         let seen = Seen::of(&field);
         let s = EpipolarSettings::yusov(0.01, 0.01);
         let sel = select(&field, &seen, 0, DVec2::new(30.0, 20.0), false, &s);
@@ -468,7 +468,7 @@ mod tests {
     fn a_smooth_field_from_an_epipole_off_the_screen() {
         // The lines converge on (or spread from) a point off the screen, as a sun low in the
         // sky or behind the camera makes them.
-        let field = Wedge { width: 64, height: 48, apex: (30.0, 20.0), half_angle: std::f64::consts::PI };
+        let field = smooth();
         let seen = Seen::of(&field);
         for e in [DVec2::new(-40.0, 24.0), DVec2::new(90.0, -300.0)] {
             let sel = select(&field, &seen, 0, e, false, &EpipolarSettings::yusov(0.01, 0.01));
@@ -480,7 +480,7 @@ mod tests {
     fn the_glow_disc_integrates_its_pixels() {
         // Around the image of a light in view the pixels within `near` integrate their own rays
         // and the lines start there; with no glow, nothing near the image is integrated.
-        let field = Wedge { width: 64, height: 48, apex: (30.0, 20.0), half_angle: std::f64::consts::PI };
+        let field = smooth();
         let seen = Seen::of(&field);
         let s = EpipolarSettings { near: 6.0, ..EpipolarSettings::yusov(0.01, 0.01) };
         let e = DVec2::new(30.0, 20.0);

@@ -128,14 +128,12 @@ pub fn select(field: &dyn Field, seen: &Seen, s: LatticeSettings, near: &(dyn Fn
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ray_selection::tests::{worst, Disc, Wedge};
-
-    const INTERACTIVE: LatticeSettings = LatticeSettings { coarse: 4, tolerance: 0.01, depth_tolerance: 0.01 };
+    use crate::ray_selection::tests::{smooth, worst, Disc, Wedge, INTERACTIVE};
 
     #[test]
     fn a_smooth_field_takes_one_ray_in_sixteen() {
         // L_s = 1 + x / 100 + y^2 / 20 000: linear in x, gently curved in y.
-        let field = Wedge { width: 64, height: 48, apex: (30.0, 20.0), half_angle: std::f64::consts::PI };
+        let field = smooth();
         let seen = Seen::of(&field);
         let sel = select(&field, &seen, INTERACTIVE, &|_, _| false);
         // ceil(63 / 4) + 1 = 17 points along x, ceil(47 / 4) + 1 = 13 along y.

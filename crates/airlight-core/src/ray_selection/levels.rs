@@ -147,14 +147,12 @@ pub fn select(field: &dyn Field, seen: &Seen, s: LatticeSettings, near: &(dyn Fn
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ray_selection::tests::{worst, Disc, Wedge};
-
-    const S: LatticeSettings = LatticeSettings { coarse: 4, tolerance: 0.01, depth_tolerance: 0.01 };
+    use crate::ray_selection::tests::{smooth, worst, Disc, INTERACTIVE};
 
     #[test]
     fn a_smooth_field_takes_the_coarse_lattice_alone() {
-        let field = Wedge { width: 64, height: 48, apex: (30.0, 20.0), half_angle: std::f64::consts::PI };
-        let sel = select(&field, &Seen::of(&field), S, &|_, _| false);
+        let field = smooth();
+        let sel = select(&field, &Seen::of(&field), INTERACTIVE, &|_, _| false);
         // ceil(63 / 8) + 1 = 9 points along x, ceil(47 / 8) + 1 = 7 along y.
         assert_eq!(sel.rays, 9 * 7);
         let worst = worst(&sel, &field.truth());
@@ -165,10 +163,10 @@ mod tests {
     #[test]
     fn a_silhouette_is_refined_to_its_pixels() {
         let field = Disc { width: 48, height: 40, centre: (20.3, 17.6), radius: 9.0, square: true };
-        let sel = select(&field, &Seen::of(&field), S, &|_, _| false);
+        let sel = select(&field, &Seen::of(&field), INTERACTIVE, &|_, _| false);
         let worst = worst(&sel, &field.truth());
         assert!(worst < 1e-12, "no interpolation across the square's rim: {worst}");
-        let flat = super::super::lattice::select(&field, &Seen::of(&field), S, &|_, _| false);
+        let flat = super::super::lattice::select(&field, &Seen::of(&field), INTERACTIVE, &|_, _| false);
         assert!(sel.rays < flat.rays, "{} rays in levels against {} on the lattice", sel.rays, flat.rays);
     }
 }

@@ -102,6 +102,15 @@ pub(crate) mod tests {
     use super::Field;
     use crate::Rgb;
 
+    /// The interactive preset's lattice.
+    pub(crate) const INTERACTIVE: super::lattice::LatticeSettings =
+        super::lattice::LatticeSettings { coarse: 4, tolerance: 0.01, depth_tolerance: 0.01 };
+
+    /// A 64 x 48 wedge that covers everything: the smooth field.
+    pub(crate) fn smooth() -> Wedge {
+        Wedge { width: 64, height: 48, apex: (30.0, 20.0), half_angle: std::f64::consts::PI }
+    }
+
     /// The largest channel difference between a selection's `L_s` and the truth's, over the
     /// pixels.
     pub(crate) fn worst(sel: &super::Selection, truth: &[Rgb]) -> f64 {
