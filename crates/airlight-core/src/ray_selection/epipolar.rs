@@ -40,7 +40,7 @@
 //!
 //! Uses: `camera`, `light`, `ray_selection`; used by: `ray_selection`.
 
-use super::{largest, Field, Seen, Selection};
+use super::{integrate_pixels, largest, Field, Seen, Selection};
 use crate::camera::Camera;
 use crate::light::Light;
 use crate::Rgb;
@@ -340,14 +340,8 @@ pub fn select(
     };
     let read: Vec<Option<Rgb>> = (0..w * h).into_par_iter().map(read).collect();
     let missing: Vec<usize> = (0..w * h).filter(|&p| read[p].is_none()).collect();
-    let own: Vec<Rgb> = missing
-        .par_iter()
-        .map(|&p| field.scattered((p % w) as f64 + 0.5, (p / w) as f64 + 0.5, Some(light)))
-        .collect();
     let mut scattered: Vec<Rgb> = read.iter().map(|v| v.unwrap_or(Rgb::ZERO)).collect();
-    for (&p, v) in missing.iter().zip(own) {
-        scattered[p] = v;
-    }
+    integrate_pixels(field, &missing, Some(light), &mut scattered);
     let on_lines: usize = sampled.iter().flatten().map(|s| s.integrated).sum();
     Selection { scattered, rays: on_lines + missing.len(), pixels_integrated: missing.len() }
 }

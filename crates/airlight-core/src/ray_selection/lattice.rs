@@ -16,7 +16,7 @@
 //!
 //! Uses: `camera`, `light`, `ray_selection`; used by: `ray_selection`, `ray_selection::levels`.
 
-use super::{largest, Field, Seen, Selection};
+use super::{integrate_pixels, largest, Field, Seen, Selection};
 use crate::camera::Camera;
 use crate::light::Light;
 use crate::Rgb;
@@ -35,16 +35,42 @@ pub struct LatticeSettings {
 }
 
 /// Lattice points along an axis of `size` pixels at spacing `f`: ceil((size - 1) / f) + 1.
-fn points(size: usize, f: usize) -> usize {
+pub(super) fn points(size: usize, f: usize) -> usize {
     (size.max(1) - 1).div_ceil(f) + 1
+}
+
+/// The weight of pixel `x` towards `x1` in `[x0, x1]`.
+pub(super) fn weight(x: usize, x0: usize, x1: usize) -> f64 {
+    if x1 > x0 { (x - x0) as f64 / (x1 - x0) as f64 } else { 0.0 }
 }
 
 /// The lattice interval `[i0, i1]` around pixel `x` and `x`'s weight towards `i1`.
 fn span(x: usize, size: usize, n: usize, f: usize) -> (usize, usize, f64) {
     let i0 = x / f;
     let i1 = (i0 + 1).min(n - 1);
-    let (x0, x1) = (i0 * f, (i1 * f).min(size - 1));
-    (i0, i1, if x1 > x0 { (x - x0) as f64 / (x1 - x0) as f64 } else { 0.0 })
+    (i0, i1, weight(x, i0 * f, (i1 * f).min(size - 1)))
+}
+
+/// Bilinear interpolation of the corners `c` (x0y0, x1y0, x0y1, x1y1) at weights `(wx, wy)`.
+pub(super) fn bilinear(c: [Rgb; 4], wx: f64, wy: f64) -> Rgb {
+    (c[0] * (1.0 - wx) + c[1] * wx) * (1.0 - wy) + (c[2] * (1.0 - wx) + c[3] * wx) * wy
+}
+
+/// The second difference `a + c - 2 m` across three (L_s, t_1) points, as (L_s's largest
+/// channel's magnitude, t_1's magnitude).
+pub(super) fn second_difference(a: (Rgb, f64), m: (Rgb, f64), c: (Rgb, f64)) -> (f64, f64) {
+    (largest((a.0 + c.0 - m.0 * 2.0).abs()), (a.1 + c.1 - 2.0 * m.1).abs())
+}
+
+/// The larger of two (L_s, t_1) bends, each part apart.
+pub(super) fn larger(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    (a.0.max(b.0), a.1.max(b.1))
+}
+
+/// The lattice's test: a pixel showing `shown` at depth `depth`, with `lo` the smallest of
+/// its corners' `L_s` and `bend` their largest second differences, interpolates.
+pub(super) fn interpolates(s: &LatticeSettings, bend: (f64, f64), shown: Rgb, lo: Rgb, depth: f64) -> bool {
+    bend.0 / 8.0 <= s.tolerance * largest(shown + lo) && bend.1 / 8.0 <= s.depth_tolerance * depth.abs()
 }
 
 /// Whether the centre ray of pixel `(i, j)` passes a point or spot light's position within
@@ -88,9 +114,7 @@ pub fn select(field: &dyn Field, seen: &Seen, s: LatticeSettings, near: &(dyn Fn
     // channel, t_1).
     let bend = |x: isize, y: isize| {
         let m = cell(x, y);
-        let dx = (cell(x - 1, y).0 + cell(x + 1, y).0 - 2.0 * m.0, cell(x - 1, y).1 + cell(x + 1, y).1 - 2.0 * m.1);
-        let dy = (cell(x, y - 1).0 + cell(x, y + 1).0 - 2.0 * m.0, cell(x, y - 1).1 + cell(x, y + 1).1 - 2.0 * m.1);
-        (largest(dx.0.abs()).max(largest(dy.0.abs())), dx.1.abs().max(dy.1.abs()))
+        larger(second_difference(cell(x - 1, y), m, cell(x + 1, y)), second_difference(cell(x, y - 1), m, cell(x, y + 1)))
     };
     let decided: Vec<(Rgb, bool)> = (0..w * h)
         .into_par_iter()
@@ -108,20 +132,14 @@ pub fn select(field: &dyn Field, seen: &Seen, s: LatticeSettings, near: &(dyn Fn
             let b = [(x0, y0), (x1, y0), (x0, y1), (x1, y1)]
                 .iter()
                 .map(|&(x, y)| bend(x as isize, y as isize))
-                .fold((0.0f64, 0.0f64), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-            let smooth_light = b.0 / 8.0 <= s.tolerance * largest(seen.shown[p] + lo);
-            let same_depth = b.1 / 8.0 <= s.depth_tolerance * seen.depth[p].abs();
-            let ls = (c00.0 * (1.0 - wx) + c10.0 * wx) * (1.0 - wy) + (c01.0 * (1.0 - wx) + c11.0 * wx) * wy;
-            (ls, !(smooth_light && same_depth) || near(i, j))
+                .fold((0.0, 0.0), larger);
+            let ls = bilinear([c00.0, c10.0, c01.0, c11.0], wx, wy);
+            (ls, !interpolates(&s, b, seen.shown[p], lo, seen.depth[p]) || near(i, j))
         })
         .collect();
     let listed: Vec<usize> = (0..w * h).filter(|&p| decided[p].1).collect();
-    let exact: Vec<Rgb> =
-        listed.par_iter().map(|&p| field.scattered((p % w) as f64 + 0.5, (p / w) as f64 + 0.5, None)).collect();
     let mut scattered: Vec<Rgb> = decided.iter().map(|d| d.0).collect();
-    for (&p, v) in listed.iter().zip(exact) {
-        scattered[p] = v;
-    }
+    integrate_pixels(field, &listed, None, &mut scattered);
     Selection { scattered, rays: nx * ny + listed.len(), pixels_integrated: listed.len() }
 }
 

@@ -13,16 +13,11 @@
 //!
 //! Uses: `ray_selection`, `ray_selection::lattice`; used by: `ray_selection`.
 
-use super::lattice::LatticeSettings;
-use super::{largest, Field, Seen, Selection};
+use super::lattice::{bilinear, interpolates, larger, points, second_difference, weight, LatticeSettings};
+use super::{integrate_pixels, Field, Seen, Selection};
 use crate::Rgb;
 use rayon::prelude::*;
 use std::collections::HashMap;
-
-/// Lattice points along an axis of `size` pixels at spacing `f`.
-fn points(size: usize, f: usize) -> usize {
-    (size.max(1) - 1).div_ceil(f) + 1
-}
 
 /// The cell `[x0, x1]` (pixels) around pixel `x` at spacing `f`, and its index.
 fn cell(x: usize, size: usize, f: usize) -> (usize, usize, usize) {
@@ -30,16 +25,6 @@ fn cell(x: usize, size: usize, f: usize) -> (usize, usize, usize) {
     let i0 = (x / f).min(n - 1);
     let x0 = i0 * f;
     (x0, ((i0 + 1).min(n - 1) * f).min(size - 1), i0)
-}
-
-/// Bilinear interpolation of the four corners `c` (x0y0, x1y0, x0y1, x1y1) at weights `(wx, wy)`.
-fn bilinear(c: [Rgb; 4], wx: f64, wy: f64) -> Rgb {
-    (c[0] * (1.0 - wx) + c[1] * wx) * (1.0 - wy) + (c[2] * (1.0 - wx) + c[3] * wx) * wy
-}
-
-/// The weight of `x` towards `x1` in `[x0, x1]`.
-fn weight(x: usize, x0: usize, x1: usize) -> f64 {
-    if x1 > x0 { (x - x0) as f64 / (x1 - x0) as f64 } else { 0.0 }
 }
 
 /// The two-level selection; `s.coarse` is the finer spacing, the first is twice it.
@@ -57,13 +42,10 @@ pub fn select(field: &dyn Field, seen: &Seen, s: LatticeSettings, near: &(dyn Fn
     };
     // The largest second differences (L_s's largest channel, t_1) at coarse point (x, y).
     let bend = |x: isize, y: isize| {
-        let (m, c) = (coarse(x, y), [coarse(x - 1, y), coarse(x + 1, y), coarse(x, y - 1), coarse(x, y + 1)]);
-        let dl = largest((c[0].0 + c[1].0 - m.0 * 2.0).abs()).max(largest((c[2].0 + c[3].0 - m.0 * 2.0).abs()));
-        (dl, (c[0].1 + c[1].1 - 2.0 * m.1).abs().max((c[2].1 + c[3].1 - 2.0 * m.1).abs()))
+        let m = coarse(x, y);
+        larger(second_difference(coarse(x - 1, y), m, coarse(x + 1, y)), second_difference(coarse(x, y - 1), m, coarse(x, y + 1)))
     };
-    let passes = |b: (f64, f64), p: usize, lo: Rgb| {
-        b.0 / 8.0 <= s.tolerance * largest(seen.shown[p] + lo) && b.1 / 8.0 <= s.depth_tolerance * seen.depth[p].abs()
-    };
+    let passes = |b: (f64, f64), p: usize, lo: Rgb| interpolates(&s, b, seen.shown[p], lo, seen.depth[p]);
     // Step 1: the coarse verdict of every pixel; None where it fails.
     let verdict: Vec<Option<Rgb>> = (0..w * h)
         .into_par_iter()
@@ -80,7 +62,7 @@ pub fn select(field: &dyn Field, seen: &Seen, s: LatticeSettings, near: &(dyn Fn
             let b = [(cx, cy), (cx1, cy), (cx, cy1), (cx1, cy1)]
                 .iter()
                 .map(|&(x, y)| bend(x as isize, y as isize))
-                .fold((0.0f64, 0.0f64), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+                .fold((0.0, 0.0), larger);
             (passes(b, p, lo) && !near(i, j)).then(|| bilinear(c, weight(i, x0, x1), weight(j, y0, y1)))
         })
         .collect();
@@ -114,21 +96,17 @@ pub fn select(field: &dyn Field, seen: &Seen, s: LatticeSettings, near: &(dyn Fn
     let mut scattered: Vec<Rgb> = verdict.iter().map(|v| v.unwrap_or(Rgb::ZERO)).collect();
     for p in (0..w * h).filter(|&p| verdict[p].is_none()) {
         let (i, j) = (p % w, p / w);
-        let (gx, gy) = (grid(cell(i, w, big).2, w), grid(cell(j, h, big).2, h));
-        let v = |x: usize, y: usize| (fine[&(gx[x], gy[y])], seen.depth[gy[y] * w + gx[x]]);
-        let mut b = (0.0f64, 0.0f64);
-        for k in 0..3 {
-            for (a, m, c) in [(v(0, k), v(1, k), v(2, k)), (v(k, 0), v(k, 1), v(k, 2))] {
-                b.0 = b.0.max(largest((a.0 + c.0 - m.0 * 2.0).abs()));
-                b.1 = b.1.max((a.1 + c.1 - 2.0 * m.1).abs());
-            }
-        }
-        let (sx, sy) = (usize::from(i > gx[1]), usize::from(j > gy[1]));
-        let (x0, x1, y0, y1) = (gx[sx], gx[sx + 1], gy[sy], gy[sy + 1]);
         if let Some(&own) = fine.get(&(i, j)) {
             scattered[p] = own;
             continue;
         }
+        let (gx, gy) = (grid(cell(i, w, big).2, w), grid(cell(j, h, big).2, h));
+        let v = |x: usize, y: usize| (fine[&(gx[x], gy[y])], seen.depth[gy[y] * w + gx[x]]);
+        let b = (0..3)
+            .flat_map(|k| [second_difference(v(0, k), v(1, k), v(2, k)), second_difference(v(k, 0), v(k, 1), v(k, 2))])
+            .fold((0.0, 0.0), larger);
+        let (sx, sy) = (usize::from(i > gx[1]), usize::from(j > gy[1]));
+        let (x0, x1, y0, y1) = (gx[sx], gx[sx + 1], gy[sy], gy[sy + 1]);
         let c = [fine[&(x0, y0)], fine[&(x1, y0)], fine[&(x0, y1)], fine[&(x1, y1)]];
         let lo = c[0].min(c[1]).min(c[2].min(c[3]));
         if passes(b, p, lo) && !near(i, j) {
@@ -137,10 +115,7 @@ pub fn select(field: &dyn Field, seen: &Seen, s: LatticeSettings, near: &(dyn Fn
             listed.push(p);
         }
     }
-    let exact: Vec<Rgb> = listed.par_iter().map(|&p| at(p % w, p / w)).collect();
-    for (&p, v) in listed.iter().zip(exact) {
-        scattered[p] = v;
-    }
+    integrate_pixels(field, &listed, None, &mut scattered);
     Selection { scattered, rays: nx * ny + second + listed.len(), pixels_integrated: listed.len() }
 }
 

@@ -91,6 +91,18 @@ pub struct Selection {
     pub pixels_integrated: usize,
 }
 
+/// Integrates the own rays of the pixels `listed` (row-major indices) into `scattered`: of
+/// light `light` alone, or of every light (`None`). The rays a selection gave up interpolating.
+pub(crate) fn integrate_pixels(field: &dyn Field, listed: &[usize], light: Option<usize>, scattered: &mut [Rgb]) {
+    use rayon::prelude::*;
+    let w = field.size().0;
+    let own: Vec<Rgb> =
+        listed.par_iter().map(|&p| field.scattered((p % w) as f64 + 0.5, (p / w) as f64 + 0.5, light)).collect();
+    for (&p, v) in listed.iter().zip(own) {
+        scattered[p] = v;
+    }
+}
+
 /// The largest channel of `v`.
 pub(crate) fn largest(v: Rgb) -> f64 {
     v.max_element()
