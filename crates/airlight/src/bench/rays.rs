@@ -125,6 +125,10 @@ fn parse_epipolar(s: &str, size: (usize, usize)) -> Result<EpipolarSettings, Fai
 }
 
 pub fn run(plan: Plan) -> Result<(), Failure> {
+    let lattices = plan.lattices.iter().map(|s| parse_lattice(s)).collect::<Result<Vec<_>, _>>()?;
+    if let Some(r) = plan.epipolar_near.iter().find(|r| !(r.is_finite() && **r >= 0.0)) {
+        return Err(Failure::Usage(format!("--epipolar-near {r}: a radius in pixels, finite and >= 0")));
+    }
     let mut json = Vec::new();
     for path in &plan.scenes {
         let mut scene = load_scene(path)?;
@@ -138,11 +142,8 @@ pub fn run(plan: Plan) -> Result<(), Failure> {
             return Err(Failure::Other(format!("{}: no [[lights]]: the study is of light beams' rays", path.display())));
         }
         let size = (scene.camera.width as usize, scene.camera.height as usize);
-        let lattices = plan.lattices.iter().map(|s| parse_lattice(s)).collect::<Result<Vec<_>, _>>()?;
+        // The epipolar settings' `high` and `dense` depend on the size.
         let settings = plan.epipolar.iter().map(|s| parse_epipolar(s, size)).collect::<Result<Vec<_>, _>>()?;
-        if let Some(r) = plan.epipolar_near.iter().find(|r| !(r.is_finite() && **r >= 0.0)) {
-            return Err(Failure::Usage(format!("--epipolar-near {r}: a radius in pixels, finite and >= 0")));
-        }
         let lines: Vec<EpipolarSettings> = settings
             .iter()
             .flat_map(|l| plan.epipolar_near.iter().map(move |&near| EpipolarSettings { near, ..*l }))
