@@ -63,6 +63,8 @@ struct Run {
 
 fn run(name: &str, text: &str) -> Run {
     let dir = std::env::temp_dir().join(format!("airlight-bad-input-{}-{name}", std::process::id()));
+    // Empty, whatever an earlier run whose process had this id left there.
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let scene = dir.join("scene.toml");
     std::fs::write(&scene, text).unwrap();

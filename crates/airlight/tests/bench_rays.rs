@@ -11,6 +11,8 @@ fn repo() -> PathBuf {
 
 fn temp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("airlight-bench-rays-{name}-{}", std::process::id()));
+    // Empty, whatever an earlier run whose process had this id left there.
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }

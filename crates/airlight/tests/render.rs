@@ -13,6 +13,8 @@ fn scenes() -> PathBuf {
 
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("airlight-render-{}-{name}", std::process::id()));
+    // Empty, whatever an earlier run whose process had this id left there.
+    let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
 }
